@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.22)
+project(formtune VERSION 0.1.0 DESCRIPTION "Gain tuning, identification and profiling for cascaded formation controllers" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FORMTUNE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(FORMTUNE_BUILD_BENCHMARKS "Build the Google Benchmark suite formtune_bench" ON)
+option(FORMTUNE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FORMTUNE_WERROR "Treat warnings as errors" OFF)
+
+add_compile_options(-Wall -Wextra)
+if(FORMTUNE_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(FORMTUNE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Every dependency comes from Debian packages (scripts/install-deps.sh); nothing is downloaded.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(SUNDIALS 6 REQUIRED)
+find_package(Ceres REQUIRED)
+find_package(NLopt REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# The program lands in build/formtune (SPEC §9).
+set(FORMTUNE_PROGRAM_DIR ${CMAKE_BINARY_DIR})
+
+add_subdirectory(models)
+add_subdirectory(src)
+add_subdirectory(tuning)
+add_subdirectory(src/cli)
+
+if(FORMTUNE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+
+if(FORMTUNE_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,9 @@
+# formtune_bench: every *_bench.cpp here, one Google Benchmark program.
+file(GLOB FORMTUNE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+add_executable(formtune_bench ${FORMTUNE_BENCH_SOURCES})
+target_include_directories(formtune_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(formtune_bench PRIVATE formtune::io benchmark::benchmark benchmark::benchmark_main
+  $<TARGET_NAME_IF_EXISTS:formtune_tuning>
+  $<TARGET_NAME_IF_EXISTS:formtune_identification>)
+target_compile_definitions(formtune_bench PRIVATE FORMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(formtune_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${FORMTUNE_PROGRAM_DIR})

@@ -1,0 +1,104 @@
+// Desired formation q_d(t) with its analytic first and second derivatives
+// (SPEC §3). No numeric differentiation anywhere.
+#pragma once
+
+#include <cmath>
+#include <numbers>
+
+#include "models/formation.hpp"
+
+namespace formtune {
+
+enum class PathType { kCircle, kLemniscate };
+
+/// The reference of a scenario (SPEC §3, the `reference` keys).
+struct ReferenceSpec {
+  PathType type = PathType::kCircle;
+  double center_x_m = 1.0;
+  double center_y_m = 1.0;
+  double radius_m = 10.0;
+  double rate_rad_per_s = 0.01;
+  double d1_m = 2.0;
+  double d2_m = 2.0;
+  double beta_rad = std::numbers::pi / 3.0;
+  bool theta_tangent = true;  ///< theta_d = atan2(xcd', ycd'); otherwise theta_const_rad
+  double theta_const_rad = 0.0;
+};
+
+/// q_d, qdot_d and qddot_d at one time.
+struct ReferenceSample {
+  Vec6 q_d = Vec6::Zero();
+  Vec6 qdot_d = Vec6::Zero();
+  Vec6 qddot_d = Vec6::Zero();
+};
+
+/// Centroid path and its first three time derivatives (index 0..3).
+struct PathDerivatives {
+  double x[4];
+  double y[4];
+};
+
+/// circle:     xcd = cx + R cos(rate t), ycd = cy + R sin(rate t)
+/// lemniscate: xcd = cx + R sin(rate t), ycd = cy + R sin(rate t) cos(rate t)
+///                                           = cy + (R/2) sin(2 rate t)
+inline PathDerivatives centroid_path(const ReferenceSpec& ref, double t_s) {
+  const double R = ref.radius_m, w = ref.rate_rad_per_s;
+  PathDerivatives p{};
+  if (ref.type == PathType::kCircle) {
+    const double c = std::cos(w * t_s), s = std::sin(w * t_s);
+    p.x[0] = ref.center_x_m + R * c;
+    p.x[1] = -R * w * s;
+    p.x[2] = -R * w * w * c;
+    p.x[3] = R * w * w * w * s;
+    p.y[0] = ref.center_y_m + R * s;
+    p.y[1] = R * w * c;
+    p.y[2] = -R * w * w * s;
+    p.y[3] = -R * w * w * w * c;
+  } else {
+    const double c = std::cos(w * t_s), s = std::sin(w * t_s);
+    const double c2 = std::cos(2.0 * w * t_s), s2 = std::sin(2.0 * w * t_s);
+    p.x[0] = ref.center_x_m + R * s;
+    p.x[1] = R * w * c;
+    p.x[2] = -R * w * w * s;
+    p.x[3] = -R * w * w * w * c;
+    const double half = 0.5 * R, w2 = 2.0 * w;
+    p.y[0] = ref.center_y_m + half * s2;
+    p.y[1] = half * w2 * c2;
+    p.y[2] = -half * w2 * w2 * s2;
+    p.y[3] = -half * w2 * w2 * w2 * c2;
+  }
+  return p;
+}
+
+/// q_d(t), qdot_d(t), qddot_d(t) of SPEC §3. The shape (d1d, d2d, betad) is
+/// constant. With theta tangent, theta_d = atan2(x', y') (robot 1 leads), and
+/// with N = y' x'' - x' y'', D = x'² + y'²:
+///   theta_d'  = N / D,
+///   theta_d'' = (N' D - N D') / D²,  N' = y' x''' - x' y''',  D' = 2 (x' x'' + y' y'').
+inline ReferenceSample evaluate_reference(const ReferenceSpec& ref, double t_s) {
+  const PathDerivatives p = centroid_path(ref, t_s);
+  ReferenceSample r;
+  r.q_d(kD1) = ref.d1_m;
+  r.q_d(kD2) = ref.d2_m;
+  r.q_d(kBeta) = ref.beta_rad;
+  r.q_d(kXc) = p.x[0];
+  r.q_d(kYc) = p.y[0];
+  r.qdot_d(kXc) = p.x[1];
+  r.qdot_d(kYc) = p.y[1];
+  r.qddot_d(kXc) = p.x[2];
+  r.qddot_d(kYc) = p.y[2];
+  if (ref.theta_tangent) {
+    const double N = p.y[1] * p.x[2] - p.x[1] * p.y[2];
+    const double D = p.x[1] * p.x[1] + p.y[1] * p.y[1];
+    const double dN = p.y[1] * p.x[3] - p.x[1] * p.y[3];
+    const double dD = 2.0 * (p.x[1] * p.x[2] + p.y[1] * p.y[2]);
+    r.q_d(kTheta) = std::atan2(p.x[1], p.y[1]);
+    r.qdot_d(kTheta) = N / D;
+    r.qddot_d(kTheta) = (dN * D - N * dD) / (D * D);
+  } else {
+    r.q_d(kTheta) = ref.theta_const_rad;
+  }
+  return r;
+}
+
+}  // namespace formtune

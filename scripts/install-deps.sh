@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Installs everything formtune needs from Debian's packages (Debian 12).
+# Safe to run again; needs root (or sudo).
+set -euo pipefail
+packages=(
+  build-essential cmake pkg-config
+  libeigen3-dev libnlopt-cxx-dev libsundials-dev libceres-dev
+  libbenchmark-dev libgtest-dev libgmock-dev
+  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages already installed"
+  exit 0
+fi
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,45 @@
+// formtune — the one program (SPEC §9). Exit status: 0 done; 1 the run failed
+// numerically (time and reason on stderr); 2 bad input or usage.
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <iostream>
+
+#include "cli/command.hpp"
+#include "models/errors.hpp"
+
+int main(int argc, char** argv) {
+  using namespace formtune;
+  CLI::App app{
+      "formtune — simulate, tune, identify and profile cascaded formation controllers for "
+      "three unicycle robots (Camino et al. 2024)."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "formtune 0.1.0");
+
+  cli::CommandList commands;
+  cli::add_simulate_command(app, commands);
+  cli::add_reproduce_command(app, commands);
+  // Further subcommands add themselves here (see cli/command.hpp).
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // CLI11's own exit codes are not ours: usage errors are status 2, --help is 0.
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+
+  try {
+    for (auto& command : commands)
+      if (command.app->parsed()) return command.run();
+  } catch (const InputError& e) {
+    std::cerr << "formtune: " << e.what() << "\n";
+    return 2;
+  } catch (const RunFailure& e) {
+    std::cerr << "formtune: run failed: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "formtune: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return 2;
+}

@@ -1,0 +1,55 @@
+// Identification logs (SPEC §10): one CSV file per robot run, a header row, then
+// one row per sample; `#` comment lines and blank lines are allowed anywhere.
+//
+// Required columns (any order, named exactly): t, u_ref, w_ref, u, w. The commands
+// of a row are held from that row's t to the next row's (zero-order hold); u, w
+// are the velocities measured at t. Other columns are ignored.
+#pragma once
+
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+namespace formtune {
+
+/// One robot run. All vectors have the same length (the number of samples).
+struct IdentificationLog {
+  std::string source;          ///< file name, for messages and reports
+  std::vector<double> t;       ///< sample times [s], strictly increasing
+  std::vector<double> u_ref;   ///< commanded linear velocity [m/s], held on [t_k, t_k+1)
+  std::vector<double> w_ref;   ///< commanded angular velocity [rad/s], held on [t_k, t_k+1)
+  std::vector<double> u;       ///< measured linear velocity at t_k [m/s]
+  std::vector<double> w;       ///< measured angular velocity at t_k [rad/s]
+
+  std::size_t size() const { return t.size(); }
+};
+
+/// Fewest samples a log may have (a fit of six parameters needs more than this,
+/// but the limit is about the file being a log at all).
+inline constexpr std::size_t kMinLogSamples = 10;
+
+/// Columns of a generic numeric CSV table, read with the rules of SPEC §10.
+struct CsvColumns {
+  std::vector<std::string> names;            ///< the requested columns, in request order
+  std::vector<std::vector<double>> columns;  ///< one vector per requested name
+  std::vector<std::size_t> lines;            ///< 1-based file line of each row
+};
+
+/// Reads the named columns of a CSV file. The first column of `required` must be
+/// the time column: it is checked to be strictly increasing. Throws InputError
+/// naming the file, line and column for: a missing file, a missing or duplicated
+/// column, a short row, a non-numeric or non-finite cell, a non-increasing time,
+/// or fewer than `min_rows` rows.
+CsvColumns read_csv_columns(const std::string& path, const std::vector<std::string>& required,
+                            std::size_t min_rows);
+
+/// Reads an identification log (SPEC §10). Throws InputError as read_csv_columns.
+IdentificationLog read_identification_log(const std::string& path);
+
+/// Writes a log in the SPEC §10 format: the comment lines (each prefixed "# "),
+/// the header `t,u_ref,w_ref,u,w`, then one row per sample with 17 significant
+/// digits at most (round-trip exact; same input, same bytes).
+void write_identification_log(std::ostream& out, const IdentificationLog& log,
+                              const std::vector<std::string>& comments = {});
+
+}  // namespace formtune

@@ -1,0 +1,35 @@
+// The scenario file (SPEC §8) and the presets of SPEC §7, read strictly:
+// unknown keys, missing required keys, wrong types, wrong lengths, non-finite
+// numbers and out-of-range values are InputErrors naming file, key and rule.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "io/yaml_reader.hpp"
+#include "simulation/scenario.hpp"
+
+namespace formtune {
+
+/// Reads a scenario from a file path or a preset name (a file of that name
+/// wins over a preset). `controller_override` replaces controller.name
+/// (the --controller option) before the whole scenario is validated.
+Scenario load_scenario(const std::string& path_or_preset,
+                       const std::optional<std::string>& controller_override = std::nullopt);
+
+/// Parses a scenario document; `reader` carries the file label for messages.
+Scenario parse_scenario(const YAML::Node& root, const YamlReader& reader,
+                        const std::optional<std::string>& controller_override = std::nullopt);
+
+/// Reads a `controller.gains` mapping onto `gains` (keys absent keep their value).
+void parse_gains(const YAML::Node& node, const std::string& path, const YamlReader& reader,
+                 Gains& gains);
+
+/// A cascade name, or an InputError listing the six.
+CascadeKind parse_cascade(const std::string& name, const std::string& path,
+                          const YamlReader& reader);
+
+/// The label used in messages for a scenario source ("paper-exp1 (preset)" or the path).
+std::string scenario_label(const std::string& path_or_preset);
+
+}  // namespace formtune

@@ -1,0 +1,66 @@
+// Strict, typed reading of YAML documents with messages that name the file,
+// the key path and what was expected (SPEC §8), e.g.
+//   scenario.yaml: controller.gains.kV: expected a number or a list of 2 numbers, got a list of 3
+// Shared by every file format of the program (scenarios, tuning files).
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Core>
+#include <initializer_list>
+#include <string>
+#include <vector>
+
+#include "models/errors.hpp"
+
+namespace formtune {
+
+/// Parses YAML text; a syntax error becomes an InputError with line and column.
+YAML::Node parse_yaml(const std::string& text, const std::string& label);
+/// Reads and parses a file; a missing or unreadable file is an InputError.
+YAML::Node load_yaml_file(const std::string& path);
+
+/// "a list of 3", "a mapping", "'abc'", "nothing": how a node reads in a message.
+std::string describe_node(const YAML::Node& node);
+
+/// Joins key paths: key_path("controller", "gains") == "controller.gains",
+/// index_path("initial", 1) == "initial[1]".
+std::string key_path(const std::string& parent, const std::string& key);
+std::string index_path(const std::string& parent, std::size_t index);
+
+class YamlReader {
+ public:
+  explicit YamlReader(std::string file_label) : label_(std::move(file_label)) {}
+
+  const std::string& label() const { return label_; }
+
+  /// Throws InputError("<file>: <path>: <what>").
+  [[noreturn]] void fail(const std::string& path, const std::string& what) const;
+
+  /// The node must be a mapping whose keys are all in `allowed`.
+  void expect_map(const YAML::Node& node, const std::string& path,
+                  std::initializer_list<std::string_view> allowed) const;
+  void expect_map(const YAML::Node& node, const std::string& path,
+                  const std::vector<std::string>& allowed) const;
+  /// map[key], which must be present.
+  YAML::Node required(const YAML::Node& map, const std::string& path, const char* key) const;
+
+  double number(const YAML::Node& node, const std::string& path) const;
+  double positive(const YAML::Node& node, const std::string& path) const;
+  double non_negative(const YAML::Node& node, const std::string& path) const;
+  long whole_number(const YAML::Node& node, const std::string& path, long min_value) const;
+  std::string string(const YAML::Node& node, const std::string& path) const;
+  bool boolean(const YAML::Node& node, const std::string& path) const;
+
+  /// A list of exactly `size` numbers.
+  Eigen::VectorXd numbers(const YAML::Node& node, const std::string& path, int size) const;
+  /// A number (repeated `size` times) or a list of exactly `size` numbers.
+  Eigen::VectorXd number_or_numbers(const YAML::Node& node, const std::string& path,
+                                    int size) const;
+
+ private:
+  bool try_number(const YAML::Node& node, double& value) const;
+  std::string label_;
+};
+
+}  // namespace formtune

@@ -1,0 +1,86 @@
+#include "simulation/scenario.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace formtune {
+
+namespace {
+bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
+
+std::string phi_problem(const Phi& phi) {
+  if (!phi.allFinite()) return "expected 6 finite numbers";
+  if (!(phi(0) > 0.0) || !(phi(1) > 0.0)) return "expected phi1 > 0 and phi2 > 0";
+  return {};
+}
+}  // namespace
+
+std::string Scenario::validate() const {
+  if (!finite_positive(robot.a_m)) return "robot.a: expected a number > 0";
+  if (auto p = phi_problem(robot.phi); !p.empty()) return "robot.phi: " + p;
+  if (auto p = phi_problem(robot.phi_model); !p.empty()) return "robot.phi_model: " + p;
+  if (robot.saturation) {
+    if (!finite_positive(robot.saturation->u_max))
+      return "robot.saturation.u_max: expected a number > 0";
+    if (!finite_positive(robot.saturation->w_max))
+      return "robot.saturation.w_max: expected a number > 0";
+  }
+  const ReferenceSpec& r = reference;
+  if (!std::isfinite(r.center_x_m) || !std::isfinite(r.center_y_m))
+    return "reference.center: expected 2 finite numbers";
+  if (!finite_positive(r.radius_m)) return "reference.radius: expected a number > 0";
+  if (!std::isfinite(r.rate_rad_per_s)) return "reference.rate: expected a finite number";
+  if (r.theta_tangent && r.rate_rad_per_s == 0.0)
+    return "reference.rate: expected a nonzero number with theta: tangent";
+  if (!finite_positive(r.d1_m)) return "reference.d1: expected a number > 0";
+  if (!finite_positive(r.d2_m)) return "reference.d2: expected a number > 0";
+  if (!(std::isfinite(r.beta_rad) && r.beta_rad > 0.0 && r.beta_rad < M_PI))
+    return "reference.beta: expected a number in (0, pi)";
+  if (!r.theta_tangent && !std::isfinite(r.theta_const_rad))
+    return "reference.theta: expected 'tangent' or a finite number";
+  for (int i = 0; i < 3; ++i)
+    if (!initial[i].allFinite())
+      return "initial[" + std::to_string(i) + "]: expected finite x, y, psi, u, w";
+  const SimulationOptions& s = simulation;
+  if (!finite_positive(s.duration_s)) return "simulation.duration: expected a number > 0";
+  if (!finite_positive(s.rtol)) return "simulation.rtol: expected a number > 0";
+  if (!finite_positive(s.atol)) return "simulation.atol: expected a number > 0";
+  if (s.sample_time_s) {
+    const double Ts = *s.sample_time_s;
+    if (!finite_positive(Ts)) return "simulation.sample_time: expected a number > 0";
+    const double n = std::round(s.duration_s / Ts);
+    if (n < 1.0 || std::abs(n * Ts - s.duration_s) > 1e-9 * s.duration_s) {
+      std::ostringstream os;
+      os.precision(17);
+      os << "simulation.duration: expected a whole number of sample_time (" << Ts << "), got "
+         << s.duration_s / Ts << " samples";
+      return os.str();
+    }
+  }
+  if (disturbance) {
+    if (!(std::isfinite(disturbance->time_s) && disturbance->time_s >= 0.0))
+      return "disturbance.time: expected a number >= 0";
+    if (!disturbance->factor.allFinite()) return "disturbance.factor: expected finite numbers";
+    if (!(disturbance->factor(0) > 0.0) || !(disturbance->factor(1) > 0.0))
+      return "disturbance.factor: expected the factors of phi1 and phi2 > 0";
+  }
+  if (auto g = validate_gains(controller.gains); !g.empty()) return "controller.gains." + g;
+  if (controller.kind.inner == InnerLaw::kSmcv &&
+      controller.gains.switch_function == SwitchFunction::kSign && !s.sample_time_s)
+    return "controller.gains.switch: 'sign' makes the continuous closed loop not an ODE; "
+           "expected sigmoid, tanh or sat, or set simulation.sample_time";
+  return {};
+}
+
+CascadeConfig cascade_config(const Scenario& scenario) {
+  CascadeConfig c;
+  c.kind = scenario.controller.kind;
+  c.gains = scenario.controller.gains;
+  c.a_m = scenario.robot.a_m;
+  c.phi_model = scenario.robot.phi_model;
+  c.saturate = scenario.robot.saturation.has_value();
+  if (c.saturate) c.saturation = *scenario.robot.saturation;
+  return c;
+}
+
+}  // namespace formtune

@@ -1,0 +1,59 @@
+// A scenario: robots, reference, initial poses, simulation options,
+// disturbance and controller (SPEC §8 without the file format).
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+
+#include "controllers/cascade.hpp"
+#include "models/reference.hpp"
+#include "models/robot.hpp"
+
+namespace formtune {
+
+struct RobotConfig {
+  double a_m = 0.2;                   ///< point-of-interest distance, > 0
+  Phi phi = phi_sets::paper();        ///< the plant
+  Phi phi_model = phi_sets::paper();  ///< the compensator's model of it
+  std::optional<Saturation> saturation;
+};
+
+struct SimulationOptions {
+  double duration_s = 50.0;
+  /// Absent: continuous mode (one ODE). Present: sampled-data mode with a
+  /// zero-order hold at this period (SPEC §5).
+  std::optional<double> sample_time_s;
+  double rtol = 1e-8;
+  double atol = 1e-10;
+};
+
+/// Experiment 2's disturbance: from time_s on the plant's parameters are
+/// factor ⊙ phi; phi_model is unchanged.
+struct Disturbance {
+  double time_s = 50.0;
+  Phi factor = Phi::Constant(15.0);
+};
+
+struct ControllerSpec {
+  CascadeKind kind;
+  Gains gains;
+};
+
+struct Scenario {
+  RobotConfig robot;
+  ReferenceSpec reference;
+  std::array<RobotState, 3> initial;
+  SimulationOptions simulation;
+  std::optional<Disturbance> disturbance;
+  ControllerSpec controller;
+
+  /// Empty if the scenario is consistent; else "key.path: what was expected"
+  /// (the rules of SPEC §8 that do not depend on the file format).
+  std::string validate() const;
+};
+
+/// The controller configuration a scenario implies.
+CascadeConfig cascade_config(const Scenario& scenario);
+
+}  // namespace formtune

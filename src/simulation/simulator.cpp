@@ -1,0 +1,529 @@
+#include "simulation/simulator.hpp"
+
+#include <cvodes/cvodes.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+
+#include "models/errors.hpp"
+
+namespace formtune {
+
+const char* status_name(SimulationStatus status) {
+  switch (status) {
+    case SimulationStatus::kOk: return "ok";
+    case SimulationStatus::kDegenerateFormation: return "degenerate_formation";
+    case SimulationStatus::kIntegratorFailure: return "integrator_failure";
+    case SimulationStatus::kNonFinite: return "non_finite";
+    case SimulationStatus::kInterrupted: return "interrupted";
+  }
+  return "unknown";
+}
+
+namespace {
+
+constexpr int kRobotStates = 15;           // (x, y, psi, u, w) × 3
+constexpr int kLoopStates = kRobotStates + 12;  // + z_F (6) + z_V (6)
+constexpr int kQuadratures = 19;           // ISE 6, IAE 6, ITAE 6, effort 1
+constexpr long kMaxStepsPerCall = 200000;  // a bound, so a chattering loop cannot hang
+
+/// RAII owner of one CVODES problem (context, vectors, memory, dense solver).
+class Cvodes {
+ public:
+  Cvodes(int n_states, int lmm) : n_(n_states) {
+    check(SUNContext_Create(nullptr, &ctx_), "SUNContext_Create");
+    y_ = N_VNew_Serial(n_states, ctx_);
+    yQ_ = N_VNew_Serial(kQuadratures, ctx_);
+    mem_ = CVodeCreate(lmm, ctx_);
+    if (!y_ || !yQ_ || !mem_) throw std::runtime_error("CVODES: out of memory");
+    N_VConst(0.0, y_);
+    N_VConst(0.0, yQ_);
+  }
+  ~Cvodes() {
+    if (mem_) CVodeFree(&mem_);
+    if (LS_) SUNLinSolFree(LS_);
+    if (A_) SUNMatDestroy(A_);
+    if (yQ_) N_VDestroy(yQ_);
+    if (y_) N_VDestroy(y_);
+    if (ctx_) SUNContext_Free(&ctx_);
+  }
+  Cvodes(const Cvodes&) = delete;
+  Cvodes& operator=(const Cvodes&) = delete;
+
+  void init(CVRhsFn f, CVQuadRhsFn fQ, void* user, double rtol, double atol, bool newton) {
+    check(CVodeInit(mem_, f, 0.0, y_), "CVodeInit");
+    check(CVodeSStolerances(mem_, rtol, atol), "CVodeSStolerances");
+    check(CVodeSetUserData(mem_, user), "CVodeSetUserData");
+    check(CVodeSetMaxNumSteps(mem_, kMaxStepsPerCall), "CVodeSetMaxNumSteps");
+    check(CVodeSetErrHandlerFn(mem_, &Cvodes::silence, this), "CVodeSetErrHandlerFn");
+    if (newton) {
+      A_ = SUNDenseMatrix(n_, n_, ctx_);
+      LS_ = SUNLinSol_Dense(y_, A_, ctx_);
+      check(CVodeSetLinearSolver(mem_, LS_, A_), "CVodeSetLinearSolver");
+    }
+    // The metrics are quadratures: integrated by the same method and under
+    // error control (SPEC §5), but outside the Newton system.
+    check(CVodeQuadInit(mem_, fQ, yQ_), "CVodeQuadInit");
+    check(CVodeQuadSStolerances(mem_, rtol, atol), "CVodeQuadSStolerances");
+    check(CVodeSetQuadErrCon(mem_, SUNTRUE), "CVodeSetQuadErrCon");
+  }
+
+  /// Restart at t from the current y and yQ (after a jump of the inputs),
+  /// keeping the statistics of the finished segment.
+  void restart(double t) {
+    accumulate_stats();
+    check(CVodeReInit(mem_, t, y_), "CVodeReInit");
+    check(CVodeQuadReInit(mem_, yQ_), "CVodeQuadReInit");
+    ++restarts_;
+  }
+
+  /// Integrates to t_end exactly (stop time). Returns the CVODE flag; t_reached is set.
+  int advance(double t_out, double t_stop, double& t_reached) {
+    check(CVodeSetStopTime(mem_, t_stop), "CVodeSetStopTime");
+    const int flag = CVode(mem_, t_out, y_, &t_reached, CV_NORMAL);
+    if (flag >= 0) CVodeGetQuad(mem_, &t_reached, yQ_);
+    return flag;
+  }
+
+  double* y() { return N_VGetArrayPointer(y_); }
+  double* yQ() { return N_VGetArrayPointer(yQ_); }
+  double current_time() const {
+    sunrealtype t = 0.0;
+    CVodeGetCurrentTime(mem_, &t);
+    return t;
+  }
+  const std::string& last_error() const { return last_error_; }
+
+  void accumulate_stats() {
+    long nst = 0, nfe = 0, nfeLS = 0;
+    CVodeGetNumSteps(mem_, &nst);
+    CVodeGetNumRhsEvals(mem_, &nfe);
+    if (LS_) CVodeGetNumLinRhsEvals(mem_, &nfeLS);
+    steps_ += nst;
+    rhs_ += nfe + nfeLS;
+  }
+  long steps() const { return steps_; }
+  long rhs_evaluations() const { return rhs_; }
+  long restarts() const { return restarts_; }
+
+ private:
+  static void check(int flag, const char* what) {
+    if (flag < 0) throw std::runtime_error(std::string("CVODES setup failed in ") + what);
+  }
+  // CVODES reports errors through this handler; keep the text for the
+  // result's message instead of printing (a library never prints).
+  static void silence(int, const char*, const char* function, char* msg, void* self) {
+    static_cast<Cvodes*>(self)->last_error_ = std::string(function) + ": " + msg;
+  }
+
+  int n_;
+  SUNContext ctx_ = nullptr;
+  N_Vector y_ = nullptr;
+  N_Vector yQ_ = nullptr;
+  void* mem_ = nullptr;
+  SUNMatrix A_ = nullptr;
+  SUNLinearSolver LS_ = nullptr;
+  std::string last_error_;
+  long steps_ = 0, rhs_ = 0, restarts_ = 1;
+};
+
+FormationState unpack_robots(const double* y) {
+  FormationState x;
+  for (int i = 0; i < 3; ++i) {
+    const double* r = y + 5 * i;
+    x.h(2 * i) = r[0];
+    x.h(2 * i + 1) = r[1];
+    x.psi(i) = r[2];
+    x.U(2 * i) = r[3];
+    x.U(2 * i + 1) = r[4];
+  }
+  return x;
+}
+
+/// Writes the plant derivative of the three robots under the commands U_ref.
+void plant_derivative(const Phi& phi, double a_m, const double* y, const Vec6& U_ref,
+                      double* ydot) {
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Map<const RobotState> s(y + 5 * i);
+    const RobotState d =
+        robot_derivative<double>(phi, a_m, RobotState(s), U_ref(2 * i), U_ref(2 * i + 1));
+    for (int k = 0; k < 5; ++k) ydot[5 * i + k] = d(k);
+  }
+}
+
+/// The metric integrands of SPEC §6 at time t.
+void metric_integrands(double t, const Vec6& q_error, const Vec6& U_ref, double* yQdot) {
+  for (int j = 0; j < 6; ++j) {
+    yQdot[j] = q_error(j) * q_error(j);
+    yQdot[6 + j] = std::abs(q_error(j));
+    yQdot[12 + j] = t * std::abs(q_error(j));
+  }
+  yQdot[18] = U_ref.squaredNorm();
+}
+
+std::string time_prefix(double t) {
+  std::ostringstream os;
+  os.precision(6);
+  os << "t = " << t << " s: ";
+  return os.str();
+}
+
+/// The closed loop of one scenario; owns the controller and the plant's
+/// current parameters, and records the first failure the right-hand sides see.
+class ClosedLoop {
+ public:
+  explicit ClosedLoop(const Scenario& s)
+      : scenario_(s), controller_(cascade_config(s)), phi_plant_(s.robot.phi) {}
+
+  // --- continuous mode: the whole cascade is one ODE -----------------------
+  static int rhs_continuous(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
+    auto* self = static_cast<ClosedLoop*>(user);
+    const double* yv = N_VGetArrayPointer(y);
+    double* dv = N_VGetArrayPointer(ydot);
+    ControlOutput& out = self->scratch_;
+    if (!self->control_continuous(t, yv, out)) return -1;
+    plant_derivative(self->phi_plant_, self->scenario_.robot.a_m, yv, out.U_ref, dv);
+    const FormationState x = unpack_robots(yv);
+    for (int j = 0; j < 6; ++j) {
+      dv[kRobotStates + j] = out.q_error(j);                   // zdot_F = q~
+      dv[kRobotStates + 6 + j] = out.U_c(j) - x.U(j);          // zdot_V = U_c - U_r
+    }
+    return self->finite_or_fail(t, dv, kLoopStates, "state derivative") ? 0 : -1;
+  }
+  static int quad_continuous(sunrealtype t, N_Vector y, N_Vector yQdot, void* user) {
+    auto* self = static_cast<ClosedLoop*>(user);
+    const double* yv = N_VGetArrayPointer(y);
+    double* qv = N_VGetArrayPointer(yQdot);
+    ControlOutput& out = self->scratch_;
+    if (!self->control_continuous(t, yv, out)) return -1;
+    metric_integrands(t, out.q_error, out.U_ref, qv);
+    return self->finite_or_fail(t, qv, kQuadratures, "metric integrand") ? 0 : -1;
+  }
+
+  // --- sampled mode: plant under a held command ------------------------------
+  static int rhs_sampled(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
+    auto* self = static_cast<ClosedLoop*>(user);
+    double* dv = N_VGetArrayPointer(ydot);
+    plant_derivative(self->phi_plant_, self->scenario_.robot.a_m, N_VGetArrayPointer(y),
+                     self->held_U_ref_, dv);
+    return self->finite_or_fail(t, dv, kRobotStates, "state derivative") ? 0 : -1;
+  }
+  static int quad_sampled(sunrealtype t, N_Vector y, N_Vector yQdot, void* user) {
+    auto* self = static_cast<ClosedLoop*>(user);
+    const FormationState x = unpack_robots(N_VGetArrayPointer(y));
+    const ReferenceSample ref = evaluate_reference(self->scenario_.reference, t);
+    Vec6 q_error = ref.q_d - formation_q<double>(x.h);
+    q_error(kTheta) = wrap_angle(q_error(kTheta));
+    double* qv = N_VGetArrayPointer(yQdot);
+    metric_integrands(t, q_error, self->held_U_ref_, qv);
+    return self->finite_or_fail(t, qv, kQuadratures, "metric integrand") ? 0 : -1;
+  }
+
+  bool control_continuous(double t, const double* y, ControlOutput& out) {
+    const FormationState x = unpack_robots(y);
+    const Eigen::Map<const Vec6> z_F(y + kRobotStates), z_V(y + kRobotStates + 6);
+    const ReferenceSample ref = evaluate_reference(scenario_.reference, t);
+    controller_.step_continuous(x, z_F, z_V, ref, out);
+    if (out.degeneracy != FormationDegeneracy::kNone) {
+      fail(SimulationStatus::kDegenerateFormation, t,
+           std::string("degenerate formation: ") + describe(out.degeneracy));
+      return false;
+    }
+    return true;
+  }
+
+  bool finite_or_fail(double t, const double* v, int n, const char* what) {
+    for (int k = 0; k < n; ++k) {
+      if (!std::isfinite(v[k])) {
+        fail(SimulationStatus::kNonFinite, t, std::string("non-finite ") + what);
+        return false;
+      }
+    }
+    return true;
+  }
+
+  void fail(SimulationStatus status, double t, std::string reason) {
+    if (failure_status_ != SimulationStatus::kOk) return;  // keep the first
+    failure_status_ = status;
+    failure_time_ = t;
+    failure_reason_ = std::move(reason);
+  }
+
+  const Scenario& scenario_;
+  CascadeController controller_;
+  Phi phi_plant_;
+  Vec6 held_U_ref_ = Vec6::Zero();
+  ControlOutput scratch_;
+  SimulationStatus failure_status_ = SimulationStatus::kOk;
+  double failure_time_ = 0.0;
+  std::string failure_reason_;
+};
+
+/// Fills the result's message from a failed CVODE call.
+void record_cvode_failure(SimulationResult& result, const ClosedLoop& loop, const Cvodes& cv,
+                          int flag) {
+  if (loop.failure_status_ != SimulationStatus::kOk) {
+    result.status = loop.failure_status_;
+    result.failure_time_s = loop.failure_time_;
+    result.message = time_prefix(loop.failure_time_) + loop.failure_reason_;
+    return;
+  }
+  result.status = SimulationStatus::kIntegratorFailure;
+  result.failure_time_s = cv.current_time();
+  char* name = CVodeGetReturnFlagName(flag);
+  result.message = time_prefix(result.failure_time_s) + "integrator failure (" +
+                   (name ? name : "?") + (cv.last_error().empty() ? "" : ": " + cv.last_error()) +
+                   ")";
+  std::free(name);
+}
+
+void fill_final(SimulationResult& result, const double* y, const double* yQ, double t) {
+  const FormationState x = unpack_robots(y);
+  result.final_time_s = t;
+  result.final_q = formation_q<double>(x.h);
+  for (int i = 0; i < 3; ++i)
+    for (int k = 0; k < 5; ++k) result.final_robots[i](k) = y[5 * i + k];
+  for (int j = 0; j < 6; ++j) {
+    result.metrics.ise(j) = yQ[j];
+    result.metrics.iae(j) = yQ[6 + j];
+    result.metrics.itae(j) = yQ[12 + j];
+  }
+  result.metrics.effort = yQ[18];
+}
+
+TraceSample trace_sample(double t, const double* y, const ControlOutput& out,
+                         const ReferenceSample& ref) {
+  TraceSample s;
+  s.t_s = t;
+  s.q = out.q;
+  s.q_d = ref.q_d;
+  for (int i = 0; i < 3; ++i)
+    for (int k = 0; k < 5; ++k) s.robots[i](k) = y[5 * i + k];
+  s.U_c = out.U_c;
+  s.U_ref = out.U_ref;
+  return s;
+}
+
+bool stop_requested(const SimulateOptions& o) {
+  return o.stop && o.stop->load(std::memory_order_relaxed);
+}
+
+void load_initial(const Scenario& s, double* y) {
+  for (int i = 0; i < 3; ++i)
+    for (int k = 0; k < 5; ++k) y[5 * i + k] = s.initial[i](k);
+}
+
+/// Time at which the plant's parameters change, if inside (0, duration).
+/// A disturbance at t = 0 is applied from the start; at or after the
+/// duration it has no effect (SPEC §5).
+std::optional<double> disturbance_switch_time(const Scenario& s) {
+  if (!s.disturbance) return std::nullopt;
+  const double td = s.disturbance->time_s;
+  if (td <= 0.0 || td >= s.simulation.duration_s) return std::nullopt;
+  return td;
+}
+
+Phi initial_plant_phi(const Scenario& s) {
+  if (s.disturbance && s.disturbance->time_s <= 0.0)
+    return s.disturbance->factor.cwiseProduct(s.robot.phi);
+  return s.robot.phi;
+}
+
+void simulate_continuous(const Scenario& s, const SimulateOptions& opt, SimulationResult& result) {
+  ClosedLoop loop(s);
+  loop.phi_plant_ = initial_plant_phi(s);
+  Cvodes cv(kLoopStates, CV_BDF);
+  load_initial(s, cv.y());
+  cv.init(&ClosedLoop::rhs_continuous, &ClosedLoop::quad_continuous, &loop, s.simulation.rtol,
+          s.simulation.atol, /*newton=*/true);
+
+  const double T = s.simulation.duration_s;
+  const std::optional<double> td = disturbance_switch_time(s);
+  std::vector<double> segment_ends;
+  if (td) segment_ends.push_back(*td);
+  segment_ends.push_back(T);
+
+  auto record = [&](double t) {
+    ControlOutput out;
+    const ReferenceSample ref = evaluate_reference(s.reference, t);
+    loop.control_continuous(t, cv.y(), out);
+    result.trace.push_back(trace_sample(t, cv.y(), out, ref));
+  };
+  long next_trace = 0;
+  const double dt_trace = opt.trace_interval_s;
+  if (opt.record_trace) {
+    if (!loop.control_continuous(0.0, cv.y(), loop.scratch_)) {
+      record_cvode_failure(result, loop, cv, 0);
+      return;
+    }
+    record(0.0);
+    next_trace = 1;
+  }
+
+  double t = 0.0;
+  for (const double t_end : segment_ends) {
+    while (t < t_end) {
+      if (stop_requested(opt)) {
+        result.status = SimulationStatus::kInterrupted;
+        result.failure_time_s = t;
+        result.message = time_prefix(t) + "interrupted";
+        return;
+      }
+      double t_out = t_end;
+      if (opt.record_trace) t_out = std::min(t_end, next_trace * dt_trace);
+      const int flag = cv.advance(t_out, t_end, t);
+      if (flag < 0) {
+        cv.accumulate_stats();
+        record_cvode_failure(result, loop, cv, flag);
+        result.steps = cv.steps();
+        result.rhs_evaluations = cv.rhs_evaluations();
+        return;
+      }
+      if (flag == CV_TSTOP_RETURN) t = t_end;
+      if (opt.record_trace && std::abs(t - next_trace * dt_trace) <= 1e-9 * dt_trace) {
+        record(t);
+        ++next_trace;
+      }
+    }
+    if (td && t_end == *td) {
+      // Experiment 2: the plant changes; phi_model does not. Restart exactly here.
+      loop.phi_plant_ = s.disturbance->factor.cwiseProduct(s.robot.phi);
+      cv.restart(t_end);
+    }
+  }
+  if (opt.record_trace && result.trace.back().t_s < T - 1e-9 * dt_trace) record(T);
+  cv.accumulate_stats();
+  result.steps = cv.steps();
+  result.rhs_evaluations = cv.rhs_evaluations();
+  result.restarts = cv.restarts();
+  fill_final(result, cv.y(), cv.yQ(), T);
+}
+
+void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationResult& result) {
+  ClosedLoop loop(s);
+  loop.phi_plant_ = initial_plant_phi(s);
+  Cvodes cv(kRobotStates, CV_BDF);
+  load_initial(s, cv.y());
+  cv.init(&ClosedLoop::rhs_sampled, &ClosedLoop::quad_sampled, &loop, s.simulation.rtol,
+          s.simulation.atol, /*newton=*/true);
+
+  const double T = s.simulation.duration_s;
+  const double Ts = *s.simulation.sample_time_s;
+  const long N = std::lround(T / Ts);
+  std::optional<double> td = disturbance_switch_time(s);
+
+  Vec6 z_F = Vec6::Zero(), z_V = Vec6::Zero(), U_c_prev = Vec6::Zero();
+  ControlOutput out;
+  bool first_segment = true;
+  for (long k = 0; k < N; ++k) {
+    const double t_k = k * Ts;
+    const double t_next = (k == N - 1) ? T : (k + 1) * Ts;
+    if (stop_requested(opt)) {
+      result.status = SimulationStatus::kInterrupted;
+      result.failure_time_s = t_k;
+      result.message = time_prefix(t_k) + "interrupted";
+      return;
+    }
+    // The discrete controller of SPEC §5 at t_k.
+    const FormationState x = unpack_robots(cv.y());
+    const ReferenceSample ref = evaluate_reference(s.reference, t_k);
+    Vec6 e_k = ref.q_d - formation_q<double>(x.h);
+    e_k(kTheta) = wrap_angle(e_k(kTheta));
+    z_F += Ts * e_k;
+    loop.controller_.outer_double(x, z_F, ref, out);
+    if (out.degeneracy != FormationDegeneracy::kNone) {
+      result.status = SimulationStatus::kDegenerateFormation;
+      result.failure_time_s = t_k;
+      result.message =
+          time_prefix(t_k) + "degenerate formation: " + describe(out.degeneracy);
+      return;
+    }
+    out.Udot_c = k == 0 ? Vec6::Zero() : Vec6((out.U_c - U_c_prev) / Ts);
+    U_c_prev = out.U_c;
+    z_V += Ts * (out.U_c - x.U);
+    out.U_ref = loop.controller_.inner(out.U_c, out.Udot_c, x.U, z_V);
+    if (!out.U_ref.allFinite()) {
+      result.status = SimulationStatus::kNonFinite;
+      result.failure_time_s = t_k;
+      result.message = time_prefix(t_k) + "non-finite command";
+      return;
+    }
+    loop.held_U_ref_ = out.U_ref;
+    if (opt.record_trace) result.trace.push_back(trace_sample(t_k, cv.y(), out, ref));
+
+    // The plant under the held command; split at the disturbance if it falls here.
+    double t_from = t_k;
+    auto integrate_to = [&](double t_to) -> bool {
+      if (!first_segment) cv.restart(t_from);
+      first_segment = false;
+      double t_reached = t_from;
+      const int flag = cv.advance(t_to, t_to, t_reached);
+      if (flag < 0) {
+        cv.accumulate_stats();
+        record_cvode_failure(result, loop, cv, flag);
+        return false;
+      }
+      t_from = t_to;
+      return true;
+    };
+    // A disturbance within a rounding error of t_k takes effect at t_k.
+    if (td && *td <= t_k + 1e-9 * Ts) {
+      loop.phi_plant_ = s.disturbance->factor.cwiseProduct(s.robot.phi);
+      td.reset();
+    }
+    if (td && *td < t_next - 1e-9 * Ts) {
+      if (!integrate_to(*td)) break;
+      loop.phi_plant_ = s.disturbance->factor.cwiseProduct(s.robot.phi);
+      td.reset();
+    }
+    if (!integrate_to(t_next)) break;
+  }
+  if (!result.ok()) {
+    result.steps = cv.steps();
+    result.rhs_evaluations = cv.rhs_evaluations();
+    return;
+  }
+  cv.accumulate_stats();
+  result.steps = cv.steps();
+  result.rhs_evaluations = cv.rhs_evaluations();
+  result.restarts = cv.restarts();
+  if (opt.record_trace) {
+    // The command is evaluated at t_k only; the last row repeats the held one.
+    const FormationState x = unpack_robots(cv.y());
+    const ReferenceSample ref = evaluate_reference(s.reference, T);
+    out.q = formation_q<double>(x.h);
+    result.trace.push_back(trace_sample(T, cv.y(), out, ref));
+  }
+  fill_final(result, cv.y(), cv.yQ(), T);
+}
+
+}  // namespace
+
+SimulationResult simulate(const Scenario& scenario, const SimulateOptions& options) {
+  if (const std::string problem = scenario.validate(); !problem.empty()) throw InputError(problem);
+  SimulationResult result;
+  result.controller = cascade_name(scenario.controller.kind);
+  result.sampled = scenario.simulation.sample_time_s.has_value();
+  if (result.sampled)
+    simulate_sampled(scenario, options, result);
+  else
+    simulate_continuous(scenario, options, result);
+  if (result.ok()) {
+    const Metrics& m = result.metrics;
+    if (!m.ise.allFinite() || !m.iae.allFinite() || !m.itae.allFinite() ||
+        !std::isfinite(m.effort)) {
+      result.status = SimulationStatus::kNonFinite;
+      result.failure_time_s = scenario.simulation.duration_s;
+      result.message = time_prefix(result.failure_time_s) + "non-finite metric";
+    }
+  }
+  return result;
+}
+
+}  // namespace formtune

@@ -1,0 +1,84 @@
+// The closed loop integrated by SUNDIALS CVODES (SPEC §5) and its metrics
+// (SPEC §6).
+//
+// Continuous mode: one ODE of 27 states — 15 robot states (x, y, psi, u, w per
+// robot), z_F (6), z_V (6) — with the 19 metric integrals as CVODES
+// quadratures (under error control, outside the Newton system).
+// Sampled mode: the controller runs at t_k = k Ts with a zero-order hold and
+// CVODES integrates the 15 plant states and the quadratures between samples,
+// restarting at every t_k.
+// The disturbance time is always a restart point (no step across it).
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <string>
+#include <vector>
+
+#include "simulation/scenario.hpp"
+
+namespace formtune {
+
+/// Integrals over [0, duration] of the formation error q~ (theta wrapped),
+/// per component in the order [d1 d2 beta xc yc theta] (SPEC §6).
+struct Metrics {
+  Vec6 ise = Vec6::Zero();   ///< ∫ q~_j² dt
+  Vec6 iae = Vec6::Zero();   ///< ∫ |q~_j| dt
+  Vec6 itae = Vec6::Zero();  ///< ∫ t |q~_j| dt
+  double effort = 0.0;       ///< ∫ |U_ref|² dt, the six commands as sent
+};
+
+/// One row of the time series written by --trace.
+struct TraceSample {
+  double t_s = 0.0;
+  Vec6 q = Vec6::Zero();
+  Vec6 q_d = Vec6::Zero();
+  std::array<RobotState, 3> robots{};
+  Vec6 U_c = Vec6::Zero();
+  Vec6 U_ref = Vec6::Zero();
+};
+
+enum class SimulationStatus {
+  kOk,
+  kDegenerateFormation,  ///< SPEC §2: collinear, coincident, r1 at centroid, singular J
+  kIntegratorFailure,    ///< CVODES gave up (error test, convergence, too many steps)
+  kNonFinite,            ///< a non-finite value appeared in the state or the metrics
+  kInterrupted,          ///< the caller's stop flag was raised
+};
+const char* status_name(SimulationStatus status);
+
+/// What a run returns (like ceres::Solver::Summary): metrics, final state,
+/// solver statistics, and on failure when and why.
+struct SimulationResult {
+  SimulationStatus status = SimulationStatus::kOk;
+  std::string message;         ///< empty when ok; else "t = …: reason"
+  double failure_time_s = 0.0;
+
+  std::string controller;      ///< cascade name
+  bool sampled = false;        ///< mode
+  Metrics metrics;
+  double final_time_s = 0.0;
+  Vec6 final_q = Vec6::Zero();
+  std::array<RobotState, 3> final_robots{};
+  long steps = 0;              ///< CVODES internal steps, summed over restarts
+  long rhs_evaluations = 0;    ///< right-hand side calls, incl. difference-quotient Jacobians
+  long restarts = 0;           ///< CVODES (re)initializations
+  std::vector<TraceSample> trace;  ///< filled when SimulateOptions::record_trace
+
+  bool ok() const { return status == SimulationStatus::kOk; }
+};
+
+struct SimulateOptions {
+  bool record_trace = false;
+  /// Trace spacing in continuous mode [s]; sampled mode records every t_k.
+  double trace_interval_s = 0.1;
+  /// Checked between integrator calls; when it becomes true the run stops
+  /// with kInterrupted.
+  const std::atomic<bool>* stop = nullptr;
+};
+
+/// Simulates one scenario. Throws InputError if the scenario is invalid
+/// (Scenario::validate); numerical failures are returned in the result.
+SimulationResult simulate(const Scenario& scenario, const SimulateOptions& options = {});
+
+}  // namespace formtune

@@ -1,0 +1,169 @@
+// Identification of the six dynamic parameters phi of SPEC §1 from logs of
+// commanded and measured velocities (SPEC §10), with Ceres.
+//
+// Model (SPEC §1, reference [18]):
+//   udot = ( phi3 w^2 - phi4 u + u_ref) / phi1
+//   wdot = (-phi5 u w - phi6 w + w_ref) / phi2
+// or, linear in phi (the equation-error regressor):
+//   u_ref = phi1 udot - phi3 w^2 + phi4 u,   w_ref = phi2 wdot + phi5 u w + phi6 w.
+//
+// Two formulations:
+// * equation error — the regressor above with udot, wdot (and smoothed u, w,
+//   commands) from a Savitzky–Golay fit on the irregular time grid; linear in phi,
+//   one Gauss–Newton step. Fast, but biased by the noise in the regressors; it is
+//   the start of the output-error fit.
+// * output error (default) — simulate (u, w) over each log interval under the
+//   zero-order-held commands (RK4, substeps no longer than `max_step_s`), and fit
+//   the simulated velocities to the measured ones, with Ceres automatic
+//   differentiation through log_integrator.hpp (the model of models/robot.hpp).
+//   This is the maximum-likelihood estimate under white measurement noise.
+//   Stage 1 is multiple shooting: each log is cut into segments of about
+//   `shooting_segment_s`, each segment's initial (u, w) is an extra parameter, and
+//   continuity between segments is a weighted residual; a bad start can then not
+//   make a long simulation diverge (each segment integrates a few seconds only).
+//   Stage 2 is single shooting from the stage-1 estimate — one initial state per
+//   log, continuity exact — which is the exact maximum-likelihood cost and the
+//   small problem the covariance is computed on.
+//
+// Residuals are normalized per channel by a robust estimate of the measurement
+// noise (median absolute deviation), so the two channels weigh by their noise and
+// the robust loss scale is in units of that noise. phi1, phi2 are kept positive
+// by lower bounds.
+//
+// Uncertainty: ceres::Covariance of the free parameters, scaled by the residual
+// variance; standard errors, 95% intervals (±1.96 s.e.) and correlations. A
+// parameter the data cannot determine (a numerically rank-deficient Jacobian, e.g.
+// no turning hides phi3 and phi5, or a 95% half-width larger than both its value
+// and kPracticalScale) is held at its start value, listed in `unidentifiable` with
+// the reason, and has no standard error; the others are refitted and reported.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <atomic>
+#include <functional>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "io/identification_log.hpp"
+#include "models/robot.hpp"
+#include "tuning/identification/savitzky_golay.hpp"
+
+namespace formtune::identification {
+
+enum class Method { kOutputError, kEquationError };
+enum class Loss { kNone, kHuber, kCauchy };
+
+const char* method_name(Method m);  ///< "output-error" / "equation-error"
+const char* loss_name(Loss l);      ///< "none" / "huber" / "cauchy"
+
+/// Default robust-loss scales in units of the noise standard deviation: Huber's
+/// 1.345 and Cauchy's 2.385 (95% efficiency under Gaussian noise).
+double default_loss_scale(Loss l);
+
+/// Progress of a running fit, for a caller that wants to show it.
+struct Progress {
+  std::string stage;     ///< "equation error", "multiple shooting", "single shooting"
+  int iteration = 0;
+  double cost = 0.0;     ///< Ceres cost (half the sum of squared normalized residuals)
+  double elapsed_s = 0.0;
+};
+
+struct IdentificationOptions {
+  Method method = Method::kOutputError;
+  /// Parameters held at a given value (e.g. fixed[2] = 0 for `--fix phi3=0`).
+  std::array<std::optional<double>, 6> fixed{};
+  Loss loss = Loss::kNone;
+  /// Robust-loss scale in noise standard deviations; <= 0 means default_loss_scale.
+  double loss_scale = 0.0;
+  /// Start of the equation-error fit, and the value at which an unidentifiable
+  /// parameter is held: unit gains, no coupling, 0.3 s time constants.
+  Phi initial_guess = (Phi() << 0.3, 0.3, 0.0, 1.0, 0.0, 1.0).finished();
+  /// Output error: length of the multiple-shooting segments [s] (> 0).
+  double shooting_segment_s = 5.0;
+  /// Output error: weight of a continuity residual relative to a measurement (> 0).
+  double continuity_weight = 10.0;
+  /// Output error: longest RK4 substep [s] (> 0); also at most a tenth of the
+  /// fastest time constant phi1/phi4, phi2/phi6 of the equation-error estimate.
+  double max_step_s = 0.01;
+  /// Equation error: the Savitzky–Golay differentiator.
+  SavitzkyGolayOptions derivative{2, 0.1};
+  int max_iterations = 100;   ///< per Ceres solve (> 0)
+  int num_threads = 0;        ///< Ceres threads; 0 = hardware concurrency
+  /// Numerical rank tolerance on the eigenvalues of the scaled information matrix.
+  double rank_tolerance = 1e-9;
+  /// Set by the caller (e.g. a SIGINT handler) to stop the fit: the best estimate
+  /// so far is reported with `interrupted = true`. Never installs handlers.
+  const std::atomic<bool>* stop = nullptr;
+  /// Called after every solver iteration (from the solving thread).
+  std::function<void(const Progress&)> progress;
+
+  /// Throws InputError naming the option, its value and the rule it broke.
+  void validate() const;
+};
+
+/// Absolute scale (in each parameter's units) under which a 95% half-width still
+/// counts as determined even when it exceeds |phi_i| (phi3, phi5 are near 0).
+inline constexpr double kPracticalScale = 0.05;
+
+/// Fit quality of one velocity channel: simulated minus measured.
+struct ChannelFit {
+  std::optional<double> nrmse_pct;  ///< 100 rms(residual) / std(measured); none if std = 0
+  double rms = 0.0;                 ///< [m/s] or [rad/s]
+  double mean = 0.0;
+  double max_abs = 0.0;
+  std::size_t outliers = 0;         ///< residuals beyond 4 robust noise deviations
+};
+
+struct FitQuality {
+  ChannelFit u, w;
+  std::size_t samples = 0;
+  std::vector<std::string> files;
+};
+
+struct SolverStage {
+  std::string name;
+  int iterations = 0;
+  double initial_cost = 0.0, final_cost = 0.0;
+  std::string termination;
+  double time_s = 0.0;
+};
+
+struct IdentificationReport {
+  Method method = Method::kOutputError;
+  Loss loss = Loss::kNone;
+  double loss_scale = 0.0;
+  Phi phi = Phi::Zero();
+  Phi equation_error_phi = Phi::Zero();         ///< the first estimate
+  std::array<std::optional<double>, 6> std_error{};
+  std::array<std::optional<std::pair<double, double>>, 6> ci95{};
+  /// Covariance of phi; rows and columns of fixed or unidentifiable parameters are 0.
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  std::array<std::array<std::optional<double>, 6>, 6> correlation{};
+  std::array<bool, 6> fixed{};
+  std::vector<std::string> unidentifiable;      ///< parameter names, in order
+  std::vector<std::pair<std::string, std::string>> reasons;  ///< name → why
+  double residual_variance = 0.0;  ///< of the normalized residuals (≈ 1 when the model fits)
+  double noise_u = 0.0, noise_w = 0.0;  ///< robust noise estimates [m/s], [rad/s]
+  FitQuality fit;
+  std::optional<FitQuality> validation;
+  std::size_t samples = 0;
+  std::vector<SolverStage> stages;
+  bool interrupted = false;
+};
+
+/// Identifies phi from the fitting logs (several logs = several experiments with
+/// their own initial states, phi shared) and reports the fit on `validation`.
+/// Throws InputError for invalid options or unusable logs (sizes, too short).
+IdentificationReport identify(const std::vector<IdentificationLog>& logs,
+                              const std::vector<IdentificationLog>& validation,
+                              const IdentificationOptions& options);
+
+/// Simulated (u, w) at every sample of `log` from x0 under its held commands,
+/// with RK4 substeps of at most max_step_s.
+std::vector<Velocity> simulate_log(const Phi& phi, const IdentificationLog& log,
+                                   const Velocity& x0, double max_step_s);
+
+}  // namespace formtune::identification
