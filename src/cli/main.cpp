@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   cli::CommandList commands;
   cli::add_simulate_command(app, commands);
   cli::add_reproduce_command(app, commands);
+  cli::add_identify_command(app, commands);
+  cli::add_excite_command(app, commands);
   // Further subcommands add themselves here (see cli/command.hpp).
 
   try {

@@ -148,6 +148,16 @@ IdentificationLog read_identification_log(const std::string& path) {
   return log;
 }
 
+CommandLog read_command_log(const std::string& path) {
+  CsvColumns table = read_csv_columns(path, {"t", "u_ref", "w_ref"}, 2);
+  CommandLog log;
+  log.source = path;
+  log.t = std::move(table.columns[0]);
+  log.u_ref = std::move(table.columns[1]);
+  log.w_ref = std::move(table.columns[2]);
+  return log;
+}
+
 namespace {
 void put_number(std::ostream& out, double v) {
   char buffer[64];

@@ -46,6 +46,17 @@ CsvColumns read_csv_columns(const std::string& path, const std::vector<std::stri
 /// Reads an identification log (SPEC §10). Throws InputError as read_csv_columns.
 IdentificationLog read_identification_log(const std::string& path);
 
+/// Commanded velocities alone (a command file to replay: columns t, u_ref, w_ref).
+struct CommandLog {
+  std::string source;
+  std::vector<double> t, u_ref, w_ref;
+  std::size_t size() const { return t.size(); }
+};
+
+/// Reads a command file (columns t, u_ref, w_ref; other columns ignored; at least
+/// two rows). Throws InputError as read_csv_columns.
+CommandLog read_command_log(const std::string& path);
+
 /// Writes a log in the SPEC §10 format: the comment lines (each prefixed "# "),
 /// the header `t,u_ref,w_ref,u,w`, then one row per sample with 17 significant
 /// digits at most (round-trip exact; same input, same bytes).

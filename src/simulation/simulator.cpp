@@ -1,5 +1,6 @@
 #include "simulation/simulator.hpp"
 
+#include <arkode/arkode_erkstep.h>
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -56,17 +57,15 @@ class Cvodes {
   Cvodes(const Cvodes&) = delete;
   Cvodes& operator=(const Cvodes&) = delete;
 
-  void init(CVRhsFn f, CVQuadRhsFn fQ, void* user, double rtol, double atol, bool newton) {
+  void init(CVRhsFn f, CVQuadRhsFn fQ, void* user, double rtol, double atol) {
     check(CVodeInit(mem_, f, 0.0, y_), "CVodeInit");
     check(CVodeSStolerances(mem_, rtol, atol), "CVodeSStolerances");
     check(CVodeSetUserData(mem_, user), "CVodeSetUserData");
     check(CVodeSetMaxNumSteps(mem_, kMaxStepsPerCall), "CVodeSetMaxNumSteps");
     check(CVodeSetErrHandlerFn(mem_, &Cvodes::silence, this), "CVodeSetErrHandlerFn");
-    if (newton) {
-      A_ = SUNDenseMatrix(n_, n_, ctx_);
-      LS_ = SUNLinSol_Dense(y_, A_, ctx_);
-      check(CVodeSetLinearSolver(mem_, LS_, A_), "CVodeSetLinearSolver");
-    }
+    A_ = SUNDenseMatrix(n_, n_, ctx_);
+    LS_ = SUNLinSol_Dense(y_, A_, ctx_);
+    check(CVodeSetLinearSolver(mem_, LS_, A_), "CVodeSetLinearSolver");
     // The metrics are quadratures: integrated by the same method and under
     // error control (SPEC §5), but outside the Newton system.
     check(CVodeQuadInit(mem_, fQ, yQ_), "CVodeQuadInit");
@@ -131,6 +130,91 @@ class Cvodes {
   SUNLinearSolver LS_ = nullptr;
   std::string last_error_;
   long steps_ = 0, rhs_ = 0, restarts_ = 1;
+};
+
+
+/// RAII owner of one ARKODE explicit Runge–Kutta problem, for the sampled
+/// mode: between samples the plant is smooth and not stiff, and a one-step
+/// method restarts at no cost, where CVODES restarts at order 1 and took
+/// ~30-60 steps per 0.1 s sample (measured on paper-exp1 pd-smcv, Ts = 0.1:
+/// CVODES BDF 121 ms, Adams 55 ms; Dormand–Prince 5(4) 26 ms, Verner 8(7) 49 ms).
+/// The metric integrals are extra states under the same error control.
+class ExplicitRk {
+ public:
+  ExplicitRk(int n_states, ARKRhsFn f, void* user, double rtol, double atol) {
+    if (SUNContext_Create(nullptr, &ctx_) < 0) throw std::runtime_error("SUNContext_Create failed");
+    y_ = N_VNew_Serial(n_states, ctx_);
+    if (!y_) throw std::runtime_error("ARKODE: out of memory");
+    N_VConst(0.0, y_);
+    mem_ = ERKStepCreate(f, 0.0, y_, ctx_);
+    if (!mem_) throw std::runtime_error("ERKStepCreate failed");
+    check(ERKStepSStolerances(mem_, rtol, atol), "ERKStepSStolerances");
+
+    check(ERKStepSetTableNum(mem_, ARKODE_DORMAND_PRINCE_7_4_5), "ERKStepSetTableNum");
+    check(ERKStepSetUserData(mem_, user), "ERKStepSetUserData");
+    check(ERKStepSetMaxNumSteps(mem_, kMaxStepsPerCall), "ERKStepSetMaxNumSteps");
+    check(ERKStepSetErrHandlerFn(mem_, &ExplicitRk::silence, this), "ERKStepSetErrHandlerFn");
+  }
+  ~ExplicitRk() {
+    if (mem_) ERKStepFree(&mem_);
+    if (y_) N_VDestroy(y_);
+    if (ctx_) SUNContext_Free(&ctx_);
+  }
+  ExplicitRk(const ExplicitRk&) = delete;
+  ExplicitRk& operator=(const ExplicitRk&) = delete;
+
+  /// Restart at t from the current y (the held command jumped). The first
+  /// step is the one the controller planned next, which the error test then
+  /// corrects (measured: cheaper than ARKODE's initial-step estimate).
+  void restart(double t) {
+    double h_last = 0.0;
+    ERKStepGetCurrentStep(mem_, &h_last);  // the next step it planned, not the truncated last one
+    if (h_last > 0.0) ERKStepSetInitStep(mem_, h_last);
+    check(ERKStepReset(mem_, t, y_), "ERKStepReset");
+    ++restarts_;
+  }
+  int advance(double t_stop, double& t_reached) {
+    check(ERKStepSetStopTime(mem_, t_stop), "ERKStepSetStopTime");
+    return ERKStepEvolve(mem_, t_stop, y_, &t_reached, ARK_NORMAL);
+  }
+  double* y() { return N_VGetArrayPointer(y_); }
+  double current_time() const {
+    sunrealtype t = 0.0;
+    ERKStepGetCurrentTime(mem_, &t);
+    return t;
+  }
+  const std::string& last_error() const { return last_error_; }
+  long steps() const {
+    long n = 0;
+    ERKStepGetNumSteps(mem_, &n);
+
+    return n;
+  }
+  long rhs_evaluations() const {
+    long n = 0;
+    ERKStepGetNumRhsEvals(mem_, &n);
+    return n;
+  }
+  long restarts() const { return restarts_; }
+  static std::string flag_name(int flag) {
+    char* name = ERKStepGetReturnFlagName(flag);
+    std::string s = name ? name : "?";
+    std::free(name);
+    return s;
+  }
+
+ private:
+  static void check(int flag, const char* what) {
+    if (flag < 0) throw std::runtime_error(std::string("ARKODE setup failed in ") + what);
+  }
+  static void silence(int, const char*, const char* function, char* msg, void* self) {
+    static_cast<ExplicitRk*>(self)->last_error_ = std::string(function) + ": " + msg;
+  }
+  SUNContext ctx_ = nullptr;
+  N_Vector y_ = nullptr;
+  void* mem_ = nullptr;
+  std::string last_error_;
+  long restarts_ = 0;
 };
 
 FormationState unpack_robots(const double* y) {
@@ -206,23 +290,18 @@ class ClosedLoop {
     return self->finite_or_fail(t, qv, kQuadratures, "metric integrand") ? 0 : -1;
   }
 
-  // --- sampled mode: plant under a held command ------------------------------
+  // --- sampled mode: plant under a held command, metrics as extra states ---
   static int rhs_sampled(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
     auto* self = static_cast<ClosedLoop*>(user);
+    const double* yv = N_VGetArrayPointer(y);
     double* dv = N_VGetArrayPointer(ydot);
-    plant_derivative(self->phi_plant_, self->scenario_.robot.a_m, N_VGetArrayPointer(y),
-                     self->held_U_ref_, dv);
-    return self->finite_or_fail(t, dv, kRobotStates, "state derivative") ? 0 : -1;
-  }
-  static int quad_sampled(sunrealtype t, N_Vector y, N_Vector yQdot, void* user) {
-    auto* self = static_cast<ClosedLoop*>(user);
-    const FormationState x = unpack_robots(N_VGetArrayPointer(y));
+    plant_derivative(self->phi_plant_, self->scenario_.robot.a_m, yv, self->held_U_ref_, dv);
+    const FormationState x = unpack_robots(yv);
     const ReferenceSample ref = evaluate_reference(self->scenario_.reference, t);
     Vec6 q_error = ref.q_d - formation_q<double>(x.h);
     q_error(kTheta) = wrap_angle(q_error(kTheta));
-    double* qv = N_VGetArrayPointer(yQdot);
-    metric_integrands(t, q_error, self->held_U_ref_, qv);
-    return self->finite_or_fail(t, qv, kQuadratures, "metric integrand") ? 0 : -1;
+    metric_integrands(t, q_error, self->held_U_ref_, dv + kRobotStates);
+    return self->finite_or_fail(t, dv, kRobotStates + kQuadratures, "state derivative") ? 0 : -1;
   }
 
   bool control_continuous(double t, const double* y, ControlOutput& out) {
@@ -338,10 +417,12 @@ Phi initial_plant_phi(const Scenario& s) {
 void simulate_continuous(const Scenario& s, const SimulateOptions& opt, SimulationResult& result) {
   ClosedLoop loop(s);
   loop.phi_plant_ = initial_plant_phi(s);
+  // BDF with a dense Newton solver: the loop is stiff (measured: Adams with
+  // fixed-point iteration takes 45x more steps on paper-exp1).
   Cvodes cv(kLoopStates, CV_BDF);
   load_initial(s, cv.y());
   cv.init(&ClosedLoop::rhs_continuous, &ClosedLoop::quad_continuous, &loop, s.simulation.rtol,
-          s.simulation.atol, /*newton=*/true);
+          s.simulation.atol);
 
   const double T = s.simulation.duration_s;
   const std::optional<double> td = disturbance_switch_time(s);
@@ -408,65 +489,66 @@ void simulate_continuous(const Scenario& s, const SimulateOptions& opt, Simulati
 void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationResult& result) {
   ClosedLoop loop(s);
   loop.phi_plant_ = initial_plant_phi(s);
-  Cvodes cv(kRobotStates, CV_BDF);
-  load_initial(s, cv.y());
-  cv.init(&ClosedLoop::rhs_sampled, &ClosedLoop::quad_sampled, &loop, s.simulation.rtol,
-          s.simulation.atol, /*newton=*/true);
+  ExplicitRk rk(kRobotStates + kQuadratures, &ClosedLoop::rhs_sampled, &loop, s.simulation.rtol,
+                s.simulation.atol);
+  load_initial(s, rk.y());
 
   const double T = s.simulation.duration_s;
   const double Ts = *s.simulation.sample_time_s;
   const long N = std::lround(T / Ts);
   std::optional<double> td = disturbance_switch_time(s);
 
+  auto finish_stats = [&] {
+    result.steps = rk.steps();
+    result.rhs_evaluations = rk.rhs_evaluations();
+    result.restarts = rk.restarts();
+  };
+  auto fail_at = [&](SimulationStatus status, double t, const std::string& reason) {
+    result.status = status;
+    result.failure_time_s = t;
+    result.message = time_prefix(t) + reason;
+    finish_stats();
+  };
+
   Vec6 z_F = Vec6::Zero(), z_V = Vec6::Zero(), U_c_prev = Vec6::Zero();
   ControlOutput out;
-  bool first_segment = true;
   for (long k = 0; k < N; ++k) {
     const double t_k = k * Ts;
     const double t_next = (k == N - 1) ? T : (k + 1) * Ts;
-    if (stop_requested(opt)) {
-      result.status = SimulationStatus::kInterrupted;
-      result.failure_time_s = t_k;
-      result.message = time_prefix(t_k) + "interrupted";
-      return;
-    }
+    if (stop_requested(opt)) return fail_at(SimulationStatus::kInterrupted, t_k, "interrupted");
+
     // The discrete controller of SPEC §5 at t_k.
-    const FormationState x = unpack_robots(cv.y());
+    const FormationState x = unpack_robots(rk.y());
     const ReferenceSample ref = evaluate_reference(s.reference, t_k);
     Vec6 e_k = ref.q_d - formation_q<double>(x.h);
     e_k(kTheta) = wrap_angle(e_k(kTheta));
-    z_F += Ts * e_k;
+    z_F += Ts * e_k;  // z_F,k = z_F,k-1 + Ts e_k
     loop.controller_.outer_double(x, z_F, ref, out);
-    if (out.degeneracy != FormationDegeneracy::kNone) {
-      result.status = SimulationStatus::kDegenerateFormation;
-      result.failure_time_s = t_k;
-      result.message =
-          time_prefix(t_k) + "degenerate formation: " + describe(out.degeneracy);
-      return;
-    }
+    if (out.degeneracy != FormationDegeneracy::kNone)
+      return fail_at(SimulationStatus::kDegenerateFormation, t_k,
+                     std::string("degenerate formation: ") + describe(out.degeneracy));
     out.Udot_c = k == 0 ? Vec6::Zero() : Vec6((out.U_c - U_c_prev) / Ts);
     U_c_prev = out.U_c;
-    z_V += Ts * (out.U_c - x.U);
+    z_V += Ts * (out.U_c - x.U);  // z_V,k = z_V,k-1 + Ts (U_c,k - U_r,k)
     out.U_ref = loop.controller_.inner(out.U_c, out.Udot_c, x.U, z_V);
-    if (!out.U_ref.allFinite()) {
-      result.status = SimulationStatus::kNonFinite;
-      result.failure_time_s = t_k;
-      result.message = time_prefix(t_k) + "non-finite command";
-      return;
-    }
+    if (!out.U_ref.allFinite())
+      return fail_at(SimulationStatus::kNonFinite, t_k, "non-finite command");
     loop.held_U_ref_ = out.U_ref;
-    if (opt.record_trace) result.trace.push_back(trace_sample(t_k, cv.y(), out, ref));
+    if (opt.record_trace) result.trace.push_back(trace_sample(t_k, rk.y(), out, ref));
 
     // The plant under the held command; split at the disturbance if it falls here.
     double t_from = t_k;
     auto integrate_to = [&](double t_to) -> bool {
-      if (!first_segment) cv.restart(t_from);
-      first_segment = false;
+      rk.restart(t_from);  // also loads the initial state into ARKODE at t = 0
       double t_reached = t_from;
-      const int flag = cv.advance(t_to, t_to, t_reached);
+      const int flag = rk.advance(t_to, t_reached);
       if (flag < 0) {
-        cv.accumulate_stats();
-        record_cvode_failure(result, loop, cv, flag);
+        if (loop.failure_status_ != SimulationStatus::kOk)
+          fail_at(loop.failure_status_, loop.failure_time_, loop.failure_reason_);
+        else
+          fail_at(SimulationStatus::kIntegratorFailure, rk.current_time(),
+                  "integrator failure (" + ExplicitRk::flag_name(flag) +
+                      (rk.last_error().empty() ? "" : ": " + rk.last_error()) + ")");
         return false;
       }
       t_from = t_to;
@@ -478,29 +560,21 @@ void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationR
       td.reset();
     }
     if (td && *td < t_next - 1e-9 * Ts) {
-      if (!integrate_to(*td)) break;
+      if (!integrate_to(*td)) return;
       loop.phi_plant_ = s.disturbance->factor.cwiseProduct(s.robot.phi);
       td.reset();
     }
-    if (!integrate_to(t_next)) break;
+    if (!integrate_to(t_next)) return;
   }
-  if (!result.ok()) {
-    result.steps = cv.steps();
-    result.rhs_evaluations = cv.rhs_evaluations();
-    return;
-  }
-  cv.accumulate_stats();
-  result.steps = cv.steps();
-  result.rhs_evaluations = cv.rhs_evaluations();
-  result.restarts = cv.restarts();
+  finish_stats();
   if (opt.record_trace) {
     // The command is evaluated at t_k only; the last row repeats the held one.
-    const FormationState x = unpack_robots(cv.y());
+    const FormationState x = unpack_robots(rk.y());
     const ReferenceSample ref = evaluate_reference(s.reference, T);
     out.q = formation_q<double>(x.h);
-    result.trace.push_back(trace_sample(T, cv.y(), out, ref));
+    result.trace.push_back(trace_sample(T, rk.y(), out, ref));
   }
-  fill_final(result, cv.y(), cv.yQ(), T);
+  fill_final(result, rk.y(), rk.y() + kRobotStates, T);
 }
 
 }  // namespace

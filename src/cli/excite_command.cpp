@@ -1,0 +1,166 @@
+// formtune excite [--phi V1,..,V6 | --phi NAME | --robot ROBOT.yaml | --scenario S]
+//   [--signal steps|prbs|chirp | --replay COMMANDS.csv] [--duration S] [--rate HZ]
+//   [--u-max V] [--w-max W] [--hold S] [--f0 HZ] [--f1 HZ]
+//   [--noise-u S] [--noise-w S] [--seed N] [--initial U,W] [--out LOG.csv]
+// Writes a synthetic identification log (SPEC §10) from the model of SPEC §1.
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "cli/command.hpp"
+#include "io/identification_log.hpp"
+#include "io/identified_robot.hpp"
+#include "io/scenario_yaml.hpp"
+#include "models/errors.hpp"
+#include "tuning/identification/excitation.hpp"
+
+namespace formtune::cli {
+namespace {
+
+// --phi takes six numbers or the name of a published set (SPEC §1).
+Phi parse_phi(const std::vector<std::string>& values) {
+  if (values.size() == 1) {
+    const std::string& n = values[0];
+    if (n == "paper") return phi_sets::paper();
+    if (n == "pioneer3dx-laser") return phi_sets::pioneer3dx_laser();
+    if (n == "pioneer3dx") return phi_sets::pioneer3dx();
+    if (n == "pioneer2-pc") return phi_sets::pioneer2_pc();
+  }
+  if (values.size() != 6)
+    throw InputError("--phi: expected 6 numbers or one of paper, pioneer3dx-laser, pioneer3dx, "
+                     "pioneer2-pc, got " + std::to_string(values.size()) + " values");
+  Phi phi;
+  for (int i = 0; i < 6; ++i) {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(values[i], &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != values[i].size() || !std::isfinite(v))
+      throw InputError(std::string("--phi: ") + kPhiNames[i] + ": expected a finite number, got '" +
+                       values[i] + "'");
+    phi[i] = v;
+  }
+  if (!(phi[0] > 0.0) || !(phi[1] > 0.0)) throw InputError("--phi: phi1 and phi2 must be > 0");
+  return phi;
+}
+
+std::string phi_text(const Phi& phi) {
+  std::ostringstream s;
+  s.precision(17);
+  for (int i = 0; i < 6; ++i) s << (i ? ", " : "[") << phi[i];
+  s << "]";
+  return s.str();
+}
+
+}  // namespace
+
+void add_excite_command(CLI::App& app, CommandList& commands) {
+  struct Options {
+    std::vector<std::string> phi;
+    std::string robot, scenario, signal = "prbs", replay, out;
+    std::optional<double> duration;
+    double rate = 50.0, u_max = 0.5, w_max = 1.0, hold = 1.0, f0 = 0.02, f1 = 1.0;
+    double noise_u = 0.0, noise_w = 0.0;
+    std::uint64_t seed = 1;
+    std::vector<double> initial;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(
+      "excite", "Make an identification log (SPEC §10) from the model: excitation, robot, noise");
+  auto* phi = sub->add_option("--phi", opt->phi,
+                              "robot parameters: 6 numbers (comma separated) or paper, "
+                              "pioneer3dx-laser, pioneer3dx, pioneer2-pc (default paper)")
+                  ->delimiter(',');
+  auto* robot = sub->add_option("--robot", opt->robot, "take phi from an identified-robot YAML file");
+  auto* scenario = sub->add_option("--scenario", opt->scenario,
+                                   "take phi (robot.phi) from a scenario file or preset");
+  phi->excludes(robot)->excludes(scenario);
+  robot->excludes(scenario);
+  auto* signal = sub->add_option("--signal", opt->signal, "steps, prbs (default) or chirp")
+                     ->check(CLI::IsMember({"steps", "prbs", "chirp"}));
+  sub->add_option("--replay", opt->replay,
+                  "replay a command file (columns t, u_ref, w_ref) at its own times")
+      ->excludes(signal);
+  sub->add_option("--duration", opt->duration,
+                  "length [s] (default 120; replay: the whole file)")->check(CLI::PositiveNumber);
+  sub->add_option("--rate", opt->rate, "log rate [Hz] (default 50; not for replay)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--u-max", opt->u_max, "u_ref spans [-0.2 u_max, u_max] [m/s] (default 0.5)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--w-max", opt->w_max, "w_ref spans [-w_max, w_max] [rad/s] (default 1)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--hold", opt->hold, "steps: time per level; prbs: twice the clock [s] (default 1)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--f0", opt->f0, "chirp start frequency [Hz] (default 0.02)")->check(CLI::PositiveNumber);
+  sub->add_option("--f1", opt->f1, "chirp end frequency [Hz] (default 1)")->check(CLI::PositiveNumber);
+  sub->add_option("--noise-u", opt->noise_u, "std of the u measurement noise [m/s] (default 0)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--noise-w", opt->noise_w, "std of the w measurement noise [rad/s] (default 0)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--seed", opt->seed, "random seed (default 1): same seed, same file");
+  sub->add_option("--initial", opt->initial, "initial u,w (default 0,0)")->delimiter(',')->expected(2);
+  sub->add_option("--out", opt->out, "output file (default: standard output)");
+
+  commands.push_back({sub, [opt]() -> int {
+    Phi phi = phi_sets::paper();
+    std::string phi_source = "paper";
+    if (!opt->phi.empty()) {
+      phi = parse_phi(opt->phi);
+      phi_source = opt->phi.size() == 1 ? opt->phi[0] : "--phi";
+    } else if (!opt->robot.empty()) {
+      phi = read_identified_robot(opt->robot).phi;
+      phi_source = opt->robot;
+    } else if (!opt->scenario.empty()) {
+      phi = load_scenario(opt->scenario).robot.phi;
+      phi_source = scenario_label(opt->scenario);
+    }
+    identification::ExcitationOptions o;
+    const bool replay = !opt->replay.empty();
+    o.signal = replay                     ? identification::Signal::kReplay
+               : opt->signal == "steps"   ? identification::Signal::kSteps
+               : opt->signal == "chirp"   ? identification::Signal::kChirp
+                                          : identification::Signal::kPrbs;
+    o.duration_s = opt->duration ? *opt->duration : (replay ? 0.0 : 120.0);
+    o.rate_hz = opt->rate;
+    o.u_max = opt->u_max;
+    o.w_max = opt->w_max;
+    o.hold_s = opt->hold;
+    o.chirp_f0_hz = opt->f0;
+    o.chirp_f1_hz = opt->f1;
+    o.noise_u = opt->noise_u;
+    o.noise_w = opt->noise_w;
+    o.seed = opt->seed;
+    if (!opt->initial.empty()) o.initial = Velocity(opt->initial[0], opt->initial[1]);
+    const CommandLog commands = replay ? read_command_log(opt->replay) : identification::make_commands(o);
+    const IdentificationLog log = identification::excite(phi, commands, o);
+
+    std::ostringstream settings;
+    settings << "signal " << identification::signal_name(o.signal);
+    if (replay) settings << " " << opt->replay;
+    else
+      settings << ", duration " << o.duration_s << " s, rate " << o.rate_hz << " Hz, u_max " << o.u_max
+               << " m/s, w_max " << o.w_max << " rad/s, hold " << o.hold_s << " s";
+    std::ostringstream noise;
+    noise << "noise: u " << o.noise_u << " m/s, w " << o.noise_w << " rad/s (Gaussian), seed " << o.seed
+          << "; initial u, w = " << o.initial(0) << ", " << o.initial(1);
+    const std::vector<std::string> comments = {
+        "formtune excite: synthetic identification log (SPEC §10)",
+        "phi = " + phi_text(phi) + " (" + phi_source + ")", settings.str(), noise.str(),
+        "u_ref, w_ref are held from each row's t to the next; u, w are measured at t"};
+    if (opt->out.empty()) {
+      write_identification_log(std::cout, log, comments);
+    } else {
+      std::ofstream f(opt->out);
+      if (!f) throw InputError(opt->out + ": cannot write the log");
+      write_identification_log(f, log, comments);
+      if (!f) throw InputError(opt->out + ": cannot write the log");
+    }
+    return 0;
+  }});
+}
+
+}  // namespace formtune::cli

@@ -1,0 +1,309 @@
+// formtune identify LOG.csv... [--validate LOG.csv...] [--out ROBOT.yaml] [--json]
+//   [--method output-error|equation-error] [--fix phi3=0 ...]
+//   [--loss none|huber|cauchy] [--loss-scale X]
+// Fits the dynamic parameters phi of SPEC §1 to logs in the format of SPEC §10.
+// Ctrl-C stops the fit; the best estimate so far is still reported (interrupted).
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli/command.hpp"
+#include "io/identification_log.hpp"
+#include "io/identified_robot.hpp"
+#include "models/errors.hpp"
+#include "tuning/identification/identification.hpp"
+
+namespace formtune::cli {
+namespace {
+
+using identification::IdentificationReport;
+
+std::atomic<bool> g_stop_requested{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "the SIGINT handler needs a lock-free flag");
+
+extern "C" void on_sigint(int) { g_stop_requested.store(true); }
+
+// Installs the SIGINT handler for the fit's lifetime; a second Ctrl-C kills
+// (SA_RESETHAND restores the default action after the first).
+class InterruptGuard {
+ public:
+  InterruptGuard() {
+    g_stop_requested.store(false);
+    struct sigaction sa {};
+    sa.sa_handler = on_sigint;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND;
+    sigaction(SIGINT, &sa, &previous_);
+  }
+  ~InterruptGuard() { sigaction(SIGINT, &previous_, nullptr); }
+  InterruptGuard(const InterruptGuard&) = delete;
+  InterruptGuard& operator=(const InterruptGuard&) = delete;
+
+ private:
+  struct sigaction previous_ {};
+};
+
+nlohmann::json opt_number(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+nlohmann::json channel_json(const identification::ChannelFit& c) {
+  return {{"nrmse", opt_number(c.nrmse_pct)}, {"rms", c.rms}, {"mean", c.mean},
+          {"max_abs", c.max_abs}, {"outliers", c.outliers}};
+}
+
+nlohmann::json fit_json(const identification::FitQuality& q) {
+  return {{"u_nrmse", opt_number(q.u.nrmse_pct)},
+          {"w_nrmse", opt_number(q.w.nrmse_pct)},
+          {"u", channel_json(q.u)},
+          {"w", channel_json(q.w)},
+          {"samples", q.samples},
+          {"files", q.files}};
+}
+
+nlohmann::json report_json(const IdentificationReport& r, const std::string& out_path) {
+  nlohmann::json j;
+  j["phi"] = std::vector<double>(r.phi.data(), r.phi.data() + 6);
+  j["std_error"] = nlohmann::json::array();
+  j["ci95"] = nlohmann::json::array();
+  j["correlation"] = nlohmann::json::array();
+  for (int i = 0; i < 6; ++i) {
+    j["std_error"].push_back(opt_number(r.std_error[i]));
+    j["ci95"].push_back(r.ci95[i] ? nlohmann::json({r.ci95[i]->first, r.ci95[i]->second})
+                                  : nlohmann::json(nullptr));
+    nlohmann::json row = nlohmann::json::array();
+    for (int k = 0; k < 6; ++k) row.push_back(opt_number(r.correlation[i][k]));
+    j["correlation"].push_back(row);
+  }
+  nlohmann::json cov = nlohmann::json::array();
+  for (int i = 0; i < 6; ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int k = 0; k < 6; ++k) row.push_back(r.covariance(i, k));
+    cov.push_back(row);
+  }
+  j["covariance"] = cov;
+  j["fit"] = fit_json(r.fit);
+  j["validation"] = r.validation ? fit_json(*r.validation) : nlohmann::json(nullptr);
+  j["unidentifiable"] = r.unidentifiable;
+  nlohmann::json reasons = nlohmann::json::object();
+  for (const auto& [name, why] : r.reasons) reasons[name] = why;
+  j["reasons"] = reasons;
+  nlohmann::json fixed = nlohmann::json::array();
+  for (int i = 0; i < 6; ++i)
+    if (r.fixed[i]) fixed.push_back(kPhiNames[i]);
+  j["fixed"] = fixed;
+  j["method"] = identification::method_name(r.method);
+  j["loss"] = {{"type", identification::loss_name(r.loss)},
+               {"scale", r.loss == identification::Loss::kNone ? nlohmann::json(nullptr)
+                                                               : nlohmann::json(r.loss_scale)}};
+  j["samples"] = r.samples;
+  j["files"] = r.fit.files;
+  j["noise"] = {{"u", r.noise_u}, {"w", r.noise_w}};
+  j["residual_variance"] = r.residual_variance;
+  j["equation_error_phi"] =
+      std::vector<double>(r.equation_error_phi.data(), r.equation_error_phi.data() + 6);
+  nlohmann::json stages = nlohmann::json::array();
+  for (const auto& s : r.stages)
+    stages.push_back({{"stage", s.name}, {"iterations", s.iterations},
+                      {"initial_cost", s.initial_cost}, {"final_cost", s.final_cost},
+                      {"termination", s.termination}, {"time_s", s.time_s}});
+  j["solver"] = stages;
+  j["interrupted"] = r.interrupted;
+  j["out"] = out_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(out_path);
+  return j;
+}
+
+std::string fmt(double v, int precision = 6) {
+  std::ostringstream s;
+  s << std::setprecision(precision) << v;
+  return s.str();
+}
+
+std::string pct(const std::optional<double>& v) {
+  if (!v) return "n/a (constant signal)";
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(2) << *v << " %";
+  return s.str();
+}
+
+void write_fit_line(std::ostream& out, const char* label, const identification::FitQuality& q) {
+  out << label << " (" << q.files.size() << (q.files.size() == 1 ? " log, " : " logs, ") << q.samples
+      << " samples): u NRMSE " << pct(q.u.nrmse_pct) << ", w NRMSE " << pct(q.w.nrmse_pct) << "\n"
+      << "    residual (simulated - measured): u rms " << fmt(q.u.rms, 3) << " m/s, mean "
+      << fmt(q.u.mean, 2) << ", max |.| " << fmt(q.u.max_abs, 3) << ", " << q.u.outliers
+      << " beyond 4 sigma; w rms " << fmt(q.w.rms, 3) << " rad/s, mean " << fmt(q.w.mean, 2)
+      << ", max |.| " << fmt(q.w.max_abs, 3) << ", " << q.w.outliers << " beyond 4 sigma\n";
+}
+
+void write_report(std::ostream& out, const IdentificationReport& r) {
+  out << "formtune identify: " << identification::method_name(r.method) << ", "
+      << r.fit.files.size() << (r.fit.files.size() == 1 ? " log, " : " logs, ") << r.samples
+      << " samples, loss " << identification::loss_name(r.loss);
+  if (r.loss != identification::Loss::kNone) out << " (scale " << fmt(r.loss_scale, 4) << " sigma)";
+  if (r.interrupted) out << "  [INTERRUPTED: best estimate so far]";
+  out << "\n\n";
+  out << "  parameter      estimate     std error   95% interval\n";
+  for (int i = 0; i < 6; ++i) {
+    out << "  " << std::left << std::setw(8) << kPhiNames[i] << std::right << std::setw(14)
+        << fmt(r.phi[i]);
+    if (r.fixed[i]) {
+      out << "   fixed\n";
+    } else if (r.std_error[i]) {
+      out << std::setw(14) << fmt(*r.std_error[i], 3) << "   [" << fmt(r.ci95[i]->first) << ", "
+          << fmt(r.ci95[i]->second) << "]\n";
+    } else {
+      out << "   unidentifiable (held at its start value)\n";
+    }
+  }
+  for (const auto& [name, why] : r.reasons) out << "  " << name << ": " << why << "\n";
+  out << "\n";
+  write_fit_line(out, "fit", r.fit);
+  if (r.validation) write_fit_line(out, "validation", *r.validation);
+  out << "noise estimate: u " << fmt(r.noise_u, 3) << " m/s, w " << fmt(r.noise_w, 3)
+      << " rad/s; normalized residual variance " << fmt(r.residual_variance, 4) << "\n\n";
+  out << "correlation:\n       ";
+  for (int i = 0; i < 6; ++i) out << std::setw(8) << kPhiNames[i];
+  out << "\n";
+  for (int i = 0; i < 6; ++i) {
+    out << "  " << std::left << std::setw(5) << kPhiNames[i] << std::right;
+    for (int k = 0; k < 6; ++k) {
+      if (r.correlation[i][k]) {
+        std::ostringstream c;
+        c << std::fixed << std::setprecision(3) << *r.correlation[i][k];
+        out << std::setw(8) << c.str();
+      } else {
+        out << std::setw(8) << "-";
+      }
+    }
+    out << "\n";
+  }
+  out << "\nsolver:";
+  for (const auto& s : r.stages)
+    out << " " << s.name << " " << s.iterations << " it (" << fmt(s.time_s, 2) << " s);";
+  out << "\n";
+}
+
+std::pair<int, double> parse_fix(const std::string& text) {
+  const auto eq = text.find('=');
+  const std::string name = text.substr(0, eq);
+  int index = -1;
+  for (int i = 0; i < 6; ++i)
+    if (name == kPhiNames[i]) index = i;
+  if (eq == std::string::npos || index < 0)
+    throw InputError("--fix " + text + ": expected NAME=VALUE with NAME one of phi1 .. phi6");
+  const std::string value = text.substr(eq + 1);
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != value.size() || !std::isfinite(v))
+    throw InputError("--fix " + text + ": expected a finite number after '=', got '" + value + "'");
+  if (index < 2 && !(v > 0.0)) throw InputError("--fix " + text + ": " + name + " must be > 0");
+  return {index, v};
+}
+
+}  // namespace
+
+void add_identify_command(CLI::App& app, CommandList& commands) {
+  struct Options {
+    std::vector<std::string> logs, validate, fix;
+    std::string out, method = "output-error", loss = "none";
+    double loss_scale = 0.0, segment_s = 5.0;
+    int max_iterations = 100;
+    bool json = false;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(
+      "identify", "Identify the dynamic parameters phi (SPEC §1) from logs (SPEC §10)");
+  sub->add_option("LOG", opt->logs, "log files, fitted together (one experiment each)")->required();
+  sub->add_option("--validate", opt->validate, "logs to report the fit on, not fitted");
+  sub->add_option("--out", opt->out, "write the identified-robot YAML file");
+  sub->add_flag("--json", opt->json, "print one JSON object instead of tables");
+  sub->add_option("--method", opt->method, "output-error (default) or equation-error")
+      ->check(CLI::IsMember({"output-error", "equation-error"}));
+  sub->add_option("--fix", opt->fix, "hold a parameter, e.g. --fix phi3=0 (repeatable)");
+  sub->add_option("--loss", opt->loss, "robust loss: none (default), huber, cauchy")
+      ->check(CLI::IsMember({"none", "huber", "cauchy"}));
+  sub->add_option("--loss-scale", opt->loss_scale,
+                  "robust-loss scale in noise standard deviations (default huber 1.345, cauchy 2.385)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--segment", opt->segment_s,
+                  "output error: multiple-shooting segment length [s] (default 5)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--max-iterations", opt->max_iterations, "per solver stage (default 100)")
+      ->check(CLI::PositiveNumber);
+
+  commands.push_back({sub, [opt]() -> int {
+    identification::IdentificationOptions options;
+    options.method = opt->method == "equation-error" ? identification::Method::kEquationError
+                                                     : identification::Method::kOutputError;
+    options.loss = opt->loss == "huber"    ? identification::Loss::kHuber
+                   : opt->loss == "cauchy" ? identification::Loss::kCauchy
+                                           : identification::Loss::kNone;
+    options.loss_scale = opt->loss_scale;
+    options.shooting_segment_s = opt->segment_s;
+    options.max_iterations = opt->max_iterations;
+    for (const auto& f : opt->fix) {
+      const auto [index, value] = parse_fix(f);
+      options.fixed[index] = value;
+    }
+    std::vector<IdentificationLog> logs, validation;
+    for (const auto& path : opt->logs) logs.push_back(read_identification_log(path));
+    for (const auto& path : opt->validate) validation.push_back(read_identification_log(path));
+
+    // Progress for long fits, only on a terminal.
+    const bool tty = isatty(STDERR_FILENO) != 0;
+    bool progress_shown = false;
+    if (tty)
+      options.progress = [&progress_shown](const identification::Progress& p) {
+        if (p.elapsed_s < 1.0) return;
+        std::fprintf(stderr, "\rformtune identify: %s, iteration %d, cost %.6g (%.1f s)   ",
+                     p.stage.c_str(), p.iteration, p.cost, p.elapsed_s);
+        progress_shown = true;
+      };
+    options.stop = &g_stop_requested;
+    IdentificationReport report;
+    {
+      InterruptGuard guard;
+      report = identification::identify(logs, validation, options);
+    }
+    if (progress_shown) std::fprintf(stderr, "\r%80s\r", "");
+    if (report.interrupted)
+      std::cerr << "formtune identify: interrupted; reporting the best estimate so far\n";
+
+    if (!opt->out.empty()) {
+      IdentifiedRobot robot;
+      robot.phi = report.phi;
+      robot.std_error = report.std_error;
+      robot.covariance = report.covariance;
+      robot.unidentifiable = report.unidentifiable;
+      for (int i = 0; i < 6; ++i)
+        if (report.fixed[i]) robot.fixed.push_back(kPhiNames[i]);
+      robot.files = report.fit.files;
+      robot.method = identification::method_name(report.method);
+      robot.loss = identification::loss_name(report.loss);
+      robot.samples = report.samples;
+      write_identified_robot(opt->out, robot);
+    }
+    if (opt->json) {
+      std::cout << report_json(report, opt->out).dump(2) << "\n";
+    } else {
+      write_report(std::cout, report);
+      if (!opt->out.empty()) std::cout << "wrote " << opt->out << "\n";
+    }
+    return report.interrupted ? 130 : 0;
+  }});
+}
+
+}  // namespace formtune::cli
