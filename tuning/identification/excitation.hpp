@@ -1,0 +1,56 @@
+// Synthetic identification logs (SPEC §10) from the model of SPEC §1: an
+// excitation signal sent to a robot with parameters phi, its velocities measured
+// at the log times with Gaussian noise. How the tests get data, and how a user
+// designs an experiment before running the real robot (`formtune excite`).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "io/identification_log.hpp"
+#include "models/robot.hpp"
+
+namespace formtune::identification {
+
+enum class Signal {
+  kSteps,   ///< a fixed staircase of (u_ref, w_ref) pairs, one per hold_s
+  kPrbs,    ///< amplitude-modulated PRBS: every hold_s/2 each channel, with
+            ///< probability 1/2, jumps to a new uniformly drawn level
+  kChirp,   ///< sine sweeps, u_ref from f0 to f1 and w_ref from f1 to f0
+  kReplay,  ///< a command file's (t, u_ref, w_ref), at its own (irregular) times
+};
+
+const char* signal_name(Signal s);
+
+struct ExcitationOptions {
+  Signal signal = Signal::kPrbs;
+  double duration_s = 120.0;   ///< > 0; for replay, a limit (0 = the whole file)
+  double rate_hz = 50.0;       ///< log rate (> 0); replay logs at the file's times
+  double u_max = 0.5;          ///< u_ref spans [-0.2 u_max, u_max] [m/s] (> 0)
+  double w_max = 1.0;          ///< w_ref spans [-w_max, w_max] [rad/s] (> 0)
+  double hold_s = 1.0;         ///< steps: time per level; prbs: twice the clock [s]
+  double chirp_f0_hz = 0.02;   ///< chirp: start frequency (> 0)
+  double chirp_f1_hz = 1.0;    ///< chirp: end frequency (> 0)
+  double noise_u = 0.0;        ///< standard deviation of the u measurement noise [m/s]
+  double noise_w = 0.0;        ///< standard deviation of the w measurement noise [rad/s]
+  std::uint64_t seed = 1;      ///< same seed, same log (commands and noise)
+  Velocity initial = Velocity::Zero();  ///< (u, w) at the first sample
+  double max_step_s = 1e-3;    ///< RK4 substep of the "true" robot (> 0)
+
+  /// Throws InputError naming the option, its value and the rule it broke.
+  void validate() const;
+};
+
+/// The commands of a steps, prbs or chirp experiment at t_k = k / rate_hz,
+/// k = 0 .. round(duration rate). Deterministic in the options (and the seed).
+CommandLog make_commands(const ExcitationOptions& options);
+
+/// The log of a robot with parameters phi (phi1, phi2 > 0) driven by `commands`
+/// (held from each time to the next): measured u, w at each command time,
+/// integrated with RK4 substeps of at most max_step_s, plus noise from the seed.
+/// For replay the commands are first limited to duration_s (when > 0) and their
+/// times shifted to start at 0.
+IdentificationLog excite(const Phi& phi, CommandLog commands, const ExcitationOptions& options);
+
+}  // namespace formtune::identification
