@@ -1,1 +1,1 @@
-# tests for cli
+formtune_add_test(cli_test SOURCES cli_test.cpp LIBS formtune::io nlohmann_json::nlohmann_json)

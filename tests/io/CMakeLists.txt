@@ -1,1 +1,1 @@
-# tests for io
+formtune_add_test(io_test SOURCES scenario_yaml_test.cpp LIBS formtune::io)

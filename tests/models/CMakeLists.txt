@@ -1,1 +1,1 @@
-# tests for models
+formtune_add_test(models_test SOURCES formation_test.cpp reference_test.cpp LIBS formtune::models)

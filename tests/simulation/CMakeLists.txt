@@ -1,1 +1,1 @@
-# tests for simulation
+formtune_add_test(simulation_test SOURCES simulator_test.cpp LIBS formtune::io)

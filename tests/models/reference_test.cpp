@@ -1,0 +1,61 @@
+// References (SPEC §3): analytic derivatives against central finite differences.
+#include <gtest/gtest.h>
+
+#include "models/reference.hpp"
+
+namespace formtune {
+namespace {
+
+void expect_derivatives_match(const ReferenceSpec& ref) {
+  const double eps = 1e-4;
+  for (double t = 0.0; t < 700.0; t += 13.7) {
+    const ReferenceSample r = evaluate_reference(ref, t);
+    const ReferenceSample p = evaluate_reference(ref, t + eps), m = evaluate_reference(ref, t - eps);
+    for (int k = 0; k < 6; ++k) {
+      double dq = p.q_d(k) - m.q_d(k);
+      if (k == kTheta) dq = wrap_angle(dq);
+      // O(eps²) truncation of central differences on functions of frequency <= 2 rate.
+      EXPECT_NEAR(r.qdot_d(k), dq / (2 * eps), 1e-7) << "qdot " << k << " t=" << t;
+      EXPECT_NEAR(r.qddot_d(k), (p.qdot_d(k) - m.qdot_d(k)) / (2 * eps), 1e-7) << "qddot " << k;
+    }
+  }
+}
+
+TEST(ReferenceTest, CircleDerivativesMatchFiniteDifferences) {
+  ReferenceSpec ref;
+  ref.rate_rad_per_s = 0.05;
+  expect_derivatives_match(ref);
+}
+
+TEST(ReferenceTest, LemniscateDerivativesMatchFiniteDifferences) {
+  ReferenceSpec ref;
+  ref.type = PathType::kLemniscate;
+  ref.rate_rad_per_s = -0.07;
+  ref.radius_m = 6.0;
+  expect_derivatives_match(ref);
+}
+
+TEST(ReferenceTest, PaperCircleHasThetaMinusRateT) {
+  ReferenceSpec ref;  // defaults: the paper's circle
+  for (double t : {0.0, 10.0, 50.0, 400.0}) {
+    const ReferenceSample r = evaluate_reference(ref, t);
+    EXPECT_NEAR(r.q_d(kXc), 1 + 10 * std::cos(0.01 * t), 1e-13);
+    EXPECT_NEAR(r.q_d(kYc), 1 + 10 * std::sin(0.01 * t), 1e-13);
+    EXPECT_NEAR(wrap_angle(r.q_d(kTheta) + 0.01 * t), 0.0, 1e-13);
+    EXPECT_NEAR(r.qdot_d(kTheta), -0.01, 1e-15);
+    EXPECT_NEAR(r.qddot_d(kTheta), 0.0, 1e-15);
+  }
+}
+
+TEST(ReferenceTest, ConstantThetaHasZeroDerivatives) {
+  ReferenceSpec ref;
+  ref.theta_tangent = false;
+  ref.theta_const_rad = 0.7;
+  const ReferenceSample r = evaluate_reference(ref, 12.0);
+  EXPECT_DOUBLE_EQ(r.q_d(kTheta), 0.7);
+  EXPECT_DOUBLE_EQ(r.qdot_d(kTheta), 0.0);
+  EXPECT_DOUBLE_EQ(r.qddot_d(kD1), 0.0);
+}
+
+}  // namespace
+}  // namespace formtune

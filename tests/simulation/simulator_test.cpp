@@ -1,0 +1,236 @@
+// The closed loop (SPEC §5–§6): a contract suite over the six cascades,
+// integrator accuracy against tighter tolerances, sampled → continuous
+// convergence, the DI velocity-error law in closed form, disturbances,
+// saturation and degenerate starts.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "io/scenario_yaml.hpp"
+#include "simulation/simulator.hpp"
+
+namespace formtune {
+namespace {
+
+double max_relative_difference(const Vec6& a, const Vec6& b) {
+  double worst = 0.0;
+  for (int k = 0; k < 6; ++k) worst = std::max(worst, std::abs(a(k) - b(k)) / std::abs(b(k)));
+  return worst;
+}
+
+Vec6 initial_error(const Scenario& s) {
+  Vec6 h;
+  for (int i = 0; i < 3; ++i) h.segment<2>(2 * i) = s.initial[i].head<2>();
+  Vec6 e = evaluate_reference(s.reference, 0.0).q_d - formation_q<double>(h);
+  e(kTheta) = wrap_angle(e(kTheta));
+  return e;
+}
+
+Vec6 final_error(const Scenario& s, const SimulationResult& r) {
+  Vec6 e = evaluate_reference(s.reference, r.final_time_s).q_d - r.final_q;
+  e(kTheta) = wrap_angle(e(kTheta));
+  return e;
+}
+
+class CascadeContractTest : public ::testing::TestWithParam<std::string_view> {};
+
+TEST_P(CascadeContractTest, DrivesTheFormationErrorDownFromThePresetStart) {
+  // paper-exp1 only: under exp2's disturbance the uncompensated cascades do
+  // not recover (the paper's point), so "down" would not be a contract there.
+  for (const char* preset : {"paper-exp1"}) {
+    const Scenario s = load_scenario(preset, std::string(GetParam()));
+    const SimulationResult r = simulate(s);
+    ASSERT_TRUE(r.ok()) << r.message;
+    EXPECT_LT(final_error(s, r).norm(), 0.1 * initial_error(s).norm()) << preset;
+    EXPECT_TRUE((r.metrics.ise.array() > 0).all());
+    EXPECT_GT(r.metrics.effort, 0.0);
+    EXPECT_DOUBLE_EQ(r.final_time_s, s.simulation.duration_s);
+  }
+}
+
+TEST_P(CascadeContractTest, IseAgreesWithARunAtThousandfoldTighterTolerances) {
+  // SPEC §5: at the defaults every ISE agrees with a 1000× tighter run to 1e-5.
+  for (const char* preset : {"paper-exp1", "paper-exp2"}) {
+    Scenario s = load_scenario(preset, std::string(GetParam()));
+    const SimulationResult nominal = simulate(s);
+    s.simulation.rtol *= 1e-3;
+    s.simulation.atol *= 1e-3;
+    const SimulationResult tight = simulate(s);
+    ASSERT_TRUE(nominal.ok() && tight.ok());
+    EXPECT_LT(max_relative_difference(nominal.metrics.ise, tight.metrics.ise), 1e-5) << preset;
+  }
+}
+
+TEST_P(CascadeContractTest, SampledIseAgreesWithTighterTolerancesToo) {
+  Scenario s = load_scenario("paper-exp2", std::string(GetParam()));
+  s.simulation.sample_time_s = 0.1;
+  s.disturbance->time_s = 50.05;  // between two samples
+  const SimulationResult nominal = simulate(s);
+  s.simulation.rtol *= 1e-3;
+  s.simulation.atol *= 1e-3;
+  const SimulationResult tight = simulate(s);
+  ASSERT_TRUE(nominal.ok() && tight.ok()) << nominal.message;
+  EXPECT_LT(max_relative_difference(nominal.metrics.ise, tight.metrics.ise), 1e-5);
+}
+
+TEST_P(CascadeContractTest, RunsAreBitwiseReproducible) {
+  Scenario s = load_scenario("paper-exp1", std::string(GetParam()));
+  s.simulation.duration_s = 10;
+  const SimulationResult a = simulate(s), b = simulate(s);
+  EXPECT_EQ(a.metrics.ise, b.metrics.ise);
+  EXPECT_EQ(a.steps, b.steps);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllCascades, CascadeContractTest, ::testing::ValuesIn(kCascadeNames),
+                         [](const auto& info) {
+                           std::string n(info.param);
+                           for (char& c : n) c = c == '-' ? '_' : c;
+                           return n;
+                         });
+
+TEST(SimulatorTest, SampledModeApproachesContinuousModeAsTsShrinks) {
+  Scenario s = load_scenario("paper-exp1", std::string("pd"));
+  s.simulation.duration_s = 20;
+  const SimulationResult continuous = simulate(s);
+  double previous = 1e300;
+  for (double Ts : {0.04, 0.01, 0.0025}) {
+    s.simulation.sample_time_s = Ts;
+    const SimulationResult sampled = simulate(s);
+    ASSERT_TRUE(sampled.ok());
+    const double gap = max_relative_difference(sampled.metrics.ise, continuous.metrics.ise);
+    // A zero-order hold is first order in Ts: quartering Ts must shrink the gap ~4×.
+    if (previous < 1e300) {
+      EXPECT_LT(gap, 0.35 * previous) << "Ts = " << Ts;
+      EXPECT_GT(gap, 0.15 * previous) << "Ts = " << Ts;
+    }
+    previous = gap;
+  }
+  EXPECT_LT(previous, 0.03);
+}
+
+TEST(SimulatorTest, InverseDynamicsVelocityErrorFollowsItsClosedForm) {
+  // With phi_model = phi and no disturbance, e = U_c - U_r obeys
+  // de/dt = -QD tanh(e), whose solution is sinh(e(t)) = sinh(e(0)) exp(-QD t).
+  Scenario s = load_scenario("paper-exp1", std::string("pd-di"));
+  s.simulation.duration_s = 1.0;
+  s.controller.gains.QD << 3.0, 5.0;
+  SimulateOptions options;
+  options.record_trace = true;
+  options.trace_interval_s = 0.05;
+  const SimulationResult r = simulate(s, options);
+  ASSERT_TRUE(r.ok());
+  ASSERT_GE(r.trace.size(), 20u);
+  const TraceSample& first = r.trace.front();
+  for (const TraceSample& row : r.trace) {
+    for (int i = 0; i < 3; ++i) {
+      for (int c = 0; c < 2; ++c) {
+        const int k = 2 * i + c;
+        const double e0 = first.U_c(k) - first.robots[i](3 + c);
+        const double e = row.U_c(k) - row.robots[i](3 + c);
+        const double expected = std::sinh(e0) * std::exp(-s.controller.gains.QD(c) * row.t_s);
+        EXPECT_NEAR(std::sinh(e), expected, 1e-6 * (1 + std::abs(std::sinh(e0))))
+            << "t = " << row.t_s << " k = " << k;
+      }
+    }
+  }
+}
+
+TEST(SimulatorTest, DisturbanceAtOrAfterTheEndHasNoEffect) {
+  const Scenario exp1 = load_scenario("paper-exp1");
+  Scenario exp2 = load_scenario("paper-exp2");
+  exp2.simulation.duration_s = 50;  // disturbance at t = 50 = duration
+  const SimulationResult a = simulate(exp1), b = simulate(exp2);
+  EXPECT_EQ(a.metrics.ise, b.metrics.ise);
+}
+
+TEST(SimulatorTest, UnitDisturbanceOnlyRestartsTheIntegrator) {
+  for (bool sampled : {false, true}) {
+    Scenario s = load_scenario("paper-exp1");
+    if (sampled) s.simulation.sample_time_s = 0.1;
+    const SimulationResult plain = simulate(s);
+    s.disturbance = Disturbance{23.456, Phi::Ones()};
+    const SimulationResult restarted = simulate(s);
+    ASSERT_TRUE(plain.ok() && restarted.ok());
+    EXPECT_EQ(restarted.restarts, plain.restarts + 1);
+    // Same trajectory up to the integrators' tolerance.
+    EXPECT_LT(max_relative_difference(restarted.metrics.ise, plain.metrics.ise), 1e-6);
+  }
+}
+
+TEST(SimulatorTest, DisturbanceRaisesTheErrorOfAnUncompensatedCascade) {
+  Scenario s = load_scenario("paper-exp2", std::string("pd"));
+  const SimulationResult disturbed = simulate(s);
+  s.disturbance.reset();
+  const SimulationResult calm = simulate(s);
+  EXPECT_GT(disturbed.metrics.ise(kXc), 5 * calm.metrics.ise(kXc));
+}
+
+TEST(SimulatorTest, SaturationBoundsEveryCommandSent) {
+  for (bool sampled : {false, true}) {
+    Scenario s = load_scenario("paper-exp1", std::string("pd-smcv"));
+    s.robot.saturation = Saturation{0.3, 0.5};
+    s.simulation.duration_s = 10;
+    if (sampled) s.simulation.sample_time_s = 0.05;
+    SimulateOptions options;
+    options.record_trace = true;
+    const SimulationResult r = simulate(s, options);
+    ASSERT_TRUE(r.ok()) << r.message;
+    double max_u = 0, max_w = 0;
+    for (const auto& row : r.trace)
+      for (int i = 0; i < 3; ++i) {
+        max_u = std::max(max_u, std::abs(row.U_ref(2 * i)));
+        max_w = std::max(max_w, std::abs(row.U_ref(2 * i + 1)));
+      }
+    EXPECT_LE(max_u, 0.3);
+    EXPECT_LE(max_w, 0.5);
+    EXPECT_DOUBLE_EQ(max_w, 0.5);  // the start asks for more than w_max
+  }
+}
+
+TEST(SimulatorTest, EffortOfASaturatedPdRunIsBoundedByTheLimits) {
+  // ∫|U_ref|² dt <= 3 (u_max² + w_max²) T: a bound the quadrature must respect.
+  Scenario s = load_scenario("paper-exp1", std::string("pd"));
+  s.robot.saturation = Saturation{0.2, 0.3};
+  const SimulationResult r = simulate(s);
+  ASSERT_TRUE(r.ok());
+  EXPECT_LE(r.metrics.effort, 3 * (0.04 + 0.09) * 50);
+}
+
+TEST(SimulatorTest, CollinearStartFailsWithTimeAndReason) {
+  for (bool sampled : {false, true}) {
+    Scenario s = load_scenario("paper-exp1");
+    if (sampled) s.simulation.sample_time_s = 0.1;
+    s.initial[0](0) = 0;
+    s.initial[0](1) = 0;
+    s.initial[1](0) = 1;
+    s.initial[1](1) = 0;
+    s.initial[2](0) = 2;
+    s.initial[2](1) = 0;
+    const SimulationResult r = simulate(s);
+    EXPECT_EQ(r.status, SimulationStatus::kDegenerateFormation);
+    EXPECT_NE(r.message.find("t = 0 s"), std::string::npos) << r.message;
+    EXPECT_NE(r.message.find("collinear"), std::string::npos) << r.message;
+  }
+}
+
+TEST(SimulatorTest, TraceHasTheScheduledRows) {
+  Scenario s = load_scenario("paper-exp2");
+  s.simulation.duration_s = 60.05;
+  SimulateOptions options;
+  options.record_trace = true;
+  options.trace_interval_s = 0.5;
+  const SimulationResult r = simulate(s, options);
+  ASSERT_TRUE(r.ok());
+  ASSERT_EQ(r.trace.size(), 122u);  // 0, 0.5, …, 60.0 and the end 60.05
+  EXPECT_DOUBLE_EQ(r.trace.back().t_s, 60.05);
+  EXPECT_NEAR(r.trace[100].t_s, 50.0, 1e-12);
+}
+
+TEST(SimulatorTest, InvalidScenarioThrowsInputError) {
+  Scenario s = load_scenario("paper-exp1");
+  s.simulation.sample_time_s = 0.3;  // 50 / 0.3 is not whole
+  EXPECT_THROW(simulate(s), InputError);
+}
+
+}  // namespace
+}  // namespace formtune
