@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
+#include <string>
 
 #include "cli/command.hpp"
 #include "models/errors.hpp"
@@ -20,14 +21,34 @@ int main(int argc, char** argv) {
   cli::add_reproduce_command(app, commands);
   cli::add_identify_command(app, commands);
   cli::add_excite_command(app, commands);
+  cli::add_tune_command(app, commands);
   // Further subcommands add themselves here (see cli/command.hpp).
 
+  std::string names;
+  bool known = false;
+  for (const auto& command : commands) {
+    names += (names.empty() ? "" : ", ") + command.app->get_name();
+    known = known || (argc > 1 && command.app->get_name() == argv[1]);
+  }
+  if (argc > 1 && argv[1][0] != '-' && !known) {
+    std::cerr << "formtune: unknown command '" << argv[1] << "' (expected one of: " << names
+              << "; see formtune --help)\n";
+    return 2;
+  }
   try {
     app.parse(argc, argv);
+  } catch (const CLI::Success& e) {  // --help, --version
+    return app.exit(e);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    // CLI11's own exit codes are not ours: usage errors are status 2, --help is 0.
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    // Usage errors are status 2 and one line (CLI11's own codes are not ours).
+    std::cerr << "formtune: " << e.what() << " (see formtune --help)\n";
+    return 2;
   }
 
   try {
