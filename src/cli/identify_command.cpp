@@ -3,6 +3,7 @@
 //   [--loss none|huber|cauchy] [--loss-scale X]
 // Fits the dynamic parameters phi of SPEC §1 to logs in the format of SPEC §10.
 // Ctrl-C stops the fit; the best estimate so far is still reported (interrupted).
+#include <glog/logging.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -273,6 +274,8 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
         progress_shown = true;
       };
     options.stop = &g_stop_requested;
+    // Ceres reports through glog; the report says what matters, so keep stderr quiet.
+    FLAGS_minloglevel = google::GLOG_FATAL;
     IdentificationReport report;
     {
       InterruptGuard guard;

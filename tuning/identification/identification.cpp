@@ -298,19 +298,43 @@ class Identifier {
   // ---- equation error -------------------------------------------------------
   void equation_error() {
     RegressorRows rows;
+    const double h = options_.derivative.half_window_s;
     for (const auto& p : prepared_) {
       const IdentificationLog& log = *p.log;
+      const std::size_t n = log.size();
+      // The polynomial fits assume smooth velocities; across a jump of the held
+      // command udot (or wdot) jumps, and the fit smears it. Rows whose window
+      // holds a command change larger than 2% of that command's range are left
+      // out (unless that would leave too few); slowly varying commands stay in.
+      auto range = [](const std::vector<double>& v) {
+        const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+        return *hi - *lo;
+      };
+      const double tol_u = 0.02 * range(log.u_ref), tol_w = 0.02 * range(log.w_ref);
+      std::vector<char> smooth(n, 1);
+      std::size_t lo = 0, hi = 0;
+      for (std::size_t k = 0; k < n; ++k) {
+        while (log.t[k] - log.t[lo] > h) ++lo;
+        if (hi < k) hi = k;
+        while (hi + 1 < n && log.t[hi + 1] - log.t[k] <= h) ++hi;
+        // Commands held from t_j to t_j+1: those of rows lo-1 .. hi act in the window.
+        const std::size_t a = lo > 0 ? lo - 1 : 0;
+        for (std::size_t j = a; j < hi && smooth[k]; ++j)
+          if (std::abs(log.u_ref[j + 1] - log.u_ref[j]) > tol_u ||
+              std::abs(log.w_ref[j + 1] - log.w_ref[j]) > tol_w)
+            smooth[k] = 0;
+      }
+      const std::size_t kept = static_cast<std::size_t>(std::count(smooth.begin(), smooth.end(), 1));
+      if (kept < n / 5) std::fill(smooth.begin(), smooth.end(), 1);
       // The commands are smoothed by the same filter as the velocities, so the
       // two sides of the regression see the same smoothing.
       const SmoothedSignal ur = savitzky_golay(log.t, log.u_ref, options_.derivative);
       const SmoothedSignal wr = savitzky_golay(log.t, log.w_ref, options_.derivative);
-      for (std::size_t k = 0; k < log.size(); ++k) {
-        // Skip samples whose window had to be widened (a gap in the log): their
-        // derivative is not a local one.
-        const double h = options_.derivative.half_window_s;
+      for (std::size_t k = 0; k < n; ++k) {
+        // Skip samples next to a gap in the log: their fit is not a local one.
         const bool left = k > 0 && log.t[k] - log.t[k - 1] <= h;
-        const bool right = k + 1 < log.size() && log.t[k + 1] - log.t[k] <= h;
-        if (!(left && right)) continue;
+        const bool right = k + 1 < n && log.t[k + 1] - log.t[k] <= h;
+        if (!(left && right) || !smooth[k]) continue;
         const double u = p.u_s.value[k], w = p.w_s.value[k];
         rows.ud.push_back(p.u_s.derivative[k]);
         rows.w2.push_back(w * w);
@@ -357,6 +381,20 @@ class Identifier {
     rows_ = std::move(rows);
   }
 
+  // A start the output-error fit can integrate: a channel whose equation-error
+  // estimate is not a stable first-order lag with a time constant in
+  // [1 ms, 100 s] starts from the initial guess instead.
+  void sanitize_start() {
+    for (int c = 0; c < 2; ++c) {
+      const int inertia = c, coupling = c == 0 ? 2 : 4, damping = c == 0 ? 3 : 5;
+      const double tau = phi_[inertia] / phi_[damping];
+      if (phi_[damping] > 0.0 && tau >= 1e-3 && tau <= 100.0 && std::abs(phi_[coupling]) < 10.0)
+        continue;
+      for (int i : {inertia, coupling, damping})
+        if (!options_.fixed[i]) phi_[i] = options_.initial_guess[i];
+    }
+  }
+
   // Builds the equation-error problem at the current weights (for the covariance).
   std::unique_ptr<ceres::Problem> equation_error_problem() {
     auto problem = std::make_unique<ceres::Problem>(problem_options());
@@ -379,8 +417,8 @@ class Identifier {
   // the current estimate (so a stiff robot is integrated as accurately).
   void size_substeps() {
     double h = options_.max_step_s;
-    const double tau_u = phi_[3] > 0.0 ? phi_[0] / phi_[3] : 0.0;
-    const double tau_w = phi_[5] > 0.0 ? phi_[1] / phi_[5] : 0.0;
+    const double tau_u = phi_[3] != 0.0 ? std::abs(phi_[0] / phi_[3]) : 0.0;
+    const double tau_w = phi_[5] != 0.0 ? std::abs(phi_[1] / phi_[5]) : 0.0;
     for (double tau : {tau_u, tau_w})
       if (tau > 0.0) h = std::min(h, tau / 10.0);
     h = std::max(h, 1e-4);
@@ -390,15 +428,18 @@ class Identifier {
     }
   }
 
-  void multiple_shooting() {
-    if (stopped()) return;
+  // The multiple-shooting problem; segment states start from the smoothed
+  // measurements the first time and keep their values across rebuilds.
+  std::unique_ptr<ceres::Problem> multiple_shooting_problem() {
     size_substeps();
-    Weights wt{1.0 / noise_u_, 1.0 / noise_w_};
-    ceres::Problem problem(problem_options());
+    const Weights wt{1.0 / noise_u_, 1.0 / noise_w_};
+    auto problem_ptr = std::make_unique<ceres::Problem>(problem_options());
+    ceres::Problem& problem = *problem_ptr;
     add_phi_blocks(problem);
     struct Seg { const PreparedLog* p; std::size_t a, b; double* s; };
     std::vector<Seg> segs;
-    segment_states_.clear();
+    const bool fresh = segment_states_.empty();
+    std::size_t count = 0;
     for (const auto& p : prepared_) {
       const auto& t = p.log->t;
       const std::size_t n = t.size();
@@ -410,8 +451,9 @@ class Identifier {
       for (std::size_t j = 0; j < starts.size(); ++j) {
         const std::size_t a = starts[j];
         const std::size_t b = j + 1 < starts.size() ? starts[j + 1] : n - 1;
-        segment_states_.push_back({p.u_s.value[a], p.w_s.value[a]});
+        if (fresh) segment_states_.push_back({p.u_s.value[a], p.w_s.value[a]});
         segs.push_back({&p, a, b, nullptr});
+        ++count;
       }
     }
     for (std::size_t i = 0; i < segs.size(); ++i) segs[i].s = segment_states_[i].data();
@@ -435,14 +477,20 @@ class Identifier {
             nullptr, blocks);
       }
     }
-    solve(problem, "multiple shooting", /*dense=*/false);
-    // The first segment state of each log starts single shooting.
-    initial_states_.clear();
+    first_segment_.clear();
     for (std::size_t i = 0; i < segs.size(); ++i)
-      if (i == 0 || segs[i - 1].p != segs[i].p) initial_states_.push_back(segment_states_[i]);
-    // Noise re-estimated from the model's residuals (single shooting from each
-    // log's first state, as the next stage sees them).
+      if (i == 0 || segs[i - 1].p != segs[i].p) first_segment_.push_back(i);
+    (void)count;
+    return problem_ptr;
+  }
+
+  // After multiple shooting: each log's first segment state starts single
+  // shooting, and the noise is re-estimated from the model's residuals.
+  void finish_multiple_shooting() {
+    initial_states_.clear();
+    for (std::size_t i : first_segment_) initial_states_.push_back(segment_states_[i]);
     reestimate_noise();
+    size_substeps();
   }
 
   void reestimate_noise() {
@@ -456,6 +504,10 @@ class Identifier {
         ew.push_back(sim[k](1) - log.w[k]);
       }
     }
+    auto finite = [](const std::vector<double>& v) {
+      return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+    };
+    if (!finite(eu) || !finite(ew)) return;  // keep the earlier estimates
     noise_u_ = robust_sigma(eu);
     noise_w_ = robust_sigma(ew);
   }
@@ -491,7 +543,10 @@ class Identifier {
   }
 
   void solve(ceres::Problem& problem, const std::string& stage, bool dense) {
-    if (stopped()) return;
+    if (stopped()) {
+      interrupted_ = true;
+      return;
+    }
     ceres::Solver::Options o;
     o.linear_solver_type = dense ? ceres::DENSE_QR : ceres::SPARSE_NORMAL_CHOLESKY;
     o.max_num_iterations = options_.max_iterations;
@@ -552,6 +607,7 @@ class Identifier {
   std::array<bool, 6> held_{};
   std::vector<PreparedLog> prepared_;
   std::vector<std::array<double, 2>> segment_states_, initial_states_;
+  std::vector<std::size_t> first_segment_;
   RegressorRows rows_;
   std::size_t ee_rows_ = 0;
   Weights ee_weights_;
@@ -591,7 +647,13 @@ Information information(ceres::Problem& problem, double* phi, const std::array<b
   eo.apply_loss_function = true;
   ceres::CRSMatrix J;
   double cost = 0.0;
-  problem.Evaluate(eo, &cost, nullptr, nullptr, &J);
+  if (!problem.Evaluate(eo, &cost, nullptr, nullptr, &J) || !std::isfinite(cost))
+    throw RunFailure("identify: the model's simulation is not finite at the estimate phi = [" +
+                     [&] {
+                       std::ostringstream s;
+                       for (int i = 0; i < 6; ++i) s << (i ? ", " : "") << phi[i];
+                       return s.str();
+                     }() + "]");
   info.cost = cost;
   info.residuals = J.num_rows;
   info.parameters = J.num_cols;
@@ -778,8 +840,42 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
   for (const auto& log : logs) report.samples += log.size();
 
   id.equation_error();
+  id.sanitize_start();
   report.equation_error_phi = id.phi();
-  if (options.method == Method::kOutputError) id.multiple_shooting();
+
+  // Holds the parameters the current problem cannot determine at their start
+  // values, one at a time, refitting after each; returns the last information.
+  std::array<bool, 6> constant{};
+  double s2 = 1.0;
+  auto screen = [&](std::unique_ptr<ceres::Problem>& problem, const auto& rebuild,
+                    const std::string& stage, bool dense) {
+    Information info;
+    for (int round = 0; round <= 6; ++round) {
+      for (int i = 0; i < 6; ++i) constant[i] = report.fixed[i] || id.held()[i];
+      info = information(*problem, id.phi_data(), constant);
+      const int dof = info.residuals - info.parameters;
+      s2 = dof > 0 ? 2.0 * info.cost / dof : 1.0;
+      const auto bad = find_unidentifiable(info, id.phi(), s2, options.rank_tolerance);
+      if (!bad) break;
+      id.held()[bad->first] = true;
+      id.phi_data()[bad->first] = options.initial_guess[bad->first];
+      report.reasons.emplace_back(kPhiNames[bad->first], bad->second);
+      problem = rebuild();
+      id.solve(*problem, stage, dense);
+    }
+    return info;
+  };
+
+  if (options.method == Method::kOutputError) {
+    // Multiple shooting, screened: a parameter the data do not determine would
+    // otherwise wander (e.g. phi2 -> 0 with no turning) and make the single-
+    // shooting simulation stiff or divergent.
+    auto rebuild = [&]() { return id.multiple_shooting_problem(); };
+    std::unique_ptr<ceres::Problem> ms = rebuild();
+    id.solve(*ms, "multiple shooting", /*dense=*/false);
+    screen(ms, rebuild, "multiple shooting", false);
+    id.finish_multiple_shooting();
+  }
   id.size_substeps();  // for the final problem (and the equation-error fit quality)
 
   auto build = [&]() {
@@ -793,25 +889,10 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
     throw InputError("identify: no sample has neighbours within the derivative window (" +
                      std::to_string(options.derivative.half_window_s) +
                      " s): the equation-error method needs denser logs");
-
-  // Hold undeterminable parameters at their start values one at a time, refit.
-  std::array<bool, 6> constant{};
-  Information info;
-  double s2 = 1.0;
-  for (int round = 0; round <= 6; ++round) {
-    for (int i = 0; i < 6; ++i) constant[i] = report.fixed[i] || id.held()[i];
-    info = information(*problem, id.phi_data(), constant);
-    const int dof = info.residuals - info.parameters;
-    s2 = dof > 0 ? 2.0 * info.cost / dof : 1.0;
-    const auto bad = find_unidentifiable(info, id.phi(), s2, options.rank_tolerance);
-    if (!bad) break;
-    id.held()[bad->first] = true;
-    id.phi_data()[bad->first] = options.initial_guess[bad->first];
-    report.reasons.emplace_back(kPhiNames[bad->first], bad->second);
-    problem = build();
-    id.solve(*problem, options.method == Method::kOutputError ? "single shooting" : "equation error",
-             true);
-  }
+  const Information info = screen(problem, build,
+                                  options.method == Method::kOutputError ? "single shooting"
+                                                                         : "equation error",
+                                  true);
   for (int i = 0; i < 6; ++i)
     if (id.held()[i]) report.unidentifiable.push_back(kPhiNames[i]);
   report.phi = id.phi();

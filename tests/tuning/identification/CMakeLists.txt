@@ -1,0 +1,10 @@
+# Identification (issue 4): library tests and the identify/excite command line.
+formtune_add_test(identification_test
+  SOURCES identification_test.cpp
+  LIBS formtune::identification)
+formtune_add_test(identification_io_test
+  SOURCES identification_io_test.cpp
+  LIBS formtune::identification)
+formtune_add_test(identification_cli_test
+  SOURCES identification_cli_test.cpp
+  LIBS formtune::identification nlohmann_json::nlohmann_json)

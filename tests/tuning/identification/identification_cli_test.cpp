@@ -1,0 +1,177 @@
+// `formtune excite` and `formtune identify` end to end: exit status, messages,
+// JSON, the identified-robot file, determinism, replay of the MR.CLAM commands.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "io/identified_robot.hpp"
+
+namespace {
+
+using ::testing::HasSubstr;
+
+struct ProgramRun {
+  int status = -1;
+  std::string out, err;
+};
+
+std::string temp(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          ("formtune-ident-cli-" + std::to_string(::getpid()) + "-" + name))
+      .string();
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+ProgramRun run(const std::string& args) {
+  const std::string err_path = temp("stderr.txt");
+  const std::string cmd = std::string(FORMTUNE_PROGRAM) + " " + args + " 2>" + err_path;
+  ProgramRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf;
+  std::size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  r.err = slurp(err_path);
+  std::remove(err_path.c_str());
+  return r;
+}
+
+TEST(ExciteCli, SameSeedSameFileToStdoutOrAFile) {
+  const ProgramRun a = run("excite --phi pioneer3dx --duration 10 --noise-u 0.01 --noise-w 0.01 --seed 4");
+  const ProgramRun b = run("excite --phi pioneer3dx --duration 10 --noise-u 0.01 --noise-w 0.01 --seed 4");
+  const ProgramRun c = run("excite --phi pioneer3dx --duration 10 --noise-u 0.01 --noise-w 0.01 --seed 5");
+  ASSERT_EQ(a.status, 0) << a.err;
+  EXPECT_EQ(a.out, b.out);
+  EXPECT_NE(a.out, c.out);
+  EXPECT_THAT(a.out, HasSubstr("\nt,u_ref,w_ref,u,w\n"));
+  const std::string path = temp("excite.csv");
+  ASSERT_EQ(run("excite --phi pioneer3dx --duration 10 --noise-u 0.01 --noise-w 0.01 --seed 4 --out " + path).status, 0);
+  EXPECT_EQ(slurp(path), a.out);
+  std::remove(path.c_str());
+}
+
+TEST(ExciteCli, RefusesBadPhi) {
+  const ProgramRun r = run("excite --phi 1,2,3");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--phi: expected 6 numbers"));
+  const ProgramRun s = run("excite --phi -1,1,0,1,0,1");
+  EXPECT_EQ(s.status, 2);
+  EXPECT_THAT(s.err, HasSubstr("phi1 and phi2 must be > 0"));
+}
+
+TEST(IdentifyCli, ExciteIdentifyJsonAndRobotFile) {
+  const std::string log = temp("fit.csv"), val = temp("val.csv"), robot = temp("robot.yaml");
+  ASSERT_EQ(run("excite --phi 0.3,0.25,-0.01,0.95,0.02,1.05 --noise-u 0.01 --noise-w 0.01 --seed 9 --out " + log).status, 0);
+  ASSERT_EQ(run("excite --phi 0.3,0.25,-0.01,0.95,0.02,1.05 --signal chirp --duration 60 --noise-u 0.01 --noise-w 0.01 --seed 10 --out " + val).status, 0);
+  const ProgramRun r = run("identify " + log + " --validate " + val + " --json --out " + robot);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const std::array<double, 6> truth = {0.3, 0.25, -0.01, 0.95, 0.02, 1.05};
+  for (int i : {0, 1, 3, 5}) EXPECT_NEAR(j["phi"][i].get<double>(), truth[i], 0.03 * truth[i]);
+  EXPECT_EQ(j["method"], "output-error");
+  EXPECT_EQ(j["samples"], 6001);
+  EXPECT_EQ(j["ci95"].size(), 6u);
+  EXPECT_EQ(j["correlation"][0][0], 1.0);
+  EXPECT_TRUE(j["unidentifiable"].empty());
+  EXPECT_LT(j["fit"]["w_nrmse"].get<double>(), 10.0);
+  EXPECT_LT(j["validation"]["u_nrmse"].get<double>(), 10.0);
+  EXPECT_FALSE(j["interrupted"].get<bool>());
+  const formtune::IdentifiedRobot file = formtune::read_identified_robot(robot);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_EQ(file.phi[i], j["phi"][i].get<double>());
+    EXPECT_EQ(*file.std_error[i], j["std_error"][i].get<double>());
+  }
+  EXPECT_EQ(file.samples, 6001u);
+  EXPECT_EQ(file.files, std::vector<std::string>{log});
+  // The identified robot drives excite.
+  EXPECT_EQ(run("excite --robot " + robot + " --duration 5").status, 0);
+  // Human output.
+  const ProgramRun t = run("identify " + log + " --method equation-error --fix phi3=-0.01");
+  ASSERT_EQ(t.status, 0) << t.err;
+  EXPECT_THAT(t.out, HasSubstr("equation-error"));
+  EXPECT_THAT(t.out, HasSubstr("fixed"));
+  EXPECT_THAT(t.out, HasSubstr("correlation"));
+  for (const auto& p : {log, val, robot}) std::remove(p.c_str());
+}
+
+TEST(IdentifyCli, UnexcitedLogNamesTheUnidentifiableParametersAndPrintsNoNaN) {
+  const std::string log = temp("straight.csv");
+  ASSERT_EQ(run("excite --signal steps --hold 1000 --noise-u 0.01 --noise-w 0.01 --out " + log).status, 0);
+  const ProgramRun r = run("identify " + log + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, ::testing::Not(HasSubstr("NaN")));
+  EXPECT_THAT(r.out, ::testing::Not(HasSubstr("nan")));
+  const auto j = nlohmann::json::parse(r.out);
+  const auto names = j["unidentifiable"].get<std::vector<std::string>>();
+  EXPECT_THAT(names, ::testing::IsSupersetOf({"phi3", "phi5"}));
+  EXPECT_TRUE(j["std_error"][2].is_null());
+  EXPECT_TRUE(j["ci95"][4].is_null());
+  EXPECT_FALSE(j["std_error"][3].is_null());
+  EXPECT_THAT(j["reasons"]["phi3"].get<std::string>(), HasSubstr("turning"));
+  const ProgramRun h = run("identify " + log);
+  EXPECT_THAT(h.out, HasSubstr("unidentifiable"));
+  std::remove(log.c_str());
+}
+
+TEST(IdentifyCli, ReplaysTheMrclamCommandsAndIdentifiesFromThem) {
+  const std::string log = temp("mrclam.csv");
+  const ProgramRun e = run("excite --replay " + std::string(FORMTUNE_SHARED_DIR) +
+                    "/data/mrclam-robot1-commands.csv --duration 200 --noise-u 0.01 --noise-w 0.01 --out " + log);
+  ASSERT_EQ(e.status, 0) << e.err;
+  const ProgramRun r = run("identify " + log + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["phi"][1].get<double>(), 0.2937, 0.03 * 0.2937);
+  EXPECT_NEAR(j["phi"][5].get<double>(), 0.9865, 0.03 * 0.9865);
+  std::remove(log.c_str());
+}
+
+TEST(IdentifyCli, RefusesEveryBadLogCategoryWithExitTwo) {
+  const std::string header = "t,u_ref,w_ref,u,w\n";
+  std::string good;
+  for (int k = 0; k < 12; ++k) good += std::to_string(0.02 * k) + ",0.1,0.2,0.05,0.1\n";
+  struct Case {
+    std::string name, text, expect;
+  };
+  const std::vector<Case> cases = {
+      {"missing.csv", "t,u_ref,u,w\n" + good, "line 1, column 5: missing column 'w_ref'"},
+      {"text.csv", header + "0,0.1,0.2,0.05,0.1\n0.02,0.1,0.2,fast,0.1\n" + good,
+       "line 3, column 4 (u): expected a number, got 'fast'"},
+      {"nan.csv", header + "0,0.1,0.2,0.05,nan\n" + good, "line 2, column 5 (w): expected a finite number"},
+      {"time.csv", header + "1,0.1,0.2,0.05,0.1\n" + good, "line 3, column 1 (t): time must be strictly increasing"},
+      {"few.csv", header + "0,0,0,0,0\n1,0,0,0,0\n", "line 4, column 1: too few samples: 2 rows, need at least 10"},
+  };
+  for (const auto& c : cases) {
+    const std::string path = temp(c.name);
+    std::ofstream(path) << c.text;
+    const ProgramRun r = run("identify " + path);
+    EXPECT_EQ(r.status, 2) << c.name;
+    EXPECT_THAT(r.err, HasSubstr(path + ": " + c.expect)) << c.name;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    // A bad validation log is refused the same way.
+    const ProgramRun v = run("identify " + path + " --validate " + path);
+    EXPECT_EQ(v.status, 2);
+    std::remove(path.c_str());
+  }
+  const ProgramRun none = run("identify /nonexistent.csv");
+  EXPECT_EQ(none.status, 2);
+  EXPECT_THAT(none.err, HasSubstr("cannot open"));
+  const ProgramRun fix = run("identify x.csv --fix phi7=1");
+  EXPECT_EQ(fix.status, 2);
+}
+
+}  // namespace
