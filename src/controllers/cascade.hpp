@@ -99,6 +99,17 @@ class CascadeController {
 
  private:
   CascadeConfig config_;
+  /// The outer law on scalar T (double for the sampled mode, a one-direction
+  /// Jet for the continuous mode, which then carries d/dt along the flow):
+  /// q, q~ and y = hdot_c = J^-1 v by the closed-form inverse of the cluster
+  /// Jacobian (see cascade.cpp). z_F's derivative along the flow is q~, which
+  /// this function seeds itself. Returns false if a geometric degeneracy of
+  /// SPEC §2 holds (out_degeneracy says which); q and q~ are filled anyway.
+  template <typename T>
+  bool outer_closed_form(const Vec6T<T>& h, const Vec6& z_F, const Vec6T<T>& q_d,
+                         const Vec6T<T>& qdot_d, Vec6T<T>& q, Vec6T<T>& q_error, Vec6T<T>& y,
+                         FormationDegeneracy& out_degeneracy) const;
+
   Vec6 smc_ratio_;  ///< lambda_iF / lambda_pF
   Vec6 smc_gain_;   ///< delta_c / lambda_pF
   Vec2 smcv_ratio_;  ///< lambda_iV / lambda_pV
