@@ -34,12 +34,12 @@ std::vector<ExperimentRun> run_study(const std::vector<std::pair<std::string, Sc
                                      const SimulateOptions& options, int threads) {
   std::vector<ExperimentRun> runs;
   std::vector<Scenario> scenarios;
+  runs.reserve(experiments.size() * kCascadeNames.size());
+  scenarios.reserve(experiments.size() * kCascadeNames.size());
   for (const auto& [name, scenario] : experiments) {
     for (const auto cascade : kCascadeNames) {
-      Scenario s = scenario;
-      s.controller.kind = *parse_cascade_name(cascade);
       runs.push_back({name, std::string(cascade), {}});
-      scenarios.push_back(std::move(s));
+      scenarios.emplace_back(scenario).controller.kind = *parse_cascade_name(cascade);
     }
   }
   // Each run is independent and writes only its own slot: the results do not
