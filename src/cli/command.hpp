@@ -20,6 +20,7 @@ using CommandList = std::vector<Command>;
 // One function per subcommand, each in src/cli/<name>_command.cpp.
 void add_simulate_command(CLI::App& app, CommandList& commands);
 void add_reproduce_command(CLI::App& app, CommandList& commands);
+void add_tune_command(CLI::App& app, CommandList& commands);
 void add_identify_command(CLI::App& app, CommandList& commands);
 void add_excite_command(CLI::App& app, CommandList& commands);
 

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   cli::add_reproduce_command(app, commands);
   cli::add_identify_command(app, commands);
   cli::add_excite_command(app, commands);
+  cli::add_tune_command(app, commands);
   // Further subcommands add themselves here (see cli/command.hpp).
 
   std::string names;

@@ -1,0 +1,169 @@
+// formtune tune TUNING.yaml [--json] [--history FILE] [--threads N] [--max-evaluations N]
+//
+// Tunes the gains of one or more cascades (issue 3, docs/tuning.md). Ctrl-C
+// stops at once and still reports the best gains so far, marked interrupted
+// (exit status 130); a second Ctrl-C kills the program.
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "cli/command.hpp"
+#include "io/tuning_output.hpp"
+#include "io/tuning_yaml.hpp"
+#include "models/errors.hpp"
+#include "tuning/gains/tuner.hpp"
+
+namespace formtune::cli {
+
+namespace {
+
+std::atomic<bool> g_stop_requested{false};
+
+void on_tune_sigint(int) {
+  g_stop_requested.store(true);
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the program
+}
+
+/// The default history file: next to the tuning file, "<stem>.history.csv".
+std::string default_history_path(const std::string& tuning_path) {
+  const std::filesystem::path p(tuning_path);
+  return (p.parent_path() / (p.stem().string() + ".history.csv")).string();
+}
+
+std::string duration_text(double s) {
+  std::ostringstream os;
+  if (s < 60.0)
+    os << static_cast<int>(s + 0.5) << " s";
+  else
+    os << static_cast<int>(s / 60.0) << " min " << static_cast<int>(s) % 60 << " s";
+  return os.str();
+}
+
+/// One progress line on stderr, rewritten in place (only on a terminal).
+class Progress {
+ public:
+  explicit Progress(int n_cascades) : n_cascades_(n_cascades), enabled_(isatty(STDERR_FILENO) != 0) {}
+
+  void update(const tuning::EvaluationRecord& rec) {
+    if (!enabled_) return;
+    const auto now = std::chrono::steady_clock::now();
+    const bool last = rec.index + 1 >= rec.max_evaluations;
+    if (!last && now - last_print_ < std::chrono::milliseconds(200)) return;
+    last_print_ = now;
+    const double per_eval = rec.elapsed_s / (rec.index + 1);
+    const int left_here = std::max(0, rec.max_evaluations - rec.index - 1);
+    const int cascades_after = n_cascades_ - rec.cascade_index - 1;
+    const double left_s = per_eval * (left_here + cascades_after * rec.max_evaluations);
+    std::ostringstream os;
+    os << "\r\033[K" << rec.controller;
+    if (n_cascades_ > 1) os << " (" << rec.cascade_index + 1 << "/" << n_cascades_ << ")";
+    os << "  stage " << rec.stage << " " << rec.algorithm << "  evaluation " << rec.index + 1 << "/"
+       << rec.max_evaluations << "  best ";
+    if (std::isfinite(rec.best_cost)) os << rec.best_cost; else os << "-";
+    os << "  at most " << duration_text(left_s) << " left";
+    std::cerr << os.str() << std::flush;
+    dirty_ = true;
+  }
+  void clear() {
+    if (enabled_ && dirty_) std::cerr << "\r\033[K" << std::flush;
+    dirty_ = false;
+  }
+
+ private:
+  int n_cascades_;
+  bool enabled_;
+  bool dirty_ = false;
+  std::chrono::steady_clock::time_point last_print_{};
+};
+
+}  // namespace
+
+void add_tune_command(CLI::App& app, CommandList& commands) {
+  struct Options {
+    std::string tuning_file;
+    bool json = false;
+    std::string history;
+    int threads = 0;
+    int max_evaluations = 0;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(
+      "tune", "Tune the gains of one cascade, or rank several at their best gains (NLopt)");
+  sub->add_option("TUNING", opt->tuning_file, "tuning file (YAML, see docs/tuning.md)")->required();
+  sub->add_flag("--json", opt->json, "print one JSON object instead of tables");
+  sub->add_option("--history", opt->history,
+                  "history CSV, one row per evaluation (default: TUNING's directory, "
+                  "<stem>.history.csv)");
+  sub->add_option("--threads", opt->threads, "replace optimizer.threads")->check(CLI::PositiveNumber);
+  sub->add_option("--max-evaluations", opt->max_evaluations, "replace optimizer.max_evaluations")
+      ->check(CLI::PositiveNumber);
+
+  commands.push_back({sub, [opt]() -> int {
+    tuning::TuningProblem problem = load_tuning_file(opt->tuning_file);
+    if (opt->threads > 0) problem.optimizer.threads = opt->threads;
+    if (opt->max_evaluations > 0) problem.optimizer.max_evaluations = opt->max_evaluations;
+
+    const std::string history_path =
+        opt->history.empty() ? default_history_path(opt->tuning_file) : opt->history;
+    std::ofstream history_file(history_path);
+    if (!history_file) throw InputError(history_path + ": cannot write the history file");
+    HistoryWriter history(history_file, problem);
+    Progress progress(static_cast<int>(problem.cascades.size()));
+
+    g_stop_requested.store(false);
+    struct sigaction action {};
+    struct sigaction previous {};
+    action.sa_handler = on_tune_sigint;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, &previous);
+
+    tuning::TuneOptions options;
+    options.stop = &g_stop_requested;
+    options.on_evaluation = [&](const tuning::EvaluationRecord& rec) {
+      history.write(rec);
+      progress.update(rec);
+    };
+    std::vector<tuning::TuningResult> results;
+    try {
+      results = tuning::tune(problem, options);
+    } catch (...) {
+      progress.clear();
+      sigaction(SIGINT, &previous, nullptr);
+      throw;
+    }
+    progress.clear();
+    sigaction(SIGINT, &previous, nullptr);
+
+    if (opt->json)
+      std::cout << tuning_json(problem, results, history_path).dump(2) << "\n";
+    else
+      write_tuning_report(std::cout, opt->tuning_file, problem, results, history_path);
+    std::cout.flush();
+
+    bool interrupted = false, failed = false;
+    for (const auto& r : results) {
+      interrupted = interrupted || r.interrupted;
+      failed = failed || (!r.found && !r.variables.empty() && !r.interrupted);
+    }
+    if (interrupted) {
+      std::cerr << "formtune: interrupted; the best gains so far are reported\n";
+      return 130;
+    }
+    if (failed) {
+      std::cerr << "formtune: run failed: every simulation of some cascade failed (see "
+                << history_path << ")\n";
+      return 1;
+    }
+    return 0;
+  }});
+}
+
+}  // namespace formtune::cli

@@ -1,0 +1,258 @@
+#include "io/tuning_output.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "io/result_output.hpp"
+
+namespace formtune {
+
+using tuning::TuningResult;
+
+namespace {
+
+nlohmann::json number_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+std::string cost_text(const tuning::Evaluation& e) {
+  if (e.ok) return format_number(e.cost);
+  return std::string("failed (") + (e.failure ? status_name(*e.failure) : "?") + ")";
+}
+
+/// The tuned value(s) of a gain in the best point: a number (shared) or a list.
+nlohmann::json gain_value_json(const TuningResult& r, const tuning::TunedGain& g) {
+  nlohmann::json list = nlohmann::json::array();
+  for (std::size_t i = 0; i < r.variables.size(); ++i)
+    if (r.variables[i].gain == g.name) list.push_back(r.best_values(static_cast<Eigen::Index>(i)));
+  if (!g.per_component && list.size() == 1) return list[0];
+  return list;
+}
+
+std::string aggregate_name(const tuning::TuningProblem& p) {
+  return p.objective.aggregate == tuning::ScenarioAggregate::kSum ? "sum" : "max";
+}
+
+}  // namespace
+
+std::string round_trip_number(double value) {
+  char buffer[64];
+  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
+  if (ec != std::errc()) return std::to_string(value);
+  return std::string(buffer, end);
+}
+
+std::string gains_yaml_block(const TuningResult& r, int indent) {
+  std::ostringstream os;
+  const std::string pad(static_cast<std::size_t>(indent), ' ');
+  for (const auto& g : r.gains) {
+    os << pad << g.name << ": ";
+    std::vector<double> values;
+    for (std::size_t i = 0; i < r.variables.size(); ++i)
+      if (r.variables[i].gain == g.name) values.push_back(r.best_values(static_cast<Eigen::Index>(i)));
+    if (!g.per_component) {
+      os << round_trip_number(values.at(0));
+    } else {
+      os << "[";
+      for (std::size_t k = 0; k < values.size(); ++k) os << (k ? ", " : "") << round_trip_number(values[k]);
+      os << "]";
+    }
+    os << "\n";
+  }
+  return os.str();
+}
+
+nlohmann::json tuning_json(const tuning::TuningProblem& problem,
+                           const std::vector<TuningResult>& results,
+                           const std::string& history_path) {
+  nlohmann::json out;
+  out["results"] = nlohmann::json::array();
+  for (const TuningResult& r : results) {
+    nlohmann::json j;
+    j["controller"] = r.controller;
+    nlohmann::json gains = nlohmann::json::object();
+    if (r.found)
+      for (const auto& g : r.gains) gains[g.name] = gain_value_json(r, g);
+    j["gains"] = gains;
+    j["cost"] = {{"initial", r.initial.ok ? nlohmann::json(r.initial.cost) : nlohmann::json(nullptr)},
+                 {"final", r.found ? nlohmann::json(r.best.cost) : nlohmann::json(nullptr)}};
+    nlohmann::json ise = nlohmann::json::object(), initial_ise = nlohmann::json::object();
+    for (std::size_t s = 0; s < problem.scenarios.size(); ++s) {
+      if (r.found) ise[problem.scenarios[s].label] = per_variable_json(r.best.scenarios[s].ise);
+      if (r.initial.ok)
+        initial_ise[problem.scenarios[s].label] = per_variable_json(r.initial.scenarios[s].ise);
+    }
+    j["ise"] = ise;
+    j["initial_ise"] = initial_ise;
+    j["evaluations"] = r.evaluations;
+    j["max_evaluations"] = r.max_evaluations;
+    nlohmann::json failed = nlohmann::json::object();
+    for (std::size_t k = 0; k < tuning::kFailureReasons.size(); ++k)
+      failed[status_name(tuning::kFailureReasons[k])] = r.failures[k];
+    j["failed_evaluations"] = failed;
+    j["status"] = r.status();
+    nlohmann::json stages = nlohmann::json::array();
+    for (const auto& st : r.stages)
+      stages.push_back({{"algorithm", st.algorithm},
+                        {"status", st.status},
+                        {"evaluations", st.evaluations},
+                        {"best_cost", number_or_null(st.best_cost)}});
+    j["stages"] = stages;
+    j["seconds"] = r.seconds;
+    j["history"] = history_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(history_path);
+    out["results"].push_back(j);
+  }
+  out["ranking"] = tuning::ranking(results);
+  return out;
+}
+
+void write_tuning_report(std::ostream& out, const std::string& source,
+                         const tuning::TuningProblem& problem,
+                         const std::vector<TuningResult>& results,
+                         const std::string& history_path) {
+  std::size_t label_width = 12;
+  for (const auto& ws : problem.scenarios) label_width = std::max(label_width, ws.label.size() + 2);
+  for (const TuningResult& r : results) {
+    out << "formtune tune " << source << ": " << r.controller << ", " << r.variables.size()
+        << " tuned value" << (r.variables.size() == 1 ? "" : "s");
+    if (!r.variables.empty()) {
+      out << " (";
+      for (std::size_t i = 0; i < r.variables.size(); ++i) out << (i ? ", " : "") << r.variables[i].column;
+      out << ")";
+    }
+    out << ", " << problem.scenarios.size() << " scenario" << (problem.scenarios.size() == 1 ? "" : "s");
+    if (problem.robust)
+      out << " x " << problem.robust->samples << " plant samples ("
+          << (problem.robust->aggregate == tuning::SampleAggregate::kMean ? "mean" : "max") << ")";
+    out << " — " << r.status() << "\n\n";
+
+    // Cost and ISE per scenario, initial and tuned.
+    out << std::left << std::setw(static_cast<int>(label_width)) << "scenario" << std::setw(9) << "gains"
+        << std::right << std::setw(12) << "cost";
+    for (const char* n : kFormationNames) out << std::setw(12) << n;
+    out << "\n";
+    for (std::size_t s = 0; s < problem.scenarios.size(); ++s) {
+      std::string label = problem.scenarios[s].label;
+      if (problem.scenarios[s].weight != 1.0) label += " x" + format_number(problem.scenarios[s].weight);
+      auto row = [&](const std::string& first, const char* which, const tuning::Evaluation& e, bool ok) {
+        out << std::left << std::setw(static_cast<int>(label_width)) << first << std::setw(9) << which
+            << std::right;
+        if (!ok) {
+          out << std::setw(12) << "failed" << "\n";
+          return;
+        }
+        out << std::setw(12) << format_number(e.scenarios[s].cost);
+        for (int k = 0; k < 6; ++k) out << std::setw(12) << format_number(e.scenarios[s].ise(k));
+        out << "\n";
+      };
+      row(label, "initial", r.initial, r.initial.ok);
+      if (!r.variables.empty()) row("", "tuned", r.best, r.found);
+    }
+    out << "\ntotal (" << aggregate_name(problem) << ")  initial " << cost_text(r.initial);
+    if (r.found && !r.variables.empty()) {
+      out << "   tuned " << format_number(r.best.cost);
+      if (r.initial.ok && r.initial.cost > 0.0)
+        out << "   (" << std::showpos << std::fixed << std::setprecision(1)
+            << 100.0 * (r.best.cost / r.initial.cost - 1.0) << "%" << std::noshowpos
+            << std::defaultfloat << std::setprecision(6) << ")";
+    }
+    out << "\n";
+    if (problem.robust) out << "(ISE: mean over the plant samples)\n";
+
+    if (!r.stages.empty()) {
+      out << "\nstage  algorithm        NLopt status        evaluations   best cost\n";
+      for (std::size_t i = 0; i < r.stages.size(); ++i) {
+        const auto& st = r.stages[i];
+        out << std::left << std::setw(7) << i + 1 << std::setw(17) << st.algorithm << std::setw(20)
+            << st.status << std::right << std::setw(11) << st.evaluations << std::setw(12)
+            << (std::isfinite(st.best_cost) ? format_number(st.best_cost) : "-") << "\n";
+      }
+    }
+    out << "\nevaluations     " << r.evaluations << " of " << r.max_evaluations << " in "
+        << std::fixed << std::setprecision(1) << r.seconds << std::defaultfloat
+        << std::setprecision(6) << " s";
+    out << ", failed " << r.failed_evaluations();
+    if (r.failed_evaluations() > 0) {
+      out << " (";
+      bool first = true;
+      for (std::size_t k = 0; k < tuning::kFailureReasons.size(); ++k)
+        if (r.failures[k] > 0) {
+          out << (first ? "" : ", ") << status_name(tuning::kFailureReasons[k]) << " " << r.failures[k];
+          first = false;
+        }
+      out << "; penalty P0 = " << format_number(r.penalty_base) << ")";
+    }
+    out << "\n";
+    if (!history_path.empty()) out << "history         " << history_path << "\n";
+    if (r.found && !r.variables.empty()) {
+      out << "\ntuned gains (paste under controller.gains; the others keep the scenario's values):\n"
+          << "  gains:\n"
+          << gains_yaml_block(r, 4);
+    } else if (!r.variables.empty()) {
+      out << "\nno tuned point succeeded: every simulation failed\n";
+    }
+    out << "\n";
+  }
+
+  if (results.size() > 1) {
+    out << "ranking by tuned cost (" << aggregate_name(problem) << " over the scenarios)\n\n";
+    out << std::left << std::setw(6) << "rank" << std::setw(12) << "controller" << std::right
+        << std::setw(14) << "tuned cost" << std::setw(16) << "initial cost" << std::setw(10)
+        << "change" << "   status\n";
+    int rank = 0;
+    for (const std::string& name : tuning::ranking(results)) {
+      const TuningResult* r = nullptr;
+      for (const auto& x : results)
+        if (x.controller == name) r = &x;
+      ++rank;
+      out << std::left << std::setw(6) << rank << std::setw(12) << name << std::right << std::setw(14)
+          << (r->found ? format_number(r->best.cost) : "failed") << std::setw(16)
+          << (r->initial.ok ? format_number(r->initial.cost) : "failed");
+      std::string change = "-";
+      if (r->found && r->initial.ok && r->initial.cost > 0.0) {
+        std::ostringstream os;
+        os << std::showpos << std::fixed << std::setprecision(1)
+           << 100.0 * (r->best.cost / r->initial.cost - 1.0) << "%";
+        change = os.str();
+      }
+      out << std::setw(10) << change << "   " << r->status() << "\n";
+    }
+    if (results.size() < problem.cascades.size())
+      out << "(interrupted: " << problem.cascades.size() - results.size() << " cascade(s) not tuned)\n";
+  }
+}
+
+HistoryWriter::HistoryWriter(std::ostream& out, const tuning::TuningProblem& problem) : out_(out) {
+  for (const auto& g : problem.tune)
+    for (const auto& c : tuning::value_names(g)) columns_.push_back(c);
+  out_ << "controller,evaluation,stage,algorithm";
+  for (const auto& c : columns_) out_ << "," << c;
+  out_ << ",cost,ok,steps,seconds,failure\n";
+  out_.flush();
+}
+
+void HistoryWriter::write(const tuning::EvaluationRecord& rec) {
+  out_ << rec.controller << "," << rec.index << "," << rec.stage << "," << rec.algorithm;
+  for (const auto& c : columns_) {
+    out_ << ",";
+    if (rec.values.size() == 0 || !rec.variables) continue;
+    for (std::size_t i = 0; i < rec.variables->size(); ++i)
+      if ((*rec.variables)[i].column == c) out_ << round_trip_number(rec.values(static_cast<Eigen::Index>(i)));
+  }
+  const tuning::Evaluation& e = *rec.evaluation;
+  out_ << "," << round_trip_number(e.cost) << "," << (e.ok ? 1 : 0) << "," << e.steps << ","
+       << format_number(e.seconds, 3) << ",";
+  if (!e.ok && e.failure) {
+    // The simulator's message may hold commas: quote it.
+    std::string msg = std::string(status_name(*e.failure)) + ": " + e.failure_message;
+    std::string quoted = "\"";
+    for (char ch : msg) quoted += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+    out_ << quoted << "\"";
+  }
+  out_ << "\n";
+  out_.flush();
+}
+
+}  // namespace formtune

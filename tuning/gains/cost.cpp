@@ -1,0 +1,252 @@
+#include "tuning/gains/cost.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <mutex>
+#include <cmath>
+#include <exception>
+#include <numbers>
+#include <random>
+#include <thread>
+
+#include "models/errors.hpp"
+
+namespace formtune::tuning {
+
+namespace {
+
+/// A uniform in [0, 1) from the raw 64-bit engine output (portable, unlike
+/// std::uniform_real_distribution).
+double uniform(std::mt19937_64& engine) {
+  return static_cast<double>(engine() >> 11) * 0x1.0p-53;
+}
+
+/// A standard normal by Box–Muller from two uniforms (the cosine branch).
+double standard_normal(std::mt19937_64& engine) {
+  const double u1 = uniform(engine);
+  const double u2 = uniform(engine);
+  return std::sqrt(-2.0 * std::log(1.0 - u1)) * std::cos(2.0 * std::numbers::pi * u2);
+}
+
+int resolve_threads(int threads) {
+  if (threads > 0) return threads;
+  const unsigned hw = std::thread::hardware_concurrency();
+  return hw == 0 ? 1 : static_cast<int>(hw);
+}
+
+/// Sets SimulateOptions::max_steps when the simulator has it.
+template <typename Options>
+void set_max_steps(Options& options, long steps) {
+  if constexpr (requires { options.max_steps; }) options.max_steps = steps;
+}
+
+struct JobResult {
+  long steps = 0;
+  SimulationStatus status = SimulationStatus::kOk;
+  std::string message;
+  double failure_time_s = 0.0;
+  double duration_s = 1.0;
+  Metrics metrics;
+};
+
+}  // namespace
+
+std::vector<std::vector<Phi>> draw_plants(const TuningProblem& problem) {
+  const std::size_t n_scenarios = problem.scenarios.size();
+  std::vector<std::vector<Phi>> plants(n_scenarios);
+  if (!problem.robust) {
+    for (std::size_t s = 0; s < n_scenarios; ++s)
+      plants[s].push_back(problem.scenarios[s].scenario.robot.phi);
+    return plants;
+  }
+  const RobustOptions& r = *problem.robust;
+  std::mt19937_64 engine(r.seed);
+  std::vector<Phi> draws;
+  if (r.from) {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(
+        0.5 * (r.from->covariance + r.from->covariance.transpose()));
+    const Eigen::Matrix<double, 6, 6> root =
+        eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+    for (int k = 0; k < r.samples; ++k) {
+      Phi phi;
+      int tries = 0;
+      do {
+        if (++tries > 1000)
+          throw InputError(r.from->source +
+                           ": the covariance is so wide that 1000 draws in a row had phi1 <= 0 "
+                           "or phi2 <= 0");
+        Phi z;
+        for (int i = 0; i < 6; ++i) z(i) = standard_normal(engine);
+        phi = r.from->mean + root * z;
+      } while (!(phi(0) > 0.0 && phi(1) > 0.0));
+      draws.push_back(phi);
+    }
+    for (std::size_t s = 0; s < n_scenarios; ++s) plants[s] = draws;
+  } else {
+    std::vector<Phi> factors;
+    for (int k = 0; k < r.samples; ++k) {
+      Phi f;
+      for (int i = 0; i < 6; ++i) f(i) = 1.0 + r.phi_spread * (2.0 * uniform(engine) - 1.0);
+      factors.push_back(f);
+    }
+    for (std::size_t s = 0; s < n_scenarios; ++s)
+      for (const Phi& f : factors)
+        plants[s].push_back(problem.scenarios[s].scenario.robot.phi.cwiseProduct(f));
+  }
+  return plants;
+}
+
+CostFunction::CostFunction(const TuningProblem& problem, CascadeKind kind)
+    : problem_(problem), kind_(kind), plants_(draw_plants(problem)),
+      threads_(resolve_threads(problem.optimizer.threads)) {
+  for (std::size_t s = 0; s < problem.scenarios.size(); ++s) {
+    Scenario sc = problem.scenarios[s].scenario;
+    sc.controller.kind = kind;
+    scenarios_.push_back(sc);
+    for (std::size_t k = 0; k < plants_[s].size(); ++k)
+      jobs_.push_back({static_cast<int>(s), static_cast<int>(k)});
+  }
+}
+
+Evaluation CostFunction::evaluate(const GainSpace& space, const Eigen::VectorXd& values,
+                                  const std::atomic<bool>* stop) const {
+  std::vector<Gains> gains;
+  for (const Scenario& sc : scenarios_) {
+    Gains g = sc.controller.gains;
+    space.apply(values, g);
+    gains.push_back(g);
+  }
+  return evaluate_gains(gains, stop);
+}
+
+Evaluation CostFunction::evaluate_scenario_gains(const std::atomic<bool>* stop) const {
+  std::vector<Gains> gains;
+  for (const Scenario& sc : scenarios_) gains.push_back(sc.controller.gains);
+  return evaluate_gains(gains, stop);
+}
+
+Evaluation CostFunction::evaluate_gains(const std::vector<Gains>& gains,
+                                        const std::atomic<bool>* stop) const {
+  const int n_jobs = static_cast<int>(jobs_.size());
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<JobResult> results(n_jobs);
+  std::atomic<int> next{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+
+  auto work = [&]() {
+    for (int j = next.fetch_add(1); j < n_jobs; j = next.fetch_add(1)) {
+      try {
+        const Job& job = jobs_[j];
+        Scenario sc = scenarios_[job.scenario];
+        sc.controller.gains = gains[job.scenario];
+        sc.robot.phi = plants_[job.scenario][job.sample];
+        SimulateOptions options;
+        options.stop = stop;
+        // A simulator that can bound the work gets the limit (it is checked
+        // below in any case, so the result does not depend on this).
+        if (step_limit_ > 0) set_max_steps(options, step_limit_ + 1);
+        const SimulationResult r = simulate(sc, options);
+        JobResult& out = results[j];
+        out.steps = r.steps;
+        out.status = r.status;
+        out.message = r.message;
+        out.failure_time_s = r.failure_time_s;
+        out.duration_s = sc.simulation.duration_s;
+        out.metrics = r.metrics;
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        next.store(n_jobs);
+      }
+    }
+  };
+  const int n_threads = std::min(threads_, n_jobs);
+  std::vector<std::thread> workers;
+  for (int t = 1; t < n_threads; ++t) workers.emplace_back(work);
+  work();
+  for (auto& w : workers) w.join();
+  if (error) std::rethrow_exception(error);
+
+  // The reduction, in (scenario, sample) order whatever the thread count.
+  Evaluation e;
+  e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  double lost = 0.0;
+  for (int j = 0; j < n_jobs; ++j) {
+    JobResult& r = results[j];
+    e.steps += r.steps;
+    if (r.status == SimulationStatus::kOk && step_limit_ > 0 && r.steps > step_limit_) {
+      r.status = SimulationStatus::kIntegratorFailure;
+      r.message = "too much work: " + std::to_string(r.steps) + " integrator steps, more than the limit " +
+                  std::to_string(step_limit_) + " (a chattering loop)";
+      r.failure_time_s = r.duration_s;
+    }
+    if (r.status == SimulationStatus::kInterrupted) {
+      e.interrupted = true;
+      continue;
+    }
+    if (r.status == SimulationStatus::kOk) {
+      const double c = problem_.objective.weights.dot(r.metrics.ise) +
+                       problem_.objective.effort * r.metrics.effort;
+      if (std::isfinite(c)) continue;
+      r.status = SimulationStatus::kNonFinite;
+      r.message = "the cost is not finite";
+      r.failure_time_s = r.duration_s;
+    }
+    ++e.failed_simulations;
+    lost += std::clamp(1.0 - r.failure_time_s / r.duration_s, 0.0, 1.0);
+    if (!e.failure) {
+      e.failure = r.status;
+      const Job& job = jobs_[j];
+      e.failure_message = problem_.scenarios[job.scenario].label;
+      if (problem_.robust) e.failure_message += " sample " + std::to_string(job.sample);
+      e.failure_message += ": " + r.message;
+    }
+  }
+  if (e.interrupted) {
+    e.ok = false;
+    e.cost = std::numeric_limits<double>::quiet_NaN();
+    return e;
+  }
+  if (e.failed_simulations > 0) {
+    e.ok = false;
+    e.cost = penalty_base_ * (1.0 + lost / n_jobs);
+    return e;
+  }
+
+  const bool max_over_samples =
+      problem_.robust && problem_.robust->aggregate == SampleAggregate::kMax;
+  const bool max_over_scenarios = problem_.objective.aggregate == ScenarioAggregate::kMax;
+  double total = 0.0;
+  int j = 0;
+  for (std::size_t s = 0; s < scenarios_.size(); ++s) {
+    ScenarioCost sc;
+    const int n_samples = static_cast<int>(plants_[s].size());
+    for (int k = 0; k < n_samples; ++k, ++j) {
+      const Metrics& m = results[j].metrics;
+      const double c = problem_.objective.weights.dot(m.ise) + problem_.objective.effort * m.effort;
+      sc.cost = max_over_samples ? (k == 0 ? c : std::max(sc.cost, c)) : sc.cost + c;
+      sc.ise += m.ise;
+      sc.effort += m.effort;
+    }
+    if (!max_over_samples) sc.cost /= n_samples;
+    sc.ise /= n_samples;
+    sc.effort /= n_samples;
+    const double weighted = problem_.scenarios[s].weight * sc.cost;
+    total = max_over_scenarios ? (s == 0 ? weighted : std::max(total, weighted)) : total + weighted;
+    e.scenarios.push_back(sc);
+  }
+  e.cost = total;
+  if (!std::isfinite(total)) {
+    e.ok = false;
+    e.failure = SimulationStatus::kNonFinite;
+    e.failure_message = "the total cost is not finite";
+    e.failed_simulations = n_jobs;
+    e.cost = penalty_base_ * 2.0;
+    e.scenarios.clear();
+  }
+  return e;
+}
+
+}  // namespace formtune::tuning

@@ -1,0 +1,108 @@
+// The tuning cost of one gain vector (tuning_problem.hpp), evaluated as the
+// scenarios × plant samples simulations, in parallel, reduced in a fixed
+// order so that the result does not depend on the number of threads.
+//
+// Failed simulations (SPEC §5: integrator failure, degenerate formation, a
+// non-finite value — or a finite simulation whose cost is not finite) never
+// stop the tuning: the whole evaluation gets the penalty
+//
+//   P = P0 * (1 + (1/J) * sum over the failed simulations f of (1 - t_f / T_f))
+//
+// where J is the number of simulations per evaluation, t_f the time the run
+// stopped and T_f its duration, so a gain vector that fails later costs less
+// and the optimizer is pointed back toward the stable region. P0 is set by the
+// tuner: 1000 × max(the cost of the starting gains, 1e-12), or 1e6 if the
+// starting gains fail too. A penalized evaluation is never reported as best.
+#pragma once
+
+#include <Eigen/Core>
+#include <atomic>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "simulation/simulator.hpp"
+#include "tuning/gains/gain_space.hpp"
+#include "tuning/gains/tuning_problem.hpp"
+
+namespace formtune::tuning {
+
+/// Failure reasons as counted in reports: the SimulationStatus names.
+inline constexpr std::array<SimulationStatus, 3> kFailureReasons = {
+    SimulationStatus::kDegenerateFormation, SimulationStatus::kIntegratorFailure,
+    SimulationStatus::kNonFinite};
+
+/// One scenario's share of an evaluation.
+struct ScenarioCost {
+  /// sum_j w_j ISE_j + effort * E, aggregated over the plant samples
+  /// (mean or max), before the scenario weight.
+  double cost = 0.0;
+  /// ISE per component and effort: the nominal plant's, or with `robust` the
+  /// mean over the samples.
+  Vec6 ise = Vec6::Zero();
+  double effort = 0.0;
+};
+
+struct Evaluation {
+  bool ok = true;             ///< every simulation succeeded with a finite cost
+  bool interrupted = false;   ///< the stop flag was raised: the value means nothing
+  double cost = 0.0;          ///< C(g), or the penalty P when !ok
+  /// The first failing simulation in (scenario, sample) order.
+  std::optional<SimulationStatus> failure;
+  std::string failure_message;  ///< "<scenario> [sample k]: <simulator's message>"
+  int failed_simulations = 0;
+  std::vector<ScenarioCost> scenarios;  ///< empty when !ok
+  long steps = 0;             ///< integrator steps, summed over the simulations
+  double seconds = 0.0;       ///< wall time of the evaluation
+};
+
+/// Plants of the robust samples: plants[s][k] is the phi of sample k of
+/// scenario s. Deterministic from the seed on every platform: uniforms are
+/// (engine() >> 11) * 2^-53 from std::mt19937_64(seed), normals by Box–Muller
+/// (two uniforms each, the cosine branch). With phi_spread, sample k uses
+/// uniforms 6k … 6k+5 and the same factors for every scenario; with `from`,
+/// the draws are mean + V sqrt(Λ) z (eigen-decomposition of the covariance),
+/// redrawn while phi1 <= 0 or phi2 <= 0. Without `robust`: one sample, each
+/// scenario's own phi.
+std::vector<std::vector<Phi>> draw_plants(const TuningProblem& problem);
+
+class CostFunction {
+ public:
+  /// Throws InputError if a `from` distribution keeps giving phi1 or phi2 <= 0.
+  CostFunction(const TuningProblem& problem, CascadeKind kind);
+
+  /// The cost with the tuned values applied to every scenario (each keeps its
+  /// other gains).
+  Evaluation evaluate(const GainSpace& space, const Eigen::VectorXd& values,
+                      const std::atomic<bool>* stop = nullptr) const;
+  /// The cost with each scenario's own gains.
+  Evaluation evaluate_scenario_gains(const std::atomic<bool>* stop = nullptr) const;
+  /// The cost with explicit gains per scenario.
+  Evaluation evaluate_gains(const std::vector<Gains>& gains,
+                            const std::atomic<bool>* stop = nullptr) const;
+
+  void set_penalty_base(double p0) { penalty_base_ = p0; }
+  /// Integrator steps above which a simulation counts as an integrator
+  /// failure ("too much work": a chattering loop); 0 = no limit.
+  void set_step_limit(long steps) { step_limit_ = steps; }
+  long step_limit() const { return step_limit_; }
+  double penalty_base() const { return penalty_base_; }
+  int simulations_per_evaluation() const { return static_cast<int>(jobs_.size()); }
+  const std::vector<std::vector<Phi>>& plants() const { return plants_; }
+
+ private:
+  struct Job {
+    int scenario = 0;
+    int sample = 0;
+  };
+  const TuningProblem& problem_;
+  CascadeKind kind_;
+  std::vector<Scenario> scenarios_;         ///< with the cascade set
+  std::vector<std::vector<Phi>> plants_;
+  std::vector<Job> jobs_;
+  int threads_ = 1;
+  double penalty_base_ = 1e6;
+  long step_limit_ = 0;
+};
+
+}  // namespace formtune::tuning

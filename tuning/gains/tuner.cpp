@@ -1,0 +1,305 @@
+#include "tuning/gains/tuner.hpp"
+
+#include <nlopt.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+
+namespace formtune::tuning {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string strip_prefix(const std::string& name) {
+  return name.rfind("NLOPT_", 0) == 0 ? name.substr(6) : name;
+}
+
+std::string lower_case(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+/// Algorithms that run a local optimizer inside: they get LN_BOBYQA.
+bool needs_local_optimizer(nlopt_algorithm a) {
+  return a == NLOPT_GN_MLSL || a == NLOPT_GN_MLSL_LDS || a == NLOPT_G_MLSL ||
+         a == NLOPT_G_MLSL_LDS || a == NLOPT_AUGLAG || a == NLOPT_AUGLAG_EQ ||
+         a == NLOPT_LN_AUGLAG || a == NLOPT_LN_AUGLAG_EQ;
+}
+
+class Search {
+ public:
+  Search(const TuningProblem& problem, CascadeKind kind, int cascade_index,
+         const TuneOptions& options, TuningResult& result)
+      : problem_(problem), options_(options), result_(result), space_(result.gains),
+        cost_(problem, kind), cascade_index_(cascade_index), start_(Clock::now()) {}
+
+  void run() {
+    const int n = space_.dimension();
+    result_.max_evaluations = problem_.optimizer.max_evaluations > 0
+                                  ? problem_.optimizer.max_evaluations
+                                  : OptimizerOptions::default_max_evaluations(n);
+    // Evaluation 0: the scenarios' own gains.
+    const Gains& first = problem_.scenarios.front().scenario.controller.gains;
+    bool representable = true;
+    for (const auto& ws : problem_.scenarios) {
+      const Gains& g = ws.scenario.controller.gains;
+      representable = representable && space_.represents(g) &&
+                      space_.values_of(g) == space_.values_of(first);
+    }
+    const Eigen::VectorXd v0 = space_.values_of(first);
+    cost_.set_penalty_base(1e6);
+    if (!evaluate_initial(representable ? v0 : Eigen::VectorXd(), "initial")) return finish();
+    if (n == 0) return finish();
+    if (!representable) {
+      if (!evaluate_point(v0, "start", 0)) return finish();
+      // The penalty scale follows the starting point of the search.
+      if (result_.found) cost_.set_penalty_base(1000.0 * std::max(result_.best.cost, 1e-12));
+    }
+
+    const auto& chain = problem_.optimizer.algorithms;
+    for (std::size_t s = 0; s < chain.size(); ++s) {
+      const int remaining = result_.max_evaluations - result_.evaluations;
+      const int stages_left = static_cast<int>(chain.size() - s);
+      const int budget = s + 1 == chain.size() ? remaining : remaining / stages_left;
+      StageReport stage = run_stage(chain[s], static_cast<int>(s) + 1, budget);
+      result_.stages.push_back(stage);
+      if (result_.interrupted) break;
+    }
+    finish();
+  }
+
+ private:
+  /// Evaluates the scenarios' own gains; false if interrupted.
+  bool evaluate_initial(const Eigen::VectorXd& values, const char* label) {
+    Evaluation e = cost_.evaluate_scenario_gains(options_.stop);
+    if (e.interrupted) {
+      result_.interrupted = true;
+      return false;
+    }
+    if (e.ok) cost_.set_penalty_base(1000.0 * std::max(e.cost, 1e-12));
+    result_.initial = e;
+    result_.penalty_base = cost_.penalty_base();
+    if (values.size() > 0) consider(values, e);
+    record(values, e, 0, label);
+    return true;
+  }
+
+  /// Evaluates one point; false if interrupted.
+  bool evaluate_point(const Eigen::VectorXd& values, const char* label, int stage) {
+    const Evaluation e = cost_.evaluate(space_, values, options_.stop);
+    if (e.interrupted) {
+      result_.interrupted = true;
+      return false;
+    }
+    consider(values, e);
+    record(values, e, stage, label);
+    return true;
+  }
+
+  void consider(const Eigen::VectorXd& values, const Evaluation& e) {
+    if (e.ok && (!result_.found || e.cost < result_.best.cost)) {
+      result_.found = true;
+      result_.best = e;
+      result_.best_values = values;
+      best_unit_ = space_.unit_of_values(values);
+    }
+  }
+
+  void record(const Eigen::VectorXd& values, const Evaluation& e, int stage,
+              const std::string& algorithm) {
+    ++result_.evaluations;
+    if (!e.ok && e.failure)
+      for (std::size_t r = 0; r < kFailureReasons.size(); ++r)
+        if (kFailureReasons[r] == *e.failure) ++result_.failures[r];
+    if (!options_.on_evaluation) return;
+    EvaluationRecord rec;
+    rec.controller = result_.controller;
+    rec.cascade_index = cascade_index_;
+    rec.index = result_.evaluations - 1;
+    rec.stage = stage;
+    rec.algorithm = algorithm;
+    rec.variables = &space_.variables();
+    rec.values = values;
+    rec.evaluation = &e;
+    rec.best_cost = result_.found ? result_.best.cost : std::numeric_limits<double>::quiet_NaN();
+    rec.max_evaluations = result_.max_evaluations;
+    rec.elapsed_s = std::chrono::duration<double>(Clock::now() - start_).count();
+    options_.on_evaluation(rec);
+  }
+
+  struct StageContext {
+    Search* search;
+    nlopt_opt opt;
+    int stage;
+    std::string algorithm;
+    int evaluations = 0;
+  };
+
+  static double objective(unsigned n, const double* x, double* /*grad*/, void* data) {
+    auto& c = *static_cast<StageContext*>(data);
+    Search& s = *c.search;
+    if (s.options_.stop && s.options_.stop->load()) {
+      s.result_.interrupted = true;
+      nlopt_force_stop(c.opt);
+      return HUGE_VAL;
+    }
+    // NLopt's local methods evaluate their start point, the best so far: reuse it.
+    if (s.result_.found && std::equal(x, x + n, s.best_unit_.data())) return s.result_.best.cost;
+    const Eigen::VectorXd values = s.space_.values_of_unit(x);
+    const Evaluation e = s.cost_.evaluate(s.space_, values, s.options_.stop);
+    if (e.interrupted) {
+      s.result_.interrupted = true;
+      nlopt_force_stop(c.opt);
+      return HUGE_VAL;
+    }
+    ++c.evaluations;
+    s.consider(values, e);
+    s.record(values, e, c.stage, c.algorithm);
+    return e.cost;
+  }
+
+  StageReport run_stage(const std::string& name, int stage_index, int budget) {
+    StageReport report;
+    report.algorithm = strip_prefix(name);
+    const nlopt_algorithm algorithm = nlopt_algorithm_from_string(report.algorithm.c_str());
+    const unsigned n = static_cast<unsigned>(space_.dimension());
+    if (budget <= 0) {
+      report.status = "maxeval_reached";
+      report.best_cost = result_.found ? result_.best.cost : result_.initial.cost;
+      return report;
+    }
+    nlopt_opt opt = nlopt_create(algorithm, n);
+    if (!opt) throw std::invalid_argument("cannot create NLopt algorithm " + name);
+    nlopt_opt local = nullptr;
+    const std::vector<double> lower(n, 0.0), upper(n, 1.0);
+    nlopt_set_lower_bounds(opt, lower.data());
+    nlopt_set_upper_bounds(opt, upper.data());
+    nlopt_set_maxeval(opt, budget);
+    nlopt_set_xtol_abs1(opt, problem_.optimizer.xtol_abs);
+    nlopt_set_ftol_rel(opt, problem_.optimizer.ftol_rel);
+    nlopt_set_initial_step1(opt, 0.1);
+    if (needs_local_optimizer(algorithm)) {
+      local = nlopt_create(NLOPT_LN_BOBYQA, n);
+      nlopt_set_xtol_abs1(local, problem_.optimizer.xtol_abs);
+      nlopt_set_ftol_rel(local, problem_.optimizer.ftol_rel);
+      nlopt_set_local_optimizer(opt, local);
+    }
+    // Stochastic algorithms (CRS, ISRES, ESCH, MLSL): reproducible runs.
+    nlopt_srand(static_cast<unsigned long>(stage_index));
+    StageContext context{this, opt, stage_index, report.algorithm};
+    nlopt_set_min_objective(opt, &Search::objective, &context);
+
+    std::vector<double> x(n);
+    const Eigen::VectorXd start = result_.found ? best_unit_ : space_.unit_of_values(space_.values_of(
+                                                                  problem_.scenarios.front().scenario.controller.gains));
+    for (unsigned i = 0; i < n; ++i) x[i] = start(i);
+    double f = 0.0;
+    const nlopt_result r = nlopt_optimize(opt, x.data(), &f);
+    if (local) nlopt_destroy(local);
+    nlopt_destroy(opt);
+
+    report.evaluations = context.evaluations;
+    if (result_.interrupted)
+      report.status = "interrupted";
+    else
+      report.status = lower_case(nlopt_result_to_string(r) ? nlopt_result_to_string(r) : "unknown");
+    report.best_cost = result_.found ? result_.best.cost : std::numeric_limits<double>::quiet_NaN();
+    return report;
+  }
+
+  void finish() {
+    result_.seconds = std::chrono::duration<double>(Clock::now() - start_).count();
+    result_.penalty_base = cost_.penalty_base();
+    if (result_.found) {
+      result_.best_gains.clear();
+      for (const auto& ws : problem_.scenarios) {
+        Gains g = ws.scenario.controller.gains;
+        space_.apply(result_.best_values, g);
+        result_.best_gains.push_back(g);
+      }
+    }
+  }
+
+  const TuningProblem& problem_;
+  const TuneOptions& options_;
+  TuningResult& result_;
+  GainSpace space_;
+  CostFunction cost_;
+  int cascade_index_;
+  Clock::time_point start_;
+  Eigen::VectorXd best_unit_;
+};
+
+}  // namespace
+
+int TuningResult::failed_evaluations() const {
+  return std::accumulate(failures.begin(), failures.end(), 0);
+}
+
+std::string TuningResult::status() const {
+  if (interrupted) return "interrupted";
+  if (variables.empty()) return "nothing to tune";
+  if (!found) return "failed";
+  return "ok";
+}
+
+double TuningResult::final_cost() const { return found ? best.cost : initial.cost; }
+
+std::string check_algorithm(const std::string& name) {
+  const std::string bare = strip_prefix(name);
+  const nlopt_algorithm a = nlopt_algorithm_from_string(bare.c_str());
+  if (static_cast<int>(a) < 0 || a >= NLOPT_NUM_ALGORITHMS) return "not an NLopt algorithm";
+  const char* canonical = nlopt_algorithm_to_string(a);
+  if (!canonical || bare != canonical) return "not an NLopt algorithm";
+  if (bare.size() > 1 && bare[1] == 'D')
+    return "a gradient-based algorithm (the simulated cost has no gradient; use an LN_ or GN_ one)";
+  if (a == NLOPT_GD_STOGO || a == NLOPT_GD_STOGO_RAND)
+    return "a gradient-based algorithm (the simulated cost has no gradient; use an LN_ or GN_ one)";
+  return {};
+}
+
+TuningResult tune_cascade(const TuningProblem& problem, CascadeKind kind, int cascade_index,
+                          const TuneOptions& options) {
+  for (const std::string& a : problem.optimizer.algorithms)
+    if (const std::string why = check_algorithm(a); !why.empty())
+      throw std::invalid_argument(a + ": " + why);
+  TuningResult result;
+  result.kind = kind;
+  result.controller = cascade_name(kind);
+  result.gains = gains_used_by(problem, kind);
+  Search search(problem, kind, cascade_index, options, result);
+  result.variables = GainSpace(result.gains).variables();
+  search.run();
+  return result;
+}
+
+std::vector<TuningResult> tune(const TuningProblem& problem, const TuneOptions& options) {
+  std::vector<TuningResult> results;
+  for (std::size_t i = 0; i < problem.cascades.size(); ++i) {
+    results.push_back(tune_cascade(problem, problem.cascades[i], static_cast<int>(i), options));
+    if (results.back().interrupted) break;
+  }
+  return results;
+}
+
+std::vector<std::string> ranking(const std::vector<TuningResult>& results) {
+  std::vector<std::size_t> order(results.size());
+  std::iota(order.begin(), order.end(), 0);
+  auto key = [&](std::size_t i) {
+    const TuningResult& r = results[i];
+    const bool usable = r.found || r.initial.ok;
+    return std::make_pair(usable ? 0 : 1, usable ? r.final_cost() : 0.0);
+  };
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
+  std::vector<std::string> names;
+  for (std::size_t i : order) names.push_back(results[i].controller);
+  return names;
+}
+
+}  // namespace formtune::tuning

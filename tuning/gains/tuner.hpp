@@ -1,0 +1,97 @@
+// The tuner: minimizes the cost of cost.hpp over the GainSpace of each
+// cascade with a chain of derivative-free NLopt algorithms, and returns a
+// summary (like ceres::Solver::Summary) per cascade.
+//
+// Evaluation 0 is the scenarios' own gains (the "initial" cost). If the
+// search space cannot represent them exactly (a shared gain whose components
+// differ, or a value outside the bounds), evaluation 1 is the starting point
+// the search space makes of them (values_of). Each stage of the chain starts
+// from the best point so far. The reported point is the best evaluated one
+// (never an extrapolation), so its cost re-simulates exactly.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "tuning/gains/cost.hpp"
+#include "tuning/gains/gain_space.hpp"
+#include "tuning/gains/tuning_problem.hpp"
+
+namespace formtune::tuning {
+
+/// One NLopt stage of the chain.
+struct StageReport {
+  std::string algorithm;      ///< NLopt name, e.g. "LN_BOBYQA"
+  std::string status;         ///< NLopt result, lower case ("xtol_reached", "maxeval_reached", …)
+                              ///< or "interrupted"
+  int evaluations = 0;        ///< simulations of gain vectors in this stage
+  double best_cost = 0.0;     ///< best cost after the stage
+};
+
+/// What the history file and the progress line see after every evaluation.
+struct EvaluationRecord {
+  std::string controller;
+  int cascade_index = 0;      ///< 0-based position in problem.cascades
+  int index = 0;              ///< 0-based within the cascade
+  int stage = 0;              ///< 0: initial / start point; 1…: the chain's stages
+  std::string algorithm;      ///< "initial", "start" or the stage's NLopt name
+  const std::vector<SearchVariable>* variables = nullptr;
+  Eigen::VectorXd values;     ///< the tuned values (empty if not representable)
+  const Evaluation* evaluation = nullptr;
+  double best_cost = 0.0;     ///< best successful cost so far (NaN if none)
+  int max_evaluations = 0;    ///< the cascade's budget
+  double elapsed_s = 0.0;     ///< since the cascade started
+};
+
+struct TuneOptions {
+  /// Raised (e.g. by a SIGINT handler): the running simulations and NLopt
+  /// stop at once and the best point so far is reported, marked interrupted.
+  const std::atomic<bool>* stop = nullptr;
+  std::function<void(const EvaluationRecord&)> on_evaluation;
+};
+
+struct TuningResult {
+  CascadeKind kind;
+  std::string controller;
+  std::vector<TunedGain> gains;            ///< tuned gains this cascade uses
+  std::vector<SearchVariable> variables;
+  Evaluation initial;                      ///< the scenarios' own gains
+  bool found = false;                      ///< some point of the space succeeded
+  Eigen::VectorXd best_values;             ///< the tuned values (if found)
+  Evaluation best;                         ///< their evaluation (if found)
+  std::vector<Gains> best_gains;           ///< per scenario, the tuned values applied
+  int evaluations = 0;                     ///< gain vectors simulated, initial included
+  int max_evaluations = 0;
+  std::array<int, kFailureReasons.size()> failures{};  ///< failed evaluations by reason
+  std::vector<StageReport> stages;
+  bool interrupted = false;
+  double seconds = 0.0;
+  double penalty_base = 0.0;               ///< P0 of cost.hpp
+
+  int failed_evaluations() const;
+  /// "ok", "interrupted", "failed" (no point succeeded) or "nothing to tune".
+  std::string status() const;
+  /// The tuned cost, or the initial one when nothing was found.
+  double final_cost() const;
+};
+
+/// Throws std::invalid_argument if an algorithm name is not a derivative-free
+/// NLopt algorithm (the loader checks first, with file and key).
+TuningResult tune_cascade(const TuningProblem& problem, CascadeKind kind, int cascade_index,
+                          const TuneOptions& options = {});
+
+/// Every cascade of the problem, in order; stops after an interruption.
+std::vector<TuningResult> tune(const TuningProblem& problem, const TuneOptions& options = {});
+
+/// Controller names by tuned cost, best first (ties keep the problem's
+/// order); cascades where nothing succeeded come last.
+std::vector<std::string> ranking(const std::vector<TuningResult>& results);
+
+/// Whether `name` is an NLopt algorithm that needs no gradient (e.g.
+/// "LN_BOBYQA"; the "NLOPT_" prefix is optional). Empty if so, else why not.
+std::string check_algorithm(const std::string& name);
+
+}  // namespace formtune::tuning

@@ -1,0 +1,86 @@
+#include "tuning/gains/tuning_problem.hpp"
+
+#include <algorithm>
+#include <sstream>
+
+namespace formtune::tuning {
+
+int OptimizerOptions::default_max_evaluations(int n) { return 200 + 100 * n; }
+
+int gain_size(std::string_view name) {
+  for (const auto& info : kGainInfo)
+    if (info.name == name) return info.size;
+  return 0;
+}
+
+std::vector<std::string> value_names(const TunedGain& gain) {
+  const int size = gain_size(gain.name);
+  if (!gain.per_component) return {gain.name};
+  std::vector<std::string> names;
+  for (int k = 0; k < size; ++k)
+    names.push_back(gain.name + "_" + (size == 6 ? kFormationNames[k] : (k == 0 ? "u" : "w")));
+  return names;
+}
+
+std::vector<TunedGain> gains_used_by(const TuningProblem& problem, CascadeKind kind) {
+  std::vector<TunedGain> used;
+  for (const TunedGain& g : problem.tune)
+    if (cascade_uses_gain(kind, g.name)) used.push_back(g);
+  return used;
+}
+
+std::string TuningProblem::validate() const {
+  std::ostringstream os;
+  if (scenarios.empty()) return "scenarios: expected at least one scenario";
+  for (std::size_t s = 0; s < scenarios.size(); ++s) {
+    if (!(scenarios[s].weight > 0.0))
+      return "scenarios[" + std::to_string(s) + "].weight: expected a number > 0";
+    for (CascadeKind kind : cascades) {
+      Scenario copy = scenarios[s].scenario;
+      copy.controller.kind = kind;
+      if (const std::string p = copy.validate(); !p.empty())
+        return "scenarios[" + std::to_string(s) + "]: " + scenarios[s].label + " with " +
+               cascade_name(kind) + ": " + p;
+    }
+  }
+  if (cascades.empty()) return "controller: expected at least one cascade";
+  for (std::size_t i = 0; i < cascades.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (cascades[i] == cascades[j]) return "controller: " + cascade_name(cascades[i]) + " is listed twice";
+  if (tune.empty()) return "tune: expected at least one gain";
+  for (const TunedGain& g : tune) {
+    const std::string path = "tune." + g.name;
+    const int size = gain_size(g.name);
+    if (size == 0) return path + ": not a numeric gain";
+    const Eigen::Index n = g.per_component ? size : 1;
+    if (g.lower.size() != n && g.lower.size() != 1) return path + ".lower: wrong size";
+    if (g.upper.size() != g.lower.size()) return path + ".upper: expected as many values as lower";
+    for (Eigen::Index k = 0; k < g.lower.size(); ++k) {
+      if (!(g.lower(k) > 0.0)) return path + ".lower: expected a number > 0";
+      if (!(g.upper(k) > g.lower(k)) || !std::isfinite(g.upper(k)))
+        return path + ".upper: expected a finite number > lower";
+    }
+    if (std::none_of(cascades.begin(), cascades.end(),
+                     [&](CascadeKind k) { return cascade_uses_gain(k, g.name); }))
+      return path + ": no listed cascade uses this gain";
+  }
+  if ((objective.weights.array() < 0.0).any() || !objective.weights.allFinite())
+    return "objective.weights: expected numbers >= 0";
+  if (!(objective.effort >= 0.0) || !std::isfinite(objective.effort))
+    return "objective.effort: expected a number >= 0";
+  if (objective.weights.sum() == 0.0 && objective.effort == 0.0)
+    return "objective: every weight and the effort are 0, so every gain costs 0";
+  if (robust) {
+    if (robust->samples < 1) return "robust.samples: expected a whole number >= 1";
+    if (!robust->from && !(robust->phi_spread >= 0.0 && robust->phi_spread < 1.0))
+      return "robust.phi_spread: expected a number in [0, 1)";
+    if (robust->from && !(robust->from->mean(0) > 0.0 && robust->from->mean(1) > 0.0))
+      return "robust.from: expected phi1 > 0 and phi2 > 0";
+  }
+  if (optimizer.algorithms.empty()) return "optimizer.algorithm: expected at least one algorithm";
+  if (optimizer.max_evaluations < 0) return "optimizer.max_evaluations: expected a whole number >= 1";
+  if (optimizer.threads < 0) return "optimizer.threads: expected a whole number >= 1";
+  return {};
+}
+
+}  // namespace formtune::tuning
