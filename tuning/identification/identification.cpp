@@ -3,6 +3,7 @@
 #include <ceres/ceres.h>
 
 #include <Eigen/Dense>
+#include <Eigen/Sparse>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -325,11 +326,16 @@ class Identifier {
             smooth[k] = 0;
       }
       const std::size_t kept = static_cast<std::size_t>(std::count(smooth.begin(), smooth.end(), 1));
-      if (kept < n / 5) std::fill(smooth.begin(), smooth.end(), 1);
-      // The commands are smoothed by the same filter as the velocities, so the
-      // two sides of the regression see the same smoothing.
-      const SmoothedSignal ur = savitzky_golay(log.t, log.u_ref, options_.derivative);
-      const SmoothedSignal wr = savitzky_golay(log.t, log.w_ref, options_.derivative);
+      // Where the commands are (nearly) constant over the window they are used
+      // as they are; if too few such rows remain, every row is used and the
+      // commands are smoothed by the same filter as the velocities, so the two
+      // sides of the regression see the same smoothing.
+      SmoothedSignal ur{log.u_ref, {}}, wr{log.w_ref, {}};
+      if (kept < n / 5) {
+        std::fill(smooth.begin(), smooth.end(), 1);
+        ur = savitzky_golay(log.t, log.u_ref, options_.derivative);
+        wr = savitzky_golay(log.t, log.w_ref, options_.derivative);
+      }
       for (std::size_t k = 0; k < n; ++k) {
         // Skip samples next to a gap in the log: their fit is not a local one.
         const bool left = k > 0 && log.t[k] - log.t[k - 1] <= h;
@@ -345,6 +351,23 @@ class Identifier {
         rows.w.push_back(w);
         rows.wr.push_back(wr.value[k]);
       }
+    }
+    // As the start of output error, ~20000 rows are plenty (the estimate is only
+    // a starting point); the equation-error method itself uses every row.
+    if (options_.method == Method::kOutputError && rows.size() > 40000) {
+      const std::size_t stride = rows.size() / 20000;
+      RegressorRows thin;
+      for (std::size_t k = 0; k < rows.size(); k += stride) {
+        thin.ud.push_back(rows.ud[k]);
+        thin.w2.push_back(rows.w2[k]);
+        thin.u.push_back(rows.u[k]);
+        thin.ur.push_back(rows.ur[k]);
+        thin.wd.push_back(rows.wd[k]);
+        thin.uw.push_back(rows.uw[k]);
+        thin.w.push_back(rows.w[k]);
+        thin.wr.push_back(rows.wr[k]);
+      }
+      rows = std::move(thin);
     }
     if (rows.size() < 4) {
       // Too sparse for a local derivative anywhere: keep the start values.
@@ -657,23 +680,41 @@ Information information(ceres::Problem& problem, double* phi, const std::array<b
   info.cost = cost;
   info.residuals = J.num_rows;
   info.parameters = J.num_cols;
+  // J^T J in blocks: A (phi × phi) and B (phi × nuisance) dense, C (nuisance ×
+  // nuisance) sparse — with multiple shooting C is block-banded and large.
   const int n = J.num_cols;
-  Eigen::MatrixXd JtJ = Eigen::MatrixXd::Zero(n, n);
-  for (int r = 0; r < J.num_rows; ++r)
-    for (int i = J.rows[r]; i < J.rows[r + 1]; ++i)
-      for (int j = i; j < J.rows[r + 1]; ++j) {
-        const double v = J.values[i] * J.values[j];
-        JtJ(J.cols[i], J.cols[j]) += v;
-        if (J.cols[i] != J.cols[j]) JtJ(J.cols[j], J.cols[i]) += v;
-      }
   const int m = n - nphi;
-  const Eigen::MatrixXd A = JtJ.topLeftCorner(nphi, nphi);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(nphi, nphi);
+  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(nphi, m);
+  std::vector<Eigen::Triplet<double>> c_entries;
+  for (int r = 0; r < J.num_rows; ++r)
+    for (int i = J.rows[r]; i < J.rows[r + 1]; ++i) {
+      if (J.values[i] == 0.0) continue;  // e.g. the next segment's state in a measurement row
+      for (int j = J.rows[r]; j < J.rows[r + 1]; ++j) {
+        if (J.values[j] == 0.0) continue;
+        const int ci = J.cols[i], cj = J.cols[j];
+        const double v = J.values[i] * J.values[j];
+        if (ci < nphi && cj < nphi)
+          A(ci, cj) += v;
+        else if (ci < nphi)
+          B(ci, cj - nphi) += v;
+        else if (cj >= nphi)
+          c_entries.emplace_back(ci - nphi, cj - nphi, v);
+      }
+    }
   if (m == 0) {
     info.S = A;
   } else {
-    const Eigen::MatrixXd B = JtJ.topRightCorner(nphi, m);
-    const Eigen::MatrixXd C = JtJ.bottomRightCorner(m, m);
-    info.S = A - B * C.completeOrthogonalDecomposition().solve(B.transpose());
+    Eigen::SparseMatrix<double> C(m, m);
+    C.setFromTriplets(c_entries.begin(), c_entries.end());
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(C);
+    Eigen::MatrixXd X;
+    if (ldlt.info() == Eigen::Success) {
+      X = ldlt.solve(Eigen::MatrixXd(B.transpose()));
+    }
+    if (ldlt.info() != Eigen::Success || !X.allFinite())
+      X = Eigen::MatrixXd(C).completeOrthogonalDecomposition().solve(Eigen::MatrixXd(B.transpose()));
+    info.S = A - B * X;
   }
   info.S = 0.5 * (info.S + info.S.transpose());
   return info;

@@ -53,7 +53,16 @@ SmoothedSignal savitzky_golay(const std::vector<double>& t, const std::vector<do
       }
       b(i) = y[a + i];
     }
-    const Eigen::VectorXd c = A.colPivHouseholderQr().solve(b);
+    // Normal equations of the (scaled, small) Vandermonde system; QR only if
+    // they are not positive definite.
+    const Eigen::MatrixXd AtA = A.transpose() * A;
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(AtA);
+    Eigen::VectorXd c;
+    if (ldlt.info() == Eigen::Success && ldlt.isPositive() &&
+        ldlt.vectorD().minCoeff() > 1e-10 * ldlt.vectorD().maxCoeff())
+      c = ldlt.solve(A.transpose() * b);
+    else
+      c = A.colPivHouseholderQr().solve(b);
     out.value[k] = c(0);
     out.derivative[k] = c(1) / scale;
   }
