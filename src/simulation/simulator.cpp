@@ -1,6 +1,5 @@
 #include "simulation/simulator.hpp"
 
-#include <arkode/arkode_erkstep.h>
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -13,6 +12,8 @@
 #include <sstream>
 
 #include "models/errors.hpp"
+#include "simulation/closed_loop.hpp"
+#include "simulation/dormand_prince.hpp"
 
 namespace formtune {
 
@@ -29,9 +30,12 @@ const char* status_name(SimulationStatus status) {
 
 namespace {
 
-constexpr int kRobotStates = 15;           // (x, y, psi, u, w) × 3
-constexpr int kLoopStates = kRobotStates + 12;  // + z_F (6) + z_V (6)
-constexpr int kQuadratures = 19;           // ISE 6, IAE 6, ITAE 6, effort 1
+using detail::ClosedLoop;
+using detail::kLoopStates;
+using detail::kQuadratures;
+using detail::kRobotStates;
+using detail::kSampledStates;
+using detail::unpack_robots;
 constexpr long kMaxStepsPerCall = 200000;  // a bound, so a chattering loop cannot hang
 
 /// RAII owner of one CVODES problem (context, vectors, memory, dense solver).
@@ -133,122 +137,18 @@ class Cvodes {
 };
 
 
-/// RAII owner of one ARKODE explicit Runge–Kutta problem, for the sampled
-/// mode: between samples the plant is smooth and not stiff, and a one-step
-/// method restarts at no cost, where CVODES restarts at order 1 and took
-/// ~30-60 steps per 0.1 s sample (measured on paper-exp1 pd-smcv, Ts = 0.1:
-/// CVODES BDF 121 ms, Adams 55 ms; Dormand–Prince 5(4) 26 ms, Verner 8(7) 49 ms).
-/// The metric integrals are extra states under the same error control.
-class ExplicitRk {
- public:
-  ExplicitRk(int n_states, ARKRhsFn f, void* user, double rtol, double atol) {
-    if (SUNContext_Create(nullptr, &ctx_) < 0) throw std::runtime_error("SUNContext_Create failed");
-    y_ = N_VNew_Serial(n_states, ctx_);
-    if (!y_) throw std::runtime_error("ARKODE: out of memory");
-    N_VConst(0.0, y_);
-    mem_ = ERKStepCreate(f, 0.0, y_, ctx_);
-    if (!mem_) throw std::runtime_error("ERKStepCreate failed");
-    check(ERKStepSStolerances(mem_, rtol, atol), "ERKStepSStolerances");
-
-    check(ERKStepSetTableNum(mem_, ARKODE_DORMAND_PRINCE_7_4_5), "ERKStepSetTableNum");
-    check(ERKStepSetUserData(mem_, user), "ERKStepSetUserData");
-    check(ERKStepSetMaxNumSteps(mem_, kMaxStepsPerCall), "ERKStepSetMaxNumSteps");
-    check(ERKStepSetErrHandlerFn(mem_, &ExplicitRk::silence, this), "ERKStepSetErrHandlerFn");
-  }
-  ~ExplicitRk() {
-    if (mem_) ERKStepFree(&mem_);
-    if (y_) N_VDestroy(y_);
-    if (ctx_) SUNContext_Free(&ctx_);
-  }
-  ExplicitRk(const ExplicitRk&) = delete;
-  ExplicitRk& operator=(const ExplicitRk&) = delete;
-
-  /// Restart at t from the current y (the held command jumped). The first
-  /// step is the one the controller planned next, which the error test then
-  /// corrects (measured: cheaper than ARKODE's initial-step estimate).
-  void restart(double t) {
-    double h_last = 0.0;
-    ERKStepGetCurrentStep(mem_, &h_last);  // the next step it planned, not the truncated last one
-    if (h_last > 0.0) ERKStepSetInitStep(mem_, h_last);
-    check(ERKStepReset(mem_, t, y_), "ERKStepReset");
-    ++restarts_;
-  }
-  int advance(double t_stop, double& t_reached) {
-    check(ERKStepSetStopTime(mem_, t_stop), "ERKStepSetStopTime");
-    return ERKStepEvolve(mem_, t_stop, y_, &t_reached, ARK_NORMAL);
-  }
-  double* y() { return N_VGetArrayPointer(y_); }
-  double current_time() const {
-    sunrealtype t = 0.0;
-    ERKStepGetCurrentTime(mem_, &t);
-    return t;
-  }
-  const std::string& last_error() const { return last_error_; }
-  long steps() const {
-    long n = 0;
-    ERKStepGetNumSteps(mem_, &n);
-
-    return n;
-  }
-  long rhs_evaluations() const {
-    long n = 0;
-    ERKStepGetNumRhsEvals(mem_, &n);
-    return n;
-  }
-  long restarts() const { return restarts_; }
-  static std::string flag_name(int flag) {
-    char* name = ERKStepGetReturnFlagName(flag);
-    std::string s = name ? name : "?";
-    std::free(name);
-    return s;
-  }
-
- private:
-  static void check(int flag, const char* what) {
-    if (flag < 0) throw std::runtime_error(std::string("ARKODE setup failed in ") + what);
-  }
-  static void silence(int, const char*, const char* function, char* msg, void* self) {
-    static_cast<ExplicitRk*>(self)->last_error_ = std::string(function) + ": " + msg;
-  }
-  SUNContext ctx_ = nullptr;
-  N_Vector y_ = nullptr;
-  void* mem_ = nullptr;
-  std::string last_error_;
-  long restarts_ = 0;
-};
-
-FormationState unpack_robots(const double* y) {
-  FormationState x;
-  for (int i = 0; i < 3; ++i) {
-    const double* r = y + 5 * i;
-    x.h(2 * i) = r[0];
-    x.h(2 * i + 1) = r[1];
-    x.psi(i) = r[2];
-    x.U(2 * i) = r[3];
-    x.U(2 * i + 1) = r[4];
-  }
-  return x;
+/// CVODES adapters onto the array right-hand sides of ClosedLoop.
+int cvodes_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
+  return static_cast<ClosedLoop*>(user)->continuous_rhs(t, N_VGetArrayPointer(y),
+                                                        N_VGetArrayPointer(ydot))
+             ? 0
+             : -1;
 }
-
-/// Writes the plant derivative of the three robots under the commands U_ref.
-void plant_derivative(const Phi& phi, double a_m, const double* y, const Vec6& U_ref,
-                      double* ydot) {
-  for (int i = 0; i < 3; ++i) {
-    const Eigen::Map<const RobotState> s(y + 5 * i);
-    const RobotState d =
-        robot_derivative<double>(phi, a_m, RobotState(s), U_ref(2 * i), U_ref(2 * i + 1));
-    for (int k = 0; k < 5; ++k) ydot[5 * i + k] = d(k);
-  }
-}
-
-/// The metric integrands of SPEC §6 at time t.
-void metric_integrands(double t, const Vec6& q_error, const Vec6& U_ref, double* yQdot) {
-  for (int j = 0; j < 6; ++j) {
-    yQdot[j] = q_error(j) * q_error(j);
-    yQdot[6 + j] = std::abs(q_error(j));
-    yQdot[12 + j] = t * std::abs(q_error(j));
-  }
-  yQdot[18] = U_ref.squaredNorm();
+int cvodes_quad(sunrealtype t, N_Vector y, N_Vector yQdot, void* user) {
+  return static_cast<ClosedLoop*>(user)->quadrature_rhs(t, N_VGetArrayPointer(y),
+                                                        N_VGetArrayPointer(yQdot))
+             ? 0
+             : -1;
 }
 
 std::string time_prefix(double t) {
@@ -257,92 +157,6 @@ std::string time_prefix(double t) {
   os << "t = " << t << " s: ";
   return os.str();
 }
-
-/// The closed loop of one scenario; owns the controller and the plant's
-/// current parameters, and records the first failure the right-hand sides see.
-class ClosedLoop {
- public:
-  explicit ClosedLoop(const Scenario& s)
-      : scenario_(s), controller_(cascade_config(s)), phi_plant_(s.robot.phi) {}
-
-  // --- continuous mode: the whole cascade is one ODE -----------------------
-  static int rhs_continuous(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
-    auto* self = static_cast<ClosedLoop*>(user);
-    const double* yv = N_VGetArrayPointer(y);
-    double* dv = N_VGetArrayPointer(ydot);
-    ControlOutput& out = self->scratch_;
-    if (!self->control_continuous(t, yv, out)) return -1;
-    plant_derivative(self->phi_plant_, self->scenario_.robot.a_m, yv, out.U_ref, dv);
-    const FormationState x = unpack_robots(yv);
-    for (int j = 0; j < 6; ++j) {
-      dv[kRobotStates + j] = out.q_error(j);                   // zdot_F = q~
-      dv[kRobotStates + 6 + j] = out.U_c(j) - x.U(j);          // zdot_V = U_c - U_r
-    }
-    return self->finite_or_fail(t, dv, kLoopStates, "state derivative") ? 0 : -1;
-  }
-  static int quad_continuous(sunrealtype t, N_Vector y, N_Vector yQdot, void* user) {
-    auto* self = static_cast<ClosedLoop*>(user);
-    const double* yv = N_VGetArrayPointer(y);
-    double* qv = N_VGetArrayPointer(yQdot);
-    ControlOutput& out = self->scratch_;
-    if (!self->control_continuous(t, yv, out)) return -1;
-    metric_integrands(t, out.q_error, out.U_ref, qv);
-    return self->finite_or_fail(t, qv, kQuadratures, "metric integrand") ? 0 : -1;
-  }
-
-  // --- sampled mode: plant under a held command, metrics as extra states ---
-  static int rhs_sampled(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
-    auto* self = static_cast<ClosedLoop*>(user);
-    const double* yv = N_VGetArrayPointer(y);
-    double* dv = N_VGetArrayPointer(ydot);
-    plant_derivative(self->phi_plant_, self->scenario_.robot.a_m, yv, self->held_U_ref_, dv);
-    const FormationState x = unpack_robots(yv);
-    const ReferenceSample ref = evaluate_reference(self->scenario_.reference, t);
-    Vec6 q_error = ref.q_d - formation_q<double>(x.h);
-    q_error(kTheta) = wrap_angle(q_error(kTheta));
-    metric_integrands(t, q_error, self->held_U_ref_, dv + kRobotStates);
-    return self->finite_or_fail(t, dv, kRobotStates + kQuadratures, "state derivative") ? 0 : -1;
-  }
-
-  bool control_continuous(double t, const double* y, ControlOutput& out) {
-    const FormationState x = unpack_robots(y);
-    const Eigen::Map<const Vec6> z_F(y + kRobotStates), z_V(y + kRobotStates + 6);
-    const ReferenceSample ref = evaluate_reference(scenario_.reference, t);
-    controller_.step_continuous(x, z_F, z_V, ref, out);
-    if (out.degeneracy != FormationDegeneracy::kNone) {
-      fail(SimulationStatus::kDegenerateFormation, t,
-           std::string("degenerate formation: ") + describe(out.degeneracy));
-      return false;
-    }
-    return true;
-  }
-
-  bool finite_or_fail(double t, const double* v, int n, const char* what) {
-    for (int k = 0; k < n; ++k) {
-      if (!std::isfinite(v[k])) {
-        fail(SimulationStatus::kNonFinite, t, std::string("non-finite ") + what);
-        return false;
-      }
-    }
-    return true;
-  }
-
-  void fail(SimulationStatus status, double t, std::string reason) {
-    if (failure_status_ != SimulationStatus::kOk) return;  // keep the first
-    failure_status_ = status;
-    failure_time_ = t;
-    failure_reason_ = std::move(reason);
-  }
-
-  const Scenario& scenario_;
-  CascadeController controller_;
-  Phi phi_plant_;
-  Vec6 held_U_ref_ = Vec6::Zero();
-  ControlOutput scratch_;
-  SimulationStatus failure_status_ = SimulationStatus::kOk;
-  double failure_time_ = 0.0;
-  std::string failure_reason_;
-};
 
 /// Fills the result's message from a failed CVODE call.
 void record_cvode_failure(SimulationResult& result, const ClosedLoop& loop, const Cvodes& cv,
@@ -421,7 +235,7 @@ void simulate_continuous(const Scenario& s, const SimulateOptions& opt, Simulati
   // fixed-point iteration takes 45x more steps on paper-exp1).
   Cvodes cv(kLoopStates, CV_BDF);
   load_initial(s, cv.y());
-  cv.init(&ClosedLoop::rhs_continuous, &ClosedLoop::quad_continuous, &loop, s.simulation.rtol,
+  cv.init(&cvodes_rhs, &cvodes_quad, &loop, s.simulation.rtol,
           s.simulation.atol);
 
   const double T = s.simulation.duration_s;
@@ -489,9 +303,15 @@ void simulate_continuous(const Scenario& s, const SimulateOptions& opt, Simulati
 void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationResult& result) {
   ClosedLoop loop(s);
   loop.phi_plant_ = initial_plant_phi(s);
-  ExplicitRk rk(kRobotStates + kQuadratures, &ClosedLoop::rhs_sampled, &loop, s.simulation.rtol,
-                s.simulation.atol);
-  load_initial(s, rk.y());
+  // Between samples the plant is smooth and not stiff under the held command:
+  // an explicit one-step method restarts at no cost (measured on paper-exp1
+  // pd-smcv, Ts = 0.1: CVODES BDF 121 ms, Adams 55 ms, ARKODE ERKStep
+  // Dormand–Prince 26 ms; see dormand_prince.hpp for this one).
+  detail::DormandPrince<kSampledStates> rk(s.simulation.rtol, s.simulation.atol, kMaxStepsPerCall);
+  load_initial(s, rk.y().data());
+  auto rhs = [&loop](double t, const double* y, double* ydot) {
+    return loop.sampled_rhs(t, y, ydot);
+  };
 
   const double T = s.simulation.duration_s;
   const double Ts = *s.simulation.sample_time_s;
@@ -518,7 +338,7 @@ void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationR
     if (stop_requested(opt)) return fail_at(SimulationStatus::kInterrupted, t_k, "interrupted");
 
     // The discrete controller of SPEC §5 at t_k.
-    const FormationState x = unpack_robots(rk.y());
+    const FormationState x = unpack_robots(rk.y().data());
     const ReferenceSample ref = evaluate_reference(s.reference, t_k);
     Vec6 e_k = ref.q_d - formation_q<double>(x.h);
     e_k(kTheta) = wrap_angle(e_k(kTheta));
@@ -534,21 +354,21 @@ void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationR
     if (!out.U_ref.allFinite())
       return fail_at(SimulationStatus::kNonFinite, t_k, "non-finite command");
     loop.held_U_ref_ = out.U_ref;
-    if (opt.record_trace) result.trace.push_back(trace_sample(t_k, rk.y(), out, ref));
+    if (opt.record_trace) result.trace.push_back(trace_sample(t_k, rk.y().data(), out, ref));
 
     // The plant under the held command; split at the disturbance if it falls here.
     double t_from = t_k;
     auto integrate_to = [&](double t_to) -> bool {
-      rk.restart(t_from);  // also loads the initial state into ARKODE at t = 0
-      double t_reached = t_from;
-      const int flag = rk.advance(t_to, t_reached);
-      if (flag < 0) {
+      rk.restart(t_from);
+      const auto status = rk.advance(t_to, rhs);
+      if (status != detail::DormandPrince<kSampledStates>::Status::kOk) {
         if (loop.failure_status_ != SimulationStatus::kOk)
           fail_at(loop.failure_status_, loop.failure_time_, loop.failure_reason_);
         else
-          fail_at(SimulationStatus::kIntegratorFailure, rk.current_time(),
-                  "integrator failure (" + ExplicitRk::flag_name(flag) +
-                      (rk.last_error().empty() ? "" : ": " + rk.last_error()) + ")");
+          fail_at(SimulationStatus::kIntegratorFailure, rk.t(),
+                  status == detail::DormandPrince<kSampledStates>::Status::kTooManySteps
+                      ? "integrator failure (too many steps between samples)"
+                      : "integrator failure (step size too small)");
         return false;
       }
       t_from = t_to;
@@ -569,12 +389,12 @@ void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationR
   finish_stats();
   if (opt.record_trace) {
     // The command is evaluated at t_k only; the last row repeats the held one.
-    const FormationState x = unpack_robots(rk.y());
+    const FormationState x = unpack_robots(rk.y().data());
     const ReferenceSample ref = evaluate_reference(s.reference, T);
     out.q = formation_q<double>(x.h);
-    result.trace.push_back(trace_sample(T, rk.y(), out, ref));
+    result.trace.push_back(trace_sample(T, rk.y().data(), out, ref));
   }
-  fill_final(result, rk.y(), rk.y() + kRobotStates, T);
+  fill_final(result, rk.y().data(), rk.y().data() + kRobotStates, T);
 }
 
 }  // namespace

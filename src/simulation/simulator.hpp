@@ -5,8 +5,9 @@
 // robot), z_F (6), z_V (6) — with the 19 metric integrals as CVODES
 // quadratures (under error control, outside the Newton system).
 // Sampled mode: the controller runs at t_k = k Ts with a zero-order hold and
-// CVODES integrates the 15 plant states and the quadratures between samples,
-// restarting at every t_k.
+// an explicit Dormand–Prince 5(4) integrates the 15 plant states and the 19
+// metric integrals (as states, under the same error control) between
+// samples, restarting at every t_k (simulation/dormand_prince.hpp).
 // The disturbance time is always a restart point (no step across it).
 #pragma once
 
@@ -60,9 +61,9 @@ struct SimulationResult {
   double final_time_s = 0.0;
   Vec6 final_q = Vec6::Zero();
   std::array<RobotState, 3> final_robots{};
-  long steps = 0;              ///< CVODES internal steps, summed over restarts
+  long steps = 0;              ///< integrator steps (CVODES or Dormand–Prince), summed over restarts
   long rhs_evaluations = 0;    ///< right-hand side calls, incl. difference-quotient Jacobians
-  long restarts = 0;           ///< CVODES (re)initializations
+  long restarts = 0;           ///< integrator (re)starts
   std::vector<TraceSample> trace;  ///< filled when SimulateOptions::record_trace
 
   bool ok() const { return status == SimulationStatus::kOk; }

@@ -1,0 +1,172 @@
+// The closed-loop right-hand sides of one scenario (SPEC §5, §6), on plain
+// arrays, shared by the integrators in simulator.cpp and exposed for the
+// no-allocation test and the benchmarks. Internal to formtune_simulation.
+//
+// State layouts:
+//   continuous: y[27] = robots (x, y, psi, u, w) × 3, z_F (6), z_V (6);
+//               the 19 metric integrands are a separate quadrature right-hand side.
+//   sampled:    y[34] = robots (15), then the 19 metric integrals as states
+//               (ISE 6, IAE 6, ITAE 6, effort 1), under the held command.
+#pragma once
+
+#include <cmath>
+#include <string>
+
+#include "simulation/simulator.hpp"
+
+namespace formtune::detail {
+
+inline constexpr int kRobotStates = 15;                   // (x, y, psi, u, w) × 3
+inline constexpr int kLoopStates = kRobotStates + 12;     // + z_F (6) + z_V (6)
+inline constexpr int kQuadratures = 19;                   // ISE 6, IAE 6, ITAE 6, effort 1
+inline constexpr int kSampledStates = kRobotStates + kQuadratures;
+
+inline FormationState unpack_robots(const double* y) {
+  FormationState x;
+  for (int i = 0; i < 3; ++i) {
+    const double* r = y + 5 * i;
+    x.h(2 * i) = r[0];
+    x.h(2 * i + 1) = r[1];
+    x.psi(i) = r[2];
+    x.U(2 * i) = r[3];
+    x.U(2 * i + 1) = r[4];
+  }
+  return x;
+}
+
+/// The plant derivative of the three robots under the commands U_ref
+/// (SPEC §1, the same expressions as robot_derivative).
+inline void plant_derivative(const Phi& phi, double a_m, const double* y, const Vec6& U_ref,
+                             double* ydot) {
+  for (int i = 0; i < 3; ++i) {
+    const double* r = y + 5 * i;
+    double* d = ydot + 5 * i;
+    const double psi = r[2], u = r[3], w = r[4];
+    const double c = std::cos(psi), s = std::sin(psi);
+    d[0] = u * c - a_m * w * s;
+    d[1] = u * s + a_m * w * c;
+    d[2] = w;
+    d[3] = (phi(2) * w * w - phi(3) * u + U_ref(2 * i)) / phi(0);
+    d[4] = (-phi(4) * u * w - phi(5) * w + U_ref(2 * i + 1)) / phi(1);
+  }
+}
+
+/// The metric integrands of SPEC §6 at time t.
+inline void metric_integrands(double t, const Vec6& q_error, const Vec6& U_ref, double* yQdot) {
+  for (int j = 0; j < 6; ++j) {
+    yQdot[j] = q_error(j) * q_error(j);
+    yQdot[6 + j] = std::abs(q_error(j));
+    yQdot[12 + j] = t * std::abs(q_error(j));
+  }
+  yQdot[18] = U_ref.squaredNorm();
+}
+
+/// q~ = q_d - q(h) (theta wrapped to (-pi, pi]) without the reference's
+/// derivatives: what the sampled-mode metrics need between samples. With
+/// theta tangent, theta_d - theta is taken as one atan2 of the angle between
+/// the path tangent (x', y') and r1 - centroid (same value, one atan2 fewer).
+inline Vec6 formation_error(const ReferenceSpec& ref, double t, const Vec6& h) {
+  const PathDerivatives p = centroid_path(ref, t);
+  const double ax = h(2) - h(0), ay = h(3) - h(1);
+  const double bx = h(4) - h(0), by = h(5) - h(1);
+  const double xc = (h(0) + h(2) + h(4)) / 3.0, yc = (h(1) + h(3) + h(5)) / 3.0;
+  const double X = h(0) - xc, Y = h(1) - yc;
+  Vec6 e;
+  e(kD1) = ref.d1_m - std::sqrt(ax * ax + ay * ay);
+  e(kD2) = ref.d2_m - std::sqrt(bx * bx + by * by);
+  e(kBeta) = ref.beta_rad - std::atan2(std::abs(ax * by - ay * bx), ax * bx + ay * by);
+  e(kXc) = p.x[0] - xc;
+  e(kYc) = p.y[0] - yc;
+  if (ref.theta_tangent) {
+    // theta_d = atan2(x', y'), theta = atan2(X, Y), both from +y toward +x:
+    // sin(theta_d - theta) ∝ x' Y - y' X, cos(theta_d - theta) ∝ y' Y + x' X.
+    const double xp = p.x[1], yp = p.y[1];
+    e(kTheta) = std::atan2(xp * Y - yp * X, yp * Y + xp * X);
+  } else {
+    e(kTheta) = wrap_angle(ref.theta_const_rad - std::atan2(X, Y));
+  }
+  return e;
+}
+
+/// The closed loop of one scenario: the controller, the plant's current
+/// parameters and the held command; records the first failure a right-hand
+/// side sees. The right-hand sides allocate nothing (checked in a test).
+class ClosedLoop {
+ public:
+  explicit ClosedLoop(const Scenario& s)
+      : scenario_(s), controller_(cascade_config(s)), phi_plant_(s.robot.phi) {}
+
+  /// Continuous mode: ydot[27] of the whole cascade at (t, y[27]).
+  bool continuous_rhs(double t, const double* y, double* ydot) {
+    ControlOutput& out = scratch_;
+    if (!control_continuous(t, y, out)) return false;
+    plant_derivative(phi_plant_, scenario_.robot.a_m, y, out.U_ref, ydot);
+    for (int j = 0; j < 6; ++j) {
+      ydot[kRobotStates + j] = out.q_error(j);                     // zdot_F = q~
+      ydot[kRobotStates + 6 + j] = out.U_c(j) - y[5 * (j / 2) + 3 + j % 2];  // zdot_V = U_c - U_r
+    }
+    return finite_or_fail(t, ydot, kLoopStates, "state derivative");
+  }
+
+  /// Continuous mode: the 19 metric integrands at (t, y[27]).
+  bool quadrature_rhs(double t, const double* y, double* yQdot) {
+    ControlOutput& out = scratch_;
+    if (!control_continuous(t, y, out)) return false;
+    metric_integrands(t, out.q_error, out.U_ref, yQdot);
+    return finite_or_fail(t, yQdot, kQuadratures, "metric integrand");
+  }
+
+  /// Sampled mode: ydot[34], the plant under held_U_ref_ and the metric integrands.
+  bool sampled_rhs(double t, const double* y, double* ydot) {
+    plant_derivative(phi_plant_, scenario_.robot.a_m, y, held_U_ref_, ydot);
+    Vec6 h;
+    for (int i = 0; i < 3; ++i) {
+      h(2 * i) = y[5 * i];
+      h(2 * i + 1) = y[5 * i + 1];
+    }
+    metric_integrands(t, formation_error(scenario_.reference, t, h), held_U_ref_,
+                      ydot + kRobotStates);
+    return finite_or_fail(t, ydot, kSampledStates, "state derivative");
+  }
+
+  bool control_continuous(double t, const double* y, ControlOutput& out) {
+    const FormationState x = unpack_robots(y);
+    const Eigen::Map<const Vec6> z_F(y + kRobotStates), z_V(y + kRobotStates + 6);
+    const ReferenceSample ref = evaluate_reference(scenario_.reference, t);
+    controller_.step_continuous(x, z_F, z_V, ref, out);
+    if (out.degeneracy != FormationDegeneracy::kNone) {
+      fail(SimulationStatus::kDegenerateFormation, t,
+           std::string("degenerate formation: ") + describe(out.degeneracy));
+      return false;
+    }
+    return true;
+  }
+
+  bool finite_or_fail(double t, const double* v, int n, const char* what) {
+    for (int k = 0; k < n; ++k) {
+      if (!std::isfinite(v[k])) {
+        fail(SimulationStatus::kNonFinite, t, std::string("non-finite ") + what);
+        return false;
+      }
+    }
+    return true;
+  }
+
+  void fail(SimulationStatus status, double t, std::string reason) {
+    if (failure_status_ != SimulationStatus::kOk) return;  // keep the first
+    failure_status_ = status;
+    failure_time_ = t;
+    failure_reason_ = std::move(reason);
+  }
+
+  const Scenario& scenario_;
+  CascadeController controller_;
+  Phi phi_plant_;
+  Vec6 held_U_ref_ = Vec6::Zero();
+  ControlOutput scratch_;
+  SimulationStatus failure_status_ = SimulationStatus::kOk;
+  double failure_time_ = 0.0;
+  std::string failure_reason_;
+};
+
+}  // namespace formtune::detail
