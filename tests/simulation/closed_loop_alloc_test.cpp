@@ -1,0 +1,88 @@
+// The closed-loop right-hand sides allocate no memory (issue 5; STYLE.md §11):
+// every global operator new in this binary is counted while the continuous
+// right-hand side, its quadratures and the sampled right-hand side run for
+// every cascade.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "io/scenario_yaml.hpp"
+#include "simulation/closed_loop.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace formtune {
+namespace {
+
+TEST(ClosedLoopAllocationTest, RightHandSidesAllocateNothing) {
+  for (auto name : kCascadeNames) {
+    Scenario s = load_scenario("paper-exp1", std::string(name));
+    s.robot.saturation = Saturation{0.75, 1.745};
+    detail::ClosedLoop loop(s);
+    double y[detail::kSampledStates] = {};
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 5; ++k) y[5 * i + k] = s.initial[i](k);
+    y[3] = 0.1;
+    y[9] = -0.05;
+    double ydot[detail::kSampledStates], yQdot[detail::kQuadratures];
+    loop.held_U_ref_ << 0.2, 0.1, 0.3, -0.1, 0.1, 0.0;
+    const long before = g_allocations.load();
+    bool ok = true;
+    for (int k = 0; k < 1000; ++k) {
+      const double t = 0.01 * k;
+      ok = loop.continuous_rhs(t, y, ydot) && ok;
+      ok = loop.quadrature_rhs(t, y, yQdot) && ok;
+      ok = loop.sampled_rhs(t, y, ydot) && ok;
+    }
+    EXPECT_EQ(g_allocations.load() - before, 0) << name;
+    EXPECT_TRUE(ok) << name;
+  }
+}
+
+TEST(ClosedLoopTest, BetweenSampleErrorMatchesTheControllers) {
+  // formation_error (one atan2 for theta~) against q_d - q with the wrap.
+  for (PathType path : {PathType::kCircle, PathType::kLemniscate}) {
+    for (bool tangent : {true, false}) {
+      ReferenceSpec ref;
+      ref.type = path;
+      ref.rate_rad_per_s = 0.3;
+      ref.theta_tangent = tangent;
+      ref.theta_const_rad = 2.5;
+      for (int k = 0; k < 200; ++k) {
+        const double t = 0.37 * k;
+        Vec6 h;
+        h << 10.5 + std::sin(t), 1.5, 9.5, 0.0 + std::cos(2 * t), 11.5, -0.5 + 3 * std::sin(t);
+        const ReferenceSample r = evaluate_reference(ref, t);
+        Vec6 expected = r.q_d - formation_q<double>(h);
+        expected(kTheta) = wrap_angle(expected(kTheta));
+        const Vec6 e = detail::formation_error(ref, t, h);
+        for (int j = 0; j < 6; ++j) EXPECT_NEAR(e(j), expected(j), 1e-12) << j << " t " << t;
+      }
+    }
+  }
+}
+
+TEST(ClosedLoopAllocationTest, TheCounterSeesAllocations) {
+  const long before = g_allocations.load();
+  auto* p = new std::vector<double>(10);
+  delete p;
+  EXPECT_GE(g_allocations.load() - before, 2);
+}
+
+}  // namespace
+}  // namespace formtune
