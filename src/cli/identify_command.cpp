@@ -6,6 +6,7 @@
 #include <glog/logging.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -158,8 +159,10 @@ void write_report(std::ostream& out, const IdentificationReport& r) {
     if (r.fixed[i]) {
       out << "   fixed\n";
     } else if (r.std_error[i]) {
+      const bool weak = std::find(r.unidentifiable.begin(), r.unidentifiable.end(),
+                                  kPhiNames[i]) != r.unidentifiable.end();
       out << std::setw(14) << fmt(*r.std_error[i], 3) << "   [" << fmt(r.ci95[i]->first) << ", "
-          << fmt(r.ci95[i]->second) << "]\n";
+          << fmt(r.ci95[i]->second) << "]" << (weak ? "  barely determined" : "") << "\n";
     } else {
       out << "   unidentifiable (held at its start value)\n";
     }

@@ -390,7 +390,8 @@ class Identifier {
                 f, f->residuals()),
             nullptr, phi_ptrs());
       }
-      solve(*problem, "equation error", /*dense=*/true);
+      solve(*problem, pass == 0 ? "equation error (unweighted)" : "equation error (weighted)",
+            /*dense=*/true);
       // Residual scales of the equation errors for the next pass.
       std::vector<double> ru(rows.size()), rw(rows.size());
       for (std::size_t k = 0; k < rows.size(); ++k) {
@@ -731,10 +732,21 @@ const char* excitation_hint(int i) {
   return hints[i];
 }
 
-// Finds one parameter the data cannot determine, if any, with the reason.
+std::string barely_determined(int p, double half) {
+  std::ostringstream why;
+  why.precision(3);
+  why << "the data barely determine " << kPhiNames[p] << " (95% half-width " << half
+      << " exceeds both its estimate and " << kPracticalScale << "): " << excitation_hint(p);
+  return why.str();
+}
+
+// Finds one parameter the data cannot determine, if any, with the reason: one
+// the fit does not depend on, or one of a combination the data cannot see
+// (rank deficiency); with `practical`, also the worst barely determined one.
 std::optional<std::pair<int, std::string>> find_unidentifiable(const Information& info,
                                                                const Phi& phi, double s2,
-                                                               double rank_tolerance) {
+                                                               double rank_tolerance,
+                                                               bool practical) {
   const int n = static_cast<int>(info.index.size());
   if (n == 0) return std::nullopt;
   const Eigen::VectorXd d = info.S.diagonal();
@@ -765,6 +777,7 @@ std::optional<std::pair<int, std::string>> find_unidentifiable(const Information
                       excitation_hint(p);
     return std::make_pair(p, why);
   }
+  if (!practical) return std::nullopt;
   // Practically undetermined: a 95% half-width above both |phi| and kPracticalScale.
   const Eigen::MatrixXd cov = info.S.ldlt().solve(Eigen::MatrixXd::Identity(n, n)) * s2;
   int worst = -1;
@@ -781,11 +794,7 @@ std::optional<std::pair<int, std::string>> find_unidentifiable(const Information
   if (worst >= 0) {
     const int p = info.index[worst];
     const double half = 1.96 * std::sqrt(std::max(cov(worst, worst), 0.0));
-    std::ostringstream why;
-    why.precision(3);
-    why << "the data barely determine " << kPhiNames[p] << " (95% half-width " << half
-        << " exceeds both its estimate and " << kPracticalScale << "): " << excitation_hint(p);
-    return std::make_pair(p, why.str());
+    return std::make_pair(p, barely_determined(p, half));
   }
   return std::nullopt;
 }
@@ -888,17 +897,19 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
   // values, one at a time, refitting after each; returns the last information.
   std::array<bool, 6> constant{};
   double s2 = 1.0;
+  std::array<bool, 6> held_practical{};
   auto screen = [&](std::unique_ptr<ceres::Problem>& problem, const auto& rebuild,
-                    const std::string& stage, bool dense) {
+                    const std::string& stage, bool dense, bool practical) {
     Information info;
     for (int round = 0; round <= 6; ++round) {
       for (int i = 0; i < 6; ++i) constant[i] = report.fixed[i] || id.held()[i];
       info = information(*problem, id.phi_data(), constant);
       const int dof = info.residuals - info.parameters;
       s2 = dof > 0 ? 2.0 * info.cost / dof : 1.0;
-      const auto bad = find_unidentifiable(info, id.phi(), s2, options.rank_tolerance);
+      const auto bad = find_unidentifiable(info, id.phi(), s2, options.rank_tolerance, practical);
       if (!bad) break;
       id.held()[bad->first] = true;
+      held_practical[bad->first] = bad->second.rfind("the data barely", 0) == 0;
       id.phi_data()[bad->first] = options.initial_guess[bad->first];
       report.reasons.emplace_back(kPhiNames[bad->first], bad->second);
       problem = rebuild();
@@ -914,8 +925,18 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
     auto rebuild = [&]() { return id.multiple_shooting_problem(); };
     std::unique_ptr<ceres::Problem> ms = rebuild();
     id.solve(*ms, "multiple shooting", /*dense=*/false);
-    screen(ms, rebuild, "multiple shooting", false);
+    screen(ms, rebuild, "multiple shooting", false, /*practical=*/true);
     id.finish_multiple_shooting();
+    // Barely determined parameters were held only to keep multiple shooting
+    // from wandering; single shooting estimates them again, so that the
+    // intervals of their correlated partners stay honest (marginal, not
+    // conditional on a guess). They are flagged again below if still weak.
+    for (int i = 0; i < 6; ++i)
+      if (held_practical[i]) {
+        id.held()[i] = false;
+        held_practical[i] = false;
+        std::erase_if(report.reasons, [&](const auto& r) { return r.first == kPhiNames[i]; });
+      }
   }
   id.size_substeps();  // for the final problem (and the equation-error fit quality)
 
@@ -933,9 +954,7 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
   const Information info = screen(problem, build,
                                   options.method == Method::kOutputError ? "single shooting"
                                                                          : "equation error",
-                                  true);
-  for (int i = 0; i < 6; ++i)
-    if (id.held()[i]) report.unidentifiable.push_back(kPhiNames[i]);
+                                  true, /*practical=*/false);
   report.phi = id.phi();
   report.residual_variance = s2;
 
@@ -980,6 +999,17 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
     report.std_error[i] = se;
     report.ci95[i] = std::make_pair(report.phi[i] - 1.96 * se, report.phi[i] + 1.96 * se);
   }
+  // Barely determined: estimated, with its (wide) interval, but flagged.
+  for (int i = 0; i < 6; ++i) {
+    if (constant[i] || !report.std_error[i]) continue;
+    const double half = 1.96 * *report.std_error[i];
+    if (half > std::max(std::abs(report.phi[i]), kPracticalScale))
+      report.reasons.emplace_back(kPhiNames[i], barely_determined(i, half));
+  }
+  for (int i = 0; i < 6; ++i)
+    if (id.held()[i] || std::any_of(report.reasons.begin(), report.reasons.end(),
+                                    [&](const auto& r) { return r.first == kPhiNames[i]; }))
+      report.unidentifiable.push_back(kPhiNames[i]);
   for (int i = 0; i < 6; ++i)
     for (int j = 0; j < 6; ++j) {
       if (constant[i] || constant[j]) continue;

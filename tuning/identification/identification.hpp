@@ -30,12 +30,18 @@
 // the robust loss scale is in units of that noise. phi1, phi2 are kept positive
 // by lower bounds.
 //
-// Uncertainty: ceres::Covariance of the free parameters, scaled by the residual
-// variance; standard errors, 95% intervals (±1.96 s.e.) and correlations. A
-// parameter the data cannot determine (a numerically rank-deficient Jacobian, e.g.
-// no turning hides phi3 and phi5, or a 95% half-width larger than both its value
-// and kPracticalScale) is held at its start value, listed in `unidentifiable` with
-// the reason, and has no standard error; the others are refitted and reported.
+// Uncertainty: ceres::Covariance of the free parameters (the initial states
+// marginalized), scaled by the residual variance; standard errors, 95% intervals
+// (±1.96 s.e.) and correlations. Parameters the data cannot determine are
+// listed in `unidentifiable` with the reason, and the rest are still reported:
+// * structurally — the fit does not depend on it, or only a combination with
+//   others is seen (numerically rank-deficient information, e.g. no turning
+//   hides phi3 and phi5): held at its start value (initial_guess), no standard
+//   error, interval or correlation (null in JSON);
+// * practically — its 95% half-width exceeds both |phi_i| and kPracticalScale:
+//   estimated, with its (wide) interval, and flagged. (During multiple shooting
+//   such a parameter is held too, so that it cannot wander off, e.g. phi2 -> 0;
+//   single shooting frees it again so its partners' intervals stay marginal.)
 #pragma once
 
 #include <Eigen/Core>
@@ -143,7 +149,9 @@ struct IdentificationReport {
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
   std::array<std::array<std::optional<double>, 6>, 6> correlation{};
   std::array<bool, 6> fixed{};
-  std::vector<std::string> unidentifiable;      ///< parameter names, in order
+  /// Parameter names, in order: held ones (no std_error) and barely determined
+  /// ones (std_error present, 95% half-width > max(|phi_i|, kPracticalScale)).
+  std::vector<std::string> unidentifiable;
   std::vector<std::pair<std::string, std::string>> reasons;  ///< name → why
   double residual_variance = 0.0;  ///< of the normalized residuals (≈ 1 when the model fits)
   double noise_u = 0.0, noise_w = 0.0;  ///< robust noise estimates [m/s], [rad/s]
