@@ -1,9 +1,10 @@
-// The cost of the control step and of one closed-loop episode (issue 2's
-// speed targets). Fixtures own preallocated state; nothing is allocated in
+// The cost of the control step, the formation model, the closed-loop
+// right-hand sides and one closed-loop episode per cascade (issues 2 and 5). Fixtures own preallocated state; nothing is allocated in
 // the timed loops of the control step.
 #include <benchmark/benchmark.h>
 
 #include "io/scenario_yaml.hpp"
+#include "simulation/closed_loop.hpp"
 #include "simulation/simulator.hpp"
 
 namespace {
@@ -32,6 +33,96 @@ void BM_ControlStepContinuous(benchmark::State& state, const char* cascade) {
   }
 }
 
+/// The sampled-mode control step at t_k: outer law in double, inner law.
+void BM_ControlStepSampled(benchmark::State& state, const char* cascade) {
+  const Scenario s = load_scenario("paper-exp1", std::string(cascade));
+  const CascadeController controller(cascade_config(s));
+  FormationState x;
+  for (int i = 0; i < 3; ++i) {
+    x.h(2 * i) = s.initial[i](0);
+    x.h(2 * i + 1) = s.initial[i](1);
+    x.psi(i) = s.initial[i](2);
+  }
+  x.U << 0.1, 0.02, 0.12, -0.01, 0.09, 0.03;
+  const Vec6 z_F = Vec6::Constant(0.01), z_V = Vec6::Constant(0.02);
+  const ReferenceSample ref = evaluate_reference(s.reference, 3.0);
+  ControlOutput out;
+  out.Udot_c = Vec6::Constant(0.01);
+  for (auto _ : state) {
+    controller.outer_double(x, z_F, ref, out);
+    out.U_ref = controller.inner(out.U_c, out.Udot_c, x.U, z_V);
+    benchmark::DoNotOptimize(out.U_ref.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+/// The formation model of SPEC §2 in double: q = f(h), h = f^-1(q), J = dq/dh.
+Vec6 bench_h() { return (Vec6() << 10.5, 1.5, 9.5, 0.0, 11.5, -0.5).finished(); }
+void BM_FormationForward(benchmark::State& state) {
+  Vec6 h = bench_h();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(h.data());
+    const Vec6 q = formation_q<double>(h);
+    benchmark::DoNotOptimize(q.data());
+  }
+}
+void BM_FormationInverse(benchmark::State& state) {
+  Vec6 q = formation_q<double>(bench_h());
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(q.data());
+    const Vec6 h = formation_inverse<double>(q);
+    benchmark::DoNotOptimize(h.data());
+  }
+}
+void BM_FormationJacobian(benchmark::State& state) {
+  Vec6 h = bench_h();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(h.data());
+    const Mat6 J = formation_jacobian<double>(h);
+    benchmark::DoNotOptimize(J.data());
+  }
+}
+
+/// The closed-loop right-hand sides the integrators call (paper-exp1 state).
+struct RhsFixture {
+  explicit RhsFixture(const char* cascade)
+      : scenario(load_scenario("paper-exp1", std::string(cascade))), loop(scenario) {
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 5; ++k) y[5 * i + k] = scenario.initial[i](k);
+    y[3] = 0.1;
+    y[4] = 0.02;
+    loop.held_U_ref_ << 0.2, 0.1, 0.3, -0.1, 0.1, 0.0;
+  }
+  Scenario scenario;
+  detail::ClosedLoop loop;
+  double y[detail::kSampledStates] = {};
+  double ydot[detail::kSampledStates] = {};
+};
+/// Continuous mode: the whole cascade's ODE (27 states: control step + plant).
+void BM_ClosedLoopRhsContinuous(benchmark::State& state, const char* cascade) {
+  RhsFixture f(cascade);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(f.loop.continuous_rhs(3.0, f.y, f.ydot));
+    benchmark::ClobberMemory();
+  }
+}
+/// Continuous mode: the 19 metric integrands (another control step).
+void BM_ClosedLoopQuadratures(benchmark::State& state) {
+  RhsFixture f("pd-smcv");
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(f.loop.quadrature_rhs(3.0, f.y, f.ydot));
+    benchmark::ClobberMemory();
+  }
+}
+/// Sampled mode between samples: plant under the held command + metric integrands (34).
+void BM_ClosedLoopRhsSampled(benchmark::State& state) {
+  RhsFixture f("pd-smcv");
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(f.loop.sampled_rhs(3.0, f.y, f.ydot));
+    benchmark::ClobberMemory();
+  }
+}
+
 void BM_Episode(benchmark::State& state, const char* preset, const char* cascade, double Ts) {
   Scenario s = load_scenario(preset, std::string(cascade));
   if (Ts > 0) s.simulation.sample_time_s = Ts;
@@ -54,6 +145,35 @@ BENCHMARK_CAPTURE(BM_ControlStepContinuous, smc, "smc");
 BENCHMARK_CAPTURE(BM_ControlStepContinuous, smc_smcv, "smc-smcv");
 BENCHMARK_CAPTURE(BM_ControlStepContinuous, smc_di, "smc-di");
 
-BENCHMARK_CAPTURE(BM_Episode, exp1_pd_smcv_continuous, "paper-exp1", "pd-smcv", 0.0)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Episode, exp1_pd_smcv_sampled_0.1, "paper-exp1", "pd-smcv", 0.1)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Episode, exp2_pd_smcv_continuous, "paper-exp2", "pd-smcv", 0.0)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ControlStepSampled, pd, "pd");
+BENCHMARK_CAPTURE(BM_ControlStepSampled, pd_smcv, "pd-smcv");
+BENCHMARK_CAPTURE(BM_ControlStepSampled, smc_di, "smc-di");
+
+BENCHMARK(BM_FormationForward);
+BENCHMARK(BM_FormationInverse);
+BENCHMARK(BM_FormationJacobian);
+
+BENCHMARK_CAPTURE(BM_ClosedLoopRhsContinuous, pd, "pd");
+BENCHMARK_CAPTURE(BM_ClosedLoopRhsContinuous, pd_smcv, "pd-smcv");
+BENCHMARK_CAPTURE(BM_ClosedLoopRhsContinuous, smc_di, "smc-di");
+BENCHMARK(BM_ClosedLoopQuadratures);
+BENCHMARK(BM_ClosedLoopRhsSampled);
+
+// One episode of each cascade on both presets, continuous (default
+// tolerances) and sampled at Ts = 0.1. The issue's headline is
+// exp1/pd_smcv (continuous < 10 ms, sampled < 5 ms).
+#define FORMTUNE_EPISODES(NAME, CASCADE)                                                         \
+  BENCHMARK_CAPTURE(BM_Episode, exp1/NAME/continuous, "paper-exp1", CASCADE, 0.0)                \
+      ->Unit(benchmark::kMillisecond);                                                           \
+  BENCHMARK_CAPTURE(BM_Episode, exp1/NAME/sampled_0.1, "paper-exp1", CASCADE, 0.1)               \
+      ->Unit(benchmark::kMillisecond);                                                           \
+  BENCHMARK_CAPTURE(BM_Episode, exp2/NAME/continuous, "paper-exp2", CASCADE, 0.0)                \
+      ->Unit(benchmark::kMillisecond);                                                           \
+  BENCHMARK_CAPTURE(BM_Episode, exp2/NAME/sampled_0.1, "paper-exp2", CASCADE, 0.1)               \
+      ->Unit(benchmark::kMillisecond)
+FORMTUNE_EPISODES(pd, "pd");
+FORMTUNE_EPISODES(pd_di, "pd-di");
+FORMTUNE_EPISODES(pd_smcv, "pd-smcv");
+FORMTUNE_EPISODES(smc, "smc");
+FORMTUNE_EPISODES(smc_smcv, "smc-smcv");
+FORMTUNE_EPISODES(smc_di, "smc-di");
