@@ -34,9 +34,10 @@ void identify_bench(benchmark::State& state, Method method, double duration_s, d
   o.method = method;
   double phi1 = 0.0;
   for (auto _ : state) {
+    // identify() has effects the compiler cannot drop (allocation, Ceres), so no
+    // DoNotOptimize is needed (and on a double it clobbered the value with GCC 12).
     const IdentificationReport r = identify({log}, {}, o);
     phi1 = r.phi[0];
-    benchmark::DoNotOptimize(phi1);
   }
   state.counters["samples"] = static_cast<double>(log.size());
   state.counters["phi1_rel_err"] = phi1 / phi_sets::paper()[0] - 1.0;
@@ -47,9 +48,10 @@ void BM_IdentifyOutputError_2min_50Hz(benchmark::State& s) { identify_bench(s, M
 void BM_IdentifyEquationError_10min_100Hz(benchmark::State& s) { identify_bench(s, Method::kEquationError, 600, 100); }
 void BM_IdentifyOutputError_10min_100Hz(benchmark::State& s) { identify_bench(s, Method::kOutputError, 600, 100); }
 
-BENCHMARK(BM_IdentifyEquationError_2min_50Hz)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_IdentifyOutputError_2min_50Hz)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_IdentifyEquationError_10min_100Hz)->Unit(benchmark::kMillisecond);
+// Ceres solves on several threads: wall-clock time is the figure that matters.
+BENCHMARK(BM_IdentifyEquationError_2min_50Hz)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_IdentifyOutputError_2min_50Hz)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_IdentifyEquationError_10min_100Hz)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_IdentifyOutputError_10min_100Hz)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
