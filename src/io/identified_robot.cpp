@@ -141,8 +141,12 @@ IdentifiedRobot read_identified_robot(const std::string& path) {
     if (!src.IsMap()) r.fail("source", "expected a map, got " + describe(src));
     r.only_keys(src, "source", {"files", "method", "samples", "loss"});
     robot.files = r.names(src["files"], "source.files");
-    if (src["method"]) robot.method = src["method"].as<std::string>();
-    if (src["loss"]) robot.loss = src["loss"].as<std::string>();
+    for (const char* key : {"method", "loss"}) {
+      const YAML::Node v = src[key];
+      if (!v) continue;
+      if (!v.IsScalar()) r.fail(std::string("source.") + key, "expected a name, got " + describe(v));
+      (std::string(key) == "method" ? robot.method : robot.loss) = v.Scalar();
+    }
     if (src["samples"]) {
       const double s = r.number(src["samples"], "source.samples");
       if (s < 0 || s != std::floor(s)) r.fail("source.samples", "expected a whole number >= 0");
