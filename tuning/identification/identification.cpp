@@ -405,6 +405,20 @@ class Identifier {
     rows_ = std::move(rows);
   }
 
+  // Whether the last solve converged to a stable robot with time constants in
+  // [1 ms, 100 s], coupling terms below 10 and phi1, phi2 off their bounds.
+  bool plausible() const {
+    if (!last_converged_) return false;
+    for (int c = 0; c < 2; ++c) {
+      const int inertia = c, coupling = c == 0 ? 2 : 4, damping = c == 0 ? 3 : 5;
+      const double tau = phi_[inertia] / phi_[damping];
+      if (!(phi_[damping] > 0.0 && tau >= 1e-3 && tau <= 100.0 && std::abs(phi_[coupling]) < 10.0 &&
+            phi_[inertia] > 1e-3))
+        return false;
+    }
+    return true;
+  }
+
   // A start the output-error fit can integrate: a channel whose equation-error
   // estimate is not a stable first-order lag with a time constant in
   // [1 ms, 100 s] starts from the initial guess instead.
@@ -583,6 +597,7 @@ class Identifier {
     o.callbacks.push_back(&monitor);
     ceres::Solver::Summary summary;
     ceres::Solve(o, &problem, &summary);
+    last_converged_ = summary.termination_type == ceres::CONVERGENCE;
     stages_.push_back({stage, static_cast<int>(summary.iterations.size()) - 1, summary.initial_cost,
                        summary.final_cost,
                        interrupted_ ? std::string("interrupted") : summary.message,
@@ -637,6 +652,7 @@ class Identifier {
   Weights ee_weights_;
   double noise_u_ = 1.0, noise_w_ = 1.0;
   bool interrupted_ = false;
+  bool last_converged_ = false;
   std::vector<SolverStage> stages_;
 };
 
@@ -925,7 +941,9 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
     auto rebuild = [&]() { return id.multiple_shooting_problem(); };
     std::unique_ptr<ceres::Problem> ms = rebuild();
     id.solve(*ms, "multiple shooting", /*dense=*/false);
-    screen(ms, rebuild, "multiple shooting", false, /*practical=*/true);
+    // Cheap test first: a converged fit with stable, plausible time constants
+    // needs no screening here (single shooting screens again anyway).
+    if (!id.plausible()) screen(ms, rebuild, "multiple shooting", false, /*practical=*/true);
     id.finish_multiple_shooting();
     // Barely determined parameters were held only to keep multiple shooting
     // from wandering; single shooting estimates them again, so that the
