@@ -141,7 +141,7 @@ ceres::Jet<double, 1> with_derivative<ceres::Jet<double, 1>>(double value, doubl
 //   phi_a' = T0 - v6,  phi_b' = phi_a' + sgn v3,
 //   a' = (v1/d1) a + phi_a' a_perp,  b' = (v2/d2) b + phi_b' b_perp,
 //   r1' = c' - (a' + b')/3,  r2' = r1' + a',  r3' = r1' + b',
-// with a_perp = (-a_y, a_x). det J = ±1/(9 d1 d2) != 0: the solve cannot fail
+// with a_perp = (-a_y, a_x). |det J| = 1/(d1 d2) != 0: the solve cannot fail
 // where the geometric checks pass (d1, d2, |r1 - c| bounded away from 0), and
 // costs three divisions instead of a 6×6 LU. On a Jet the same code gives the
 // exact time derivative of J^-1 v along the flow.
