@@ -37,12 +37,22 @@ int resolve_threads(int threads) {
 
 /// Sets SimulateOptions::max_steps when the simulator has it.
 template <typename Options>
+constexpr bool kHasMaxSteps = requires(Options o) { o.max_steps; };
+
+template <typename Options>
 void set_max_steps(Options& options, long steps) {
-  if constexpr (requires { options.max_steps; }) options.max_steps = steps;
+  if constexpr (kHasMaxSteps<Options>) options.max_steps = steps;
 }
+
+}  // namespace
+
+bool simulator_bounds_steps() { return kHasMaxSteps<SimulateOptions>; }
+
+namespace {
 
 struct JobResult {
   long steps = 0;
+  double seconds = 0.0;
   SimulationStatus status = SimulationStatus::kOk;
   std::string message;
   double failure_time_s = 0.0;
@@ -128,12 +138,22 @@ Evaluation CostFunction::evaluate_scenario_gains(const std::atomic<bool>* stop) 
 
 Evaluation CostFunction::evaluate_gains(const std::vector<Gains>& gains,
                                         const std::atomic<bool>* stop) const {
+  using Clock = std::chrono::steady_clock;
   const int n_jobs = static_cast<int>(jobs_.size());
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = Clock::now();
   std::vector<JobResult> results(n_jobs);
   std::atomic<int> next{0};
   std::exception_ptr error;
   std::mutex error_mutex;
+  // Each simulation has its own stop flag, raised by the watchdog below when
+  // the caller's flag is raised or the simulation runs past the time limit.
+  std::vector<std::atomic<bool>> job_stop(n_jobs);
+  std::vector<std::atomic<long long>> job_start_ns(n_jobs);
+  for (int j = 0; j < n_jobs; ++j) {
+    job_stop[j].store(false);
+    job_start_ns[j].store(0);
+  }
+  const bool watch = stop != nullptr || time_limit_s_ > 0.0;
 
   auto work = [&]() {
     for (int j = next.fetch_add(1); j < n_jobs; j = next.fetch_add(1)) {
@@ -143,18 +163,35 @@ Evaluation CostFunction::evaluate_gains(const std::vector<Gains>& gains,
         sc.controller.gains = gains[job.scenario];
         sc.robot.phi = plants_[job.scenario][job.sample];
         SimulateOptions options;
-        options.stop = stop;
-        // A simulator that can bound the work gets the limit (it is checked
-        // below in any case, so the result does not depend on this).
+        options.stop = watch ? &job_stop[j] : nullptr;
         if (step_limit_ > 0) set_max_steps(options, step_limit_ + 1);
+        if (watch && !sc.simulation.sample_time_s) {
+          // The simulator checks its stop flag between integrator calls; a
+          // coarse trace makes those calls short (0.01 × duration).
+          options.record_trace = true;
+          options.trace_interval_s = sc.simulation.duration_s / 100.0;
+        }
+        const auto start = Clock::now();
+        job_start_ns[j].store(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                  start.time_since_epoch()).count() | 1);
         const SimulationResult r = simulate(sc, options);
+        job_start_ns[j].store(-1);
         JobResult& out = results[j];
+        out.seconds = std::chrono::duration<double>(Clock::now() - start).count();
         out.steps = r.steps;
         out.status = r.status;
         out.message = r.message;
         out.failure_time_s = r.failure_time_s;
         out.duration_s = sc.simulation.duration_s;
         out.metrics = r.metrics;
+        if (r.status == SimulationStatus::kInterrupted && !(stop && stop->load())) {
+          // Stopped by the time limit: too much work, like the step limit.
+          out.status = SimulationStatus::kIntegratorFailure;
+          out.message = "too much work: stopped after " + std::to_string(out.seconds) +
+                        " s, the time limit for " + std::to_string(step_limit_) +
+                        " integrator steps (a chattering loop)";
+          out.failure_time_s = out.duration_s;
+        }
       } catch (...) {
         std::lock_guard<std::mutex> lock(error_mutex);
         if (!error) error = std::current_exception();
@@ -162,11 +199,31 @@ Evaluation CostFunction::evaluate_gains(const std::vector<Gains>& gains,
       }
     }
   };
+  std::atomic<bool> all_done{false};
+  std::thread watchdog;
+  if (watch)
+    watchdog = std::thread([&]() {
+      const long long limit_ns =
+          time_limit_s_ > 0.0 ? static_cast<long long>(time_limit_s_ * 1e9) : 0;
+      while (!all_done.load()) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        const bool user_stop = stop && stop->load();
+        const long long now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                  Clock::now().time_since_epoch()).count();
+        for (int j = 0; j < n_jobs; ++j) {
+          const long long started = job_start_ns[j].load();
+          if (user_stop || (limit_ns > 0 && started > 0 && now - started > limit_ns))
+            job_stop[j].store(true);
+        }
+      }
+    });
   const int n_threads = std::min(threads_, n_jobs);
   std::vector<std::thread> workers;
   for (int t = 1; t < n_threads; ++t) workers.emplace_back(work);
   work();
   for (auto& w : workers) w.join();
+  all_done.store(true);
+  if (watchdog.joinable()) watchdog.join();
   if (error) std::rethrow_exception(error);
 
   // The reduction, in (scenario, sample) order whatever the thread count.
@@ -176,6 +233,8 @@ Evaluation CostFunction::evaluate_gains(const std::vector<Gains>& gains,
   for (int j = 0; j < n_jobs; ++j) {
     JobResult& r = results[j];
     e.steps += r.steps;
+    e.max_job_steps = std::max(e.max_job_steps, r.steps);
+    e.job_seconds += r.seconds;
     if (r.status == SimulationStatus::kOk && step_limit_ > 0 && r.steps > step_limit_) {
       r.status = SimulationStatus::kIntegratorFailure;
       r.message = "too much work: " + std::to_string(r.steps) + " integrator steps, more than the limit " +

@@ -81,7 +81,22 @@ class Search {
       result_.interrupted = true;
       return false;
     }
-    if (e.ok) cost_.set_penalty_base(1000.0 * std::max(e.cost, 1e-12));
+    if (e.ok) {
+      cost_.set_penalty_base(1000.0 * std::max(e.cost, 1e-12));
+      // Work limits: a simulation needing max_steps_ratio × the integrator
+      // steps of the starting gains is a chattering loop: a failure.
+      const double ratio = problem_.optimizer.max_steps_ratio;
+      if (ratio > 0.0) {
+        const long limit = std::max(OptimizerOptions::kMinStepLimit,
+                                    static_cast<long>(ratio * static_cast<double>(e.max_job_steps)));
+        cost_.set_step_limit(limit);
+        if (!simulator_bounds_steps() && e.steps > 0)
+          cost_.set_time_limit(std::max(0.2, 3.0 * static_cast<double>(limit) * e.job_seconds /
+                                                 static_cast<double>(e.steps)));
+      }
+    }
+    result_.step_limit = cost_.step_limit();
+    result_.time_limit_s = cost_.time_limit();
     result_.initial = e;
     result_.penalty_base = cost_.penalty_base();
     if (values.size() > 0) consider(values, e);

@@ -70,6 +70,8 @@ struct TuningResult {
   bool interrupted = false;
   double seconds = 0.0;
   double penalty_base = 0.0;               ///< P0 of cost.hpp
+  long step_limit = 0;                     ///< integrator steps per simulation (0: none)
+  double time_limit_s = 0.0;               ///< per simulation (0: none)
 
   int failed_evaluations() const;
   /// "ok", "interrupted", "failed" (no point succeeded) or "nothing to tune".

@@ -83,6 +83,11 @@ struct OptimizerOptions {
   /// default, which grows with the number n of tuned values.
   int max_evaluations = 0;
   int threads = 0;              ///< 0: all hardware threads
+  /// A simulation that needs more than max_steps_ratio × the integrator
+  /// steps (at least kMinStepLimit) the starting gains needed is a chattering
+  /// loop and counts as an integrator failure ("too much work"); 0: no limit.
+  double max_steps_ratio = 10.0;
+  static constexpr long kMinStepLimit = 5000;
   double xtol_abs = 1e-6;       ///< on the normalized [0, 1] search variables
   double ftol_rel = 1e-9;
 

@@ -1,0 +1,182 @@
+// `formtune tune` through the program: bad tuning files are refused with
+// their messages (exit 2), and a run's JSON reports gains whose re-simulated
+// cost is the reported one.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "tests/tuning/gains/test_scenarios.hpp"
+
+namespace {
+
+using formtune::testing::short_paper_yaml;
+using formtune::testing::test_dir;
+using formtune::testing::write_file;
+using ::testing::HasSubstr;
+
+struct ProgramRun {
+  int status = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string read(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+ProgramRun run(const std::filesystem::path& dir, const std::string& args) {
+  const std::string cmd = std::string("'") + FORMTUNE_PROGRAM + "' " + args + " > '" +
+                          (dir / "out.txt").string() + "' 2> '" + (dir / "err.txt").string() + "'";
+  const int raw = std::system(cmd.c_str());
+  ProgramRun r;
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  r.out = read(dir / "out.txt");
+  r.err = read(dir / "err.txt");
+  return r;
+}
+
+struct BadFile {
+  const char* name;
+  const char* yaml;
+  const char* message;
+};
+
+class BadTuningFile : public ::testing::TestWithParam<BadFile> {};
+
+TEST_P(BadTuningFile, IsRefusedWithFileKeyAndExpectation) {
+  const BadFile& c = GetParam();
+  const auto dir = test_dir(std::string("bad_") + c.name);
+  write_file(dir / "s.yaml", short_paper_yaml(2.0, "pd-smcv"));
+  write_file(dir / "t.yaml", c.yaml);
+  const ProgramRun r = run(dir, "tune '" + (dir / "t.yaml").string() + "'");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("t.yaml: "));
+  EXPECT_THAT(r.err, HasSubstr(c.message));
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_TRUE(r.out.empty());
+}
+
+#define TUNE_OK "scenarios: [s.yaml]\ncontroller: pd-smcv\n"
+INSTANTIATE_TEST_SUITE_P(
+    Messages, BadTuningFile,
+    ::testing::Values(
+        BadFile{"unknown_key", TUNE_OK "tune: {k1: {}}\nobjectiv: {}\n", "objectiv: unknown key"},
+        BadFile{"no_scenarios", "controller: pd\ntune: {k1: {}}\n", "scenarios: required key is missing"},
+        BadFile{"no_tune", TUNE_OK, "tune: required key is missing"},
+        BadFile{"missing_scenario", "scenarios: [nope.yaml]\ncontroller: pd\ntune: {k1: {}}\n",
+                "scenarios[0]: expected a scenario file"},
+        BadFile{"bad_controller", "scenarios: [s.yaml]\ncontroller: pid\ntune: {k1: {}}\n",
+                "controller: expected one of pd, pd-di, pd-smcv, smc, smc-smcv, smc-di, got 'pid'"},
+        BadFile{"unused_gain", TUNE_OK "tune: {QD: {lower: 1, upper: 10}}\n",
+                "tune.QD: pd-smcv has no gain QD"},
+        BadFile{"unknown_gain", TUNE_OK "tune: {kp: {}}\n", "tune.kp: unknown gain"},
+        BadFile{"switch", TUNE_OK "tune: {switch: {}}\n", "tune.switch: the switching function"},
+        BadFile{"bounds_order", TUNE_OK "tune: {k1: {lower: 2, upper: 1}}\n",
+                "tune.k1.upper: expected a number > lower (2), got 1"},
+        BadFile{"log_nonpositive", TUNE_OK "tune: {k1: {lower: 0, upper: 1, scale: log}}\n",
+                "tune.k1.lower: expected a number > 0 on a log scale, got 0"},
+        BadFile{"bad_scale", TUNE_OK "tune: {k1: {scale: decibel}}\n",
+                "tune.k1.scale: expected log or linear, got 'decibel'"},
+        BadFile{"bound_length", TUNE_OK "tune: {kV: {lower: [1, 2, 3], per_component: true}}\n",
+                "tune.kV.lower: expected a list of 2 numbers, got a list of 3"},
+        BadFile{"unknown_algorithm", TUNE_OK "tune: {k1: {}}\noptimizer: {algorithm: [GN_DIRECT_L, LN_FOO]}\n",
+                "optimizer.algorithm[1]: expected a derivative-free NLopt algorithm"},
+        BadFile{"gradient_algorithm", TUNE_OK "tune: {k1: {}}\noptimizer: {algorithm: LD_LBFGS}\n",
+                "gradient-based"},
+        BadFile{"bad_budget", TUNE_OK "tune: {k1: {}}\noptimizer: {max_evaluations: 0}\n",
+                "optimizer.max_evaluations: expected a whole number >= 1"},
+        BadFile{"bad_threads", TUNE_OK "tune: {k1: {}}\noptimizer: {threads: 1.5}\n",
+                "optimizer.threads: expected a whole number >= 1"},
+        BadFile{"bad_spread", TUNE_OK "tune: {k1: {}}\nrobust: {phi_spread: 1.5}\n",
+                "robust.phi_spread: expected a number in [0, 1)"},
+        BadFile{"both_robust", TUNE_OK "tune: {k1: {}}\nrobust: {phi_spread: 0.1, from: r.yaml}\n",
+                "robust.from: expected either phi_spread or from"},
+        BadFile{"bad_aggregate", TUNE_OK "tune: {k1: {}}\nobjective: {aggregate: mean}\n",
+                "objective.aggregate: expected sum or max, got 'mean'"},
+        BadFile{"negative_weight", TUNE_OK "tune: {k1: {}}\nobjective: {weights: {xc: -1}}\n",
+                "objective.weights.xc: expected a number >= 0"},
+        BadFile{"bad_weight_key", TUNE_OK "tune: {k1: {}}\nobjective: {weights: {x: 1}}\n",
+                "objective.weights.x: unknown key"},
+        BadFile{"zero_weight", "scenarios: [{scenario: s.yaml, weight: 0}]\ncontroller: pd\ntune: {k1: {}}\n",
+                "scenarios[0].weight: expected a number > 0"}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+TEST(TuneCli, JsonReportsGainsWhoseResimulatedCostIsTheFinalCost) {
+  const auto dir = test_dir("cli_json");
+  write_file(dir / "a.yaml", short_paper_yaml(4.0, "pd-smcv"));
+  write_file(dir / "b.yaml", short_paper_yaml(3.0, "pd-smcv"));
+  write_file(dir / "t.yaml",
+             "scenarios: [a.yaml, {scenario: b.yaml, weight: 2}]\ncontroller: pd-smcv\n"
+             "tune: {k1: {lower: 0.1, upper: 20}, kV: {lower: 0.05, upper: 10, per_component: true}}\n"
+             "optimizer: {max_evaluations: 25, threads: 2}\n");
+  const ProgramRun r = run(dir, "tune '" + (dir / "t.yaml").string() + "' --json --history '" +
+                             (dir / "h.csv").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["results"].size(), 1u);
+  const auto& res = j["results"][0];
+  for (const char* key : {"controller", "gains", "cost", "ise", "evaluations", "failed_evaluations",
+                          "status", "history"})
+    EXPECT_TRUE(res.contains(key)) << key;
+  EXPECT_EQ(res["controller"], "pd-smcv");
+  EXPECT_EQ(res["status"], "ok");
+  EXPECT_LE(res["evaluations"].get<int>(), 25);
+  EXPECT_LE(res["cost"]["final"].get<double>(), res["cost"]["initial"].get<double>());
+  EXPECT_EQ(j["ranking"], nlohmann::json::array({"pd-smcv"}));
+  EXPECT_TRUE(res["gains"]["k1"].is_number());
+  ASSERT_EQ(res["gains"]["kV"].size(), 2u);
+
+  // Paste the gains into the scenarios and simulate them independently.
+  double resimulated = 0.0;
+  for (const auto& [file, weight] : {std::pair{"a.yaml", 1.0}, std::pair{"b.yaml", 2.0}}) {
+    std::string text = read(dir / file);
+    text.replace(text.find("controller:"), std::string::npos,
+                 "controller:\n  name: pd-smcv\n  gains: {k1: " + res["gains"]["k1"].dump() +
+                     ", kV: " + res["gains"]["kV"].dump() + "}\n");
+    write_file(dir / (std::string("tuned_") + file), text);
+    const ProgramRun s = run(dir, "simulate '" + (dir / (std::string("tuned_") + file)).string() + "' --json");
+    ASSERT_EQ(s.status, 0) << s.err;
+    const auto sj = nlohmann::json::parse(s.out);
+    double sum = 0.0;
+    for (const auto& [k, v] : sj["ise"].items()) sum += v.get<double>();
+    resimulated += weight * sum;
+    EXPECT_NEAR(res["ise"][file]["xc"].get<double>(), sj["ise"]["xc"].get<double>(),
+                1e-5 * sj["ise"]["xc"].get<double>());
+  }
+  const double final_cost = res["cost"]["final"].get<double>();
+  EXPECT_NEAR(final_cost, resimulated, 1e-5 * resimulated);
+
+  // The history: a header and one row per evaluation.
+  const std::string history = read(dir / "h.csv");
+  EXPECT_THAT(history, HasSubstr("controller,evaluation,stage,algorithm,k1,kV_u,kV_w,cost,ok"));
+  EXPECT_EQ(std::count(history.begin(), history.end(), '\n'), 1 + res["evaluations"].get<int>());
+}
+
+TEST(TuneCli, TableReportHasStagesGainsBlockAndRanking) {
+  const auto dir = test_dir("cli_table");
+  write_file(dir / "a.yaml", short_paper_yaml(3.0, "pd"));
+  write_file(dir / "t.yaml",
+             "scenarios: [a.yaml]\ncontroller: [pd, pd-di]\n"
+             "tune: {k1: {lower: 0.1, upper: 20}, QD: {lower: 1, upper: 50}}\n"
+             "optimizer: {algorithm: [LN_BOBYQA], max_evaluations: 12}\n");
+  const ProgramRun r = run(dir, "tune '" + (dir / "t.yaml").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("LN_BOBYQA"));
+  EXPECT_THAT(r.out, HasSubstr("tuned gains (paste under controller.gains"));
+  EXPECT_THAT(r.out, HasSubstr("    k1: "));
+  EXPECT_THAT(r.out, HasSubstr("    QD: "));
+  EXPECT_THAT(r.out, HasSubstr("ranking by tuned cost"));
+  // The default history file sits next to the tuning file.
+  EXPECT_TRUE(std::filesystem::exists(dir / "t.history.csv"));
+  EXPECT_TRUE(r.err.empty()) << r.err;  // no progress line when stderr is not a terminal
+}
+
+}  // namespace
