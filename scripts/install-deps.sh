@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev libnlopt-cxx-dev libsundials-dev libceres-dev
   libbenchmark-dev libgtest-dev libgmock-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
+  gnuplot-nox                  # figures of the reports (SVG and PNG)
   python3-numpy python3-scipy  # the SciPy peer of benchmarks/peers/
 )
 missing=()

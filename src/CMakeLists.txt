@@ -20,6 +20,8 @@ add_library(formtune_io
   io/yaml_reader.cpp
   io/scenario_yaml.cpp
   io/result_output.cpp
+  io/plot.cpp
+  io/reproduce_report.cpp
 )
 add_library(formtune::io ALIAS formtune_io)
 target_link_libraries(formtune_io PUBLIC formtune::simulation formtune::presets yaml-cpp nlohmann_json::nlohmann_json)

@@ -1,0 +1,46 @@
+// Figures drawn by gnuplot (Debian's gnuplot-nox): a figure is described as
+// panels of named series; render_figure writes the data and a gnuplot script
+// beside the outputs and runs gnuplot once per format (SVG and PNG). No
+// plotting is done by hand here: this only says what to draw.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace formtune {
+
+struct PlotSeries {
+  std::string title;
+  std::vector<double> x;
+  std::vector<double> y;
+  std::string style = "lines";  ///< a gnuplot "with" clause: lines, points, linespoints…
+};
+
+struct PlotPanel {
+  std::string title;
+  std::string xlabel;  ///< with units, e.g. "t [s]"
+  std::string ylabel;
+  std::vector<PlotSeries> series;
+  std::vector<double> vertical_markers;  ///< dashed vertical lines (e.g. the disturbance time)
+  std::string marker_label;              ///< their legend text
+  bool equal_axes = false;               ///< same scale on x and y (paths)
+  bool log_y = false;
+};
+
+struct Figure {
+  std::string title;
+  std::vector<PlotPanel> panels;
+  int columns = 1;
+  int width_px = 1100;
+  int height_px = 750;
+};
+
+/// Writes STEM.dat, STEM.gp and the figures STEM.svg and STEM.png. Throws
+/// RunFailure if gnuplot is missing or fails (its message included).
+void render_figure(const Figure& figure, const std::filesystem::path& stem);
+
+/// Whether a gnuplot program is on the PATH.
+bool gnuplot_available();
+
+}  // namespace formtune

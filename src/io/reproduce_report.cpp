@@ -1,0 +1,303 @@
+#include "io/reproduce_report.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <sstream>
+
+#include "io/plot.hpp"
+#include "io/result_output.hpp"
+#include "models/errors.hpp"
+
+namespace formtune {
+
+const std::vector<StudyExperiment>& paper_experiments() {
+  static const std::vector<StudyExperiment> e = {
+      {"paper-exp1", "Table 1: ISE without disturbance (paper-exp1, 50 s)"},
+      {"paper-exp2", "Table 2: ISE with the disturbance k = 15 from t = 50 s (paper-exp2, 100 s)"}};
+  return e;
+}
+
+void write_ise_table(std::ostream& out, const StudyExperiment& experiment,
+                     const std::vector<ExperimentRun>& runs, bool markdown) {
+  out << (markdown ? "### " : "") << experiment.title << "\n\n";
+  if (markdown) {
+    out << "| controller |";
+    for (const char* n : kFormationNames) out << " " << n << " |";
+    out << "\n|---|";
+    for (int k = 0; k < 6; ++k) out << "---:|";
+    out << "\n";
+  } else {
+    out << std::left << std::setw(10) << "controller";
+    for (const char* n : kFormationNames) out << std::right << std::setw(20) << n;
+    out << "\n";
+  }
+  for (const auto& run : runs) {
+    if (run.experiment != experiment.preset) continue;
+    const auto paper = paper_ise(run.experiment, run.controller);
+    if (markdown)
+      out << "| " << run.controller << " |";
+    else
+      out << std::left << std::setw(10) << run.controller;
+    for (int k = 0; k < 6; ++k) {
+      std::string cell = run.result.ok() ? format_number(run.result.metrics.ise(k)) : "failed";
+      cell += paper ? " (" + format_number((*paper)(k)) + ")" : " (–)";
+      if (markdown)
+        out << " " << cell << " |";
+      else
+        out << std::right << std::setw(20) << cell;
+    }
+    out << "\n";
+  }
+  out << "\n";
+}
+
+std::string setup_note() {
+  return "Each cell: our ISE (the paper's printed value). smc-di is the combination the paper\n"
+         "left out. Our set-up differs from the paper's where the paper is silent (a = 0.2 m,\n"
+         "the triangle d1 = d2 = 2 m, beta = pi/3, theta tangent, the initial poses, the\n"
+         "switch width, exp2's 100 s; see models/presets/), so the numbers are not expected\n"
+         "to match the paper's; compare the rankings.\n";
+}
+
+std::string ise_tables_markdown(const std::vector<ExperimentRun>& runs) {
+  std::ostringstream md;
+  for (const auto& e : paper_experiments()) write_ise_table(md, e, runs, true);
+  md << setup_note();
+  return md.str();
+}
+
+namespace {
+
+struct Ranked {
+  std::string controller;
+  double total_ise;  ///< sum over the six variables (the tuning cost with unit weights)
+  int column_wins;   ///< in how many of the six columns it has the lowest ISE
+};
+
+std::vector<Ranked> rank(const std::string& preset, const std::vector<ExperimentRun>& runs) {
+  std::vector<const ExperimentRun*> rows;
+  for (const auto& r : runs)
+    if (r.experiment == preset && r.result.ok()) rows.push_back(&r);
+  std::vector<Ranked> ranked;
+  for (const auto* r : rows) {
+    int wins = 0;
+    for (int k = 0; k < 6; ++k) {
+      bool best = true;
+      for (const auto* other : rows) best = best && r->result.metrics.ise(k) <= other->result.metrics.ise(k);
+      wins += best;
+    }
+    ranked.push_back({r->controller, r->result.metrics.ise.sum(), wins});
+  }
+  std::sort(ranked.begin(), ranked.end(), [](const Ranked& a, const Ranked& b) { return a.total_ise < b.total_ise; });
+  return ranked;
+}
+
+int position(const std::vector<Ranked>& ranked, const std::string& name) {
+  for (std::size_t i = 0; i < ranked.size(); ++i)
+    if (ranked[i].controller == name) return static_cast<int>(i) + 1;
+  return -1;
+}
+
+}  // namespace
+
+std::string experiment_findings(const std::string& preset, const std::vector<ExperimentRun>& runs) {
+  const auto ranked = rank(preset, runs);
+  if (ranked.empty()) return "No run of " + preset + " finished.\n";
+  std::ostringstream p;
+  p << "Ranked by the sum of the six ISEs (the tuning cost with unit weights): ";
+  for (std::size_t i = 0; i < ranked.size(); ++i)
+    p << (i ? ", " : "") << ranked[i].controller << " " << format_number(ranked[i].total_ise);
+  p << ". The lowest sum is " << ranked.front().controller << "'s; it has the lowest ISE in "
+    << ranked.front().column_wins << " of the six columns. ";
+  const int smcv = position(ranked, "pd-smcv");
+  const int pd = position(ranked, "pd"), smc = position(ranked, "smc");
+  const int n = static_cast<int>(ranked.size());
+  if (preset == "paper-exp2") {
+    p << "The paper's conclusions under the disturbance: PD-SMCV best — "
+      << (smcv == 1 ? "holds" : "does not hold") << " here (PD-SMCV ranks " << smcv << " of " << n
+      << "); the cascades without dynamic compensation (PD, SMC) worst — "
+      << ((std::max(pd, smc) == n && std::min(pd, smc) == n - 1) ? "holds"
+          : (std::max(pd, smc) >= n - 1 ? "holds in part" : "does not hold"))
+      << " (PD ranks " << pd << ", SMC " << smc << "). ";
+    const ExperimentRun *calm = nullptr, *disturbed = nullptr;
+    for (const auto& r : runs) {
+      if (r.controller == "pd-smcv" && r.experiment == "paper-exp1") calm = &r;
+      if (r.controller == "pd-smcv" && r.experiment == "paper-exp2") disturbed = &r;
+    }
+    if (calm && disturbed && calm->result.ok() && disturbed->result.ok())
+      p << "PD-SMCV's summed ISE over these 100 s is " << format_number(disturbed->result.metrics.ise.sum())
+        << ", against " << format_number(calm->result.metrics.ise.sum())
+        << " over paper-exp1's 50 s without the disturbance: almost nothing accrues after it, the "
+           "sliding-mode inner loop absorbs a 15-fold change of the plant's parameters.";
+  } else {
+    p << "The paper found PD-SMCV best without disturbance (by its figures; by its Table 1 the SMC "
+         "cascades have the lowest xc and yc ISE); here PD-SMCV ranks "
+      << smcv << " of " << n << ".";
+  }
+  p << "\n";
+  return p.str();
+}
+
+nlohmann::json study_json(const std::vector<ExperimentRun>& runs) {
+  nlohmann::json json = {{"experiments", nlohmann::json::object()}};
+  for (const auto& run : runs) {
+    nlohmann::json entry = {{"ise", per_variable_json(run.result.metrics.ise)},
+                            {"status", status_name(run.result.status)}};
+    if (!run.result.ok()) entry["message"] = run.result.message;
+    if (const auto paper = paper_ise(run.experiment, run.controller))
+      entry["paper_ise"] = per_variable_json(*paper);
+    json["experiments"][run.experiment][run.controller] = entry;
+  }
+  return json;
+}
+
+namespace {
+
+const char* kErrorLabels[6] = {"d1 error [m]", "d2 error [m]", "beta error [rad]",
+                               "xc error [m]", "yc error [m]", "theta error [rad]"};
+
+std::vector<double> disturbance_markers(const std::string& preset) {
+  return preset == "paper-exp2" ? std::vector<double>{50.0} : std::vector<double>{};
+}
+
+Figure error_figure(const std::string& preset, const std::vector<const ExperimentRun*>& rows) {
+  Figure fig;
+  fig.title = "Formation errors q~ = q_d - q, " + preset;
+  fig.columns = 2;
+  fig.height_px = 900;
+  for (int k = 0; k < 6; ++k) {
+    PlotPanel panel;
+    panel.title = std::string("error of ") + kFormationNames[k];
+    panel.xlabel = "t [s]";
+    panel.ylabel = kErrorLabels[k];
+    panel.vertical_markers = disturbance_markers(preset);
+    panel.marker_label = "disturbance";
+    for (const auto* run : rows) {
+      PlotSeries s;
+      s.title = run->controller;
+      for (const auto& row : run->result.trace) {
+        double e = row.q_d(k) - row.q(k);
+        if (k == kTheta) e = wrap_angle(e);
+        s.x.push_back(row.t_s);
+        s.y.push_back(e);
+      }
+      panel.series.push_back(std::move(s));
+    }
+    fig.panels.push_back(std::move(panel));
+  }
+  return fig;
+}
+
+Figure centroid_figure(const std::string& preset, const std::vector<const ExperimentRun*>& rows) {
+  Figure fig;
+  fig.title = "Centroid path against the reference, " + preset;
+  fig.width_px = 900;
+  fig.height_px = 800;
+  PlotPanel panel;
+  panel.title = "centroid (xc, yc)";
+  panel.xlabel = "x [m]";
+  panel.ylabel = "y [m]";
+  panel.equal_axes = true;
+  PlotSeries ref;
+  ref.title = "reference";
+  for (const auto& row : rows.front()->result.trace) {
+    ref.x.push_back(row.q_d(kXc));
+    ref.y.push_back(row.q_d(kYc));
+  }
+  ref.style = "lines dt 2 lw 2 lc rgb 'black'";
+  panel.series.push_back(std::move(ref));
+  for (const auto* run : rows) {
+    PlotSeries s;
+    s.title = run->controller;
+    for (const auto& row : run->result.trace) {
+      s.x.push_back(row.q(kXc));
+      s.y.push_back(row.q(kYc));
+    }
+    panel.series.push_back(std::move(s));
+  }
+  fig.panels.push_back(std::move(panel));
+  return fig;
+}
+
+Figure command_figure(const std::string& preset, const std::vector<const ExperimentRun*>& rows) {
+  Figure fig;
+  fig.title = "Commanded velocities U_ref (as sent), " + preset;
+  fig.columns = 2;
+  fig.height_px = 900;
+  for (int i = 0; i < 3; ++i) {
+    for (int c = 0; c < 2; ++c) {
+      PlotPanel panel;
+      panel.title = "robot " + std::to_string(i + 1) + (c == 0 ? ": u_ref" : ": w_ref");
+      panel.xlabel = "t [s]";
+      panel.ylabel = c == 0 ? "u_ref [m/s]" : "w_ref [rad/s]";
+      panel.vertical_markers = disturbance_markers(preset);
+      panel.marker_label = "disturbance";
+      for (const auto* run : rows) {
+        PlotSeries s;
+        s.title = run->controller;
+        for (const auto& row : run->result.trace) {
+          s.x.push_back(row.t_s);
+          s.y.push_back(row.U_ref(2 * i + c));
+        }
+        panel.series.push_back(std::move(s));
+      }
+      fig.panels.push_back(std::move(panel));
+    }
+  }
+  return fig;
+}
+
+}  // namespace
+
+void write_reproduce_report(const std::vector<ExperimentRun>& runs, const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir / "figures", ec);
+  fs::create_directories(dir / "traces", ec);
+  if (ec) throw InputError(dir.string() + ": cannot create the directory (" + ec.message() + ")");
+
+  std::ofstream(dir / "tables.md") << "# formtune reproduce: Camino et al. 2024, Tables 1 and 2\n\n"
+                                   << ise_tables_markdown(runs);
+  std::ofstream(dir / "results.json") << study_json(runs).dump(2) << "\n";
+  for (const auto& run : runs) {
+    std::ofstream csv(dir / "traces" / (run.experiment + "-" + run.controller + ".csv"));
+    write_trace_csv(csv, run.result);
+  }
+
+  std::ofstream md(dir / "report.md");
+  md << "# Reproducing Camino et al. 2024 with formtune\n\n"
+     << "Generated by `build/formtune reproduce --out " << dir.string()
+     << "` (regenerate with the same command; `scripts/reproduce-report.sh` does it for "
+        "`reports/paper`). All six cascades on both paper experiments, continuous mode, default "
+        "tolerances; figures drawn by gnuplot from the traces (one row every 0.1 s).\n\n";
+  md << "## Tables\n\n" << ise_tables_markdown(runs) << "\n";
+  for (const auto& e : paper_experiments()) {
+    std::vector<const ExperimentRun*> rows;
+    for (const auto& r : runs)
+      if (r.experiment == e.preset && r.result.ok() && !r.result.trace.empty()) rows.push_back(&r);
+    md << "## " << e.preset << "\n\n" << experiment_findings(e.preset, runs) << "\n";
+    if (rows.empty()) continue;
+    const std::string stem = e.preset;
+    render_figure(error_figure(e.preset, rows), dir / "figures" / (stem + "-errors"));
+    render_figure(centroid_figure(e.preset, rows), dir / "figures" / (stem + "-centroid"));
+    render_figure(command_figure(e.preset, rows), dir / "figures" / (stem + "-commands"));
+    md << "![Formation errors, " << e.preset << "](figures/" << stem << "-errors.svg)\n\n"
+       << "![Centroid path, " << e.preset << "](figures/" << stem << "-centroid.svg)\n\n"
+       << "![Commanded velocities, " << e.preset << "](figures/" << stem << "-commands.svg)\n\n";
+  }
+  md << "## Where our set-up differs from the paper's\n\n"
+     << "The paper gives the model parameters, the reference circle, the gains and the "
+        "disturbance, but not the point-of-interest distance a, the triangle (d1, d2, beta), the "
+        "initial poses, the width of the inner switching function, nor how long Experiment 2 "
+        "runs. Our presets choose a = 0.2 m, d1 = d2 = 2 m, beta = pi/3, theta tangent to the "
+        "path, robots at rest heading pi/2 near the start of the circle, switch width 0.05 and "
+        "100 s for Experiment 2 (models/presets/*.yaml). The paper's xc ISE of 38–208 without "
+        "disturbance means its robots started far from the reference, where ours start within "
+        "a metre: our absolute numbers are smaller by orders of magnitude and only the "
+        "rankings are comparable. We also follow reference [18]'s sign of phi3 and the text's "
+        "pairing of d1, d2 where the paper's equations contradict them (SPEC.md §1–2).\n";
+}
+
+}  // namespace formtune
