@@ -34,20 +34,14 @@ inline FormationState unpack_robots(const double* y) {
   return x;
 }
 
-/// The plant derivative of the three robots under the commands U_ref
-/// (SPEC §1, the same expressions as robot_derivative).
+/// The plant derivative of the three robots under the commands U_ref: the
+/// templated model of models/robot.hpp (SPEC §1), on the state arrays.
 inline void plant_derivative(const Phi& phi, double a_m, const double* y, const Vec6& U_ref,
                              double* ydot) {
   for (int i = 0; i < 3; ++i) {
-    const double* r = y + 5 * i;
-    double* d = ydot + 5 * i;
-    const double psi = r[2], u = r[3], w = r[4];
-    const double c = std::cos(psi), s = std::sin(psi);
-    d[0] = u * c - a_m * w * s;
-    d[1] = u * s + a_m * w * c;
-    d[2] = w;
-    d[3] = (phi(2) * w * w - phi(3) * u + U_ref(2 * i)) / phi(0);
-    d[4] = (-phi(4) * u * w - phi(5) * w + U_ref(2 * i + 1)) / phi(1);
+    const RobotState d = robot_derivative<double>(phi, a_m, Eigen::Map<const RobotState>(y + 5 * i),
+                                                  U_ref(2 * i), U_ref(2 * i + 1));
+    Eigen::Map<RobotState>(ydot + 5 * i) = d;
   }
 }
 

@@ -2,26 +2,10 @@
 // operator new in this binary is counted.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
 
 #include "controllers/cascade.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "allocation_counter.hpp"
 
 namespace formtune {
 namespace {
@@ -39,23 +23,23 @@ TEST(ControlStepAllocationTest, NoCascadeAllocatesInItsStep) {
     x.U << 0.1, 0.0, 0.2, 0.1, 0.0, -0.1;
     const ReferenceSpec ref;
     ControlOutput out;
-    const long before = g_allocations.load();
+    const long before = testing::allocations();
     for (int k = 0; k < 100; ++k) {
       const ReferenceSample r = evaluate_reference(ref, 0.1 * k);
       controller.step_continuous(x, Vec6::Constant(0.01), Vec6::Constant(0.02), r, out);
       controller.outer_double(x, Vec6::Constant(0.01), r, out);
       out.U_ref = controller.inner(out.U_c, out.Udot_c, x.U, Vec6::Zero());
     }
-    EXPECT_EQ(g_allocations.load() - before, 0) << name;
+    EXPECT_EQ(testing::allocations() - before, 0) << name;
     EXPECT_TRUE(out.U_ref.allFinite());
   }
 }
 
 TEST(ControlStepAllocationTest, TheCounterSeesAllocations) {
-  const long before = g_allocations.load();
+  const long before = testing::allocations();
   auto* p = new std::vector<double>(10);
   delete p;
-  EXPECT_GE(g_allocations.load() - before, 2);
+  EXPECT_GE(testing::allocations() - before, 2);
 }
 
 }  // namespace

@@ -4,27 +4,11 @@
 // every cascade.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
 
 #include "io/scenario_yaml.hpp"
 #include "simulation/closed_loop.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "allocation_counter.hpp"
 
 namespace formtune {
 namespace {
@@ -41,7 +25,7 @@ TEST(ClosedLoopAllocationTest, RightHandSidesAllocateNothing) {
     y[9] = -0.05;
     double ydot[detail::kSampledStates], yQdot[detail::kQuadratures];
     loop.held_U_ref_ << 0.2, 0.1, 0.3, -0.1, 0.1, 0.0;
-    const long before = g_allocations.load();
+    const long before = testing::allocations();
     bool ok = true;
     for (int k = 0; k < 1000; ++k) {
       const double t = 0.01 * k;
@@ -49,7 +33,7 @@ TEST(ClosedLoopAllocationTest, RightHandSidesAllocateNothing) {
       ok = loop.quadrature_rhs(t, y, yQdot) && ok;
       ok = loop.sampled_rhs(t, y, ydot) && ok;
     }
-    EXPECT_EQ(g_allocations.load() - before, 0) << name;
+    EXPECT_EQ(testing::allocations() - before, 0) << name;
     EXPECT_TRUE(ok) << name;
   }
 }
@@ -78,10 +62,10 @@ TEST(ClosedLoopTest, BetweenSampleErrorMatchesTheControllers) {
 }
 
 TEST(ClosedLoopAllocationTest, TheCounterSeesAllocations) {
-  const long before = g_allocations.load();
+  const long before = testing::allocations();
   auto* p = new std::vector<double>(10);
   delete p;
-  EXPECT_GE(g_allocations.load() - before, 2);
+  EXPECT_GE(testing::allocations() - before, 2);
 }
 
 }  // namespace

@@ -1,0 +1,24 @@
+// Counts every global operator new of the test binary that includes it
+// (include it in exactly one translation unit of that binary): the proof that
+// a hot path allocates nothing (STYLE.md §11, Drake's LimitMalloc).
+#pragma once
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+namespace formtune::testing {
+inline std::atomic<long> g_allocations{0};
+inline long allocations() { return g_allocations.load(); }
+}  // namespace formtune::testing
+
+void* operator new(std::size_t n) {
+  ++formtune::testing::g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
