@@ -162,31 +162,39 @@ std::vector<double> disturbance_markers(const std::string& preset) {
   return preset == "paper-exp2" ? std::vector<double>{50.0} : std::vector<double>{};
 }
 
+/// A time-series panel with one series per cascade: value(row) against t.
+template <typename Value>
+PlotPanel time_panel(const std::string& preset, const std::vector<const ExperimentRun*>& rows,
+                     std::string title, std::string ylabel, Value value) {
+  PlotPanel panel;
+  panel.title = std::move(title);
+  panel.xlabel = "t [s]";
+  panel.ylabel = std::move(ylabel);
+  panel.vertical_markers = disturbance_markers(preset);
+  panel.marker_label = "disturbance";
+  for (const auto* run : rows) {
+    PlotSeries s;
+    s.title = run->controller;
+    for (const auto& row : run->result.trace) {
+      s.x.push_back(row.t_s);
+      s.y.push_back(value(row));
+    }
+    panel.series.push_back(std::move(s));
+  }
+  return panel;
+}
+
 Figure error_figure(const std::string& preset, const std::vector<const ExperimentRun*>& rows) {
   Figure fig;
   fig.title = "Formation errors q~ = q_d - q, " + preset;
   fig.columns = 2;
   fig.height_px = 900;
-  for (int k = 0; k < 6; ++k) {
-    PlotPanel panel;
-    panel.title = std::string("error of ") + kFormationNames[k];
-    panel.xlabel = "t [s]";
-    panel.ylabel = kErrorLabels[k];
-    panel.vertical_markers = disturbance_markers(preset);
-    panel.marker_label = "disturbance";
-    for (const auto* run : rows) {
-      PlotSeries s;
-      s.title = run->controller;
-      for (const auto& row : run->result.trace) {
-        double e = row.q_d(k) - row.q(k);
-        if (k == kTheta) e = wrap_angle(e);
-        s.x.push_back(row.t_s);
-        s.y.push_back(e);
-      }
-      panel.series.push_back(std::move(s));
-    }
-    fig.panels.push_back(std::move(panel));
-  }
+  for (int k = 0; k < 6; ++k)
+    fig.panels.push_back(time_panel(preset, rows, std::string("error of ") + kFormationNames[k],
+                                    kErrorLabels[k], [k](const TraceSample& row) {
+                                      const double e = row.q_d(k) - row.q(k);
+                                      return k == kTheta ? wrap_angle(e) : e;
+                                    }));
   return fig;
 }
 
@@ -226,26 +234,12 @@ Figure command_figure(const std::string& preset, const std::vector<const Experim
   fig.title = "Commanded velocities U_ref (as sent), " + preset;
   fig.columns = 2;
   fig.height_px = 900;
-  for (int i = 0; i < 3; ++i) {
-    for (int c = 0; c < 2; ++c) {
-      PlotPanel panel;
-      panel.title = "robot " + std::to_string(i + 1) + (c == 0 ? ": u_ref" : ": w_ref");
-      panel.xlabel = "t [s]";
-      panel.ylabel = c == 0 ? "u_ref [m/s]" : "w_ref [rad/s]";
-      panel.vertical_markers = disturbance_markers(preset);
-      panel.marker_label = "disturbance";
-      for (const auto* run : rows) {
-        PlotSeries s;
-        s.title = run->controller;
-        for (const auto& row : run->result.trace) {
-          s.x.push_back(row.t_s);
-          s.y.push_back(row.U_ref(2 * i + c));
-        }
-        panel.series.push_back(std::move(s));
-      }
-      fig.panels.push_back(std::move(panel));
-    }
-  }
+  for (int i = 0; i < 3; ++i)
+    for (int c = 0; c < 2; ++c)
+      fig.panels.push_back(time_panel(
+          preset, rows, "robot " + std::to_string(i + 1) + (c == 0 ? ": u_ref" : ": w_ref"),
+          c == 0 ? "u_ref [m/s]" : "w_ref [rad/s]",
+          [k = 2 * i + c](const TraceSample& row) { return row.U_ref(k); }));
   return fig;
 }
 
