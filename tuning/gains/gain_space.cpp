@@ -30,7 +30,9 @@ Eigen::VectorXd GainSpace::values_of_unit(const double* unit) const {
     const SearchVariable& v = variables_[i];
     const double t = std::clamp(unit[i], 0.0, 1.0);
     double g = 0.0;
-    if (v.scale == Scale::kLog)
+    if (t == 0.0 || t == 1.0)  // the bounds exactly, not exp(log(bound))
+      g = t == 0.0 ? v.lower : v.upper;
+    else if (v.scale == Scale::kLog)
       g = std::exp(std::log(v.lower) + t * (std::log(v.upper) - std::log(v.lower)));
     else
       g = v.lower + t * (v.upper - v.lower);
