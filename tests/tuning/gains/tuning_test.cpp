@@ -213,6 +213,68 @@ TEST(TuningRobust, PlantSamplesAreCommonRandomNumbersFromTheSeed) {
   EXPECT_NEAR(p.tune[0].upper(0), std::pow(10.0, 1.0 / 6.0) * 10.0, 1e-12);
 }
 
+TEST(TuningRobust, FromAnIdentifiedRobotFile) {
+  // A covariance that only spreads phi4: every sample keeps the other five.
+  const TuningProblem p = load("robust_from",
+                               "scenarios: [a.yaml]\ncontroller: pd\ntune: {k1: {}}\n"
+                               "robust: {samples: 5, from: robot.yaml, seed: 3}\n",
+                               {{"a.yaml", short_paper_yaml(2.0, "pd")},
+                                {"robot.yaml",
+                                 "phi: [0.3, 0.25, -0.01, 1.0, 0.001, 1.05]\n"
+                                 "std_error: [null, null, null, 0.05, null, null]\n"
+                                 "covariance: [[0,0,0,0,0,0],[0,0,0,0,0,0],[0,0,0,0,0,0],\n"
+                                 "             [0,0,0,0.0025,0,0],[0,0,0,0,0,0],[0,0,0,0,0,0]]\n"}});
+  const auto plants = draw_plants(p);
+  ASSERT_EQ(plants[0].size(), 5u);
+  bool spread = false;
+  for (const Phi& phi : plants[0]) {
+    EXPECT_NEAR(phi(0), 0.3, 1e-15);
+    EXPECT_NEAR(phi(5), 1.05, 1e-15);
+    EXPECT_LT(std::abs(phi(3) - 1.0), 0.05 * 6);
+    spread = spread || phi(3) != 1.0;
+  }
+  EXPECT_TRUE(spread);
+  const Evaluation e = CostFunction(p, p.cascades[0]).evaluate_scenario_gains();
+  EXPECT_TRUE(e.ok) << e.failure_message;
+}
+
+TEST(TuningSearch, InterruptionReportsTheBestSoFar) {
+  const TuningProblem p = load("interrupt",
+                               "scenarios: [s.yaml]\ncontroller: [pd, pd-di]\n"
+                               "tune: {k1: {lower: 0.2, upper: 4}}\n"
+                               "optimizer: {max_evaluations: 50}\n",
+                               {{"s.yaml", analytic_scenario_yaml(3.0)}});
+  std::atomic<bool> stop{false};
+  TuneOptions options;
+  options.stop = &stop;
+  int seen = 0;
+  options.on_evaluation = [&](const EvaluationRecord&) {
+    if (++seen == 5) stop.store(true);
+  };
+  const auto results = tune(p, options);
+  ASSERT_EQ(results.size(), 1u);  // pd-di is never started
+  EXPECT_TRUE(results[0].interrupted);
+  EXPECT_EQ(results[0].status(), "interrupted");
+  EXPECT_EQ(results[0].evaluations, 5);
+  ASSERT_TRUE(results[0].found);
+  EXPECT_LE(results[0].best.cost, results[0].initial.cost);
+  EXPECT_EQ(results[0].stages.back().status, "interrupted");
+}
+
+TEST(TuningSearch, ACascadeWithoutTunedGainsKeepsItsGains) {
+  const TuningProblem p = load("nothing",
+                               "scenarios: [s.yaml]\ncontroller: [pd, pd-di]\n"
+                               "tune: {QD: {lower: 1, upper: 20}}\n"
+                               "optimizer: {algorithm: LN_BOBYQA, max_evaluations: 10}\n",
+                               {{"s.yaml", analytic_scenario_yaml(2.0)}});
+  const auto results = tune(p);
+  ASSERT_EQ(results.size(), 2u);
+  EXPECT_EQ(results[0].status(), "nothing to tune");
+  EXPECT_EQ(results[0].evaluations, 1);
+  EXPECT_EQ(results[1].status(), "ok");
+  EXPECT_EQ(results[1].variables.size(), 1u);
+}
+
 TEST(TuningSpace, LogAndLinearMapsRoundTrip) {
   TunedGain k1{"k1", false, Scale::kLog, Eigen::VectorXd::Constant(1, 0.1), Eigen::VectorXd::Constant(1, 10.0)};
   TunedGain kv{"kV", true, Scale::kLinear, Eigen::Vector2d(1, 2), Eigen::Vector2d(3, 6)};
