@@ -13,7 +13,7 @@ add_library(formtune_simulation
 )
 add_library(formtune::simulation ALIAS formtune_simulation)
 target_link_libraries(formtune_simulation PUBLIC formtune::controllers
-  SUNDIALS::cvodes_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
+  SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
   SUNDIALS::sunlinsoldense_shared Threads::Threads)
 
 add_library(formtune_io
