@@ -1,7 +1,7 @@
 # PD-SMCV on both paper experiments (issue 3's example): the outer PD gain k1,
 # one value for the six components, and the inner SMCV switching gain kV, one
 # per velocity channel (u, w), searched on a log scale with the default
-# optimizer (GN_DIRECT_L then LN_BOBYQA, 200 + 100 n evaluations).
+# optimizer (GN_DIRECT_L then LN_BOBYQA, 150 + 75 n evaluations).
 #   build/formtune tune tuning/pd-smcv-paper.yaml
 scenarios:
   - {scenario: paper-exp1}

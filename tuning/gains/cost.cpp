@@ -153,7 +153,10 @@ Evaluation CostFunction::evaluate_gains(const std::vector<Gains>& gains,
     job_stop[j].store(false);
     job_start_ns[j].store(0);
   }
-  const bool watch = stop != nullptr || time_limit_s_ > 0.0;
+  // A simulator with max_steps bounds the work itself (and sees the caller's
+  // flag directly); otherwise a watchdog relays the flag and the time limit.
+  const bool watch =
+      time_limit_s_ > 0.0 || (stop != nullptr && !kHasMaxSteps<SimulateOptions>);
 
   auto work = [&]() {
     for (int j = next.fetch_add(1); j < n_jobs; j = next.fetch_add(1)) {
@@ -163,7 +166,7 @@ Evaluation CostFunction::evaluate_gains(const std::vector<Gains>& gains,
         sc.controller.gains = gains[job.scenario];
         sc.robot.phi = plants_[job.scenario][job.sample];
         SimulateOptions options;
-        options.stop = watch ? &job_stop[j] : nullptr;
+        options.stop = watch ? &job_stop[j] : stop;
         if (step_limit_ > 0) set_max_steps(options, step_limit_ + 1);
         if (watch && !sc.simulation.sample_time_s) {
           // The simulator checks its stop flag between integrator calls; a

@@ -5,7 +5,7 @@
 
 namespace formtune::tuning {
 
-int OptimizerOptions::default_max_evaluations(int n) { return 200 + 100 * n; }
+int OptimizerOptions::default_max_evaluations(int n) { return 150 + 75 * n; }
 
 int gain_size(std::string_view name) {
   for (const auto& info : kGainInfo)
