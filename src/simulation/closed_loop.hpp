@@ -9,6 +9,7 @@
 //               (ISE 6, IAE 6, ITAE 6, effort 1), under the held command.
 #pragma once
 
+#include <atomic>
 #include <cmath>
 #include <string>
 
@@ -90,8 +91,16 @@ class ClosedLoop {
   explicit ClosedLoop(const Scenario& s)
       : scenario_(s), controller_(cascade_config(s)), phi_plant_(s.robot.phi) {}
 
+  /// The caller's stop flag, seen at every right-hand-side evaluation.
+  bool stopped(double t) {
+    if (!stop_ || !stop_->load(std::memory_order_relaxed)) return false;
+    fail(SimulationStatus::kInterrupted, t, "interrupted");
+    return true;
+  }
+
   /// Continuous mode: ydot[27] of the whole cascade at (t, y[27]).
   bool continuous_rhs(double t, const double* y, double* ydot) {
+    if (stopped(t)) return false;
     ControlOutput& out = scratch_;
     if (!control_continuous(t, y, out)) return false;
     plant_derivative(phi_plant_, scenario_.robot.a_m, y, out.U_ref, ydot);
@@ -112,6 +121,7 @@ class ClosedLoop {
 
   /// Sampled mode: ydot[34], the plant under held_U_ref_ and the metric integrands.
   bool sampled_rhs(double t, const double* y, double* ydot) {
+    if (stopped(t)) return false;
     plant_derivative(phi_plant_, scenario_.robot.a_m, y, held_U_ref_, ydot);
     Vec6 h;
     for (int i = 0; i < 3; ++i) {
@@ -158,6 +168,7 @@ class ClosedLoop {
   Phi phi_plant_;
   Vec6 held_U_ref_ = Vec6::Zero();
   ControlOutput scratch_;
+  const std::atomic<bool>* stop_ = nullptr;
   SimulationStatus failure_status_ = SimulationStatus::kOk;
   double failure_time_ = 0.0;
   std::string failure_reason_;

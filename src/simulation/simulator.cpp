@@ -87,8 +87,16 @@ class Cvodes {
   }
 
   /// Integrates to t_end exactly (stop time). Returns the CVODE flag; t_reached is set.
-  int advance(double t_out, double t_stop, double& t_reached) {
+  /// With max_total_steps > 0, this call may take only what is left of it.
+  int advance(double t_out, double t_stop, double& t_reached, long max_total_steps = 0) {
     check(CVodeSetStopTime(mem_, t_stop), "CVodeSetStopTime");
+    if (max_total_steps > 0) {
+      long nst = 0;
+      CVodeGetNumSteps(mem_, &nst);
+      const long left = max_total_steps - steps_ - nst;
+      if (left <= 0) return CV_TOO_MUCH_WORK;
+      check(CVodeSetMaxNumSteps(mem_, std::min(left, kMaxStepsPerCall)), "CVodeSetMaxNumSteps");
+    }
     const int flag = CVode(mem_, t_out, y_, &t_reached, CV_NORMAL);
     if (flag >= 0) CVodeGetQuad(mem_, &t_reached, yQ_);
     return flag;
@@ -149,6 +157,11 @@ int cvodes_quad(sunrealtype t, N_Vector y, N_Vector yQdot, void* user) {
                                                         N_VGetArrayPointer(yQdot))
              ? 0
              : -1;
+}
+
+std::string too_much_work(long max_steps) {
+  return "too much work: more than " + std::to_string(max_steps) +
+         " integrator steps (SimulateOptions::max_steps)";
 }
 
 std::string time_prefix(double t) {
@@ -231,6 +244,7 @@ Phi initial_plant_phi(const Scenario& s) {
 void simulate_continuous(const Scenario& s, const SimulateOptions& opt, SimulationResult& result) {
   ClosedLoop loop(s);
   loop.phi_plant_ = initial_plant_phi(s);
+  loop.stop_ = opt.stop;
   // BDF with a dense Newton solver: the loop is stiff (measured: Adams with
   // fixed-point iteration takes 45x more steps on paper-exp1).
   Cvodes cv(kLoopStates, CV_BDF);
@@ -272,10 +286,12 @@ void simulate_continuous(const Scenario& s, const SimulateOptions& opt, Simulati
       }
       double t_out = t_end;
       if (opt.record_trace) t_out = std::min(t_end, next_trace * dt_trace);
-      const int flag = cv.advance(t_out, t_end, t);
+      const int flag = cv.advance(t_out, t_end, t, opt.max_steps);
       if (flag < 0) {
         cv.accumulate_stats();
         record_cvode_failure(result, loop, cv, flag);
+        if (flag == CV_TOO_MUCH_WORK && opt.max_steps > 0 && cv.steps() >= opt.max_steps)
+          result.message = time_prefix(result.failure_time_s) + too_much_work(opt.max_steps);
         result.steps = cv.steps();
         result.rhs_evaluations = cv.rhs_evaluations();
         return;
@@ -303,6 +319,7 @@ void simulate_continuous(const Scenario& s, const SimulateOptions& opt, Simulati
 void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationResult& result) {
   ClosedLoop loop(s);
   loop.phi_plant_ = initial_plant_phi(s);
+  loop.stop_ = opt.stop;
   // Between samples the plant is smooth and not stiff under the held command:
   // an explicit one-step method restarts at no cost (measured on paper-exp1
   // pd-smcv, Ts = 0.1: CVODES BDF 121 ms, Adams 55 ms, ARKODE ERKStep
@@ -369,6 +386,10 @@ void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationR
                   status == detail::DormandPrince<kSampledStates>::Status::kTooManySteps
                       ? "integrator failure (too many steps between samples)"
                       : "integrator failure (step size too small)");
+        return false;
+      }
+      if (opt.max_steps > 0 && rk.steps() > opt.max_steps) {
+        fail_at(SimulationStatus::kIntegratorFailure, t_to, too_much_work(opt.max_steps));
         return false;
       }
       t_from = t_to;

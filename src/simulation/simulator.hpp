@@ -73,9 +73,14 @@ struct SimulateOptions {
   bool record_trace = false;
   /// Trace spacing in continuous mode [s]; sampled mode records every t_k.
   double trace_interval_s = 0.1;
-  /// Checked between integrator calls; when it becomes true the run stops
-  /// with kInterrupted.
+  /// Checked at every right-hand-side evaluation; when it becomes true the
+  /// run stops at once with kInterrupted.
   const std::atomic<bool>* stop = nullptr;
+  /// A deterministic work limit: more than this many integrator steps in all
+  /// (summed over restarts) ends the run as an integrator failure ("too much
+  /// work"), so that an optimizer can drop a chattering loop early. 0: only
+  /// the built-in bound of 200000 steps per integrator call.
+  long max_steps = 0;
 };
 
 /// Simulates one scenario. Throws InputError if the scenario is invalid

@@ -234,3 +234,39 @@ TEST(SimulatorTest, InvalidScenarioThrowsInputError) {
 
 }  // namespace
 }  // namespace formtune
+
+namespace formtune {
+namespace {
+
+TEST(SimulatorWorkLimitTest, MaxStepsEndsTheRunDeterministically) {
+  for (bool sampled : {false, true}) {
+    Scenario s = load_scenario("paper-exp1");
+    if (sampled) s.simulation.sample_time_s = 0.1;
+    const SimulationResult full = simulate(s);
+    ASSERT_TRUE(full.ok());
+    SimulateOptions limited;
+    limited.max_steps = full.steps / 2;
+    const SimulationResult a = simulate(s, limited), b = simulate(s, limited);
+    EXPECT_EQ(a.status, SimulationStatus::kIntegratorFailure);
+    EXPECT_NE(a.message.find("too much work"), std::string::npos) << a.message;
+    EXPECT_EQ(a.failure_time_s, b.failure_time_s);  // no clock involved
+    limited.max_steps = full.steps + 1;
+    const SimulationResult enough = simulate(s, limited);
+    ASSERT_TRUE(enough.ok()) << enough.message;
+    EXPECT_EQ(enough.metrics.ise, full.metrics.ise);  // the limit does not change the run
+  }
+}
+
+TEST(SimulatorWorkLimitTest, StopFlagIsSeenInsideTheIntegration) {
+  std::atomic<bool> stop{true};
+  SimulateOptions options;
+  options.stop = &stop;
+  for (bool sampled : {false, true}) {
+    Scenario s = load_scenario("paper-exp1");
+    if (sampled) s.simulation.sample_time_s = 0.1;
+    EXPECT_EQ(simulate(s, options).status, SimulationStatus::kInterrupted);
+  }
+}
+
+}  // namespace
+}  // namespace formtune
