@@ -1,5 +1,5 @@
 // formtune identify LOG.csv... [--validate LOG.csv...] [--out ROBOT.yaml] [--json]
-//   [--method output-error|equation-error] [--fix phi3=0 ...]
+//   [--report DIR] [--method output-error|equation-error] [--fix phi3=0 ...]
 //   [--loss none|huber|cauchy] [--loss-scale X]
 // Fits the dynamic parameters phi of SPEC §1 to logs in the format of SPEC §10.
 // Ctrl-C stops the fit; the best estimate so far is still reported (interrupted).
@@ -10,6 +10,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <filesystem>
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
@@ -19,6 +20,7 @@
 
 #include "cli/command.hpp"
 #include "io/identification_log.hpp"
+#include "io/identification_report.hpp"
 #include "io/identified_robot.hpp"
 #include "models/errors.hpp"
 #include "tuning/identification/identification.hpp"
@@ -52,76 +54,6 @@ class InterruptGuard {
  private:
   struct sigaction previous_ {};
 };
-
-nlohmann::json opt_number(const std::optional<double>& v) {
-  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
-}
-
-nlohmann::json channel_json(const identification::ChannelFit& c) {
-  return {{"nrmse", opt_number(c.nrmse_pct)}, {"rms", c.rms}, {"mean", c.mean},
-          {"max_abs", c.max_abs}, {"outliers", c.outliers}};
-}
-
-nlohmann::json fit_json(const identification::FitQuality& q) {
-  return {{"u_nrmse", opt_number(q.u.nrmse_pct)},
-          {"w_nrmse", opt_number(q.w.nrmse_pct)},
-          {"u", channel_json(q.u)},
-          {"w", channel_json(q.w)},
-          {"samples", q.samples},
-          {"files", q.files}};
-}
-
-nlohmann::json report_json(const IdentificationReport& r, const std::string& out_path) {
-  nlohmann::json j;
-  j["phi"] = std::vector<double>(r.phi.data(), r.phi.data() + 6);
-  j["std_error"] = nlohmann::json::array();
-  j["ci95"] = nlohmann::json::array();
-  j["correlation"] = nlohmann::json::array();
-  for (int i = 0; i < 6; ++i) {
-    j["std_error"].push_back(opt_number(r.std_error[i]));
-    j["ci95"].push_back(r.ci95[i] ? nlohmann::json({r.ci95[i]->first, r.ci95[i]->second})
-                                  : nlohmann::json(nullptr));
-    nlohmann::json row = nlohmann::json::array();
-    for (int k = 0; k < 6; ++k) row.push_back(opt_number(r.correlation[i][k]));
-    j["correlation"].push_back(row);
-  }
-  nlohmann::json cov = nlohmann::json::array();
-  for (int i = 0; i < 6; ++i) {
-    nlohmann::json row = nlohmann::json::array();
-    for (int k = 0; k < 6; ++k) row.push_back(r.covariance(i, k));
-    cov.push_back(row);
-  }
-  j["covariance"] = cov;
-  j["fit"] = fit_json(r.fit);
-  j["validation"] = r.validation ? fit_json(*r.validation) : nlohmann::json(nullptr);
-  j["unidentifiable"] = r.unidentifiable;
-  nlohmann::json reasons = nlohmann::json::object();
-  for (const auto& [name, why] : r.reasons) reasons[name] = why;
-  j["reasons"] = reasons;
-  nlohmann::json fixed = nlohmann::json::array();
-  for (int i = 0; i < 6; ++i)
-    if (r.fixed[i]) fixed.push_back(kPhiNames[i]);
-  j["fixed"] = fixed;
-  j["method"] = identification::method_name(r.method);
-  j["loss"] = {{"type", identification::loss_name(r.loss)},
-               {"scale", r.loss == identification::Loss::kNone ? nlohmann::json(nullptr)
-                                                               : nlohmann::json(r.loss_scale)}};
-  j["samples"] = r.samples;
-  j["files"] = r.fit.files;
-  j["noise"] = {{"u", r.noise_u}, {"w", r.noise_w}};
-  j["residual_variance"] = r.residual_variance;
-  j["equation_error_phi"] =
-      std::vector<double>(r.equation_error_phi.data(), r.equation_error_phi.data() + 6);
-  nlohmann::json stages = nlohmann::json::array();
-  for (const auto& s : r.stages)
-    stages.push_back({{"stage", s.name}, {"iterations", s.iterations},
-                      {"initial_cost", s.initial_cost}, {"final_cost", s.final_cost},
-                      {"termination", s.termination}, {"time_s", s.time_s}});
-  j["solver"] = stages;
-  j["interrupted"] = r.interrupted;
-  j["out"] = out_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(out_path);
-  return j;
-}
 
 std::string fmt(double v, int precision = 6) {
   std::ostringstream s;
@@ -217,23 +149,45 @@ std::pair<int, double> parse_fix(const std::string& text) {
   return {index, v};
 }
 
+struct IdentifyArgs {
+  std::vector<std::string> logs, validate, fix;
+  std::string out, report, method = "output-error", loss = "none";
+  double loss_scale = 0.0, segment_s = 5.0;
+  int max_iterations = 100;
+  bool json = false;
+};
+
+/// The command as given (defaults left out), for the report's header.
+std::string command_line(const IdentifyArgs& a) {
+  std::string c = "formtune identify";
+  for (const auto& l : a.logs) c += " " + l;
+  if (!a.validate.empty()) {
+    c += " --validate";
+    for (const auto& l : a.validate) c += " " + l;
+  }
+  if (a.method != "output-error") c += " --method " + a.method;
+  for (const auto& f : a.fix) c += " --fix " + f;
+  if (a.loss != "none") c += " --loss " + a.loss;
+  if (a.loss_scale > 0.0) c += " --loss-scale " + fmt(a.loss_scale);
+  if (a.segment_s != 5.0) c += " --segment " + fmt(a.segment_s);
+  if (a.max_iterations != 100) c += " --max-iterations " + std::to_string(a.max_iterations);
+  if (!a.out.empty()) c += " --out " + a.out;
+  c += " --report " + a.report;
+  return c;
+}
+
 }  // namespace
 
 void add_identify_command(CLI::App& app, CommandList& commands) {
-  struct Options {
-    std::vector<std::string> logs, validate, fix;
-    std::string out, method = "output-error", loss = "none";
-    double loss_scale = 0.0, segment_s = 5.0;
-    int max_iterations = 100;
-    bool json = false;
-  };
-  auto opt = std::make_shared<Options>();
+  auto opt = std::make_shared<IdentifyArgs>();
   CLI::App* sub = app.add_subcommand(
       "identify", "Identify the dynamic parameters phi (SPEC §1) from logs (SPEC §10)");
   sub->add_option("LOG", opt->logs, "log files, fitted together (one experiment each)")->required();
   sub->add_option("--validate", opt->validate, "logs to report the fit on, not fitted");
   sub->add_option("--out", opt->out, "write the identified-robot YAML file");
   sub->add_flag("--json", opt->json, "print one JSON object instead of tables");
+  sub->add_option("--report", opt->report,
+                  "write DIR/report.md with the parameter table, fit quality and figures (gnuplot)");
   sub->add_option("--method", opt->method, "output-error (default) or equation-error")
       ->check(CLI::IsMember({"output-error", "equation-error"}));
   sub->add_option("--fix", opt->fix, "hold a parameter, e.g. --fix phi3=0 (repeatable)");
@@ -302,11 +256,19 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
       robot.samples = report.samples;
       write_identified_robot(opt->out, robot);
     }
+    if (!opt->report.empty()) {
+      IdentificationReportOptions ro;
+      ro.command = command_line(*opt);
+      ro.robot_file = opt->out;
+      write_identification_report(report, ro, opt->report);
+    }
     if (opt->json) {
-      std::cout << report_json(report, opt->out).dump(2) << "\n";
+      std::cout << identification_json(report, opt->out).dump(2) << "\n";
     } else {
       write_report(std::cout, report);
       if (!opt->out.empty()) std::cout << "wrote " << opt->out << "\n";
+      if (!opt->report.empty())
+        std::cout << "wrote " << (std::filesystem::path(opt->report) / "report.md").string() << "\n";
     }
     return report.interrupted ? 130 : 0;
   }});

@@ -844,14 +844,30 @@ FitQuality fit_quality(const Identifier& id, const Phi& phi, const std::vector<P
   for (std::size_t e = 0; e < logs.size(); ++e) {
     const auto& log = *logs[e].log;
     const auto sim = id.simulate(phi, logs[e], x0[e]);
+    LogFit lf;
+    lf.source = log.source;
+    lf.t_s = log.t;
+    lf.u_ref = log.u_ref;
+    lf.w_ref = log.w_ref;
+    lf.u_measured = log.u;
+    lf.w_measured = log.w;
+    lf.initial_state = Velocity(x0[e][0], x0[e][1]);
+    std::vector<double> lu, lw;
     for (std::size_t k = 0; k < log.size(); ++k) {
-      ru.push_back(sim[k](0) - log.u[k]);
-      rw.push_back(sim[k](1) - log.w[k]);
-      yu.push_back(log.u[k]);
-      yw.push_back(log.w[k]);
+      lf.u_simulated.push_back(sim[k](0));
+      lf.w_simulated.push_back(sim[k](1));
+      lu.push_back(sim[k](0) - log.u[k]);
+      lw.push_back(sim[k](1) - log.w[k]);
     }
+    lf.u = channel_fit(lu, log.u, id.noise_u());
+    lf.w = channel_fit(lw, log.w, id.noise_w());
+    ru.insert(ru.end(), lu.begin(), lu.end());
+    rw.insert(rw.end(), lw.begin(), lw.end());
+    yu.insert(yu.end(), log.u.begin(), log.u.end());
+    yw.insert(yw.end(), log.w.begin(), log.w.end());
     q.files.push_back(log.source);
     q.samples += log.size();
+    q.logs.push_back(std::move(lf));
   }
   q.u = channel_fit(ru, yu, id.noise_u());
   q.w = channel_fit(rw, yw, id.noise_w());

@@ -123,10 +123,25 @@ struct ChannelFit {
   std::size_t outliers = 0;         ///< residuals beyond 4 robust noise deviations
 };
 
+/// One log's measured velocities beside the model's simulation of them, at the
+/// log's samples: the plain-double instance of the templated RK4 the fit
+/// differentiates (log_integrator.hpp), driven by the logged held commands from
+/// the fitted initial state. Residual = simulated - measured.
+struct LogFit {
+  std::string source;
+  std::vector<double> t_s;
+  std::vector<double> u_ref, w_ref;              ///< the logged commands [m/s], [rad/s]
+  std::vector<double> u_measured, w_measured;    ///< [m/s], [rad/s]
+  std::vector<double> u_simulated, w_simulated;  ///< [m/s], [rad/s]
+  Velocity initial_state = Velocity::Zero();     ///< fitted (u, w) at t_s[0]
+  ChannelFit u, w;                               ///< this log alone
+};
+
 struct FitQuality {
   ChannelFit u, w;
   std::size_t samples = 0;
   std::vector<std::string> files;
+  std::vector<LogFit> logs;  ///< per log, in the order of `files`
 };
 
 struct SolverStage {

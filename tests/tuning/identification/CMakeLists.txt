@@ -8,3 +8,6 @@ formtune_add_test(identification_io_test
 formtune_add_test(identification_cli_test
   SOURCES identification_cli_test.cpp
   LIBS formtune::identification nlohmann_json::nlohmann_json)
+formtune_add_test(identification_report_test
+  SOURCES identification_report_test.cpp
+  LIBS formtune::identification)
