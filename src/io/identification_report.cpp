@@ -207,9 +207,9 @@ PlotSeries histogram(const std::vector<double>& r, double lo, double hi, int bin
   return s;
 }
 
-PlotSeries gaussian(double sigma, double lo, double hi, const std::string& unit) {
+PlotSeries gaussian(double sigma, double lo, double hi) {
   PlotSeries s;
-  s.title = "N(0, sigma^2), sigma = noise estimate " + num(sigma, 3) + " " + unit;
+  s.title = "N(0, " + num(sigma, 3) + "^2)";
   s.style = "lines lw 1.5 lc rgb '#d62728'";
   const int n = 201;
   for (int k = 0; k < n; ++k) {
@@ -221,7 +221,8 @@ PlotSeries gaussian(double sigma, double lo, double hi, const std::string& unit)
 }
 
 /// Residuals (simulated − measured) against time, one series per log, and their
-/// histograms over all logs of the set against the noise estimate.
+/// histograms over all logs of the set against the normal density with the
+/// noise estimate as standard deviation (what white measurement noise gives).
 Figure residual_figure(const std::string& set_title, const FitQuality& q, const IdentificationReport& r,
                        const IdentificationReportOptions& options) {
   Figure fig;
@@ -270,14 +271,12 @@ Figure residual_figure(const std::string& set_title, const FitQuality& q, const 
     }
     const auto outside = std::count_if(res.begin(), res.end(), [&](double v) { return v < lo || v > hi; });
     PlotPanel panel;
-    panel.title = std::string("histogram of the ") + ch.name + " residuals (" +
-                  std::to_string(res.size()) + " samples" +
-                  (outside ? ", " + std::to_string(outside) + " outside +-8 sigma not shown" : std::string()) +
-                  ")";
+    panel.title = std::string(ch.name) + " residual histogram (" + std::to_string(res.size()) + " samples" +
+                  (outside ? ", " + std::to_string(outside) + " beyond 8 sigma not shown" : std::string()) + ")";
     panel.xlabel = std::string(ch.name) + " residual [" + ch.unit + "]";
     panel.ylabel = std::string("density [1/(") + ch.unit + ")]";
-    panel.series.push_back(histogram(res, lo, hi, options.histogram_bins, "residuals"));
-    panel.series.push_back(gaussian(noise[c], lo, hi, ch.unit));
+    panel.series.push_back(histogram(res, lo, hi, options.histogram_bins, "residual density"));
+    panel.series.push_back(gaussian(noise[c], lo, hi));
     fig.panels.push_back(std::move(panel));
   }
   return fig;
@@ -458,7 +457,9 @@ void write_identification_report(const IdentificationReport& r, const Identifica
      << options.max_plot_points
      << " points per series are drawn (longer logs every k-th sample; the histograms and the "
         "tables use every sample). Every sample is in `fits/*.csv` (t, u_ref, w_ref, u, w, u_sim, "
-        "w_sim).\n\n";
+        "w_sim). The residual histograms are drawn against the normal density N(0, sigma^2) with "
+        "sigma the noise estimate: white measurement noise and a model that fits give the one on "
+        "the other.\n\n";
   section("fitting", "Fitting data", r.fit);
   if (r.validation)
     section("validation", "Validation data", *r.validation);
