@@ -1,4 +1,5 @@
 // formtune tune TUNING.yaml [--json] [--history FILE] [--threads N] [--max-evaluations N]
+//                            [--report DIR]
 //
 // Tunes the gains of one or more cascades (issue 3, docs/tuning.md). Ctrl-C
 // stops at once and still reports the best gains so far, marked interrupted
@@ -17,6 +18,7 @@
 
 #include "cli/command.hpp"
 #include "io/tuning_output.hpp"
+#include "io/tuning_report.hpp"
 #include "io/tuning_yaml.hpp"
 #include "models/errors.hpp"
 #include "tuning/gains/tuner.hpp"
@@ -93,6 +95,7 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
     std::string history;
     int threads = 0;
     int max_evaluations = 0;
+    std::string report;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
@@ -105,6 +108,8 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
   sub->add_option("--threads", opt->threads, "replace optimizer.threads")->check(CLI::PositiveNumber);
   sub->add_option("--max-evaluations", opt->max_evaluations, "replace optimizer.max_evaluations")
       ->check(CLI::PositiveNumber);
+  sub->add_option("--report", opt->report,
+                  "also write DIR/report.md with figures (convergence, error curves, ranking)");
 
   commands.push_back({sub, [opt]() -> int {
     tuning::TuningProblem problem = load_tuning_file(opt->tuning_file);
@@ -147,6 +152,11 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
     else
       write_tuning_report(std::cout, opt->tuning_file, problem, results, history_path);
     std::cout.flush();
+    if (!opt->report.empty()) {
+      history_file.flush();
+      write_tuning_report_directory(opt->report, opt->tuning_file, problem, results,
+                                    read_tuning_history(history_path), history_path);
+    }
 
     bool interrupted = false, failed = false;
     for (const auto& r : results) {

@@ -42,6 +42,13 @@ std::string script_for(const Figure& fig, const std::filesystem::path& data,
     gp << "set xlabel " << quoted(panel.xlabel) << "\nset ylabel " << quoted(panel.ylabel) << "\n";
     gp << (panel.equal_axes ? "set size ratio -1\n" : "set size noratio\n");
     gp << (panel.log_y ? "set logscale y\n" : "unset logscale y\n");
+    if (!panel.xtic_labels.empty()) {
+      gp << "set xtics (";
+      for (std::size_t i = 0; i < panel.xtic_labels.size(); ++i)
+        gp << (i ? ", " : "") << quoted(panel.xtic_labels[i].second) << " " << panel.xtic_labels[i].first;
+      gp << ")\n";
+    }
+    if (panel.box_width > 0.0) gp << "set boxwidth " << panel.box_width << " absolute\n";
     gp << "plot ";
     bool first = true;
     for (const PlotSeries& s : panel.series) {
@@ -58,6 +65,9 @@ std::string script_for(const Figure& fig, const std::filesystem::path& data,
       first = false;
     }
     gp << "\n";
+    // Back to gnuplot's defaults for the next panel.
+    if (!panel.xtic_labels.empty()) gp << "set xtics autofreq\n";
+    if (panel.box_width > 0.0) gp << "set boxwidth\n";
   }
   gp << "unset multiplot\nunset output\n";
   return gp.str();

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace formtune {
@@ -26,6 +27,10 @@ struct PlotPanel {
   std::string marker_label;              ///< their legend text
   bool equal_axes = false;               ///< same scale on x and y (paths)
   bool log_y = false;
+  /// Named x tics at given positions (e.g. the bars of a bar chart); empty:
+  /// gnuplot's numeric tics.
+  std::vector<std::pair<double, std::string>> xtic_labels;
+  double box_width = 0.0;  ///< width of "boxes" in x units; 0: gnuplot's default
 };
 
 struct Figure {

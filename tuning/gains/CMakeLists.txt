@@ -15,6 +15,7 @@ add_library(formtune_tuning
   tuner.cpp
   ${PROJECT_SOURCE_DIR}/src/io/tuning_yaml.cpp
   ${PROJECT_SOURCE_DIR}/src/io/tuning_output.cpp
+  ${PROJECT_SOURCE_DIR}/src/io/tuning_report.cpp
 )
 add_library(formtune::tuning ALIAS formtune_tuning)
 target_include_directories(formtune_tuning PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)

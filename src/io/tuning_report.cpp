@@ -1,0 +1,441 @@
+#include "io/tuning_report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "io/plot.hpp"
+#include "io/result_output.hpp"
+#include "io/tuning_output.hpp"
+#include "models/errors.hpp"
+
+namespace formtune {
+
+using tuning::TuningResult;
+
+namespace {
+
+/// The fields of one CSV line (RFC 4180 quoting: "" inside quotes is ").
+std::vector<std::string> csv_fields(const std::string& line) {
+  std::vector<std::string> fields(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        fields.back() += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        fields.back() += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      fields.emplace_back();
+    } else if (c != '\r') {
+      fields.back() += c;
+    }
+  }
+  return fields;
+}
+
+std::string percent_change(double initial, double tuned) {
+  std::ostringstream os;
+  os << std::showpos << std::fixed << std::setprecision(1) << 100.0 * (tuned / initial - 1.0) << " %";
+  return os.str();
+}
+
+/// A file-name-safe form of a scenario label (a preset name or a path).
+std::string file_safe(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    const bool keep = std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_';
+    out += keep ? c : '_';
+  }
+  return out.empty() ? std::string("scenario") : out;
+}
+
+const char* kErrorLabels[6] = {"d1 error [m]", "d2 error [m]", "beta error [rad]",
+                               "xc error [m]", "yc error [m]", "theta error [rad]"};
+
+/// The convergence panel of one cascade.
+PlotPanel convergence_panel(const TuningResult& r, const std::vector<HistoryPoint>& history) {
+  PlotPanel panel;
+  panel.title = r.controller + " (" + r.status() + ")";
+  panel.xlabel = "evaluation";
+  panel.ylabel = "cost [ISE sum]";
+  panel.log_y = true;
+  panel.marker_label = "stage start";
+  std::vector<const HistoryPoint*> rows;
+  for (const auto& h : history)
+    if (h.controller == r.controller) rows.push_back(&h);
+  std::stable_sort(rows.begin(), rows.end(),
+                   [](const HistoryPoint* a, const HistoryPoint* b) { return a->evaluation < b->evaluation; });
+
+  PlotSeries evaluated;
+  evaluated.title = "evaluated cost (successful)";
+  evaluated.style = "points pt 7 ps 0.4 lc rgb 'gray50'";
+  for (const auto* h : rows)
+    if (h->ok && std::isfinite(h->cost) && h->cost > 0.0) {
+      evaluated.x.push_back(h->evaluation + 1);
+      evaluated.y.push_back(h->cost);
+    }
+  panel.series.push_back(std::move(evaluated));
+
+  if (r.initial.ok && r.initial.cost > 0.0 && !rows.empty()) {
+    PlotSeries initial;
+    initial.title = "initial gains";
+    initial.style = "lines dt 3 lw 1.5 lc rgb 'red'";
+    initial.x = {1.0, static_cast<double>(rows.back()->evaluation + 1)};
+    initial.y = {r.initial.cost, r.initial.cost};
+    panel.series.push_back(std::move(initial));
+  }
+
+  // The best cost so far, one series per stage (each continues the previous
+  // stage's best). Stage 0 (initial, start) only feeds the running best.
+  double best = std::numeric_limits<double>::infinity();
+  std::map<int, PlotSeries> stages;
+  for (const auto* h : rows) {
+    if (h->ok && std::isfinite(h->cost) && (h->has_values || h->algorithm != "initial"))
+      best = std::min(best, h->cost);
+    if (h->stage < 1) continue;
+    auto [it, added] = stages.try_emplace(h->stage);
+    if (added) {
+      it->second.title = "best, stage " + std::to_string(h->stage) + " " + h->algorithm;
+      it->second.style = "steps lw 2";
+      panel.vertical_markers.push_back(h->evaluation + 0.5);
+    }
+    if (std::isfinite(best) && best > 0.0) {
+      it->second.x.push_back(h->evaluation + 1);
+      it->second.y.push_back(best);
+    }
+  }
+  for (auto& [stage, s] : stages) panel.series.push_back(std::move(s));
+  return panel;
+}
+
+/// The six formation errors of each run, one series per run.
+Figure error_figure(const std::string& title, const std::vector<std::string>& names,
+                    const std::vector<const SimulationResult*>& runs, const Scenario& scenario) {
+  Figure fig;
+  fig.title = title;
+  fig.columns = 2;
+  fig.height_px = 900;
+  for (int k = 0; k < 6; ++k) {
+    PlotPanel panel;
+    panel.title = std::string("error of ") + kFormationNames[k];
+    panel.xlabel = "t [s]";
+    panel.ylabel = kErrorLabels[k];
+    if (scenario.disturbance && scenario.disturbance->time_s < scenario.simulation.duration_s) {
+      panel.vertical_markers = {scenario.disturbance->time_s};
+      panel.marker_label = "disturbance";
+    }
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      PlotSeries s;
+      s.title = names[i];
+      for (const auto& row : runs[i]->trace) {
+        s.x.push_back(row.t_s);
+        const double e = row.q_d(k) - row.q(k);
+        s.y.push_back(k == kTheta ? wrap_angle(e) : e);
+      }
+      panel.series.push_back(std::move(s));
+    }
+    fig.panels.push_back(std::move(panel));
+  }
+  return fig;
+}
+
+Figure ranking_figure(const std::vector<TuningResult>& results) {
+  Figure fig;
+  fig.title = "Cascades ranked by tuned cost";
+  fig.width_px = 900;
+  fig.height_px = 600;
+  PlotPanel panel;
+  panel.title = "initial (scenario gains) and tuned cost, best first";
+  panel.xlabel = "cascade";
+  panel.ylabel = "cost [ISE sum]";
+  panel.box_width = 0.4;
+  PlotSeries initial, tuned;
+  initial.title = "initial gains";
+  tuned.title = "tuned gains";
+  initial.style = tuned.style = "boxes fs solid 0.6";
+  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+  int position = 0;
+  for (const std::string& name : tuning::ranking(results)) {
+    const TuningResult* r = nullptr;
+    for (const auto& x : results)
+      if (x.controller == name) r = &x;
+    ++position;
+    panel.xtic_labels.emplace_back(position, name);
+    if (r->initial.ok && r->initial.cost > 0.0) {
+      initial.x.push_back(position - 0.2);
+      initial.y.push_back(r->initial.cost);
+      lo = std::min(lo, r->initial.cost), hi = std::max(hi, r->initial.cost);
+    }
+    if (r->found && r->best.cost > 0.0) {
+      tuned.x.push_back(position + 0.2);
+      tuned.y.push_back(r->best.cost);
+      lo = std::min(lo, r->best.cost), hi = std::max(hi, r->best.cost);
+    }
+  }
+  panel.log_y = hi > 0.0 && lo > 0.0 && hi / lo >= 10.0;  // a decade or more
+  panel.series.push_back(std::move(initial));
+  panel.series.push_back(std::move(tuned));
+  fig.panels.push_back(std::move(panel));
+  return fig;
+}
+
+void markdown_result(std::ostream& md, const tuning::TuningProblem& problem, const TuningResult& r) {
+  md << "## " << r.controller << " — " << r.status() << "\n\n";
+  md << r.variables.size() << " tuned value" << (r.variables.size() == 1 ? "" : "s");
+  if (!r.variables.empty()) {
+    md << " (";
+    for (std::size_t i = 0; i < r.variables.size(); ++i) md << (i ? ", " : "") << "`" << r.variables[i].column << "`";
+    md << ")";
+  }
+  md << ", " << problem.scenarios.size() << " scenario" << (problem.scenarios.size() == 1 ? "" : "s");
+  if (problem.robust)
+    md << " × " << problem.robust->samples << " plant samples ("
+       << (problem.robust->aggregate == tuning::SampleAggregate::kMean ? "mean" : "max")
+       << "; the ISE is the mean over the samples)";
+  md << ".\n\n| scenario | gains | cost |";
+  for (const char* n : kFormationNames) md << " ISE " << n << " |";
+  md << "\n|---|---|---:|";
+  for (int k = 0; k < 6; ++k) md << "---:|";
+  md << "\n";
+  for (std::size_t s = 0; s < problem.scenarios.size(); ++s) {
+    std::string label = problem.scenarios[s].label;
+    if (problem.scenarios[s].weight != 1.0) label += " ×" + format_number(problem.scenarios[s].weight);
+    auto row = [&](const std::string& first, const char* which, const tuning::Evaluation& e, bool ok) {
+      md << "| " << first << " | " << which << " |";
+      if (!ok || s >= e.scenarios.size()) {
+        md << " failed |";
+        for (int k = 0; k < 6; ++k) md << " |";
+        md << "\n";
+        return;
+      }
+      md << " " << format_number(e.scenarios[s].cost) << " |";
+      for (int k = 0; k < 6; ++k) md << " " << format_number(e.scenarios[s].ise(k)) << " |";
+      md << "\n";
+    };
+    row(label, "initial", r.initial, r.initial.ok);
+    if (!r.variables.empty()) row("", "tuned", r.best, r.found);
+  }
+  const std::string aggregate = problem.objective.aggregate == tuning::ScenarioAggregate::kSum ? "sum" : "max";
+  md << "\nTotal (" << aggregate << "): initial "
+     << (r.initial.ok ? format_number(r.initial.cost) : std::string("failed"));
+  if (r.found && !r.variables.empty()) {
+    md << ", tuned " << format_number(r.best.cost);
+    if (r.initial.ok && r.initial.cost > 0.0) md << " (" << percent_change(r.initial.cost, r.best.cost) << ")";
+  }
+  md << ".\n\n";
+  if (!r.stages.empty()) {
+    md << "| stage | algorithm | NLopt status | evaluations | best cost |\n|---:|---|---|---:|---:|\n";
+    for (std::size_t i = 0; i < r.stages.size(); ++i) {
+      const auto& st = r.stages[i];
+      md << "| " << i + 1 << " | " << st.algorithm << " | " << st.status << " | " << st.evaluations << " | "
+         << (std::isfinite(st.best_cost) ? format_number(st.best_cost) : "-") << " |\n";
+    }
+    md << "\n";
+  }
+  md << r.evaluations << " evaluations of " << r.max_evaluations << " in " << std::fixed
+     << std::setprecision(1) << r.seconds << std::defaultfloat << std::setprecision(6) << " s, "
+     << r.failed_evaluations() << " failed";
+  if (r.failed_evaluations() > 0) {
+    md << " (";
+    bool first = true;
+    for (std::size_t k = 0; k < tuning::kFailureReasons.size(); ++k)
+      if (r.failures[k] > 0) {
+        md << (first ? "" : ", ") << status_name(tuning::kFailureReasons[k]) << " " << r.failures[k];
+        first = false;
+      }
+    md << "; penalty P0 = " << format_number(r.penalty_base) << ")";
+  }
+  md << ".\n\n";
+  if (r.found && !r.variables.empty())
+    md << "Tuned gains (paste under `controller.gains`; the others keep the scenario's values):\n\n"
+       << "```yaml\ngains:\n"
+       << gains_yaml_block(r, 2) << "```\n\n";
+  else if (!r.variables.empty())
+    md << "No tuned point succeeded: every simulation failed.\n\n";
+}
+
+}  // namespace
+
+std::vector<HistoryPoint> read_tuning_history(const std::filesystem::path& csv) {
+  std::ifstream in(csv);
+  if (!in) throw InputError(csv.string() + ": cannot read the history file");
+  std::string line;
+  if (!std::getline(in, line)) throw InputError(csv.string() + ": empty history file");
+  const std::vector<std::string> header = csv_fields(line);
+  auto column = [&](const char* name) -> std::size_t {
+    const auto it = std::find(header.begin(), header.end(), name);
+    if (it == header.end())
+      throw InputError(csv.string() + ": not a tuning history (no column '" + name + "' in its header)");
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  const std::size_t c_controller = column("controller"), c_evaluation = column("evaluation"),
+                    c_stage = column("stage"), c_algorithm = column("algorithm"), c_cost = column("cost"),
+                    c_ok = column("ok");
+  std::vector<HistoryPoint> points;
+  int line_number = 1;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (line.empty() || line == "\r" || line[0] == '#') continue;  // e.g. the fingerprint line
+    const std::vector<std::string> f = csv_fields(line);
+    if (f.size() < header.size()) continue;  // a row cut short by a killed run
+    HistoryPoint p;
+    try {
+      p.controller = f[c_controller];
+      p.evaluation = std::stoi(f[c_evaluation]);
+      p.stage = std::stoi(f[c_stage]);
+      p.algorithm = f[c_algorithm];
+      p.cost = f[c_cost].empty() ? std::numeric_limits<double>::quiet_NaN() : std::stod(f[c_cost]);
+      p.ok = f[c_ok] == "1";
+    } catch (const std::exception&) {
+      throw InputError(csv.string() + ":" + std::to_string(line_number) + ": not a history row");
+    }
+    for (std::size_t c = c_algorithm + 1; c < c_cost; ++c) p.has_values = p.has_values || !f[c].empty();
+    points.push_back(std::move(p));
+  }
+  return points;
+}
+
+HistoryPoint history_point(const tuning::EvaluationRecord& record) {
+  HistoryPoint p;
+  p.controller = record.controller;
+  p.evaluation = record.index;
+  p.stage = record.stage;
+  p.algorithm = record.algorithm;
+  p.cost = record.evaluation ? record.evaluation->cost : std::numeric_limits<double>::quiet_NaN();
+  p.ok = record.evaluation && record.evaluation->ok;
+  p.has_values = record.values.size() > 0;
+  return p;
+}
+
+void write_tuning_report_directory(const std::filesystem::path& dir, const std::string& source,
+                                   const tuning::TuningProblem& problem,
+                                   const std::vector<TuningResult>& results,
+                                   const std::vector<HistoryPoint>& history,
+                                   const std::string& history_path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir / "figures", ec);
+  if (!ec) fs::create_directories(dir / "traces", ec);
+  if (ec) throw InputError(dir.string() + ": cannot create the directory (" + ec.message() + ")");
+
+  std::ofstream(dir / "results.json") << tuning_json(problem, results, history_path).dump(2) << "\n";
+
+  std::ofstream md(dir / "report.md");
+  if (!md) throw InputError((dir / "report.md").string() + ": cannot write the report");
+  md << "# Gain tuning: " << source << "\n\n"
+     << "Generated by `formtune tune " << source << " --report " << dir.string() << "`. "
+     << "Cost = the " << (problem.objective.aggregate == tuning::ScenarioAggregate::kSum ? "sum" : "max")
+     << " over the scenarios of weight × (Σ_j w_j ISE_j";
+  if (problem.objective.effort > 0.0) md << " + " << format_number(problem.objective.effort) << " × effort";
+  md << ")";
+  if (problem.robust) md << ", each scenario's term over " << problem.robust->samples << " plant samples";
+  md << "; \"initial\" is the scenarios' own gains. Every evaluation is in "
+     << (history_path.empty() ? std::string("the history CSV") : "`" + history_path + "`")
+     << "; `results.json` is the `--json` output. Figures by gnuplot (SVG and PNG, with their "
+        "scripts and data).\n\n";
+
+  // Convergence: one panel per cascade that tuned something.
+  Figure convergence;
+  convergence.title = "Best cost against evaluations, " + source;
+  std::size_t tuned_cascades = 0;
+  for (const auto& r : results) {
+    const bool in_history = std::any_of(history.begin(), history.end(),
+                                        [&](const HistoryPoint& h) { return h.controller == r.controller; });
+    if (!r.variables.empty() && in_history) {
+      convergence.panels.push_back(convergence_panel(r, history));
+      ++tuned_cascades;
+    }
+  }
+  convergence.columns = tuned_cascades > 1 ? 2 : 1;
+  convergence.height_px = tuned_cascades > 2 ? 350 * static_cast<int>((tuned_cascades + 1) / 2) : 650;
+  if (!convergence.panels.empty()) render_figure(convergence, dir / "figures" / "convergence");
+
+  if (results.size() > 1) {
+    md << "## Ranking\n\n| rank | controller | tuned cost | initial cost | change | status |\n"
+       << "|---:|---|---:|---:|---:|---|\n";
+    int rank = 0;
+    for (const std::string& name : tuning::ranking(results)) {
+      const TuningResult* r = nullptr;
+      for (const auto& x : results)
+        if (x.controller == name) r = &x;
+      md << "| " << ++rank << " | " << name << " | " << (r->found ? format_number(r->best.cost) : "failed")
+         << " | " << (r->initial.ok ? format_number(r->initial.cost) : "failed") << " | "
+         << (r->found && r->initial.ok && r->initial.cost > 0.0 ? percent_change(r->initial.cost, r->best.cost)
+                                                                : "-")
+         << " | " << r->status() << " |\n";
+    }
+    if (results.size() < problem.cascades.size())
+      md << "\n(interrupted: " << problem.cascades.size() - results.size() << " cascade(s) not tuned)\n";
+    render_figure(ranking_figure(results), dir / "figures" / "ranking");
+    md << "\n![Ranking: initial and tuned cost per cascade](figures/ranking.svg)\n\n";
+  }
+  if (!convergence.panels.empty())
+    md << "## Convergence\n\nThe best cost so far against the evaluations, one line per NLopt stage "
+          "(dashed: a stage starts), every successful evaluation as a dot (penalized ones are left "
+          "out), and the cost with the scenarios' own gains.\n\n"
+       << "![Convergence of the best cost](figures/convergence.svg)\n\n";
+
+  // Scenario file stems: labels made file-safe, repeats numbered.
+  std::vector<std::string> stems;
+  std::set<std::string> used;
+  for (const auto& ws : problem.scenarios) {
+    std::string stem = file_safe(ws.label);
+    for (int n = 2; used.count(stem); ++n) stem = file_safe(ws.label) + "-" + std::to_string(n);
+    used.insert(stem);
+    stems.push_back(stem);
+  }
+
+  for (const TuningResult& r : results) {
+    markdown_result(md, problem, r);
+    if (r.variables.empty()) continue;
+    for (std::size_t s = 0; s < problem.scenarios.size(); ++s) {
+      Scenario scenario = problem.scenarios[s].scenario;
+      scenario.controller.kind = r.kind;
+      SimulateOptions options;
+      options.record_trace = true;
+      std::vector<SimulationResult> sims;
+      std::vector<std::string> names;
+      sims.push_back(simulate(scenario, options));
+      names.push_back("initial gains");
+      if (r.found && s < r.best_gains.size()) {
+        Scenario tuned = scenario;
+        tuned.controller.gains = r.best_gains[s];
+        sims.push_back(simulate(tuned, options));
+        names.push_back("tuned gains");
+      }
+      std::vector<const SimulationResult*> runs;
+      std::vector<std::string> shown;
+      const std::string stem = r.controller + "-" + stems[s];
+      for (std::size_t i = 0; i < sims.size(); ++i) {
+        const std::string which = i == 0 ? "initial" : "tuned";
+        std::ofstream csv(dir / "traces" / (stem + "-" + which + ".csv"));
+        write_trace_csv(csv, sims[i]);
+        if (sims[i].trace.empty()) continue;
+        runs.push_back(&sims[i]);
+        shown.push_back(names[i] + (sims[i].ok() ? "" : " (" + std::string(status_name(sims[i].status)) + ")"));
+      }
+      if (runs.empty()) continue;
+      render_figure(error_figure("Formation errors q~ = q_d - q, " + r.controller + " on " +
+                                     problem.scenarios[s].label + (problem.robust ? " (nominal plant)" : ""),
+                                 shown, runs, scenario),
+                    dir / "figures" / (stem + "-errors"));
+      md << "![Formation errors, " << r.controller << " on " << problem.scenarios[s].label << "](figures/"
+         << stem << "-errors.svg)\n\n";
+    }
+  }
+}
+
+}  // namespace formtune
