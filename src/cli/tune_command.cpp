@@ -14,6 +14,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "cli/command.hpp"
@@ -96,6 +97,7 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
     int threads = 0;
     int max_evaluations = 0;
     std::string report;
+    std::string resume;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
@@ -111,16 +113,24 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
   sub->add_option("--report", opt->report,
                   "also write DIR/report.md with figures (convergence, error curves, ranking)");
 
+  sub->add_option("--resume", opt->resume,
+                  "reuse the evaluations of this history (a killed run) and continue it; "
+                  "the history is then also the output unless --history is given");
+
   commands.push_back({sub, [opt]() -> int {
     tuning::TuningProblem problem = load_tuning_file(opt->tuning_file);
     if (opt->threads > 0) problem.optimizer.threads = opt->threads;
     if (opt->max_evaluations > 0) problem.optimizer.max_evaluations = opt->max_evaluations;
 
-    const std::string history_path =
-        opt->history.empty() ? default_history_path(opt->tuning_file) : opt->history;
-    std::ofstream history_file(history_path);
-    if (!history_file) throw InputError(history_path + ": cannot write the history file");
+    std::optional<tuning::ResumeHistory> resumed;  // --resume (issue 7, docs/cluster.md)
+    if (!opt->resume.empty()) resumed = tuning::load_resume_history(opt->resume, problem);
+    const std::string history_path = !opt->history.empty()  ? opt->history
+                                     : !opt->resume.empty() ? opt->resume
+                                                            : default_history_path(opt->tuning_file);
+    tuning::HistoryFile history_out(history_path, resumed.has_value());
+    std::ostream& history_file = history_out.stream();
     HistoryWriter history(history_file, problem);
+    history_out.write_fingerprint(problem);
     Progress progress(static_cast<int>(problem.cascades.size()));
 
     g_stop_requested.store(false);
@@ -132,13 +142,16 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
 
     tuning::TuneOptions options;
     options.stop = &g_stop_requested;
+    options.resume = resumed ? &*resumed : nullptr;
     options.on_evaluation = [&](const tuning::EvaluationRecord& rec) {
+      history_out.before_row(rec.replayed);
       history.write(rec);
       progress.update(rec);
     };
     std::vector<tuning::TuningResult> results;
     try {
       results = tuning::tune(problem, options);
+      history_out.commit();
     } catch (...) {
       progress.clear();
       sigaction(SIGINT, &previous, nullptr);

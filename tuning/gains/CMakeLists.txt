@@ -13,6 +13,7 @@ add_library(formtune_tuning
   gain_space.cpp
   cost.cpp
   tuner.cpp
+  resume.cpp
   ${PROJECT_SOURCE_DIR}/src/io/tuning_yaml.cpp
   ${PROJECT_SOURCE_DIR}/src/io/tuning_output.cpp
   ${PROJECT_SOURCE_DIR}/src/io/tuning_report.cpp

@@ -3,11 +3,15 @@
 #include <nlopt.h>
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
+
+#include "models/errors.hpp"
 
 namespace formtune::tuning {
 
@@ -99,20 +103,79 @@ class Search {
     result_.time_limit_s = cost_.time_limit();
     result_.initial = e;
     result_.penalty_base = cost_.penalty_base();
+    bool replayed = false;
+    if (const HistoryRow* row = replay_row()) {
+      // Re-simulated (the work limit needs its step counts): it must be the
+      // history's evaluation 0 to the bit.
+      check_values(*row, values);
+      if (std::bit_cast<std::uint64_t>(row->cost) != std::bit_cast<std::uint64_t>(e.cost))
+        throw InputError(history_where(*row) + ": evaluation 0 of " + result_.controller +
+                         " re-simulates to cost " + std::to_string(e.cost) + ", the history says " +
+                         std::to_string(row->cost) + ": not this problem's history");
+      replayed = true;
+    }
     if (values.size() > 0) consider(values, e);
-    record(values, e, 0, label);
+    record(values, e, 0, label, replayed);
     return true;
   }
 
   /// Evaluates one point; false if interrupted.
   bool evaluate_point(const Eigen::VectorXd& values, const char* label, int stage) {
-    const Evaluation e = cost_.evaluate(space_, values, options_.stop);
+    Evaluation e;
+    const bool replayed = replay(values, e);
+    if (!replayed) e = cost_.evaluate(space_, values, options_.stop);
     if (e.interrupted) {
       result_.interrupted = true;
       return false;
     }
     consider(values, e);
-    record(values, e, stage, label);
+    record(values, e, stage, label, replayed);
+    return true;
+  }
+
+  /// The history row of the next evaluation, if resuming and it has one.
+  const HistoryRow* replay_row() const {
+    return options_.resume ? options_.resume->find(cascade_index_, result_.evaluations) : nullptr;
+  }
+
+  std::string history_where(const HistoryRow& row) const {
+    return options_.resume->path + ":" + std::to_string(row.line);
+  }
+
+  /// Throws unless the row holds exactly these values (bit for bit).
+  void check_values(const HistoryRow& row, const Eigen::VectorXd& values) const {
+    const auto& columns = options_.resume->columns;
+    std::vector<std::optional<double>> expected(columns.size());
+    if (values.size() > 0)
+      for (std::size_t i = 0; i < space_.variables().size(); ++i) {
+        const auto it = std::find(columns.begin(), columns.end(), space_.variables()[i].column);
+        if (it != columns.end())
+          expected[static_cast<std::size_t>(it - columns.begin())] = values(static_cast<Eigen::Index>(i));
+      }
+    bool same = row.controller == result_.controller && row.columns.size() == expected.size();
+    for (std::size_t k = 0; same && k < expected.size(); ++k)
+      same = expected[k].has_value() == row.columns[k].has_value() &&
+             (!expected[k] || std::bit_cast<std::uint64_t>(*expected[k]) ==
+                                  std::bit_cast<std::uint64_t>(*row.columns[k]));
+    if (!same)
+      throw InputError(history_where(row) + ": evaluation " + std::to_string(row.index) + " of " +
+                       result_.controller +
+                       " holds other gains than the optimizer asks for: not this problem's history");
+  }
+
+  /// Fills `e` from the history if it has the next evaluation.
+  bool replay(const Eigen::VectorXd& values, Evaluation& e) const {
+    const HistoryRow* row = replay_row();
+    if (!row) return false;
+    check_values(*row, values);
+    e = Evaluation{};
+    e.ok = row->ok;
+    e.cost = row->cost;
+    e.failure = row->failure;
+    e.failure_message = row->failure_message;
+    e.failed_simulations = row->ok ? 0 : 1;
+    e.steps = row->steps;
+    e.seconds = row->seconds;
     return true;
   }
 
@@ -126,8 +189,9 @@ class Search {
   }
 
   void record(const Eigen::VectorXd& values, const Evaluation& e, int stage,
-              const std::string& algorithm) {
+              const std::string& algorithm, bool replayed) {
     ++result_.evaluations;
+    if (replayed) ++result_.replayed_evaluations;
     if (!e.ok && e.failure)
       for (std::size_t r = 0; r < kFailureReasons.size(); ++r)
         if (kFailureReasons[r] == *e.failure) ++result_.failures[r];
@@ -144,6 +208,7 @@ class Search {
     rec.best_cost = result_.found ? result_.best.cost : std::numeric_limits<double>::quiet_NaN();
     rec.max_evaluations = result_.max_evaluations;
     rec.elapsed_s = std::chrono::duration<double>(Clock::now() - start_).count();
+    rec.replayed = replayed;
     options_.on_evaluation(rec);
   }
 
@@ -166,7 +231,9 @@ class Search {
     // NLopt's local methods evaluate their start point, the best so far: reuse it.
     if (s.result_.found && std::equal(x, x + n, s.best_unit_.data())) return s.result_.best.cost;
     const Eigen::VectorXd values = s.space_.values_of_unit(x);
-    const Evaluation e = s.cost_.evaluate(s.space_, values, s.options_.stop);
+    Evaluation e;
+    const bool replayed = s.replay(values, e);
+    if (!replayed) e = s.cost_.evaluate(s.space_, values, s.options_.stop);
     if (e.interrupted) {
       s.result_.interrupted = true;
       nlopt_force_stop(c.opt);
@@ -174,7 +241,7 @@ class Search {
     }
     ++c.evaluations;
     s.consider(values, e);
-    s.record(values, e, c.stage, c.algorithm);
+    s.record(values, e, c.stage, c.algorithm, replayed);
     return e.cost;
   }
 
@@ -228,6 +295,24 @@ class Search {
   }
 
   void finish() {
+    if (options_.resume) {
+      const auto& rows = options_.resume->cascades.at(static_cast<std::size_t>(cascade_index_));
+      if (!result_.interrupted && static_cast<int>(rows.size()) > result_.evaluations)
+        throw InputError(history_where(rows[static_cast<std::size_t>(result_.evaluations)]) +
+                         ": the history has more evaluations of " + result_.controller +
+                         " than the tuning makes: not this problem's history");
+      if (result_.found && result_.best.scenarios.empty()) {
+        // The best point came from the history, which keeps only its cost:
+        // re-simulate it for the per-scenario ISE (deterministic: same bits).
+        const Evaluation e = cost_.evaluate(space_, result_.best_values, nullptr);
+        if (std::bit_cast<std::uint64_t>(e.cost) != std::bit_cast<std::uint64_t>(result_.best.cost))
+          throw InputError(options_.resume->path + ": the best evaluation of " + result_.controller +
+                           " re-simulates to cost " + std::to_string(e.cost) +
+                           ", the history says " + std::to_string(result_.best.cost) +
+                           ": not this problem's history");
+        result_.best = e;
+      }
+    }
     result_.seconds = std::chrono::duration<double>(Clock::now() - start_).count();
     result_.penalty_base = cost_.penalty_base();
     if (result_.found) {

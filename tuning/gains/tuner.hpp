@@ -18,6 +18,7 @@
 
 #include "tuning/gains/cost.hpp"
 #include "tuning/gains/gain_space.hpp"
+#include "tuning/gains/resume.hpp"
 #include "tuning/gains/tuning_problem.hpp"
 
 namespace formtune::tuning {
@@ -44,6 +45,9 @@ struct EvaluationRecord {
   double best_cost = 0.0;     ///< best successful cost so far (NaN if none)
   int max_evaluations = 0;    ///< the cascade's budget
   double elapsed_s = 0.0;     ///< since the cascade started
+  /// The evaluation was already in the history being resumed (its cost
+  /// comes from there, or was re-simulated and checked against it).
+  bool replayed = false;
 };
 
 struct TuneOptions {
@@ -51,6 +55,10 @@ struct TuneOptions {
   /// stop at once and the best point so far is reported, marked interrupted.
   const std::atomic<bool>* stop = nullptr;
   std::function<void(const EvaluationRecord&)> on_evaluation;
+  /// Resume (resume.hpp): evaluations found here are replayed instead of
+  /// simulated; the tuner throws InputError if the history does not match
+  /// the run (another problem, or a corrupted cost).
+  const ResumeHistory* resume = nullptr;
 };
 
 struct TuningResult {
@@ -64,6 +72,7 @@ struct TuningResult {
   Evaluation best;                         ///< their evaluation (if found)
   std::vector<Gains> best_gains;           ///< per scenario, the tuned values applied
   int evaluations = 0;                     ///< gain vectors simulated, initial included
+  int replayed_evaluations = 0;            ///< of which taken from a resumed history
   int max_evaluations = 0;
   std::array<int, kFailureReasons.size()> failures{};  ///< failed evaluations by reason
   std::vector<StageReport> stages;

@@ -157,7 +157,7 @@ TEST(TuneCli, JsonReportsGainsWhoseResimulatedCostIsTheFinalCost) {
   // The history: a header and one row per evaluation.
   const std::string history = read(dir / "h.csv");
   EXPECT_THAT(history, HasSubstr("controller,evaluation,stage,algorithm,k1,kV_u,kV_w,cost,ok"));
-  EXPECT_EQ(std::count(history.begin(), history.end(), '\n'), 1 + res["evaluations"].get<int>());
+  EXPECT_EQ(std::count(history.begin(), history.end(), '\n'), 2 + res["evaluations"].get<int>());  // + the fingerprint
 }
 
 TEST(TuneCli, TableReportHasStagesGainsBlockAndRanking) {
