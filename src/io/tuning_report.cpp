@@ -80,7 +80,7 @@ PlotPanel convergence_panel(const TuningResult& r, const std::vector<HistoryPoin
                    [](const HistoryPoint* a, const HistoryPoint* b) { return a->evaluation < b->evaluation; });
 
   PlotSeries evaluated;
-  evaluated.title = "evaluated cost (successful)";
+  evaluated.title = "evaluations (ok)";
   evaluated.style = "points pt 7 ps 0.4 lc rgb 'gray50'";
   for (const auto* h : rows)
     if (h->ok && std::isfinite(h->cost) && h->cost > 0.0) {
@@ -108,7 +108,7 @@ PlotPanel convergence_panel(const TuningResult& r, const std::vector<HistoryPoin
     if (h->stage < 1) continue;
     auto [it, added] = stages.try_emplace(h->stage);
     if (added) {
-      it->second.title = "best, stage " + std::to_string(h->stage) + " " + h->algorithm;
+      it->second.title = "best: " + std::to_string(h->stage) + " " + h->algorithm;
       it->second.style = "steps lw 2";
       panel.vertical_markers.push_back(h->evaluation + 0.5);
     }
@@ -360,6 +360,7 @@ void write_tuning_report_directory(const std::filesystem::path& dir, const std::
     }
   }
   convergence.columns = tuned_cascades > 1 ? 2 : 1;
+  convergence.width_px = tuned_cascades > 1 ? 1400 : 1100;
   convergence.height_px = tuned_cascades > 2 ? 350 * static_cast<int>((tuned_cascades + 1) / 2) : 650;
   if (!convergence.panels.empty()) render_figure(convergence, dir / "figures" / "convergence");
 
