@@ -14,8 +14,11 @@ add_library(formtune_tuning
   cost.cpp
   tuner.cpp
   resume.cpp
+  sweep.cpp
   ${PROJECT_SOURCE_DIR}/src/io/tuning_yaml.cpp
   ${PROJECT_SOURCE_DIR}/src/io/tuning_output.cpp
+  ${PROJECT_SOURCE_DIR}/src/io/sweep_yaml.cpp
+  ${PROJECT_SOURCE_DIR}/src/io/sweep_output.cpp
   ${PROJECT_SOURCE_DIR}/src/io/tuning_report.cpp
 )
 add_library(formtune::tuning ALIAS formtune_tuning)

@@ -1,0 +1,115 @@
+// formtune sweep SWEEP.yaml [--json] [--csv FILE] [--figure STEM] [--threads N]
+//                           [--history FILE] [--resume FILE]
+//
+// Robustness sweeps (issue 7, docs/cluster.md): each listed cascade over a
+// grid or sample of plant perturbations; the per-variable ISE table as CSV
+// (default: next to the sweep file, <stem>.sweep.csv) and JSON (--json on
+// stdout), a human table otherwise, and optionally a figure of ISE against
+// the perturbation. Every finished simulation is appended to the history
+// (<stem>.sweep-history.csv) at once; --resume reuses them. Ctrl-C stops at
+// once (exit 130) and keeps what was done in the history.
+#include <atomic>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "cli/command.hpp"
+#include "io/sweep_output.hpp"
+#include "io/sweep_yaml.hpp"
+#include "models/errors.hpp"
+#include "tuning/gains/resume.hpp"
+
+namespace formtune::cli {
+
+namespace {
+
+std::atomic<bool> g_sweep_stop{false};
+
+void on_sweep_sigint(int) {
+  g_sweep_stop.store(true);
+  std::signal(SIGINT, SIG_DFL);
+}
+
+std::string beside(const std::string& file, const std::string& suffix) {
+  const std::filesystem::path p(file);
+  return (p.parent_path() / (p.stem().string() + suffix)).string();
+}
+
+}  // namespace
+
+void add_sweep_command(CLI::App& app, CommandList& commands) {
+  struct Options {
+    std::string file;
+    bool json = false;
+    std::string csv;
+    std::string figure;
+    std::string history;
+    std::string resume;
+    int threads = 0;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(
+      "sweep", "Simulate cascades over a grid or sample of plant perturbations (ISE table)");
+  sub->add_option("SWEEP", opt->file, "sweep file (YAML, see docs/cluster.md)")->required();
+  sub->add_flag("--json", opt->json, "print the table as one JSON object instead");
+  sub->add_option("--csv", opt->csv, "the ISE table (default: SWEEP's directory, <stem>.sweep.csv)");
+  sub->add_option("--figure", opt->figure, "also draw ISE against the perturbation: STEM.svg, STEM.png");
+  sub->add_option("--history", opt->history,
+                  "one row per finished simulation (default: <stem>.sweep-history.csv)");
+  sub->add_option("--resume", opt->resume, "reuse the simulations of this sweep history");
+  sub->add_option("--threads", opt->threads, "replace threads")->check(CLI::PositiveNumber);
+
+  commands.push_back({sub, [opt]() -> int {
+    tuning::SweepProblem problem = load_sweep_file(opt->file);
+    if (opt->threads > 0) problem.threads = opt->threads;
+    std::optional<tuning::SweepHistory> resumed;
+    if (!opt->resume.empty()) resumed = tuning::load_sweep_history(opt->resume, problem);
+    const std::string history_path = !opt->history.empty()  ? opt->history
+                                     : !opt->resume.empty() ? opt->resume
+                                                            : beside(opt->file, ".sweep-history.csv");
+    tuning::SweepHistoryWriter history(history_path, problem, resumed ? &*resumed : nullptr);
+
+    g_sweep_stop.store(false);
+    struct sigaction action {};
+    struct sigaction previous {};
+    action.sa_handler = on_sweep_sigint;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, &previous);
+    tuning::SweepOptions options;
+    options.stop = &g_sweep_stop;
+    options.known = resumed ? &resumed->cells : nullptr;
+    options.on_cell = [&](const tuning::SweepCell& cell, int, int) { history.write(cell); };
+    tuning::SweepResult result;
+    try {
+      result = tuning::run_sweep(problem, options);
+    } catch (...) {
+      sigaction(SIGINT, &previous, nullptr);
+      throw;
+    }
+    sigaction(SIGINT, &previous, nullptr);
+    if (result.interrupted) {
+      std::cerr << "formtune: interrupted; the finished simulations are in " << history_path
+                << " (--resume " << history_path << " continues)\n";
+      return 130;
+    }
+    const std::string csv_path = opt->csv.empty() ? beside(opt->file, ".sweep.csv") : opt->csv;
+    {
+      std::ofstream csv(csv_path);
+      if (!csv) throw InputError(csv_path + ": cannot write the sweep table");
+      write_sweep_csv(csv, problem, result);
+    }
+    if (!opt->figure.empty()) render_figure(sweep_figure(problem, result), opt->figure);
+    if (opt->json)
+      std::cout << sweep_json(problem, result).dump(2) << "\n";
+    else {
+      write_sweep_table(std::cout, opt->file, problem, result);
+      std::cout << "table           " << csv_path << "\nhistory         " << history_path << "\n";
+    }
+    return 0;
+  }});
+}
+
+}  // namespace formtune::cli

@@ -1,0 +1,126 @@
+#include "io/sweep_output.hpp"
+
+#include <iomanip>
+
+#include "io/result_output.hpp"
+#include "io/tuning_output.hpp"
+
+namespace formtune {
+
+namespace {
+
+constexpr const char* kVariables[6] = {"d1", "d2", "beta", "xc", "yc", "theta"};
+
+std::string csv_quoted(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+const tuning::SweepCell& cell_of(const tuning::SweepProblem& p, const tuning::SweepResult& r,
+                                 std::size_t c, std::size_t k) {
+  return r.cells[c * p.points.size() + k];
+}
+
+}  // namespace
+
+void write_sweep_csv(std::ostream& out, const tuning::SweepProblem& p,
+                     const tuning::SweepResult& r) {
+  out << "controller," << p.parameter_name() << ",status";
+  for (const char* v : kVariables) out << "," << v;
+  out << ",ise_sum,effort,phi1,phi2,phi3,phi4,phi5,phi6,message\n";
+  for (std::size_t c = 0; c < p.controllers.size(); ++c)
+    for (std::size_t k = 0; k < p.points.size(); ++k) {
+      const tuning::SweepCell& cell = cell_of(p, r, c, k);
+      const bool ok = cell.status == SimulationStatus::kOk;
+      out << p.controllers[c].label << "," << round_trip_number(p.points[k].value) << ","
+          << status_name(cell.status);
+      for (int j = 0; j < 6; ++j) out << "," << (ok ? round_trip_number(cell.metrics.ise(j)) : "");
+      out << "," << (ok ? round_trip_number(cell.metrics.ise.sum()) : "") << ","
+          << (ok ? round_trip_number(cell.metrics.effort) : "");
+      for (int j = 0; j < 6; ++j) out << "," << round_trip_number(p.points[k].phi(j));
+      out << "," << csv_quoted(cell.message) << "\n";
+    }
+}
+
+nlohmann::json sweep_json(const tuning::SweepProblem& p, const tuning::SweepResult& r) {
+  nlohmann::json j;
+  j["scenario"] = p.scenario_label;
+  j["parameter"] = p.parameter_name();
+  nlohmann::json values = nlohmann::json::array();
+  for (const auto& pt : p.points) values.push_back(pt.value);
+  j["values"] = values;
+  j["controllers"] = nlohmann::json::array();
+  for (std::size_t c = 0; c < p.controllers.size(); ++c) {
+    nlohmann::json rows = nlohmann::json::array();
+    for (std::size_t k = 0; k < p.points.size(); ++k) {
+      const tuning::SweepCell& cell = cell_of(p, r, c, k);
+      const bool ok = cell.status == SimulationStatus::kOk;
+      rows.push_back({{"value", p.points[k].value},
+                      {"status", status_name(cell.status)},
+                      {"ise", ok ? per_variable_json(cell.metrics.ise) : nlohmann::json(nullptr)},
+                      {"ise_sum", ok ? nlohmann::json(cell.metrics.ise.sum()) : nlohmann::json(nullptr)},
+                      {"effort", ok ? nlohmann::json(cell.metrics.effort) : nlohmann::json(nullptr)},
+                      {"message", cell.message}});
+    }
+    j["controllers"].push_back({{"controller", p.controllers[c].label}, {"rows", rows}});
+  }
+  j["failed"] = r.failed;
+  j["seconds"] = r.seconds;
+  return j;
+}
+
+void write_sweep_table(std::ostream& out, const std::string& source, const tuning::SweepProblem& p,
+                       const tuning::SweepResult& r) {
+  out << source << ": " << p.controllers.size() << " cascade(s) × " << p.points.size()
+      << " plant(s) of " << p.scenario_label << ", " << r.cells.size() << " simulations in "
+      << format_number(r.seconds, 3) << " s, " << r.failed << " failed\n";
+  out << "sum of the six ISE\n" << std::setw(20) << p.parameter_name();
+  for (const auto& c : p.controllers) out << std::setw(12) << c.label;
+  out << "\n";
+  for (std::size_t k = 0; k < p.points.size(); ++k) {
+    out << std::setw(20) << format_number(p.points[k].value);
+    for (std::size_t c = 0; c < p.controllers.size(); ++c) {
+      const tuning::SweepCell& cell = cell_of(p, r, c, k);
+      out << std::setw(12)
+          << (cell.status == SimulationStatus::kOk ? format_number(cell.metrics.ise.sum())
+                                                   : std::string(status_name(cell.status)).substr(0, 11));
+    }
+    out << "\n";
+  }
+}
+
+Figure sweep_figure(const tuning::SweepProblem& p, const tuning::SweepResult& r) {
+  Figure f;
+  f.title = "ISE over " + p.parameter_name() + " (" + p.scenario_label + ")";
+  f.columns = 2;
+  const std::string xlabel =
+      p.parameter == tuning::SweepParameter::kDisturbanceFactor ? "disturbance factor k [-]" : "sample [-]";
+  for (int panel = -1; panel < 6; ++panel) {
+    PlotPanel pp;
+    pp.title = panel < 0 ? "sum of the six ISE" : std::string("ISE ") + kVariables[panel];
+    pp.xlabel = xlabel;
+    pp.ylabel = "ISE";
+    pp.log_y = true;
+    for (std::size_t c = 0; c < p.controllers.size(); ++c) {
+      PlotSeries s;
+      s.title = p.controllers[c].label;
+      s.style = "linespoints";
+      for (std::size_t k = 0; k < p.points.size(); ++k) {
+        const tuning::SweepCell& cell = cell_of(p, r, c, k);
+        if (cell.status != SimulationStatus::kOk) continue;
+        const double y = panel < 0 ? cell.metrics.ise.sum() : cell.metrics.ise(panel);
+        if (!(y > 0.0)) continue;
+        s.x.push_back(p.points[k].value);
+        s.y.push_back(y);
+      }
+      pp.series.push_back(s);
+    }
+    f.panels.push_back(pp);
+  }
+  f.height_px = 1400;
+  return f;
+}
+
+}  // namespace formtune

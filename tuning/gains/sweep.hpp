@@ -1,0 +1,119 @@
+// Robustness sweeps (issue 7, docs/cluster.md): the paper's robustness study
+// generalized. Each listed cascade, with given gains, is simulated on one
+// scenario over a set of plant perturbations — a grid of the disturbance
+// factor k (SPEC §5: at the disturbance time every plant phi_i becomes
+// k × phi_i) or a Monte Carlo sample of phi (each phi_i times an independent
+// uniform factor in [1-s, 1+s], drawn exactly as `tune`'s robust samples with
+// the same seed) — and the per-variable ISE of every (cascade, point) is
+// returned. The simulations run in parallel on threads; each is independent
+// and deterministic, so the table is identical for any thread count.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <fstream>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "simulation/simulator.hpp"
+
+namespace formtune::tuning {
+
+/// One cascade of the sweep, with its gains (the scenario's, then the
+/// sweep file's overrides).
+struct SweepController {
+  std::string label;          ///< the cascade name, "#2"… on repeats
+  CascadeKind kind;
+  Gains gains;
+};
+
+enum class SweepParameter { kDisturbanceFactor, kPhiSample };
+
+/// One plant perturbation.
+struct SweepPoint {
+  double value = 0.0;         ///< k, or the sample index
+  Phi phi = Phi::Zero();      ///< the plant
+  std::optional<Disturbance> disturbance;
+};
+
+struct SweepProblem {
+  std::string scenario_label;
+  Scenario scenario;
+  std::vector<SweepController> controllers;   ///< at least one
+  SweepParameter parameter = SweepParameter::kDisturbanceFactor;
+  std::vector<SweepPoint> points;             ///< at least one
+  int threads = 0;                            ///< 0: all hardware threads
+
+  /// "disturbance_factor" or "sample": the CSV column of the points.
+  std::string parameter_name() const;
+};
+
+/// The grid from, from + h, …, to (n points; n = 1 gives `from`).
+std::vector<double> linear_grid(double from, double to, int n);
+
+/// The plants of a phi-spread sample, as draw_plants of cost.hpp draws them.
+std::vector<Phi> spread_plants(const Phi& nominal, double spread, int samples, std::uint64_t seed);
+
+struct SweepCell {
+  int controller = 0;         ///< index into problem.controllers
+  int point = 0;              ///< index into problem.points
+  SimulationStatus status = SimulationStatus::kOk;
+  std::string message;
+  Metrics metrics;
+  long steps = 0;
+};
+
+struct SweepResult {
+  /// controller-major: cells[c * points + p].
+  std::vector<SweepCell> cells;
+  int failed = 0;
+  bool interrupted = false;
+  double seconds = 0.0;
+};
+
+struct SweepOptions {
+  const std::atomic<bool>* stop = nullptr;
+  /// Called (under a lock, in completion order) after each simulation.
+  std::function<void(const SweepCell&, int done, int total)> on_cell;
+  /// Cells already known (a resumed sweep): skipped, their results kept.
+  const std::vector<std::optional<SweepCell>>* known = nullptr;
+};
+
+SweepResult run_sweep(const SweepProblem& problem, const SweepOptions& options = {});
+
+/// 16 hex digits of a 64-bit FNV-1a hash of the sweep (scenario settings,
+/// controllers and gains, every point's plant and disturbance), as in
+/// resume.hpp; the thread count is left out.
+std::string sweep_fingerprint(const SweepProblem& problem);
+
+/// A sweep history read back for --resume: the finished cells.
+struct SweepHistory {
+  std::string path;
+  std::vector<std::optional<SweepCell>> cells;  ///< controller-major, as SweepResult
+  int rows = 0;
+};
+
+/// Throws InputError (one line: file[:line]: what) if the file is unreadable,
+/// belongs to another sweep (fingerprint) or is corrupt; a torn last line is
+/// dropped.
+SweepHistory load_sweep_history(const std::string& path, const SweepProblem& problem);
+
+/// Header `controller,point,status,d1,d2,beta,xc,yc,theta,effort,steps,message`,
+/// then `# formtune sweep history v1 fingerprint=…`, then one row per finished
+/// simulation in completion order (indices into the problem), flushed at once.
+/// Resuming, the known rows are written to PATH.resume.tmp first, which then
+/// replaces PATH atomically: a kill at any moment loses only the simulations
+/// in flight.
+class SweepHistoryWriter {
+ public:
+  SweepHistoryWriter(const std::string& path, const SweepProblem& problem,
+                     const SweepHistory* resumed);
+  void write(const SweepCell& cell);
+
+ private:
+  std::ofstream out_;
+};
+
+}  // namespace formtune::tuning
