@@ -70,7 +70,7 @@ PlotPanel convergence_panel(const TuningResult& r, const std::vector<HistoryPoin
   PlotPanel panel;
   panel.title = r.controller + " (" + r.status() + ")";
   panel.xlabel = "evaluation";
-  panel.ylabel = "cost [ISE sum]";
+  panel.ylabel = "cost C(g)";
   panel.log_y = true;
   panel.marker_label = "stage start";
   std::vector<const HistoryPoint*> rows;
@@ -160,7 +160,7 @@ Figure ranking_figure(const std::vector<TuningResult>& results) {
   PlotPanel panel;
   panel.title = "initial (scenario gains) and tuned cost, best first";
   panel.xlabel = "cascade";
-  panel.ylabel = "cost [ISE sum]";
+  panel.ylabel = "cost C(g)";
   panel.box_width = 0.4;
   PlotSeries initial, tuned;
   initial.title = "initial gains";
