@@ -8,6 +8,7 @@ packages=(
   libbenchmark-dev libgtest-dev libgmock-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   gnuplot-nox                  # figures of the reports (SVG and PNG)
+  openmpi-bin libopenmpi-dev   # optional: mpirun formtune tune (FORMTUNE_WITH_MPI, docs/cluster.md)
   python3-numpy python3-scipy  # the SciPy peer of benchmarks/peers/
 )
 missing=()

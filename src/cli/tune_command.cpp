@@ -22,6 +22,7 @@
 #include "io/tuning_report.hpp"
 #include "io/tuning_yaml.hpp"
 #include "models/errors.hpp"
+#include "tuning/gains/distributed.hpp"
 #include "tuning/gains/tuner.hpp"
 
 namespace formtune::cli {
@@ -121,6 +122,13 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
     tuning::TuningProblem problem = load_tuning_file(opt->tuning_file);
     if (opt->threads > 0) problem.optimizer.threads = opt->threads;
     if (opt->max_evaluations > 0) problem.optimizer.max_evaluations = opt->max_evaluations;
+    // Under mpirun: rank 0 tunes, every rank simulates a share of each
+    // evaluation (tuning/gains/distributed.hpp, docs/cluster.md).
+    tuning::DistributedSession mpi;
+    if (mpi.rank() > 0) {
+      tuning::serve_evaluations(problem);
+      return 0;
+    }
 
     std::optional<tuning::ResumeHistory> resumed;  // --resume (issue 7, docs/cluster.md)
     if (!opt->resume.empty()) resumed = tuning::load_resume_history(opt->resume, problem);

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "models/errors.hpp"
+#include "tuning/gains/distributed.hpp"
 
 namespace formtune::tuning {
 
@@ -48,19 +49,6 @@ void set_max_steps(Options& options, long steps) {
 
 bool simulator_bounds_steps() { return kHasMaxSteps<SimulateOptions>; }
 
-namespace {
-
-struct JobResult {
-  long steps = 0;
-  double seconds = 0.0;
-  SimulationStatus status = SimulationStatus::kOk;
-  std::string message;
-  double failure_time_s = 0.0;
-  double duration_s = 1.0;
-  Metrics metrics;
-};
-
-}  // namespace
 
 std::vector<std::vector<Phi>> draw_plants(const TuningProblem& problem) {
   const std::size_t n_scenarios = problem.scenarios.size();
@@ -136,12 +124,18 @@ Evaluation CostFunction::evaluate_scenario_gains(const std::atomic<bool>* stop) 
   return evaluate_gains(gains, stop);
 }
 
-Evaluation CostFunction::evaluate_gains(const std::vector<Gains>& gains,
-                                        const std::atomic<bool>* stop) const {
+std::vector<int> CostFunction::jobs_of_rank(int rank, int size) const {
+  std::vector<int> mine;
+  for (int j = 0; j < static_cast<int>(jobs_.size()); ++j)
+    if (j % size == rank) mine.push_back(j);
+  return mine;
+}
+
+void CostFunction::run_jobs(const std::vector<Gains>& gains, const std::vector<int>& mine,
+                            const std::atomic<bool>* stop, std::vector<JobResult>& results) const {
   using Clock = std::chrono::steady_clock;
   const int n_jobs = static_cast<int>(jobs_.size());
-  const auto t0 = Clock::now();
-  std::vector<JobResult> results(n_jobs);
+  const int n_mine = static_cast<int>(mine.size());
   std::atomic<int> next{0};
   std::exception_ptr error;
   std::mutex error_mutex;
@@ -159,7 +153,8 @@ Evaluation CostFunction::evaluate_gains(const std::vector<Gains>& gains,
       time_limit_s_ > 0.0 || (stop != nullptr && !kHasMaxSteps<SimulateOptions>);
 
   auto work = [&]() {
-    for (int j = next.fetch_add(1); j < n_jobs; j = next.fetch_add(1)) {
+    for (int i = next.fetch_add(1); i < n_mine; i = next.fetch_add(1)) {
+      const int j = mine[static_cast<std::size_t>(i)];
       try {
         const Job& job = jobs_[j];
         Scenario sc = scenarios_[job.scenario];
@@ -198,7 +193,7 @@ Evaluation CostFunction::evaluate_gains(const std::vector<Gains>& gains,
       } catch (...) {
         std::lock_guard<std::mutex> lock(error_mutex);
         if (!error) error = std::current_exception();
-        next.store(n_jobs);
+        next.store(n_mine);
       }
     }
   };
@@ -220,7 +215,7 @@ Evaluation CostFunction::evaluate_gains(const std::vector<Gains>& gains,
         }
       }
     });
-  const int n_threads = std::min(threads_, n_jobs);
+  const int n_threads = std::min(threads_, n_mine);
   std::vector<std::thread> workers;
   for (int t = 1; t < n_threads; ++t) workers.emplace_back(work);
   work();
@@ -228,6 +223,21 @@ Evaluation CostFunction::evaluate_gains(const std::vector<Gains>& gains,
   all_done.store(true);
   if (watchdog.joinable()) watchdog.join();
   if (error) std::rethrow_exception(error);
+}
+
+Evaluation CostFunction::evaluate_gains(const std::vector<Gains>& gains,
+                                        const std::atomic<bool>* stop) const {
+  using Clock = std::chrono::steady_clock;
+  const int n_jobs = static_cast<int>(jobs_.size());
+  const auto t0 = Clock::now();
+  std::vector<JobResult> results(n_jobs);
+  // Under MPI (distributed.hpp) rank 0 sends the gains to the other ranks,
+  // simulates its own share of the jobs and gathers theirs: every job's result
+  // ends up here, and the reduction below is the same whoever ran it.
+  const int ranks = distributed_ranks();
+  if (ranks > 1) send_evaluation(kind_, step_limit_, gains);
+  run_jobs(gains, jobs_of_rank(0, ranks), stop, results);
+  if (ranks > 1) gather_results(*this, results);
 
   // The reduction, in (scenario, sample) order whatever the thread count.
   Evaluation e;

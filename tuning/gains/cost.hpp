@@ -68,6 +68,17 @@ struct Evaluation {
 /// scenario's own phi.
 std::vector<std::vector<Phi>> draw_plants(const TuningProblem& problem);
 
+/// What one simulation of an evaluation returns (the reduction's input).
+struct JobResult {
+  long steps = 0;
+  double seconds = 0.0;
+  SimulationStatus status = SimulationStatus::kOk;
+  std::string message;
+  double failure_time_s = 0.0;
+  double duration_s = 1.0;
+  Metrics metrics;
+};
+
 class CostFunction {
  public:
   /// Throws InputError if a `from` distribution keeps giving phi1 or phi2 <= 0.
@@ -96,6 +107,14 @@ class CostFunction {
   double penalty_base() const { return penalty_base_; }
   int simulations_per_evaluation() const { return static_cast<int>(jobs_.size()); }
   const std::vector<std::vector<Phi>>& plants() const { return plants_; }
+  CascadeKind kind() const { return kind_; }
+
+  /// Building blocks of the distributed evaluation (distributed.hpp): the
+  /// jobs (scenario × sample, in reduction order) a rank runs — j with
+  /// j mod size == rank — and running some jobs on this process's threads.
+  std::vector<int> jobs_of_rank(int rank, int size) const;
+  void run_jobs(const std::vector<Gains>& gains, const std::vector<int>& jobs,
+                const std::atomic<bool>* stop, std::vector<JobResult>& results) const;
 
  private:
   struct Job {
