@@ -11,18 +11,12 @@
 #include "io/plot.hpp"
 #include "io/reproduce_report.hpp"
 #include "io/scenario_yaml.hpp"
+#include "report_checks.hpp"
 
 namespace formtune {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 std::vector<ExperimentRun> study(bool trace) {
   std::vector<std::pair<std::string, Scenario>> experiments;
@@ -32,17 +26,8 @@ std::vector<ExperimentRun> study(bool trace) {
   return run_study(experiments, options, 2);
 }
 
-/// gnuplot's SVG has two <g id="gnuplot_plot_…"> groups per series (key and curve).
-int svg_series(const std::string& svg) {
-  int n = 0;
-  for (std::size_t at = svg.find("<g id=\"gnuplot_plot_"); at != std::string::npos;
-       at = svg.find("<g id=\"gnuplot_plot_", at + 1))
-    ++n;
-  return n / 2;
-}
-
 TEST(ReproduceReportTest, CommittedTablesAreWhatTheCodeComputes) {
-  const std::string committed = read(fs::path(FORMTUNE_SOURCE_DIR) / "reports/paper/tables.md");
+  const std::string committed = formtune::testing::read_bytes(fs::path(FORMTUNE_SOURCE_DIR) / "reports/paper/tables.md");
   ASSERT_FALSE(committed.empty()) << "reports/paper/tables.md is missing: run scripts/reproduce-report.sh";
   EXPECT_THAT(committed, ::testing::HasSubstr(ise_tables_markdown(study(false))))
       << "the committed tables are stale: run scripts/reproduce-report.sh and commit reports/paper";
@@ -53,21 +38,21 @@ TEST(ReproduceReportTest, WritesEveryFileAndFigure) {
   const fs::path dir = fs::temp_directory_path() / ("formtune-report-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   write_reproduce_report(study(true), dir);
-  const std::string md = read(dir / "report.md");
+  const std::string md = formtune::testing::read_bytes(dir / "report.md");
   EXPECT_THAT(md, ::testing::HasSubstr("### Table 1"));
   EXPECT_THAT(md, ::testing::HasSubstr("the cascades without dynamic compensation (PD, SMC) worst"));
-  EXPECT_FALSE(nlohmann::json::parse(read(dir / "results.json"))["experiments"].empty());
+  EXPECT_FALSE(nlohmann::json::parse(formtune::testing::read_bytes(dir / "results.json"))["experiments"].empty());
   // series per figure: 6 cascades (+1 disturbance marker in exp2) per panel × panels; the
   // centroid figure has the reference and the 6 cascades.
   const std::vector<std::pair<std::string, int>> figures = {
       {"paper-exp1-errors", 36},   {"paper-exp2-errors", 42},   {"paper-exp1-centroid", 7},
       {"paper-exp2-centroid", 7},  {"paper-exp1-commands", 36}, {"paper-exp2-commands", 42}};
   for (const auto& [stem, series] : figures) {
-    const std::string svg = read(dir / "figures" / (stem + ".svg"));
+    const std::string svg = formtune::testing::read_bytes(dir / "figures" / (stem + ".svg"));
     EXPECT_THAT(svg, ::testing::StartsWith("<?xml")) << stem;
     EXPECT_THAT(svg, ::testing::HasSubstr("</svg>")) << stem;
-    EXPECT_EQ(svg_series(svg), series) << stem;
-    const std::string png = read(dir / "figures" / (stem + ".png"));
+    EXPECT_EQ(formtune::testing::svg_series(svg), series) << stem;
+    const std::string png = formtune::testing::read_bytes(dir / "figures" / (stem + ".png"));
     ASSERT_GT(png.size(), 1000u) << stem;
     EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << stem;
     EXPECT_THAT(md, ::testing::HasSubstr("figures/" + stem + ".svg"));

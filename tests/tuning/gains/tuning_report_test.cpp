@@ -13,6 +13,7 @@
 #include "io/plot.hpp"
 #include "io/tuning_report.hpp"
 #include "tests/tuning/gains/test_scenarios.hpp"
+#include "report_checks.hpp"
 
 namespace {
 
@@ -21,23 +22,6 @@ using formtune::testing::short_paper_yaml;
 using formtune::testing::test_dir;
 using formtune::testing::write_file;
 using ::testing::HasSubstr;
-
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-/// gnuplot's SVG terminal writes two <g id="gnuplot_plot_N…"> groups per
-/// series (the curve and its legend entry).
-int svg_series(const std::string& svg) {
-  int n = 0;
-  for (std::size_t at = svg.find("<g id=\"gnuplot_plot_"); at != std::string::npos;
-       at = svg.find("<g id=\"gnuplot_plot_", at + 1))
-    ++n;
-  return n / 2;
-}
 
 int run(const fs::path& dir, const std::string& args) {
   const std::string cmd = std::string("'") + FORMTUNE_PROGRAM + "' " + args + " > '" + (dir / "out.txt").string() +
@@ -48,12 +32,12 @@ int run(const fs::path& dir, const std::string& args) {
 
 void expect_figure(const fs::path& stem, int series, const std::string& md) {
   SCOPED_TRACE(stem.string());
-  const std::string svg = read(stem.string() + ".svg");
+  const std::string svg = formtune::testing::read_bytes(stem.string() + ".svg");
   ASSERT_FALSE(svg.empty());
   EXPECT_EQ(svg.rfind("<?xml", 0), 0u);
   EXPECT_THAT(svg, HasSubstr("</svg>"));
-  EXPECT_EQ(svg_series(svg), series);
-  const std::string png = read(stem.string() + ".png");
+  EXPECT_EQ(formtune::testing::svg_series(svg), series);
+  const std::string png = formtune::testing::read_bytes(stem.string() + ".png");
   ASSERT_GT(png.size(), 1000u);
   EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
   EXPECT_TRUE(fs::exists(stem.string() + ".gp"));
@@ -72,11 +56,11 @@ TEST(TuningReportTest, TwoCascadesTwoScenariosWriteEveryFigure) {
              "optimizer: {algorithm: [GN_DIRECT_L, LN_BOBYQA], max_evaluations: 12, threads: 2}\n");
   const fs::path out = dir / "report";
   ASSERT_EQ(run(dir, "tune '" + (dir / "t.yaml").string() + "' --json --report '" + out.string() + "'"), 0)
-      << read(dir / "err.txt");
-  const auto json = nlohmann::json::parse(read(dir / "out.txt"));
-  EXPECT_EQ(nlohmann::json::parse(read(out / "results.json"))["ranking"], json["ranking"]);
+      << formtune::testing::read_bytes(dir / "err.txt");
+  const auto json = nlohmann::json::parse(formtune::testing::read_bytes(dir / "out.txt"));
+  EXPECT_EQ(nlohmann::json::parse(formtune::testing::read_bytes(out / "results.json"))["ranking"], json["ranking"]);
 
-  const std::string md = read(out / "report.md");
+  const std::string md = formtune::testing::read_bytes(out / "report.md");
   EXPECT_THAT(md, HasSubstr("## Ranking"));
   EXPECT_THAT(md, HasSubstr("## pd-smcv — ok"));
   EXPECT_THAT(md, HasSubstr("| stage | algorithm | NLopt status |"));
@@ -113,15 +97,15 @@ TEST(TuningReportTest, OneCascadeHasNoRanking) {
              "optimizer: {algorithm: LN_BOBYQA, max_evaluations: 8, threads: 1}\n");
   const fs::path out = dir / "out";
   ASSERT_EQ(run(dir, "tune '" + (dir / "t.yaml").string() + "' --report '" + out.string() + "'"), 0)
-      << read(dir / "err.txt");
-  const std::string md = read(out / "report.md");
+      << formtune::testing::read_bytes(dir / "err.txt");
+  const std::string md = formtune::testing::read_bytes(out / "report.md");
   EXPECT_THAT(md, ::testing::Not(HasSubstr("## Ranking")));
   EXPECT_FALSE(fs::exists(out / "figures" / "ranking.svg"));
   EXPECT_THAT(md, HasSubstr("kV: ["));
   expect_figure(out / "figures" / "convergence", 4, md);  // evaluated, initial, 1 stage + marker
   expect_figure(out / "figures" / "pd-smcv-s_yaml-errors", 12, md);
   // The terminal report still goes to stdout.
-  EXPECT_THAT(read(dir / "out.txt"), HasSubstr("tuned gains (paste under controller.gains"));
+  EXPECT_THAT(formtune::testing::read_bytes(dir / "out.txt"), HasSubstr("tuned gains (paste under controller.gains"));
   fs::remove_all(dir);
 }
 

@@ -16,6 +16,7 @@
 #include "io/plot.hpp"
 #include "models/errors.hpp"
 #include "tuning/identification/test_logs.hpp"
+#include "report_checks.hpp"
 
 namespace formtune::identification {
 namespace {
@@ -28,22 +29,6 @@ using testing::make_log;
 
 const Phi kPaper = (Phi() << 0.4072, 0.2937, -0.0287, 0.9979, -0.0004, 0.9865).finished();
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-/// gnuplot's SVG has two <g id="gnuplot_plot_…"> groups per series (key and curve).
-int svg_series(const std::string& svg) {
-  int n = 0;
-  for (std::size_t at = svg.find("<g id=\"gnuplot_plot_"); at != std::string::npos;
-       at = svg.find("<g id=\"gnuplot_plot_", at + 1))
-    ++n;
-  return n / 2;
-}
-
 fs::path temp_dir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("formtune-idreport-" + std::to_string(::getpid()) + "-" + name);
   fs::remove_all(dir);
@@ -51,11 +36,11 @@ fs::path temp_dir(const std::string& name) {
 }
 
 void expect_figure(const fs::path& dir, const std::string& stem, int series) {
-  const std::string svg = read(dir / "figures" / (stem + ".svg"));
+  const std::string svg = formtune::testing::read_bytes(dir / "figures" / (stem + ".svg"));
   EXPECT_THAT(svg, StartsWith("<?xml")) << stem;
   EXPECT_THAT(svg, HasSubstr("</svg>")) << stem;
-  EXPECT_EQ(svg_series(svg), series) << stem;
-  const std::string png = read(dir / "figures" / (stem + ".png"));
+  EXPECT_EQ(formtune::testing::svg_series(svg), series) << stem;
+  const std::string png = formtune::testing::read_bytes(dir / "figures" / (stem + ".png"));
   ASSERT_GT(png.size(), 1000u) << stem;
   EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << stem;
   EXPECT_TRUE(fs::exists(dir / "figures" / (stem + ".gp"))) << stem;
@@ -78,7 +63,7 @@ TEST(IdentificationReportTest, WritesTablesAndEveryFigureForFittingAndValidation
   options.max_plot_points = 400;  // 20 s at 50 Hz: every third sample drawn
   write_identification_report(report, options, dir);
 
-  const std::string md = read(dir / "report.md");
+  const std::string md = formtune::testing::read_bytes(dir / "report.md");
   EXPECT_THAT(md, StartsWith("# Identification report"));
   EXPECT_THAT(md, HasSubstr(options.command));
   EXPECT_THAT(md, HasSubstr("| parameter | unit | estimate | std error | 95% interval |"));
@@ -103,10 +88,10 @@ TEST(IdentificationReportTest, WritesTablesAndEveryFigureForFittingAndValidation
   EXPECT_EQ(identification_figure_stems(report), stems);
 
   // Every sample, not the thinned plot data, is in fits/*.csv.
-  const std::string csv = read(dir / "fits" / "fit-1-synthetic-3.csv");
+  const std::string csv = formtune::testing::read_bytes(dir / "fits" / "fit-1-synthetic-3.csv");
   EXPECT_THAT(csv, HasSubstr("\nt,u_ref,w_ref,u,w,u_sim,w_sim\n"));
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 2 + static_cast<long>(logs[0].size()));
-  EXPECT_EQ(nlohmann::json::parse(read(dir / "identification.json")), identification_json(report, "robot.yaml"));
+  EXPECT_EQ(nlohmann::json::parse(formtune::testing::read_bytes(dir / "identification.json")), identification_json(report, "robot.yaml"));
   fs::remove_all(dir);
 }
 
@@ -159,7 +144,7 @@ TEST(IdentificationReportTest, FlagsUnidentifiableParametersAndSaysWhenNoValidat
 
   const fs::path dir = temp_dir("straight");
   write_identification_report(report, {}, dir);
-  const std::string md = read(dir / "report.md");
+  const std::string md = formtune::testing::read_bytes(dir / "report.md");
   EXPECT_THAT(md, HasSubstr("Flagged unidentifiable: "));
   EXPECT_THAT(md, HasSubstr("**unidentifiable** (held at its start value)"));
   for (const auto& [name, why] : report.reasons) EXPECT_THAT(md, HasSubstr("- " + name + ": " + why));
