@@ -7,7 +7,8 @@
 // stdout), a human table otherwise, and optionally a figure of ISE against
 // the perturbation. Every finished simulation is appended to the history
 // (<stem>.sweep-history.csv) at once; --resume reuses them. Ctrl-C stops at
-// once (exit 130) and keeps what was done in the history.
+// once (exit 130) and keeps what was done in the history. Under mpirun the
+// cells are spread over the ranks; rank 0 writes every output.
 #include <atomic>
 #include <csignal>
 #include <filesystem>
@@ -20,6 +21,7 @@
 #include "io/sweep_output.hpp"
 #include "io/sweep_yaml.hpp"
 #include "models/errors.hpp"
+#include "tuning/gains/distributed.hpp"
 #include "tuning/gains/resume.hpp"
 
 namespace formtune::cli {
@@ -67,6 +69,14 @@ void add_sweep_command(CLI::App& app, CommandList& commands) {
     if (opt->threads > 0) problem.threads = opt->threads;
     std::optional<tuning::SweepHistory> resumed;
     if (!opt->resume.empty()) resumed = tuning::load_sweep_history(opt->resume, problem);
+    // Under mpirun every rank simulates a share; rank 0 writes everything.
+    tuning::DistributedSession mpi;
+    if (mpi.rank() > 0) {
+      tuning::SweepOptions worker;
+      worker.known = resumed ? &resumed->cells : nullptr;
+      tuning::run_sweep(problem, worker);
+      return 0;
+    }
     const std::string history_path = !opt->history.empty()  ? opt->history
                                      : !opt->resume.empty() ? opt->resume
                                                             : beside(opt->file, ".sweep-history.csv");

@@ -61,6 +61,78 @@ void check(int rc, const char* what) {
 
 int distributed_ranks() { return g_ranks; }
 
+int distributed_rank() {
+#ifdef FORMTUNE_WITH_MPI
+  return g_rank;
+#else
+  return 0;
+#endif
+}
+
+void exchange_sweep_cells(const std::vector<int>& todo, std::vector<SweepCell>& cells,
+                          const std::function<void(const SweepCell&)>& received) {
+#ifdef FORMTUNE_WITH_MPI
+  constexpr int kCellDoubles = 9;
+  auto share = [&](int r) {
+    std::vector<int> mine;
+    for (std::size_t t = 0; t < todo.size(); ++t)
+      if (static_cast<int>(t % static_cast<std::size_t>(g_ranks)) == r) mine.push_back(todo[t]);
+    return mine;
+  };
+  if (g_rank != 0) {
+    std::vector<double> numbers;
+    std::string messages;
+    for (int i : share(g_rank)) {
+      const SweepCell& c = cells[static_cast<std::size_t>(i)];
+      numbers.push_back(static_cast<double>(static_cast<int>(c.status)));
+      numbers.push_back(static_cast<double>(c.steps));
+      for (int j = 0; j < 6; ++j) numbers.push_back(c.metrics.ise(j));
+      numbers.push_back(c.metrics.effort);
+      messages += c.message;
+      messages += '\0';
+    }
+    check(MPI_Send(numbers.data(), static_cast<int>(numbers.size()), MPI_DOUBLE, 0, kTagResults,
+                   MPI_COMM_WORLD),
+          "MPI_Send");
+    check(MPI_Send(messages.data(), static_cast<int>(messages.size()), MPI_CHAR, 0, kTagMessages,
+                   MPI_COMM_WORLD),
+          "MPI_Send");
+    return;
+  }
+  for (int r = 1; r < g_ranks; ++r) {
+    const std::vector<int> mine = share(r);
+    std::vector<double> numbers(mine.size() * kCellDoubles);
+    check(MPI_Recv(numbers.data(), static_cast<int>(numbers.size()), MPI_DOUBLE, r, kTagResults,
+                   MPI_COMM_WORLD, MPI_STATUS_IGNORE),
+          "MPI_Recv");
+    MPI_Status status;
+    check(MPI_Probe(r, kTagMessages, MPI_COMM_WORLD, &status), "MPI_Probe");
+    int count = 0;
+    MPI_Get_count(&status, MPI_CHAR, &count);
+    std::string messages(static_cast<std::size_t>(count), '\0');
+    check(MPI_Recv(messages.data(), count, MPI_CHAR, r, kTagMessages, MPI_COMM_WORLD, MPI_STATUS_IGNORE),
+          "MPI_Recv");
+    std::size_t at = 0;
+    for (std::size_t k = 0; k < mine.size(); ++k) {
+      const double* d = numbers.data() + k * kCellDoubles;
+      SweepCell& c = cells[static_cast<std::size_t>(mine[k])];
+      c.status = static_cast<SimulationStatus>(static_cast<int>(d[0]));
+      c.steps = static_cast<long>(d[1]);
+      for (int j = 0; j < 6; ++j) c.metrics.ise(j) = d[2 + j];
+      c.metrics.effort = d[8];
+      const std::size_t end = messages.find('\0', at);
+      c.message = messages.substr(at, end == std::string::npos ? std::string::npos : end - at);
+      at = end == std::string::npos ? messages.size() : end + 1;
+      if (c.status != SimulationStatus::kInterrupted && received) received(c);
+    }
+  }
+#else
+  (void)todo;
+  (void)cells;
+  (void)received;
+#endif
+}
+
 bool DistributedSession::built_with_mpi() {
 #ifdef FORMTUNE_WITH_MPI
   return true;

@@ -18,15 +18,25 @@
 // FORMTUNE_WITH_MPI=OFF — the program runs as a single process, as before.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "tuning/gains/cost.hpp"
+#include "tuning/gains/sweep.hpp"
 #include "tuning/gains/tuning_problem.hpp"
 
 namespace formtune::tuning {
 
 /// Ranks taking part in evaluations: 1 unless a DistributedSession is active.
 int distributed_ranks();
+/// This process's rank (0 without a session).
+int distributed_rank();
+
+/// Sweeps (sweep.hpp): every rank simulates the cells todo[t] with
+/// t mod N == its rank; then the other ranks send theirs to rank 0, which
+/// stores them in `cells` and calls `received` for each.
+void exchange_sweep_cells(const std::vector<int>& todo, std::vector<SweepCell>& cells,
+                          const std::function<void(const SweepCell&)>& received);
 
 /// Rank 0: ask every other rank to run its share of one evaluation.
 void send_evaluation(CascadeKind kind, long step_limit, const std::vector<Gains>& gains);

@@ -11,6 +11,7 @@
 
 #include "models/errors.hpp"
 #include "tuning/gains/cost.hpp"
+#include "tuning/gains/distributed.hpp"
 
 namespace formtune::tuning {
 
@@ -56,10 +57,19 @@ SweepResult run_sweep(const SweepProblem& problem, const SweepOptions& options) 
     else
       todo.push_back(i);
   }
+  int done = n_cells - static_cast<int>(todo.size());
+  // Under MPI each rank simulates every N-th cell to do (distributed.hpp).
+  const int ranks = distributed_ranks();
+  const std::vector<int> all_todo = todo;
+  if (ranks > 1) {
+    todo.clear();
+    for (std::size_t t = 0; t < all_todo.size(); ++t)
+      if (static_cast<int>(t % static_cast<std::size_t>(ranks)) == distributed_rank())
+        todo.push_back(all_todo[t]);
+  }
   std::atomic<int> next{0};
   std::mutex mutex;
   std::exception_ptr error;
-  int done = n_cells - static_cast<int>(todo.size());
   auto work = [&]() {
     for (int t = next.fetch_add(1); t < static_cast<int>(todo.size()); t = next.fetch_add(1)) {
       try {
@@ -97,6 +107,11 @@ SweepResult run_sweep(const SweepProblem& problem, const SweepOptions& options) 
   work();
   for (auto& w : workers) w.join();
   if (error) std::rethrow_exception(error);
+  if (ranks > 1)
+    exchange_sweep_cells(all_todo, result.cells, [&](const SweepCell& cell) {
+      ++done;
+      if (options.on_cell) options.on_cell(cell, done, n_cells);
+    });
   for (const SweepCell& cell : result.cells) {
     if (cell.status == SimulationStatus::kInterrupted) result.interrupted = true;
     else if (cell.status != SimulationStatus::kOk) ++result.failed;

@@ -5,8 +5,10 @@
 // k × phi_i) or a Monte Carlo sample of phi (each phi_i times an independent
 // uniform factor in [1-s, 1+s], drawn exactly as `tune`'s robust samples with
 // the same seed) — and the per-variable ISE of every (cascade, point) is
-// returned. The simulations run in parallel on threads; each is independent
-// and deterministic, so the table is identical for any thread count.
+// returned. The simulations run in parallel on threads, and under mpirun on
+// every rank (distributed.hpp: each rank takes every N-th cell to do, rank 0
+// gathers them); each is independent and deterministic, so the table is
+// identical for any thread count and any number of ranks.
 #pragma once
 
 #include <atomic>

@@ -100,4 +100,35 @@ TEST(Mpi, TwoRanksGiveTheSingleProcessResultBitForBit) {
 #endif
 }
 
+TEST(Mpi, SweepOnTwoRanksIsTheSingleProcessTable) {
+#ifndef FORMTUNE_MPIEXEC
+  GTEST_SKIP() << "built without MPI (FORMTUNE_WITH_MPI)";
+#else
+  const auto dir = test_dir("mpi_sweep");
+  write_file(dir / "s.yaml", short_paper_yaml(3.0, "pd"));
+  write_file(dir / "w.yaml",
+             "scenario: s.yaml\ncontrollers: [pd, pd-smcv, smc-di]\n"
+             "perturbation: {phi_spread: {spread: 0.3, samples: 5, seed: 2}}\nthreads: 1\n");
+  const std::string program = std::string("'") + FORMTUNE_PROGRAM + "' sweep '" + (dir / "w.yaml").string() + "'";
+  ASSERT_EQ(shell(program + " --csv '" + (dir / "1.csv").string() + "' --history '" + (dir / "h1.csv").string() +
+                  "' > /dev/null"),
+            0);
+  ASSERT_EQ(shell(mpirun(2) + program + " --csv '" + (dir / "2.csv").string() + "' --history '" +
+                  (dir / "h2.csv").string() + "' > /dev/null 2> '" + (dir / "2.err").string() + "'"),
+            0)
+      << read(dir / "2.err");
+  EXPECT_EQ(read(dir / "2.csv"), read(dir / "1.csv"));
+  // Resume a cut history on 2 ranks: the same table.
+  const std::string history = read(dir / "h1.csv");
+  std::size_t cut = 0;
+  for (int i = 0; i < 8; ++i) cut = history.find('\n', cut) + 1;
+  write_file(dir / "cut.csv", history.substr(0, cut + 7));
+  ASSERT_EQ(shell(mpirun(2) + program + " --csv '" + (dir / "3.csv").string() + "' --resume '" +
+                  (dir / "cut.csv").string() + "' > /dev/null 2> '" + (dir / "3.err").string() + "'"),
+            0)
+      << read(dir / "3.err");
+  EXPECT_EQ(read(dir / "3.csv"), read(dir / "1.csv"));
+#endif
+}
+
 }  // namespace
