@@ -21,32 +21,11 @@ using formtune::testing::short_paper_yaml;
 using formtune::testing::test_dir;
 using formtune::testing::write_file;
 using ::testing::HasSubstr;
+using formtune::testing::ProgramRun;
+constexpr auto read = &formtune::testing::read_text_file;
+constexpr auto run = &formtune::testing::run_program;
 namespace fs = std::filesystem;
 namespace ft = formtune::tuning;
-
-std::string read(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-struct ProgramRun {
-  int status = -1;
-  std::string out;
-  std::string err;
-};
-
-ProgramRun run(const fs::path& dir, const std::string& args) {
-  const std::string cmd = std::string("'") + FORMTUNE_PROGRAM + "' " + args + " > '" +
-                          (dir / "out.txt").string() + "' 2> '" + (dir / "err.txt").string() + "'";
-  const int raw = std::system(cmd.c_str());
-  ProgramRun r;
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  r.out = read(dir / "out.txt");
-  r.err = read(dir / "err.txt");
-  return r;
-}
 
 const char* kSweep =
     "scenario: s.yaml\n"

@@ -1,7 +1,10 @@
 // Small scenarios for the tuning tests (short, so the suite stays fast).
 #pragma once
 
+#include <sys/wait.h>
+
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -69,6 +72,33 @@ inline std::filesystem::path test_dir(const std::string& name) {
 
 inline void write_file(const std::filesystem::path& path, const std::string& text) {
   std::ofstream(path) << text;
+}
+
+/// A file's text.
+inline std::string read_text_file(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// One run of the formtune program: exit status, stdout and stderr.
+struct ProgramRun {
+  int status = -1;
+  std::string out;
+  std::string err;
+};
+
+/// Runs `formtune ARGS` (ARGS already shell-quoted), its output kept in DIR.
+inline ProgramRun run_program(const std::filesystem::path& dir, const std::string& args) {
+  const std::string cmd = std::string("'") + FORMTUNE_PROGRAM + "' " + args + " > '" +
+                          (dir / "out.txt").string() + "' 2> '" + (dir / "err.txt").string() + "'";
+  const int raw = std::system(cmd.c_str());
+  ProgramRun r;
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  r.out = read_text_file(dir / "out.txt");
+  r.err = read_text_file(dir / "err.txt");
+  return r;
 }
 
 }  // namespace formtune::testing
