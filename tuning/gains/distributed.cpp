@@ -56,6 +56,30 @@ void check(int rc, const char* what) {
   if (rc != MPI_SUCCESS) throw std::runtime_error(std::string("MPI: ") + what + " failed");
 }
 
+/// What a worker rank sends back: its results as doubles, then its messages
+/// (failure texts, concatenated) as characters.
+struct RankReply {
+  std::vector<double> numbers;
+  std::string messages;
+};
+
+RankReply receive_reply(int rank, std::size_t n_doubles) {
+  RankReply reply;
+  reply.numbers.resize(n_doubles);
+  check(MPI_Recv(reply.numbers.data(), static_cast<int>(n_doubles), MPI_DOUBLE, rank, kTagResults,
+                 MPI_COMM_WORLD, MPI_STATUS_IGNORE),
+        "MPI_Recv");
+  MPI_Status status;
+  check(MPI_Probe(rank, kTagMessages, MPI_COMM_WORLD, &status), "MPI_Probe");
+  int count = 0;
+  MPI_Get_count(&status, MPI_CHAR, &count);
+  reply.messages.assign(static_cast<std::size_t>(count), '\0');
+  check(MPI_Recv(reply.messages.data(), count, MPI_CHAR, rank, kTagMessages, MPI_COMM_WORLD,
+                 MPI_STATUS_IGNORE),
+        "MPI_Recv");
+  return reply;
+}
+
 }  // namespace
 #endif
 
@@ -101,17 +125,9 @@ void exchange_sweep_cells(const std::vector<int>& todo, std::vector<SweepCell>& 
   }
   for (int r = 1; r < g_ranks; ++r) {
     const std::vector<int> mine = share(r);
-    std::vector<double> numbers(mine.size() * kCellDoubles);
-    check(MPI_Recv(numbers.data(), static_cast<int>(numbers.size()), MPI_DOUBLE, r, kTagResults,
-                   MPI_COMM_WORLD, MPI_STATUS_IGNORE),
-          "MPI_Recv");
-    MPI_Status status;
-    check(MPI_Probe(r, kTagMessages, MPI_COMM_WORLD, &status), "MPI_Probe");
-    int count = 0;
-    MPI_Get_count(&status, MPI_CHAR, &count);
-    std::string messages(static_cast<std::size_t>(count), '\0');
-    check(MPI_Recv(messages.data(), count, MPI_CHAR, r, kTagMessages, MPI_COMM_WORLD, MPI_STATUS_IGNORE),
-          "MPI_Recv");
+    const RankReply reply = receive_reply(r, mine.size() * kCellDoubles);
+    const std::vector<double>& numbers = reply.numbers;
+    const std::string& messages = reply.messages;
     std::size_t at = 0;
     for (std::size_t k = 0; k < mine.size(); ++k) {
       const double* d = numbers.data() + k * kCellDoubles;
@@ -209,17 +225,9 @@ void gather_results(const CostFunction& cost, std::vector<JobResult>& results) {
 #ifdef FORMTUNE_WITH_MPI
   for (int r = 1; r < g_ranks; ++r) {
     const std::vector<int> jobs = cost.jobs_of_rank(r, g_ranks);
-    std::vector<double> numbers(jobs.size() * kJobDoubles);
-    check(MPI_Recv(numbers.data(), static_cast<int>(numbers.size()), MPI_DOUBLE, r, kTagResults,
-                   MPI_COMM_WORLD, MPI_STATUS_IGNORE),
-          "MPI_Recv");
-    MPI_Status status;
-    check(MPI_Probe(r, kTagMessages, MPI_COMM_WORLD, &status), "MPI_Probe");
-    int count = 0;
-    MPI_Get_count(&status, MPI_CHAR, &count);
-    std::string messages(static_cast<std::size_t>(count), '\0');
-    check(MPI_Recv(messages.data(), count, MPI_CHAR, r, kTagMessages, MPI_COMM_WORLD, MPI_STATUS_IGNORE),
-          "MPI_Recv");
+    const RankReply reply = receive_reply(r, jobs.size() * kJobDoubles);
+    const std::vector<double>& numbers = reply.numbers;
+    const std::string& messages = reply.messages;
     std::size_t at = 0;
     for (std::size_t k = 0; k < jobs.size(); ++k) {
       const double* d = numbers.data() + k * kJobDoubles;
