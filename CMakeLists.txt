@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(formtune VERSION 0.1.0 DESCRIPTION "Gain tuning, identification and profiling for cascaded formation controllers" LANGUAGES CXX)
+project(formtune VERSION 0.2.0 DESCRIPTION "Gain tuning, identification and profiling for cascaded formation controllers" LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -33,8 +33,23 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
-# The program lands in build/formtune (SPEC §9).
+# The program lands in build/formtune.
 set(FORMTUNE_PROGRAM_DIR ${CMAKE_BINARY_DIR})
+
+# Every public header is included as "formtune/<layer>/<file>.hpp", in this
+# tree and once installed. In the build tree, include/formtune/<layer> links to
+# the layer's source directory, so sources and consumers spell includes alike.
+set(FORMTUNE_BUILD_INCLUDE_DIR ${CMAKE_BINARY_DIR}/include)
+file(MAKE_DIRECTORY ${FORMTUNE_BUILD_INCLUDE_DIR}/formtune)
+foreach(layer_dir IN ITEMS models:models controllers:src/controllers simulation:src/simulation
+        io:src/io plot:src/plot tuning:tuning)
+  string(REPLACE ":" ";" layer_dir ${layer_dir})
+  list(GET layer_dir 0 layer)
+  list(GET layer_dir 1 dir)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${dir} ${FORMTUNE_BUILD_INCLUDE_DIR}/formtune/${layer} SYMBOLIC)
+endforeach()
+include(GNUInstallDirs)
+set(FORMTUNE_INCLUDES $<BUILD_INTERFACE:${FORMTUNE_BUILD_INCLUDE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
 add_subdirectory(models)
 add_subdirectory(src)

@@ -3,9 +3,9 @@
 // the timed loops of the control step.
 #include <benchmark/benchmark.h>
 
-#include "io/scenario_yaml.hpp"
-#include "simulation/closed_loop.hpp"
-#include "simulation/simulator.hpp"
+#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/simulation/closed_loop.hpp"
+#include "formtune/simulation/simulator.hpp"
 
 namespace {
 

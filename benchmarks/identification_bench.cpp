@@ -5,8 +5,8 @@
 
 #include <map>
 
-#include "tuning/identification/excitation.hpp"
-#include "tuning/identification/identification.hpp"
+#include "formtune/tuning/identification/excitation.hpp"
+#include "formtune/tuning/identification/identification.hpp"
 
 namespace {
 

@@ -3,9 +3,9 @@
 // paper-exp1 at 1 and 2 threads (the scenarios × samples run in parallel).
 #include <benchmark/benchmark.h>
 
-#include "io/scenario_yaml.hpp"
-#include "tuning/gains/cost.hpp"
-#include "tuning/gains/tuner.hpp"
+#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/tuning/gains/cost.hpp"
+#include "formtune/tuning/gains/tuner.hpp"
 
 namespace {
 

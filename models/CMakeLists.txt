@@ -1,8 +1,10 @@
-# Header-only models templated on the scalar type (double for CVODE, ceres::Jet for AD).
+# Header-only models templated on the scalar type (double for the integrators,
+# ceres::Jet where a caller differentiates them): Eigen is all they need.
 add_library(formtune_models INTERFACE)
 add_library(formtune::models ALIAS formtune_models)
-target_include_directories(formtune_models INTERFACE ${PROJECT_SOURCE_DIR})
-target_link_libraries(formtune_models INTERFACE Eigen3::Eigen Ceres::ceres)
+set_target_properties(formtune_models PROPERTIES EXPORT_NAME models)
+target_include_directories(formtune_models INTERFACE ${FORMTUNE_INCLUDES})
+target_link_libraries(formtune_models INTERFACE Eigen3::Eigen)
 
 # The scenario presets are compiled into the program so that `paper-exp1` resolves
 # by name from any working directory.
@@ -17,4 +19,5 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${FORMTUNE_PRESET
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/presets.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/presets.cpp @ONLY)
 add_library(formtune_presets STATIC ${CMAKE_CURRENT_BINARY_DIR}/presets.cpp)
 add_library(formtune::presets ALIAS formtune_presets)
-target_include_directories(formtune_presets PUBLIC ${PROJECT_SOURCE_DIR})
+set_target_properties(formtune_presets PROPERTIES EXPORT_NAME presets POSITION_INDEPENDENT_CODE ON)
+target_include_directories(formtune_presets PUBLIC ${FORMTUNE_INCLUDES})

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "models/formation.hpp"
+#include "formtune/models/formation.hpp"
 
 namespace formtune {
 

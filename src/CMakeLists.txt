@@ -1,27 +1,43 @@
-# Controllers ← simulation ← file formats. Libraries never print or exit.
+# models ← controllers ← simulation ← tuning; io and plot are file and figure
+# infrastructure that knows nothing of the simulation. Libraries never print
+# or exit: the program (src/cli) does the I/O.
+
+# The cascade laws and the sampled controller: models and Eigen only, so that
+# a robot's own code can link it (formtune::controllers).
 add_library(formtune_controllers
   controllers/cascade.cpp
 )
 add_library(formtune::controllers ALIAS formtune_controllers)
-target_include_directories(formtune_controllers PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(formtune_controllers PUBLIC formtune::models)
+target_link_libraries(formtune_controllers PUBLIC formtune::models Ceres::ceres)
 
+# The strict YAML reader shared by every file format.
+add_library(formtune_io
+  io/yaml_reader.cpp
+)
+add_library(formtune::io ALIAS formtune_io)
+target_include_directories(formtune_io PUBLIC ${FORMTUNE_INCLUDES})
+target_link_libraries(formtune_io PUBLIC yaml-cpp Eigen3::Eigen)
+
+# gnuplot figures (data, script, SVG, PNG): no simulation code.
+add_library(formtune_plot
+  plot/plot.cpp
+)
+add_library(formtune::plot ALIAS formtune_plot)
+target_include_directories(formtune_plot PUBLIC ${FORMTUNE_INCLUDES})
+
+# The closed loop (CVODES continuous mode, the sampled loop), scenarios and
+# their YAML format, result writers and the paper report.
 add_library(formtune_simulation
   simulation/scenario.cpp
   simulation/simulator.cpp
   simulation/reproduce.cpp
+  simulation/scenario_yaml.cpp
+  simulation/result_output.cpp
+  simulation/reproduce_report.cpp
 )
 add_library(formtune::simulation ALIAS formtune_simulation)
-target_link_libraries(formtune_simulation PUBLIC formtune::controllers
-  SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
-  SUNDIALS::sunlinsoldense_shared Threads::Threads)
-
-add_library(formtune_io
-  io/yaml_reader.cpp
-  io/scenario_yaml.cpp
-  io/result_output.cpp
-  io/plot.cpp
-  io/reproduce_report.cpp
-)
-add_library(formtune::io ALIAS formtune_io)
-target_link_libraries(formtune_io PUBLIC formtune::simulation formtune::presets yaml-cpp nlohmann_json::nlohmann_json)
+target_link_libraries(formtune_simulation
+  PUBLIC formtune::controllers formtune::io nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE formtune::presets formtune::plot Ceres::ceres
+    SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
+    SUNDIALS::sunlinsoldense_shared)

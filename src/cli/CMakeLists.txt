@@ -2,7 +2,7 @@
 file(GLOB FORMTUNE_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_command.cpp)
 add_executable(formtune main.cpp ${FORMTUNE_COMMAND_SOURCES})
 target_include_directories(formtune PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(formtune PRIVATE formtune::io CLI11::CLI11 Threads::Threads
+target_link_libraries(formtune PRIVATE formtune::simulation CLI11::CLI11 Threads::Threads
   $<TARGET_NAME_IF_EXISTS:formtune_tuning>
   $<TARGET_NAME_IF_EXISTS:formtune_identification>)
 set_target_properties(formtune PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${FORMTUNE_PROGRAM_DIR})

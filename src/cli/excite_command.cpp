@@ -9,11 +9,11 @@
 #include <sstream>
 
 #include "cli/command.hpp"
-#include "io/identification_log.hpp"
-#include "io/identified_robot.hpp"
-#include "io/scenario_yaml.hpp"
-#include "models/errors.hpp"
-#include "tuning/identification/excitation.hpp"
+#include "formtune/tuning/identification/identification_log.hpp"
+#include "formtune/tuning/identification/identified_robot.hpp"
+#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/models/errors.hpp"
+#include "formtune/tuning/identification/excitation.hpp"
 
 namespace formtune::cli {
 namespace {

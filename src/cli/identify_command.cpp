@@ -19,11 +19,11 @@
 #include <sstream>
 
 #include "cli/command.hpp"
-#include "io/identification_log.hpp"
-#include "io/identification_report.hpp"
-#include "io/identified_robot.hpp"
-#include "models/errors.hpp"
-#include "tuning/identification/identification.hpp"
+#include "formtune/tuning/identification/identification_log.hpp"
+#include "formtune/tuning/identification/identification_report.hpp"
+#include "formtune/tuning/identification/identified_robot.hpp"
+#include "formtune/models/errors.hpp"
+#include "formtune/tuning/identification/identification.hpp"
 
 namespace formtune::cli {
 namespace {

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "cli/command.hpp"
-#include "models/errors.hpp"
+#include "formtune/models/errors.hpp"
 
 int main(int argc, char** argv) {
   using namespace formtune;

@@ -5,8 +5,8 @@
 #include <thread>
 
 #include "cli/command.hpp"
-#include "io/reproduce_report.hpp"
-#include "io/scenario_yaml.hpp"
+#include "formtune/simulation/reproduce_report.hpp"
+#include "formtune/simulation/scenario_yaml.hpp"
 
 namespace formtune::cli {
 

@@ -4,9 +4,9 @@
 #include <memory>
 
 #include "cli/command.hpp"
-#include "io/result_output.hpp"
-#include "io/scenario_yaml.hpp"
-#include "models/errors.hpp"
+#include "formtune/simulation/result_output.hpp"
+#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/models/errors.hpp"
 
 namespace formtune::cli {
 

@@ -18,11 +18,11 @@
 #include <optional>
 
 #include "cli/command.hpp"
-#include "io/sweep_output.hpp"
-#include "io/sweep_yaml.hpp"
-#include "models/errors.hpp"
-#include "tuning/gains/distributed.hpp"
-#include "tuning/gains/resume.hpp"
+#include "formtune/tuning/gains/sweep_output.hpp"
+#include "formtune/tuning/gains/sweep_yaml.hpp"
+#include "formtune/models/errors.hpp"
+#include "formtune/tuning/gains/distributed.hpp"
+#include "formtune/tuning/gains/resume.hpp"
 
 namespace formtune::cli {
 

@@ -18,12 +18,12 @@
 #include <sstream>
 
 #include "cli/command.hpp"
-#include "io/tuning_output.hpp"
-#include "io/tuning_report.hpp"
-#include "io/tuning_yaml.hpp"
-#include "models/errors.hpp"
-#include "tuning/gains/distributed.hpp"
-#include "tuning/gains/tuner.hpp"
+#include "formtune/tuning/gains/tuning_output.hpp"
+#include "formtune/tuning/gains/tuning_report.hpp"
+#include "formtune/tuning/gains/tuning_yaml.hpp"
+#include "formtune/models/errors.hpp"
+#include "formtune/tuning/gains/distributed.hpp"
+#include "formtune/tuning/gains/tuner.hpp"
 
 namespace formtune::cli {
 

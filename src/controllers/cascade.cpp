@@ -1,9 +1,9 @@
-#include "controllers/cascade.hpp"
+#include "formtune/controllers/cascade.hpp"
 
 #include <algorithm>
 #include <sstream>
 
-#include "models/errors.hpp"
+#include "formtune/models/errors.hpp"
 
 namespace formtune {
 

@@ -13,10 +13,10 @@
 #include <Eigen/LU>
 #include <cmath>
 
-#include "controllers/gains.hpp"
-#include "models/formation.hpp"
-#include "models/reference.hpp"
-#include "models/robot.hpp"
+#include "formtune/controllers/gains.hpp"
+#include "formtune/models/formation.hpp"
+#include "formtune/models/reference.hpp"
+#include "formtune/models/robot.hpp"
 
 namespace formtune {
 

@@ -8,8 +8,8 @@
 #include <string>
 #include <string_view>
 
-#include "models/formation.hpp"
-#include "models/robot.hpp"
+#include "formtune/models/formation.hpp"
+#include "formtune/models/robot.hpp"
 
 namespace formtune {
 

@@ -1,4 +1,4 @@
-#include "io/yaml_reader.hpp"
+#include "formtune/io/yaml_reader.hpp"
 
 #include <cmath>
 #include <fstream>

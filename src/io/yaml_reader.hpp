@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "models/errors.hpp"
+#include "formtune/models/errors.hpp"
 
 namespace formtune {
 

@@ -13,7 +13,7 @@
 #include <cmath>
 #include <string>
 
-#include "simulation/simulator.hpp"
+#include "formtune/simulation/simulator.hpp"
 
 namespace formtune::detail {
 

@@ -1,4 +1,4 @@
-#include "simulation/reproduce.hpp"
+#include "formtune/simulation/reproduce.hpp"
 
 #include <algorithm>
 #include <atomic>

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "simulation/simulator.hpp"
+#include "formtune/simulation/simulator.hpp"
 
 namespace formtune {
 

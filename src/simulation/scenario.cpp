@@ -1,4 +1,4 @@
-#include "simulation/scenario.hpp"
+#include "formtune/simulation/scenario.hpp"
 
 #include <cmath>
 #include <sstream>

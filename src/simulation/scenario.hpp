@@ -6,9 +6,9 @@
 #include <optional>
 #include <string>
 
-#include "controllers/cascade.hpp"
-#include "models/reference.hpp"
-#include "models/robot.hpp"
+#include "formtune/controllers/cascade.hpp"
+#include "formtune/models/reference.hpp"
+#include "formtune/models/robot.hpp"
 
 namespace formtune {
 

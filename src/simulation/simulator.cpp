@@ -1,4 +1,4 @@
-#include "simulation/simulator.hpp"
+#include "formtune/simulation/simulator.hpp"
 
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
@@ -11,9 +11,9 @@
 #include <cstdlib>
 #include <sstream>
 
-#include "models/errors.hpp"
-#include "simulation/closed_loop.hpp"
-#include "simulation/dormand_prince.hpp"
+#include "formtune/models/errors.hpp"
+#include "formtune/simulation/closed_loop.hpp"
+#include "formtune/simulation/dormand_prince.hpp"
 
 namespace formtune {
 

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "simulation/scenario.hpp"
+#include "formtune/simulation/scenario.hpp"
 
 namespace formtune {
 

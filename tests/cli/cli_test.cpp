@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_helpers.hpp"
-#include "models/presets.hpp"
+#include "formtune/models/presets.hpp"
 
 namespace formtune {
 namespace {

@@ -3,8 +3,8 @@
 // closed forms, names and gain validation.
 #include <gtest/gtest.h>
 
-#include "controllers/cascade.hpp"
-#include "models/errors.hpp"
+#include "formtune/controllers/cascade.hpp"
+#include "formtune/models/errors.hpp"
 
 namespace formtune {
 namespace {

@@ -8,7 +8,7 @@
 #include <Eigen/SVD>
 #include <random>
 
-#include "controllers/cascade.hpp"
+#include "formtune/controllers/cascade.hpp"
 
 namespace formtune {
 namespace {

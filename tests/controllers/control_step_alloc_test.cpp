@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 
-#include "controllers/cascade.hpp"
+#include "formtune/controllers/cascade.hpp"
 
 #include "allocation_counter.hpp"
 

@@ -8,9 +8,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "io/plot.hpp"
-#include "io/reproduce_report.hpp"
-#include "io/scenario_yaml.hpp"
+#include "formtune/plot/plot.hpp"
+#include "formtune/simulation/reproduce_report.hpp"
+#include "formtune/simulation/scenario_yaml.hpp"
 #include "report_checks.hpp"
 
 namespace formtune {

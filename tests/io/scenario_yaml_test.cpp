@@ -3,8 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "io/scenario_yaml.hpp"
-#include "models/presets.hpp"
+#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/models/presets.hpp"
 
 namespace formtune {
 namespace {

@@ -1,7 +1,7 @@
 // References (SPEC §3): analytic derivatives against central finite differences.
 #include <gtest/gtest.h>
 
-#include "models/reference.hpp"
+#include "formtune/models/reference.hpp"
 
 namespace formtune {
 namespace {

@@ -5,8 +5,8 @@
 #include <gtest/gtest.h>
 
 
-#include "io/scenario_yaml.hpp"
-#include "simulation/closed_loop.hpp"
+#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/simulation/closed_loop.hpp"
 
 #include "allocation_counter.hpp"
 

@@ -6,8 +6,8 @@
 
 #include <cmath>
 
-#include "io/scenario_yaml.hpp"
-#include "simulation/simulator.hpp"
+#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/simulation/simulator.hpp"
 
 namespace formtune {
 namespace {

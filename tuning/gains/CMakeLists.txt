@@ -1,6 +1,5 @@
-# formtune_tuning: automated gain tuning with NLopt (issue 3) and the tuning
-# file loader (src/io/tuning_yaml.cpp, compiled here so that formtune_io does
-# not depend on the tuner).
+# formtune_tuning: automated gain tuning with NLopt, sweeps, and their file
+# formats (tuning and sweep files, histories) and reports.
 # The top level's find_package(NLopt) loads either NLopt config (C or C++);
 # the tuner uses the C API, which both libraries export.
 if(TARGET NLopt::nlopt)
@@ -16,17 +15,17 @@ add_library(formtune_tuning
   resume.cpp
   sweep.cpp
   distributed.cpp
-  ${PROJECT_SOURCE_DIR}/src/io/tuning_yaml.cpp
-  ${PROJECT_SOURCE_DIR}/src/io/tuning_output.cpp
-  ${PROJECT_SOURCE_DIR}/src/io/sweep_yaml.cpp
-  ${PROJECT_SOURCE_DIR}/src/io/sweep_output.cpp
-  ${PROJECT_SOURCE_DIR}/src/io/tuning_report.cpp
+  tuning_yaml.cpp
+  tuning_output.cpp
+  sweep_yaml.cpp
+  sweep_output.cpp
+  tuning_report.cpp
 )
 add_library(formtune::tuning ALIAS formtune_tuning)
-target_include_directories(formtune_tuning PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(formtune_tuning PUBLIC formtune::io ${FORMTUNE_NLOPT_TARGET} Threads::Threads)
+target_link_libraries(formtune_tuning PUBLIC formtune::simulation
+  PRIVATE formtune::plot ${FORMTUNE_NLOPT_TARGET} Threads::Threads)
 
-# MPI (issue 7, docs/cluster.md): an optional build feature, on by default
+# MPI (docs/cluster.md): an optional build feature, on by default
 # when an MPI implementation is found (Debian: openmpi-bin libopenmpi-dev).
 # FORMTUNE_WITH_MPI: AUTO (the default: ON when MPI is found, decided at
 # every configure), ON (MPI required) or OFF.

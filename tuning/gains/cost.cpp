@@ -1,4 +1,4 @@
-#include "tuning/gains/cost.hpp"
+#include "formtune/tuning/gains/cost.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -10,8 +10,8 @@
 #include <random>
 #include <thread>
 
-#include "models/errors.hpp"
-#include "tuning/gains/distributed.hpp"
+#include "formtune/models/errors.hpp"
+#include "formtune/tuning/gains/distributed.hpp"
 
 namespace formtune::tuning {
 

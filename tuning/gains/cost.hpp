@@ -21,9 +21,9 @@
 #include <string>
 #include <vector>
 
-#include "simulation/simulator.hpp"
-#include "tuning/gains/gain_space.hpp"
-#include "tuning/gains/tuning_problem.hpp"
+#include "formtune/simulation/simulator.hpp"
+#include "formtune/tuning/gains/gain_space.hpp"
+#include "formtune/tuning/gains/tuning_problem.hpp"
 
 namespace formtune::tuning {
 

@@ -1,4 +1,4 @@
-#include "tuning/gains/distributed.hpp"
+#include "formtune/tuning/gains/distributed.hpp"
 
 #include <cstdlib>
 #include <map>

@@ -21,9 +21,9 @@
 #include <functional>
 #include <vector>
 
-#include "tuning/gains/cost.hpp"
-#include "tuning/gains/sweep.hpp"
-#include "tuning/gains/tuning_problem.hpp"
+#include "formtune/tuning/gains/cost.hpp"
+#include "formtune/tuning/gains/sweep.hpp"
+#include "formtune/tuning/gains/tuning_problem.hpp"
 
 namespace formtune::tuning {
 

@@ -1,4 +1,4 @@
-#include "tuning/gains/gain_space.hpp"
+#include "formtune/tuning/gains/gain_space.hpp"
 
 #include <algorithm>
 #include <cassert>

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "tuning/gains/tuning_problem.hpp"
+#include "formtune/tuning/gains/tuning_problem.hpp"
 
 namespace formtune::tuning {
 

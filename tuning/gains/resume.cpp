@@ -1,4 +1,4 @@
-#include "tuning/gains/resume.hpp"
+#include "formtune/tuning/gains/resume.hpp"
 
 #include <charconv>
 #include <cstdio>
@@ -6,8 +6,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "models/errors.hpp"
-#include "tuning/gains/cost.hpp"
+#include "formtune/models/errors.hpp"
+#include "formtune/tuning/gains/cost.hpp"
 
 namespace formtune::tuning {
 

@@ -34,8 +34,8 @@
 
 #include <Eigen/Core>
 
-#include "simulation/simulator.hpp"
-#include "tuning/gains/tuning_problem.hpp"
+#include "formtune/simulation/simulator.hpp"
+#include "formtune/tuning/gains/tuning_problem.hpp"
 
 namespace formtune::tuning {
 

@@ -1,4 +1,4 @@
-#include "tuning/gains/sweep.hpp"
+#include "formtune/tuning/gains/sweep.hpp"
 
 #include <charconv>
 #include <chrono>
@@ -9,9 +9,9 @@
 #include <mutex>
 #include <thread>
 
-#include "models/errors.hpp"
-#include "tuning/gains/cost.hpp"
-#include "tuning/gains/distributed.hpp"
+#include "formtune/models/errors.hpp"
+#include "formtune/tuning/gains/cost.hpp"
+#include "formtune/tuning/gains/distributed.hpp"
 
 namespace formtune::tuning {
 

@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "simulation/simulator.hpp"
+#include "formtune/simulation/simulator.hpp"
 
 namespace formtune::tuning {
 

@@ -1,4 +1,4 @@
-#include "tuning/gains/tuner.hpp"
+#include "formtune/tuning/gains/tuner.hpp"
 
 #include <nlopt.h>
 
@@ -11,7 +11,7 @@
 #include <numeric>
 #include <stdexcept>
 
-#include "models/errors.hpp"
+#include "formtune/models/errors.hpp"
 
 namespace formtune::tuning {
 

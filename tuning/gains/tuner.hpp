@@ -16,10 +16,10 @@
 #include <string>
 #include <vector>
 
-#include "tuning/gains/cost.hpp"
-#include "tuning/gains/gain_space.hpp"
-#include "tuning/gains/resume.hpp"
-#include "tuning/gains/tuning_problem.hpp"
+#include "formtune/tuning/gains/cost.hpp"
+#include "formtune/tuning/gains/gain_space.hpp"
+#include "formtune/tuning/gains/resume.hpp"
+#include "formtune/tuning/gains/tuning_problem.hpp"
 
 namespace formtune::tuning {
 

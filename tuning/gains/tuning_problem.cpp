@@ -1,4 +1,4 @@
-#include "tuning/gains/tuning_problem.hpp"
+#include "formtune/tuning/gains/tuning_problem.hpp"
 
 #include <algorithm>
 #include <sstream>

@@ -1,12 +1,12 @@
-#include "tuning/identification/excitation.hpp"
+#include "formtune/tuning/identification/excitation.hpp"
 
 #include <cmath>
 #include <numbers>
 #include <random>
 #include <sstream>
 
-#include "models/errors.hpp"
-#include "tuning/identification/log_integrator.hpp"
+#include "formtune/models/errors.hpp"
+#include "formtune/tuning/identification/log_integrator.hpp"
 
 namespace formtune::identification {
 

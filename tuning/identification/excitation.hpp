@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "io/identification_log.hpp"
-#include "models/robot.hpp"
+#include "formtune/tuning/identification/identification_log.hpp"
+#include "formtune/models/robot.hpp"
 
 namespace formtune::identification {
 

@@ -1,4 +1,4 @@
-#include "tuning/identification/identification.hpp"
+#include "formtune/tuning/identification/identification.hpp"
 
 #include <ceres/ceres.h>
 
@@ -11,8 +11,8 @@
 #include <sstream>
 #include <thread>
 
-#include "models/errors.hpp"
-#include "tuning/identification/log_integrator.hpp"
+#include "formtune/models/errors.hpp"
+#include "formtune/tuning/identification/log_integrator.hpp"
 
 namespace formtune::identification {
 

@@ -53,9 +53,9 @@
 #include <utility>
 #include <vector>
 
-#include "io/identification_log.hpp"
-#include "models/robot.hpp"
-#include "tuning/identification/savitzky_golay.hpp"
+#include "formtune/tuning/identification/identification_log.hpp"
+#include "formtune/models/robot.hpp"
+#include "formtune/tuning/identification/savitzky_golay.hpp"
 
 namespace formtune::identification {
 

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <cstddef>
 
-#include "models/robot.hpp"
+#include "formtune/models/robot.hpp"
 
 namespace formtune::identification {
 

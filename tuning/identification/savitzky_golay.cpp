@@ -1,4 +1,4 @@
-#include "tuning/identification/savitzky_golay.hpp"
+#include "formtune/tuning/identification/savitzky_golay.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>

@@ -16,7 +16,7 @@
 #include <thread>
 
 #include "tests/tuning/gains/test_scenarios.hpp"
-#include "tuning/gains/resume.hpp"
+#include "formtune/tuning/gains/resume.hpp"
 
 namespace {
 

@@ -10,10 +10,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "io/sweep_yaml.hpp"
+#include "formtune/tuning/gains/sweep_yaml.hpp"
 #include "tests/tuning/gains/test_scenarios.hpp"
-#include "tuning/gains/cost.hpp"
-#include "tuning/gains/sweep.hpp"
+#include "formtune/tuning/gains/cost.hpp"
+#include "formtune/tuning/gains/sweep.hpp"
 
 namespace {
 

@@ -11,8 +11,8 @@
 #include <sstream>
 #include <string>
 
-#include "io/scenario_yaml.hpp"
-#include "simulation/scenario.hpp"
+#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/simulation/scenario.hpp"
 
 namespace formtune::testing {
 

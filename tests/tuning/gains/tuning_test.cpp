@@ -6,10 +6,10 @@
 
 #include <random>
 
-#include "io/tuning_yaml.hpp"
+#include "formtune/tuning/gains/tuning_yaml.hpp"
 #include "tests/tuning/gains/test_scenarios.hpp"
-#include "tuning/gains/cost.hpp"
-#include "tuning/gains/tuner.hpp"
+#include "formtune/tuning/gains/cost.hpp"
+#include "formtune/tuning/gains/tuner.hpp"
 
 namespace formtune::tuning {
 namespace {

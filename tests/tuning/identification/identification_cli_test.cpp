@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "io/identified_robot.hpp"
+#include "formtune/tuning/identification/identified_robot.hpp"
 
 namespace {
 

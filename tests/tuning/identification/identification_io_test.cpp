@@ -8,9 +8,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "io/identification_log.hpp"
-#include "io/identified_robot.hpp"
-#include "models/errors.hpp"
+#include "formtune/tuning/identification/identification_log.hpp"
+#include "formtune/tuning/identification/identified_robot.hpp"
+#include "formtune/models/errors.hpp"
 
 namespace formtune {
 namespace {

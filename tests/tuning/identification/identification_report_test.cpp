@@ -12,10 +12,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "io/identification_report.hpp"
-#include "io/plot.hpp"
-#include "models/errors.hpp"
-#include "tuning/identification/test_logs.hpp"
+#include "formtune/tuning/identification/identification_report.hpp"
+#include "formtune/plot/plot.hpp"
+#include "formtune/models/errors.hpp"
+#include "tests/tuning/identification/test_logs.hpp"
 #include "report_checks.hpp"
 
 namespace formtune::identification {

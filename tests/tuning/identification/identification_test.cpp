@@ -1,6 +1,6 @@
 // Identification of phi (issue 4): the integrator, the differentiator, exact and
 // noisy recovery, interval coverage, robust loss, unidentifiable parameters.
-#include "tuning/identification/identification.hpp"
+#include "formtune/tuning/identification/identification.hpp"
 
 #include <ceres/jet.h>
 #include <gmock/gmock.h>
@@ -9,12 +9,12 @@
 #include <atomic>
 #include <cmath>
 
-#include "io/identification_log.hpp"
-#include "models/errors.hpp"
+#include "formtune/tuning/identification/identification_log.hpp"
+#include "formtune/models/errors.hpp"
 #include "test_logs.hpp"
-#include "tuning/identification/excitation.hpp"
-#include "tuning/identification/log_integrator.hpp"
-#include "tuning/identification/savitzky_golay.hpp"
+#include "formtune/tuning/identification/excitation.hpp"
+#include "formtune/tuning/identification/log_integrator.hpp"
+#include "formtune/tuning/identification/savitzky_golay.hpp"
 
 namespace formtune::identification {
 namespace {

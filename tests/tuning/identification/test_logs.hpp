@@ -2,7 +2,7 @@
 // excite` runs (tuning/identification/excitation.hpp).
 #pragma once
 
-#include "tuning/identification/excitation.hpp"
+#include "formtune/tuning/identification/excitation.hpp"
 
 namespace formtune::identification::testing {
 

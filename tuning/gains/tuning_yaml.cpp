@@ -1,11 +1,11 @@
-#include "io/tuning_yaml.hpp"
+#include "formtune/tuning/gains/tuning_yaml.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "io/scenario_yaml.hpp"
-#include "models/presets.hpp"
-#include "tuning/gains/tuner.hpp"
+#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/models/presets.hpp"
+#include "formtune/tuning/gains/tuner.hpp"
 
 namespace formtune {
 

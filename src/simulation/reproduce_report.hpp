@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "simulation/reproduce.hpp"
+#include "formtune/simulation/reproduce.hpp"
 
 namespace formtune {
 

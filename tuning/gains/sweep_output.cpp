@@ -1,9 +1,9 @@
-#include "io/sweep_output.hpp"
+#include "formtune/tuning/gains/sweep_output.hpp"
 
 #include <iomanip>
 
-#include "io/result_output.hpp"
-#include "io/tuning_output.hpp"
+#include "formtune/simulation/result_output.hpp"
+#include "formtune/tuning/gains/tuning_output.hpp"
 
 namespace formtune {
 

@@ -1,4 +1,4 @@
-#include "io/identified_robot.hpp"
+#include "formtune/tuning/identification/identified_robot.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -7,7 +7,7 @@
 #include <set>
 #include <sstream>
 
-#include "models/errors.hpp"
+#include "formtune/models/errors.hpp"
 
 namespace formtune {
 namespace {

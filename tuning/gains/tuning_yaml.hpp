@@ -10,8 +10,8 @@
 #include <filesystem>
 #include <string>
 
-#include "io/yaml_reader.hpp"
-#include "tuning/gains/tuning_problem.hpp"
+#include "formtune/io/yaml_reader.hpp"
+#include "formtune/tuning/gains/tuning_problem.hpp"
 
 namespace formtune {
 

@@ -6,8 +6,8 @@
 #include <optional>
 #include <string>
 
-#include "io/yaml_reader.hpp"
-#include "simulation/scenario.hpp"
+#include "formtune/io/yaml_reader.hpp"
+#include "formtune/simulation/scenario.hpp"
 
 namespace formtune {
 

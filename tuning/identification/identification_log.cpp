@@ -1,4 +1,4 @@
-#include "io/identification_log.hpp"
+#include "formtune/tuning/identification/identification_log.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <ostream>
 #include <sstream>
 
-#include "models/errors.hpp"
+#include "formtune/models/errors.hpp"
 
 namespace formtune {
 namespace {

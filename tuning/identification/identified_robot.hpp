@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "models/robot.hpp"
+#include "formtune/models/robot.hpp"
 
 namespace formtune {
 

@@ -17,8 +17,8 @@
 #include <filesystem>
 #include <string>
 
-#include "io/yaml_reader.hpp"
-#include "tuning/gains/sweep.hpp"
+#include "formtune/io/yaml_reader.hpp"
+#include "formtune/tuning/gains/sweep.hpp"
 
 namespace formtune {
 

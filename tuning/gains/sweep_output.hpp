@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 
-#include "io/plot.hpp"
-#include "tuning/gains/sweep.hpp"
+#include "formtune/plot/plot.hpp"
+#include "formtune/tuning/gains/sweep.hpp"
 
 namespace formtune {
 

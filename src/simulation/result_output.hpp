@@ -6,7 +6,7 @@
 #include <ostream>
 #include <string>
 
-#include "simulation/simulator.hpp"
+#include "formtune/simulation/simulator.hpp"
 
 namespace formtune {
 

@@ -1,4 +1,4 @@
-#include "io/result_output.hpp"
+#include "formtune/simulation/result_output.hpp"
 
 #include <cmath>
 #include <cstdio>

@@ -1,4 +1,4 @@
-#include "io/reproduce_report.hpp"
+#include "formtune/simulation/reproduce_report.hpp"
 
 #include <algorithm>
 #include <fstream>
@@ -6,9 +6,9 @@
 #include <map>
 #include <sstream>
 
-#include "io/plot.hpp"
-#include "io/result_output.hpp"
-#include "models/errors.hpp"
+#include "formtune/plot/plot.hpp"
+#include "formtune/simulation/result_output.hpp"
+#include "formtune/models/errors.hpp"
 
 namespace formtune {
 

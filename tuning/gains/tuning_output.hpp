@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "tuning/gains/tuner.hpp"
+#include "formtune/tuning/gains/tuner.hpp"
 
 namespace formtune {
 

@@ -1,11 +1,11 @@
-#include "io/tuning_output.hpp"
+#include "formtune/tuning/gains/tuning_output.hpp"
 
 #include <charconv>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
 
-#include "io/result_output.hpp"
+#include "formtune/simulation/result_output.hpp"
 
 namespace formtune {
 

@@ -1,4 +1,4 @@
-#include "io/identification_report.hpp"
+#include "formtune/tuning/identification/identification_report.hpp"
 
 #include <algorithm>
 #include <array>
@@ -9,8 +9,8 @@
 #include <numbers>
 #include <sstream>
 
-#include "io/plot.hpp"
-#include "models/errors.hpp"
+#include "formtune/plot/plot.hpp"
+#include "formtune/models/errors.hpp"
 
 namespace formtune {
 

@@ -1,4 +1,4 @@
-#include "io/plot.hpp"
+#include "formtune/plot/plot.hpp"
 
 #include <cmath>
 #include <cstdlib>
@@ -6,7 +6,7 @@
 #include <iomanip>
 #include <sstream>
 
-#include "models/errors.hpp"
+#include "formtune/models/errors.hpp"
 
 namespace formtune {
 

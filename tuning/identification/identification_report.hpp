@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "tuning/identification/identification.hpp"
+#include "formtune/tuning/identification/identification.hpp"
 
 namespace formtune {
 

@@ -1,4 +1,4 @@
-#include "io/tuning_report.hpp"
+#include "formtune/tuning/gains/tuning_report.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,10 +9,10 @@
 #include <set>
 #include <sstream>
 
-#include "io/plot.hpp"
-#include "io/result_output.hpp"
-#include "io/tuning_output.hpp"
-#include "models/errors.hpp"
+#include "formtune/plot/plot.hpp"
+#include "formtune/simulation/result_output.hpp"
+#include "formtune/tuning/gains/tuning_output.hpp"
+#include "formtune/models/errors.hpp"
 
 namespace formtune {
 

@@ -1,9 +1,9 @@
-#include "io/scenario_yaml.hpp"
+#include "formtune/simulation/scenario_yaml.hpp"
 
 #include <filesystem>
 #include <numbers>
 
-#include "models/presets.hpp"
+#include "formtune/models/presets.hpp"
 
 namespace formtune {
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "tuning/gains/tuner.hpp"
+#include "formtune/tuning/gains/tuner.hpp"
 
 namespace formtune {
 

@@ -1,7 +1,7 @@
-#include "io/sweep_yaml.hpp"
+#include "formtune/tuning/gains/sweep_yaml.hpp"
 
-#include "io/scenario_yaml.hpp"
-#include "models/presets.hpp"
+#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/models/presets.hpp"
 
 namespace formtune {
 
