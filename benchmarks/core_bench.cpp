@@ -1,5 +1,5 @@
 // The cost of the control step, the formation model, the closed-loop
-// right-hand sides and one closed-loop episode per cascade (issues 2 and 5). Fixtures own preallocated state; nothing is allocated in
+// right-hand sides and one closed-loop episode per cascade. Fixtures own preallocated state; nothing is allocated in
 // the timed loops of the control step.
 #include <benchmark/benchmark.h>
 
@@ -56,7 +56,7 @@ void BM_ControlStepSampled(benchmark::State& state, const char* cascade) {
   }
 }
 
-/// The formation model of SPEC §2 in double: q = f(h), h = f^-1(q), J = dq/dh.
+/// The formation model of docs/model.md §2 in double: q = f(h), h = f^-1(q), J = dq/dh.
 Vec6 bench_h() { return (Vec6() << 10.5, 1.5, 9.5, 0.0, 11.5, -0.5).finished(); }
 void BM_FormationForward(benchmark::State& state) {
   Vec6 h = bench_h();

@@ -1,4 +1,4 @@
-// Identification (issue 4): equation error and output error on the judged log
+// Identification: equation error and output error on the judged log
 // size (2 min at 50 Hz) and on 10 min at 100 Hz (target: under 2 s).
 //   build/formtune_bench --benchmark_filter=Identify
 #include <benchmark/benchmark.h>

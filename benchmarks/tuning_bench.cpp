@@ -1,4 +1,4 @@
-// The cost of one tuning evaluation (issue 3): pd-smcv at the paper's gains
+// The cost of one tuning evaluation: pd-smcv at the paper's gains
 // on paper-exp1 + paper-exp2, and a robust one over 16 plant samples of
 // paper-exp1 at 1 and 2 threads (the scenarios × samples run in parallel).
 #include <benchmark/benchmark.h>

@@ -8,7 +8,7 @@
 
 namespace formtune {
 
-/// Bad input: a file, a key or a value that breaks the contract (SPEC §8, §10).
+/// Bad input: a file, a key or a value that breaks the contract (docs/formats.md §1, §4).
 /// The message is one line naming the file, the key path (or line and column)
 /// and what was expected. The program exits with status 2.
 class InputError : public std::runtime_error {

@@ -1,4 +1,4 @@
-// Cluster-space formation variables of three robots (SPEC §2; paper eqs.
+// Cluster-space formation variables of three robots (docs/model.md §2; paper eqs.
 // (2)–(4); Kitts & Mas 2009, the paper's reference [19]).
 //
 //   h = [x1 y1 x2 y2 x3 y3]     points of interest
@@ -42,7 +42,7 @@ T wrap_angle(const T& angle_rad) {
   return angle_rad - k * two_pi;
 }
 
-/// Forward kinematics q = f(h), SPEC §2:
+/// Forward kinematics q = f(h), docs/model.md §2:
 ///   xc, yc the centroid; theta = atan2(x1 - xc, y1 - yc) (from +y toward +x);
 ///   d1 = |r1 - r2|, d2 = |r1 - r3|;
 ///   beta = atan2(|cross(r2-r1, r3-r1)|, dot(r2-r1, r3-r1)) in (0, pi).
@@ -63,7 +63,7 @@ Vec6T<T> formation_q(const Vec6T<T>& h) {
   return q;
 }
 
-/// Analytic Jacobian J = dq/dh (6×6), SPEC §2, paper eq. (4): qdot = J hdot.
+/// Analytic Jacobian J = dq/dh (6×6), docs/model.md §2, paper eq. (4): qdot = J hdot.
 /// beta's row uses the sign of the cross product (the |·| of the forward map);
 /// it is exact away from the collinear fold.
 template <typename T>
@@ -124,7 +124,7 @@ Mat6T<T> formation_jacobian(const Vec6T<T>& h) {
   return J;
 }
 
-/// hdot = J_R(psi) U, SPEC §2: J_R = blkdiag([cos psi_i, -a sin psi_i; sin psi_i, a cos psi_i]).
+/// hdot = J_R(psi) U, docs/model.md §2: J_R = blkdiag([cos psi_i, -a sin psi_i; sin psi_i, a cos psi_i]).
 template <typename T>
 Vec6T<T> robot_point_velocities(const Eigen::Matrix<T, 3, 1>& psi, const Vec6T<T>& U, double a_m) {
   using std::cos;
@@ -154,7 +154,7 @@ Vec6T<T> robot_velocities_from_points(const Eigen::Matrix<T, 3, 1>& psi, const V
   return U;
 }
 
-/// Inverse kinematics h = f^-1(q), SPEC §2 (robots counter-clockwise
+/// Inverse kinematics h = f^-1(q), docs/model.md §2 (robots counter-clockwise
 /// r1 → r2 → r3; exact for any d1, d2). With S = sqrt(d1² + d2² + 2 d1 d2 cos beta),
 /// g2 = atan2(d2 sin beta, d1 + d2 cos beta), g3 = beta - g2.
 template <typename T>
@@ -177,7 +177,7 @@ Vec6T<T> formation_inverse(const Vec6T<T>& q) {
   return h;
 }
 
-/// Why a formation cannot be controlled (SPEC §2, "Degenerate formation").
+/// Why a formation cannot be controlled (docs/model.md §2, "Degenerate formation").
 enum class FormationDegeneracy {
   kNone,
   kCollinear,         ///< sin(beta) < 1e-6
@@ -200,7 +200,7 @@ inline const char* describe(FormationDegeneracy d) {
   return "unknown";
 }
 
-/// The geometric checks of SPEC §2 on plain positions (the singular-solve
+/// The geometric checks of docs/model.md §2 on plain positions (the singular-solve
 /// check is made where the solve happens).
 inline FormationDegeneracy check_formation(const Vec6& h) {
   constexpr double tol = 1e-6;

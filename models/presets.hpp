@@ -1,5 +1,5 @@
 // Scenario presets shipped under models/presets/ and compiled into the program
-// (SPEC §7: resolvable by name wherever a scenario is taken).
+// (docs/model.md §7: resolvable by name wherever a scenario is taken).
 #pragma once
 
 #include <string>

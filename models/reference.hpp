@@ -1,5 +1,5 @@
 // Desired formation q_d(t) with its analytic first and second derivatives
-// (SPEC §3). No numeric differentiation anywhere.
+// (docs/model.md §3). No numeric differentiation anywhere.
 #pragma once
 
 #include <cmath>
@@ -11,7 +11,7 @@ namespace formtune {
 
 enum class PathType { kCircle, kLemniscate };
 
-/// The reference of a scenario (SPEC §3, the `reference` keys).
+/// The reference of a scenario (docs/model.md §3, the `reference` keys).
 struct ReferenceSpec {
   PathType type = PathType::kCircle;
   double center_x_m = 1.0;
@@ -70,7 +70,7 @@ inline PathDerivatives centroid_path(const ReferenceSpec& ref, double t_s) {
   return p;
 }
 
-/// q_d(t), qdot_d(t), qddot_d(t) of SPEC §3. The shape (d1d, d2d, betad) is
+/// q_d(t), qdot_d(t), qddot_d(t) of docs/model.md §3. The shape (d1d, d2d, betad) is
 /// constant. With theta tangent, theta_d = atan2(x', y') (robot 1 leads), and
 /// with N = y' x'' - x' y'', D = x'² + y'²:
 ///   theta_d'  = N / D,

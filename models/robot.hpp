@@ -1,5 +1,5 @@
 // Unicycle robot with a point of interest ahead of the axle, and its
-// velocity-input dynamic model (SPEC §1; paper eq. (1) and reference [18]).
+// velocity-input dynamic model (docs/model.md §1; paper eq. (1) and reference [18]).
 //
 // Written once on the scalar type T so that the simulator runs it in double
 // and Ceres differentiates the very same code (identification) with Jets.
@@ -11,7 +11,7 @@
 
 namespace formtune {
 
-/// The six dynamic parameters phi = [phi1 .. phi6] of SPEC §1.
+/// The six dynamic parameters phi = [phi1 .. phi6] of docs/model.md §1.
 /// Units: phi1, phi2 [s]; phi3 [s·m/rad²]; phi4, phi6 [–]; phi5 [s/m].
 template <typename T>
 using PhiT = Eigen::Matrix<T, 6, 1>;
@@ -43,7 +43,7 @@ Eigen::Matrix<T, 3, 1> unicycle_kinematics(const T& psi_rad, const T& u, const T
   return d;
 }
 
-/// Velocity dynamics of SPEC §1 (Martins / De La Cruz & Carelli, the paper's
+/// Velocity dynamics of docs/model.md §1 (Martins / De La Cruz & Carelli, the paper's
 /// reference [18], with its sign of the phi3 term):
 ///   udot = ( phi3 w^2 - phi4 u + u_ref) / phi1
 ///   wdot = (-phi5 u w - phi6 w + w_ref) / phi2
@@ -58,14 +58,14 @@ VelocityT<T> velocity_dynamics(const PhiT<P>& phi, const T& u, const T& w, const
   return d;
 }
 
-/// Inertia matrix M = diag(phi1, phi2) of U_ref = M Udot + eta(U) (SPEC §1).
+/// Inertia matrix M = diag(phi1, phi2) of U_ref = M Udot + eta(U) (docs/model.md §1).
 template <typename T>
 VelocityT<T> inertia_diagonal(const PhiT<T>& phi) {
   return VelocityT<T>(phi(0), phi(1));
 }
 
 /// eta(U) = [-phi3 w^2 + phi4 u ; phi5 u w + phi6 w] of U_ref = M Udot + eta(U)
-/// (SPEC §1; the paper's eq. (10) with [18]'s sign of phi3).
+/// (docs/model.md §1; the paper's eq. (10) with [18]'s sign of phi3).
 template <typename T>
 VelocityT<T> eta_term(const PhiT<T>& phi, const T& u, const T& w) {
   return VelocityT<T>(-phi(2) * w * w + phi(3) * u, phi(4) * u * w + phi(5) * w);
@@ -82,7 +82,7 @@ RobotStateT<T> robot_derivative(const PhiT<double>& phi, double a_m, const Robot
   return d;
 }
 
-/// Named parameter sets of SPEC §1.
+/// Named parameter sets of docs/model.md §1.
 namespace phi_sets {
 /// The paper's values (Camino et al. 2024, Section 3.3, from [18]).
 inline Phi paper() {

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs the Google Benchmark suite and the SciPy peer, and writes their JSON
-# under reports/benchmarks/ (issue 5). Usage:
+# under reports/benchmarks/. Usage:
 #   scripts/bench.sh [BUILD_DIR] [extra formtune_bench flags, e.g. --benchmark_filter=Episode]
 # BUILD_DIR defaults to build (the README's Release build); it is configured
 # and built if needed. Outputs:

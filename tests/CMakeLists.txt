@@ -8,7 +8,7 @@ function(formtune_add_test name)
   target_compile_definitions(${name} PRIVATE
     FORMTUNE_PROGRAM="$<TARGET_FILE:formtune>"
     FORMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    FORMTUNE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+    FORMTUNE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
   if(NOT FORMTUNE_TEST_NO_PROGRAM)
     add_dependencies(${name} formtune)
   endif()

@@ -1,5 +1,5 @@
 // Checks shared by the report tests: a file's bytes, and how many series a
-// gnuplot SVG holds (issue 6: "holds the expected number of series").
+// gnuplot SVG holds (a report figure "holds the expected number of series").
 #pragma once
 
 #include <filesystem>

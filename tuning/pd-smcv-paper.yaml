@@ -1,4 +1,4 @@
-# PD-SMCV on both paper experiments (issue 3's example): the outer PD gain k1,
+# PD-SMCV on both paper experiments (the first example of docs/tuning.md): the outer PD gain k1,
 # one value for the six components, and the inner SMCV switching gain kV, one
 # per velocity channel (u, w), searched on a log scale with the default
 # optimizer (GN_DIRECT_L then LN_BOBYQA, 150 + 75 n evaluations).

@@ -1,4 +1,4 @@
-# The paper's robustness study generalized (issue 7, docs/cluster.md): the six
+# The paper's robustness study generalized (docs/cluster.md): the six
 # cascades with the paper's gains on experiment 2, the disturbance factor k
 # (every plant phi_i becomes k phi_i at t = 50 s) from 1 to 20.
 #   formtune sweep tuning/sweep-disturbance.yaml --figure reports/sweep-disturbance

@@ -1,4 +1,4 @@
-# Monte Carlo over the plant (issue 7, docs/cluster.md): 64 plants with each
+# Monte Carlo over the plant (docs/cluster.md): 64 plants with each
 # phi_i times a uniform factor in [0.7, 1.3] (the same draws as `tune`'s
 # robust samples with this seed), the compensated cascades on experiment 1.
 scenario: paper-exp1

@@ -1,5 +1,5 @@
 #!/bin/bash
-# Robust tuning on a cluster with Slurm and Open MPI (issue 7, docs/cluster.md).
+# Robust tuning on a cluster with Slurm and Open MPI (docs/cluster.md).
 #
 #   sbatch tuning/tune-cluster.slurm tuning/pd-smcv-robust.yaml
 #

@@ -2,15 +2,15 @@
 """The formtune closed loop written the way a Python user would write it.
 
 SciPy's solve_ivp (Debian's python3-scipy), NumPy vectorized over the three
-robots where that is natural, the model and laws of ../../../shared/SPEC.md
+robots where that is natural, the model and laws of docs/model.md
 (the paper presets of models/presets/). It serves two purposes:
 
 * a cross-check of formtune: the ISE of every formation variable must agree
-  with `formtune simulate --json` (an independent implementation of the SPEC);
-* the speed peer of issue 5: the same episode at the same tolerances, timed in
+  with `formtune simulate --json` (an independent implementation of docs/model.md);
+* the speed peer: the same episode at the same tolerances, timed in
   the same run as formtune's Google Benchmark of that episode.
 
-Modes (SPEC §5):
+Modes (docs/model.md §5):
   continuous  the whole cascade as one ODE plus the 19 metric integrals as
               extra states, solve_ivp(method="LSODA") (the loop is stiff; LSODA
               switches between Adams and BDF). Udot_c, the exact time
@@ -68,7 +68,7 @@ def wrap(a):
 
 
 def reference(p, t):
-    """q_d, qdot_d (circle, theta tangent), SPEC §3."""
+    """q_d, qdot_d (circle, theta tangent), docs/model.md §3."""
     R, w = p["radius"], p["rate"]
     c, s = math.cos(w * t), math.sin(w * t)
     x1, y1 = -R * w * s, R * w * c
@@ -80,7 +80,7 @@ def reference(p, t):
 
 
 def formation(h):
-    """q = f(h) and J = dq/dh, SPEC §2."""
+    """q = f(h) and J = dq/dh, docs/model.md §2."""
     ax, ay, bx, by = h[2] - h[0], h[3] - h[1], h[4] - h[0], h[5] - h[1]
     d1, d2 = math.hypot(ax, ay), math.hypot(bx, by)
     cr, dot = ax * by - ay * bx, ax * bx + ay * by
@@ -139,7 +139,7 @@ def inner(p, kind, Uc, Udotc, Ur, zV, phim):
 
 
 def plant(phi, a, R, Uref):
-    """Robot derivatives, R the (3, 5) states; SPEC §1."""
+    """Robot derivatives, R the (3, 5) states; docs/model.md §1."""
     x, y, psi, u, w = R.T
     ur, wr = Uref[0::2], Uref[1::2]
     return np.stack([u * np.cos(psi) - a * w * np.sin(psi), u * np.sin(psi) + a * w * np.cos(psi), w,

@@ -3,7 +3,7 @@
 #
 # From the paper: phi (Section 3.3), the reference circle x = 1 + 10 cos(0.01 t),
 # y = 1 + 10 sin(0.01 t), the duration (50 s) and every gain.
-# Our choices (the paper gives none of them, SPEC §7): the point-of-interest
+# Our choices (the paper gives none of them, docs/model.md §7): the point-of-interest
 # distance a = 0.2 m; the triangle d1 = d2 = 2 m, beta = pi/3; theta tangent to
 # the path; the initial poses (robots at rest, heading pi/2); the sixth k1 entry
 # (the paper prints "[11251]" for a 6x6 diagonal); switch_width = 0.05.

@@ -4,7 +4,7 @@
 #
 # From the paper: phi (Section 3.3), the reference circle x = 1 + 10 cos(0.01 t),
 # y = 1 + 10 sin(0.01 t), the disturbance (k = 15 from t = 50 s) and every gain.
-# Our choices (the paper gives none of them, SPEC §7): the point-of-interest
+# Our choices (the paper gives none of them, docs/model.md §7): the point-of-interest
 # distance a = 0.2 m; the triangle d1 = d2 = 2 m, beta = pi/3; theta tangent to
 # the path; the initial poses (robots at rest, heading pi/2); the length, 100 s
 # (the paper runs past 50 s without saying how far); the sixth k1 entry

@@ -2,7 +2,7 @@
 //   [--signal steps|prbs|chirp | --replay COMMANDS.csv] [--duration S] [--rate HZ]
 //   [--u-max V] [--w-max W] [--hold S] [--f0 HZ] [--f1 HZ]
 //   [--noise-u S] [--noise-w S] [--seed N] [--initial U,W] [--out LOG.csv]
-// Writes a synthetic identification log (SPEC §10) from the model of SPEC §1.
+// Writes a synthetic identification log (docs/formats.md §4) from the model of docs/model.md §1.
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -18,7 +18,7 @@
 namespace formtune::cli {
 namespace {
 
-// --phi takes six numbers or the name of a published set (SPEC §1).
+// --phi takes six numbers or the name of a published set (docs/model.md §1).
 Phi parse_phi(const std::vector<std::string>& values) {
   if (values.size() == 1) {
     const std::string& n = values[0];
@@ -70,7 +70,7 @@ void add_excite_command(CLI::App& app, CommandList& commands) {
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
-      "excite", "Make an identification log (SPEC §10) from the model: excitation, robot, noise");
+      "excite", "Make an identification log (docs/formats.md §4) from the model: excitation, robot, noise");
   auto* phi = sub->add_option("--phi", opt->phi,
                               "robot parameters: 6 numbers (comma separated) or paper, "
                               "pioneer3dx-laser, pioneer3dx, pioneer2-pc (default paper)")
@@ -148,7 +148,7 @@ void add_excite_command(CLI::App& app, CommandList& commands) {
     noise << "noise: u " << o.noise_u << " m/s, w " << o.noise_w << " rad/s (Gaussian), seed " << o.seed
           << "; initial u, w = " << o.initial(0) << ", " << o.initial(1);
     const std::vector<std::string> comments = {
-        "formtune excite: synthetic identification log (SPEC §10)",
+        "formtune excite: synthetic identification log (docs/formats.md §4)",
         "phi = " + phi_text(phi) + " (" + phi_source + ")", settings.str(), noise.str(),
         "u_ref, w_ref are held from each row's t to the next; u, w are measured at t"};
     if (opt->out.empty()) {

@@ -1,7 +1,7 @@
 // formtune identify LOG.csv... [--validate LOG.csv...] [--out ROBOT.yaml] [--json]
 //   [--report DIR] [--method output-error|equation-error] [--fix phi3=0 ...]
 //   [--loss none|huber|cauchy] [--loss-scale X]
-// Fits the dynamic parameters phi of SPEC §1 to logs in the format of SPEC §10.
+// Fits the dynamic parameters phi of docs/model.md §1 to logs in the format of docs/formats.md §4.
 // Ctrl-C stops the fit; the best estimate so far is still reported (interrupted).
 #include <glog/logging.h>
 #include <unistd.h>
@@ -181,7 +181,7 @@ std::string command_line(const IdentifyArgs& a) {
 void add_identify_command(CLI::App& app, CommandList& commands) {
   auto opt = std::make_shared<IdentifyArgs>();
   CLI::App* sub = app.add_subcommand(
-      "identify", "Identify the dynamic parameters phi (SPEC §1) from logs (SPEC §10)");
+      "identify", "Identify the dynamic parameters phi (docs/model.md §1) from logs (docs/formats.md §4)");
   sub->add_option("LOG", opt->logs, "log files, fitted together (one experiment each)")->required();
   sub->add_option("--validate", opt->validate, "logs to report the fit on, not fitted");
   sub->add_option("--out", opt->out, "write the identified-robot YAML file");

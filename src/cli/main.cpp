@@ -1,4 +1,4 @@
-// formtune — the one program (SPEC §9). Exit status: 0 done; 1 the run failed
+// formtune — the one program (docs/formats.md §8). Exit status: 0 done; 1 the run failed
 // numerically (time and reason on stderr); 2 bad input or usage.
 #include <CLI/CLI.hpp>
 #include <exception>

@@ -1,7 +1,7 @@
 // formtune sweep SWEEP.yaml [--json] [--csv FILE] [--figure STEM] [--threads N]
 //                           [--history FILE] [--resume FILE]
 //
-// Robustness sweeps (issue 7, docs/cluster.md): each listed cascade over a
+// Robustness sweeps (docs/cluster.md): each listed cascade over a
 // grid or sample of plant perturbations; the per-variable ISE table as CSV
 // (default: next to the sweep file, <stem>.sweep.csv) and JSON (--json on
 // stdout), a human table otherwise, and optionally a figure of ISE against

@@ -1,7 +1,7 @@
 // formtune tune TUNING.yaml [--json] [--history FILE] [--threads N] [--max-evaluations N]
 //                            [--report DIR]
 //
-// Tunes the gains of one or more cascades (issue 3, docs/tuning.md). Ctrl-C
+// Tunes the gains of one or more cascades (docs/tuning.md). Ctrl-C
 // stops at once and still reports the best gains so far, marked interrupted
 // (exit status 130); a second Ctrl-C kills the program.
 #include <unistd.h>
@@ -130,7 +130,7 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
       return 0;
     }
 
-    std::optional<tuning::ResumeHistory> resumed;  // --resume (issue 7, docs/cluster.md)
+    std::optional<tuning::ResumeHistory> resumed;  // --resume (docs/cluster.md)
     if (!opt->resume.empty()) resumed = tuning::load_resume_history(opt->resume, problem);
     const std::string history_path = !opt->history.empty()  ? opt->history
                                      : !opt->resume.empty() ? opt->resume

@@ -100,7 +100,7 @@ CascadeController::CascadeController(const CascadeConfig& config) : config_(conf
 
 namespace {
 
-/// The geometric checks of SPEC §2 (the same tests, in the same order, as
+/// The geometric checks of docs/model.md §2 (the same tests, in the same order, as
 /// check_formation), on quantities the outer law computes anyway: d1, d2,
 /// the cross product cross(r2 - r1, r3 - r1) and r1 - centroid = (X, Y).
 FormationDegeneracy degeneracy_of(double ax, double ay, double bx, double by, double d1,
@@ -129,7 +129,7 @@ ceres::Jet<double, 1> with_derivative<ceres::Jet<double, 1>>(double value, doubl
 
 }  // namespace
 
-// The closed-form solve of J y = v (J = dq/dh, SPEC §2). In the coordinates
+// The closed-form solve of J y = v (J = dq/dh, docs/model.md §2). In the coordinates
 // (c, a, b) — centroid, a = r2 - r1, b = r3 - r1 — the centroid rows of J are
 // the identity and the other four rows depend on a, b only. Writing
 // a = d1 (cos phi_a, sin phi_a), b = d2 (cos phi_b, sin phi_b):

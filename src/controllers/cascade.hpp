@@ -1,4 +1,4 @@
-// The cascaded formation controller (SPEC §4): outer formation law → inner
+// The cascaded formation controller (docs/model.md §4): outer formation law → inner
 // dynamic compensation, one law configured by a CascadeKind and Gains.
 //
 // The controller is a const description (gains, a, phi_model); the integral
@@ -31,7 +31,7 @@ struct FormationState {
   Vec6 U = Vec6::Zero();    ///< [u1 w1 u2 w2 u3 w3] measured velocities
 };
 
-/// Optional command saturation |u_ref| <= u_max, |w_ref| <= w_max (SPEC §1).
+/// Optional command saturation |u_ref| <= u_max, |w_ref| <= w_max (docs/model.md §1).
 struct Saturation {
   double u_max = 0.0;  ///< [m/s]
   double w_max = 0.0;  ///< [rad/s]
@@ -73,7 +73,7 @@ class CascadeController {
   void outer_rhs(const Vec6T<T>& h, const Vec6T<T>& z_F, const Vec6T<T>& q_d,
                  const Vec6T<T>& qdot_d, Mat6T<T>& J, Vec6T<T>& v, Vec6T<T>& q_error) const;
 
-  /// Continuous mode (SPEC §5): U_c and its exact time derivative along the
+  /// Continuous mode (docs/model.md §5): U_c and its exact time derivative along the
   /// closed-loop flow (hdot = J_R U_r, psidot = w, zdot_F = q~, and qdot_d,
   /// qddot_d from the reference), by forward-mode AD with a one-direction
   /// ceres::Jet. The linear solve is differentiated by the identity
@@ -104,7 +104,7 @@ class CascadeController {
   /// q, q~ and y = hdot_c = J^-1 v by the closed-form inverse of the cluster
   /// Jacobian (see cascade.cpp). z_F's derivative along the flow is q~, which
   /// this function seeds itself. Returns false if a geometric degeneracy of
-  /// SPEC §2 holds (out_degeneracy says which); q and q~ are filled anyway.
+  /// docs/model.md §2 holds (out_degeneracy says which); q and q~ are filled anyway.
   template <typename T>
   bool outer_closed_form(const Vec6T<T>& h, const Vec6& z_F, const Vec6T<T>& q_d,
                          const Vec6T<T>& qdot_d, Vec6T<T>& q, Vec6T<T>& q_error, Vec6T<T>& y,

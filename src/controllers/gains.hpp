@@ -1,4 +1,4 @@
-// Cascade names and gains (SPEC §4). Every gain has the paper's value
+// Cascade names and gains (docs/model.md §4). Every gain has the paper's value
 // (Section 4) as its in-class default.
 #pragma once
 
@@ -36,7 +36,7 @@ inline constexpr std::array<std::string_view, 6> kCascadeNames = {"pd",      "pd
 std::optional<CascadeKind> parse_cascade_name(std::string_view name);
 std::string cascade_name(CascadeKind kind);
 
-/// Switching function sig(s) of the inner SMCV (eq. (17)), SPEC §4.
+/// Switching function sig(s) of the inner SMCV (eq. (17)), docs/model.md §4.
 enum class SwitchFunction { kSigmoid, kTanh, kSat, kSign };
 std::optional<SwitchFunction> parse_switch_function(std::string_view name);
 std::string_view switch_function_name(SwitchFunction f);

@@ -1,5 +1,5 @@
 // Strict, typed reading of YAML documents with messages that name the file,
-// the key path and what was expected (SPEC §8), e.g.
+// the key path and what was expected (docs/formats.md §1), e.g.
 //   scenario.yaml: controller.gains.kV: expected a number or a list of 2 numbers, got a list of 3
 // Shared by every file format of the program (scenarios, tuning files).
 #pragma once

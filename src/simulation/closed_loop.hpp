@@ -1,4 +1,4 @@
-// The closed-loop right-hand sides of one scenario (SPEC §5, §6), on plain
+// The closed-loop right-hand sides of one scenario (docs/model.md §5, §6), on plain
 // arrays, shared by the integrators in simulator.cpp and exposed for the
 // no-allocation test and the benchmarks. Internal to formtune_simulation.
 //
@@ -36,7 +36,7 @@ inline FormationState unpack_robots(const double* y) {
 }
 
 /// The plant derivative of the three robots under the commands U_ref: the
-/// templated model of models/robot.hpp (SPEC §1), on the state arrays.
+/// templated model of models/robot.hpp (docs/model.md §1), on the state arrays.
 inline void plant_derivative(const Phi& phi, double a_m, const double* y, const Vec6& U_ref,
                              double* ydot) {
   for (int i = 0; i < 3; ++i) {
@@ -46,7 +46,7 @@ inline void plant_derivative(const Phi& phi, double a_m, const double* y, const 
   }
 }
 
-/// The metric integrands of SPEC §6 at time t.
+/// The metric integrands of docs/model.md §6 at time t.
 inline void metric_integrands(double t, const Vec6& q_error, const Vec6& U_ref, double* yQdot) {
   for (int j = 0; j < 6; ++j) {
     yQdot[j] = q_error(j) * q_error(j);

@@ -1,5 +1,5 @@
 // Dormand–Prince 5(4) with error control, on a fixed-size state, for the
-// sampled mode's plant-plus-metrics between samples (SPEC §5).
+// sampled mode's plant-plus-metrics between samples (docs/model.md §5).
 //
 // Why not ARKODE's ERKStep with the same table: on the 34 states of the
 // sampled loop the N_Vector machinery (one library call per vector operation,

@@ -291,7 +291,7 @@ void write_reproduce_report(const std::vector<ExperimentRun>& runs, const std::f
         "disturbance means its robots started far from the reference, where ours start within "
         "a metre: our absolute numbers are smaller by orders of magnitude and only the "
         "rankings are comparable. We also follow reference [18]'s sign of phi3 and the text's "
-        "pairing of d1, d2 where the paper's equations contradict them (SPEC.md §1–2).\n";
+        "pairing of d1, d2 where the paper's equations contradict them (docs/model.md §1–2).\n";
 }
 
 }  // namespace formtune

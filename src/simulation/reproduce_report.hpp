@@ -35,7 +35,7 @@ std::string setup_note();
 /// What the numbers say about one experiment (best cascade, the paper's claims).
 std::string experiment_findings(const std::string& preset, const std::vector<ExperimentRun>& runs);
 
-/// The `reproduce --json` object of SPEC §9.
+/// The `reproduce --json` object of docs/formats.md §8.
 nlohmann::json study_json(const std::vector<ExperimentRun>& runs);
 
 /// Writes DIR/report.md, tables.md, results.json, the figures (SVG and PNG,

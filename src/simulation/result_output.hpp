@@ -1,4 +1,4 @@
-// Writers for simulation results: the JSON of SPEC §9, human tables, and the
+// Writers for simulation results: the JSON of docs/formats.md §8, human tables, and the
 // --trace CSV. Pure functions on streams; the program decides where they go.
 #pragma once
 
@@ -13,7 +13,7 @@ namespace formtune {
 /// {"d1": …, "d2": …, "beta": …, "xc": …, "yc": …, "theta": …}
 nlohmann::json per_variable_json(const Vec6& values);
 
-/// The `simulate --json` object of SPEC §9.
+/// The `simulate --json` object of docs/formats.md §8.
 nlohmann::json simulation_json(const SimulationResult& result);
 
 /// A human-readable summary: ISE/IAE/ITAE table, effort, final state, solver.

@@ -1,5 +1,5 @@
 // A scenario: robots, reference, initial poses, simulation options,
-// disturbance and controller (SPEC §8 without the file format).
+// disturbance and controller (docs/formats.md §1 without the file format).
 #pragma once
 
 #include <array>
@@ -22,7 +22,7 @@ struct RobotConfig {
 struct SimulationOptions {
   double duration_s = 50.0;
   /// Absent: continuous mode (one ODE). Present: sampled-data mode with a
-  /// zero-order hold at this period (SPEC §5).
+  /// zero-order hold at this period (docs/model.md §5).
   std::optional<double> sample_time_s;
   double rtol = 1e-8;
   double atol = 1e-10;
@@ -49,7 +49,7 @@ struct Scenario {
   ControllerSpec controller;
 
   /// Empty if the scenario is consistent; else "key.path: what was expected"
-  /// (the rules of SPEC §8 that do not depend on the file format).
+  /// (the rules of docs/formats.md §1 that do not depend on the file format).
   std::string validate() const;
 };
 

@@ -1,4 +1,4 @@
-// The scenario file (SPEC §8) and the presets of SPEC §7, read strictly:
+// The scenario file (docs/formats.md §1) and the presets of docs/model.md §7, read strictly:
 // unknown keys, missing required keys, wrong types, wrong lengths, non-finite
 // numbers and out-of-range values are InputErrors naming file, key and rule.
 #pragma once

@@ -71,7 +71,7 @@ class Cvodes {
     LS_ = SUNLinSol_Dense(y_, A_, ctx_);
     check(CVodeSetLinearSolver(mem_, LS_, A_), "CVodeSetLinearSolver");
     // The metrics are quadratures: integrated by the same method and under
-    // error control (SPEC §5), but outside the Newton system.
+    // error control (docs/model.md §5), but outside the Newton system.
     check(CVodeQuadInit(mem_, fQ, yQ_), "CVodeQuadInit");
     check(CVodeQuadSStolerances(mem_, rtol, atol), "CVodeQuadSStolerances");
     check(CVodeSetQuadErrCon(mem_, SUNTRUE), "CVodeSetQuadErrCon");
@@ -227,7 +227,7 @@ void load_initial(const Scenario& s, double* y) {
 
 /// Time at which the plant's parameters change, if inside (0, duration).
 /// A disturbance at t = 0 is applied from the start; at or after the
-/// duration it has no effect (SPEC §5).
+/// duration it has no effect (docs/model.md §5).
 std::optional<double> disturbance_switch_time(const Scenario& s) {
   if (!s.disturbance) return std::nullopt;
   const double td = s.disturbance->time_s;
@@ -354,7 +354,7 @@ void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationR
     const double t_next = (k == N - 1) ? T : (k + 1) * Ts;
     if (stop_requested(opt)) return fail_at(SimulationStatus::kInterrupted, t_k, "interrupted");
 
-    // The discrete controller of SPEC §5 at t_k.
+    // The discrete controller of docs/model.md §5 at t_k.
     const FormationState x = unpack_robots(rk.y().data());
     const ReferenceSample ref = evaluate_reference(s.reference, t_k);
     Vec6 e_k = ref.q_d - formation_q<double>(x.h);

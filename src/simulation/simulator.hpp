@@ -1,5 +1,5 @@
-// The closed loop integrated by SUNDIALS CVODES (SPEC §5) and its metrics
-// (SPEC §6).
+// The closed loop integrated by SUNDIALS CVODES (docs/model.md §5) and its metrics
+// (docs/model.md §6).
 //
 // Continuous mode: one ODE of 27 states — 15 robot states (x, y, psi, u, w per
 // robot), z_F (6), z_V (6) — with the 19 metric integrals as CVODES
@@ -21,7 +21,7 @@
 namespace formtune {
 
 /// Integrals over [0, duration] of the formation error q~ (theta wrapped),
-/// per component in the order [d1 d2 beta xc yc theta] (SPEC §6).
+/// per component in the order [d1 d2 beta xc yc theta] (docs/model.md §6).
 struct Metrics {
   Vec6 ise = Vec6::Zero();   ///< ∫ q~_j² dt
   Vec6 iae = Vec6::Zero();   ///< ∫ |q~_j| dt
@@ -41,7 +41,7 @@ struct TraceSample {
 
 enum class SimulationStatus {
   kOk,
-  kDegenerateFormation,  ///< SPEC §2: collinear, coincident, r1 at centroid, singular J
+  kDegenerateFormation,  ///< docs/model.md §2: collinear, coincident, r1 at centroid, singular J
   kIntegratorFailure,    ///< CVODES gave up (error test, convergence, too many steps)
   kNonFinite,            ///< a non-finite value appeared in the state or the metrics
   kInterrupted,          ///< the caller's stop flag was raised

@@ -1,4 +1,4 @@
-// The program end to end (SPEC §9): exit statuses, messages, JSON shapes.
+// The program end to end (docs/formats.md §8): exit statuses, messages, JSON shapes.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 

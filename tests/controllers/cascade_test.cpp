@@ -1,4 +1,4 @@
-// Cascade controllers (SPEC §4): the AD derivative Udot_c against central
+// Cascade controllers (docs/model.md §4): the AD derivative Udot_c against central
 // finite differences along the closed-loop flow, the inner laws against their
 // closed forms, names and gain validation.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// The reproduce report (issue 6): the committed reports/paper/tables.md is
+// The reproduce report: the committed reports/paper/tables.md is
 // what the code computes now; every figure is produced, is a valid file of its
 // type and holds the expected number of series.
 #include <gmock/gmock.h>

@@ -1,4 +1,4 @@
-// Scenario files (SPEC §8): every category of bad input is refused with one
+// Scenario files (docs/formats.md §1): every category of bad input is refused with one
 // line naming the file, the key path and what was expected.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

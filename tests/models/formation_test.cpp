@@ -1,4 +1,4 @@
-// Formation model (SPEC §2): inverse kinematics, the analytic Jacobian
+// Formation model (docs/model.md §2): inverse kinematics, the analytic Jacobian
 // against central finite differences, J_R and its closed-form inverse.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// References (SPEC §3): analytic derivatives against central finite differences.
+// References (docs/model.md §3): analytic derivatives against central finite differences.
 #include <gtest/gtest.h>
 
 #include "formtune/models/reference.hpp"

@@ -1,4 +1,4 @@
-// The closed-loop right-hand sides allocate no memory (issue 5; STYLE.md §11):
+// The closed-loop right-hand sides allocate no memory (STYLE.md §11):
 // every global operator new in this binary is counted while the continuous
 // right-hand side, its quadratures and the sampled right-hand side run for
 // every cascade.

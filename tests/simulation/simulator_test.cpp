@@ -1,4 +1,4 @@
-// The closed loop (SPEC §5–§6): a contract suite over the six cascades,
+// The closed loop (docs/model.md §5–§6): a contract suite over the six cascades,
 // integrator accuracy against tighter tolerances, sampled → continuous
 // convergence, the DI velocity-error law in closed form, disturbances,
 // saturation and degenerate starts.
@@ -49,7 +49,7 @@ TEST_P(CascadeContractTest, DrivesTheFormationErrorDownFromThePresetStart) {
 }
 
 TEST_P(CascadeContractTest, IseAgreesWithARunAtThousandfoldTighterTolerances) {
-  // SPEC §5: at the defaults every ISE agrees with a 1000× tighter run to 1e-5.
+  // docs/model.md §5: at the defaults every ISE agrees with a 1000× tighter run to 1e-5.
   for (const char* preset : {"paper-exp1", "paper-exp2"}) {
     Scenario s = load_scenario(preset, std::string(GetParam()));
     const SimulationResult nominal = simulate(s);

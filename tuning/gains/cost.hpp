@@ -2,7 +2,7 @@
 // scenarios × plant samples simulations, in parallel, reduced in a fixed
 // order so that the result does not depend on the number of threads.
 //
-// Failed simulations (SPEC §5: integrator failure, degenerate formation, a
+// Failed simulations (docs/model.md §5: integrator failure, degenerate formation, a
 // non-finite value — or a finite simulation whose cost is not finite) never
 // stop the tuning: the whole evaluation gets the penalty
 //

@@ -1,4 +1,4 @@
-// MPI-distributed cost evaluations (issue 7, docs/cluster.md).
+// MPI-distributed cost evaluations (docs/cluster.md).
 //
 // Under `mpirun -n N formtune tune FILE.yaml` every rank reads the same
 // tuning file; rank 0 runs the optimizer exactly as a single process does,

@@ -1,4 +1,4 @@
-// Resuming a tuning run from its history CSV (issue 7).
+// Resuming a tuning run from its history CSV.
 //
 // The optimizer is deterministic for a given tuning problem: the same costs
 // give the same sequence of gain vectors. A history written by `formtune tune`

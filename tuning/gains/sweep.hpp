@@ -1,7 +1,7 @@
-// Robustness sweeps (issue 7, docs/cluster.md): the paper's robustness study
+// Robustness sweeps (docs/cluster.md): the paper's robustness study
 // generalized. Each listed cascade, with given gains, is simulated on one
 // scenario over a set of plant perturbations — a grid of the disturbance
-// factor k (SPEC §5: at the disturbance time every plant phi_i becomes
+// factor k (docs/model.md §5: at the disturbance time every plant phi_i becomes
 // k × phi_i) or a Monte Carlo sample of phi (each phi_i times an independent
 // uniform factor in [1-s, 1+s], drawn exactly as `tune`'s robust samples with
 // the same seed) — and the per-variable ISE of every (cascade, point) is

@@ -1,4 +1,4 @@
-// Writers for robustness sweeps (issue 7): the table of per-variable ISE as
+// Writers for robustness sweeps: the table of per-variable ISE as
 // CSV and JSON, a human summary, and the figure of ISE against the
 // perturbation. Pure functions on streams. (Compiled into formtune_tuning.)
 #pragma once

@@ -1,4 +1,4 @@
-// The sweep file of `formtune sweep` (issue 7, docs/cluster.md), read as
+// The sweep file of `formtune sweep` (docs/cluster.md), read as
 // strictly as a scenario file (InputError: file, key path, expectation):
 //
 //   scenario: paper-exp1               # preset or path (relative to this file)

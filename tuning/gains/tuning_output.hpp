@@ -1,4 +1,4 @@
-// Writers for tuning results (issue 3): the `tune --json` object, the human
+// Writers for tuning results: the `tune --json` object, the human
 // report (cost and ISE tables, NLopt stages, a pasteable YAML gains block, the
 // ranking of several cascades) and the history CSV. Pure functions on
 // streams; the program decides where they go. (Compiled into formtune_tuning.)

@@ -1,4 +1,4 @@
-// A gain-tuning problem (issue 3): which scenarios, which cascades, which gains
+// A gain-tuning problem: which scenarios, which cascades, which gains
 // with which bounds, the cost, the optional Monte Carlo over the plant, and
 // the optimizer chain. Built by the tuning-file loader (io/tuning_yaml.hpp) or
 // directly in code; every field has an in-class default except the scenarios,
@@ -9,7 +9,7 @@
 //   C(g) = AGG_s ( weight_s * ( sum_j w_j ISE_j(s, g) + effort * E(s, g) ) )
 //
 // with AGG_s = sum or max over the scenarios, ISE_j the simulated integral of
-// q~_j² (SPEC §6, j over d1 d2 beta xc yc theta) and E the control effort
+// q~_j² (docs/model.md §6, j over d1 d2 beta xc yc theta) and E the control effort
 // ∫|U_ref|² dt. With `robust`, each scenario's term is the mean (or max) over
 // `samples` plants drawn once from `seed` (common random numbers: the same
 // plants for every g and every scenario).

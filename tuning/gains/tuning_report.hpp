@@ -1,4 +1,4 @@
-// The report of `formtune tune … --report DIR` (issue 6): the terminal
+// The report of `formtune tune … --report DIR`: the terminal
 // report's tables in Markdown, and figures — the convergence of the best cost
 // against the evaluations (per stage), the six formation errors against time
 // with the initial and the tuned gains on each scenario (re-simulated with a

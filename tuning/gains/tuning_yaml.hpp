@@ -1,4 +1,4 @@
-// The tuning file of `formtune tune` (issue 3, docs/tuning.md), read as
+// The tuning file of `formtune tune` (docs/tuning.md), read as
 // strictly as a scenario file: unknown keys, missing required keys, wrong
 // types and out-of-range values are InputErrors naming the file, the key path
 // and what was expected, e.g.

@@ -1,4 +1,4 @@
-// Synthetic identification logs (SPEC §10) from the model of SPEC §1: an
+// Synthetic identification logs (docs/formats.md §4) from the model of docs/model.md §1: an
 // excitation signal sent to a robot with parameters phi, its velocities measured
 // at the log times with Gaussian noise. How the tests get data, and how a user
 // designs an experiment before running the real robot (`formtune excite`).

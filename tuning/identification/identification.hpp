@@ -1,7 +1,7 @@
-// Identification of the six dynamic parameters phi of SPEC §1 from logs of
-// commanded and measured velocities (SPEC §10), with Ceres.
+// Identification of the six dynamic parameters phi of docs/model.md §1 from logs of
+// commanded and measured velocities (docs/formats.md §4), with Ceres.
 //
-// Model (SPEC §1, reference [18]):
+// Model (docs/model.md §1, reference [18]):
 //   udot = ( phi3 w^2 - phi4 u + u_ref) / phi1
 //   wdot = (-phi5 u w - phi6 w + w_ref) / phi2
 // or, linear in phi (the equation-error regressor):

@@ -1,4 +1,4 @@
-// Identification logs (SPEC §10): one CSV file per robot run, a header row, then
+// Identification logs (docs/formats.md §4): one CSV file per robot run, a header row, then
 // one row per sample; `#` comment lines and blank lines are allowed anywhere.
 //
 // Required columns (any order, named exactly): t, u_ref, w_ref, u, w. The commands
@@ -28,7 +28,7 @@ struct IdentificationLog {
 /// but the limit is about the file being a log at all).
 inline constexpr std::size_t kMinLogSamples = 10;
 
-/// Columns of a generic numeric CSV table, read with the rules of SPEC §10.
+/// Columns of a generic numeric CSV table, read with the rules of docs/formats.md §4.
 struct CsvColumns {
   std::vector<std::string> names;            ///< the requested columns, in request order
   std::vector<std::vector<double>> columns;  ///< one vector per requested name
@@ -43,7 +43,7 @@ struct CsvColumns {
 CsvColumns read_csv_columns(const std::string& path, const std::vector<std::string>& required,
                             std::size_t min_rows);
 
-/// Reads an identification log (SPEC §10). Throws InputError as read_csv_columns.
+/// Reads an identification log (docs/formats.md §4). Throws InputError as read_csv_columns.
 IdentificationLog read_identification_log(const std::string& path);
 
 /// Commanded velocities alone (a command file to replay: columns t, u_ref, w_ref).
@@ -57,7 +57,7 @@ struct CommandLog {
 /// two rows). Throws InputError as read_csv_columns.
 CommandLog read_command_log(const std::string& path);
 
-/// Writes a log in the SPEC §10 format: the comment lines (each prefixed "# "),
+/// Writes a log in the docs/formats.md §4 format: the comment lines (each prefixed "# "),
 /// the header `t,u_ref,w_ref,u,w`, then one row per sample with 17 significant
 /// digits at most (round-trip exact; same input, same bytes).
 void write_identification_log(std::ostream& out, const IdentificationLog& log,

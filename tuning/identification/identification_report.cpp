@@ -95,7 +95,7 @@ nlohmann::json identification_json(const IdentificationReport& r, const std::str
 
 namespace {
 
-/// Units of phi1 … phi6 (SPEC §1).
+/// Units of phi1 … phi6 (docs/model.md §1).
 constexpr std::array<const char*, 6> kPhiUnits = {"s", "s", "s·m/rad²", "–", "s/m", "–"};
 
 std::string num(double v, int precision = 6) {
@@ -419,7 +419,7 @@ void write_identification_report(const IdentificationReport& r, const Identifica
      << num(r.noise_w, 3) << " rad/s; variance of the noise-normalized residuals "
      << num(r.residual_variance, 4) << " (about 1 when the model explains everything but the noise).";
   if (!options.robot_file.empty()) md << " The identified-robot file is `" << options.robot_file << "`.";
-  md << " Model (SPEC §1): `udot = (phi3 w^2 - phi4 u + u_ref) / phi1`, "
+  md << " Model (docs/model.md §1): `udot = (phi3 w^2 - phi4 u + u_ref) / phi1`, "
         "`wdot = (-phi5 u w - phi6 w + w_ref) / phi2`.\n\n";
 
   md << "## Parameters\n\n"

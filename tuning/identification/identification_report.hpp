@@ -1,4 +1,4 @@
-// The report of `formtune identify --report DIR` (issue 6): the parameter table
+// The report of `formtune identify --report DIR`: the parameter table
 // with 95% intervals and the unidentifiable parameters flagged, the correlations,
 // the fit quality on the fitting and validation logs, and gnuplot figures of the
 // measured against the simulated velocities and of the residuals. Also the

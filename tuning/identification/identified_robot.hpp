@@ -10,7 +10,7 @@
 //   fixed: []                              # optional, default none
 //   source: {files: [run1.csv], method: output-error, samples: 6001, loss: none}
 //
-// The covariance is the 6×6 covariance of phi in SPEC §1 units.
+// The covariance is the 6×6 covariance of phi in docs/model.md §1 units.
 #pragma once
 
 #include <Eigen/Core>

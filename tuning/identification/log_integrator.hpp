@@ -1,4 +1,4 @@
-// Integration of the velocity dynamics of SPEC §1 over the intervals of a log,
+// Integration of the velocity dynamics of docs/model.md §1 over the intervals of a log,
 // written over the scalar type so that Ceres differentiates the very code that
 // generates the predictions (output-error identification) and `formtune excite`
 // makes logs with it (at a finer step).
@@ -21,7 +21,7 @@ inline int substep_count(double dt_s, double max_step_s) {
 /// Advances (u, w) over one interval of length dt_s under the held commands
 /// (u_ref, w_ref) with `substeps` classical RK4 steps of the dynamics
 ///   udot = ( phi3 w^2 - phi4 u + u_ref) / phi1,
-///   wdot = (-phi5 u w - phi6 w + w_ref) / phi2        (SPEC §1).
+///   wdot = (-phi5 u w - phi6 w + w_ref) / phi2        (docs/model.md §1).
 /// T is the state scalar, P the parameter scalar (double or ceres::Jet).
 template <typename T, typename P>
 VelocityT<T> rk4_interval(const PhiT<P>& phi, VelocityT<T> x, double u_ref, double w_ref,

@@ -1,11 +1,11 @@
 formtune_add_test(formtune_tuning_gains_test
   SOURCES tuning_test.cpp tune_cli_test.cpp resume_test.cpp sweep_test.cpp mpi_test.cpp
   LIBS formtune::tuning)
-# tune --report (issue 6): report.md and the figures
+# tune --report: report.md and the figures
 formtune_add_test(formtune_tuning_report_test
   SOURCES tuning_report_test.cpp
   LIBS formtune::tuning)
-# mpirun tests (issue 7) when the library is built with MPI.
+# mpirun tests when the library is built with MPI.
 get_property(formtune_mpiexec GLOBAL PROPERTY FORMTUNE_MPIEXEC)
 if(formtune_mpiexec)
   target_compile_definitions(formtune_tuning_gains_test PRIVATE FORMTUNE_MPIEXEC="${formtune_mpiexec}")

@@ -1,4 +1,4 @@
-// `mpirun -n 2 formtune tune` (issue 7): bit-identical to the single-process
+// `mpirun -n 2 formtune tune`: bit-identical to the single-process
 // run, also when resuming a cut history; skipped when built without MPI.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// `formtune tune --resume` (issue 7): a run killed midway and resumed gives
+// `formtune tune --resume`: a run killed midway and resumed gives
 // the uninterrupted run's result bit for bit; a torn last row is tolerated; a
 // corrupt or foreign history is refused with one line and exit 2.
 #include <gmock/gmock.h>

@@ -1,4 +1,4 @@
-// `formtune sweep` (issue 7): the table holds the ISE of independent
+// `formtune sweep`: the table holds the ISE of independent
 // simulations, does not depend on the thread count, resumes from a cut
 // history to the same table, and bad sweep files are refused with file + key.
 #include <gmock/gmock.h>

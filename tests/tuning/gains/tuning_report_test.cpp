@@ -1,4 +1,4 @@
-// `formtune tune … --report DIR` (issue 6): the report and each figure are
+// `formtune tune … --report DIR`: the report and each figure are
 // produced, every figure is a valid SVG and PNG with the expected number of
 // series (not pixels), and the history CSV reads back.
 #include <gmock/gmock.h>

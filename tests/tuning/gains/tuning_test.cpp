@@ -1,4 +1,4 @@
-// The tuner's contract (issue 3): the cost is the simulated ISE, a known
+// The tuner's contract: the cost is the simulated ISE, a known
 // optimum is found, failures are penalized and counted, and the thread count
 // does not change anything.
 #include <gmock/gmock.h>

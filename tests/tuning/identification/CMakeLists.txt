@@ -1,4 +1,4 @@
-# Identification (issue 4): library tests and the identify/excite command line.
+# Identification: library tests and the identify/excite command line.
 formtune_add_test(identification_test
   SOURCES identification_test.cpp
   LIBS formtune::identification)

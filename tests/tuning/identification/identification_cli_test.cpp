@@ -129,8 +129,8 @@ TEST(IdentifyCli, UnexcitedLogNamesTheUnidentifiableParametersAndPrintsNoNaN) {
 
 TEST(IdentifyCli, ReplaysTheMrclamCommandsAndIdentifiesFromThem) {
   const std::string log = temp("mrclam.csv");
-  const ProgramRun e = run("excite --replay " + std::string(FORMTUNE_SHARED_DIR) +
-                    "/data/mrclam-robot1-commands.csv --duration 200 --noise-u 0.01 --noise-w 0.01 --out " + log);
+  const ProgramRun e = run("excite --replay " + std::string(FORMTUNE_DATA_DIR) +
+                    "/mrclam-robot1-commands.csv --duration 200 --noise-u 0.01 --noise-w 0.01 --out " + log);
   ASSERT_EQ(e.status, 0) << e.err;
   const ProgramRun r = run("identify " + log + " --json");
   ASSERT_EQ(r.status, 0) << r.err;

@@ -1,4 +1,4 @@
-// The log CSV (SPEC §10) and the identified-robot YAML: every bad-log category
+// The log CSV (docs/formats.md §4) and the identified-robot YAML: every bad-log category
 // refused with file, line and column; round trips exact.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -114,7 +114,7 @@ TEST_F(LogReader, WriteThenReadIsExact) {
 }
 
 TEST_F(LogReader, CommandFilesNeedOnlyTimeAndCommands) {
-  const CommandLog c = read_command_log(std::string(FORMTUNE_SHARED_DIR) + "/data/mrclam-robot1-commands.csv");
+  const CommandLog c = read_command_log(std::string(FORMTUNE_DATA_DIR) + "/mrclam-robot1-commands.csv");
   EXPECT_GT(c.size(), 30000u);
   EXPECT_EQ(c.t.front(), 0.0);
 }

@@ -1,4 +1,4 @@
-// The identification report (issue 6, `formtune identify --report DIR`): the
+// The identification report (`formtune identify --report DIR`): the
 // report and every figure are produced, each figure is a valid SVG holding the
 // expected number of series and a PNG; the simulated series are the fit's own;
 // unidentifiable parameters are flagged. Short synthetic logs keep it fast.

@@ -1,4 +1,4 @@
-// Identification of phi (issue 4): the integrator, the differentiator, exact and
+// Identification of phi: the integrator, the differentiator, exact and
 // noisy recovery, interval coverage, robust loss, unidentifiable parameters.
 #include "formtune/tuning/identification/identification.hpp"
 
@@ -185,8 +185,8 @@ TEST(Identify, RecoversPhiFromNoisyLogsAndTheIntervalsCoverTheTruth) {
 }
 
 TEST(Identify, HandlesTheIrregularMrclamCommands) {
-  CommandLog commands = read_command_log(std::string(FORMTUNE_SHARED_DIR) +
-                                         "/data/mrclam-robot1-commands.csv");
+  CommandLog commands = read_command_log(std::string(FORMTUNE_DATA_DIR) +
+                                         "/mrclam-robot1-commands.csv");
   ExcitationOptions o;
   o.signal = Signal::kReplay;
   o.duration_s = 300.0;
