@@ -28,3 +28,12 @@ endforeach()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/CMakeLists.txt AND FORMTUNE_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
+
+# Every example block of README.md and docs/*.md is what the program prints now
+# (scripts/doc_examples.py regenerates them), and running them leaves `git status` clean.
+find_program(FORMTUNE_DOC_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(FORMTUNE_DOC_PYTHON AND NOT FORMTUNE_TEST_NO_PROGRAM)
+  add_test(NAME doc_examples COMMAND ${FORMTUNE_DOC_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/doc_examples.py --check)
+  set_tests_properties(doc_examples PROPERTIES TIMEOUT 900
+    ENVIRONMENT "FORMTUNE_PROGRAM=$<TARGET_FILE:formtune>")
+endif()
