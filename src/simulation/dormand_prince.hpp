@@ -159,8 +159,10 @@ class DormandPrince {
     return wrms(err);
   }
 
-  /// Hairer's starting step (Solving ODEs I, II.4): h0 = 0.01 |y| / |f| in
-  /// the error weights, refined with one explicit Euler step.
+  /// The first step: h0 = 0.01 |y| / |f| in the error weights (the first
+  /// estimate of Hairer's starting-step algorithm, Solving ODEs I, II.4,
+  /// without its second, Euler-step refinement: a too-large h0 is simply
+  /// rejected and shrunk by the controller), 1e-6 s when either norm is tiny.
   double initial_step(double t_stop) const {
     const double d0 = wrms(y_), d1 = wrms(k1_);
     double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
