@@ -2,7 +2,14 @@
 # with Ceres, synthetic logs for it, the log and identified-robot file formats
 # and the `identify --report` writer (figures through formtune::plot).
 add_library(formtune_identification
-  identification.cpp
+  options.cpp
+  robust_statistics.cpp
+  identifier.cpp
+  equation_error.cpp
+  output_error.cpp
+  identifiability.cpp
+  fit_quality.cpp
+  identify.cpp
   excitation.cpp
   savitzky_golay.cpp
   identification_log.cpp

@@ -1,0 +1,58 @@
+// Names, defaults and validation of the identification options (identification.hpp).
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "formtune/models/errors.hpp"
+#include "formtune/tuning/identification/identification.hpp"
+
+namespace formtune::identification {
+
+const char* method_name(Method m) {
+  return m == Method::kOutputError ? "output-error" : "equation-error";
+}
+
+const char* loss_name(Loss l) {
+  switch (l) {
+    case Loss::kHuber: return "huber";
+    case Loss::kCauchy: return "cauchy";
+    case Loss::kNone: break;
+  }
+  return "none";
+}
+
+double default_loss_scale(Loss l) {
+  switch (l) {
+    case Loss::kHuber: return 1.345;
+    case Loss::kCauchy: return 2.385;
+    case Loss::kNone: break;
+  }
+  return 0.0;
+}
+
+void IdentificationOptions::validate() const {
+  auto fail = [](const std::string& field, double value, const std::string& rule) {
+    std::ostringstream msg;
+    msg << "identification option " << field << " = " << value << ": " << rule;
+    throw InputError(msg.str());
+  };
+  for (int i = 0; i < 6; ++i) {
+    if (fixed[i] && !std::isfinite(*fixed[i])) fail(std::string("fix ") + kPhiNames[i], *fixed[i], "must be finite");
+    if (fixed[i] && i < 2 && !(*fixed[i] > 0.0)) fail(std::string("fix ") + kPhiNames[i], *fixed[i], "must be > 0");
+    if (!std::isfinite(initial_guess[i])) fail("initial_guess", initial_guess[i], "must be finite");
+  }
+  if (!(initial_guess[0] > 0.0) || !(initial_guess[1] > 0.0))
+    fail("initial_guess phi1/phi2", std::min(initial_guess[0], initial_guess[1]), "must be > 0");
+  if (!(loss_scale >= 0.0) || !std::isfinite(loss_scale)) fail("loss_scale", loss_scale, "must be >= 0 (0 = default)");
+  if (!(shooting_segment_s > 0.0)) fail("shooting_segment_s", shooting_segment_s, "must be > 0");
+  if (!(continuity_weight > 0.0)) fail("continuity_weight", continuity_weight, "must be > 0");
+  if (!(max_step_s > 0.0)) fail("max_step_s", max_step_s, "must be > 0");
+  if (derivative.degree < 1 || derivative.degree > 5) fail("derivative.degree", derivative.degree, "must be in 1..5");
+  if (!(derivative.half_window_s > 0.0)) fail("derivative.half_window_s", derivative.half_window_s, "must be > 0");
+  if (max_iterations <= 0) fail("max_iterations", max_iterations, "must be > 0");
+  if (num_threads < 0) fail("num_threads", num_threads, "must be >= 0");
+  if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0)) fail("rank_tolerance", rank_tolerance, "must be in (0, 1)");
+}
+
+}  // namespace formtune::identification

@@ -1,0 +1,144 @@
+// The residuals the identification fits (internal to formtune::identification):
+// a prepared log (intervals, RK4 substeps, smoothed velocities), the output-error
+// segment functors that simulate the velocity dynamics of docs/model.md §1 under
+// the held commands, and the equation-error regressor rows.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "formtune/models/robot.hpp"
+#include "formtune/tuning/identification/identification.hpp"
+#include "formtune/tuning/identification/identification_log.hpp"
+#include "formtune/tuning/identification/log_integrator.hpp"
+#include "formtune/tuning/identification/robust_statistics.hpp"
+#include "formtune/tuning/identification/savitzky_golay.hpp"
+
+namespace formtune::identification::detail {
+
+// One log as the fit sees it; the log itself is not copied and must outlive it.
+struct PreparedLog {
+  const IdentificationLog* log = nullptr;
+  std::vector<double> dt;      // t_{k+1} - t_k
+  std::vector<int> substeps;   // RK4 substeps of each interval (size_substeps)
+  SmoothedSignal u_s, w_s;     // Savitzky–Golay fits of the measured velocities (smooth)
+
+  explicit PreparedLog(const IdentificationLog& l) : log(&l), dt(l.size() - 1) {
+    for (std::size_t k = 0; k + 1 < l.size(); ++k) dt[k] = l.t[k + 1] - l.t[k];
+  }
+  // The equation-error start and the segment states need the smoothed velocities.
+  void smooth(const SavitzkyGolayOptions& options) {
+    u_s = savitzky_golay(log->t, log->u, options);
+    w_s = savitzky_golay(log->t, log->w, options);
+  }
+  // RK4 substeps of at most max_step_s in every interval.
+  void size_substeps(double max_step_s) {
+    substeps.resize(dt.size());
+    for (std::size_t k = 0; k < dt.size(); ++k) substeps[k] = substep_count(dt[k], max_step_s);
+  }
+};
+
+struct Weights {
+  double u = 1.0, w = 1.0;  // 1 / noise standard deviation per channel
+};
+
+// Simulates samples [a, b] of a log from x0, writing measured-minus-simulated
+// residuals for samples a .. b-1 (normalized, robustified) and returning the state
+// at sample b.
+template <typename T>
+VelocityT<T> run_segment(const PreparedLog& p, std::size_t a, std::size_t b, const PhiT<T>& phi,
+                         VelocityT<T> x, const Weights& wt, Loss loss, double c, T* r) {
+  const IdentificationLog& log = *p.log;
+  for (std::size_t k = a; k < b; ++k) {
+    r[0] = robustify<T>((x(0) - log.u[k]) * wt.u, loss, c);
+    r[1] = robustify<T>((x(1) - log.w[k]) * wt.w, loss, c);
+    r += 2;
+    x = rk4_interval<T, T>(phi, x, log.u_ref[k], log.w_ref[k], p.dt[k], p.substeps[k]);
+  }
+  return x;
+}
+
+template <typename T>
+PhiT<T> gather(const T* p0, const T* p1, const T* p2, const T* p3, const T* p4, const T* p5) {
+  PhiT<T> phi;
+  phi << p0[0], p1[0], p2[0], p3[0], p4[0], p5[0];
+  return phi;
+}
+
+template <typename T>
+bool all_finite(const T* r, std::size_t n) {
+  using std::isfinite;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!isfinite(r[i])) return false;
+  return true;
+}
+
+// Samples [a, b] with b the first sample of the next segment: measurement
+// residuals on a .. b-1 and a weighted continuity residual x(t_b) - s_next.
+struct ShootingSegment {
+  const PreparedLog* p;
+  std::size_t a, b;
+  Weights wt;
+  Loss loss;
+  double c, continuity;
+  template <typename T>
+  bool operator()(const T* p0, const T* p1, const T* p2, const T* p3, const T* p4, const T* p5,
+                  const T* s, const T* next, T* r) const {
+    const PhiT<T> phi = gather(p0, p1, p2, p3, p4, p5);
+    const VelocityT<T> x = run_segment<T>(*p, a, b, phi, VelocityT<T>(s[0], s[1]), wt, loss, c, r);
+    T* rc = r + 2 * (b - a);
+    rc[0] = (x(0) - next[0]) * (wt.u * continuity);
+    rc[1] = (x(1) - next[1]) * (wt.w * continuity);
+    return all_finite(r, 2 * (b - a) + 2);
+  }
+  int residuals() const { return static_cast<int>(2 * (b - a) + 2); }
+};
+
+// Samples [a, b] ending the log: measurement residuals on all of them.
+struct FinalSegment {
+  const PreparedLog* p;
+  std::size_t a, b;
+  Weights wt;
+  Loss loss;
+  double c;
+  template <typename T>
+  bool operator()(const T* p0, const T* p1, const T* p2, const T* p3, const T* p4, const T* p5,
+                  const T* s, T* r) const {
+    const PhiT<T> phi = gather(p0, p1, p2, p3, p4, p5);
+    const VelocityT<T> x = run_segment<T>(*p, a, b, phi, VelocityT<T>(s[0], s[1]), wt, loss, c, r);
+    T* rl = r + 2 * (b - a);
+    rl[0] = robustify<T>((x(0) - p->log->u[b]) * wt.u, loss, c);
+    rl[1] = robustify<T>((x(1) - p->log->w[b]) * wt.w, loss, c);
+    return all_finite(r, 2 * (b - a) + 2);
+  }
+  int residuals() const { return static_cast<int>(2 * (b - a) + 2); }
+};
+
+// Equation-error rows: u_ref = phi1 udot - phi3 w^2 + phi4 u and
+// w_ref = phi2 wdot + phi5 u w + phi6 w, all from the Savitzky–Golay fits.
+struct RegressorRows {
+  std::vector<double> ud, w2, u, ur, wd, uw, w, wr;
+  std::size_t size() const { return ud.size(); }
+};
+
+// Rows [a, b) of the regressor.
+struct EquationErrorChunk {
+  const RegressorRows* rows;
+  std::size_t a, b;
+  Weights wt;
+  Loss loss;
+  double c;
+  template <typename T>
+  bool operator()(const T* p0, const T* p1, const T* p2, const T* p3, const T* p4, const T* p5,
+                  T* r) const {
+    const RegressorRows& x = *rows;
+    for (std::size_t k = a; k < b; ++k, r += 2) {
+      r[0] = robustify<T>((p0[0] * x.ud[k] - p2[0] * x.w2[k] + p3[0] * x.u[k] - x.ur[k]) * wt.u, loss, c);
+      r[1] = robustify<T>((p1[0] * x.wd[k] + p4[0] * x.uw[k] + p5[0] * x.w[k] - x.wr[k]) * wt.w, loss, c);
+    }
+    return true;
+  }
+  int residuals() const { return static_cast<int>(2 * (b - a)); }
+};
+
+}  // namespace formtune::identification::detail
