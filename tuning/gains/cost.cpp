@@ -64,8 +64,9 @@ std::vector<std::vector<Phi>> draw_plants(const TuningProblem& problem) {
   if (r.from) {
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(
         0.5 * (r.from->covariance + r.from->covariance.transpose()));
+    // inflate scales the covariance, so sqrt(inflate) the deviations.
     const Eigen::Matrix<double, 6, 6> root =
-        eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+        eig.eigenvectors() * (r.inflate * eig.eigenvalues().cwiseMax(0.0)).cwiseSqrt().asDiagonal();
     for (int k = 0; k < r.samples; ++k) {
       Phi phi;
       int tries = 0;

@@ -128,6 +128,7 @@ std::string problem_fingerprint(const TuningProblem& p) {
     c << "robust" << r.samples << r.phi_spread << static_cast<int>(r.aggregate)
       << static_cast<long long>(r.seed);
     if (r.from) c << "from" << r.from->mean << r.from->covariance;
+    if (r.inflate != 1.0) c << "inflate" << r.inflate;  // absent at 1: older histories still match
   }
   c << "optimizer";
   for (const auto& a : p.optimizer.algorithms) c << a;

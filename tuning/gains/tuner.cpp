@@ -316,6 +316,7 @@ class Search {
     result_.seconds = std::chrono::duration<double>(Clock::now() - start_).count();
     result_.penalty_base = cost_.penalty_base();
     if (result_.found) {
+      result_.at_bound = bound_contacts(space_, result_.best_values);
       result_.best_gains.clear();
       for (const auto& ws : problem_.scenarios) {
         Gains g = ws.scenario.controller.gains;
@@ -336,6 +337,18 @@ class Search {
 };
 
 }  // namespace
+
+std::vector<BoundContact> bound_contacts(const GainSpace& space, const Eigen::VectorXd& values) {
+  std::vector<BoundContact> contacts;
+  if (values.size() != space.dimension()) return contacts;
+  const Eigen::VectorXd unit = space.unit_of_values(values);
+  for (int i = 0; i < space.dimension(); ++i) {
+    const SearchVariable& v = space.variables()[static_cast<std::size_t>(i)];
+    const bool low = unit(i) <= kNearBoundUnit, high = unit(i) >= 1.0 - kNearBoundUnit;
+    if (low || high) contacts.push_back({v.column, high, values(i), high ? v.upper : v.lower});
+  }
+  return contacts;
+}
 
 int TuningResult::failed_evaluations() const {
   return std::accumulate(failures.begin(), failures.end(), 0);

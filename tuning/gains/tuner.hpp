@@ -50,6 +50,24 @@ struct EvaluationRecord {
   bool replayed = false;
 };
 
+/// A tuned value that ended on, or near, a face of its box: the optimum may
+/// lie outside the bounds (docs/tuning.md, "Gains on the bounds").
+struct BoundContact {
+  std::string column;  ///< the value's name as in the history header: "k1", "kV_u", "k1_xc"
+  bool upper = false;  ///< near the upper bound (else the lower one)
+  double value = 0.0;  ///< the tuned value
+  double bound = 0.0;  ///< the bound it is near
+};
+
+/// "Near" a bound: within this distance of a face of the unit box [0, 1]
+/// that every tuned value is mapped to (gain_space.hpp), i.e. within 0.1 %
+/// of the interval on its scale (of the decades on a log scale).
+inline constexpr double kNearBoundUnit = 1e-3;
+
+/// The values of `values` within kNearBoundUnit of a face of the unit box, in
+/// the space's order.
+std::vector<BoundContact> bound_contacts(const GainSpace& space, const Eigen::VectorXd& values);
+
 struct TuneOptions {
   /// Raised (e.g. by a SIGINT handler): the running simulations and NLopt
   /// stop at once and the best point so far is reported, marked interrupted.
@@ -71,6 +89,7 @@ struct TuningResult {
   Eigen::VectorXd best_values;             ///< the tuned values (if found)
   Evaluation best;                         ///< their evaluation (if found)
   std::vector<Gains> best_gains;           ///< per scenario, the tuned values applied
+  std::vector<BoundContact> at_bound;      ///< tuned values on or near a bound (if found)
   int evaluations = 0;                     ///< gain vectors simulated, initial included
   int replayed_evaluations = 0;            ///< of which taken from a resumed history
   int max_evaluations = 0;

@@ -1,5 +1,6 @@
 #include "formtune/tuning/gains/tuning_output.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <iomanip>
@@ -44,6 +45,30 @@ std::string round_trip_number(double value) {
   return std::string(buffer, end);
 }
 
+std::string bound_contacts_text(const TuningResult& r) {
+  std::string text;
+  for (const auto& c : r.at_bound)
+    text += (text.empty() ? "" : ", ") + c.column + " = " + format_number(c.value) + " (" +
+            (c.upper ? "upper " : "lower ") + format_number(c.bound) + ")";
+  return text;
+}
+
+std::string bound_contacts_hint(const TuningResult& r) {
+  // One key per gain and side, in the order found: tune.kV.upper, tune.k1.lower.
+  std::vector<std::string> keys;
+  for (const auto& c : r.at_bound) {
+    std::string gain = c.column;
+    for (const auto& v : r.variables)
+      if (v.column == c.column) gain = v.gain;
+    const std::string key = "tune." + gain + (c.upper ? ".upper" : ".lower");
+    if (std::find(keys.begin(), keys.end(), key) == keys.end()) keys.push_back(key);
+  }
+  std::string list;
+  for (std::size_t i = 0; i < keys.size(); ++i)
+    list += (i == 0 ? "" : i + 1 == keys.size() ? " and " : ", ") + keys[i];
+  return "the optimum may lie outside the box: widen " + list + " and tune again";
+}
+
 std::string gains_yaml_block(const TuningResult& r, int indent) {
   std::ostringstream os;
   const std::string pad(static_cast<std::size_t>(indent), ' ');
@@ -61,6 +86,73 @@ std::string gains_yaml_block(const TuningResult& r, int indent) {
     }
     os << "\n";
   }
+  return os.str();
+}
+
+std::optional<PlantSpread> plant_spread(const tuning::TuningProblem& problem) {
+  if (!problem.robust || problem.scenarios.empty()) return std::nullopt;
+  const std::vector<Phi> plants = tuning::draw_plants(problem).front();
+  PlantSpread spread;
+  spread.samples = static_cast<int>(plants.size());
+  spread.nominal = problem.robust->from ? problem.robust->from->mean : problem.scenarios.front().scenario.robot.phi;
+  spread.min = spread.max = plants.front();
+  for (const Phi& phi : plants) {
+    spread.min = spread.min.cwiseMin(phi);
+    spread.max = spread.max.cwiseMax(phi);
+  }
+  return spread;
+}
+
+namespace {
+
+/// (value - nominal) / |nominal| in percent, signed; "-" for a zero nominal.
+std::string relative_text(double value, double nominal) {
+  if (nominal == 0.0) return "-";
+  std::ostringstream os;
+  os << std::showpos << std::fixed << std::setprecision(1) << 100.0 * (value - nominal) / std::abs(nominal)
+     << "%";
+  return os.str();
+}
+
+std::string plants_source(const tuning::TuningProblem& problem) {
+  const tuning::RobustOptions& r = *problem.robust;
+  if (r.from)
+    return "phi ~ Normal(phi, " + (r.inflate == 1.0 ? std::string() : format_number(r.inflate) + " x ") +
+           "covariance) of " + r.from->source;
+  return "phi_i x uniform [" + format_number(1.0 - r.phi_spread) + ", " + format_number(1.0 + r.phi_spread) +
+         "] (phi_spread " + format_number(r.phi_spread) + ") on " + problem.scenarios.front().label + "'s phi";
+}
+
+}  // namespace
+
+std::string plant_spread_text(const tuning::TuningProblem& problem, bool markdown) {
+  const std::optional<PlantSpread> spread = plant_spread(problem);
+  if (!spread) return {};
+  std::ostringstream os;
+  const std::string head = std::to_string(spread->samples) + " plant samples, " + plants_source(problem) +
+                           ", the same for every gain vector";
+  if (markdown) {
+    os << "Robust plants: " << head << ". The drawn parameters span:\n\n"
+       << "| parameter | nominal | min drawn | max drawn | min vs nominal | max vs nominal |\n"
+       << "|---|---:|---:|---:|---:|---:|\n";
+    for (int i = 0; i < 6; ++i)
+      os << "| " << kPhiNames[i] << " | " << format_number(spread->nominal(i)) << " | "
+         << format_number(spread->min(i)) << " | " << format_number(spread->max(i)) << " | "
+         << relative_text(spread->min(i), spread->nominal(i)) << " | "
+         << relative_text(spread->max(i), spread->nominal(i)) << " |\n";
+    os << "\n";
+    return os.str();
+  }
+  os << "robust plants   " << head << "\n";
+  os << "                " << std::left << std::setw(8) << "" << std::right << std::setw(12) << "nominal"
+     << std::setw(12) << "min drawn" << std::setw(12) << "max drawn" << std::setw(20) << "vs nominal" << "\n";
+  for (int i = 0; i < 6; ++i)
+    os << "                " << std::left << std::setw(8) << kPhiNames[i] << std::right << std::setw(12)
+       << format_number(spread->nominal(i)) << std::setw(12) << format_number(spread->min(i)) << std::setw(12)
+       << format_number(spread->max(i)) << std::setw(20)
+       << relative_text(spread->min(i), spread->nominal(i)) + " .. " +
+              relative_text(spread->max(i), spread->nominal(i))
+       << "\n";
   return os.str();
 }
 
@@ -93,6 +185,9 @@ nlohmann::json tuning_json(const tuning::TuningProblem& problem,
       failed[status_name(tuning::kFailureReasons[k])] = r.failures[k];
     j["failed_evaluations"] = failed;
     j["status"] = r.status();
+    nlohmann::json at_bound = nlohmann::json::array();
+    for (const auto& c : r.at_bound) at_bound.push_back(c.column);
+    j["at_bound"] = at_bound;
     nlohmann::json stages = nlohmann::json::array();
     for (const auto& st : r.stages)
       stages.push_back({{"algorithm", st.algorithm},
@@ -105,6 +200,20 @@ nlohmann::json tuning_json(const tuning::TuningProblem& problem,
     out["results"].push_back(j);
   }
   out["ranking"] = tuning::ranking(results);
+  if (const std::optional<PlantSpread> spread = plant_spread(problem)) {
+    const tuning::RobustOptions& r = *problem.robust;
+    nlohmann::json plants = {{"samples", spread->samples}};
+    if (r.from) {
+      plants["from"] = r.from->source;
+      plants["inflate"] = r.inflate;
+    } else {
+      plants["phi_spread"] = r.phi_spread;
+    }
+    for (int i = 0; i < 6; ++i)
+      plants["phi"][kPhiNames[i]] = {
+          {"nominal", spread->nominal(i)}, {"min", spread->min(i)}, {"max", spread->max(i)}};
+    out["plants"] = plants;
+  }
   return out;
 }
 
@@ -159,7 +268,11 @@ void write_tuning_report(std::ostream& out, const std::string& source,
             << std::defaultfloat << std::setprecision(6) << ")";
     }
     out << "\n";
-    if (problem.robust) out << "(ISE: mean over the plant samples)\n";
+    if (problem.robust) {
+      out << "(ISE: mean over the plant samples)\n";
+      // The plants are the same for every cascade: shown once.
+      if (&r == &results.front()) out << "\n" << plant_spread_text(problem, false);
+    }
 
     if (!r.stages.empty()) {
       out << "\nstage  algorithm        NLopt status        evaluations   best cost\n";
@@ -186,6 +299,9 @@ void write_tuning_report(std::ostream& out, const std::string& source,
     }
     out << "\n";
     if (!history_path.empty()) out << "history         " << history_path << "\n";
+    if (!r.at_bound.empty())
+      out << "at a bound      " << bound_contacts_text(r) << "\n                ("
+          << bound_contacts_hint(r) << ")\n";
     if (r.found && !r.variables.empty()) {
       out << "\ntuned gains (paste under controller.gains; the others keep the scenario's values):\n"
           << "  gains:\n"

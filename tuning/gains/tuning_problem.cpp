@@ -1,6 +1,7 @@
 #include "formtune/tuning/gains/tuning_problem.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 
 namespace formtune::tuning {
@@ -76,6 +77,10 @@ std::string TuningProblem::validate() const {
       return "robust.phi_spread: expected a number in [0, 1)";
     if (robust->from && !(robust->from->mean(0) > 0.0 && robust->from->mean(1) > 0.0))
       return "robust.from: expected phi1 > 0 and phi2 > 0";
+    if (!(robust->inflate > 0.0) || !std::isfinite(robust->inflate))
+      return "robust.inflate: expected a finite number > 0";
+    if (!robust->from && robust->inflate != 1.0)
+      return "robust.inflate: a factor on the covariance of `from`, so only with from";
   }
   if (optimizer.algorithms.empty()) return "optimizer.algorithm: expected at least one algorithm";
   if (optimizer.max_evaluations < 0) return "optimizer.max_evaluations: expected a whole number >= 1";

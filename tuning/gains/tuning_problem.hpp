@@ -69,6 +69,9 @@ struct RobustOptions {
   /// Instead of phi_spread: phi ~ Normal(mean, covariance), replacing each
   /// scenario's plant phi (draws with phi1 <= 0 or phi2 <= 0 are redrawn).
   std::optional<PhiDistribution> from;
+  /// With `from`: the draws use inflate × covariance (> 0), so a tight fit
+  /// can be widened (9: three times the standard deviations).
+  double inflate = 1.0;
   SampleAggregate aggregate = SampleAggregate::kMean;
   std::uint64_t seed = 1;
 };

@@ -259,6 +259,9 @@ void markdown_result(std::ostream& md, const tuning::TuningProblem& problem, con
     md << "; penalty P0 = " << format_number(r.penalty_base) << ")";
   }
   md << ".\n\n";
+  if (!r.at_bound.empty())
+    md << "**At a bound:** " << bound_contacts_text(r) << " — " << bound_contacts_hint(r)
+       << " (docs/tuning.md, \"Gains on the bounds\").\n\n";
   if (r.found && !r.variables.empty())
     md << "Tuned gains (paste under `controller.gains`; the others keep the scenario's values):\n\n"
        << "```yaml\ngains:\n"
@@ -346,6 +349,7 @@ void write_tuning_report_directory(const std::filesystem::path& dir, const std::
      << (history_path.empty() ? std::string("the history CSV") : "`" + history_path + "`")
      << "; `results.json` is the `--json` output. Figures by gnuplot (SVG and PNG, with their "
         "scripts and data).\n\n";
+  md << plant_spread_text(problem, true);
 
   // Convergence: one panel per cascade that tuned something.
   Figure convergence;

@@ -220,7 +220,7 @@ void parse_robust(const YamlReader& r, const YAML::Node& node,
                   const std::filesystem::path& base_dir, TuningProblem& p) {
   tuning::RobustOptions robust;
   if (!node.IsNull()) {
-    r.expect_map(node, "robust", {"samples", "phi_spread", "from", "aggregate", "seed"});
+    r.expect_map(node, "robust", {"samples", "phi_spread", "from", "inflate", "aggregate", "seed"});
     if (node["samples"]) robust.samples = static_cast<int>(r.whole_number(node["samples"], "robust.samples", 1));
     if (node["phi_spread"] && node["from"])
       r.fail("robust.from", "expected either phi_spread or from, not both");
@@ -237,6 +237,12 @@ void parse_robust(const YamlReader& r, const YAML::Node& node,
         r.fail("robust.from", "expected an identified-robot file (relative to this file), got '" +
                                   name + "': no such file");
       robust.from = load_phi_distribution(file.string());
+    }
+    if (const YAML::Node k = node["inflate"]) {
+      if (!node["from"])
+        r.fail("robust.inflate", "expected only with from (it scales the identified covariance; "
+                                 "with phi_spread, widen phi_spread)");
+      robust.inflate = r.positive(k, "robust.inflate");
     }
     if (const YAML::Node a = node["aggregate"]) {
       const std::string s = r.string(a, "robust.aggregate");

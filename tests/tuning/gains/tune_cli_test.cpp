@@ -78,6 +78,8 @@ INSTANTIATE_TEST_SUITE_P(
                 "robust.phi_spread: expected a number in [0, 1)"},
         BadFile{"both_robust", TUNE_OK "tune: {k1: {}}\nrobust: {phi_spread: 0.1, from: r.yaml}\n",
                 "robust.from: expected either phi_spread or from"},
+        BadFile{"inflate_no_from", TUNE_OK "tune: {k1: {}}\nrobust: {phi_spread: 0.1, inflate: 9}\n",
+                "robust.inflate: expected only with from"},
         BadFile{"bad_aggregate", TUNE_OK "tune: {k1: {}}\nobjective: {aggregate: mean}\n",
                 "objective.aggregate: expected sum or max, got 'mean'"},
         BadFile{"negative_weight", TUNE_OK "tune: {k1: {}}\nobjective: {weights: {xc: -1}}\n",
