@@ -5,6 +5,8 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The static libraries also link into the Python extension module (python/).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -66,4 +68,12 @@ endif()
 if(FORMTUNE_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(benchmarks)
+endif()
+
+# Python bindings `import formtune` (python/, docs/python.md): AUTO builds them
+# when pybind11 and the Python 3 development files are found.
+set(FORMTUNE_BUILD_PYTHON AUTO CACHE STRING "Build the Python module formtune: AUTO, ON or OFF")
+set_property(CACHE FORMTUNE_BUILD_PYTHON PROPERTY STRINGS AUTO ON OFF)
+if(NOT FORMTUNE_BUILD_PYTHON STREQUAL "OFF")
+  add_subdirectory(python)
 endif()

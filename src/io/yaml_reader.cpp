@@ -41,7 +41,8 @@ std::string index_path(const std::string& parent, std::size_t index) {
 }
 
 void YamlReader::fail(const std::string& path, const std::string& what) const {
-  throw InputError(label_ + ": " + (path.empty() ? std::string("(top level)") : path) + ": " + what);
+  const std::string full = qualify(path);
+  throw InputError(label_ + ": " + (full.empty() ? std::string("(top level)") : full) + ": " + what);
 }
 
 void YamlReader::expect_map(const YAML::Node& node, const std::string& path,

@@ -30,9 +30,18 @@ std::string index_path(const std::string& parent, std::size_t index);
 
 class YamlReader {
  public:
-  explicit YamlReader(std::string file_label) : label_(std::move(file_label)) {}
+  explicit YamlReader(std::string file_label, std::string path_prefix = "")
+      : label_(std::move(file_label)), prefix_(std::move(path_prefix)) {}
 
   const std::string& label() const { return label_; }
+
+  /// The same file, reading a document nested at key path `prefix` (e.g. a
+  /// scenario written inline in a tuning file): messages name the full path.
+  YamlReader within(const std::string& prefix) const { return YamlReader(label_, qualify(prefix)); }
+  /// "key.path: …" (a path relative to the document) as a path of the file.
+  std::string qualify(const std::string& text) const {
+    return prefix_.empty() ? text : text.empty() ? prefix_ : prefix_ + "." + text;
+  }
 
   /// Throws InputError("<file>: <path>: <what>").
   [[noreturn]] void fail(const std::string& path, const std::string& what) const;
@@ -61,6 +70,7 @@ class YamlReader {
  private:
   bool try_number(const YAML::Node& node, double& value) const;
   std::string label_;
+  std::string prefix_;
 };
 
 }  // namespace formtune

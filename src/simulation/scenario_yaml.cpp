@@ -181,7 +181,7 @@ Scenario parse_scenario(const YAML::Node& root, const YamlReader& r,
     parse_gains(gains, "controller.gains", r, s.controller.gains);
   if (controller_override)
     s.controller.kind = parse_cascade(*controller_override, "--controller", r);
-  if (const std::string problem = s.validate(); !problem.empty()) throw InputError(r.label() + ": " + problem);
+  if (const std::string problem = s.validate(); !problem.empty()) throw InputError(r.label() + ": " + r.qualify(problem));
   return s;
 }
 

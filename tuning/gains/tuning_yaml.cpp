@@ -38,16 +38,26 @@ void parse_scenarios(const YamlReader& r, const YAML::Node& node,
     std::string name;
     // (yaml-cpp's Node::operator= writes through to the node, so no reassignment.)
     if (item.IsMap()) {
-      r.expect_map(item, path, {"scenario", "weight"});
-      name = r.string(r.required(item, path, "scenario"), key_path(path, "scenario"));
+      r.expect_map(item, path, {"scenario", "weight", "name"});
       if (item["weight"]) ws.weight = r.positive(item["weight"], key_path(path, "weight"));
+      const YAML::Node scenario = r.required(item, path, "scenario");
+      if (scenario.IsMap()) {
+        // A scenario written inline (docs/formats.md §1 under this key), named
+        // in reports by `name`, else by its place in the list.
+        const std::string inline_path = key_path(path, "scenario");
+        ws.label = item["name"] ? r.string(item["name"], key_path(path, "name")) : path;
+        ws.scenario = parse_scenario(scenario, r.within(inline_path));
+        p.scenarios.push_back(std::move(ws));
+        continue;
+      }
+      name = r.string(scenario, key_path(path, "scenario"));
     } else if (item.IsScalar()) {
       name = r.string(item, path);
     } else {
       r.fail(path, "expected {scenario: NAME_OR_PATH, weight: NUMBER} or a name, got " +
                        describe_node(item));
     }
-    ws.label = name;
+    ws.label = item.IsMap() && item["name"] ? r.string(item["name"], key_path(path, "name")) : name;
     const std::filesystem::path relative = base_dir / name;
     std::string source = name;
     if (std::filesystem::path(name).is_relative() && std::filesystem::exists(relative))

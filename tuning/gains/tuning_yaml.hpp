@@ -3,7 +3,8 @@
 // types and out-of-range values are InputErrors naming the file, the key path
 // and what was expected, e.g.
 //   pd.yaml: tune.k1.upper: expected a number > lower (0.1), got '0.05'
-// Scenario paths are relative to the tuning file; preset names resolve by name.
+// Scenario paths are relative to the tuning file; preset names resolve by name;
+// a scenario may also be written inline (a mapping under `scenario:`).
 // (Compiled into formtune_tuning.)
 #pragma once
 

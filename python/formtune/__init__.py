@@ -1,0 +1,587 @@
+"""formtune from Python: simulate, tune and identify cascaded formation controllers.
+
+The module runs the same C++ libraries as the ``formtune`` program, so every
+number equals the program's for the same input (docs/python.md):
+
+* :func:`simulate` -- one closed-loop run (``formtune simulate --json``);
+* :func:`tune` -- NLopt gain tuning (``formtune tune --json``);
+* :func:`identify` -- Ceres identification of phi (``formtune identify --json``);
+* :func:`excite` -- a synthetic identification log (``formtune excite``);
+* :class:`SampledController`, :class:`SampledPlant` -- the sampled controller
+  and the steppable plant, for hardware-in-the-loop scripts (when built).
+
+Scenarios and tuning problems are paths, preset names or dicts with exactly
+the keys of the YAML files (docs/formats.md §1, §2); a dict is checked by the
+same reader as a file, and bad input raises :class:`InputError` with the
+program's one-line message, "<dict>" standing for the file name.
+
+Long calls release the GIL. Ctrl-C (KeyboardInterrupt) stops a run: simulate()
+re-raises it; tune() and identify() return the best result so far, marked
+``interrupted``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping
+from typing import Any, Callable, Iterable, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _formtune
+
+__all__ = [
+    "InputError", "RunFailure", "FORMATION_NAMES", "PHI_NAMES", "CASCADES",
+    "simulate", "SimulationResult", "tune", "TuningResult", "CascadeTuning", "StageReport",
+    "identify", "IdentificationResult", "excite", "read_log", "write_log",
+    "scenario_dict", "presets",
+]
+
+#: Bad input: the message is one line "file: key.path: expected ..., got ..."
+#: ("<dict>" for a dict argument, "formtune.<function>: <argument>: ..." for a
+#: bad argument). A subclass of ValueError.
+InputError = _formtune.InputError
+#: A run that failed in a way that is not a result's status.
+RunFailure = _formtune.RunFailure
+
+#: The formation variables q, in the order of every per-variable result.
+FORMATION_NAMES = ("d1", "d2", "beta", "xc", "yc", "theta")
+#: The dynamic parameters of docs/model.md §1.
+PHI_NAMES = ("phi1", "phi2", "phi3", "phi4", "phi5", "phi6")
+#: The six cascades, in the order of the paper's tables, then smc-di.
+CASCADES = tuple(_formtune.cascades())
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+def presets() -> list[str]:
+    """Names of the scenario presets compiled into formtune (``paper-exp1``, ``paper-exp2``)."""
+    return list(_formtune.presets())
+
+
+def scenario_dict(scenario: PathLike) -> dict:
+    """A scenario file's or a preset's content as a dict, to modify and pass to simulate().
+
+    Numbers come back as float (int when written without a fraction), true and
+    false as bool, other scalars as str. The scenario is validated first, so
+    the dict is a valid scenario::
+
+        s = formtune.scenario_dict("paper-exp1")
+        s["simulation"]["duration"] = 20
+        formtune.simulate(s)
+    """
+    return _formtune.scenario_dict(scenario)
+
+
+def _per_variable(values: Optional[Mapping]) -> Optional[dict]:
+    if values is None:
+        return None
+    return {name: values[name] for name in FORMATION_NAMES}
+
+
+class SimulationResult:
+    """The result of :func:`simulate`: the program's ``simulate --json`` object.
+
+    Attributes:
+        status: "ok", or the failure kind: "degenerate_formation",
+            "integrator_failure", "non_finite" (docs/model.md §5.4).
+        message: "" when ok, else "t = <t> s: <reason>".
+        failure_time: when the run failed [s], or None.
+        ok: status == "ok".
+        controller, mode, source: the cascade, "continuous" or "sampled", and
+            the scenario's label ("paper-exp1 (preset)", the path, or "<dict>").
+        ise, iae, itae: dicts keyed "d1" "d2" "beta" "xc" "yc" "theta"
+            (docs/model.md §6); None when the run failed.
+        effort: the control effort ∫|U_ref|² dt; None when the run failed.
+        final: {"t": float, "q": ndarray (6,), "robots": ndarray (3, 5) of
+            x, y, psi, u, w}; None when the run failed.
+        steps, rhs_evaluations, restarts: solver statistics (also .solver).
+        trace: with trace=True, a dict of float64 arrays of shape (n,), one per
+            column of the CSV trace (docs/model.md §5.5): "t", "d1" … "theta",
+            "d1_d" … "theta_d", "x1" "y1" "psi1" "u1" "w1" … "w3",
+            "u_c1" "w_c1" … "w_c3", "u_ref1" "w_ref1" … "w_ref3"; else None.
+            A failed run keeps the rows up to the failure.
+    """
+
+    def __init__(self, data: dict):
+        self._data = data
+        self.status: str = data["status"]
+        self.message: str = data["message"]
+        self.failure_time: Optional[float] = data["failure_time"]
+        self.controller: str = data["controller"]
+        self.mode: str = data["mode"]
+        self.source: str = data["source"]
+        ok = self.status == "ok"
+        self.ise = _per_variable(data["ise"]) if ok else None
+        self.iae = _per_variable(data["iae"]) if ok else None
+        self.itae = _per_variable(data["itae"]) if ok else None
+        self.effort: Optional[float] = data["effort"] if ok else None
+        if ok:
+            final = data["final"]
+            self.final: Optional[dict] = {
+                "t": final["t"],
+                "q": np.array(final["q"], dtype=np.float64),
+                "robots": np.array(final["robots"], dtype=np.float64).reshape(3, 5),
+            }
+        else:
+            self.final = None
+        self.solver: dict = dict(data["solver"])
+        self.steps: int = self.solver["steps"]
+        self.rhs_evaluations: int = self.solver["rhs_evaluations"]
+        self.restarts: int = self.solver["restarts"]
+        self.trace: Optional[dict] = data.get("trace")
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    def to_json(self) -> dict:
+        """The object ``formtune simulate --json`` prints for this run (an ok run only)."""
+        keys = ("controller", "mode", "ise", "iae", "itae", "effort", "final", "solver")
+        return {k: self._data[k] for k in keys}
+
+    def __repr__(self) -> str:
+        if not self.ok:
+            return f"SimulationResult({self.controller}, {self.status}: {self.message})"
+        ise = ", ".join(f"{k}={v:.4g}" for k, v in self.ise.items())
+        return f"SimulationResult({self.controller}, {self.mode}, ISE: {ise})"
+
+
+def simulate(scenario: Union[PathLike, Mapping], controller: Optional[str] = None,
+             trace: bool = False, trace_interval: float = 0.1) -> SimulationResult:
+    """Simulate one scenario, as ``formtune simulate SCENARIO --json``.
+
+    Args:
+        scenario: a scenario file path, a preset name ("paper-exp1",
+            "paper-exp2"), or a dict with exactly the YAML scenario keys
+            (docs/formats.md §1), validated by the same reader with the same
+            messages (file name "<dict>").
+        controller: replaces controller.name (like --controller): one of
+            CASCADES.
+        trace: also return the time series (result.trace, numpy arrays).
+        trace_interval: trace spacing in continuous mode [s] (sampled mode
+            records every sample).
+
+    Returns:
+        A SimulationResult. A numerical failure (degenerate formation,
+        integrator failure, non-finite value) is a result with its status and
+        message, not an exception.
+
+    Raises:
+        InputError: bad scenario (unknown key, wrong type, out of range, ...).
+        KeyboardInterrupt: Ctrl-C during the run.
+    """
+    return SimulationResult(_formtune.simulate(scenario, controller, bool(trace), trace_interval))
+
+
+class StageReport:
+    """One NLopt stage of a tuning: algorithm, status, evaluations, best_cost (None if none)."""
+
+    def __init__(self, data: dict):
+        self.algorithm: str = data["algorithm"]
+        self.status: str = data["status"]
+        self.evaluations: int = data["evaluations"]
+        self.best_cost: Optional[float] = data["best_cost"]
+
+    def __repr__(self) -> str:
+        return (f"StageReport({self.algorithm}, {self.status}, {self.evaluations} evaluations, "
+                f"best {self.best_cost})")
+
+
+class CascadeTuning:
+    """The tuning of one cascade: one entry of ``tune --json``'s "results".
+
+    Attributes:
+        controller: the cascade.
+        status: "ok", "interrupted", "failed" (no point succeeded) or
+            "nothing to tune".
+        gains: the tuned gains, ready for a scenario's controller.gains: name
+            -> float (a shared gain) or list (per component); {} when nothing
+            was found.
+        cost: {"initial": float or None, "final": float or None}.
+        ise: per scenario label, the tuned ISE dict ("d1" … "theta").
+        initial_ise: the same with the scenarios' own gains.
+        evaluations, max_evaluations: simulated gain vectors and the budget.
+        failed_evaluations: per failure kind, how many evaluations failed.
+        stages: list of StageReport.
+        variables: the tuned values' names ("k1", "kV_u", ...).
+        seconds: wall time; interrupted: stopped before the end.
+    """
+
+    def __init__(self, data: dict):
+        self._data = data
+        self.controller: str = data["controller"]
+        self.status: str = data["status"]
+        self.gains: dict = dict(data["gains"])
+        self.cost: dict = dict(data["cost"])
+        self.ise: dict = {k: _per_variable(v) for k, v in data["ise"].items()}
+        self.initial_ise: dict = {k: _per_variable(v) for k, v in data["initial_ise"].items()}
+        self.evaluations: int = data["evaluations"]
+        self.max_evaluations: int = data["max_evaluations"]
+        self.failed_evaluations: dict = dict(data["failed_evaluations"])
+        self.stages: list[StageReport] = [StageReport(s) for s in data["stages"]]
+        self.variables: list[str] = list(data["variables"])
+        self.seconds: float = data["seconds"]
+        self.interrupted: bool = data["interrupted"]
+
+    def to_json(self) -> dict:
+        """This result as in ``formtune tune --json`` (without "history")."""
+        return {k: v for k, v in self._data.items()
+                if k not in ("interrupted", "variables", "history")}
+
+    def __repr__(self) -> str:
+        return (f"CascadeTuning({self.controller}, {self.status}, cost {self.cost['initial']} -> "
+                f"{self.cost['final']}, gains {self.gains})")
+
+
+class TuningResult:
+    """The result of :func:`tune`: ``tune --json``'s object.
+
+    Attributes:
+        results: one CascadeTuning per tuned cascade, in the problem's order.
+        ranking: controller names by tuned cost, best first.
+        scenarios: the scenario labels (keys of each result's ise).
+        interrupted: the run was stopped (callback returned False, or Ctrl-C);
+            the results hold the best so far.
+        stopped_by: None, "callback" or "KeyboardInterrupt".
+        untuned: cascades not reached because the run was stopped.
+    """
+
+    def __init__(self, data: dict):
+        self._data = data
+        self.results: list[CascadeTuning] = [CascadeTuning(r) for r in data["results"]]
+        self.ranking: list[str] = list(data["ranking"])
+        self.scenarios: list[str] = list(data["scenarios"])
+        self.interrupted: bool = data["interrupted"]
+        self.stopped_by: Optional[str] = data["stopped_by"]
+        self.untuned: list[str] = list(data["untuned"])
+        self.source: str = data["source"]
+
+    def __getitem__(self, controller: str) -> CascadeTuning:
+        """The result of one cascade, by name."""
+        for r in self.results:
+            if r.controller == controller:
+                return r
+        raise KeyError(controller)
+
+    @property
+    def best(self) -> CascadeTuning:
+        """The best-ranked cascade's result."""
+        return self[self.ranking[0]]
+
+    def to_json(self) -> dict:
+        """``{"results": [...], "ranking": [...]}`` as ``formtune tune --json`` prints it (without "history")."""
+        return {"results": [r.to_json() for r in self.results], "ranking": list(self.ranking)}
+
+    def __repr__(self) -> str:
+        return f"TuningResult(ranking={self.ranking}, interrupted={self.interrupted})"
+
+
+def tune(problem: Union[PathLike, Mapping], threads: Optional[int] = None,
+         max_evaluations: Optional[int] = None,
+         callback: Optional[Callable[[dict], Any]] = None) -> TuningResult:
+    """Tune gains, as ``formtune tune PROBLEM --json`` (docs/tuning.md).
+
+    Args:
+        problem: a tuning file path (scenario paths relative to the file), or a
+            dict with exactly the tuning-file keys (docs/formats.md §2). In a
+            dict, each ``scenarios`` entry names a preset or a path relative to
+            the current directory, or holds a scenario dict inline:
+            ``{"scenario": {...scenario keys...}, "weight": 1, "name": "fast"}``.
+        threads: replaces optimizer.threads (results do not depend on it).
+        max_evaluations: replaces optimizer.max_evaluations.
+        callback: called after every evaluation with a record dict:
+            controller, cascade_index, evaluation (0-based), stage, algorithm,
+            values (tuned value name -> value, or None for the scenarios' own
+            gains when the search space cannot represent them), cost, ok,
+            failure (None or the failure kind), failure_message, best_cost
+            (None until one succeeded), max_evaluations, elapsed_s, steps.
+            Returning False stops the run and keeps the best so far; an
+            exception raised by it stops the run and propagates.
+
+    Returns:
+        A TuningResult. A failed simulation inside the tuning gets the
+        documented penalty (docs/tuning.md), never an exception. Ctrl-C stops
+        the run like a callback returning False: the result is returned,
+        marked interrupted, and KeyboardInterrupt is not raised.
+
+    Raises:
+        InputError: bad problem or argument.
+    """
+    return TuningResult(_formtune.tune(problem, threads, max_evaluations, callback))
+
+
+_LOG_COLUMNS = ("t", "u_ref", "w_ref", "u", "w")
+_MIN_LOG_SAMPLES = 10
+
+
+def _column(log: Any, name: str, label: str) -> np.ndarray:
+    try:
+        present = name in log
+    except TypeError:
+        present = False
+    if not present:
+        raise InputError(f"{label}: {name}: required column is missing "
+                         f"(expected {', '.join(_LOG_COLUMNS)})")
+    raw = log[name]
+    if hasattr(raw, "to_numpy"):  # a pandas Series
+        raw = raw.to_numpy()
+    try:
+        values = np.asarray(raw, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(f"{label}: {name}: expected a 1-D array of numbers, "
+                         f"got a Python '{type(raw).__name__}'") from None
+    if values.ndim != 1:
+        raise InputError(f"{label}: {name}: expected a 1-D array of numbers, "
+                         f"got an array of shape {values.shape}")
+    bad = np.flatnonzero(~np.isfinite(values))
+    if bad.size:
+        raise InputError(f"{label}: {name}[{bad[0]}]: expected a finite number, got {values[bad[0]]!r}")
+    return values
+
+
+def _log_argument(log: Any, label: str) -> Union[str, tuple]:
+    """A path, or a mapping of arrays checked as the CSV reader checks a file (docs/formats.md §4)."""
+    if isinstance(log, (str, os.PathLike)):
+        return os.fspath(log)
+    if not (isinstance(log, Mapping) or (hasattr(log, "__getitem__") and hasattr(log, "columns"))):
+        raise InputError(f"{label}: expected a log file path or a mapping of arrays "
+                         f"{', '.join(_LOG_COLUMNS)}, got a Python '{type(log).__name__}'")
+    columns = [_column(log, name, label) for name in _LOG_COLUMNS]
+    n = columns[0].size
+    for name, values in zip(_LOG_COLUMNS[1:], columns[1:]):
+        if values.size != n:
+            raise InputError(f"{label}: {name}: expected {n} values (as many as t), got {values.size}")
+    if n < _MIN_LOG_SAMPLES:
+        raise InputError(f"{label}: too few samples: {n} rows, need at least {_MIN_LOG_SAMPLES}")
+    t = columns[0]
+    steps = np.flatnonzero(~(np.diff(t) > 0))
+    if steps.size:
+        k = int(steps[0]) + 1
+        raise InputError(f"{label}: t[{k}]: time must be strictly increasing, "
+                         f"got {t[k]!r} after {t[k - 1]!r}")
+    return (label, *columns)
+
+
+def _log_list(logs: Any, name: str) -> list:
+    if logs is None:
+        return []
+    if isinstance(logs, (str, os.PathLike, Mapping)) or hasattr(logs, "columns"):
+        logs = [logs]
+    try:
+        items = list(logs)
+    except TypeError:
+        raise InputError(f"formtune.identify: {name}: expected a log, or a list of logs "
+                         f"(paths or mappings of arrays), got a Python '{type(logs).__name__}'") from None
+    return [_log_argument(item, f"{name}[{i}]") for i, item in enumerate(items)]
+
+
+class IdentificationResult:
+    """The result of :func:`identify`: ``identify --json``'s object.
+
+    Attributes:
+        phi: ndarray (6,) float64, the estimate of phi1 … phi6 (docs/model.md §1).
+        std_error: list of 6 floats, None where the data do not determine the parameter.
+        covariance: ndarray (6, 6); rows and columns of fixed or undetermined
+            parameters are 0.
+        intervals: list of 6 (low, high) 95% intervals, or None.
+        correlation: 6 × 6 nested list, None where undefined.
+        unidentifiable: parameter names the data cannot determine (held) or barely determine.
+        reasons: name -> why.
+        fixed: names held by ``fix``.
+        fit: fit quality over the fitting logs: {"u_nrmse", "w_nrmse" (percent or None),
+            "u", "w" (rms, mean, max_abs, outliers, nrmse), "samples", "files"}.
+        validation: the same on the validation logs, or None.
+        logs: per fitting log label: {"u_fit", "w_fit" (that log's quality),
+            "initial_state", and float64 arrays "t", "u_ref", "w_ref", "u",
+            "w", "u_sim", "w_sim" (measured and simulated velocities)}.
+        validation_logs: the same for the validation logs, or None.
+        noise: {"u", "w"} noise estimates; residual_variance; samples; files;
+        method; loss ({"type", "scale"}); equation_error_phi (ndarray (6,));
+        solver (stages); interrupted (stopped by Ctrl-C: the best estimate so far).
+    """
+
+    def __init__(self, data: dict):
+        self._data = data
+        self.phi = np.array(data["phi"], dtype=np.float64)
+        self.std_error: list = list(data["std_error"])
+        self.covariance = np.array(data["covariance"], dtype=np.float64).reshape(6, 6)
+        self.intervals: list = [None if ci is None else (ci[0], ci[1]) for ci in data["ci95"]]
+        self.correlation: list = [list(row) for row in data["correlation"]]
+        self.unidentifiable: list[str] = list(data["unidentifiable"])
+        self.reasons: dict = dict(data["reasons"])
+        self.fixed: list[str] = list(data["fixed"])
+        self.fit: dict = data["fit"]
+        self.validation: Optional[dict] = data["validation"]
+        self.logs: dict = data["fit_series"]
+        self.validation_logs: Optional[dict] = data["validation_series"]
+        self.noise: dict = data["noise"]
+        self.residual_variance: float = data["residual_variance"]
+        self.samples: int = data["samples"]
+        self.files: list[str] = list(data["files"])
+        self.method: str = data["method"]
+        self.loss: dict = data["loss"]
+        self.equation_error_phi = np.array(data["equation_error_phi"], dtype=np.float64)
+        self.solver: list = data["solver"]
+        self.interrupted: bool = data["interrupted"]
+        self._robot_yaml: str = data["robot_yaml"]
+
+    def save(self, path: PathLike) -> None:
+        """Write the identified-robot file (docs/formats.md §5), as ``identify --out``.
+
+        A scenario's phi and a tuning problem's ``robust: {from: PATH}`` read it.
+        Written to a temporary file beside ``path`` and renamed into place.
+        """
+        _formtune.save_text(os.fspath(path), self._robot_yaml)
+
+    def robot_yaml(self) -> str:
+        """The identified-robot file's text."""
+        return self._robot_yaml
+
+    def to_json(self) -> dict:
+        """The object ``formtune identify --json`` prints ("out" is None)."""
+        keys = ("phi", "std_error", "ci95", "correlation", "covariance", "fit", "validation",
+                "unidentifiable", "reasons", "fixed", "method", "loss", "samples", "files",
+                "noise", "residual_variance", "equation_error_phi", "solver", "interrupted", "out")
+        return {k: self._data[k] for k in keys}
+
+    def __repr__(self) -> str:
+        phi = ", ".join(f"{v:.6g}" for v in self.phi)
+        return f"IdentificationResult(phi=[{phi}], unidentifiable={self.unidentifiable})"
+
+
+def identify(logs: Any, validate: Any = None, method: str = "output-error",
+             loss: Optional[str] = None, fix: Optional[Mapping[str, float]] = None,
+             loss_scale: Optional[float] = None, segment: Optional[float] = None,
+             max_iterations: Optional[int] = None) -> IdentificationResult:
+    """Identify phi from logs, as ``formtune identify LOGS --json`` (docs/identification.md).
+
+    Args:
+        logs: one log or a list of logs, fitted together (phi shared, one
+            initial state each). A log is a CSV path (docs/formats.md §4) or a
+            mapping (dict, pandas DataFrame) of 1-D arrays "t", "u_ref",
+            "w_ref", "u", "w" of equal length (other keys ignored), checked
+            like a file: finite numbers, t strictly increasing, at least 10
+            samples. A mapping is named "logs[i]" in messages and results.
+        validate: logs to report the fit on, not fitted (same forms).
+        method: "output-error" (default) or "equation-error".
+        loss: None or "none", "huber", "cauchy" (robust loss).
+        fix: parameters to hold, e.g. {"phi3": 0.0}.
+        loss_scale: robust-loss scale in noise standard deviations.
+        segment: output error: multiple-shooting segment length [s] (default 5).
+        max_iterations: per solver stage (default 100).
+
+    Returns:
+        An IdentificationResult; .save(path) writes the identified-robot file.
+        Ctrl-C stops the fit: the best estimate so far is returned, marked
+        interrupted.
+
+    Raises:
+        InputError: a bad log, option or argument.
+    """
+    if fix is None:
+        fix = {}
+    if not isinstance(fix, Mapping):
+        raise InputError(f"formtune.identify: fix: expected a mapping like {{'phi3': 0.0}}, "
+                         f"got a Python '{type(fix).__name__}'")
+    fixed = {}
+    for name, value in fix.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+            raise InputError(f"formtune.identify: fix.{name}: expected a number, got {value!r}")
+        fixed[str(name)] = float(value)
+    if not isinstance(method, str):
+        raise InputError(f"formtune.identify: method: expected 'output-error' or 'equation-error', got {method!r}")
+    if loss is None:
+        loss = "none"
+    if not isinstance(loss, str):
+        raise InputError(f"formtune.identify: loss: expected None, 'none', 'huber' or 'cauchy', got {loss!r}")
+    fitting = _log_list(logs, "logs")
+    if not fitting:
+        raise InputError("formtune.identify: logs: expected at least one log")
+    data = _formtune.identify(fitting, _log_list(validate, "validate"), method, loss,
+                              loss_scale, fixed, segment, max_iterations)
+    return IdentificationResult(data)
+
+
+def _number(value: Any, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InputError(f"formtune.excite: {name}: expected a number, got {value!r}")
+    return float(value)
+
+
+def excite(phi: Union[str, Sequence[float], None] = "paper", *, signal: str = "prbs",
+           duration: Optional[float] = None, rate: float = 50.0, u_max: float = 0.5,
+           w_max: float = 1.0, hold: float = 1.0, f0: float = 0.02, f1: float = 1.0,
+           noise_u: float = 0.0, noise_w: float = 0.0, seed: int = 1,
+           initial: Sequence[float] = (0.0, 0.0), replay: Optional[PathLike] = None,
+           robot: Optional[PathLike] = None,
+           scenario: Union[PathLike, Mapping, None] = None) -> dict:
+    """A synthetic identification log from the model, as ``formtune excite`` (docs/identification.md).
+
+    Args:
+        phi: the robot: a named set ("paper", "pioneer3dx-laser", "pioneer3dx",
+            "pioneer2-pc") or 6 numbers. Ignored when robot or scenario is given.
+        signal: "steps", "prbs" (default) or "chirp"; replay: instead, a
+            command file (columns t, u_ref, w_ref) replayed at its own times.
+        duration: length [s] (default 120; replay: the whole file).
+        rate: log rate [Hz]; u_max, w_max: command ranges (u_ref in
+            [-0.2 u_max, u_max], w_ref in [-w_max, w_max]); hold: time per
+            level (steps) or twice the PRBS clock [s]; f0, f1: chirp band [Hz].
+        noise_u, noise_w: standard deviations of the measurement noise.
+        seed: same seed, same log. initial: (u, w) at the first sample.
+        robot: take phi from an identified-robot file; scenario: from a
+            scenario's robot.phi (path, preset or dict).
+
+    Returns:
+        A dict of float64 arrays of shape (n,): "t", "u_ref", "w_ref", "u",
+        "w" -- the columns ``excite --out`` writes, equal to them to the last
+        digit; pass it to identify() or write_log().
+    """
+    if robot is not None:
+        phi_values = list(_formtune.robot_phi(os.fspath(robot)))
+    elif scenario is not None:
+        phi_values = list(_formtune.scenario_phi(scenario))
+    elif isinstance(phi, str):
+        phi_values = list(_formtune.phi_set(phi))
+    else:
+        try:
+            phi_values = [_number(v, f"phi[{i}]") for i, v in enumerate(phi)]
+        except TypeError:
+            raise InputError(f"formtune.excite: phi: expected a name or 6 numbers, got {phi!r}") from None
+        if len(phi_values) != 6:
+            raise InputError(f"formtune.excite: phi: expected 6 numbers, got {len(phi_values)}")
+    numbers = {"rate": rate, "u_max": u_max, "w_max": w_max, "hold": hold, "f0": f0, "f1": f1,
+               "noise_u": noise_u, "noise_w": noise_w}
+    numbers = {k: _number(v, k) for k, v in numbers.items()}
+    numbers["duration"] = None if duration is None else _number(duration, "duration")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InputError(f"formtune.excite: seed: expected a whole number >= 0, got {seed!r}")
+    initial_values = [_number(v, f"initial[{i}]") for i, v in enumerate(initial)]
+    if len(initial_values) != 2:
+        raise InputError(f"formtune.excite: initial: expected 2 numbers (u, w), got {len(initial_values)}")
+    if not isinstance(signal, str):
+        raise InputError(f"formtune.excite: signal: expected 'steps', 'prbs' or 'chirp', got {signal!r}")
+    return _formtune.excite(phi_values, signal, None if replay is None else os.fspath(replay),
+                            numbers, int(seed), initial_values)
+
+
+def read_log(path: PathLike) -> dict:
+    """Read an identification log (docs/formats.md §4) as a dict of float64 arrays t, u_ref, w_ref, u, w."""
+    return _formtune.read_log(os.fspath(path))
+
+
+def write_log(path: PathLike, log: Any, comments: Iterable[str] = ()) -> None:
+    """Write a log (a mapping of arrays t, u_ref, w_ref, u, w) in the docs/formats.md §4 format.
+
+    Each comment becomes a "# " line above the header. Numbers round-trip
+    exactly; the file is written beside its place and renamed into it.
+    """
+    _formtune.write_log(os.fspath(path), _log_argument(log, "log"), [str(c) for c in comments])
+
+
+try:  # the sampled controller and plant, when the library has them
+    from ._sampled import SampledController, SampledPlant  # noqa: F401
+    __all__ += ["SampledController", "SampledPlant"]
+except ImportError:  # pragma: no cover - built without them
+    pass

@@ -1,0 +1,683 @@
+// formtune._formtune: the compiled half of `import formtune` (docs/python.md).
+//
+// Each function takes what the program takes (a path, a preset name, or a
+// dict converted to the YAML document a file would hold, convert.hpp), runs
+// the same library code as the program with the GIL released, and returns
+// the program's --json object as Python dicts (plus numpy arrays where the
+// program writes CSV). The Python package (formtune/__init__.py) wraps these
+// dicts in documented result classes.
+//
+// Interruption: the work runs on a worker thread while the calling thread
+// polls for signals every 50 ms (PyErr_CheckSignals needs the main thread and
+// the GIL). On Ctrl-C the library's stop flag is raised: simulate() then
+// re-raises KeyboardInterrupt, tune() and identify() return the best so far
+// marked interrupted (as the program does, exit status 130).
+#include <glog/logging.h>
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <thread>
+#include <unistd.h>
+
+#include "convert.hpp"
+#include "formtune/io/yaml_reader.hpp"
+#include "formtune/models/errors.hpp"
+#include "formtune/models/presets.hpp"
+#include "formtune/simulation/result_output.hpp"
+#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/simulation/simulator.hpp"
+#ifdef FORMTUNE_PYTHON_TUNING
+#include "formtune/tuning/gains/tuner.hpp"
+#include "formtune/tuning/gains/tuning_output.hpp"
+#include "formtune/tuning/gains/tuning_yaml.hpp"
+#endif
+#ifdef FORMTUNE_PYTHON_IDENTIFICATION
+#include "formtune/tuning/identification/excitation.hpp"
+#include "formtune/tuning/identification/identification.hpp"
+#include "formtune/tuning/identification/identification_log.hpp"
+#include "formtune/tuning/identification/identification_report.hpp"
+#include "formtune/tuning/identification/identified_robot.hpp"
+#endif
+
+namespace py = pybind11;
+using namespace std::chrono_literals;
+
+namespace formtune::python {
+namespace {
+
+// ---------------------------------------------------------------------------
+// Running library code with the GIL released and Ctrl-C watched.
+
+/// What happened to a run besides its result.
+struct RunControl {
+  std::atomic<bool> stop{false};
+  bool interrupted_by_signal = false;
+  /// An exception raised by a Python callback on the worker thread; the run
+  /// was stopped and the exception is raised again in the caller.
+  std::exception_ptr callback_error;
+};
+
+/// Runs `work()` on a worker thread with the GIL released; the calling thread
+/// checks for signals every 50 ms and raises control.stop on one. Library
+/// exceptions are rethrown here. A pending KeyboardInterrupt is kept in
+/// `pending` (the caller decides whether to raise it).
+template <class Work>
+auto run_released(RunControl& control, Work&& work, py::object& pending_signal) -> decltype(work()) {
+  using Result = decltype(work());
+  std::optional<Result> result;
+  std::exception_ptr error;
+  std::mutex mutex;
+  std::condition_variable finished;
+  bool done = false;
+  {
+    py::gil_scoped_release release;
+    std::thread worker([&] {
+      try {
+        result.emplace(work());
+      } catch (...) {
+        error = std::current_exception();
+      }
+      std::lock_guard<std::mutex> lock(mutex);
+      done = true;
+      finished.notify_one();
+    });
+    std::unique_lock<std::mutex> lock(mutex);
+    while (!finished.wait_for(lock, 50ms, [&] { return done; })) {
+      lock.unlock();
+      {
+        py::gil_scoped_acquire acquire;
+        if (!control.interrupted_by_signal && PyErr_CheckSignals() != 0) {
+          // Keep the exception (KeyboardInterrupt) and stop the run.
+          PyObject *type = nullptr, *value = nullptr, *trace = nullptr;
+          PyErr_Fetch(&type, &value, &trace);
+          PyErr_NormalizeException(&type, &value, &trace);
+          if (trace) PyException_SetTraceback(value, trace);
+          pending_signal = py::reinterpret_steal<py::object>(value);
+          Py_XDECREF(type);
+          Py_XDECREF(trace);
+          control.interrupted_by_signal = true;
+          control.stop.store(true);
+        }
+      }
+      lock.lock();
+    }
+    lock.unlock();
+    worker.join();
+  }
+  if (control.callback_error) std::rethrow_exception(control.callback_error);
+  if (error) std::rethrow_exception(error);
+  return std::move(*result);
+}
+
+[[noreturn]] void raise_pending(const py::object& pending) {
+  PyErr_SetObject(reinterpret_cast<PyObject*>(Py_TYPE(pending.ptr())), pending.ptr());
+  throw py::error_already_set();
+}
+
+// ---------------------------------------------------------------------------
+// Arguments.
+
+std::string type_name(const py::handle& value) {
+  return py::str(py::type::handle_of(value).attr("__name__")).cast<std::string>();
+}
+
+std::string describe(const py::handle& value) {
+  return py::repr(value).cast<std::string>() + " (a Python '" + type_name(value) + "')";
+}
+
+[[noreturn]] void fail_argument(const std::string& function, const std::string& argument,
+                                const std::string& what) {
+  throw InputError(function + ": " + argument + ": " + what);
+}
+
+bool is_path(const py::handle& value) {
+  if (PyUnicode_Check(value.ptr())) return true;
+  static PyObject* path_like = py::object(py::module_::import("os").attr("PathLike")).release().ptr();
+  return PyObject_IsInstance(value.ptr(), path_like) == 1;
+}
+
+std::string path_text(const py::handle& value) {
+  return py::module_::import("os").attr("fspath")(value).cast<std::string>();
+}
+
+bool is_mapping(const py::handle& value) {
+  if (PyDict_Check(value.ptr())) return true;
+  static PyObject* mapping = py::object(py::module_::import("collections.abc").attr("Mapping")).release().ptr();
+  return PyObject_IsInstance(value.ptr(), mapping) == 1;
+}
+
+/// None, or a whole number >= 1 (bool refused: True is not a thread count).
+std::optional<int> whole_number_argument(const py::handle& value, const std::string& function,
+                                         const std::string& argument) {
+  if (value.is_none()) return std::nullopt;
+  if (PyBool_Check(value.ptr()) || !PyIndex_Check(value.ptr()))
+    fail_argument(function, argument, "expected a whole number >= 1 or None, got " + describe(value));
+  const long long v = value.cast<long long>();
+  if (v < 1 || v > 1000000000)
+    fail_argument(function, argument, "expected a whole number >= 1 or None, got " + describe(value));
+  return static_cast<int>(v);
+}
+
+double positive_argument(const py::handle& value, const std::string& function,
+                         const std::string& argument) {
+  if (PyBool_Check(value.ptr()) || !(PyFloat_Check(value.ptr()) || PyIndex_Check(value.ptr())))
+    fail_argument(function, argument, "expected a number > 0, got " + describe(value));
+  const double v = value.cast<double>();
+  if (!(std::isfinite(v) && v > 0.0))
+    fail_argument(function, argument, "expected a finite number > 0, got " + describe(value));
+  return v;
+}
+
+py::array_t<double> to_array(const std::vector<double>& values) {
+  py::array_t<double> a(static_cast<py::ssize_t>(values.size()));
+  std::copy(values.begin(), values.end(), a.mutable_data());
+  return a;
+}
+
+/// Writes `text` to a temporary file beside `path` and renames it into place.
+void write_file_atomically(const std::string& path, const std::string& text) {
+  const std::filesystem::path target(path);
+  const std::filesystem::path temp =
+      target.parent_path() / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()));
+  {
+    std::ofstream out(temp, std::ios::binary);
+    if (!out) throw InputError(path + ": cannot write the file");
+    out << text;
+    out.close();
+    if (!out) {
+      std::error_code ignored;
+      std::filesystem::remove(temp, ignored);
+      throw InputError(path + ": cannot write the file");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(temp, target, ec);
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(temp, ignored);
+    throw InputError(path + ": cannot write the file (" + ec.message() + ")");
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Scenarios and simulate.
+
+/// A scenario from a path, a preset name or a dict, validated as the program
+/// validates a file. `function` names the caller in argument messages.
+Scenario scenario_argument(const py::handle& scenario, const std::optional<std::string>& controller,
+                           const std::string& function, std::string& source) {
+  if (controller && !parse_cascade_name(*controller))
+    parse_cascade(*controller, "controller", YamlReader(function));  // throws the program's message
+  if (is_path(scenario)) {
+    const std::string path = path_text(scenario);
+    source = scenario_label(path);
+    return load_scenario(path, controller);
+  }
+  if (is_mapping(scenario)) {
+    source = kDictLabel;
+    const YAML::Node root = to_yaml(scenario, kDictLabel);
+    return parse_scenario(root, YamlReader(kDictLabel), controller);
+  }
+  fail_argument(function, "scenario",
+                "expected a scenario file path, a preset name (" +
+                    [] {
+                      std::string names;
+                      for (const auto& p : scenario_presets())
+                        names += (names.empty() ? "" : ", ") + std::string(p.name);
+                      return names;
+                    }() +
+                    ") or a dict with the scenario keys, got " + describe(scenario));
+}
+
+/// The trace as one float64 array per CSV column (docs/model.md §5.5 names).
+py::dict trace_arrays(const SimulationResult& r) {
+  std::vector<std::string> names = {"t"};
+  for (const char* n : kFormationNames) names.emplace_back(n);
+  for (const char* n : kFormationNames) names.push_back(std::string(n) + "_d");
+  for (int i = 1; i <= 3; ++i)
+    for (const char* n : {"x", "y", "psi", "u", "w"}) names.push_back(n + std::to_string(i));
+  for (int i = 1; i <= 3; ++i) {
+    names.push_back("u_c" + std::to_string(i));
+    names.push_back("w_c" + std::to_string(i));
+  }
+  for (int i = 1; i <= 3; ++i) {
+    names.push_back("u_ref" + std::to_string(i));
+    names.push_back("w_ref" + std::to_string(i));
+  }
+  const auto n = static_cast<py::ssize_t>(r.trace.size());
+  std::vector<py::array_t<double>> columns;
+  std::vector<double*> data;
+  for (std::size_t c = 0; c < names.size(); ++c) {
+    columns.emplace_back(n);
+    data.push_back(columns.back().mutable_data());
+  }
+  for (py::ssize_t k = 0; k < n; ++k) {
+    const TraceSample& s = r.trace[static_cast<std::size_t>(k)];
+    std::size_t c = 0;
+    data[c++][k] = s.t_s;
+    for (int j = 0; j < 6; ++j) data[c++][k] = s.q(j);
+    for (int j = 0; j < 6; ++j) data[c++][k] = s.q_d(j);
+    for (const auto& robot : s.robots)
+      for (int j = 0; j < 5; ++j) data[c++][k] = robot(j);
+    for (int j = 0; j < 6; ++j) data[c++][k] = s.U_c(j);
+    for (int j = 0; j < 6; ++j) data[c++][k] = s.U_ref(j);
+  }
+  py::dict out;
+  for (std::size_t c = 0; c < names.size(); ++c) out[py::str(names[c])] = columns[c];
+  return out;
+}
+
+py::dict simulate_py(const py::object& scenario_arg, const std::optional<std::string>& controller,
+                     bool trace, const py::object& trace_interval) {
+  const std::string function = "formtune.simulate";
+  std::string source;
+  const Scenario scenario = scenario_argument(scenario_arg, controller, function, source);
+  SimulateOptions options;
+  options.record_trace = trace;
+  options.trace_interval_s = positive_argument(trace_interval, function, "trace_interval");
+  RunControl control;
+  options.stop = &control.stop;
+  py::object pending;
+  SimulationResult result =
+      run_released(control, [&] { return simulate(scenario, options); }, pending);
+  if (control.interrupted_by_signal) raise_pending(pending);
+
+  py::dict out = to_python(simulation_json(result)).cast<py::dict>();
+  out["source"] = source;
+  out["status"] = status_name(result.status);
+  out["message"] = result.message;
+  out["failure_time"] = result.ok() ? py::object(py::none()) : py::object(py::float_(result.failure_time_s));
+  if (trace) out["trace"] = trace_arrays(result);
+  return out;
+}
+
+/// A scenario file's or a preset's content as plain Python values: mappings,
+/// lists, and scalars read as the strict reader reads them (decimal numbers
+/// as float, or int when written without a fraction or exponent; true/false
+/// as bool; anything else as str).
+py::object yaml_to_python(const YAML::Node& node) {
+  if (!node.IsDefined() || node.IsNull()) return py::none();
+  if (node.IsMap()) {
+    py::dict d;
+    for (const auto& entry : node) d[py::str(entry.first.as<std::string>())] = yaml_to_python(entry.second);
+    return d;
+  }
+  if (node.IsSequence()) {
+    py::list l;
+    for (const auto& item : node) l.append(yaml_to_python(item));
+    return l;
+  }
+  const std::string& text = node.Scalar();
+  if (text == "true") return py::bool_(true);
+  if (text == "false") return py::bool_(false);
+  bool integral = !text.empty();
+  for (std::size_t i = 0; i < text.size(); ++i)
+    integral = integral && (std::isdigit(static_cast<unsigned char>(text[i])) || (i == 0 && (text[i] == '-' || text[i] == '+')));
+  if (integral && text.size() < 16 && text != "-" && text != "+") return py::int_(std::stoll(text));
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(text, &used);
+    if (used == text.size()) return py::float_(v);
+  } catch (const std::exception&) {
+  }
+  return py::str(text);
+}
+
+py::object scenario_dict_py(const py::object& scenario) {
+  const std::string function = "formtune.scenario_dict";
+  if (!is_path(scenario))
+    fail_argument(function, "scenario", "expected a scenario file path or a preset name, got " + describe(scenario));
+  const std::string path = path_text(scenario);
+  load_scenario(path);  // the same validation as simulate, so the dict is a valid scenario
+  if (!std::filesystem::exists(path))
+    if (const PresetText* preset = find_scenario_preset(path))
+      return yaml_to_python(parse_yaml(std::string(preset->yaml), scenario_label(path)));
+  return yaml_to_python(load_yaml_file(path));
+}
+
+#ifdef FORMTUNE_PYTHON_TUNING
+// ---------------------------------------------------------------------------
+// tune
+
+py::dict evaluation_record(const tuning::EvaluationRecord& rec) {
+  py::dict d;
+  d["controller"] = rec.controller;
+  d["cascade_index"] = rec.cascade_index;
+  d["evaluation"] = rec.index;
+  d["stage"] = rec.stage;
+  d["algorithm"] = rec.algorithm;
+  if (rec.values.size() > 0 && rec.variables) {
+    py::dict values;
+    for (std::size_t i = 0; i < rec.variables->size(); ++i)
+      values[py::str((*rec.variables)[i].column)] = rec.values(static_cast<Eigen::Index>(i));
+    d["values"] = values;
+  } else {
+    d["values"] = py::none();
+  }
+  const tuning::Evaluation& e = *rec.evaluation;
+  d["cost"] = e.cost;
+  d["ok"] = e.ok;
+  d["failure"] = e.failure ? py::object(py::str(status_name(*e.failure))) : py::object(py::none());
+  d["failure_message"] = e.ok ? py::object(py::none()) : py::object(py::str(e.failure_message));
+  d["best_cost"] = std::isfinite(rec.best_cost) ? py::object(py::float_(rec.best_cost)) : py::object(py::none());
+  d["max_evaluations"] = rec.max_evaluations;
+  d["elapsed_s"] = rec.elapsed_s;
+  d["steps"] = e.steps;
+  return d;
+}
+
+py::dict tune_py(const py::object& problem_arg, const py::object& threads,
+                 const py::object& max_evaluations, const py::object& callback) {
+  const std::string function = "formtune.tune";
+  std::string source;
+  tuning::TuningProblem problem;
+  if (is_path(problem_arg)) {
+    source = path_text(problem_arg);
+    problem = load_tuning_file(source);
+  } else if (is_mapping(problem_arg)) {
+    source = kDictLabel;
+    // Scenario paths in a dict are relative to the current directory.
+    problem = parse_tuning(to_yaml(problem_arg, kDictLabel), YamlReader(kDictLabel), "");
+  } else {
+    fail_argument(function, "problem",
+                  "expected a tuning file path or a dict with the tuning-file keys, got " + describe(problem_arg));
+  }
+  if (const auto n = whole_number_argument(threads, function, "threads")) problem.optimizer.threads = *n;
+  if (const auto n = whole_number_argument(max_evaluations, function, "max_evaluations"))
+    problem.optimizer.max_evaluations = *n;
+  if (!callback.is_none() && !PyCallable_Check(callback.ptr()))
+    fail_argument(function, "callback", "expected a function of one record, or None, got " + describe(callback));
+
+  RunControl control;
+  tuning::TuneOptions options;
+  options.stop = &control.stop;
+  bool stopped_by_callback = false;
+  if (!callback.is_none())
+    options.on_evaluation = [&](const tuning::EvaluationRecord& rec) {
+      if (control.stop.load()) return;
+      py::gil_scoped_acquire acquire;
+      try {
+        const py::object answer = callback(evaluation_record(rec));
+        if (answer.ptr() == Py_False) {
+          stopped_by_callback = true;
+          control.stop.store(true);
+        }
+      } catch (py::error_already_set&) {
+        control.callback_error = std::current_exception();
+        control.stop.store(true);
+      }
+    };
+  py::object pending;
+  const std::vector<tuning::TuningResult> results =
+      run_released(control, [&] { return tuning::tune(problem, options); }, pending);
+
+  py::dict out = to_python(tuning_json(problem, results, "")).cast<py::dict>();
+  bool interrupted = false;
+  py::list result_list = out["results"];
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    interrupted = interrupted || results[i].interrupted;
+    py::dict r = result_list[i];
+    r["interrupted"] = results[i].interrupted;
+    py::list variables;
+    for (const auto& v : results[i].variables) variables.append(v.column);
+    r["variables"] = variables;
+  }
+  py::list labels, untuned;
+  for (const auto& ws : problem.scenarios) labels.append(ws.label);
+  for (std::size_t i = results.size(); i < problem.cascades.size(); ++i)
+    untuned.append(cascade_name(problem.cascades[i]));
+  out["source"] = source;
+  out["scenarios"] = labels;
+  out["interrupted"] = interrupted;
+  out["stopped_by"] = !interrupted                       ? py::object(py::none())
+                      : control.interrupted_by_signal    ? py::object(py::str("KeyboardInterrupt"))
+                      : stopped_by_callback              ? py::object(py::str("callback"))
+                                                         : py::object(py::none());
+  out["untuned"] = untuned;
+  return out;
+}
+#endif
+
+#ifdef FORMTUNE_PYTHON_IDENTIFICATION
+// ---------------------------------------------------------------------------
+// identify, excite, logs
+
+/// A log from a path, or from ("label", t, u_ref, w_ref, u, w) as checked by
+/// the Python side (equal lengths, finite, t increasing).
+IdentificationLog log_argument(const py::handle& item) {
+  if (is_path(item)) return read_identification_log(path_text(item));
+  const py::tuple t = py::reinterpret_borrow<py::tuple>(item);
+  IdentificationLog log;
+  log.source = t[0].cast<std::string>();
+  log.t = t[1].cast<std::vector<double>>();
+  log.u_ref = t[2].cast<std::vector<double>>();
+  log.w_ref = t[3].cast<std::vector<double>>();
+  log.u = t[4].cast<std::vector<double>>();
+  log.w = t[5].cast<std::vector<double>>();
+  return log;
+}
+
+IdentifiedRobot robot_of(const identification::IdentificationReport& report) {
+  IdentifiedRobot robot;
+  robot.phi = report.phi;
+  robot.std_error = report.std_error;
+  robot.covariance = report.covariance;
+  robot.unidentifiable = report.unidentifiable;
+  for (int i = 0; i < 6; ++i)
+    if (report.fixed[i]) robot.fixed.push_back(kPhiNames[i]);
+  robot.files = report.fit.files;
+  robot.method = identification::method_name(report.method);
+  robot.loss = identification::loss_name(report.loss);
+  robot.samples = report.samples;
+  return robot;
+}
+
+py::dict channel_dict(const identification::ChannelFit& c) {
+  py::dict d;
+  d["nrmse"] = c.nrmse_pct ? py::object(py::float_(*c.nrmse_pct)) : py::object(py::none());
+  d["rms"] = c.rms;
+  d["mean"] = c.mean;
+  d["max_abs"] = c.max_abs;
+  d["outliers"] = c.outliers;
+  return d;
+}
+
+/// Per log: the fit quality of that log alone and its measured and simulated series.
+py::dict fit_series(const identification::FitQuality& q) {
+  py::dict out;
+  for (const auto& log : q.logs) {
+    py::dict d;
+    d["u_fit"] = channel_dict(log.u);
+    d["w_fit"] = channel_dict(log.w);
+    d["initial_state"] = py::make_tuple(log.initial_state(0), log.initial_state(1));
+    d["t"] = to_array(log.t_s);
+    d["u_ref"] = to_array(log.u_ref);
+    d["w_ref"] = to_array(log.w_ref);
+    d["u"] = to_array(log.u_measured);
+    d["w"] = to_array(log.w_measured);
+    d["u_sim"] = to_array(log.u_simulated);
+    d["w_sim"] = to_array(log.w_simulated);
+    out[py::str(log.source)] = d;
+  }
+  return out;
+}
+
+py::dict identify_py(const py::list& logs_arg, const py::list& validate_arg, const std::string& method,
+                     const std::string& loss, const py::object& loss_scale,
+                     const std::map<std::string, double>& fix, const py::object& segment,
+                     const py::object& max_iterations) {
+  const std::string function = "formtune.identify";
+  identification::IdentificationOptions options;
+  if (method == "output-error")
+    options.method = identification::Method::kOutputError;
+  else if (method == "equation-error")
+    options.method = identification::Method::kEquationError;
+  else
+    fail_argument(function, "method", "expected output-error or equation-error, got '" + method + "'");
+  if (loss == "none") options.loss = identification::Loss::kNone;
+  else if (loss == "huber") options.loss = identification::Loss::kHuber;
+  else if (loss == "cauchy") options.loss = identification::Loss::kCauchy;
+  else fail_argument(function, "loss", "expected None, 'none', 'huber' or 'cauchy', got '" + loss + "'");
+  if (!loss_scale.is_none()) options.loss_scale = positive_argument(loss_scale, function, "loss_scale");
+  if (!segment.is_none()) options.shooting_segment_s = positive_argument(segment, function, "segment");
+  if (const auto n = whole_number_argument(max_iterations, function, "max_iterations")) options.max_iterations = *n;
+  for (const auto& [name, value] : fix) {
+    int index = -1;
+    for (int i = 0; i < 6; ++i)
+      if (name == kPhiNames[i]) index = i;
+    if (index < 0) fail_argument(function, "fix." + name, "expected a parameter name phi1 .. phi6");
+    if (!std::isfinite(value)) fail_argument(function, "fix." + name, "expected a finite number");
+    if (index < 2 && !(value > 0.0)) fail_argument(function, "fix." + name, "expected a number > 0 (" + name + " divides)");
+    options.fixed[static_cast<std::size_t>(index)] = value;
+  }
+  std::vector<IdentificationLog> logs, validation;
+  for (const auto& item : logs_arg) logs.push_back(log_argument(item));
+  for (const auto& item : validate_arg) validation.push_back(log_argument(item));
+
+  RunControl control;
+  options.stop = &control.stop;
+  FLAGS_minloglevel = google::GLOG_FATAL;  // Ceres logs through glog; the result says what matters
+  py::object pending;
+  const identification::IdentificationReport report = run_released(
+      control, [&] { return identification::identify(logs, validation, options); }, pending);
+
+  py::dict out = to_python(identification_json(report)).cast<py::dict>();
+  out["robot_yaml"] = identified_robot_yaml(robot_of(report));
+  out["fit_series"] = fit_series(report.fit);
+  out["validation_series"] = report.validation ? py::object(fit_series(*report.validation)) : py::object(py::none());
+  out["stopped_by"] = control.interrupted_by_signal ? py::object(py::str("KeyboardInterrupt")) : py::object(py::none());
+  return out;
+}
+
+void save_text_py(const std::string& path, const std::string& text) { write_file_atomically(path, text); }
+
+py::dict log_dict(const IdentificationLog& log) {
+  py::dict d;
+  d["t"] = to_array(log.t);
+  d["u_ref"] = to_array(log.u_ref);
+  d["w_ref"] = to_array(log.w_ref);
+  d["u"] = to_array(log.u);
+  d["w"] = to_array(log.w);
+  return d;
+}
+
+py::dict read_log_py(const std::string& path) { return log_dict(read_identification_log(path)); }
+
+void write_log_py(const std::string& path, const py::tuple& log, const std::vector<std::string>& comments) {
+  std::ostringstream text;
+  write_identification_log(text, log_argument(log), comments);
+  write_file_atomically(path, text.str());
+}
+
+py::dict excite_py(const std::vector<double>& phi_values, const std::string& signal,
+                   const py::object& replay, const py::dict& numbers, std::uint64_t seed,
+                   const std::vector<double>& initial) {
+  identification::ExcitationOptions o;
+  const bool is_replay = !replay.is_none();
+  o.signal = is_replay             ? identification::Signal::kReplay
+             : signal == "steps"   ? identification::Signal::kSteps
+             : signal == "chirp"   ? identification::Signal::kChirp
+             : signal == "prbs"    ? identification::Signal::kPrbs
+                                   : (fail_argument("formtune.excite", "signal",
+                                                    "expected 'steps', 'prbs' or 'chirp', got '" + signal + "'"),
+                                      identification::Signal::kPrbs);
+  auto number = [&](const char* key, double fallback) {
+    return numbers.contains(key) && !numbers[key].is_none() ? numbers[key].cast<double>() : fallback;
+  };
+  o.duration_s = number("duration", is_replay ? 0.0 : 120.0);
+  o.rate_hz = number("rate", o.rate_hz);
+  o.u_max = number("u_max", o.u_max);
+  o.w_max = number("w_max", o.w_max);
+  o.hold_s = number("hold", o.hold_s);
+  o.chirp_f0_hz = number("f0", o.chirp_f0_hz);
+  o.chirp_f1_hz = number("f1", o.chirp_f1_hz);
+  o.noise_u = number("noise_u", o.noise_u);
+  o.noise_w = number("noise_w", o.noise_w);
+  o.seed = seed;
+  o.initial = Velocity(initial.at(0), initial.at(1));
+  Phi phi;
+  for (int i = 0; i < 6; ++i) phi[i] = phi_values.at(static_cast<std::size_t>(i));
+  if (!(phi[0] > 0.0) || !(phi[1] > 0.0) || !phi.allFinite())
+    fail_argument("formtune.excite", "phi", "expected 6 finite numbers with phi1 > 0 and phi2 > 0");
+  const CommandLog commands = is_replay ? read_command_log(path_text(replay)) : identification::make_commands(o);
+  const IdentificationLog log = identification::excite(phi, commands, o);
+  return log_dict(log);
+}
+
+std::vector<double> robot_phi_py(const std::string& path) {
+  const Phi phi = read_identified_robot(path).phi;
+  return std::vector<double>(phi.data(), phi.data() + 6);
+}
+#endif
+
+std::vector<double> scenario_phi_py(const py::object& scenario) {
+  std::string source;
+  const Scenario s = scenario_argument(scenario, std::nullopt, "formtune.excite", source);
+  return std::vector<double>(s.robot.phi.data(), s.robot.phi.data() + 6);
+}
+
+std::vector<double> phi_set_py(const std::string& name) {
+  Phi phi;
+  if (name == "paper") phi = phi_sets::paper();
+  else if (name == "pioneer3dx-laser") phi = phi_sets::pioneer3dx_laser();
+  else if (name == "pioneer3dx") phi = phi_sets::pioneer3dx();
+  else if (name == "pioneer2-pc") phi = phi_sets::pioneer2_pc();
+  else
+    fail_argument("formtune.excite", "phi",
+                  "expected 6 numbers or one of paper, pioneer3dx-laser, pioneer3dx, pioneer2-pc, got '" + name + "'");
+  return std::vector<double>(phi.data(), phi.data() + 6);
+}
+
+}  // namespace
+}  // namespace formtune::python
+
+PYBIND11_MODULE(_formtune, m) {
+  using namespace formtune::python;
+  m.doc() = "The compiled half of the formtune package: use `import formtune` (docs/python.md).";
+  py::register_exception<formtune::InputError>(m, "InputError", PyExc_ValueError);
+  py::register_exception<formtune::RunFailure>(m, "RunFailure", PyExc_RuntimeError);
+
+  m.def("simulate", &simulate_py, py::arg("scenario"), py::arg("controller") = py::none(),
+        py::arg("trace") = false, py::arg("trace_interval") = 0.1);
+  m.def("scenario_dict", &scenario_dict_py, py::arg("scenario"));
+  m.def("scenario_phi", &scenario_phi_py, py::arg("scenario"));
+  m.def("phi_set", &phi_set_py, py::arg("name"));
+  m.def("presets", [] {
+    std::vector<std::string> names;
+    for (const auto& p : formtune::scenario_presets()) names.emplace_back(p.name);
+    return names;
+  });
+  m.def("cascades", [] {
+    std::vector<std::string> names;
+    for (auto n : formtune::kCascadeNames) names.emplace_back(n);
+    return names;
+  });
+#ifdef FORMTUNE_PYTHON_TUNING
+  m.def("tune", &tune_py, py::arg("problem"), py::arg("threads") = py::none(),
+        py::arg("max_evaluations") = py::none(), py::arg("callback") = py::none());
+#endif
+#ifdef FORMTUNE_PYTHON_IDENTIFICATION
+  m.def("identify", &identify_py, py::arg("logs"), py::arg("validate"), py::arg("method"),
+        py::arg("loss"), py::arg("loss_scale"), py::arg("fix"), py::arg("segment"),
+        py::arg("max_iterations"));
+  m.def("excite", &excite_py, py::arg("phi"), py::arg("signal"), py::arg("replay"), py::arg("numbers"),
+        py::arg("seed"), py::arg("initial"));
+  m.def("robot_phi", &robot_phi_py, py::arg("path"));
+  m.def("read_log", &read_log_py, py::arg("path"));
+  m.def("write_log", &write_log_py, py::arg("path"), py::arg("log"), py::arg("comments"));
+  m.def("save_text", &save_text_py, py::arg("path"), py::arg("text"));
+#endif
+}

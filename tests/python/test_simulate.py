@@ -1,0 +1,228 @@
+"""formtune.simulate against `formtune simulate --json` on the same input."""
+
+import copy
+import csv
+import json
+import math
+import threading
+import os
+import signal
+import time
+
+import numpy as np
+import pytest
+
+import formtune
+from conftest import write_yaml
+
+
+def short_scenario(**changes):
+    """paper-exp1 shortened to 10 s, with nested changes {"a.b": value}."""
+    s = formtune.scenario_dict("paper-exp1")
+    s["simulation"]["duration"] = 10
+    for path, value in changes.items():
+        node = s
+        keys = path.split(".")
+        for k in keys[:-1]:
+            node = node.setdefault(k, {})
+        node[keys[-1]] = value
+    return s
+
+
+def test_preset_equals_program(program):
+    for preset, controller in [("paper-exp1", None), ("paper-exp2", "smc-di")]:
+        args = ["simulate", preset] + (["--controller", controller] if controller else [])
+        expected = program.json(*args)
+        result = formtune.simulate(preset, controller=controller)
+        assert result.ok and result.status == "ok" and result.message == ""
+        assert result.to_json() == expected  # every number to the last digit
+        assert result.source == f"{preset} (preset)"
+
+
+@pytest.mark.parametrize("changes", [
+    {},
+    {"reference.type": "lemniscate", "reference.radius": 4.0, "reference.rate": 0.05},
+    {"simulation.sample_time": 0.1, "controller.name": "smc-smcv"},
+    {"simulation.sample_time": 0.05, "controller.gains.switch": "sign"},
+    {"robot.saturation": {"u_max": 0.3, "w_max": 0.5}, "controller.name": "pd-di"},
+    {"disturbance": {"time": 4.05, "factor": [2, 1.5, 1, 1, 1, 3]}, "controller.name": "smc"},
+    {"reference.theta": 0.3, "robot.phi_model": [0.3, 0.3, 0.0, 1.0, 0.0, 1.0]},
+])
+def test_dict_and_path_forms_equal_program(program, tmp_path, changes):
+    scenario = short_scenario(**changes)
+    path = write_yaml(tmp_path / "scenario.yaml", scenario)
+    expected = program.json("simulate", path)
+    from_dict = formtune.simulate(scenario)
+    from_path = formtune.simulate(path)
+    assert from_dict.to_json() == expected
+    assert from_path.to_json() == expected
+    assert from_dict.source == "<dict>" and from_path.source == str(path)
+
+
+def test_result_shapes_and_types():
+    r = formtune.simulate(short_scenario())
+    for metric in (r.ise, r.iae, r.itae):
+        assert list(metric) == list(formtune.FORMATION_NAMES)
+        assert all(isinstance(v, float) and math.isfinite(v) for v in metric.values())
+    assert isinstance(r.effort, float) and r.effort > 0
+    assert r.final["q"].shape == (6,) and r.final["q"].dtype == np.float64
+    assert r.final["robots"].shape == (3, 5) and r.final["robots"].dtype == np.float64
+    assert r.final["t"] == 10.0
+    assert r.steps > 0 and r.rhs_evaluations >= r.steps and r.restarts >= 1
+    assert r.trace is None
+    assert r.controller == "pd-smcv" and r.mode == "continuous"
+
+
+def read_trace_csv(path):
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    header, body = rows[0], np.array(rows[1:], dtype=np.float64)
+    return header, body
+
+
+@pytest.mark.parametrize("sampled", [False, True])
+def test_trace_equals_program_csv(program, tmp_path, sampled):
+    scenario = short_scenario(**({"simulation.sample_time": 0.1} if sampled else {}))
+    path = write_yaml(tmp_path / "scenario.yaml", scenario)
+    csv_path = tmp_path / "trace.csv"
+    status, out, err = program.run("simulate", path, "--trace", csv_path, "--trace-interval", 0.25, "--json")
+    assert status == 0, err
+    header, body = read_trace_csv(csv_path)
+    r = formtune.simulate(scenario, trace=True, trace_interval=0.25)
+    assert list(r.trace) == header
+    for k, name in enumerate(header):
+        column = r.trace[name]
+        assert column.dtype == np.float64 and column.shape == (body.shape[0],)
+        # The CSV holds 10 significant digits: agreement to 5e-10 relative.
+        np.testing.assert_allclose(column, body[:, k], rtol=6e-10, atol=1e-300, err_msg=name)
+    assert r.to_json() == json.loads(out)
+    if sampled:  # a sampled run's trace does not change its result
+        assert formtune.simulate(scenario).to_json() == r.to_json()
+
+
+def test_numerical_failure_is_a_status(program, tmp_path):
+    # Three collinear robots: the formation is degenerate at t = 0.
+    scenario = short_scenario(initial=[{"x": 0.0, "y": 0.0, "psi": 0.0}, {"x": 1.0, "y": 0.0, "psi": 0.0},
+                                       {"x": 2.0, "y": 0.0, "psi": 0.0}])
+    path = write_yaml(tmp_path / "scenario.yaml", scenario)
+    status, _, err = program.run("simulate", path)
+    assert status == 1
+    r = formtune.simulate(scenario)
+    assert not r.ok and r.status == "degenerate_formation"
+    assert err.strip() == f"formtune: run failed: pd-smcv: {r.message}"
+    assert r.failure_time == 0.0
+    assert r.ise is None and r.effort is None and r.final is None
+
+
+def test_numpy_values_in_dicts():
+    plain = short_scenario()
+    with_numpy = copy.deepcopy(plain)
+    with_numpy["robot"]["phi"] = np.array(plain["robot"]["phi"])
+    with_numpy["robot"]["a"] = np.float32(0.25)
+    plain["robot"]["a"] = float(np.float32(0.25))
+    with_numpy["simulation"]["duration"] = np.int64(10)
+    assert formtune.simulate(with_numpy).to_json() == formtune.simulate(plain).to_json()
+
+
+def bad(path_changes=None, remove=None):
+    s = short_scenario(**(path_changes or {}))
+    if remove:
+        node = s
+        keys = remove.split(".")
+        for k in keys[:-1]:
+            node = node[k]
+        del node[keys[-1]]
+    return s
+
+
+BAD_SCENARIOS = {
+    "unknown key": bad({"robot.colour": "red"}),
+    "unknown top-level key": bad({"extra": 1}),
+    "missing key": bad(remove="reference.radius"),
+    "null value": bad({"reference.radius": None}),
+    "wrong type": bad({"robot.a": "wide"}),
+    "bool for a number": bad({"simulation.duration": True}),
+    "mapping for a number": bad({"reference.rate": {"value": 1}}),
+    "list of the wrong length": bad({"robot.phi": [0.4, 0.3, 0.0, 1.0, 0.0]}),
+    "gain list of the wrong length": bad({"controller.gains.kV": [1.0, 2.0, 3.0]}),
+    "non-finite number": bad({"robot.a": float("nan")}),
+    "infinite number": bad({"initial": [{"x": float("inf"), "y": 0.0, "psi": 0.0}] * 3}),
+    "out of range": bad({"reference.beta": 3.5}),
+    "negative gain": bad({"controller.gains.k1": [1, 1, 2, 5, 1, -1]}),
+    "phi1 not positive": bad({"robot.phi": [0.0, 0.3, 0.0, 1.0, 0.0, 1.0]}),
+    "unknown controller": bad({"controller.name": "pid"}),
+    "unknown switch": bad({"controller.gains.switch": "step"}),
+    "sign in continuous mode": bad({"controller.gains.switch": "sign"}),
+    "duration not a whole number of samples": bad({"simulation.sample_time": 0.3}),
+    "two robots": bad({"initial": [{"x": 0.0, "y": 0.0, "psi": 0.0}] * 2}),
+    "not a mapping": bad({"robot": [1, 2]}),
+    "zero rate with tangent": bad({"reference.rate": 0}),
+    "bad disturbance factor": bad({"disturbance": {"time": 1, "factor": [1, 1]}}),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD_SCENARIOS))
+def test_bad_dict_raises_the_programs_message(program, tmp_path, name):
+    scenario = BAD_SCENARIOS[name]
+    path = write_yaml(tmp_path / "bad.yaml", scenario)
+    expected = program.input_error("simulate", path).replace(str(path), "<dict>", 1)
+    with pytest.raises(formtune.InputError) as error:
+        formtune.simulate(scenario)
+    assert str(error.value) == expected
+    assert str(error.value).startswith("<dict>: ")
+    with pytest.raises(formtune.InputError) as from_path:
+        formtune.simulate(path)
+    assert str(from_path.value) == expected.replace("<dict>", str(path), 1)
+
+
+def test_bad_input_names_the_key():
+    with pytest.raises(formtune.InputError, match=r"^<dict>: robot\.a: expected a number > 0, got '-0\.2'$"):
+        formtune.simulate(bad({"robot.a": -0.2}))
+    with pytest.raises(formtune.InputError, match=r"^<dict>: initial\[1\]\.psi: required key is missing$"):
+        s = short_scenario()
+        del s["initial"][1]["psi"]
+        formtune.simulate(s)
+    assert issubclass(formtune.InputError, ValueError)
+
+
+def test_python_only_bad_inputs():
+    with pytest.raises(formtune.InputError, match=r"^<dict>: robot\.a: expected a dict, list, str, number, bool or None .*'set'$"):
+        formtune.simulate(bad({"robot.a": {0.2}}))
+    s = short_scenario()
+    s["robot"][3] = 1
+    with pytest.raises(formtune.InputError, match=r"^<dict>: robot: expected text keys, got the key 3"):
+        formtune.simulate(s)
+    with pytest.raises(formtune.InputError, match=r"^formtune\.simulate: scenario: expected a scenario file path"):
+        formtune.simulate(42)
+    with pytest.raises(formtune.InputError, match=r"^no-such-file\.yaml: no such file, and not a preset \(presets: paper-exp1, paper-exp2\)$"):
+        formtune.simulate("no-such-file.yaml")
+    with pytest.raises(formtune.InputError, match=r"^formtune\.simulate: controller: expected one of pd, pd-di, pd-smcv, smc, smc-smcv, smc-di, got 'pid'$"):
+        formtune.simulate("paper-exp1", controller="pid")
+    with pytest.raises(formtune.InputError, match=r"^formtune\.simulate: trace_interval: expected a finite number > 0"):
+        formtune.simulate("paper-exp1", trace=True, trace_interval=0.0)
+
+
+def test_scenario_dict_round_trips():
+    assert formtune.scenario_dict("paper-exp2")["disturbance"] == {"time": 50, "factor": 15}
+    assert formtune.simulate(formtune.scenario_dict("paper-exp1")).to_json() == \
+        formtune.simulate("paper-exp1").to_json()
+    assert formtune.presets() == ["paper-exp1", "paper-exp2"]
+    assert formtune.CASCADES == ("pd", "pd-di", "pd-smcv", "smc", "smc-smcv", "smc-di")
+
+
+def test_keyboard_interrupt_stops_a_long_simulation():
+    # 100000 s of simulated time takes seconds; Ctrl-C after 0.2 s stops it.
+    scenario = short_scenario(**{"simulation.duration": 100000})
+    timer = threading.Timer(0.2, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        formtune.simulate(scenario)
+    timer.join()
+    assert time.monotonic() - start < 5.0
+
+
+def test_help_is_documented():
+    for f in (formtune.simulate, formtune.tune, formtune.identify, formtune.excite,
+              formtune.SimulationResult, formtune.TuningResult, formtune.IdentificationResult):
+        assert f.__doc__ and len(f.__doc__) > 100
