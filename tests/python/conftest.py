@@ -14,7 +14,7 @@ import pytest
 
 SOURCE_DIR = Path(os.environ.get("FORMTUNE_SOURCE_DIR", Path(__file__).resolve().parents[2]))
 DATA_DIR = Path(os.environ.get("FORMTUNE_DATA_DIR", SOURCE_DIR / "data"))
-PROGRAM = Path(os.environ.get("FORMTUNE_PROGRAM", SOURCE_DIR / "build" / "formtune"))
+PROGRAM = Path(os.environ.get("FORMTUNE_PROGRAM", SOURCE_DIR / "build" / "formtune")).resolve()
 
 
 def yaml_text(value) -> str:

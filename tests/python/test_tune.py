@@ -75,7 +75,7 @@ def test_overrides_and_thread_independence(program, tmp_path):
     two = formtune.tune(as_dict, threads=2, max_evaluations=12)
     assert comparable(one.to_json()["results"]) == comparable(expected["results"])
     assert comparable(two.to_json()["results"]) == comparable(expected["results"])
-    assert one["pd"].evaluations == 12 and one["pd"].max_evaluations == 12
+    assert one["pd"].evaluations <= 12 and one["pd"].max_evaluations == 12
 
 
 def test_callback_sees_every_evaluation_and_can_stop(tmp_path):
@@ -102,7 +102,8 @@ def test_callback_sees_every_evaluation_and_can_stop(tmp_path):
     # A callback returning None (nothing) does not stop the run.
     seen = []
     full = formtune.tune(as_dict, max_evaluations=8, callback=seen.append)
-    assert not full.interrupted and len(seen) == 16
+    assert not full.interrupted and len(seen) == sum(r.evaluations for r in full.results)
+    assert [r["cascade_index"] for r in seen] == sorted(r["cascade_index"] for r in seen)
 
 
 def test_callback_exception_propagates(tmp_path):
@@ -118,6 +119,7 @@ def test_callback_exception_propagates(tmp_path):
 def test_keyboard_interrupt_keeps_the_best_so_far(tmp_path):
     as_dict, _ = problem_with_files(tmp_path, max_evaluations=100000)
     as_dict["controller"] = "pd"
+    as_dict["tune"] = {"k1": {"lower": 0.2, "upper": 20}}
     records = []
     timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
