@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
+#include <string>
 
 namespace formtune {
 
@@ -107,6 +108,23 @@ inline Phi pioneer2_pc() {
   Phi p;
   p << 0.3037, 0.2768, -0.0004018, 0.9835, 0.003818, 1.0725;
   return p;
+}
+
+/// The sets by their CLI spelling, in the order of docs/model.md §1.3.
+struct Named {
+  const char* name;
+  Phi (*value)();
+};
+inline constexpr std::array<Named, 4> kNamed = {{{"paper", &paper},
+                                                 {"pioneer3dx-laser", &pioneer3dx_laser},
+                                                 {"pioneer3dx", &pioneer3dx},
+                                                 {"pioneer2-pc", &pioneer2_pc}}};
+
+/// "paper, pioneer3dx-laser, pioneer3dx, pioneer2-pc", for messages and help.
+inline std::string names_text() {
+  std::string text;
+  for (const Named& n : kNamed) text += (text.empty() ? "" : ", ") + std::string(n.name);
+  return text;
 }
 }  // namespace phi_sets
 

@@ -34,10 +34,11 @@ add_library(formtune_simulation
   simulation/scenario_yaml.cpp
   simulation/result_output.cpp
   simulation/reproduce_report.cpp
+  simulation/simulate_report.cpp
 )
 add_library(formtune::simulation ALIAS formtune_simulation)
 target_link_libraries(formtune_simulation
-  PUBLIC formtune::controllers formtune::io nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE formtune::presets formtune::plot Ceres::ceres
+  PUBLIC formtune::controllers formtune::io formtune::plot nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE formtune::presets Ceres::ceres
     SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
     SUNDIALS::sunlinsoldense_shared)

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -16,14 +17,17 @@ inline std::string read_bytes(const std::filesystem::path& p) {
   return s.str();
 }
 
-/// gnuplot's SVG terminal writes two <g id="gnuplot_plot_…"> groups per
-/// series (the curve and its legend entry).
+/// gnuplot's SVG terminal writes a <g id="gnuplot_plot_<n><panel letter>">
+/// group per series (twice when an opaque key is redrawn over it): the
+/// distinct ids count the series, titled or not, of every panel.
 inline int svg_series(const std::string& svg) {
-  int n = 0;
-  for (std::size_t at = svg.find("<g id=\"gnuplot_plot_"); at != std::string::npos;
-       at = svg.find("<g id=\"gnuplot_plot_", at + 1))
-    ++n;
-  return n / 2;
+  std::set<std::string> ids;
+  const std::string open = "<g id=\"gnuplot_plot_";
+  for (std::size_t at = svg.find(open); at != std::string::npos; at = svg.find(open, at + 1)) {
+    const std::size_t from = at + open.size();
+    ids.insert(svg.substr(from, svg.find('"', from) - from));
+  }
+  return static_cast<int>(ids.size());
 }
 
 }  // namespace formtune::testing

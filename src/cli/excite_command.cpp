@@ -21,15 +21,14 @@ namespace {
 // --phi takes six numbers or the name of a published set (docs/model.md §1).
 Phi parse_phi(const std::vector<std::string>& values) {
   if (values.size() == 1) {
-    const std::string& n = values[0];
-    if (n == "paper") return phi_sets::paper();
-    if (n == "pioneer3dx-laser") return phi_sets::pioneer3dx_laser();
-    if (n == "pioneer3dx") return phi_sets::pioneer3dx();
-    if (n == "pioneer2-pc") return phi_sets::pioneer2_pc();
+    for (const auto& set : phi_sets::kNamed)
+      if (values[0] == set.name) return set.value();
+    throw InputError("--phi: expected 6 numbers or the name of a parameter set (" + phi_sets::names_text() +
+                     "), got '" + values[0] + "'");
   }
   if (values.size() != 6)
-    throw InputError("--phi: expected 6 numbers or one of paper, pioneer3dx-laser, pioneer3dx, "
-                     "pioneer2-pc, got " + std::to_string(values.size()) + " values");
+    throw InputError("--phi: expected 6 numbers or the name of a parameter set (" + phi_sets::names_text() +
+                     "), got " + std::to_string(values.size()) + " values");
   Phi phi;
   for (int i = 0; i < 6; ++i) {
     std::size_t used = 0;
@@ -72,8 +71,8 @@ void add_excite_command(CLI::App& app, CommandList& commands) {
   CLI::App* sub = app.add_subcommand(
       "excite", "Make an identification log (docs/formats.md §4) from the model: excitation, robot, noise");
   auto* phi = sub->add_option("--phi", opt->phi,
-                              "robot parameters: 6 numbers (comma separated) or paper, "
-                              "pioneer3dx-laser, pioneer3dx, pioneer2-pc (default paper)")
+                              "robot parameters: 6 numbers (comma separated) or a named set: " +
+                                  phi_sets::names_text() + " (default paper)")
                   ->delimiter(',');
   auto* robot = sub->add_option("--robot", opt->robot, "take phi from an identified-robot YAML file");
   auto* scenario = sub->add_option("--scenario", opt->scenario,

@@ -162,20 +162,22 @@ std::vector<double> disturbance_markers(const std::string& preset) {
   return preset == "paper-exp2" ? std::vector<double>{50.0} : std::vector<double>{};
 }
 
-/// A time-series panel with one series per cascade: value(row) against t.
+/// A time-series panel with one series per run: value(row) against t.
 template <typename Value>
-PlotPanel time_panel(const std::string& preset, const std::vector<const ExperimentRun*>& rows,
+PlotPanel time_panel(const std::vector<ReportRun>& runs, const std::vector<double>& markers,
                      std::string title, std::string ylabel, Value value) {
   PlotPanel panel;
   panel.title = std::move(title);
   panel.xlabel = "t [s]";
   panel.ylabel = std::move(ylabel);
-  panel.vertical_markers = disturbance_markers(preset);
+  panel.vertical_markers = markers;
   panel.marker_label = "disturbance";
-  for (const auto* run : rows) {
+  for (const auto& run : runs) {
     PlotSeries s;
-    s.title = run->controller;
-    for (const auto& row : run->result.trace) {
+    s.title = run.name;
+    s.color = run.color;
+    s.style = "lines lw 1.5";
+    for (const auto& row : run.result->trace) {
       s.x.push_back(row.t_s);
       s.y.push_back(value(row));
     }
@@ -184,13 +186,28 @@ PlotPanel time_panel(const std::string& preset, const std::vector<const Experime
   return panel;
 }
 
-Figure error_figure(const std::string& preset, const std::vector<const ExperimentRun*>& rows) {
+std::vector<ReportRun> report_runs(const std::vector<const ExperimentRun*>& rows) {
+  std::vector<ReportRun> runs;
+  for (const auto* r : rows) runs.push_back({r->controller, cascade_color(r->controller), &r->result});
+  return runs;
+}
+
+}  // namespace
+
+std::string cascade_color(const std::string& controller) {
+  for (std::size_t i = 0; i < kCascadeNames.size(); ++i)
+    if (kCascadeNames[i] == controller) return plot_color(static_cast<int>(i));
+  return {};
+}
+
+Figure formation_error_figure(const std::string& label, const std::vector<ReportRun>& runs,
+                              const std::vector<double>& markers) {
   Figure fig;
-  fig.title = "Formation errors q~ = q_d - q, " + preset;
+  fig.title = "Formation errors q~ = q_d - q, " + label;
   fig.columns = 2;
   fig.height_px = 900;
   for (int k = 0; k < 6; ++k)
-    fig.panels.push_back(time_panel(preset, rows, std::string("error of ") + kFormationNames[k],
+    fig.panels.push_back(time_panel(runs, markers, std::string("error of ") + kFormationNames[k],
                                     kErrorLabels[k], [k](const TraceSample& row) {
                                       const double e = row.q_d(k) - row.q(k);
                                       return k == kTheta ? wrap_angle(e) : e;
@@ -198,9 +215,9 @@ Figure error_figure(const std::string& preset, const std::vector<const Experimen
   return fig;
 }
 
-Figure centroid_figure(const std::string& preset, const std::vector<const ExperimentRun*>& rows) {
+Figure centroid_path_figure(const std::string& label, const std::vector<ReportRun>& runs) {
   Figure fig;
-  fig.title = "Centroid path against the reference, " + preset;
+  fig.title = "Centroid path against the reference, " + label;
   fig.width_px = 900;
   fig.height_px = 800;
   PlotPanel panel;
@@ -210,16 +227,17 @@ Figure centroid_figure(const std::string& preset, const std::vector<const Experi
   panel.equal_axes = true;
   PlotSeries ref;
   ref.title = "reference";
-  for (const auto& row : rows.front()->result.trace) {
+  for (const auto& row : runs.front().result->trace) {
     ref.x.push_back(row.q_d(kXc));
     ref.y.push_back(row.q_d(kYc));
   }
   ref.style = "lines dt 2 lw 2 lc rgb 'black'";
   panel.series.push_back(std::move(ref));
-  for (const auto* run : rows) {
+  for (const auto& run : runs) {
     PlotSeries s;
-    s.title = run->controller;
-    for (const auto& row : run->result.trace) {
+    s.title = run.name;
+    s.color = run.color;
+    for (const auto& row : run.result->trace) {
       s.x.push_back(row.q(kXc));
       s.y.push_back(row.q(kYc));
     }
@@ -229,20 +247,22 @@ Figure centroid_figure(const std::string& preset, const std::vector<const Experi
   return fig;
 }
 
-Figure command_figure(const std::string& preset, const std::vector<const ExperimentRun*>& rows) {
+Figure command_figure(const std::string& label, const std::vector<ReportRun>& runs,
+                      const std::vector<double>& markers) {
   Figure fig;
-  fig.title = "Commanded velocities U_ref (as sent), " + preset;
+  fig.title = "Commanded velocities U_ref (as sent), " + label;
   fig.columns = 2;
   fig.height_px = 900;
   for (int i = 0; i < 3; ++i)
     for (int c = 0; c < 2; ++c)
       fig.panels.push_back(time_panel(
-          preset, rows, "robot " + std::to_string(i + 1) + (c == 0 ? ": u_ref" : ": w_ref"),
+          runs, markers, "robot " + std::to_string(i + 1) + (c == 0 ? ": u_ref" : ": w_ref"),
           c == 0 ? "u_ref [m/s]" : "w_ref [rad/s]",
           [k = 2 * i + c](const TraceSample& row) { return row.U_ref(k); }));
   return fig;
 }
 
+namespace {
 }  // namespace
 
 void write_reproduce_report(const std::vector<ExperimentRun>& runs, const std::filesystem::path& dir) {
@@ -274,9 +294,11 @@ void write_reproduce_report(const std::vector<ExperimentRun>& runs, const std::f
     md << "## " << e.preset << "\n\n" << experiment_findings(e.preset, runs) << "\n";
     if (rows.empty()) continue;
     const std::string stem = e.preset;
-    render_figure(error_figure(e.preset, rows), dir / "figures" / (stem + "-errors"));
-    render_figure(centroid_figure(e.preset, rows), dir / "figures" / (stem + "-centroid"));
-    render_figure(command_figure(e.preset, rows), dir / "figures" / (stem + "-commands"));
+    const std::vector<ReportRun> curves = report_runs(rows);
+    const std::vector<double> markers = disturbance_markers(e.preset);
+    render_figure(formation_error_figure(e.preset, curves, markers), dir / "figures" / (stem + "-errors"));
+    render_figure(centroid_path_figure(e.preset, curves), dir / "figures" / (stem + "-centroid"));
+    render_figure(command_figure(e.preset, curves, markers), dir / "figures" / (stem + "-commands"));
     md << "![Formation errors, " << e.preset << "](figures/" << stem << "-errors.svg)\n\n"
        << "![Centroid path, " << e.preset << "](figures/" << stem << "-centroid.svg)\n\n"
        << "![Commanded velocities, " << e.preset << "](figures/" << stem << "-commands.svg)\n\n";

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "formtune/plot/plot.hpp"
 #include "formtune/simulation/reproduce.hpp"
 
 namespace formtune {
@@ -37,6 +38,29 @@ std::string experiment_findings(const std::string& preset, const std::vector<Exp
 
 /// The `reproduce --json` object of docs/formats.md §8.
 nlohmann::json study_json(const std::vector<ExperimentRun>& runs);
+
+/// One set of curves in a report figure: its legend text, its colour
+/// ("#rrggbb"; empty: by the legend text) and a run simulated with a trace.
+struct ReportRun {
+  std::string name;
+  std::string color;
+  const SimulationResult* result = nullptr;
+};
+
+/// The colour of a cascade in every report (plot_color of its position in
+/// kCascadeNames), so pd is the same colour in every figure.
+std::string cascade_color(const std::string& controller);
+
+/// The report figures, for a scenario called `label` (in the titles): the six
+/// formation errors q~ against time, one panel each; the centroid path
+/// against the reference; the six commands U_ref as sent. `markers` are times
+/// drawn as dashed lines labelled "disturbance". The runs must have traces;
+/// the centroid figure takes the reference from the first.
+Figure formation_error_figure(const std::string& label, const std::vector<ReportRun>& runs,
+                              const std::vector<double>& markers);
+Figure centroid_path_figure(const std::string& label, const std::vector<ReportRun>& runs);
+Figure command_figure(const std::string& label, const std::vector<ReportRun>& runs,
+                      const std::vector<double>& markers);
 
 /// Writes DIR/report.md, tables.md, results.json, the figures (SVG and PNG,
 /// with their gnuplot scripts and data) and traces/*.csv. The runs must have

@@ -65,7 +65,11 @@ TEST(PlotTest, GnuplotFailureIsARunFailureNotACrash) {
   Figure fig;
   fig.title = "bad";
   PlotPanel panel;
-  panel.series.push_back({"s", {0, 1}, {0, 1}, "no-such-style"});
+  PlotSeries bad;
+  bad.title = "s";
+  bad.x = bad.y = {0, 1};
+  bad.style = "no-such-style";
+  panel.series.push_back(bad);
   fig.panels.push_back(panel);
   const fs::path stem = fs::temp_directory_path() / ("formtune-badplot-" + std::to_string(::getpid()));
   EXPECT_THROW(render_figure(fig, stem), RunFailure);

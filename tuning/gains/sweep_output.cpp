@@ -101,7 +101,9 @@ Figure sweep_figure(const tuning::SweepProblem& p, const tuning::SweepResult& r)
     PlotPanel pp;
     pp.title = panel < 0 ? "sum of the six ISE" : std::string("ISE ") + kVariables[panel];
     pp.xlabel = xlabel;
-    pp.ylabel = "ISE";
+    // Lengths give m² s, angles rad² s; the sum adds both as numbers.
+    pp.ylabel = panel < 0 ? "ISE sum [m² s + rad² s]"
+                          : (panel == kBeta || panel == kTheta) ? "ISE [rad² s]" : "ISE [m² s]";
     pp.log_y = true;
     for (std::size_t c = 0; c < p.controllers.size(); ++c) {
       PlotSeries s;

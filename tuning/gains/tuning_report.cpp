@@ -92,7 +92,7 @@ PlotPanel convergence_panel(const TuningResult& r, const std::vector<HistoryPoin
   if (r.initial.ok && r.initial.cost > 0.0 && !rows.empty()) {
     PlotSeries initial;
     initial.title = "initial gains";
-    initial.style = "lines dt 3 lw 1.5 lc rgb 'red'";
+    initial.style = "lines dt 3 lw 2 lc rgb '#555555'";
     initial.x = {1.0, static_cast<double>(rows.back()->evaluation + 1)};
     initial.y = {r.initial.cost, r.initial.cost};
     panel.series.push_back(std::move(initial));
@@ -162,11 +162,14 @@ Figure ranking_figure(const std::vector<TuningResult>& results) {
   panel.xlabel = "cascade";
   panel.ylabel = "cost C(g)";
   panel.box_width = 0.4;
-  PlotSeries initial, tuned;
+  // Bars from zero on a linear axis, so that a bar's length is its cost; the
+  // value is printed on each bar, so short ones still read.
+  panel.y_from_zero = true;
+  PlotSeries initial, tuned, initial_values, tuned_values;
   initial.title = "initial gains";
   tuned.title = "tuned gains";
   initial.style = tuned.style = "boxes fs solid 0.6";
-  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+  initial_values.style = tuned_values.style = "labels center offset 0,0.8 tc rgb 'black'";
   int position = 0;
   for (const std::string& name : tuning::ranking(results)) {
     const TuningResult* r = nullptr;
@@ -177,17 +180,21 @@ Figure ranking_figure(const std::vector<TuningResult>& results) {
     if (r->initial.ok && r->initial.cost > 0.0) {
       initial.x.push_back(position - 0.2);
       initial.y.push_back(r->initial.cost);
-      lo = std::min(lo, r->initial.cost), hi = std::max(hi, r->initial.cost);
     }
     if (r->found && r->best.cost > 0.0) {
       tuned.x.push_back(position + 0.2);
       tuned.y.push_back(r->best.cost);
-      lo = std::min(lo, r->best.cost), hi = std::max(hi, r->best.cost);
     }
   }
-  panel.log_y = hi > 0.0 && lo > 0.0 && hi / lo >= 10.0;  // a decade or more
+  for (auto [bars, values] : {std::pair{&initial, &initial_values}, std::pair{&tuned, &tuned_values}}) {
+    values->x = bars->x;
+    values->y = bars->y;
+    for (double y : bars->y) values->labels.push_back(format_number(y, 3));
+  }
   panel.series.push_back(std::move(initial));
   panel.series.push_back(std::move(tuned));
+  panel.series.push_back(std::move(initial_values));
+  panel.series.push_back(std::move(tuned_values));
   fig.panels.push_back(std::move(panel));
   return fig;
 }

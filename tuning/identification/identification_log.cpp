@@ -83,12 +83,15 @@ CsvColumns read_csv_columns(const std::string& path, const std::vector<std::stri
           found = c;
         }
         if (found == cells.size()) {
-          std::string expected;
-          for (const auto& n : required) expected += (expected.empty() ? "" : ",") + n;
-          throw InputError(path + ": line " + std::to_string(line_no) + ", column " +
-                           std::to_string(cells.size() + 1) + ": missing column '" +
-                           required[r] + "' in the header (expected columns " + expected +
-                           ", got '" + trim(line) + "')");
+          // Say what the header should hold and what it holds (no column
+          // number: the missing name is in no column).
+          std::string expected, got;
+          for (const auto& n : required) expected += (expected.empty() ? "" : ", ") + n;
+          for (const auto& c : cells) got += (got.empty() ? "" : ", ") + c;
+          throw InputError(path + ": line " + std::to_string(line_no) + ": missing column '" +
+                           required[r] + "' in the header: expected the columns " + expected +
+                           " (in any order, others ignored), got " + std::to_string(cells.size()) +
+                           " columns: " + got);
         }
         index[r] = found;
       }

@@ -83,8 +83,10 @@ TEST(TuningReportTest, TwoCascadesTwoScenariosWriteEveryFigure) {
     expect_figure(out / "figures" / (std::string(c) + "-hit_yaml-errors"), 18, md);
     EXPECT_TRUE(fs::exists(out / "traces" / (std::string(c) + "-hit_yaml-tuned.csv")));
   }
-  // Ranking: initial and tuned cost per cascade.
-  expect_figure(out / "figures" / "ranking", 2, md);
+  // Ranking: initial and tuned cost per cascade (bars), and their values (labels).
+  expect_figure(out / "figures" / "ranking", 4, md);
+  // Bars from zero: a bar's length is its cost.
+  EXPECT_THAT(formtune::testing::read_bytes(out / "figures" / "ranking.gp"), ::testing::HasSubstr("set yrange [0:*]"));
   fs::remove_all(dir);
 }
 

@@ -68,6 +68,11 @@ TEST(ExciteCli, RefusesBadPhi) {
   const ProgramRun r = run("excite --phi 1,2,3");
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("--phi: expected 6 numbers"));
+  // A name that is not a set lists the sets (docs/model.md §1.3).
+  const ProgramRun n = run("excite --phi pioneer");
+  EXPECT_EQ(n.status, 2);
+  EXPECT_THAT(n.err, HasSubstr("--phi: expected 6 numbers or the name of a parameter set (paper, "
+                               "pioneer3dx-laser, pioneer3dx, pioneer2-pc), got 'pioneer'"));
   const ProgramRun s = run("excite --phi -1,1,0,1,0,1");
   EXPECT_EQ(s.status, 2);
   EXPECT_THAT(s.err, HasSubstr("phi1 and phi2 must be > 0"));
@@ -148,7 +153,9 @@ TEST(IdentifyCli, RefusesEveryBadLogCategoryWithExitTwo) {
     std::string name, text, expect;
   };
   const std::vector<Case> cases = {
-      {"missing.csv", "t,u_ref,u,w\n" + good, "line 1, column 5: missing column 'w_ref'"},
+      {"missing.csv", "t,u_ref,u,w\n" + good,
+       "line 1: missing column 'w_ref' in the header: expected the columns t, u_ref, w_ref, u, w "
+       "(in any order, others ignored), got 4 columns: t, u_ref, u, w"},
       {"text.csv", header + "0,0.1,0.2,0.05,0.1\n0.02,0.1,0.2,fast,0.1\n" + good,
        "line 3, column 4 (u): expected a number, got 'fast'"},
       {"nan.csv", header + "0,0.1,0.2,0.05,nan\n" + good, "line 2, column 5 (w): expected a finite number"},
