@@ -66,7 +66,7 @@ std::string bound_contacts_hint(const TuningResult& r) {
   std::string list;
   for (std::size_t i = 0; i < keys.size(); ++i)
     list += (i == 0 ? "" : i + 1 == keys.size() ? " and " : ", ") + keys[i];
-  return "the optimum may lie outside the box: widen " + list + " and tune again";
+  return "the optimum may lie outside the box: widen " + list + ", then tune again";
 }
 
 std::string gains_yaml_block(const TuningResult& r, int indent) {

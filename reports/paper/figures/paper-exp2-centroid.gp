@@ -3,27 +3,35 @@ set terminal svg dynamic size 900,800 noenhanced font 'Sans,10'
 set output 'paper-exp2-centroid.svg'
 set encoding utf8
 set grid
-set key outside right top box opaque
 set multiplot layout 1,1 title 'Centroid path against the reference, paper-exp2' font 'Sans,12'
+set key outside right top box opaque Left reverse width 1
 set title 'centroid (xc, yc)'
 set xlabel 'x [m]'
 set ylabel 'y [m]'
 set size ratio -1
+set xrange [3.69723:13.8243]
+set yrange [-0.230966:9.8961]
 unset logscale y
-plot 'paper-exp2-centroid.dat' index 0 using 1:2 with lines dt 2 lw 2 lc rgb 'black' title 'reference', 'paper-exp2-centroid.dat' index 1 using 1:2 with lines title 'pd', 'paper-exp2-centroid.dat' index 2 using 1:2 with lines title 'pd-di', 'paper-exp2-centroid.dat' index 3 using 1:2 with lines title 'pd-smcv', 'paper-exp2-centroid.dat' index 4 using 1:2 with lines title 'smc', 'paper-exp2-centroid.dat' index 5 using 1:2 with lines title 'smc-smcv', 'paper-exp2-centroid.dat' index 6 using 1:2 with lines title 'smc-di'
+plot 'paper-exp2-centroid.dat' index 0 using 1:2 with lines dt 2 lw 2 lc rgb 'black' title 'reference', 'paper-exp2-centroid.dat' index 1 using 1:2 with lines lc rgb '#0072B2' title 'pd', 'paper-exp2-centroid.dat' index 2 using 1:2 with lines lc rgb '#D55E00' title 'pd-di', 'paper-exp2-centroid.dat' index 3 using 1:2 with lines lc rgb '#009E73' title 'pd-smcv', 'paper-exp2-centroid.dat' index 4 using 1:2 with lines lc rgb '#CC79A7' title 'smc', 'paper-exp2-centroid.dat' index 5 using 1:2 with lines lc rgb '#E69F00' title 'smc-smcv', 'paper-exp2-centroid.dat' index 6 using 1:2 with lines lc rgb '#56B4E9' title 'smc-di'
+set autoscale x
+set autoscale y
 unset multiplot
 unset output
 set terminal pngcairo size 900,800 noenhanced font 'Sans,10'
 set output 'paper-exp2-centroid.png'
 set encoding utf8
 set grid
-set key outside right top box opaque
 set multiplot layout 1,1 title 'Centroid path against the reference, paper-exp2' font 'Sans,12'
+set key outside right top box opaque Left reverse width 1
 set title 'centroid (xc, yc)'
 set xlabel 'x [m]'
 set ylabel 'y [m]'
 set size ratio -1
+set xrange [3.69723:13.8243]
+set yrange [-0.230966:9.8961]
 unset logscale y
-plot 'paper-exp2-centroid.dat' index 0 using 1:2 with lines dt 2 lw 2 lc rgb 'black' title 'reference', 'paper-exp2-centroid.dat' index 1 using 1:2 with lines title 'pd', 'paper-exp2-centroid.dat' index 2 using 1:2 with lines title 'pd-di', 'paper-exp2-centroid.dat' index 3 using 1:2 with lines title 'pd-smcv', 'paper-exp2-centroid.dat' index 4 using 1:2 with lines title 'smc', 'paper-exp2-centroid.dat' index 5 using 1:2 with lines title 'smc-smcv', 'paper-exp2-centroid.dat' index 6 using 1:2 with lines title 'smc-di'
+plot 'paper-exp2-centroid.dat' index 0 using 1:2 with lines dt 2 lw 2 lc rgb 'black' title 'reference', 'paper-exp2-centroid.dat' index 1 using 1:2 with lines lc rgb '#0072B2' title 'pd', 'paper-exp2-centroid.dat' index 2 using 1:2 with lines lc rgb '#D55E00' title 'pd-di', 'paper-exp2-centroid.dat' index 3 using 1:2 with lines lc rgb '#009E73' title 'pd-smcv', 'paper-exp2-centroid.dat' index 4 using 1:2 with lines lc rgb '#CC79A7' title 'smc', 'paper-exp2-centroid.dat' index 5 using 1:2 with lines lc rgb '#E69F00' title 'smc-smcv', 'paper-exp2-centroid.dat' index 6 using 1:2 with lines lc rgb '#56B4E9' title 'smc-di'
+set autoscale x
+set autoscale y
 unset multiplot
 unset output

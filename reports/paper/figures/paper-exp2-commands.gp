@@ -3,87 +3,121 @@ set terminal svg dynamic size 1100,900 noenhanced font 'Sans,10'
 set output 'paper-exp2-commands.svg'
 set encoding utf8
 set grid
-set key outside right top box opaque
-set multiplot layout 3,2 title 'Commanded velocities U_ref (as sent), paper-exp2' font 'Sans,12'
+set multiplot title 'Commanded velocities U_ref (as sent), paper-exp2' font 'Sans,12'
+set origin 0,0.604444
+set size 0.5,0.302222
+set key at screen 0.5,0.962222 center top vertical maxrows 2 box opaque Left reverse width 1
 set title 'robot 1: u_ref'
 set xlabel 't [s]'
 set ylabel 'u_ref [m/s]'
 set size noratio
 unset logscale y
-plot 'paper-exp2-commands.dat' index 0 using 1:2 with lines title 'pd', 'paper-exp2-commands.dat' index 1 using 1:2 with lines title 'pd-di', 'paper-exp2-commands.dat' index 2 using 1:2 with lines title 'pd-smcv', 'paper-exp2-commands.dat' index 3 using 1:2 with lines title 'smc', 'paper-exp2-commands.dat' index 4 using 1:2 with lines title 'smc-smcv', 'paper-exp2-commands.dat' index 5 using 1:2 with lines title 'smc-di', 'paper-exp2-commands.dat' index 6 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' title 'disturbance'
+plot 'paper-exp2-commands.dat' index 0 using 1:2 with lines lw 1.5 lc rgb '#0072B2' title 'pd', 'paper-exp2-commands.dat' index 1 using 1:2 with lines lw 1.5 lc rgb '#D55E00' title 'pd-di', 'paper-exp2-commands.dat' index 2 using 1:2 with lines lw 1.5 lc rgb '#009E73' title 'pd-smcv', 'paper-exp2-commands.dat' index 3 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' title 'smc', 'paper-exp2-commands.dat' index 4 using 1:2 with lines lw 1.5 lc rgb '#E69F00' title 'smc-smcv', 'paper-exp2-commands.dat' index 5 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' title 'smc-di', 'paper-exp2-commands.dat' index 6 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' title 'disturbance'
+set origin 0.5,0.604444
+set size 0.5,0.302222
+unset key
 set title 'robot 1: w_ref'
 set xlabel 't [s]'
 set ylabel 'w_ref [rad/s]'
 set size noratio
 unset logscale y
-plot 'paper-exp2-commands.dat' index 7 using 1:2 with lines title 'pd', 'paper-exp2-commands.dat' index 8 using 1:2 with lines title 'pd-di', 'paper-exp2-commands.dat' index 9 using 1:2 with lines title 'pd-smcv', 'paper-exp2-commands.dat' index 10 using 1:2 with lines title 'smc', 'paper-exp2-commands.dat' index 11 using 1:2 with lines title 'smc-smcv', 'paper-exp2-commands.dat' index 12 using 1:2 with lines title 'smc-di', 'paper-exp2-commands.dat' index 13 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' title 'disturbance'
+plot 'paper-exp2-commands.dat' index 7 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp2-commands.dat' index 8 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp2-commands.dat' index 9 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp2-commands.dat' index 10 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp2-commands.dat' index 11 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp2-commands.dat' index 12 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle, 'paper-exp2-commands.dat' index 13 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' notitle
+set origin 0,0.302222
+set size 0.5,0.302222
+unset key
 set title 'robot 2: u_ref'
 set xlabel 't [s]'
 set ylabel 'u_ref [m/s]'
 set size noratio
 unset logscale y
-plot 'paper-exp2-commands.dat' index 14 using 1:2 with lines title 'pd', 'paper-exp2-commands.dat' index 15 using 1:2 with lines title 'pd-di', 'paper-exp2-commands.dat' index 16 using 1:2 with lines title 'pd-smcv', 'paper-exp2-commands.dat' index 17 using 1:2 with lines title 'smc', 'paper-exp2-commands.dat' index 18 using 1:2 with lines title 'smc-smcv', 'paper-exp2-commands.dat' index 19 using 1:2 with lines title 'smc-di', 'paper-exp2-commands.dat' index 20 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' title 'disturbance'
+plot 'paper-exp2-commands.dat' index 14 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp2-commands.dat' index 15 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp2-commands.dat' index 16 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp2-commands.dat' index 17 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp2-commands.dat' index 18 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp2-commands.dat' index 19 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle, 'paper-exp2-commands.dat' index 20 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' notitle
+set origin 0.5,0.302222
+set size 0.5,0.302222
+unset key
 set title 'robot 2: w_ref'
 set xlabel 't [s]'
 set ylabel 'w_ref [rad/s]'
 set size noratio
 unset logscale y
-plot 'paper-exp2-commands.dat' index 21 using 1:2 with lines title 'pd', 'paper-exp2-commands.dat' index 22 using 1:2 with lines title 'pd-di', 'paper-exp2-commands.dat' index 23 using 1:2 with lines title 'pd-smcv', 'paper-exp2-commands.dat' index 24 using 1:2 with lines title 'smc', 'paper-exp2-commands.dat' index 25 using 1:2 with lines title 'smc-smcv', 'paper-exp2-commands.dat' index 26 using 1:2 with lines title 'smc-di', 'paper-exp2-commands.dat' index 27 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' title 'disturbance'
+plot 'paper-exp2-commands.dat' index 21 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp2-commands.dat' index 22 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp2-commands.dat' index 23 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp2-commands.dat' index 24 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp2-commands.dat' index 25 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp2-commands.dat' index 26 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle, 'paper-exp2-commands.dat' index 27 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' notitle
+set origin 0,-1.11022e-16
+set size 0.5,0.302222
+unset key
 set title 'robot 3: u_ref'
 set xlabel 't [s]'
 set ylabel 'u_ref [m/s]'
 set size noratio
 unset logscale y
-plot 'paper-exp2-commands.dat' index 28 using 1:2 with lines title 'pd', 'paper-exp2-commands.dat' index 29 using 1:2 with lines title 'pd-di', 'paper-exp2-commands.dat' index 30 using 1:2 with lines title 'pd-smcv', 'paper-exp2-commands.dat' index 31 using 1:2 with lines title 'smc', 'paper-exp2-commands.dat' index 32 using 1:2 with lines title 'smc-smcv', 'paper-exp2-commands.dat' index 33 using 1:2 with lines title 'smc-di', 'paper-exp2-commands.dat' index 34 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' title 'disturbance'
+plot 'paper-exp2-commands.dat' index 28 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp2-commands.dat' index 29 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp2-commands.dat' index 30 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp2-commands.dat' index 31 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp2-commands.dat' index 32 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp2-commands.dat' index 33 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle, 'paper-exp2-commands.dat' index 34 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' notitle
+set origin 0.5,-1.11022e-16
+set size 0.5,0.302222
+unset key
 set title 'robot 3: w_ref'
 set xlabel 't [s]'
 set ylabel 'w_ref [rad/s]'
 set size noratio
 unset logscale y
-plot 'paper-exp2-commands.dat' index 35 using 1:2 with lines title 'pd', 'paper-exp2-commands.dat' index 36 using 1:2 with lines title 'pd-di', 'paper-exp2-commands.dat' index 37 using 1:2 with lines title 'pd-smcv', 'paper-exp2-commands.dat' index 38 using 1:2 with lines title 'smc', 'paper-exp2-commands.dat' index 39 using 1:2 with lines title 'smc-smcv', 'paper-exp2-commands.dat' index 40 using 1:2 with lines title 'smc-di', 'paper-exp2-commands.dat' index 41 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' title 'disturbance'
+plot 'paper-exp2-commands.dat' index 35 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp2-commands.dat' index 36 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp2-commands.dat' index 37 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp2-commands.dat' index 38 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp2-commands.dat' index 39 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp2-commands.dat' index 40 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle, 'paper-exp2-commands.dat' index 41 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' notitle
 unset multiplot
 unset output
 set terminal pngcairo size 1100,900 noenhanced font 'Sans,10'
 set output 'paper-exp2-commands.png'
 set encoding utf8
 set grid
-set key outside right top box opaque
-set multiplot layout 3,2 title 'Commanded velocities U_ref (as sent), paper-exp2' font 'Sans,12'
+set multiplot title 'Commanded velocities U_ref (as sent), paper-exp2' font 'Sans,12'
+set origin 0,0.604444
+set size 0.5,0.302222
+set key at screen 0.5,0.962222 center top vertical maxrows 2 box opaque Left reverse width 1
 set title 'robot 1: u_ref'
 set xlabel 't [s]'
 set ylabel 'u_ref [m/s]'
 set size noratio
 unset logscale y
-plot 'paper-exp2-commands.dat' index 0 using 1:2 with lines title 'pd', 'paper-exp2-commands.dat' index 1 using 1:2 with lines title 'pd-di', 'paper-exp2-commands.dat' index 2 using 1:2 with lines title 'pd-smcv', 'paper-exp2-commands.dat' index 3 using 1:2 with lines title 'smc', 'paper-exp2-commands.dat' index 4 using 1:2 with lines title 'smc-smcv', 'paper-exp2-commands.dat' index 5 using 1:2 with lines title 'smc-di', 'paper-exp2-commands.dat' index 6 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' title 'disturbance'
+plot 'paper-exp2-commands.dat' index 0 using 1:2 with lines lw 1.5 lc rgb '#0072B2' title 'pd', 'paper-exp2-commands.dat' index 1 using 1:2 with lines lw 1.5 lc rgb '#D55E00' title 'pd-di', 'paper-exp2-commands.dat' index 2 using 1:2 with lines lw 1.5 lc rgb '#009E73' title 'pd-smcv', 'paper-exp2-commands.dat' index 3 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' title 'smc', 'paper-exp2-commands.dat' index 4 using 1:2 with lines lw 1.5 lc rgb '#E69F00' title 'smc-smcv', 'paper-exp2-commands.dat' index 5 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' title 'smc-di', 'paper-exp2-commands.dat' index 6 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' title 'disturbance'
+set origin 0.5,0.604444
+set size 0.5,0.302222
+unset key
 set title 'robot 1: w_ref'
 set xlabel 't [s]'
 set ylabel 'w_ref [rad/s]'
 set size noratio
 unset logscale y
-plot 'paper-exp2-commands.dat' index 7 using 1:2 with lines title 'pd', 'paper-exp2-commands.dat' index 8 using 1:2 with lines title 'pd-di', 'paper-exp2-commands.dat' index 9 using 1:2 with lines title 'pd-smcv', 'paper-exp2-commands.dat' index 10 using 1:2 with lines title 'smc', 'paper-exp2-commands.dat' index 11 using 1:2 with lines title 'smc-smcv', 'paper-exp2-commands.dat' index 12 using 1:2 with lines title 'smc-di', 'paper-exp2-commands.dat' index 13 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' title 'disturbance'
+plot 'paper-exp2-commands.dat' index 7 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp2-commands.dat' index 8 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp2-commands.dat' index 9 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp2-commands.dat' index 10 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp2-commands.dat' index 11 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp2-commands.dat' index 12 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle, 'paper-exp2-commands.dat' index 13 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' notitle
+set origin 0,0.302222
+set size 0.5,0.302222
+unset key
 set title 'robot 2: u_ref'
 set xlabel 't [s]'
 set ylabel 'u_ref [m/s]'
 set size noratio
 unset logscale y
-plot 'paper-exp2-commands.dat' index 14 using 1:2 with lines title 'pd', 'paper-exp2-commands.dat' index 15 using 1:2 with lines title 'pd-di', 'paper-exp2-commands.dat' index 16 using 1:2 with lines title 'pd-smcv', 'paper-exp2-commands.dat' index 17 using 1:2 with lines title 'smc', 'paper-exp2-commands.dat' index 18 using 1:2 with lines title 'smc-smcv', 'paper-exp2-commands.dat' index 19 using 1:2 with lines title 'smc-di', 'paper-exp2-commands.dat' index 20 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' title 'disturbance'
+plot 'paper-exp2-commands.dat' index 14 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp2-commands.dat' index 15 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp2-commands.dat' index 16 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp2-commands.dat' index 17 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp2-commands.dat' index 18 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp2-commands.dat' index 19 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle, 'paper-exp2-commands.dat' index 20 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' notitle
+set origin 0.5,0.302222
+set size 0.5,0.302222
+unset key
 set title 'robot 2: w_ref'
 set xlabel 't [s]'
 set ylabel 'w_ref [rad/s]'
 set size noratio
 unset logscale y
-plot 'paper-exp2-commands.dat' index 21 using 1:2 with lines title 'pd', 'paper-exp2-commands.dat' index 22 using 1:2 with lines title 'pd-di', 'paper-exp2-commands.dat' index 23 using 1:2 with lines title 'pd-smcv', 'paper-exp2-commands.dat' index 24 using 1:2 with lines title 'smc', 'paper-exp2-commands.dat' index 25 using 1:2 with lines title 'smc-smcv', 'paper-exp2-commands.dat' index 26 using 1:2 with lines title 'smc-di', 'paper-exp2-commands.dat' index 27 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' title 'disturbance'
+plot 'paper-exp2-commands.dat' index 21 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp2-commands.dat' index 22 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp2-commands.dat' index 23 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp2-commands.dat' index 24 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp2-commands.dat' index 25 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp2-commands.dat' index 26 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle, 'paper-exp2-commands.dat' index 27 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' notitle
+set origin 0,-1.11022e-16
+set size 0.5,0.302222
+unset key
 set title 'robot 3: u_ref'
 set xlabel 't [s]'
 set ylabel 'u_ref [m/s]'
 set size noratio
 unset logscale y
-plot 'paper-exp2-commands.dat' index 28 using 1:2 with lines title 'pd', 'paper-exp2-commands.dat' index 29 using 1:2 with lines title 'pd-di', 'paper-exp2-commands.dat' index 30 using 1:2 with lines title 'pd-smcv', 'paper-exp2-commands.dat' index 31 using 1:2 with lines title 'smc', 'paper-exp2-commands.dat' index 32 using 1:2 with lines title 'smc-smcv', 'paper-exp2-commands.dat' index 33 using 1:2 with lines title 'smc-di', 'paper-exp2-commands.dat' index 34 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' title 'disturbance'
+plot 'paper-exp2-commands.dat' index 28 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp2-commands.dat' index 29 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp2-commands.dat' index 30 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp2-commands.dat' index 31 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp2-commands.dat' index 32 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp2-commands.dat' index 33 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle, 'paper-exp2-commands.dat' index 34 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' notitle
+set origin 0.5,-1.11022e-16
+set size 0.5,0.302222
+unset key
 set title 'robot 3: w_ref'
 set xlabel 't [s]'
 set ylabel 'w_ref [rad/s]'
 set size noratio
 unset logscale y
-plot 'paper-exp2-commands.dat' index 35 using 1:2 with lines title 'pd', 'paper-exp2-commands.dat' index 36 using 1:2 with lines title 'pd-di', 'paper-exp2-commands.dat' index 37 using 1:2 with lines title 'pd-smcv', 'paper-exp2-commands.dat' index 38 using 1:2 with lines title 'smc', 'paper-exp2-commands.dat' index 39 using 1:2 with lines title 'smc-smcv', 'paper-exp2-commands.dat' index 40 using 1:2 with lines title 'smc-di', 'paper-exp2-commands.dat' index 41 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' title 'disturbance'
+plot 'paper-exp2-commands.dat' index 35 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp2-commands.dat' index 36 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp2-commands.dat' index 37 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp2-commands.dat' index 38 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp2-commands.dat' index 39 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp2-commands.dat' index 40 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle, 'paper-exp2-commands.dat' index 41 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' notitle
 unset multiplot
 unset output

@@ -80,7 +80,7 @@ TEST(BoundContacts, AnOptimumOutsideTheBoxIsFlaggedInTheTableTheJsonAndTheHint) 
   std::ostringstream table;
   write_tuning_report(table, "tuning.yaml", p, results, "");
   EXPECT_THAT(table.str(), HasSubstr("at a bound      k1 = " + format_number(r.best_values(0)) + " (upper 2)"));
-  EXPECT_THAT(table.str(), HasSubstr("the optimum may lie outside the box: widen tune.k1.upper and tune again"));
+  EXPECT_THAT(table.str(), HasSubstr("the optimum may lie outside the box: widen tune.k1.upper, then tune again"));
 }
 
 TEST(BoundContacts, AnInteriorOptimumIsNotFlagged) {
