@@ -3,6 +3,7 @@
 // the timed loops of the control step.
 #include <benchmark/benchmark.h>
 
+#include "formtune/controllers/sampled_controller.hpp"
 #include "formtune/simulation/scenario_yaml.hpp"
 #include "formtune/simulation/closed_loop.hpp"
 #include "formtune/simulation/simulator.hpp"
@@ -27,7 +28,7 @@ void BM_ControlStepContinuous(benchmark::State& state, const char* cascade) {
   const ReferenceSample ref = evaluate_reference(s.reference, 3.0);
   ControlOutput out;
   for (auto _ : state) {
-    controller.step_continuous(x, z_F, z_V, ref, out);
+    step_continuous(controller, x, z_F, z_V, ref, out);
     benchmark::DoNotOptimize(out.U_ref.data());
     benchmark::ClobberMemory();
   }
@@ -54,6 +55,25 @@ void BM_ControlStepSampled(benchmark::State& state, const char* cascade) {
     benchmark::DoNotOptimize(out.U_ref.data());
     benchmark::ClobberMemory();
   }
+}
+
+/// The same sampled-mode step through the robot-side object (SampledController:
+/// formation error, z_F, outer law, Udot_c, z_V, inner law, checks) on a
+/// moving formation, so that every call is a fresh sample.
+void BM_ControlStepSampledController(benchmark::State& state, const char* cascade) {
+  const Scenario s = load_scenario("paper-exp1", std::string(cascade));
+  SampledController controller(cascade_config(s), 0.1);
+  std::array<RobotState, 3> robots = s.initial;
+  for (int i = 0; i < 3; ++i) robots[i].tail<2>() << 0.1, 0.02;
+  const ReferenceSample ref = evaluate_reference(s.reference, 3.0);
+  long k = 0;
+  for (auto _ : state) {
+    robots[0](0) = s.initial[0](0) + 1e-4 * static_cast<double>(k++ % 64);
+    const ControlOutput& out = controller.step(0.1 * static_cast<double>(k), robots, ref);
+    benchmark::DoNotOptimize(out.U_ref.data());
+    benchmark::ClobberMemory();
+  }
+  if (!controller.ok()) state.SkipWithError(controller.failure_reason().c_str());
 }
 
 /// The formation model of docs/model.md §2 in double: q = f(h), h = f^-1(q), J = dq/dh.
@@ -91,10 +111,11 @@ struct RhsFixture {
       for (int k = 0; k < 5; ++k) y[5 * i + k] = scenario.initial[i](k);
     y[3] = 0.1;
     y[4] = 0.02;
-    loop.held_U_ref_ << 0.2, 0.1, 0.3, -0.1, 0.1, 0.0;
+    plant_rhs.held_U_ref_ << 0.2, 0.1, 0.3, -0.1, 0.1, 0.0;
   }
   Scenario scenario;
   detail::ClosedLoop loop;
+  detail::SampledPlantRhs plant_rhs{scenario.reference, scenario.robot.a_m, scenario.robot.phi};
   double y[detail::kSampledStates] = {};
   double ydot[detail::kSampledStates] = {};
 };
@@ -118,7 +139,7 @@ void BM_ClosedLoopQuadratures(benchmark::State& state) {
 void BM_ClosedLoopRhsSampled(benchmark::State& state) {
   RhsFixture f("pd-smcv");
   for (auto _ : state) {
-    benchmark::DoNotOptimize(f.loop.sampled_rhs(3.0, f.y, f.ydot));
+    benchmark::DoNotOptimize(f.plant_rhs(3.0, f.y, f.ydot));
     benchmark::ClobberMemory();
   }
 }
@@ -148,6 +169,10 @@ BENCHMARK_CAPTURE(BM_ControlStepContinuous, smc_di, "smc-di");
 BENCHMARK_CAPTURE(BM_ControlStepSampled, pd, "pd");
 BENCHMARK_CAPTURE(BM_ControlStepSampled, pd_smcv, "pd-smcv");
 BENCHMARK_CAPTURE(BM_ControlStepSampled, smc_di, "smc-di");
+
+BENCHMARK_CAPTURE(BM_ControlStepSampledController, pd, "pd");
+BENCHMARK_CAPTURE(BM_ControlStepSampledController, pd_smcv, "pd-smcv");
+BENCHMARK_CAPTURE(BM_ControlStepSampledController, smc_di, "smc-di");
 
 BENCHMARK(BM_FormationForward);
 BENCHMARK(BM_FormationInverse);

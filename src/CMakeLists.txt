@@ -6,9 +6,10 @@
 # a robot's own code can link it (formtune::controllers).
 add_library(formtune_controllers
   controllers/cascade.cpp
+  controllers/sampled_controller.cpp
 )
 add_library(formtune::controllers ALIAS formtune_controllers)
-target_link_libraries(formtune_controllers PUBLIC formtune::models Ceres::ceres)
+target_link_libraries(formtune_controllers PUBLIC formtune::models)
 
 # The strict YAML reader shared by every file format.
 add_library(formtune_io
@@ -30,6 +31,8 @@ target_include_directories(formtune_plot PUBLIC ${FORMTUNE_INCLUDES})
 add_library(formtune_simulation
   simulation/scenario.cpp
   simulation/simulator.cpp
+  simulation/continuous_control.cpp
+  simulation/sampled_plant.cpp
   simulation/reproduce.cpp
   simulation/scenario_yaml.cpp
   simulation/result_output.cpp
@@ -38,6 +41,11 @@ add_library(formtune_simulation
 add_library(formtune::simulation ALIAS formtune_simulation)
 target_link_libraries(formtune_simulation
   PUBLIC formtune::controllers formtune::io nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE formtune::presets formtune::plot Ceres::ceres
+  PRIVATE formtune::presets formtune::plot
     SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
     SUNDIALS::sunlinsoldense_shared)
+# The continuous mode's AD uses ceres::Jet, a header-only template: Ceres's
+# headers, not its library, so that consumers of formtune::simulation do not
+# need Ceres.
+target_include_directories(formtune_simulation PRIVATE
+  $<TARGET_PROPERTY:Ceres::ceres,INTERFACE_INCLUDE_DIRECTORIES>)

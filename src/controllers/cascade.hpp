@@ -2,15 +2,18 @@
 // dynamic compensation, one law configured by a CascadeKind and Gains.
 //
 // The controller is a const description (gains, a, phi_model); the integral
-// states z_F, z_V are passed in by the caller (the simulator keeps them in its
-// ODE state or in its sampled-data state), so one object serves any number of
-// concurrent simulations and the step allocates nothing.
+// states z_F, z_V are passed in by the caller (the continuous-mode simulator
+// keeps them in its ODE state, SampledController in its discrete state), so
+// one object serves any number of concurrent simulations and the step
+// allocates nothing.
+//
+// Eigen only: a robot's own code links formtune::controllers without Ceres.
+// The outer law is a template on the scalar type; the continuous mode's AD
+// instantiation (a ceres::Jet) lives in the simulation layer
+// (formtune/simulation/continuous_control.hpp).
 #pragma once
 
-#include <ceres/jet.h>
-
 #include <Eigen/Core>
-#include <Eigen/LU>
 #include <cmath>
 
 #include "formtune/controllers/gains.hpp"
@@ -73,18 +76,15 @@ class CascadeController {
   void outer_rhs(const Vec6T<T>& h, const Vec6T<T>& z_F, const Vec6T<T>& q_d,
                  const Vec6T<T>& qdot_d, Mat6T<T>& J, Vec6T<T>& v, Vec6T<T>& q_error) const;
 
-  /// Continuous mode (docs/model.md §5): U_c and its exact time derivative along the
-  /// closed-loop flow (hdot = J_R U_r, psidot = w, zdot_F = q~, and qdot_d,
-  /// qddot_d from the reference), by forward-mode AD with a one-direction
-  /// ceres::Jet. The linear solve is differentiated by the identity
-  /// d(J^-1 v) = J^-1 (dv - dJ J^-1 v) on one LU of J. Then the inner law with
-  /// that Udot_c and the given z_V.
-  void step_continuous(const FormationState& x, const Vec6& z_F, const Vec6& z_V,
-                       const ReferenceSample& ref, ControlOutput& out) const;
-
   /// Outer law only, in double (sampled mode): fills out.q, q_error, U_c.
   void outer_double(const FormationState& x, const Vec6& z_F, const ReferenceSample& ref,
                     ControlOutput& out) const;
+  /// The same with the sampled mode's z_F,k = z_F,k-1 + Ts q~_k formed inside
+  /// from the q~ the law computes (docs/model.md §5.2), so that q~ is computed
+  /// once per sample: z_F_previous is z_F,k-1. The caller updates its own
+  /// z_F from out.q_error (filled even on a degenerate formation).
+  void outer_sampled(const FormationState& x, const Vec6& z_F_previous, double sample_time_s,
+                     const ReferenceSample& ref, ControlOutput& out) const;
 
   /// Inner law per robot i, eqs. (9)–(11) and (12)–(17), then saturation:
   ///   none: U_ref = U_c
@@ -97,19 +97,27 @@ class CascadeController {
   /// sig(s) of the configured switching function, elementwise.
   double switch_value(double s, double width) const;
 
- private:
-  CascadeConfig config_;
+  /// How z_F enters outer_closed_form: as a constant (double, sampled mode).
+  /// A dual-number caller passes its own policy that gives z_F the
+  /// derivative q~ along the flow (continuous mode).
+  struct ConstantIntegral {
+    double operator()(double z_F, double /*zdot_F*/) const { return z_F; }
+  };
+
   /// The outer law on scalar T (double for the sampled mode, a one-direction
-  /// Jet for the continuous mode, which then carries d/dt along the flow):
-  /// q, q~ and y = hdot_c = J^-1 v by the closed-form inverse of the cluster
-  /// Jacobian (see cascade.cpp). z_F's derivative along the flow is q~, which
-  /// this function seeds itself. Returns false if a geometric degeneracy of
-  /// docs/model.md §2 holds (out_degeneracy says which); q and q~ are filled anyway.
-  template <typename T>
+  /// dual number for the continuous mode, which then carries d/dt along the
+  /// flow): q, q~ and y = hdot_c = J^-1 v by the closed-form inverse of the
+  /// cluster Jacobian (docs/model.md §2.4). `integral(z_F_j, q~_j)` makes the
+  /// scalar T of z_F's component j. Returns false if a geometric degeneracy
+  /// of docs/model.md §2.5 holds (degeneracy says which); q and q~ are
+  /// filled anyway.
+  template <typename T, typename Integral = ConstantIntegral>
   bool outer_closed_form(const Vec6T<T>& h, const Vec6& z_F, const Vec6T<T>& q_d,
                          const Vec6T<T>& qdot_d, Vec6T<T>& q, Vec6T<T>& q_error, Vec6T<T>& y,
-                         FormationDegeneracy& out_degeneracy) const;
+                         FormationDegeneracy& degeneracy, Integral integral = {}) const;
 
+ private:
+  CascadeConfig config_;
   Vec6 smc_ratio_;  ///< lambda_iF / lambda_pF
   Vec6 smc_gain_;   ///< delta_c / lambda_pF
   Vec2 smcv_ratio_;  ///< lambda_iV / lambda_pV
@@ -136,6 +144,99 @@ void CascadeController::outer_rhs(const Vec6T<T>& h, const Vec6T<T>& z_F, const 
       v(j) = qdot_d(j) + smc_ratio_(j) * q_error(j) + smc_gain_(j) * s / (abs(s) + g.boundary_F(j));
     }
   }
+}
+
+namespace detail {
+
+/// The geometric checks of docs/model.md §2 (the same tests, in the same order, as
+/// check_formation), on quantities the outer law computes anyway: d1, d2,
+/// the cross product cross(r2 - r1, r3 - r1) and r1 - centroid = (X, Y).
+inline FormationDegeneracy degeneracy_of(double ax, double ay, double bx, double by,
+                                         double d1, double d2, double cross, double X, double Y) {
+  constexpr double tol = 1e-6;
+  const double ex = bx - ax, ey = by - ay;  // r3 - r2
+  if (d1 < tol || d2 < tol || ex * ex + ey * ey < tol * tol) return FormationDegeneracy::kCoincident;
+  if (std::abs(cross) < tol * (d1 * d2)) return FormationDegeneracy::kCollinear;
+  if (X * X + Y * Y < tol * tol) return FormationDegeneracy::kLeaderAtCentroid;
+  return FormationDegeneracy::kNone;
+}
+
+}  // namespace detail
+
+// The closed-form solve of J y = v (J = dq/dh, docs/model.md §2). In the coordinates
+// (c, a, b) — centroid, a = r2 - r1, b = r3 - r1 — the centroid rows of J are
+// the identity and the other four rows depend on a, b only. Writing
+// a = d1 (cos phi_a, sin phi_a), b = d2 (cos phi_b, sin phi_b):
+//   d1' = v1, d2' = v2,
+//   beta' = sgn (phi_b' - phi_a')       (sgn = sign of cross(a, b)),
+//   theta' = T0 - phi_a' = v6,
+// where T0 is theta' with phi_a' = 0 (a rotation of a and b together at rate w
+// turns r1 - c at w and theta, measured from +y toward +x, at -w). So
+//   phi_a' = T0 - v6,  phi_b' = phi_a' + sgn v3,
+//   a' = (v1/d1) a + phi_a' a_perp,  b' = (v2/d2) b + phi_b' b_perp,
+//   r1' = c' - (a' + b')/3,  r2' = r1' + a',  r3' = r1' + b',
+// with a_perp = (-a_y, a_x). |det J| = 1/(d1 d2) != 0: the solve cannot fail
+// where the geometric checks pass (d1, d2, |r1 - c| bounded away from 0), and
+// costs three divisions instead of a 6×6 LU. On a Jet the same code gives the
+// exact time derivative of J^-1 v along the flow.
+template <typename T, typename Integral>
+bool CascadeController::outer_closed_form(const Vec6T<T>& h, const Vec6& z_F,
+                                          const Vec6T<T>& q_d, const Vec6T<T>& qdot_d,
+                                          Vec6T<T>& q, Vec6T<T>& q_error, Vec6T<T>& y,
+                                          FormationDegeneracy& degeneracy,
+                                          Integral integral) const {
+  using std::abs;
+  using std::atan2;
+  using std::sqrt;
+  // Forward kinematics, operation for operation as formation_q.
+  const T ax = h(2) - h(0), ay = h(3) - h(1);  // a = r2 - r1
+  const T bx = h(4) - h(0), by = h(5) - h(1);  // b = r3 - r1
+  const T cross = ax * by - ay * bx;
+  q(kD1) = sqrt(ax * ax + ay * ay);
+  q(kD2) = sqrt(bx * bx + by * by);
+  q(kBeta) = atan2(abs(cross), ax * bx + ay * by);
+  q(kXc) = (h(0) + h(2) + h(4)) / 3.0;
+  q(kYc) = (h(1) + h(3) + h(5)) / 3.0;
+  const T X = h(0) - q(kXc), Y = h(1) - q(kYc);  // r1 - centroid
+  q(kTheta) = atan2(X, Y);
+  q_error = q_d - q;
+  q_error(kTheta) = wrap_angle(q_error(kTheta));
+  degeneracy = detail::degeneracy_of(scalar_value(ax), scalar_value(ay), scalar_value(bx),
+                             scalar_value(by), scalar_value(q(kD1)), scalar_value(q(kD2)),
+                             scalar_value(cross), scalar_value(X), scalar_value(Y));
+  if (degeneracy != FormationDegeneracy::kNone) return false;
+
+  // v of eq. (5) or (6)–(8).
+  const Gains& g = config_.gains;
+  Vec6T<T> v;
+  if (config_.kind.outer == OuterLaw::kPd) {
+    for (int j = 0; j < 6; ++j) v(j) = qdot_d(j) + g.k1(j) * q_error(j);
+  } else {
+    for (int j = 0; j < 6; ++j) {
+      const T z = integral(z_F(j), scalar_value(q_error(j)));  // zdot_F = q~
+      const T s = g.lambda_pF(j) * q_error(j) + g.lambda_iF(j) * z;
+      v(j) = qdot_d(j) + smc_ratio_(j) * q_error(j) + smc_gain_(j) * s / (abs(s) + g.boundary_F(j));
+    }
+  }
+
+  // y = J^-1 v in closed form (see above).
+  const double sgn = scalar_value(cross) >= 0.0 ? 1.0 : -1.0;
+  const T ka = v(kD1) / q(kD1), kb = v(kD2) / q(kD2);
+  const T wbeta = sgn * v(kBeta);
+  const T a0x = ka * ax, a0y = ka * ay;                         // a' with phi_a' = 0
+  const T b0x = kb * bx - wbeta * by, b0y = kb * by + wbeta * bx;  // b' with phi_a' = 0
+  const T X0 = -(a0x + b0x) / 3.0, Y0 = -(a0y + b0y) / 3.0;      // (r1 - c)' then
+  const T T0 = (Y * X0 - X * Y0) / (X * X + Y * Y);
+  const T wa = T0 - v(kTheta);  // phi_a'
+  const T dax = a0x - wa * ay, day = a0y + wa * ax;
+  const T dbx = b0x - wa * by, dby = b0y + wa * bx;
+  y(0) = v(kXc) - (dax + dbx) / 3.0;
+  y(1) = v(kYc) - (day + dby) / 3.0;
+  y(2) = y(0) + dax;
+  y(3) = y(1) + day;
+  y(4) = y(0) + dbx;
+  y(5) = y(1) + dby;
+  return true;
 }
 
 }  // namespace formtune

@@ -1,6 +1,7 @@
 // The closed-loop right-hand sides of one scenario (docs/model.md §5, §6), on plain
-// arrays, shared by the integrators in simulator.cpp and exposed for the
-// no-allocation test and the benchmarks. Internal to formtune_simulation.
+// arrays, shared by the integrators in simulator.cpp and sampled_plant.cpp and
+// exposed for the no-allocation test and the benchmarks. Internal to
+// formtune_simulation.
 //
 // State layouts:
 //   continuous: y[27] = robots (x, y, psi, u, w) × 3, z_F (6), z_V (6);
@@ -11,8 +12,10 @@
 
 #include <atomic>
 #include <cmath>
+#include <sstream>
 #include <string>
 
+#include "formtune/simulation/continuous_control.hpp"
 #include "formtune/simulation/simulator.hpp"
 
 namespace formtune::detail {
@@ -21,6 +24,20 @@ inline constexpr int kRobotStates = 15;                   // (x, y, psi, u, w) �
 inline constexpr int kLoopStates = kRobotStates + 12;     // + z_F (6) + z_V (6)
 inline constexpr int kQuadratures = 19;                   // ISE 6, IAE 6, ITAE 6, effort 1
 inline constexpr int kSampledStates = kRobotStates + kQuadratures;
+inline constexpr long kMaxStepsPerCall = 200000;  // a bound, so a chattering loop cannot hang
+
+/// "t = 12.3 s: " in front of a failure's reason (docs/model.md §5.4).
+inline std::string time_prefix(double t) {
+  std::ostringstream os;
+  os.precision(6);
+  os << "t = " << t << " s: ";
+  return os.str();
+}
+
+inline std::string too_much_work(long max_steps) {
+  return "too much work: more than " + std::to_string(max_steps) +
+         " integrator steps (SimulateOptions::max_steps)";
+}
 
 inline FormationState unpack_robots(const double* y) {
   FormationState x;
@@ -83,20 +100,70 @@ inline Vec6 formation_error(const ReferenceSpec& ref, double t, const Vec6& h) {
   return e;
 }
 
-/// The closed loop of one scenario: the controller, the plant's current
-/// parameters and the held command; records the first failure a right-hand
-/// side sees. The right-hand sides allocate nothing (checked in a test).
-class ClosedLoop {
- public:
-  explicit ClosedLoop(const Scenario& s)
-      : scenario_(s), controller_(cascade_config(s)), phi_plant_(s.robot.phi) {}
-
+/// The first failure a right-hand side sees, and the caller's stop flag.
+struct RhsFailure {
   /// The caller's stop flag, seen at every right-hand-side evaluation.
   bool stopped(double t) {
     if (!stop_ || !stop_->load(std::memory_order_relaxed)) return false;
     fail(SimulationStatus::kInterrupted, t, "interrupted");
     return true;
   }
+
+  bool finite_or_fail(double t, const double* v, int n, const char* what) {
+    for (int k = 0; k < n; ++k) {
+      if (!std::isfinite(v[k])) {
+        fail(SimulationStatus::kNonFinite, t, std::string("non-finite ") + what);
+        return false;
+      }
+    }
+    return true;
+  }
+
+  void fail(SimulationStatus status, double t, std::string reason) {
+    if (failure_status_ != SimulationStatus::kOk) return;  // keep the first
+    failure_status_ = status;
+    failure_time_ = t;
+    failure_reason_ = std::move(reason);
+  }
+
+  const std::atomic<bool>* stop_ = nullptr;
+  SimulationStatus failure_status_ = SimulationStatus::kOk;
+  double failure_time_ = 0.0;
+  std::string failure_reason_;
+};
+
+/// Sampled mode between samples: the 15 plant states under the held command
+/// and the 19 metric integrands, ydot[34] at (t, y[34]). Allocates nothing.
+class SampledPlantRhs : public RhsFailure {
+ public:
+  SampledPlantRhs(const ReferenceSpec& reference, double a_m, const Phi& phi_plant)
+      : reference_(reference), a_m_(a_m), phi_plant_(phi_plant) {}
+
+  bool operator()(double t, const double* y, double* ydot) {
+    if (stopped(t)) return false;
+    plant_derivative(phi_plant_, a_m_, y, held_U_ref_, ydot);
+    Vec6 h;
+    for (int i = 0; i < 3; ++i) {
+      h(2 * i) = y[5 * i];
+      h(2 * i + 1) = y[5 * i + 1];
+    }
+    metric_integrands(t, formation_error(reference_, t, h), held_U_ref_, ydot + kRobotStates);
+    return finite_or_fail(t, ydot, kSampledStates, "state derivative");
+  }
+
+  ReferenceSpec reference_;
+  double a_m_;
+  Phi phi_plant_;
+  Vec6 held_U_ref_ = Vec6::Zero();
+};
+
+/// The continuous closed loop of one scenario: the controller, the plant's
+/// current parameters; records the first failure a right-hand side sees.
+/// The right-hand sides allocate nothing (checked in a test).
+class ClosedLoop : public RhsFailure {
+ public:
+  explicit ClosedLoop(const Scenario& s)
+      : scenario_(s), controller_(cascade_config(s)), phi_plant_(s.robot.phi) {}
 
   /// Continuous mode: ydot[27] of the whole cascade at (t, y[27]).
   bool continuous_rhs(double t, const double* y, double* ydot) {
@@ -119,25 +186,11 @@ class ClosedLoop {
     return finite_or_fail(t, yQdot, kQuadratures, "metric integrand");
   }
 
-  /// Sampled mode: ydot[34], the plant under held_U_ref_ and the metric integrands.
-  bool sampled_rhs(double t, const double* y, double* ydot) {
-    if (stopped(t)) return false;
-    plant_derivative(phi_plant_, scenario_.robot.a_m, y, held_U_ref_, ydot);
-    Vec6 h;
-    for (int i = 0; i < 3; ++i) {
-      h(2 * i) = y[5 * i];
-      h(2 * i + 1) = y[5 * i + 1];
-    }
-    metric_integrands(t, formation_error(scenario_.reference, t, h), held_U_ref_,
-                      ydot + kRobotStates);
-    return finite_or_fail(t, ydot, kSampledStates, "state derivative");
-  }
-
   bool control_continuous(double t, const double* y, ControlOutput& out) {
     const FormationState x = unpack_robots(y);
     const Eigen::Map<const Vec6> z_F(y + kRobotStates), z_V(y + kRobotStates + 6);
     const ReferenceSample ref = evaluate_reference(scenario_.reference, t);
-    controller_.step_continuous(x, z_F, z_V, ref, out);
+    step_continuous(controller_, x, z_F, z_V, ref, out);
     if (out.degeneracy != FormationDegeneracy::kNone) {
       fail(SimulationStatus::kDegenerateFormation, t,
            std::string("degenerate formation: ") + describe(out.degeneracy));
@@ -146,32 +199,10 @@ class ClosedLoop {
     return true;
   }
 
-  bool finite_or_fail(double t, const double* v, int n, const char* what) {
-    for (int k = 0; k < n; ++k) {
-      if (!std::isfinite(v[k])) {
-        fail(SimulationStatus::kNonFinite, t, std::string("non-finite ") + what);
-        return false;
-      }
-    }
-    return true;
-  }
-
-  void fail(SimulationStatus status, double t, std::string reason) {
-    if (failure_status_ != SimulationStatus::kOk) return;  // keep the first
-    failure_status_ = status;
-    failure_time_ = t;
-    failure_reason_ = std::move(reason);
-  }
-
   const Scenario& scenario_;
   CascadeController controller_;
   Phi phi_plant_;
-  Vec6 held_U_ref_ = Vec6::Zero();
   ControlOutput scratch_;
-  const std::atomic<bool>* stop_ = nullptr;
-  SimulationStatus failure_status_ = SimulationStatus::kOk;
-  double failure_time_ = 0.0;
-  std::string failure_reason_;
 };
 
 }  // namespace formtune::detail

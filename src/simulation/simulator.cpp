@@ -13,7 +13,8 @@
 
 #include "formtune/models/errors.hpp"
 #include "formtune/simulation/closed_loop.hpp"
-#include "formtune/simulation/dormand_prince.hpp"
+#include "formtune/simulation/sampled_plant.hpp"
+#include "formtune/controllers/sampled_controller.hpp"
 
 namespace formtune {
 
@@ -34,9 +35,10 @@ using detail::ClosedLoop;
 using detail::kLoopStates;
 using detail::kQuadratures;
 using detail::kRobotStates;
-using detail::kSampledStates;
+using detail::kMaxStepsPerCall;
+using detail::time_prefix;
+using detail::too_much_work;
 using detail::unpack_robots;
-constexpr long kMaxStepsPerCall = 200000;  // a bound, so a chattering loop cannot hang
 
 /// RAII owner of one CVODES problem (context, vectors, memory, dense solver).
 class Cvodes {
@@ -159,18 +161,6 @@ int cvodes_quad(sunrealtype t, N_Vector y, N_Vector yQdot, void* user) {
              : -1;
 }
 
-std::string too_much_work(long max_steps) {
-  return "too much work: more than " + std::to_string(max_steps) +
-         " integrator steps (SimulateOptions::max_steps)";
-}
-
-std::string time_prefix(double t) {
-  std::ostringstream os;
-  os.precision(6);
-  os << "t = " << t << " s: ";
-  return os.str();
-}
-
 /// Fills the result's message from a failed CVODE call.
 void record_cvode_failure(SimulationResult& result, const ClosedLoop& loop, const Cvodes& cv,
                           int flag) {
@@ -203,17 +193,24 @@ void fill_final(SimulationResult& result, const double* y, const double* yQ, dou
   result.metrics.effort = yQ[18];
 }
 
-TraceSample trace_sample(double t, const double* y, const ControlOutput& out,
-                         const ReferenceSample& ref) {
+TraceSample trace_sample(double t, const std::array<RobotState, 3>& robots,
+                         const ControlOutput& out, const ReferenceSample& ref) {
   TraceSample s;
   s.t_s = t;
   s.q = out.q;
   s.q_d = ref.q_d;
-  for (int i = 0; i < 3; ++i)
-    for (int k = 0; k < 5; ++k) s.robots[i](k) = y[5 * i + k];
+  s.robots = robots;
   s.U_c = out.U_c;
   s.U_ref = out.U_ref;
   return s;
+}
+
+TraceSample trace_sample(double t, const double* y, const ControlOutput& out,
+                         const ReferenceSample& ref) {
+  std::array<RobotState, 3> robots;
+  for (int i = 0; i < 3; ++i)
+    for (int k = 0; k < 5; ++k) robots[i](k) = y[5 * i + k];
+  return trace_sample(t, robots, out, ref);
 }
 
 bool stop_requested(const SimulateOptions& o) {
@@ -316,29 +313,23 @@ void simulate_continuous(const Scenario& s, const SimulateOptions& opt, Simulati
   fill_final(result, cv.y(), cv.yQ(), T);
 }
 
+// docs/model.md §5.2: controller step at t_k, plant advance to t_k+1 under
+// the held command, repeat — the same two objects a co-simulation or a
+// robot-side loop uses (sampled_controller.hpp, sampled_plant.hpp).
 void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationResult& result) {
-  ClosedLoop loop(s);
-  loop.phi_plant_ = initial_plant_phi(s);
-  loop.stop_ = opt.stop;
-  // Between samples the plant is smooth and not stiff under the held command:
-  // an explicit one-step method restarts at no cost (measured on paper-exp1
-  // pd-smcv, Ts = 0.1: CVODES BDF 121 ms, Adams 55 ms, ARKODE ERKStep
-  // Dormand–Prince 26 ms; see dormand_prince.hpp for this one).
-  detail::DormandPrince<kSampledStates> rk(s.simulation.rtol, s.simulation.atol, kMaxStepsPerCall);
-  load_initial(s, rk.y().data());
-  auto rhs = [&loop](double t, const double* y, double* ydot) {
-    return loop.sampled_rhs(t, y, ydot);
-  };
-
+  PlantOptions plant_options;
+  plant_options.stop = opt.stop;
+  plant_options.max_steps = opt.max_steps;
+  SampledPlant plant(s, plant_options);
   const double T = s.simulation.duration_s;
   const double Ts = *s.simulation.sample_time_s;
+  SampledController controller(cascade_config(s), Ts);
   const long N = std::lround(T / Ts);
-  std::optional<double> td = disturbance_switch_time(s);
 
   auto finish_stats = [&] {
-    result.steps = rk.steps();
-    result.rhs_evaluations = rk.rhs_evaluations();
-    result.restarts = rk.restarts();
+    result.steps = plant.steps();
+    result.rhs_evaluations = plant.rhs_evaluations();
+    result.restarts = plant.restarts();
   };
   auto fail_at = [&](SimulationStatus status, double t, const std::string& reason) {
     result.status = status;
@@ -347,75 +338,41 @@ void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationR
     finish_stats();
   };
 
-  Vec6 z_F = Vec6::Zero(), z_V = Vec6::Zero(), U_c_prev = Vec6::Zero();
-  ControlOutput out;
   for (long k = 0; k < N; ++k) {
     const double t_k = k * Ts;
     const double t_next = (k == N - 1) ? T : (k + 1) * Ts;
     if (stop_requested(opt)) return fail_at(SimulationStatus::kInterrupted, t_k, "interrupted");
 
-    // The discrete controller of docs/model.md §5 at t_k.
-    const FormationState x = unpack_robots(rk.y().data());
+    const std::array<RobotState, 3> robots = plant.robots();
     const ReferenceSample ref = evaluate_reference(s.reference, t_k);
-    Vec6 e_k = ref.q_d - formation_q<double>(x.h);
-    e_k(kTheta) = wrap_angle(e_k(kTheta));
-    z_F += Ts * e_k;  // z_F,k = z_F,k-1 + Ts e_k
-    loop.controller_.outer_double(x, z_F, ref, out);
-    if (out.degeneracy != FormationDegeneracy::kNone)
-      return fail_at(SimulationStatus::kDegenerateFormation, t_k,
-                     std::string("degenerate formation: ") + describe(out.degeneracy));
-    out.Udot_c = k == 0 ? Vec6::Zero() : Vec6((out.U_c - U_c_prev) / Ts);
-    U_c_prev = out.U_c;
-    z_V += Ts * (out.U_c - x.U);  // z_V,k = z_V,k-1 + Ts (U_c,k - U_r,k)
-    out.U_ref = loop.controller_.inner(out.U_c, out.Udot_c, x.U, z_V);
-    if (!out.U_ref.allFinite())
-      return fail_at(SimulationStatus::kNonFinite, t_k, "non-finite command");
-    loop.held_U_ref_ = out.U_ref;
-    if (opt.record_trace) result.trace.push_back(trace_sample(t_k, rk.y().data(), out, ref));
+    const ControlOutput& out = controller.step(t_k, robots, ref);
+    if (!controller.ok())
+      return fail_at(controller.status() == SampledController::Status::kDegenerateFormation
+                         ? SimulationStatus::kDegenerateFormation
+                         : SimulationStatus::kNonFinite,
+                     t_k, controller.failure_reason());
+    if (opt.record_trace) result.trace.push_back(trace_sample(t_k, robots, out, ref));
 
-    // The plant under the held command; split at the disturbance if it falls here.
-    double t_from = t_k;
-    auto integrate_to = [&](double t_to) -> bool {
-      rk.restart(t_from);
-      const auto status = rk.advance(t_to, rhs);
-      if (status != detail::DormandPrince<kSampledStates>::Status::kOk) {
-        if (loop.failure_status_ != SimulationStatus::kOk)
-          fail_at(loop.failure_status_, loop.failure_time_, loop.failure_reason_);
-        else
-          fail_at(SimulationStatus::kIntegratorFailure, rk.t(),
-                  status == detail::DormandPrince<kSampledStates>::Status::kTooManySteps
-                      ? "integrator failure (too many steps between samples)"
-                      : "integrator failure (step size too small)");
-        return false;
-      }
-      if (opt.max_steps > 0 && rk.steps() > opt.max_steps) {
-        fail_at(SimulationStatus::kIntegratorFailure, t_to, too_much_work(opt.max_steps));
-        return false;
-      }
-      t_from = t_to;
-      return true;
-    };
-    // A disturbance within a rounding error of t_k takes effect at t_k.
-    if (td && *td <= t_k + 1e-9 * Ts) {
-      loop.phi_plant_ = s.disturbance->factor.cwiseProduct(s.robot.phi);
-      td.reset();
+    if (plant.advance(out.U_ref, t_next) != SimulationStatus::kOk) {
+      result.status = plant.status();
+      result.failure_time_s = plant.failure_time_s();
+      result.message = plant.message();
+      finish_stats();
+      return;
     }
-    if (td && *td < t_next - 1e-9 * Ts) {
-      if (!integrate_to(*td)) return;
-      loop.phi_plant_ = s.disturbance->factor.cwiseProduct(s.robot.phi);
-      td.reset();
-    }
-    if (!integrate_to(t_next)) return;
   }
   finish_stats();
+  const std::array<RobotState, 3> robots = plant.robots();
   if (opt.record_trace) {
     // The command is evaluated at t_k only; the last row repeats the held one.
-    const FormationState x = unpack_robots(rk.y().data());
-    const ReferenceSample ref = evaluate_reference(s.reference, T);
-    out.q = formation_q<double>(x.h);
-    result.trace.push_back(trace_sample(T, rk.y().data(), out, ref));
+    ControlOutput last = controller.output();
+    last.q = formation_q<double>(formation_state(robots).h);
+    result.trace.push_back(trace_sample(T, robots, last, evaluate_reference(s.reference, T)));
   }
-  fill_final(result, rk.y().data(), rk.y().data() + kRobotStates, T);
+  result.final_time_s = T;
+  result.final_robots = robots;
+  result.final_q = formation_q<double>(formation_state(robots).h);
+  result.metrics = plant.metrics();
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "formtune/controllers/cascade.hpp"
+#include "formtune/simulation/continuous_control.hpp"
 #include "formtune/models/errors.hpp"
 
 namespace formtune {
@@ -48,7 +49,7 @@ TEST_P(CascadeDerivativeTest, UdotCMatchesCentralDifferencesAlongTheFlow) {
     ref.rate_rad_per_s = 0.2;  // fast enough that qddot_d matters
     const Snapshot s = test_snapshot();
     ControlOutput out;
-    controller.step_continuous(s.x, s.z_F, Vec6::Zero(), evaluate_reference(ref, s.t), out);
+    step_continuous(controller, s.x, s.z_F, Vec6::Zero(), evaluate_reference(ref, s.t), out);
     ASSERT_EQ(out.degeneracy, FormationDegeneracy::kNone);
 
     const double eps = 1e-5;
@@ -158,7 +159,7 @@ TEST(CascadeTest, SingularJacobianIsReportedNotNaN) {
   FormationState x;
   x.h << 0, 0, 1, 0, 2, 1e-9;  // nearly collinear
   ControlOutput out;
-  controller.step_continuous(x, Vec6::Zero(), Vec6::Zero(), evaluate_reference(ReferenceSpec{}, 0), out);
+  step_continuous(controller, x, Vec6::Zero(), Vec6::Zero(), evaluate_reference(ReferenceSpec{}, 0), out);
   EXPECT_EQ(out.degeneracy, FormationDegeneracy::kCollinear);
 }
 

@@ -4,11 +4,14 @@
 // — on random formations of both orientations, for all six cascades.
 #include <gtest/gtest.h>
 
+#include <ceres/jet.h>
+
 #include <Eigen/LU>
 #include <Eigen/SVD>
 #include <random>
 
 #include "formtune/controllers/cascade.hpp"
+#include "formtune/simulation/continuous_control.hpp"
 
 namespace formtune {
 namespace {
@@ -98,7 +101,7 @@ TEST(ClosedFormSolveTest, MatchesTheLuSolveAndItsDerivative) {
       for (int k = 0; k < 6; ++k) z_F(k) = vel(rng);
       const ReferenceSample ref = evaluate_reference(spec, 10.0 * (trial % 7));
       ControlOutput out;
-      controller.step_continuous(x, z_F, Vec6::Zero(), ref, out);
+      step_continuous(controller, x, z_F, Vec6::Zero(), ref, out);
       ASSERT_EQ(out.degeneracy, FormationDegeneracy::kNone);
       const Reference lu = lu_outer(controller, x, z_F, ref);
       const double scale_U = 1.0 + lu.U_c.norm(), scale_Ud = 1.0 + lu.Udot_c.norm();
@@ -134,7 +137,7 @@ TEST(ClosedFormSolveTest, DegenerateFormationsAreReportedNotNaN) {
     FormationState x;
     x.h = h;
     ControlOutput out, plain;
-    controller.step_continuous(x, Vec6::Zero(), Vec6::Zero(), ref, out);
+    step_continuous(controller, x, Vec6::Zero(), Vec6::Zero(), ref, out);
     controller.outer_double(x, Vec6::Zero(), ref, plain);
     EXPECT_EQ(out.degeneracy, check_formation(h));
     EXPECT_EQ(plain.degeneracy, check_formation(h));

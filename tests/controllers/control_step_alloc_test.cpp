@@ -4,6 +4,7 @@
 
 
 #include "formtune/controllers/cascade.hpp"
+#include "formtune/simulation/continuous_control.hpp"
 
 #include "allocation_counter.hpp"
 
@@ -26,7 +27,7 @@ TEST(ControlStepAllocationTest, NoCascadeAllocatesInItsStep) {
     const long before = testing::allocations();
     for (int k = 0; k < 100; ++k) {
       const ReferenceSample r = evaluate_reference(ref, 0.1 * k);
-      controller.step_continuous(x, Vec6::Constant(0.01), Vec6::Constant(0.02), r, out);
+      step_continuous(controller, x, Vec6::Constant(0.01), Vec6::Constant(0.02), r, out);
       controller.outer_double(x, Vec6::Constant(0.01), r, out);
       out.U_ref = controller.inner(out.U_c, out.Udot_c, x.U, Vec6::Zero());
     }

@@ -1,12 +1,15 @@
 // The closed-loop right-hand sides allocate no memory (STYLE.md §11):
 // every global operator new in this binary is counted while the continuous
 // right-hand side, its quadratures and the sampled right-hand side run for
-// every cascade.
+// every cascade, and while SampledController::step and SampledPlant::advance
+// run a sampled loop.
 #include <gtest/gtest.h>
 
 
 #include "formtune/simulation/scenario_yaml.hpp"
 #include "formtune/simulation/closed_loop.hpp"
+#include "formtune/simulation/sampled_plant.hpp"
+#include "formtune/controllers/sampled_controller.hpp"
 
 #include "allocation_counter.hpp"
 
@@ -18,23 +21,46 @@ TEST(ClosedLoopAllocationTest, RightHandSidesAllocateNothing) {
     Scenario s = load_scenario("paper-exp1", std::string(name));
     s.robot.saturation = Saturation{0.75, 1.745};
     detail::ClosedLoop loop(s);
+    detail::SampledPlantRhs plant_rhs(s.reference, s.robot.a_m, s.robot.phi);
     double y[detail::kSampledStates] = {};
     for (int i = 0; i < 3; ++i)
       for (int k = 0; k < 5; ++k) y[5 * i + k] = s.initial[i](k);
     y[3] = 0.1;
     y[9] = -0.05;
     double ydot[detail::kSampledStates], yQdot[detail::kQuadratures];
-    loop.held_U_ref_ << 0.2, 0.1, 0.3, -0.1, 0.1, 0.0;
+    plant_rhs.held_U_ref_ << 0.2, 0.1, 0.3, -0.1, 0.1, 0.0;
     const long before = testing::allocations();
     bool ok = true;
     for (int k = 0; k < 1000; ++k) {
       const double t = 0.01 * k;
       ok = loop.continuous_rhs(t, y, ydot) && ok;
       ok = loop.quadrature_rhs(t, y, yQdot) && ok;
-      ok = loop.sampled_rhs(t, y, ydot) && ok;
+      ok = plant_rhs(t, y, ydot) && ok;
     }
     EXPECT_EQ(testing::allocations() - before, 0) << name;
     EXPECT_TRUE(ok) << name;
+  }
+}
+
+TEST(ClosedLoopAllocationTest, TheSampledControllerAndPlantAllocateNothingPerSample) {
+  for (auto name : kCascadeNames) {
+    Scenario s = load_scenario("paper-exp2", std::string(name));
+    s.simulation.sample_time_s = 0.1;
+    s.simulation.duration_s = 60.0;  // crosses the disturbance at 50 s
+    s.robot.saturation = Saturation{0.75, 1.745};
+    SampledPlant plant(s);
+    SampledController controller(cascade_config(s), 0.1);
+    const long before = testing::allocations();
+    for (long k = 0; k < 600; ++k) {
+      const double t_k = 0.1 * k;
+      const ControlOutput& out =
+          controller.step(t_k, plant.robots(), evaluate_reference(s.reference, t_k));
+      if (!controller.ok() || plant.advance(out.U_ref, 0.1 * (k + 1)) != SimulationStatus::kOk)
+        break;
+    }
+    EXPECT_EQ(testing::allocations() - before, 0) << name;
+    EXPECT_TRUE(controller.ok() && plant.ok()) << name << ": " << plant.message();
+    EXPECT_NEAR(plant.time_s(), 60.0, 1e-9) << name;
   }
 }
 

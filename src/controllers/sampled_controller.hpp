@@ -1,0 +1,93 @@
+// The discrete cascade of the sampled mode (docs/model.md §5.2), as a robot
+// runs it: call step() once per sample t_k = k Ts with the measured robot
+// states and the reference at t_k, send the returned U_ref to the robots and
+// hold it until the next sample.
+//
+//   e_k      = q_d(t_k) - q(h(t_k))           (theta wrapped)
+//   z_F,k    = z_F,k-1 + Ts e_k               (z_F,-1 = 0)
+//   U_c,k    = outer law, eqs. (5) or (6)–(8), with z_F,k
+//   Udot_c,k = (U_c,k - U_c,k-1) / Ts,        Udot_c,0 = 0
+//   z_V,k    = z_V,k-1 + Ts (U_c,k - U_r,k)   (z_V,-1 = 0)
+//   U_ref,k  = inner law, eqs. (9)–(17), then saturation (docs/model.md §1.4)
+//
+// This is exactly what `formtune simulate` runs in sampled mode (one
+// implementation). The header needs Eigen only, the step allocates nothing.
+// One object per formation; it is not thread-safe (it owns the discrete
+// state), but independent objects are.
+#pragma once
+
+#include <array>
+#include <string>
+
+#include "formtune/controllers/cascade.hpp"
+#include "formtune/models/reference.hpp"
+#include "formtune/models/robot.hpp"
+
+namespace formtune {
+
+class SampledController {
+ public:
+  enum class Status {
+    kOk,
+    /// A condition of docs/model.md §2.5 held at the last sample (robots
+    /// coincident or collinear, robot 1 at the centroid, or a numerically
+    /// singular solve): output().degeneracy says which.
+    kDegenerateFormation,
+    /// The inner law produced a non-finite command (e.g. non-finite measurements).
+    kNonFiniteCommand,
+  };
+
+  /// Throws InputError if a gain, a, phi_model or the saturation is out of
+  /// range (CascadeController) or sample_time_s is not a finite number > 0.
+  SampledController(const CascadeConfig& config, double sample_time_s);
+
+  /// Back to before the first sample: z_F = z_V = 0, no previous U_c (the
+  /// next step is k = 0 again, with Udot_c = 0), status ok.
+  void reset();
+
+  /// One sample at t_k from the measured states [x y psi u w] of robots 1, 2,
+  /// 3 and the reference at t_k (evaluate_reference(spec, t_k) of
+  /// models/reference.hpp). Returns output(): U_ref is the command to hold
+  /// until t_k + Ts; q, q_error, U_c, Udot_c are the intermediate values.
+  ///
+  /// Check ok() after every step. A failed step (status() != kOk) sets U_ref
+  /// to zero (every robot commanded to stop) and latches: further steps
+  /// return the zero command with the same status until reset().
+  const ControlOutput& step(double t_k_s, const std::array<RobotState, 3>& robots,
+                            const ReferenceSample& ref);
+  /// The same from positions h, headings psi and velocities U.
+  const ControlOutput& step(double t_k_s, const FormationState& x, const ReferenceSample& ref);
+
+  Status status() const { return status_; }
+  bool ok() const { return status_ == Status::kOk; }
+  /// Empty when ok; else "degenerate formation: <docs/model.md §2.5 message>"
+  /// or "non-finite command" (builds a string: call it only on failure).
+  std::string failure_reason() const;
+
+  const ControlOutput& output() const { return out_; }
+  const Vec6& z_F() const { return z_F_; }
+  const Vec6& z_V() const { return z_V_; }
+  /// Samples taken since construction or reset() (the next step's k).
+  long samples() const { return samples_; }
+  /// t_k of the last step (0 before the first).
+  double last_time_s() const { return last_time_s_; }
+  double sample_time_s() const { return sample_time_s_; }
+  const CascadeController& cascade() const { return cascade_; }
+  const CascadeConfig& config() const { return cascade_.config(); }
+
+ private:
+  CascadeController cascade_;
+  double sample_time_s_;
+  Vec6 z_F_ = Vec6::Zero();
+  Vec6 z_V_ = Vec6::Zero();
+  Vec6 U_c_previous_ = Vec6::Zero();
+  long samples_ = 0;
+  double last_time_s_ = 0.0;
+  Status status_ = Status::kOk;
+  ControlOutput out_;
+};
+
+/// [x y psi u w] of three robots as the controller's FormationState.
+FormationState formation_state(const std::array<RobotState, 3>& robots);
+
+}  // namespace formtune

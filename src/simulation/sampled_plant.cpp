@@ -1,0 +1,170 @@
+#include "formtune/simulation/sampled_plant.hpp"
+
+#include <cmath>
+#include <optional>
+
+#include "formtune/models/errors.hpp"
+#include "formtune/simulation/closed_loop.hpp"
+#include "formtune/simulation/dormand_prince.hpp"
+
+namespace formtune {
+
+namespace {
+
+using Integrator = detail::DormandPrince<detail::kSampledStates>;
+
+/// The disturbance time if inside (0, duration): a switch while running.
+/// At or before 0 it applies from the start; at or after the duration it
+/// has no effect (docs/model.md §5.3).
+std::optional<double> pending_disturbance(const Scenario& s) {
+  if (!s.disturbance) return std::nullopt;
+  const double td = s.disturbance->time_s;
+  if (td <= 0.0 || td >= s.simulation.duration_s) return std::nullopt;
+  return td;
+}
+
+Phi initial_phi(const Scenario& s) {
+  if (s.disturbance && s.disturbance->time_s <= 0.0)
+    return s.disturbance->factor.cwiseProduct(s.robot.phi);
+  return s.robot.phi;
+}
+
+}  // namespace
+
+struct SampledPlant::Impl {
+  Impl(const Scenario& s, const PlantOptions& o)
+      : scenario(s),
+        options(o),
+        // Between samples the plant is smooth and not stiff under the held
+        // command: an explicit one-step method restarts at no cost (measured
+        // on paper-exp1 pd-smcv, Ts = 0.1: CVODES BDF 121 ms, Adams 55 ms,
+        // ARKODE ERKStep Dormand–Prince 26 ms; see dormand_prince.hpp).
+        rk(s.simulation.rtol, s.simulation.atol, detail::kMaxStepsPerCall),
+        rhs(scenario.reference, s.robot.a_m, initial_phi(s)) {
+    rhs.stop_ = o.stop;
+    load_initial();
+  }
+
+  void load_initial() {
+    rk.y().fill(0.0);
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 5; ++k) rk.y()[5 * i + k] = scenario.initial[i](k);
+    td = pending_disturbance(scenario);
+  }
+
+  void fail(SimulationStatus s, double t, const std::string& reason) {
+    status = s;
+    failure_time_s = t;
+    message = detail::time_prefix(t) + reason;
+  }
+
+  /// One segment from the current time to t_to under the held command.
+  bool integrate_to(double t_to) {
+    rk.restart(t);
+    const Integrator::Status st =
+        rk.advance(t_to, [this](double tt, const double* y, double* ydot) { return rhs(tt, y, ydot); });
+    if (st != Integrator::Status::kOk) {
+      if (rhs.failure_status_ != SimulationStatus::kOk)
+        fail(rhs.failure_status_, rhs.failure_time_, rhs.failure_reason_);
+      else
+        fail(SimulationStatus::kIntegratorFailure, rk.t(),
+             st == Integrator::Status::kTooManySteps
+                 ? "integrator failure (too many steps between samples)"
+                 : "integrator failure (step size too small)");
+      t = rk.t();
+      return false;
+    }
+    t = t_to;
+    if (options.max_steps > 0 && rk.steps() > options.max_steps) {
+      fail(SimulationStatus::kIntegratorFailure, t_to, detail::too_much_work(options.max_steps));
+      return false;
+    }
+    return true;
+  }
+
+  void disturb() {
+    rhs.phi_plant_ = scenario.disturbance->factor.cwiseProduct(scenario.robot.phi);
+    td.reset();
+  }
+
+  Scenario scenario;
+  PlantOptions options;
+  Integrator rk;
+  detail::SampledPlantRhs rhs;
+  std::optional<double> td;  ///< disturbance time still to come
+  double t = 0.0;
+  SimulationStatus status = SimulationStatus::kOk;
+  std::string message;
+  double failure_time_s = 0.0;
+};
+
+SampledPlant::SampledPlant(const Scenario& scenario, const PlantOptions& options) {
+  if (const std::string problem = scenario.validate(); !problem.empty()) throw InputError(problem);
+  impl_ = std::make_unique<Impl>(scenario, options);
+}
+
+SampledPlant::~SampledPlant() = default;
+SampledPlant::SampledPlant(SampledPlant&&) noexcept = default;
+SampledPlant& SampledPlant::operator=(SampledPlant&&) noexcept = default;
+
+void SampledPlant::reset() {
+  const Scenario scenario = impl_->scenario;
+  const PlantOptions options = impl_->options;
+  impl_ = std::make_unique<Impl>(scenario, options);
+}
+
+SimulationStatus SampledPlant::advance(const Vec6& U_ref, double t_to_s) {
+  Impl& p = *impl_;
+  if (p.status != SimulationStatus::kOk) return p.status;
+  if (!std::isfinite(t_to_s) || !(t_to_s > p.t))
+    throw InputError("SampledPlant::advance: expected an end time after " + std::to_string(p.t) +
+                     " s, got " + std::to_string(t_to_s));
+  if (!U_ref.allFinite()) {
+    p.fail(SimulationStatus::kNonFinite, p.t, "non-finite command");
+    return p.status;
+  }
+  p.rhs.held_U_ref_ = U_ref;
+  const double Ts = p.scenario.simulation.sample_time_s.value_or(t_to_s - p.t);
+  // A disturbance within a rounding error of the interval's start takes
+  // effect there, one inside it splits it (docs/model.md §5.3).
+  if (p.td && *p.td <= p.t + 1e-9 * Ts) p.disturb();
+  if (p.td && *p.td < t_to_s - 1e-9 * Ts) {
+    if (!p.integrate_to(*p.td)) return p.status;
+    p.disturb();
+  }
+  p.integrate_to(t_to_s);
+  return p.status;
+}
+
+double SampledPlant::time_s() const { return impl_->t; }
+
+std::array<RobotState, 3> SampledPlant::robots() const {
+  std::array<RobotState, 3> r;
+  const double* y = impl_->rk.y().data();
+  for (int i = 0; i < 3; ++i)
+    for (int k = 0; k < 5; ++k) r[i](k) = y[5 * i + k];
+  return r;
+}
+
+Metrics SampledPlant::metrics() const {
+  const double* yQ = impl_->rk.y().data() + detail::kRobotStates;
+  Metrics m;
+  for (int j = 0; j < 6; ++j) {
+    m.ise(j) = yQ[j];
+    m.iae(j) = yQ[6 + j];
+    m.itae(j) = yQ[12 + j];
+  }
+  m.effort = yQ[18];
+  return m;
+}
+
+const Phi& SampledPlant::plant_phi() const { return impl_->rhs.phi_plant_; }
+const Scenario& SampledPlant::scenario() const { return impl_->scenario; }
+SimulationStatus SampledPlant::status() const { return impl_->status; }
+const std::string& SampledPlant::message() const { return impl_->message; }
+double SampledPlant::failure_time_s() const { return impl_->failure_time_s; }
+long SampledPlant::steps() const { return impl_->rk.steps(); }
+long SampledPlant::rhs_evaluations() const { return impl_->rk.rhs_evaluations(); }
+long SampledPlant::restarts() const { return impl_->rk.restarts(); }
+
+}  // namespace formtune
