@@ -10,9 +10,11 @@ add_library(formtune_controllers
 add_library(formtune::controllers ALIAS formtune_controllers)
 target_link_libraries(formtune_controllers PUBLIC formtune::models Ceres::ceres)
 
-# The strict YAML reader shared by every file format.
+# The strict YAML reader shared by every file format, atomic output files,
+# locks and bounded input reading.
 add_library(formtune_io
   io/yaml_reader.cpp
+  io/atomic_file.cpp
 )
 add_library(formtune::io ALIAS formtune_io)
 target_include_directories(formtune_io PUBLIC ${FORMTUNE_INCLUDES})
@@ -24,6 +26,7 @@ add_library(formtune_plot
 )
 add_library(formtune::plot ALIAS formtune_plot)
 target_include_directories(formtune_plot PUBLIC ${FORMTUNE_INCLUDES})
+target_link_libraries(formtune_plot PUBLIC formtune::io)  # atomic writes
 
 # The closed loop (CVODES continuous mode, the sampled loop), scenarios and
 # their YAML format, result writers and the paper report.

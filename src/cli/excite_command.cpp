@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli/command.hpp"
+#include "formtune/io/atomic_file.hpp"
 #include "formtune/tuning/identification/identification_log.hpp"
 #include "formtune/tuning/identification/identified_robot.hpp"
 #include "formtune/simulation/scenario_yaml.hpp"
@@ -154,10 +155,8 @@ void add_excite_command(CLI::App& app, CommandList& commands) {
     if (opt->out.empty()) {
       write_identification_log(std::cout, log, comments);
     } else {
-      std::ofstream f(opt->out);
-      if (!f) throw InputError(opt->out + ": cannot write the log");
-      write_identification_log(f, log, comments);
-      if (!f) throw InputError(opt->out + ": cannot write the log");
+      io::write_file_atomically(opt->out, "identification log",
+                                [&](std::ostream& f) { write_identification_log(f, log, comments); });
     }
     return 0;
   }});

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cli/command.hpp"
+#include "formtune/io/atomic_file.hpp"
 #include "formtune/models/errors.hpp"
 
 int main(int argc, char** argv) {
@@ -32,7 +33,7 @@ int main(int argc, char** argv) {
     known = known || (argc > 1 && command.app->get_name() == argv[1]);
   }
   if (argc > 1 && argv[1][0] != '-' && !known) {
-    std::cerr << "formtune: unknown command '" << argv[1] << "' (expected one of: " << names
+    std::cerr << "formtune: unknown command '" << io::one_line(argv[1], 60) << "' (expected one of: " << names
               << "; see formtune --help)\n";
     return 2;
   }
@@ -42,7 +43,7 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     // Usage errors are status 2 and one line (CLI11's own codes are not ours).
-    std::cerr << "formtune: " << e.what() << " (see formtune --help)\n";
+    std::cerr << "formtune: " << io::one_line(e.what()) << " (see formtune --help)\n";
     return 2;
   }
 
@@ -50,13 +51,17 @@ int main(int argc, char** argv) {
     for (auto& command : commands)
       if (command.app->parsed()) return command.run();
   } catch (const InputError& e) {
-    std::cerr << "formtune: " << e.what() << "\n";
+    // One bounded line without control bytes, whatever the input held.
+    std::cerr << "formtune: " << io::one_line(e.what()) << "\n";
     return 2;
   } catch (const RunFailure& e) {
-    std::cerr << "formtune: run failed: " << e.what() << "\n";
+    std::cerr << "formtune: run failed: " << io::one_line(e.what()) << "\n";
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "formtune: run failed: out of memory\n";
     return 1;
   } catch (const std::exception& e) {
-    std::cerr << "formtune: internal error: " << e.what() << "\n";
+    std::cerr << "formtune: internal error: " << io::one_line(e.what()) << "\n";
     return 1;
   }
   return 2;

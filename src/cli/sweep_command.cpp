@@ -12,7 +12,6 @@
 #include <atomic>
 #include <csignal>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -20,6 +19,7 @@
 #include "cli/command.hpp"
 #include "formtune/tuning/gains/sweep_output.hpp"
 #include "formtune/tuning/gains/sweep_yaml.hpp"
+#include "formtune/io/atomic_file.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/tuning/gains/distributed.hpp"
 #include "formtune/tuning/gains/resume.hpp"
@@ -80,7 +80,23 @@ void add_sweep_command(CLI::App& app, CommandList& commands) {
     const std::string history_path = !opt->history.empty()  ? opt->history
                                      : !opt->resume.empty() ? opt->resume
                                                             : beside(opt->file, ".sweep-history.csv");
-    tuning::SweepHistoryWriter history(history_path, problem, resumed ? &*resumed : nullptr);
+    const std::string csv_path = opt->csv.empty() ? beside(opt->file, ".sweep.csv") : opt->csv;
+    io::refuse_same_file(history_path, "history", opt->file, "sweep file");
+    io::refuse_same_file(csv_path, "sweep table", opt->file, "sweep file");
+    io::refuse_same_file(csv_path, "sweep table", history_path, "history");
+    if (!opt->resume.empty()) io::refuse_same_file(csv_path, "sweep table", opt->resume, "history");
+    if (!opt->figure.empty())
+      for (const char* ext : {".dat", ".gp", ".svg", ".png"})
+        for (const std::string& input : {opt->file, history_path, csv_path})
+          io::refuse_same_file(opt->figure + ext, "figure", input, "input or output");
+    // As tune --resume re-simulates evaluation 0: the replayed numbers are
+    // checked against a fresh simulation of the first one.
+    if (resumed) tuning::verify_sweep_history(problem, *resumed);
+    // history.hpp: locked; the old file stays whole until a new row is complete.
+    tuning::HistoryLog history(history_path, tuning::sweep_history_format(), tuning::sweep_fingerprint(problem));
+    if (resumed)
+      for (const auto& c : resumed->cells)
+        if (c) history.append_replayed(tuning::sweep_history_row(*c));
 
     g_sweep_stop.store(false);
     struct sigaction action {};
@@ -91,10 +107,13 @@ void add_sweep_command(CLI::App& app, CommandList& commands) {
     tuning::SweepOptions options;
     options.stop = &g_sweep_stop;
     options.known = resumed ? &resumed->cells : nullptr;
-    options.on_cell = [&](const tuning::SweepCell& cell, int, int) { history.write(cell); };
+    options.on_cell = [&](const tuning::SweepCell& cell, int, int) {
+      history.append(tuning::sweep_history_row(cell));
+    };
     tuning::SweepResult result;
     try {
       result = tuning::run_sweep(problem, options);
+      history.finish();
     } catch (...) {
       sigaction(SIGINT, &previous, nullptr);
       throw;
@@ -105,12 +124,8 @@ void add_sweep_command(CLI::App& app, CommandList& commands) {
                 << " (--resume " << history_path << " continues)\n";
       return 130;
     }
-    const std::string csv_path = opt->csv.empty() ? beside(opt->file, ".sweep.csv") : opt->csv;
-    {
-      std::ofstream csv(csv_path);
-      if (!csv) throw InputError(csv_path + ": cannot write the sweep table");
-      write_sweep_csv(csv, problem, result);
-    }
+    io::write_file_atomically(csv_path, "sweep table",
+                              [&](std::ostream& csv) { write_sweep_csv(csv, problem, result); });
     if (!opt->figure.empty()) render_figure(sweep_figure(problem, result), opt->figure);
     if (opt->json)
       std::cout << sweep_json(problem, result).dump(2) << "\n";

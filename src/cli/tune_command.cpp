@@ -21,6 +21,7 @@
 #include "formtune/tuning/gains/tuning_output.hpp"
 #include "formtune/tuning/gains/tuning_report.hpp"
 #include "formtune/tuning/gains/tuning_yaml.hpp"
+#include "formtune/io/atomic_file.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/tuning/gains/distributed.hpp"
 #include "formtune/tuning/gains/tuner.hpp"
@@ -135,10 +136,15 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
     const std::string history_path = !opt->history.empty()  ? opt->history
                                      : !opt->resume.empty() ? opt->resume
                                                             : default_history_path(opt->tuning_file);
-    tuning::HistoryFile history_out(history_path, resumed.has_value());
-    std::ostream& history_file = history_out.stream();
-    HistoryWriter history(history_file, problem);
-    history_out.write_fingerprint(problem);
+    io::refuse_same_file(history_path, "history", opt->tuning_file, "tuning file");
+    if (!opt->report.empty()) {
+      io::refuse_same_file(opt->report, "report directory", opt->tuning_file, "tuning file");
+      io::refuse_same_file(opt->report, "report directory", history_path, "history");
+    }
+    // history.hpp: locked; the old file stays whole until a new row is complete.
+    tuning::HistoryLog history(history_path, tuning::tuning_history_format(problem),
+                               tuning::problem_fingerprint(problem));
+    std::vector<HistoryPoint> points;  // for --report
     Progress progress(static_cast<int>(problem.cascades.size()));
 
     g_stop_requested.store(false);
@@ -152,14 +158,18 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
     options.stop = &g_stop_requested;
     options.resume = resumed ? &*resumed : nullptr;
     options.on_evaluation = [&](const tuning::EvaluationRecord& rec) {
-      history_out.before_row(rec.replayed);
-      history.write(rec);
+      const std::string row = tuning::tuning_history_row(problem, rec);
+      if (rec.replayed)
+        history.append_replayed(row);
+      else
+        history.append(row);
+      points.push_back(history_point(rec));
       progress.update(rec);
     };
     std::vector<tuning::TuningResult> results;
     try {
       results = tuning::tune(problem, options);
-      history_out.commit();
+      history.finish();
     } catch (...) {
       progress.clear();
       sigaction(SIGINT, &previous, nullptr);
@@ -167,17 +177,18 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
     }
     progress.clear();
     sigaction(SIGINT, &previous, nullptr);
+    // The history named in the outputs is the one on disk: a run that added
+    // nothing (interrupted at once) leaves the old one, or none.
+    const bool history_exists = history.published() || std::filesystem::exists(history_path);
+    const std::string shown_history = history_exists ? history_path : std::string();
 
     if (opt->json)
-      std::cout << tuning_json(problem, results, history_path).dump(2) << "\n";
+      std::cout << tuning_json(problem, results, shown_history).dump(2) << "\n";
     else
-      write_tuning_report(std::cout, opt->tuning_file, problem, results, history_path);
+      write_tuning_report(std::cout, opt->tuning_file, problem, results, shown_history);
     std::cout.flush();
-    if (!opt->report.empty()) {
-      history_file.flush();
-      write_tuning_report_directory(opt->report, opt->tuning_file, problem, results,
-                                    read_tuning_history(history_path), history_path);
-    }
+    if (!opt->report.empty())
+      write_tuning_report_directory(opt->report, opt->tuning_file, problem, results, points, shown_history);
 
     bool interrupted = false, failed = false;
     for (const auto& r : results) {

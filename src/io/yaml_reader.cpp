@@ -1,35 +1,77 @@
 #include "formtune/io/yaml_reader.hpp"
 
 #include <cmath>
-#include <fstream>
+#include <cstdlib>
+#include <regex>
+#include <set>
 #include <sstream>
+
+#include "formtune/io/atomic_file.hpp"
 
 namespace formtune {
 
-YAML::Node parse_yaml(const std::string& text, const std::string& label) {
-  try {
-    return YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    std::ostringstream os;
-    os << label << ": line " << e.mark.line + 1 << ", column " << e.mark.column + 1
-       << ": not valid YAML (" << e.msg << ")";
-    throw InputError(os.str());
+namespace {
+
+/// Nesting deeper than this is refused (yaml-cpp recurses on it).
+constexpr int kMaxDepth = 64;
+
+std::string where(const std::string& label, const YAML::Mark& mark) {
+  if (mark.is_null()) return label;
+  return label + ": line " + std::to_string(mark.line + 1) + ", column " + std::to_string(mark.column + 1);
+}
+
+/// Mapping keys must be distinct scalars (yaml-cpp keeps duplicates and
+/// returns the first); checked once for the whole document.
+void check_keys(const YAML::Node& node, const std::string& label, const std::string& path, int depth) {
+  if (depth > kMaxDepth)
+    throw InputError(where(label, node.Mark()) + ": nested deeper than " + std::to_string(kMaxDepth) + " levels");
+  if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i) check_keys(node[i], label, index_path(path, i), depth + 1);
+  } else if (node.IsMap()) {
+    std::set<std::string> seen;
+    for (const auto& entry : node) {
+      if (!entry.first.IsScalar())
+        throw InputError(where(label, entry.first.Mark()) + " (" + (path.empty() ? "(top level)" : path) +
+                         "): expected a text key, got " + describe_node(entry.first));
+      const std::string& key = entry.first.Scalar();
+      if (!seen.insert(key).second)
+        throw InputError(label + ": " + key_path(path, io::one_line(key, 60)) + ": duplicate key (" +
+                         where("", entry.first.Mark()).substr(2) + ")");
+      check_keys(entry.second, label, key_path(path, key), depth + 1);
+    }
   }
 }
 
+}  // namespace
+
+YAML::Node parse_yaml(const std::string& text, const std::string& label) {
+  std::vector<YAML::Node> documents;
+  try {
+    documents = YAML::LoadAll(text);
+  } catch (const YAML::Exception& e) {
+    std::ostringstream os;
+    os << label << ": line " << e.mark.line + 1 << ", column " << e.mark.column + 1
+       << ": not valid YAML (" << io::one_line(e.msg, 120) << ")";
+    throw InputError(os.str());
+  }
+  if (documents.size() > 1)
+    throw InputError(where(label, documents[1].Mark()) +
+                     ": a second YAML document (expected one document, without '---' separators)");
+  YAML::Node root = documents.empty() ? YAML::Node() : documents.front();
+  check_keys(root, label, "", 0);
+  return root;
+}
+
 YAML::Node load_yaml_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the file");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return parse_yaml(buffer.str(), path);
+  return parse_yaml(io::read_input_file(path, io::kMaxYamlFileBytes, "YAML file"), path);
 }
 
 std::string describe_node(const YAML::Node& node) {
   if (!node.IsDefined() || node.IsNull()) return "nothing";
   if (node.IsSequence()) return "a list of " + std::to_string(node.size());
   if (node.IsMap()) return "a mapping";
-  return "'" + node.Scalar() + "'";
+  // Bounded and free of control bytes: a message is one short line.
+  return "'" + io::one_line(node.Scalar(), 60) + "'";
 }
 
 std::string key_path(const std::string& parent, const std::string& key) {
@@ -54,13 +96,14 @@ void YamlReader::expect_map(const YAML::Node& node, const std::string& path,
                             const std::vector<std::string>& allowed) const {
   if (!node.IsMap()) fail(path, "expected a mapping, got " + describe_node(node));
   for (const auto& entry : node) {
-    const std::string key = entry.first.as<std::string>();
+    // parse_yaml checked that every key is a distinct scalar.
+    const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : std::string("?");
     bool known = false;
     for (const auto& a : allowed) known = known || key == a;
     if (!known) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      fail(key_path(path, key), "unknown key (expected one of: " + list + ")");
+      fail(key_path(path, io::one_line(key, 60)), "unknown key (expected one of: " + list + ")");
     }
   }
 }
@@ -74,21 +117,29 @@ YAML::Node YamlReader::required(const YAML::Node& map, const std::string& path,
 
 bool YamlReader::try_number(const YAML::Node& node, double& value) const {
   if (!node.IsScalar()) return false;
+  // A number is a plain scalar (a quoted or !!str-tagged one is text), or
+  // one tagged !!int or !!float.
+  const std::string& tag = node.Tag();
+  if (tag != "?" && tag != "tag:yaml.org,2002:float" && tag != "tag:yaml.org,2002:int") return false;
   const std::string& text = node.Scalar();
-  // yaml-cpp would read "true" or "0x1" loosely; accept only decimal
-  // numbers and YAML's .inf/.nan (refused below as non-finite).
-  try {
-    std::size_t used = 0;
-    value = std::stod(text, &used);
-    if (used != text.size()) return false;
-  } catch (const std::exception&) {
-    try {
-      value = node.as<double>();
-    } catch (const YAML::Exception&) {
-      return false;
-    }
+  // Decimal numbers only (yaml-cpp and strtod would read "0x10", " 5" or
+  // "1e5x" loosely), and YAML's .inf/.nan (refused later as non-finite).
+  static const std::regex decimal(R"([-+]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?)");
+  static const std::regex special(R"([-+]?\.(inf|Inf|INF)|\.(nan|NaN|NAN))");
+  if (text.size() > 64) return false;
+  if (std::regex_match(text, special)) {
+    value = text.find("nan") != std::string::npos || text.find("NaN") != std::string::npos ||
+                    text.find("NAN") != std::string::npos
+                ? std::nan("")
+                : (text[0] == '-' ? -INFINITY : INFINITY);
+    return true;
   }
-  return true;
+  if (!std::regex_match(text, decimal)) return false;
+  // strtod gives +-HUGE_VAL (refused as non-finite) on overflow and the
+  // nearest double (0 or subnormal) on underflow.
+  char* end = nullptr;
+  value = std::strtod(text.c_str(), &end);
+  return end == text.c_str() + text.size();
 }
 
 double YamlReader::number(const YAML::Node& node, const std::string& path) const {

@@ -1,8 +1,6 @@
 #include "formtune/simulation/reproduce.hpp"
 
-#include <algorithm>
-#include <atomic>
-#include <thread>
+#include "formtune/simulation/parallel_for.hpp"
 
 namespace formtune {
 
@@ -44,15 +42,8 @@ std::vector<ExperimentRun> run_study(const std::vector<std::pair<std::string, Sc
   }
   // Each run is independent and writes only its own slot: the results do not
   // depend on the number of threads or on scheduling.
-  std::atomic<std::size_t> next{0};
-  auto worker = [&] {
-    for (std::size_t i = next++; i < runs.size(); i = next++) runs[i].result = simulate(scenarios[i], options);
-  };
-  const int n = std::max(1, std::min<int>(threads, static_cast<int>(runs.size())));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < n; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
+  parallel_for(static_cast<int>(runs.size()), std::max(1, threads),
+               [&](int i) { runs[i].result = simulate(scenarios[i], options); });
   return runs;
 }
 

@@ -19,12 +19,23 @@ nlohmann::json simulation_json(const SimulationResult& r) {
   nlohmann::json q = nlohmann::json::array();
   for (int k = 0; k < 6; ++k) q.push_back(r.final_q(k));
   return {{"controller", r.controller},
+          {"status", status_name(r.status)},
           {"mode", r.sampled ? "sampled" : "continuous"},
           {"ise", per_variable_json(r.metrics.ise)},
           {"iae", per_variable_json(r.metrics.iae)},
           {"itae", per_variable_json(r.metrics.itae)},
           {"effort", r.metrics.effort},
           {"final", {{"t", r.final_time_s}, {"q", q}, {"robots", robots}}},
+          {"solver",
+           {{"steps", r.steps}, {"rhs_evaluations", r.rhs_evaluations}, {"restarts", r.restarts}}}};
+}
+
+nlohmann::json simulation_failure_json(const SimulationResult& r) {
+  return {{"controller", r.controller},
+          {"status", status_name(r.status)},
+          {"mode", r.sampled ? "sampled" : "continuous"},
+          {"time", std::isfinite(r.failure_time_s) ? nlohmann::json(r.failure_time_s) : nlohmann::json(nullptr)},
+          {"message", r.message},
           {"solver",
            {{"steps", r.steps}, {"rhs_evaluations", r.rhs_evaluations}, {"restarts", r.restarts}}}};
 }

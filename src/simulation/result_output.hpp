@@ -16,6 +16,11 @@ nlohmann::json per_variable_json(const Vec6& values);
 /// The `simulate --json` object of docs/formats.md §8.
 nlohmann::json simulation_json(const SimulationResult& result);
 
+/// What `simulate --json` prints for a run that failed (exit status 1):
+/// {"controller", "status", "mode", "time" (the failure time [s]), "message",
+///  "solver": {"steps", "rhs_evaluations", "restarts"}}.
+nlohmann::json simulation_failure_json(const SimulationResult& result);
+
 /// A human-readable summary: ISE/IAE/ITAE table, effort, final state, solver.
 void write_simulation_table(std::ostream& out, const std::string& source,
                             const SimulationResult& result);

@@ -49,6 +49,13 @@ std::string Scenario::validate() const {
     const double Ts = *s.sample_time_s;
     if (!finite_positive(Ts)) return "simulation.sample_time: expected a number > 0";
     const double n = std::round(s.duration_s / Ts);
+    if (!(n <= kMaxSamples)) {
+      std::ostringstream os;
+      os.precision(6);
+      os << "simulation.sample_time: " << s.duration_s / Ts << " samples in " << s.duration_s
+         << " s, more than the limit of " << kMaxSamples << " per run (a run that long would take hours)";
+      return os.str();
+    }
     if (n < 1.0 || std::abs(n * Ts - s.duration_s) > 1e-9 * s.duration_s) {
       std::ostringstream os;
       os.precision(17);
@@ -60,6 +67,13 @@ std::string Scenario::validate() const {
   if (disturbance) {
     if (!(std::isfinite(disturbance->time_s) && disturbance->time_s >= 0.0))
       return "disturbance.time: expected a number >= 0";
+    if (!(disturbance->time_s < s.duration_s)) {
+      std::ostringstream os;
+      os.precision(17);
+      os << "disturbance.time: expected a time before the end of the run (simulation.duration = "
+         << s.duration_s << " s), got " << disturbance->time_s;
+      return os.str();
+    }
     if (!disturbance->factor.allFinite()) return "disturbance.factor: expected finite numbers";
     if (!(disturbance->factor(0) > 0.0) || !(disturbance->factor(1) > 0.0))
       return "disturbance.factor: expected the factors of phi1 and phi2 > 0";

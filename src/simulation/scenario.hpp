@@ -19,6 +19,11 @@ struct RobotConfig {
   std::optional<Saturation> saturation;
 };
 
+/// Sampled mode: at most this many samples (duration / sample_time) per run,
+/// refused up front (docs/model.md §5.4): at ~10 µs a sample, more would run
+/// for hours.
+inline constexpr double kMaxSamples = 1e7;
+
 struct SimulationOptions {
   double duration_s = 50.0;
   /// Absent: continuous mode (one ODE). Present: sampled-data mode with a

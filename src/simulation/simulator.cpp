@@ -46,7 +46,7 @@ class Cvodes {
     y_ = N_VNew_Serial(n_states, ctx_);
     yQ_ = N_VNew_Serial(kQuadratures, ctx_);
     mem_ = CVodeCreate(lmm, ctx_);
-    if (!y_ || !yQ_ || !mem_) throw std::runtime_error("CVODES: out of memory");
+    if (!y_ || !yQ_ || !mem_) throw RunFailure("CVODES: out of memory");
     N_VConst(0.0, y_);
     N_VConst(0.0, yQ_);
   }
@@ -125,7 +125,7 @@ class Cvodes {
 
  private:
   static void check(int flag, const char* what) {
-    if (flag < 0) throw std::runtime_error(std::string("CVODES setup failed in ") + what);
+    if (flag < 0) throw RunFailure(std::string("CVODES setup failed in ") + what);
   }
   // CVODES reports errors through this handler; keep the text for the
   // result's message instead of printing (a library never prints).
@@ -420,8 +420,29 @@ void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationR
 
 }  // namespace
 
+std::string trace_size_problem(const Scenario& scenario, const SimulateOptions& options) {
+  if (!options.record_trace) return {};
+  const double T = scenario.simulation.duration_s;
+  double rows = 0.0;
+  if (scenario.simulation.sample_time_s) {
+    rows = T / *scenario.simulation.sample_time_s + 1.0;
+  } else {
+    if (!(std::isfinite(options.trace_interval_s) && options.trace_interval_s > 0.0))
+      return "expected a trace interval that is a finite number > 0";
+    rows = T / options.trace_interval_s + 2.0;
+  }
+  if (rows <= kMaxTraceRows) return {};
+  std::ostringstream os;
+  os.precision(6);
+  os << "a trace of " << rows << " rows, more than the limit of " << kMaxTraceRows
+     << " (about 320 bytes each in memory); choose a longer interval";
+  return os.str();
+}
+
 SimulationResult simulate(const Scenario& scenario, const SimulateOptions& options) {
   if (const std::string problem = scenario.validate(); !problem.empty()) throw InputError(problem);
+  if (const std::string problem = trace_size_problem(scenario, options); !problem.empty())
+    throw InputError("trace: " + problem);
   SimulationResult result;
   result.controller = cascade_name(scenario.controller.kind);
   result.sampled = scenario.simulation.sample_time_s.has_value();

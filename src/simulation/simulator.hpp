@@ -83,8 +83,18 @@ struct SimulateOptions {
   long max_steps = 0;
 };
 
+/// At most this many trace rows per run (SimulateOptions::record_trace):
+/// duration / trace_interval_s + 2 in continuous mode, the samples + 1 in
+/// sampled mode. About 320 bytes each in memory.
+inline constexpr double kMaxTraceRows = 1e6;
+
+/// Empty if the trace the options ask for is within kMaxTraceRows (and the
+/// interval is a finite number > 0); else why not.
+std::string trace_size_problem(const Scenario& scenario, const SimulateOptions& options);
+
 /// Simulates one scenario. Throws InputError if the scenario is invalid
-/// (Scenario::validate); numerical failures are returned in the result.
+/// (Scenario::validate) or the trace too large (trace_size_problem);
+/// numerical failures are returned in the result.
 SimulationResult simulate(const Scenario& scenario, const SimulateOptions& options = {});
 
 }  // namespace formtune

@@ -2,6 +2,7 @@
 // integrator accuracy against tighter tolerances, sampled → continuous
 // convergence, the DI velocity-error law in closed form, disturbances,
 // saturation and degenerate starts.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -135,12 +136,14 @@ TEST(SimulatorTest, InverseDynamicsVelocityErrorFollowsItsClosedForm) {
   }
 }
 
-TEST(SimulatorTest, DisturbanceAtOrAfterTheEndHasNoEffect) {
-  const Scenario exp1 = load_scenario("paper-exp1");
+TEST(SimulatorTest, DisturbanceAtOrAfterTheEndIsRefused) {
+  // It could have no effect: a scenario that says so is a mistake (docs/model.md §5.3).
   Scenario exp2 = load_scenario("paper-exp2");
-  exp2.simulation.duration_s = 50;  // disturbance at t = 50 = duration
-  const SimulationResult a = simulate(exp1), b = simulate(exp2);
-  EXPECT_EQ(a.metrics.ise, b.metrics.ise);
+  for (double duration : {50.0, 40.0}) {  // disturbance at t = 50 = duration, then after it
+    exp2.simulation.duration_s = duration;
+    EXPECT_THAT(exp2.validate(), ::testing::HasSubstr("disturbance.time: expected a time before the end"));
+    EXPECT_THROW(simulate(exp2), InputError);
+  }
 }
 
 TEST(SimulatorTest, UnitDisturbanceOnlyRestartsTheIntegrator) {

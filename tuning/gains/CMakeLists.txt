@@ -12,6 +12,7 @@ add_library(formtune_tuning
   gain_space.cpp
   cost.cpp
   tuner.cpp
+  history.cpp
   resume.cpp
   sweep.cpp
   distributed.cpp

@@ -3,14 +3,13 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
-#include <mutex>
 #include <cmath>
-#include <exception>
 #include <numbers>
 #include <random>
 #include <thread>
 
 #include "formtune/models/errors.hpp"
+#include "formtune/simulation/parallel_for.hpp"
 #include "formtune/tuning/gains/distributed.hpp"
 
 namespace formtune::tuning {
@@ -36,18 +35,7 @@ int resolve_threads(int threads) {
   return hw == 0 ? 1 : static_cast<int>(hw);
 }
 
-/// Sets SimulateOptions::max_steps when the simulator has it.
-template <typename Options>
-constexpr bool kHasMaxSteps = requires(Options o) { o.max_steps; };
-
-template <typename Options>
-void set_max_steps(Options& options, long steps) {
-  if constexpr (kHasMaxSteps<Options>) options.max_steps = steps;
-}
-
 }  // namespace
-
-bool simulator_bounds_steps() { return kHasMaxSteps<SimulateOptions>; }
 
 
 std::vector<std::vector<Phi>> draw_plants(const TuningProblem& problem) {
@@ -134,95 +122,28 @@ std::vector<int> CostFunction::jobs_of_rank(int rank, int size) const {
 void CostFunction::run_jobs(const std::vector<Gains>& gains, const std::vector<int>& mine,
                             const std::atomic<bool>* stop, std::vector<JobResult>& results) const {
   using Clock = std::chrono::steady_clock;
-  const int n_jobs = static_cast<int>(jobs_.size());
-  const int n_mine = static_cast<int>(mine.size());
-  std::atomic<int> next{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  // Each simulation has its own stop flag, raised by the watchdog below when
-  // the caller's flag is raised or the simulation runs past the time limit.
-  std::vector<std::atomic<bool>> job_stop(n_jobs);
-  std::vector<std::atomic<long long>> job_start_ns(n_jobs);
-  for (int j = 0; j < n_jobs; ++j) {
-    job_stop[j].store(false);
-    job_start_ns[j].store(0);
-  }
-  // A simulator with max_steps bounds the work itself (and sees the caller's
-  // flag directly); otherwise a watchdog relays the flag and the time limit.
-  const bool watch =
-      time_limit_s_ > 0.0 || (stop != nullptr && !kHasMaxSteps<SimulateOptions>);
-
-  auto work = [&]() {
-    for (int i = next.fetch_add(1); i < n_mine; i = next.fetch_add(1)) {
-      const int j = mine[static_cast<std::size_t>(i)];
-      try {
-        const Job& job = jobs_[j];
-        Scenario sc = scenarios_[job.scenario];
-        sc.controller.gains = gains[job.scenario];
-        sc.robot.phi = plants_[job.scenario][job.sample];
-        SimulateOptions options;
-        options.stop = watch ? &job_stop[j] : stop;
-        if (step_limit_ > 0) set_max_steps(options, step_limit_ + 1);
-        if (watch && !sc.simulation.sample_time_s) {
-          // The simulator checks its stop flag between integrator calls; a
-          // coarse trace makes those calls short (0.01 × duration).
-          options.record_trace = true;
-          options.trace_interval_s = sc.simulation.duration_s / 100.0;
-        }
-        const auto start = Clock::now();
-        job_start_ns[j].store(std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                  start.time_since_epoch()).count() | 1);
-        const SimulationResult r = simulate(sc, options);
-        job_start_ns[j].store(-1);
-        JobResult& out = results[j];
-        out.seconds = std::chrono::duration<double>(Clock::now() - start).count();
-        out.steps = r.steps;
-        out.status = r.status;
-        out.message = r.message;
-        out.failure_time_s = r.failure_time_s;
-        out.duration_s = sc.simulation.duration_s;
-        out.metrics = r.metrics;
-        if (r.status == SimulationStatus::kInterrupted && !(stop && stop->load())) {
-          // Stopped by the time limit: too much work, like the step limit.
-          out.status = SimulationStatus::kIntegratorFailure;
-          out.message = "too much work: stopped after " + std::to_string(out.seconds) +
-                        " s, the time limit for " + std::to_string(step_limit_) +
-                        " integrator steps (a chattering loop)";
-          out.failure_time_s = out.duration_s;
-        }
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-        next.store(n_mine);
-      }
-    }
-  };
-  std::atomic<bool> all_done{false};
-  std::thread watchdog;
-  if (watch)
-    watchdog = std::thread([&]() {
-      const long long limit_ns =
-          time_limit_s_ > 0.0 ? static_cast<long long>(time_limit_s_ * 1e9) : 0;
-      while (!all_done.load()) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(2));
-        const bool user_stop = stop && stop->load();
-        const long long now = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                  Clock::now().time_since_epoch()).count();
-        for (int j = 0; j < n_jobs; ++j) {
-          const long long started = job_start_ns[j].load();
-          if (user_stop || (limit_ns > 0 && started > 0 && now - started > limit_ns))
-            job_stop[j].store(true);
-        }
-      }
-    });
-  const int n_threads = std::min(threads_, n_mine);
-  std::vector<std::thread> workers;
-  for (int t = 1; t < n_threads; ++t) workers.emplace_back(work);
-  work();
-  for (auto& w : workers) w.join();
-  all_done.store(true);
-  if (watchdog.joinable()) watchdog.join();
-  if (error) std::rethrow_exception(error);
+  // The simulator bounds the work itself (max_steps: deterministic) and sees
+  // the caller's stop flag at every right-hand side.
+  parallel_for(static_cast<int>(mine.size()), threads_, [&](int i) {
+    const int j = mine[static_cast<std::size_t>(i)];
+    const Job& job = jobs_[j];
+    Scenario sc = scenarios_[job.scenario];
+    sc.controller.gains = gains[job.scenario];
+    sc.robot.phi = plants_[job.scenario][job.sample];
+    SimulateOptions options;
+    options.stop = stop;
+    if (step_limit_ > 0) options.max_steps = step_limit_ + 1;
+    const auto start = Clock::now();
+    const SimulationResult r = simulate(sc, options);
+    JobResult& out = results[j];
+    out.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    out.steps = r.steps;
+    out.status = r.status;
+    out.message = r.message;
+    out.failure_time_s = r.failure_time_s;
+    out.duration_s = sc.simulation.duration_s;
+    out.metrics = r.metrics;
+  });
 }
 
 Evaluation CostFunction::evaluate_gains(const std::vector<Gains>& gains,

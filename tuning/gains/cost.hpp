@@ -99,11 +99,6 @@ class CostFunction {
   /// failure ("too much work": a chattering loop); 0 = no limit.
   void set_step_limit(long steps) { step_limit_ = steps; }
   long step_limit() const { return step_limit_; }
-  /// Wall time after which a running simulation is stopped and counted as
-  /// too much work; 0 = none. Only needed while the simulator cannot bound
-  /// its steps itself (simulator_bounds_steps()).
-  void set_time_limit(double seconds) { time_limit_s_ = seconds; }
-  double time_limit() const { return time_limit_s_; }
   double penalty_base() const { return penalty_base_; }
   int simulations_per_evaluation() const { return static_cast<int>(jobs_.size()); }
   const std::vector<std::vector<Phi>>& plants() const { return plants_; }
@@ -129,11 +124,6 @@ class CostFunction {
   int threads_ = 1;
   double penalty_base_ = 1e6;
   long step_limit_ = 0;
-  double time_limit_s_ = 0.0;
 };
-
-/// Whether SimulateOptions has max_steps (then the step limit bounds the
-/// work deterministically, and no time limit is needed).
-bool simulator_bounds_steps();
 
 }  // namespace formtune::tuning

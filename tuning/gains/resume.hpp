@@ -19,15 +19,16 @@
 // objective, the robust sampling and the optimizer chain and budget (not the
 // thread count, which does not change results). A history with another
 // fingerprint is foreign; one that does not parse is corrupt: both are
-// refused (InputError, exit 2). A torn last line (the process was killed
-// while writing it) is dropped: only the evaluation in flight is lost. As a
-// second check, the tuner re-simulates evaluation 0 of each cascade (it also
-// needs its integrator step counts for the work limit) and refuses the history
-// if its cost differs in any bit from the recorded one.
+// refused (InputError, exit 2), and so is a row whose cost is not a finite
+// number >= 0. A torn last line (the process was killed while writing it) is
+// dropped: only the evaluation in flight is lost. How the file is written,
+// locked and committed: history.hpp. As a second check, the tuner
+// re-simulates evaluation 0 of each cascade (it also needs its integrator
+// step counts for the work limit) and refuses the history if its cost
+// differs in any bit from the recorded one.
 #pragma once
 
 #include <cstdint>
-#include <fstream>
 #include <optional>
 #include <string>
 #include <vector>
@@ -35,6 +36,7 @@
 #include <Eigen/Core>
 
 #include "formtune/simulation/simulator.hpp"
+#include "formtune/tuning/gains/history.hpp"
 #include "formtune/tuning/gains/tuning_problem.hpp"
 
 namespace formtune::tuning {
@@ -81,33 +83,11 @@ struct ResumeHistory {
 /// of order.
 ResumeHistory load_resume_history(const std::string& path, const TuningProblem& problem);
 
-/// The history file of a run. A fresh run writes `path` directly. A resumed
-/// run writes `path`.resume.tmp and renames it over `path` (atomically) at
-/// the first evaluation that was not in the resumed history, or at commit():
-/// killed while replaying, the old history is still whole.
-class HistoryFile {
- public:
-  /// Throws InputError if the file cannot be written.
-  HistoryFile(const std::string& path, bool resuming);
-  ~HistoryFile();  ///< removes the temporary file if never committed
-  HistoryFile(const HistoryFile&) = delete;
-  HistoryFile& operator=(const HistoryFile&) = delete;
+/// The tune history's header (its value columns are the problem's).
+HistoryFormat tuning_history_format(const TuningProblem& problem);
 
-  std::ostream& stream() { return out_; }
-  /// Writes and flushes the fingerprint line (right after the header).
-  void write_fingerprint(const TuningProblem& problem);
-  /// Before writing an evaluation: commits once a new one comes.
-  void before_row(bool replayed) {
-    if (!replayed) commit();
-  }
-  /// Moves the temporary file into place (once; a no-op for a fresh run).
-  void commit();
-
- private:
-  std::string path_;
-  std::string write_path_;
-  bool pending_ = false;
-  std::ofstream out_;
-};
+struct EvaluationRecord;
+/// One history row of an evaluation (docs/formats.md §7).
+std::string tuning_history_row(const TuningProblem& problem, const EvaluationRecord& record);
 
 }  // namespace formtune::tuning

@@ -1,15 +1,14 @@
 #include "formtune/tuning/gains/sweep.hpp"
 
-#include <charconv>
+#include <bit>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <sstream>
-#include <exception>
 #include <mutex>
-#include <thread>
 
 #include "formtune/models/errors.hpp"
+#include "formtune/simulation/parallel_for.hpp"
+#include "formtune/tuning/gains/history.hpp"
 #include "formtune/tuning/gains/cost.hpp"
 #include "formtune/tuning/gains/distributed.hpp"
 
@@ -40,6 +39,23 @@ std::vector<Phi> spread_plants(const Phi& nominal, double spread, int samples, s
   return draw_plants(p).front();
 }
 
+void simulate_cell(const SweepProblem& problem, SweepCell& cell, const std::atomic<bool>* stop) {
+  const SweepController& c = problem.controllers[static_cast<std::size_t>(cell.controller)];
+  const SweepPoint& p = problem.points[static_cast<std::size_t>(cell.point)];
+  Scenario sc = problem.scenario;
+  sc.controller.kind = c.kind;
+  sc.controller.gains = c.gains;
+  sc.robot.phi = p.phi;
+  sc.disturbance = p.disturbance;
+  SimulateOptions so;
+  so.stop = stop;
+  const SimulationResult r = simulate(sc, so);
+  cell.status = r.status;
+  cell.message = r.message;
+  cell.metrics = r.metrics;
+  cell.steps = r.steps;
+}
+
 SweepResult run_sweep(const SweepProblem& problem, const SweepOptions& options) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
@@ -67,46 +83,15 @@ SweepResult run_sweep(const SweepProblem& problem, const SweepOptions& options) 
       if (static_cast<int>(t % static_cast<std::size_t>(ranks)) == distributed_rank())
         todo.push_back(all_todo[t]);
   }
-  std::atomic<int> next{0};
   std::mutex mutex;
-  std::exception_ptr error;
-  auto work = [&]() {
-    for (int t = next.fetch_add(1); t < static_cast<int>(todo.size()); t = next.fetch_add(1)) {
-      try {
-        SweepCell& cell = result.cells[static_cast<std::size_t>(todo[t])];
-        const SweepController& c = problem.controllers[static_cast<std::size_t>(cell.controller)];
-        const SweepPoint& p = problem.points[static_cast<std::size_t>(cell.point)];
-        Scenario sc = problem.scenario;
-        sc.controller.kind = c.kind;
-        sc.controller.gains = c.gains;
-        sc.robot.phi = p.phi;
-        sc.disturbance = p.disturbance;
-        SimulateOptions so;
-        so.stop = options.stop;
-        const SimulationResult r = simulate(sc, so);
-        cell.status = r.status;
-        cell.message = r.message;
-        cell.metrics = r.metrics;
-        cell.steps = r.steps;
-        std::lock_guard<std::mutex> lock(mutex);
-        if (r.status == SimulationStatus::kInterrupted) continue;
-        ++done;
-        if (options.on_cell) options.on_cell(cell, done, n_cells);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!error) error = std::current_exception();
-        next.store(static_cast<int>(todo.size()));
-      }
-    }
-  };
-  int n_threads = problem.threads > 0 ? problem.threads
-                                      : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  n_threads = std::max(1, std::min(n_threads, static_cast<int>(todo.size())));
-  std::vector<std::thread> workers;
-  for (int t = 1; t < n_threads; ++t) workers.emplace_back(work);
-  work();
-  for (auto& w : workers) w.join();
-  if (error) std::rethrow_exception(error);
+  parallel_for(static_cast<int>(todo.size()), problem.threads, [&](int t) {
+    SweepCell& cell = result.cells[static_cast<std::size_t>(todo[t])];
+    simulate_cell(problem, cell, options.stop);
+    if (cell.status == SimulationStatus::kInterrupted) return;
+    std::lock_guard<std::mutex> lock(mutex);
+    ++done;
+    if (options.on_cell) options.on_cell(cell, done, n_cells);
+  });
   if (ranks > 1)
     exchange_sweep_cells(all_todo, result.cells, [&](const SweepCell& cell) {
       ++done;
@@ -122,62 +107,25 @@ SweepResult run_sweep(const SweepProblem& problem, const SweepOptions& options) 
 
 namespace {
 
-constexpr const char* kSweepFingerprintPrefix = "# formtune sweep history v1 fingerprint=";
-constexpr const char* kSweepHeader = "controller,point,status,d1,d2,beta,xc,yc,theta,effort,steps,message";
-
-std::string exact(double v) {
-  char buf[64];
-  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  return ec == std::errc() ? std::string(buf, end) : std::string("nan");
-}
-
-bool read_double(const std::string& s, double& out) {
-  if (s.empty()) return false;
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
-  return ec == std::errc() && end == s.data() + s.size();
-}
-
-template <typename Int>
-bool read_int(const std::string& s, Int& out) {
-  if (s.empty()) return false;
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
-  return ec == std::errc() && end == s.data() + s.size();
-}
-
-bool split_fields(const std::string& line, std::vector<std::string>& fields) {
-  fields.assign(1, std::string());
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char ch = line[i];
-    if (quoted && ch == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-      fields.back() += '"';
-      ++i;
-    } else if (ch == '"') {
-      quoted = !quoted;
-    } else if (ch == ',' && !quoted) {
-      fields.emplace_back();
-    } else {
-      fields.back() += ch;
-    }
-  }
-  return !quoted;
-}
-
-std::string quoted(const std::string& s) {
-  std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
-}
-
 std::string cell_row(const SweepCell& c) {
-  std::ostringstream row;
-  row << c.controller << ',' << c.point << ',' << status_name(c.status);
-  for (int j = 0; j < 6; ++j) row << ',' << exact(c.metrics.ise(j));
-  row << ',' << exact(c.metrics.effort) << ',' << c.steps << ',' << quoted(c.message);
-  return row.str();
+  std::string row = std::to_string(c.controller) + "," + std::to_string(c.point) + "," + status_name(c.status);
+  for (int j = 0; j < 6; ++j) row += "," + exact_number(c.metrics.ise(j));
+  row += "," + exact_number(c.metrics.effort) + "," + std::to_string(c.steps) + "," + csv_field(c.message, true);
+  return row;
 }
+
+bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
 
 }  // namespace
+
+HistoryFormat sweep_history_format() {
+  HistoryFormat f;
+  f.kind = "sweep";
+  f.header = "controller,point,status,d1,d2,beta,xc,yc,theta,effort,steps,message";
+  return f;
+}
+
+std::string sweep_history_row(const SweepCell& cell) { return cell_row(cell); }
 
 std::string sweep_fingerprint(const SweepProblem& p) {
   std::string text;
@@ -218,64 +166,25 @@ std::string sweep_fingerprint(const SweepProblem& p) {
     }
     text += "|";
   }
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 0x100000001b3ULL;
-  }
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
+  return fnv1a_hex(text);
 }
 
 SweepHistory load_sweep_history(const std::string& path, const SweepProblem& problem) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot read the sweep history to resume from");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
+  const HistoryFormat format = sweep_history_format();
+  const HistoryText text = read_history(path, format, sweep_fingerprint(problem));
   SweepHistory h;
   h.path = path;
   const int n_points = static_cast<int>(problem.points.size());
   const int n_controllers = static_cast<int>(problem.controllers.size());
-  h.cells.resize(static_cast<std::size_t>(n_points * n_controllers));
-  std::vector<std::string> lines;
-  std::size_t start = 0;
-  bool torn = false;
-  while (start < text.size()) {
-    const std::size_t nl = text.find('\n', start);
-    if (nl == std::string::npos) {
-      torn = true;
-      break;
-    }
-    lines.push_back(text.substr(start, nl - start));
-    start = nl + 1;
-  }
-  const std::string header = kSweepHeader;
-  if (lines.empty()) {
-    if (torn && header.rfind(text, 0) == 0) return h;
-    throw InputError(path + ": not a formtune sweep history (expected the header '" + header + "')");
-  }
-  if (lines[0] != header)
-    throw InputError(path + ":1: not a formtune sweep history (expected the header '" + header + "')");
-  if (lines.size() < 2) return h;
-  const std::string expected = kSweepFingerprintPrefix + sweep_fingerprint(problem);
-  if (lines[1].rfind(kSweepFingerprintPrefix, 0) != 0)
-    throw InputError(path + ":2: corrupt sweep history: expected the fingerprint line '" +
-                     std::string(kSweepFingerprintPrefix) + "…'");
-  if (lines[1] != expected)
-    throw InputError(path + ":2: the history belongs to another sweep (fingerprint " +
-                     lines[1].substr(std::string(kSweepFingerprintPrefix).size()) +
-                     ", this sweep's is " + sweep_fingerprint(problem) + ")");
+  h.cells.resize(static_cast<std::size_t>(n_points) * static_cast<std::size_t>(n_controllers));
   std::vector<std::string> f;
-  for (std::size_t i = 2; i < lines.size(); ++i) {
-    const std::string where = path + ":" + std::to_string(i + 1) + ": corrupt sweep history: ";
-    if (!split_fields(lines[i], f) || f.size() != 12)
-      throw InputError(where + "expected 12 comma-separated fields");
+  for (std::size_t i = 0; i < text.rows.size(); ++i) {
+    auto corrupt = [&](const std::string& why) { return corrupt_history(text, i, format, why); };
+    if (!split_csv_line(text.rows[i], f) || f.size() != 12) throw corrupt("expected 12 comma-separated fields");
     SweepCell c;
-    if (!read_int(f[0], c.controller) || !read_int(f[1], c.point) || c.controller < 0 ||
+    if (!parse_integer_field(f[0], c.controller) || !parse_integer_field(f[1], c.point) || c.controller < 0 ||
         c.controller >= n_controllers || c.point < 0 || c.point >= n_points)
-      throw InputError(where + "controller and point must be indices of this sweep");
+      throw corrupt("controller and point must be indices of this sweep");
     bool known = false;
     for (SimulationStatus st : {SimulationStatus::kOk, SimulationStatus::kDegenerateFormation,
                                 SimulationStatus::kIntegratorFailure, SimulationStatus::kNonFinite})
@@ -283,44 +192,43 @@ SweepHistory load_sweep_history(const std::string& path, const SweepProblem& pro
         c.status = st;
         known = true;
       }
-    if (!known) throw InputError(where + "unknown status '" + f[2] + "'");
+    if (!known) throw corrupt("unknown status '" + f[2] + "'");
+    const bool ok = c.status == SimulationStatus::kOk;
     for (int j = 0; j < 6; ++j) {
-      double v = 0.0;
-      if (!read_double(f[static_cast<std::size_t>(3 + j)], v))
-        throw InputError(where + "ISE '" + f[static_cast<std::size_t>(3 + j)] + "' is not a number");
-      c.metrics.ise(j) = v;
+      const std::string& v = f[static_cast<std::size_t>(3 + j)];
+      // A finished run has finite ISE >= 0 (a failed one keeps what it had).
+      if (!parse_number_field(v, c.metrics.ise(j)) || (ok && !(std::isfinite(c.metrics.ise(j)) && c.metrics.ise(j) >= 0.0)))
+        throw corrupt("ISE '" + v + "' is not " + (ok ? "a finite number >= 0" : "a number"));
     }
-    if (!read_double(f[9], c.metrics.effort) || !read_int(f[10], c.steps))
-      throw InputError(where + "effort and steps must be numbers");
+    if (!parse_number_field(f[9], c.metrics.effort) || (ok && !(std::isfinite(c.metrics.effort) && c.metrics.effort >= 0.0)) ||
+        !parse_integer_field(f[10], c.steps) || c.steps < 0)
+      throw corrupt("effort and steps must be numbers >= 0");
     c.message = f[11];
+    if (ok != c.message.empty()) throw corrupt("the status and the message disagree");
     auto& slot = h.cells[static_cast<std::size_t>(c.controller * n_points + c.point)];
-    if (slot) throw InputError(where + "the same simulation appears twice");
+    if (slot) throw corrupt("the same simulation appears twice");
     slot = c;
+    if (h.rows == 0) {
+      h.first_cell = c.controller * n_points + c.point;
+      h.first_line = text.lines[i];
+    }
     ++h.rows;
   }
   return h;
 }
 
-SweepHistoryWriter::SweepHistoryWriter(const std::string& path, const SweepProblem& problem,
-                                       const SweepHistory* resumed) {
-  const std::string write_path = resumed ? path + ".resume.tmp" : path;
-  out_.open(write_path);
-  if (!out_) throw InputError(write_path + ": cannot write the sweep history");
-  out_ << kSweepHeader << "\n" << kSweepFingerprintPrefix << sweep_fingerprint(problem) << "\n";
-  if (resumed)
-    for (const auto& c : resumed->cells)
-      if (c) out_ << cell_row(*c) << "\n";
-  out_.flush();
-  if (resumed) {
-    std::error_code ec;
-    std::filesystem::rename(write_path, path, ec);
-    if (ec) throw InputError(path + ": cannot replace the sweep history: " + ec.message());
-  }
-}
-
-void SweepHistoryWriter::write(const SweepCell& cell) {
-  out_ << cell_row(cell) << "\n";
-  out_.flush();
+void verify_sweep_history(const SweepProblem& problem, const SweepHistory& history) {
+  if (history.rows == 0) return;
+  const SweepCell& recorded = *history.cells.at(static_cast<std::size_t>(history.first_cell));
+  SweepCell again = recorded;
+  simulate_cell(problem, again, nullptr);
+  bool same = again.status == recorded.status && again.steps == recorded.steps &&
+              same_bits(again.metrics.effort, recorded.metrics.effort);
+  for (int j = 0; j < 6; ++j) same = same && same_bits(again.metrics.ise(j), recorded.metrics.ise(j));
+  if (!same)
+    throw InputError(history.path + ":" + std::to_string(history.first_line) + ": simulation (controller " +
+                     std::to_string(recorded.controller) + ", point " + std::to_string(recorded.point) +
+                     ") re-simulates to other numbers than the history's: edited, or not this sweep's history");
 }
 
 }  // namespace formtune::tuning

@@ -13,13 +13,13 @@
 
 #include <atomic>
 #include <cstdint>
-#include <fstream>
 #include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "formtune/simulation/simulator.hpp"
+#include "formtune/tuning/gains/history.hpp"
 
 namespace formtune::tuning {
 
@@ -85,37 +85,39 @@ struct SweepOptions {
 
 SweepResult run_sweep(const SweepProblem& problem, const SweepOptions& options = {});
 
+/// Simulates one cell (its controller and point set) into `cell`.
+void simulate_cell(const SweepProblem& problem, SweepCell& cell, const std::atomic<bool>* stop);
+
 /// 16 hex digits of a 64-bit FNV-1a hash of the sweep (scenario settings,
 /// controllers and gains, every point's plant and disturbance), as in
 /// resume.hpp; the thread count is left out.
 std::string sweep_fingerprint(const SweepProblem& problem);
+
+/// The sweep history (history.hpp): header
+/// `controller,point,status,d1,d2,beta,xc,yc,theta,effort,steps,message`,
+/// the fingerprint line, then one row per finished simulation in completion
+/// order (indices into the problem, numbers exact, the message quoted).
+HistoryFormat sweep_history_format();
+std::string sweep_history_row(const SweepCell& cell);
 
 /// A sweep history read back for --resume: the finished cells.
 struct SweepHistory {
   std::string path;
   std::vector<std::optional<SweepCell>> cells;  ///< controller-major, as SweepResult
   int rows = 0;
+  int first_cell = -1;   ///< the cell of the first row (verify_sweep_history)
+  int first_line = 0;
 };
 
 /// Throws InputError (one line: file[:line]: what) if the file is unreadable,
-/// belongs to another sweep (fingerprint) or is corrupt; a torn last line is
-/// dropped.
+/// belongs to another sweep (fingerprint) or is corrupt — including an ok row
+/// whose ISE or effort is not a finite number >= 0, or whose message is not
+/// empty; a torn last line is dropped.
 SweepHistory load_sweep_history(const std::string& path, const SweepProblem& problem);
 
-/// Header `controller,point,status,d1,d2,beta,xc,yc,theta,effort,steps,message`,
-/// then `# formtune sweep history v1 fingerprint=…`, then one row per finished
-/// simulation in completion order (indices into the problem), flushed at once.
-/// Resuming, the known rows are written to PATH.resume.tmp first, which then
-/// replaces PATH atomically: a kill at any moment loses only the simulations
-/// in flight.
-class SweepHistoryWriter {
- public:
-  SweepHistoryWriter(const std::string& path, const SweepProblem& problem,
-                     const SweepHistory* resumed);
-  void write(const SweepCell& cell);
-
- private:
-  std::ofstream out_;
-};
+/// Re-simulates the history's first row and throws InputError unless its
+/// status, steps, ISE and effort are the recorded ones to the bit (as
+/// `tune --resume` re-simulates evaluation 0).
+void verify_sweep_history(const SweepProblem& problem, const SweepHistory& history);
 
 }  // namespace formtune::tuning

@@ -9,7 +9,6 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <stdexcept>
 
 #include "formtune/models/errors.hpp"
 
@@ -82,6 +81,8 @@ class Search {
   bool evaluate_initial(const Eigen::VectorXd& values, const char* label) {
     Evaluation e = cost_.evaluate_scenario_gains(options_.stop);
     if (e.interrupted) {
+      // Reports read `initial`: it must say that it never completed.
+      result_.initial = e;
       result_.interrupted = true;
       return false;
     }
@@ -94,13 +95,9 @@ class Search {
         const long limit = std::max(OptimizerOptions::kMinStepLimit,
                                     static_cast<long>(ratio * static_cast<double>(e.max_job_steps)));
         cost_.set_step_limit(limit);
-        if (!simulator_bounds_steps() && e.steps > 0)
-          cost_.set_time_limit(std::max(0.2, 3.0 * static_cast<double>(limit) * e.job_seconds /
-                                                 static_cast<double>(e.steps)));
       }
     }
     result_.step_limit = cost_.step_limit();
-    result_.time_limit_s = cost_.time_limit();
     result_.initial = e;
     result_.penalty_base = cost_.penalty_base();
     bool replayed = false;
@@ -256,7 +253,7 @@ class Search {
       return report;
     }
     nlopt_opt opt = nlopt_create(algorithm, n);
-    if (!opt) throw std::invalid_argument("cannot create NLopt algorithm " + name);
+    if (!opt) throw RunFailure("NLopt cannot create the algorithm " + name);
     nlopt_opt local = nullptr;
     const std::vector<double> lower(n, 0.0), upper(n, 1.0);
     nlopt_set_lower_bounds(opt, lower.data());
@@ -367,7 +364,7 @@ TuningResult tune_cascade(const TuningProblem& problem, CascadeKind kind, int ca
                           const TuneOptions& options) {
   for (const std::string& a : problem.optimizer.algorithms)
     if (const std::string why = check_algorithm(a); !why.empty())
-      throw std::invalid_argument(a + ": " + why);
+      throw InputError("optimizer.algorithms: " + a + ": " + why);
   TuningResult result;
   result.kind = kind;
   result.controller = cascade_name(kind);

@@ -80,7 +80,6 @@ struct TuningResult {
   double seconds = 0.0;
   double penalty_base = 0.0;               ///< P0 of cost.hpp
   long step_limit = 0;                     ///< integrator steps per simulation (0: none)
-  double time_limit_s = 0.0;               ///< per simulation (0: none)
 
   int failed_evaluations() const;
   /// "ok", "interrupted", "failed" (no point succeeded) or "nothing to tune".
@@ -89,8 +88,8 @@ struct TuningResult {
   double final_cost() const;
 };
 
-/// Throws std::invalid_argument if an algorithm name is not a derivative-free
-/// NLopt algorithm (the loader checks first, with file and key).
+/// Throws InputError if an algorithm name is not a derivative-free NLopt
+/// algorithm (the loader checks first, with file and key).
 TuningResult tune_cascade(const TuningProblem& problem, CascadeKind kind, int cascade_index,
                           const TuneOptions& options = {});
 

@@ -18,6 +18,7 @@ nlohmann::json number_or_null(double v) {
 }
 
 std::string cost_text(const tuning::Evaluation& e) {
+  if (e.interrupted) return "interrupted";
   if (e.ok) return format_number(e.cost);
   return std::string("failed (") + (e.failure ? status_name(*e.failure) : "?") + ")";
 }
@@ -140,7 +141,7 @@ void write_tuning_report(std::ostream& out, const std::string& source,
         out << std::left << std::setw(static_cast<int>(label_width)) << first << std::setw(9) << which
             << std::right;
         if (!ok) {
-          out << std::setw(12) << "failed" << "\n";
+          out << std::setw(12) << (e.interrupted ? "interrupted" : "failed") << "\n";
           return;
         }
         out << std::setw(12) << format_number(e.scenarios[s].cost);
@@ -190,6 +191,8 @@ void write_tuning_report(std::ostream& out, const std::string& source,
       out << "\ntuned gains (paste under controller.gains; the others keep the scenario's values):\n"
           << "  gains:\n"
           << gains_yaml_block(r, 4);
+    } else if (!r.variables.empty() && r.interrupted) {
+      out << "\ninterrupted before a tuned point succeeded\n";
     } else if (!r.variables.empty()) {
       out << "\nno tuned point succeeded: every simulation failed\n";
     }
@@ -222,37 +225,6 @@ void write_tuning_report(std::ostream& out, const std::string& source,
     if (results.size() < problem.cascades.size())
       out << "(interrupted: " << problem.cascades.size() - results.size() << " cascade(s) not tuned)\n";
   }
-}
-
-HistoryWriter::HistoryWriter(std::ostream& out, const tuning::TuningProblem& problem) : out_(out) {
-  for (const auto& g : problem.tune)
-    for (const auto& c : tuning::value_names(g)) columns_.push_back(c);
-  out_ << "controller,evaluation,stage,algorithm";
-  for (const auto& c : columns_) out_ << "," << c;
-  out_ << ",cost,ok,steps,seconds,failure\n";
-  out_.flush();
-}
-
-void HistoryWriter::write(const tuning::EvaluationRecord& rec) {
-  out_ << rec.controller << "," << rec.index << "," << rec.stage << "," << rec.algorithm;
-  for (const auto& c : columns_) {
-    out_ << ",";
-    if (rec.values.size() == 0 || !rec.variables) continue;
-    for (std::size_t i = 0; i < rec.variables->size(); ++i)
-      if ((*rec.variables)[i].column == c) out_ << round_trip_number(rec.values(static_cast<Eigen::Index>(i)));
-  }
-  const tuning::Evaluation& e = *rec.evaluation;
-  out_ << "," << round_trip_number(e.cost) << "," << (e.ok ? 1 : 0) << "," << e.steps << ","
-       << format_number(e.seconds, 3) << ",";
-  if (!e.ok && e.failure) {
-    // The simulator's message may hold commas: quote it.
-    std::string msg = std::string(status_name(*e.failure)) + ": " + e.failure_message;
-    std::string quoted = "\"";
-    for (char ch : msg) quoted += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-    out_ << quoted << "\"";
-  }
-  out_ << "\n";
-  out_.flush();
 }
 
 }  // namespace formtune

@@ -1,7 +1,7 @@
 // Writers for tuning results: the `tune --json` object, the human
 // report (cost and ISE tables, NLopt stages, a pasteable YAML gains block, the
-// ranking of several cascades) and the history CSV. Pure functions on
-// streams; the program decides where they go. (Compiled into formtune_tuning.)
+// ranking of several cascades); the history rows are resume.hpp's. Pure
+// functions on streams; the program decides where they go. (Compiled into formtune_tuning.)
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -32,21 +32,5 @@ void write_tuning_report(std::ostream& out, const std::string& source,
                          const tuning::TuningProblem& problem,
                          const std::vector<tuning::TuningResult>& results,
                          const std::string& history_path);
-
-/// The history CSV: header
-///   controller,evaluation,stage,algorithm,<value columns>,cost,ok,failure
-/// with the value columns of every tuned gain of the problem (empty when a
-/// cascade does not use it, or when the initial gains are not a point of the
-/// space).
-class HistoryWriter {
- public:
-  HistoryWriter(std::ostream& out, const tuning::TuningProblem& problem);
-  /// Writes one row and flushes the stream.
-  void write(const tuning::EvaluationRecord& record);
-
- private:
-  std::ostream& out_;
-  std::vector<std::string> columns_;
-};
 
 }  // namespace formtune

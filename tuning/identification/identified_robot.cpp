@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "formtune/io/atomic_file.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -194,10 +196,8 @@ std::string identified_robot_yaml(const IdentifiedRobot& robot) {
 }
 
 void write_identified_robot(const std::string& path, const IdentifiedRobot& robot) {
-  std::ofstream f(path);
-  if (!f) throw InputError(path + ": cannot write the file");
-  f << identified_robot_yaml(robot);
-  if (!f) throw InputError(path + ": cannot write the file");
+  io::write_file_atomically(path, "identified-robot file",
+                            [&](std::ostream& f) { f << identified_robot_yaml(robot); });
 }
 
 }  // namespace formtune
