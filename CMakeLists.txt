@@ -13,6 +13,7 @@ option(FORMTUNE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FORMTUNE_BUILD_BENCHMARKS "Build the Google Benchmark suite formtune_bench" ON)
 option(FORMTUNE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FORMTUNE_WERROR "Treat warnings as errors" OFF)
+option(FORMTUNE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang++; scripts/fuzz.sh)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(FORMTUNE_WERROR)
@@ -20,6 +21,14 @@ if(FORMTUNE_WERROR)
 endif()
 if(FORMTUNE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(FORMTUNE_FUZZ)
+  # Every library instrumented for libFuzzer's coverage and checked by ASan
+  # and UBSan; only the fuzz targets link the fuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -55,6 +64,10 @@ add_subdirectory(models)
 add_subdirectory(src)
 add_subdirectory(tuning)
 add_subdirectory(src/cli)
+
+if(FORMTUNE_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 
 if(FORMTUNE_BUILD_TESTS)
   enable_testing()

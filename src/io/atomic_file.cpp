@@ -212,7 +212,8 @@ std::string read_input_file(const std::filesystem::path& path, std::uintmax_t ma
                             const std::string& what) {
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(status)) throw InputError(path.string() + ": no such " + what);
+  if (ec || !std::filesystem::exists(status))
+    throw InputError(path.string() + ": cannot open the " + what + " (No such file or directory)");
   if (std::filesystem::is_directory(status))
     throw InputError(path.string() + ": is a directory, expected a " + what);
   if (!std::filesystem::is_regular_file(status))

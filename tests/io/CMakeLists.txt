@@ -1,1 +1,1 @@
-formtune_add_test(io_test SOURCES scenario_yaml_test.cpp reproduce_report_test.cpp LIBS formtune::simulation)
+formtune_add_test(io_test SOURCES scenario_yaml_test.cpp reproduce_report_test.cpp hardening_test.cpp LIBS formtune::simulation)

@@ -53,7 +53,9 @@ std::string fnv1a_hex(std::string_view text);
 
 /// What a kind of history looks like.
 struct HistoryFormat {
-  std::string kind;                 ///< "tune" or "sweep": in messages and the fingerprint line
+  std::string kind;                 ///< "tune" or "sweep": in the fingerprint line
+  std::string noun;                 ///< "tuning" or "sweep": in messages
+  std::string corrupt_label;        ///< "history" or "sweep history": "corrupt <label>: …"
   std::string header;               ///< the exact first line
   std::string family_prefix;        ///< a header of the same kind for another problem starts so
   std::string fingerprint_prefix() const;  ///< "# formtune <kind> history v1 fingerprint="

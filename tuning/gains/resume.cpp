@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 
 #include "formtune/models/errors.hpp"
 #include "formtune/simulation/result_output.hpp"
@@ -82,6 +83,8 @@ std::string problem_fingerprint(const TuningProblem& p) {
 HistoryFormat tuning_history_format(const TuningProblem& problem) {
   HistoryFormat f;
   f.kind = "tune";
+  f.noun = "tuning";
+  f.corrupt_label = "history";
   f.family_prefix = "controller,evaluation,stage,algorithm,";
   f.header = "controller,evaluation,stage,algorithm";
   for (const auto& g : problem.tune)
@@ -95,29 +98,21 @@ std::string history_fingerprint_line(const TuningProblem& problem) {
 }
 
 std::string tuning_history_row(const TuningProblem& problem, const EvaluationRecord& rec) {
-  std::string row = rec.controller + "," + std::to_string(rec.index) + "," + std::to_string(rec.stage) + "," +
-                    rec.algorithm;
+  std::ostringstream row;
+  row << rec.controller << ',' << rec.index << ',' << rec.stage << ',' << rec.algorithm;
   for (const auto& g : problem.tune)
     for (const auto& c : value_names(g)) {
-      row += ",";
+      row << ',';
       if (rec.values.size() == 0 || !rec.variables) continue;
       for (std::size_t i = 0; i < rec.variables->size(); ++i)
-        if ((*rec.variables)[i].column == c) row += exact_number(rec.values(static_cast<Eigen::Index>(i)));
+        if ((*rec.variables)[i].column == c) row << exact_number(rec.values(static_cast<Eigen::Index>(i)));
     }
   const Evaluation& e = *rec.evaluation;
-  row += "," + exact_number(e.cost) + "," + (e.ok ? "1" : "0") + "," + std::to_string(e.steps) + "," +
-         format_number(e.seconds, 3) + ",";
+  row << ',' << exact_number(e.cost) << ',' << (e.ok ? 1 : 0) << ',' << e.steps << ',' << format_number(e.seconds, 3)
+      << ',';
   // The simulator's message may hold commas: quoted.
-  if (!e.ok && e.failure)
-    row += csv_field(std::string(status_name(*e.failure)) + ": " + e.failure_message, true);
-  return row;
-}
-
-const HistoryRow* ResumeHistory::find(int cascade, int index) const {
-  if (cascade < 0 || cascade >= static_cast<int>(cascades.size())) return nullptr;
-  const auto& rows = cascades[static_cast<std::size_t>(cascade)];
-  if (index < 0 || index >= static_cast<int>(rows.size())) return nullptr;
-  return &rows[static_cast<std::size_t>(index)];
+  if (!e.ok && e.failure) row << csv_field(std::string(status_name(*e.failure)) + ": " + e.failure_message, true);
+  return row.str();
 }
 
 ResumeHistory load_resume_history(const std::string& path, const TuningProblem& problem) {
@@ -150,8 +145,8 @@ ResumeHistory load_resume_history(const std::string& path, const TuningProblem& 
         continue;
       }
       double x = 0.0;
-      if (!parse_number_field(v, x) || !std::isfinite(x))
-        throw corrupt("column " + h.columns[k] + ": '" + v + "' is not a finite number");
+      if (!parse_number_field(v, x)) throw corrupt("column " + h.columns[k] + ": '" + v + "' is not a number");
+      if (!std::isfinite(x)) throw corrupt("column " + h.columns[k] + ": '" + v + "' is not a finite number");
       row.columns.emplace_back(x);
     }
     const std::size_t b = 4 + h.columns.size();

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <mutex>
+#include <sstream>
 
 #include "formtune/models/errors.hpp"
 #include "formtune/simulation/parallel_for.hpp"
@@ -108,10 +109,11 @@ SweepResult run_sweep(const SweepProblem& problem, const SweepOptions& options) 
 namespace {
 
 std::string cell_row(const SweepCell& c) {
-  std::string row = std::to_string(c.controller) + "," + std::to_string(c.point) + "," + status_name(c.status);
-  for (int j = 0; j < 6; ++j) row += "," + exact_number(c.metrics.ise(j));
-  row += "," + exact_number(c.metrics.effort) + "," + std::to_string(c.steps) + "," + csv_field(c.message, true);
-  return row;
+  std::ostringstream row;
+  row << c.controller << ',' << c.point << ',' << status_name(c.status);
+  for (int j = 0; j < 6; ++j) row << ',' << exact_number(c.metrics.ise(j));
+  row << ',' << exact_number(c.metrics.effort) << ',' << c.steps << ',' << csv_field(c.message, true);
+  return row.str();
 }
 
 bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
@@ -121,6 +123,8 @@ bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == s
 HistoryFormat sweep_history_format() {
   HistoryFormat f;
   f.kind = "sweep";
+  f.noun = "sweep";
+  f.corrupt_label = "sweep history";
   f.header = "controller,point,status,d1,d2,beta,xc,yc,theta,effort,steps,message";
   return f;
 }

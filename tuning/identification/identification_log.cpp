@@ -6,6 +6,7 @@
 #include <ostream>
 #include <sstream>
 
+#include "formtune/io/atomic_file.hpp"
 #include "formtune/models/errors.hpp"
 
 namespace formtune {
@@ -50,8 +51,11 @@ std::string where(const std::string& path, std::size_t line, std::size_t column,
 
 CsvColumns read_csv_columns(const std::string& path, const std::vector<std::string>& required,
                             std::size_t min_rows) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the file");
+  // Bounded (io::kMaxCsvFileBytes), a directory refused; a UTF-8 byte order
+  // mark (spreadsheet exports) is skipped.
+  std::string text = io::read_input_file(path, io::kMaxCsvFileBytes, "CSV log");
+  if (text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);
+  std::istringstream in(std::move(text));
 
   CsvColumns out;
   out.names = required;
@@ -88,7 +92,7 @@ CsvColumns read_csv_columns(const std::string& path, const std::vector<std::stri
           throw InputError(path + ": line " + std::to_string(line_no) + ", column " +
                            std::to_string(cells.size() + 1) + ": missing column '" +
                            required[r] + "' in the header (expected columns " + expected +
-                           ", got '" + trim(line) + "')");
+                           ", got '" + io::one_line(trim(line), 120) + "')");
         }
         index[r] = found;
       }
@@ -108,10 +112,10 @@ CsvColumns read_csv_columns(const std::string& path, const std::vector<std::stri
       const auto [ptr, ec] = std::from_chars(first, last, value);
       if (cell.empty() || ec != std::errc() || ptr != last)
         throw InputError(where(path, line_no, c + 1, required[r]) + ": expected a number, got '" +
-                         cell + "'");
+                         io::one_line(cell, 60) + "'");
       if (!std::isfinite(value))
         throw InputError(where(path, line_no, c + 1, required[r]) +
-                         ": expected a finite number, got '" + cell + "'");
+                         ": expected a finite number, got '" + io::one_line(cell, 60) + "'");
       if (r == 0) {
         if (!out.lines.empty() && !(value > previous_t)) {
           std::ostringstream msg;

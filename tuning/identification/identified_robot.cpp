@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "formtune/io/atomic_file.hpp"
+#include "formtune/io/yaml_reader.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -14,35 +15,11 @@
 namespace formtune {
 namespace {
 
-std::string describe(const YAML::Node& n) {
-  switch (n.Type()) {
-    case YAML::NodeType::Null: return "null";
-    case YAML::NodeType::Scalar: return "'" + n.Scalar() + "'";
-    case YAML::NodeType::Sequence: return "a list of " + std::to_string(n.size());
-    case YAML::NodeType::Map: return "a map";
-    default: return "nothing";
-  }
-}
-
-class Reader {
+/// The strict reader of every YAML format (io/yaml_reader.hpp) with this
+/// file's lists of numbers.
+class Reader : public YamlReader {
  public:
-  explicit Reader(std::string path) : path_(std::move(path)) {}
-
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw InputError(path_ + ": " + key + ": " + what);
-  }
-
-  double number(const YAML::Node& n, const std::string& key) const {
-    double v = 0.0;
-    if (!n.IsScalar()) fail(key, "expected a number, got " + describe(n));
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(key, "expected a number, got " + describe(n));
-    }
-    if (!std::isfinite(v)) fail(key, "expected a finite number, got " + describe(n));
-    return v;
-  }
+  using YamlReader::YamlReader;
 
   std::optional<double> number_or_null(const YAML::Node& n, const std::string& key) const {
     if (n.IsNull()) return std::nullopt;
@@ -51,34 +28,17 @@ class Reader {
 
   YAML::Node list(const YAML::Node& n, const std::string& key, std::size_t size) const {
     if (!n.IsSequence() || n.size() != size)
-      fail(key, "expected a list of " + std::to_string(size) + " numbers, got " + describe(n));
+      fail(key, "expected a list of " + std::to_string(size) + " numbers, got " + describe_node(n));
     return n;
   }
 
   std::vector<std::string> names(const YAML::Node& n, const std::string& key) const {
     std::vector<std::string> out;
     if (!n) return out;
-    if (!n.IsSequence()) fail(key, "expected a list of names, got " + describe(n));
-    for (std::size_t i = 0; i < n.size(); ++i) {
-      if (!n[i].IsScalar()) fail(key + "[" + std::to_string(i) + "]", "expected a name, got " + describe(n[i]));
-      out.push_back(n[i].Scalar());
-    }
+    if (!n.IsSequence()) fail(key, "expected a list of names, got " + describe_node(n));
+    for (std::size_t i = 0; i < n.size(); ++i) out.push_back(string(n[i], index_path(key, i)));
     return out;
   }
-
-  void only_keys(const YAML::Node& map, const std::string& where, const std::set<std::string>& keys) const {
-    for (const auto& kv : map) {
-      const std::string k = kv.first.as<std::string>();
-      if (!keys.count(k)) {
-        std::string allowed;
-        for (const auto& a : keys) allowed += (allowed.empty() ? "" : ", ") + a;
-        fail(where.empty() ? k : where + "." + k, "unknown key (expected one of " + allowed + ")");
-      }
-    }
-  }
-
- private:
-  std::string path_;
 };
 
 int phi_index(const std::string& name) {
@@ -90,18 +50,10 @@ int phi_index(const std::string& name) {
 }  // namespace
 
 IdentifiedRobot read_identified_robot(const std::string& path) {
-  Reader r(path);
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw InputError(path + ": cannot open the file");
-  } catch (const YAML::Exception& e) {
-    throw InputError(path + ": line " + std::to_string(e.mark.line + 1) + ", column " +
-                     std::to_string(e.mark.column + 1) + ": not valid YAML: " + e.msg);
-  }
-  if (!root.IsMap()) r.fail("(top level)", "expected a map with phi, std_error, covariance, got " + describe(root));
-  r.only_keys(root, "", {"phi", "std_error", "covariance", "unidentifiable", "fixed", "source"});
+  const Reader r(path);
+  const YAML::Node root = load_yaml_file(path);  // bounded, strict (duplicate keys, one document)
+  if (!root.IsMap()) r.fail("", "expected a mapping with phi, std_error, covariance, got " + describe_node(root));
+  r.expect_map(root, "", {"phi", "std_error", "covariance", "unidentifiable", "fixed", "source"});
   IdentifiedRobot robot;
   if (!root["phi"]) r.fail("phi", "missing (expected a list of 6 numbers)");
   const YAML::Node phi = r.list(root["phi"], "phi", 6);
@@ -138,16 +90,14 @@ IdentifiedRobot read_identified_robot(const std::string& path) {
   for (const auto* list : {&robot.unidentifiable, &robot.fixed})
     for (const auto& n : *list)
       if (phi_index(n) < 0) r.fail(list == &robot.fixed ? "fixed" : "unidentifiable",
-                                   "expected names phi1 .. phi6, got '" + n + "'");
+                                   "expected names phi1 .. phi6, got '" + io::one_line(n, 60) + "'");
   if (const YAML::Node src = root["source"]) {
-    if (!src.IsMap()) r.fail("source", "expected a map, got " + describe(src));
-    r.only_keys(src, "source", {"files", "method", "samples", "loss"});
+    r.expect_map(src, "source", {"files", "method", "samples", "loss"});
     robot.files = r.names(src["files"], "source.files");
     for (const char* key : {"method", "loss"}) {
       const YAML::Node v = src[key];
       if (!v) continue;
-      if (!v.IsScalar()) r.fail(std::string("source.") + key, "expected a name, got " + describe(v));
-      (std::string(key) == "method" ? robot.method : robot.loss) = v.Scalar();
+      (std::string(key) == "method" ? robot.method : robot.loss) = r.string(v, std::string("source.") + key);
     }
     if (src["samples"]) {
       const double s = r.number(src["samples"], "source.samples");

@@ -1,5 +1,5 @@
 formtune_add_test(formtune_tuning_gains_test
-  SOURCES tuning_test.cpp tune_cli_test.cpp resume_test.cpp sweep_test.cpp mpi_test.cpp
+  SOURCES tuning_test.cpp tune_cli_test.cpp resume_test.cpp sweep_test.cpp mpi_test.cpp hardening_test.cpp
   LIBS formtune::tuning)
 # tune --report: report.md and the figures
 formtune_add_test(formtune_tuning_report_test

@@ -26,10 +26,7 @@ std::string read(const fs::path& p) {
   return s.str();
 }
 
-int shell(const std::string& cmd) {
-  const int raw = std::system(cmd.c_str());
-  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-}
+int shell(const std::string& cmd) { return formtune::testing::run_command(cmd).exit_status; }
 
 nlohmann::json comparable(const std::string& text) {
   nlohmann::json j = nlohmann::json::parse(text);

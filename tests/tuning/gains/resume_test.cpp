@@ -73,7 +73,7 @@ class Resume : public ::testing::Test {
     write_file(dir_ / "t.yaml", tuning_yaml(30));
     full_ = run(dir_, "tune '" + (dir_ / "t.yaml").string() + "' --json --history '" +
                           (dir_ / "full.csv").string() + "'");
-    ASSERT_EQ(full_.status, 0) << full_.err;
+    ASSERT_EQ(full_.exit_status, 0) << full_.err;
     full_history_ = read(dir_ / "full.csv");
   }
   static std::string tuning_yaml(int budget) {
@@ -113,11 +113,14 @@ TEST_F(Resume, TruncatedAtEveryKindOfPointGivesTheUninterruptedResult) {
       const fs::path h = dir_ / ("cut" + std::to_string(keep) + (torn ? "t" : "") + ".csv");
       write_file(h, text);
       const ProgramRun r = resume(h);
-      ASSERT_EQ(r.status, 0) << keep << torn << r.err;
+      ASSERT_EQ(r.exit_status, 0) << keep << torn << r.err;
       EXPECT_EQ(comparable(r.out), comparable(full_.out)) << "cut after line " << keep;
       // The resumed history is the uninterrupted one (up to wall times).
       EXPECT_EQ(rows_without_seconds(read(h)), rows_without_seconds(full_history_)) << keep;
-      EXPECT_FALSE(fs::exists(h.string() + ".resume.tmp"));
+      for (const auto& e : fs::directory_iterator(dir_))  // no temporary or lock left behind
+        EXPECT_TRUE(e.path().filename().string().find(".tmp-") == std::string::npos &&
+                    e.path().extension() != ".lock")
+            << e.path();
     }
   }
 }
@@ -126,7 +129,7 @@ TEST_F(Resume, ResumingACompleteHistorySimulatesOnlyTheChecks) {
   const fs::path h = dir_ / "copy.csv";
   write_file(h, full_history_);
   const ProgramRun r = resume(h, " --history '" + (dir_ / "again.csv").string() + "'");
-  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(r.exit_status, 0) << r.err;
   EXPECT_EQ(comparable(r.out), comparable(full_.out));
   EXPECT_EQ(rows_without_seconds(read(dir_ / "again.csv")), rows_without_seconds(full_history_));
   // Replayed, not simulated again: even the recorded wall times are the old
@@ -170,7 +173,7 @@ TEST_F(Resume, KilledProcessResumesToTheUninterruptedResult) {
   waitpid(pid, nullptr, 0);
   ASSERT_TRUE(killed) << "the run ended before it could be killed";
   const ProgramRun r = resume(h);
-  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(r.exit_status, 0) << r.err;
   EXPECT_EQ(comparable(r.out), comparable(full_.out));
   EXPECT_EQ(rows_without_seconds(read(h)), rows_without_seconds(full_history_));
 }
@@ -179,9 +182,9 @@ TEST_F(Resume, ForeignHistoryIsRefused) {
   // The same gains, another budget: another optimizer path.
   write_file(dir_ / "t2.yaml", tuning_yaml(20));
   ASSERT_EQ(run(dir_, "tune '" + (dir_ / "t2.yaml").string() + "' --history '" +
-                          (dir_ / "other.csv").string() + "'").status, 0);
+                          (dir_ / "other.csv").string() + "'").exit_status, 0);
   const ProgramRun r = resume(dir_ / "other.csv");
-  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.exit_status, 2);
   EXPECT_THAT(r.err, HasSubstr("other.csv:2: the history belongs to another tuning problem"));
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_TRUE(r.out.empty());
@@ -190,9 +193,9 @@ TEST_F(Resume, ForeignHistoryIsRefused) {
   write_file(dir_ / "t3.yaml", "scenarios: [a.yaml]\ncontroller: pd\ntune: {k1: {}}\n"
                                "optimizer: {max_evaluations: 3}\n");
   ASSERT_EQ(run(dir_, "tune '" + (dir_ / "t3.yaml").string() + "' --history '" +
-                          (dir_ / "k1.csv").string() + "'").status, 0);
+                          (dir_ / "k1.csv").string() + "'").exit_status, 0);
   const ProgramRun r3 = resume(dir_ / "k1.csv");
-  EXPECT_EQ(r3.status, 2);
+  EXPECT_EQ(r3.exit_status, 2);
   EXPECT_THAT(r3.err, HasSubstr("k1.csv:1: the history belongs to another tuning problem"));
 }
 
@@ -234,15 +237,15 @@ TEST_F(Resume, CorruptHistoryIsRefused) {
     const fs::path h = dir_ / (c.name + ".csv");
     write_file(h, c.text);
     const ProgramRun r = resume(h);
-    EXPECT_EQ(r.status, 2) << c.name << ": " << r.err;
+    EXPECT_EQ(r.exit_status, 2) << c.name << ": " << r.err;
     EXPECT_THAT(r.err, HasSubstr(h.string())) << c.name;
     EXPECT_THAT(r.err, HasSubstr(c.message)) << c.name;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << c.name << ": " << r.err;
     EXPECT_EQ(read(h), c.text) << c.name << ": a refused history is left alone";
   }
   const ProgramRun missing = resume(dir_ / "nope.csv");
-  EXPECT_EQ(missing.status, 2);
-  EXPECT_THAT(missing.err, HasSubstr("nope.csv: cannot read the history file to resume from"));
+  EXPECT_EQ(missing.exit_status, 2);
+  EXPECT_THAT(missing.err, HasSubstr("nope.csv: cannot open the history file to resume from"));
 }
 
 TEST(ResumeFingerprint, ChangesWithTheProblemNotWithThreads) {

@@ -39,10 +39,10 @@ TEST(SweepCli, TableIsTheIndependentSimulationsForAnyThreadCount) {
   write_file(dir / "w.yaml", kSweep);
   const std::string file = (dir / "w.yaml").string();
   const ProgramRun one = run(dir, "sweep '" + file + "' --threads 1 --csv '" + (dir / "1.csv").string() + "'");
-  ASSERT_EQ(one.status, 0) << one.err;
+  ASSERT_EQ(one.exit_status, 0) << one.err;
   EXPECT_THAT(one.out, HasSubstr("3 cascade(s) × 5 plant(s)"));
   const ProgramRun two = run(dir, "sweep '" + file + "' --threads 2 --json --csv '" + (dir / "2.csv").string() + "'");
-  ASSERT_EQ(two.status, 0) << two.err;
+  ASSERT_EQ(two.exit_status, 0) << two.err;
   EXPECT_EQ(read(dir / "1.csv"), read(dir / "2.csv"));
   const nlohmann::json j = nlohmann::json::parse(two.out);
   EXPECT_EQ(j["parameter"], "disturbance_factor");
@@ -75,7 +75,7 @@ TEST(SweepCli, ResumedFromACutHistoryGivesTheSameTable) {
   write_file(dir / "w.yaml", kSweep);
   const std::string file = (dir / "w.yaml").string();
   ASSERT_EQ(run(dir, "sweep '" + file + "' --csv '" + (dir / "full.csv").string() + "' --history '" +
-                         (dir / "h.csv").string() + "'").status, 0);
+                         (dir / "h.csv").string() + "'").exit_status, 0);
   const std::string history = read(dir / "h.csv");
   // Header, fingerprint, 6 rows and half of the 7th.
   std::size_t cut = 0;
@@ -83,7 +83,7 @@ TEST(SweepCli, ResumedFromACutHistoryGivesTheSameTable) {
   write_file(dir / "cut.csv", history.substr(0, cut + 20));
   const ProgramRun r = run(dir, "sweep '" + file + "' --csv '" + (dir / "resumed.csv").string() +
                                     "' --resume '" + (dir / "cut.csv").string() + "'");
-  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(r.exit_status, 0) << r.err;
   EXPECT_EQ(read(dir / "resumed.csv"), read(dir / "full.csv"));
   const std::string resumed_history = read(dir / "cut.csv");
   EXPECT_EQ(std::count(resumed_history.begin(), resumed_history.end(), '\n'), 2 + 15);
@@ -92,11 +92,11 @@ TEST(SweepCli, ResumedFromACutHistoryGivesTheSameTable) {
   write_file(dir / "w2.yaml", std::string(kSweep).replace(std::string(kSweep).find("points: 5"), 9, "points: 4"));
   const ProgramRun foreign = run(dir, "sweep '" + (dir / "w2.yaml").string() + "' --resume '" +
                                           (dir / "h.csv").string() + "'");
-  EXPECT_EQ(foreign.status, 2);
+  EXPECT_EQ(foreign.exit_status, 2);
   EXPECT_THAT(foreign.err, HasSubstr("h.csv:2: the history belongs to another sweep"));
   write_file(dir / "bad.csv", history.substr(0, history.find('\n', history.find('\n') + 1) + 1) + "0,0,ok,x\n");
   const ProgramRun corrupt = run(dir, "sweep '" + file + "' --resume '" + (dir / "bad.csv").string() + "'");
-  EXPECT_EQ(corrupt.status, 2);
+  EXPECT_EQ(corrupt.exit_status, 2);
   EXPECT_THAT(corrupt.err, HasSubstr("bad.csv:3: corrupt sweep history"));
 }
 
@@ -129,7 +129,7 @@ TEST_P(BadSweepFile, IsRefusedWithFileAndKey) {
   write_file(dir / "s.yaml", short_paper_yaml(2.0, "pd"));
   write_file(dir / "w.yaml", c.yaml);
   const ProgramRun r = run(dir, "sweep '" + (dir / "w.yaml").string() + "'");
-  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_EQ(r.exit_status, 2) << r.err;
   EXPECT_THAT(r.err, HasSubstr("w.yaml: "));
   EXPECT_THAT(r.err, HasSubstr(c.message));
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;

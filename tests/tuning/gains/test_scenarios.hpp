@@ -1,8 +1,6 @@
 // Small scenarios for the tuning tests (short, so the suite stays fast).
 #pragma once
 
-#include <sys/wait.h>
-
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -11,6 +9,7 @@
 #include <sstream>
 #include <string>
 
+#include "cli_helpers.hpp"
 #include "formtune/simulation/scenario_yaml.hpp"
 #include "formtune/simulation/scenario.hpp"
 
@@ -82,23 +81,10 @@ inline std::string read_text_file(const std::filesystem::path& p) {
   return s.str();
 }
 
-/// One run of the formtune program: exit status, stdout and stderr.
-struct ProgramRun {
-  int status = -1;
-  std::string out;
-  std::string err;
-};
-
-/// Runs `formtune ARGS` (ARGS already shell-quoted), its output kept in DIR.
+/// `formtune ARGS` (ARGS already shell-quoted), its output kept in DIR
+/// (the runner of cli_helpers.hpp).
 inline ProgramRun run_program(const std::filesystem::path& dir, const std::string& args) {
-  const std::string cmd = std::string("'") + FORMTUNE_PROGRAM + "' " + args + " > '" +
-                          (dir / "out.txt").string() + "' 2> '" + (dir / "err.txt").string() + "'";
-  const int raw = std::system(cmd.c_str());
-  ProgramRun r;
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  r.out = read_text_file(dir / "out.txt");
-  r.err = read_text_file(dir / "err.txt");
-  return r;
+  return run_formtune(args, dir);
 }
 
 }  // namespace formtune::testing

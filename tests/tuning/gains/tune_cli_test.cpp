@@ -36,7 +36,7 @@ TEST_P(BadTuningFile, IsRefusedWithFileKeyAndExpectation) {
   write_file(dir / "s.yaml", short_paper_yaml(2.0, "pd-smcv"));
   write_file(dir / "t.yaml", c.yaml);
   const ProgramRun r = run(dir, "tune '" + (dir / "t.yaml").string() + "'");
-  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_EQ(r.exit_status, 2) << r.err;
   EXPECT_THAT(r.err, HasSubstr("t.yaml: "));
   EXPECT_THAT(r.err, HasSubstr(c.message));
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
@@ -98,7 +98,7 @@ TEST(TuneCli, JsonReportsGainsWhoseResimulatedCostIsTheFinalCost) {
              "optimizer: {max_evaluations: 25, threads: 2}\n");
   const ProgramRun r = run(dir, "tune '" + (dir / "t.yaml").string() + "' --json --history '" +
                              (dir / "h.csv").string() + "'");
-  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(r.exit_status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["results"].size(), 1u);
   const auto& res = j["results"][0];
@@ -122,7 +122,7 @@ TEST(TuneCli, JsonReportsGainsWhoseResimulatedCostIsTheFinalCost) {
                      ", kV: " + res["gains"]["kV"].dump() + "}\n");
     write_file(dir / (std::string("tuned_") + file), text);
     const ProgramRun s = run(dir, "simulate '" + (dir / (std::string("tuned_") + file)).string() + "' --json");
-    ASSERT_EQ(s.status, 0) << s.err;
+    ASSERT_EQ(s.exit_status, 0) << s.err;
     const auto sj = nlohmann::json::parse(s.out);
     double sum = 0.0;
     for (const auto& [k, v] : sj["ise"].items()) sum += v.get<double>();
@@ -147,7 +147,7 @@ TEST(TuneCli, TableReportHasStagesGainsBlockAndRanking) {
              "tune: {k1: {lower: 0.1, upper: 20}, QD: {lower: 1, upper: 50}}\n"
              "optimizer: {algorithm: [LN_BOBYQA], max_evaluations: 12}\n");
   const ProgramRun r = run(dir, "tune '" + (dir / "t.yaml").string() + "'");
-  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(r.exit_status, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("LN_BOBYQA"));
   EXPECT_THAT(r.out, HasSubstr("tuned gains (paste under controller.gains"));
   EXPECT_THAT(r.out, HasSubstr("    k1: "));

@@ -23,12 +23,7 @@ using formtune::testing::test_dir;
 using formtune::testing::write_file;
 using ::testing::HasSubstr;
 
-int run(const fs::path& dir, const std::string& args) {
-  const std::string cmd = std::string("'") + FORMTUNE_PROGRAM + "' " + args + " > '" + (dir / "out.txt").string() +
-                          "' 2> '" + (dir / "err.txt").string() + "'";
-  const int raw = std::system(cmd.c_str());
-  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-}
+int run(const fs::path& dir, const std::string& args) { return formtune::testing::run_program(dir, args).exit_status; }
 
 void expect_figure(const fs::path& stem, int series, const std::string& md) {
   SCOPED_TRACE(stem.string());
