@@ -14,6 +14,7 @@
 #include "formtune/simulation/scenario_yaml.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/tuning/identification/excitation.hpp"
+#include "formtune/tuning/identification/identification_log.hpp"
 
 namespace formtune::cli {
 namespace {
@@ -48,6 +49,15 @@ Phi parse_phi(const std::vector<std::string>& values) {
   return phi;
 }
 
+void write_pose_log(std::ostream& out, const identification::PoseLog& poses,
+                    const std::vector<std::string>& comments) {
+  for (const auto& c : comments) out << "# " << c << "\n";
+  out << "t,x,y,psi\n";
+  out.precision(17);
+  for (std::size_t k = 0; k < poses.size(); ++k)
+    out << poses.t[k] << ',' << poses.x[k] << ',' << poses.y[k] << ',' << poses.psi[k] << '\n';
+}
+
 std::string phi_text(const Phi& phi) {
   std::ostringstream s;
   s.precision(17);
@@ -64,7 +74,9 @@ void add_excite_command(CLI::App& app, CommandList& commands) {
     std::string robot, scenario, signal = "prbs", replay, out;
     std::optional<double> duration;
     double rate = 50.0, u_max = 0.5, w_max = 1.0, hold = 1.0, f0 = 0.02, f1 = 1.0;
-    double noise_u = 0.0, noise_w = 0.0;
+    double noise_u = 0.0, noise_w = 0.0, noise_ar = 0.0, pose_noise_xy = 0.0, pose_noise_psi = 0.0;
+    std::optional<double> delay;
+    std::string poses_out;
     std::uint64_t seed = 1;
     std::vector<double> initial;
   };
@@ -101,6 +113,19 @@ void add_excite_command(CLI::App& app, CommandList& commands) {
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--noise-w", opt->noise_w, "std of the w measurement noise [rad/s] (default 0)")
       ->check(CLI::NonNegativeNumber);
+  sub->add_option("--noise-ar", opt->noise_ar,
+                  "AR(1) coefficient of the measurement noise in [0, 1) (default 0: white)")
+      ->check(CLI::Range(0.0, 0.999999));
+  sub->add_option("--delay", opt->delay,
+                  "command dead time [s] (default: the --robot file's delay_s, else 0)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--poses-out", opt->poses_out,
+                  "also write the pose log t,x,y,psi of the wheel-axle midpoint (for log from-poses)");
+  sub->add_option("--pose-noise-xy", opt->pose_noise_xy, "std of the x, y noise of the pose log [m] (default 0)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--pose-noise-psi", opt->pose_noise_psi,
+                  "std of the heading noise of the pose log [rad] (default 0)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--seed", opt->seed, "random seed (default 1): same seed, same file");
   sub->add_option("--initial", opt->initial, "initial u,w (default 0,0)")->delimiter(',')->expected(2);
   sub->add_option("--out", opt->out, "output file (default: standard output)");
@@ -112,8 +137,10 @@ void add_excite_command(CLI::App& app, CommandList& commands) {
       phi = parse_phi(opt->phi);
       phi_source = opt->phi.size() == 1 ? opt->phi[0] : "--phi";
     } else if (!opt->robot.empty()) {
-      phi = read_identified_robot(opt->robot).phi;
+      const IdentifiedRobot robot = read_identified_robot(opt->robot);
+      phi = robot.phi;
       phi_source = opt->robot;
+      if (!opt->delay && robot.delay_s) opt->delay = *robot.delay_s;
     } else if (!opt->scenario.empty()) {
       phi = load_scenario(opt->scenario).robot.phi;
       phi_source = scenario_label(opt->scenario);
@@ -134,9 +161,15 @@ void add_excite_command(CLI::App& app, CommandList& commands) {
     o.noise_u = opt->noise_u;
     o.noise_w = opt->noise_w;
     o.seed = opt->seed;
+    o.noise_ar1 = opt->noise_ar;
+    o.delay_s = opt->delay.value_or(0.0);
+    o.pose_noise_xy = opt->pose_noise_xy;
+    o.pose_noise_psi = opt->pose_noise_psi;
     if (!opt->initial.empty()) o.initial = Velocity(opt->initial[0], opt->initial[1]);
     const CommandLog commands = replay ? read_command_log(opt->replay) : identification::make_commands(o);
-    const IdentificationLog log = identification::excite(phi, commands, o);
+    identification::PoseLog poses;
+    const IdentificationLog log =
+        identification::excite(phi, commands, o, opt->poses_out.empty() ? nullptr : &poses);
 
     std::ostringstream settings;
     settings << "signal " << identification::signal_name(o.signal);
@@ -145,19 +178,33 @@ void add_excite_command(CLI::App& app, CommandList& commands) {
       settings << ", duration " << o.duration_s << " s, rate " << o.rate_hz << " Hz, u_max " << o.u_max
                << " m/s, w_max " << o.w_max << " rad/s, hold " << o.hold_s << " s";
     std::ostringstream noise;
-    noise << "noise: u " << o.noise_u << " m/s, w " << o.noise_w << " rad/s (Gaussian), seed " << o.seed
-          << "; initial u, w = " << o.initial(0) << ", " << o.initial(1);
-    const std::vector<std::string> comments = {
+    noise << "noise: u " << o.noise_u << " m/s, w " << o.noise_w << " rad/s (Gaussian";
+    if (o.noise_ar1 > 0.0) noise << ", AR(1) coefficient " << o.noise_ar1;
+    noise << "), seed " << o.seed << "; initial u, w = " << o.initial(0) << ", " << o.initial(1);
+    std::vector<std::string> comments = {
         "formtune excite: synthetic identification log (docs/formats.md §4)",
-        "phi = " + phi_text(phi) + " (" + phi_source + ")", settings.str(), noise.str(),
-        "u_ref, w_ref are held from each row's t to the next; u, w are measured at t"};
+        "phi = " + phi_text(phi) + " (" + phi_source + ")", settings.str(), noise.str()};
+    if (o.delay_s > 0.0) {
+      std::ostringstream d;
+      d.precision(17);
+      d << "command dead time " << o.delay_s << " s: the robot acts at t on the command of t - " << o.delay_s;
+      comments.push_back(d.str());
+    }
+    comments.push_back("u_ref, w_ref are held from each row's t to the next; u, w are measured at t");
     if (opt->out.empty()) {
       write_identification_log(std::cout, log, comments);
     } else {
-      std::ofstream f(opt->out);
-      if (!f) throw InputError(opt->out + ": cannot write the log");
-      write_identification_log(f, log, comments);
-      if (!f) throw InputError(opt->out + ": cannot write the log");
+      write_file_atomically(opt->out, [&](std::ostream& f) { write_identification_log(f, log, comments); });
+    }
+    if (!opt->poses_out.empty()) {
+      std::ostringstream pn;
+      pn << "pose noise: x, y " << o.pose_noise_xy << " m, psi " << o.pose_noise_psi << " rad (Gaussian)";
+      std::vector<std::string> pose_comments = {
+          "formtune excite: synthetic pose log of the wheel-axle midpoint (docs/formats.md §4)",
+          "phi = " + phi_text(phi) + " (" + phi_source + ")", settings.str(), pn.str(),
+          "x, y [m] and the unwrapped heading psi [rad] at t [s], from (0, 0, 0)"};
+      write_file_atomically(opt->poses_out,
+                            [&](std::ostream& f) { write_pose_log(f, poses, pose_comments); });
     }
     return 0;
   }});

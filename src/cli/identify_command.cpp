@@ -99,6 +99,16 @@ void write_report(std::ostream& out, const IdentificationReport& r) {
       out << "   unidentifiable (held at its start value)\n";
     }
   }
+  if (r.delay_s) {
+    out << "  " << std::left << std::setw(8) << "delay_s" << std::right << std::setw(14) << fmt(*r.delay_s);
+    if (!r.delay_estimated)
+      out << "   given\n";
+    else if (r.delay_std_error && r.delay_ci95)
+      out << std::setw(14) << fmt(*r.delay_std_error, 3) << "   [" << fmt(r.delay_ci95->first) << ", "
+          << fmt(r.delay_ci95->second) << "]  command dead time [s]\n";
+    else
+      out << "   (no interval)  command dead time [s]\n";
+  }
   for (const auto& [name, why] : r.reasons) out << "  " << name << ": " << why << "\n";
   out << "\n";
   write_fit_line(out, "fit", r.fit);
@@ -151,7 +161,7 @@ std::pair<int, double> parse_fix(const std::string& text) {
 
 struct IdentifyArgs {
   std::vector<std::string> logs, validate, fix;
-  std::string out, report, method = "output-error", loss = "none";
+  std::string out, report, method = "output-error", loss = "none", delay;
   double loss_scale = 0.0, segment_s = 5.0;
   int max_iterations = 100;
   bool json = false;
@@ -168,6 +178,7 @@ std::string command_line(const IdentifyArgs& a) {
   if (a.method != "output-error") c += " --method " + a.method;
   for (const auto& f : a.fix) c += " --fix " + f;
   if (a.loss != "none") c += " --loss " + a.loss;
+  if (!a.delay.empty()) c += " --delay " + a.delay;
   if (a.loss_scale > 0.0) c += " --loss-scale " + fmt(a.loss_scale);
   if (a.segment_s != 5.0) c += " --segment " + fmt(a.segment_s);
   if (a.max_iterations != 100) c += " --max-iterations " + std::to_string(a.max_iterations);
@@ -201,6 +212,9 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
       ->check(CLI::PositiveNumber);
   sub->add_option("--max-iterations", opt->max_iterations, "per solver stage (default 100)")
       ->check(CLI::PositiveNumber);
+  sub->add_option("--delay", opt->delay,
+                  "command dead time: auto (estimated with phi, output error) or SECONDS (held); "
+                  "default none");
 
   commands.push_back({sub, [opt]() -> int {
     identification::IdentificationOptions options;
@@ -215,6 +229,25 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
     for (const auto& f : opt->fix) {
       const auto [index, value] = parse_fix(f);
       options.fixed[index] = value;
+    }
+    if (opt->delay == "auto") {
+      if (options.method == identification::Method::kEquationError)
+        throw InputError("--delay auto: the dead time is estimated by output error only (drop "
+                         "--method equation-error or give --delay SECONDS)");
+      options.estimate_delay = true;
+    } else if (!opt->delay.empty()) {
+      std::size_t used = 0;
+      double v = -1.0;
+      try {
+        v = std::stod(opt->delay, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != opt->delay.size() || !std::isfinite(v) || v < 0.0 ||
+          v > options.max_delay_s)
+        throw InputError("--delay: expected auto or a number of seconds in [0, " +
+                         fmt(options.max_delay_s) + "], got '" + opt->delay + "'");
+      options.delay_s = v;
     }
     std::vector<IdentificationLog> logs, validation;
     for (const auto& path : opt->logs) logs.push_back(read_identification_log(path));
@@ -254,6 +287,7 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
       robot.method = identification::method_name(report.method);
       robot.loss = identification::loss_name(report.loss);
       robot.samples = report.samples;
+      robot.delay_s = report.delay_s;
       write_identified_robot(opt->out, robot);
     }
     if (!opt->report.empty()) {

@@ -10,12 +10,16 @@ namespace formtune::identification::detail {
 namespace {
 
 // The regressor rows of every log: the samples whose derivative window is free
-// of command jumps and gaps.
-RegressorRows regressor_rows(const std::vector<PreparedLog>& prepared, const IdentificationOptions& options) {
+// of command jumps and gaps. `commands`, if given, holds each log with its
+// commands delayed by the model's dead time (delay_commands); the velocities
+// are the prepared logs' own.
+RegressorRows regressor_rows(const std::vector<PreparedLog>& prepared, const IdentificationOptions& options,
+                             const std::vector<IdentificationLog>* commands) {
   RegressorRows rows;
   const double h = options.derivative.half_window_s;
-  for (const auto& p : prepared) {
-    const IdentificationLog& log = *p.log;
+  for (std::size_t e = 0; e < prepared.size(); ++e) {
+    const PreparedLog& p = prepared[e];
+    const IdentificationLog& log = commands ? (*commands)[e] : *p.log;
     const std::size_t n = log.size();
     // The polynomial fits assume smooth velocities; across a jump of the held
     // command udot (or wdot) jumps, and the fit smears it. Rows whose window
@@ -89,7 +93,13 @@ RegressorRows regressor_rows(const std::vector<PreparedLog>& prepared, const Ide
 }  // namespace
 
 void Identifier::equation_error() {
-  rows_ = regressor_rows(prepared_, options_);
+  if (delay_model_ && delay_ > 0.0) {
+    std::vector<IdentificationLog> delayed;
+    for (const auto& p : prepared_) delayed.push_back(delay_commands(*p.log, delay_));
+    rows_ = regressor_rows(prepared_, options_, &delayed);
+  } else {
+    rows_ = regressor_rows(prepared_, options_, nullptr);
+  }
   if (rows_.size() < 4) {
     // Too sparse for a local derivative anywhere: keep the start values.
     rows_ = RegressorRows{};

@@ -1,5 +1,7 @@
 #include "formtune/tuning/identification/excitation.hpp"
 
+#include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -40,6 +42,12 @@ void ExcitationOptions::validate() const {
   check(std::isfinite(noise_w) && noise_w >= 0.0, "noise_w", noise_w, "must be >= 0");
   check(std::isfinite(max_step_s) && max_step_s > 0.0, "max_step", max_step_s, "must be > 0");
   check(initial.allFinite(), "initial", initial.norm(), "must be finite");
+  check(std::isfinite(noise_ar1) && noise_ar1 >= 0.0 && noise_ar1 < 1.0, "noise_ar1", noise_ar1,
+        "must be in [0, 1)");
+  check(std::isfinite(delay_s) && delay_s >= 0.0, "delay", delay_s, "must be >= 0");
+  check(std::isfinite(pose_noise_xy) && pose_noise_xy >= 0.0, "pose_noise_xy", pose_noise_xy, "must be >= 0");
+  check(std::isfinite(pose_noise_psi) && pose_noise_psi >= 0.0, "pose_noise_psi", pose_noise_psi,
+        "must be >= 0");
   if (!replay)
     check(duration_s * rate_hz <= 1e8, "duration*rate", duration_s * rate_hz,
           "must be at most 1e8 samples");
@@ -57,6 +65,50 @@ double standard_normal(std::mt19937_64& g) {
   while (u1 <= 0.0) u1 = uniform01(g);
   const double u2 = uniform01(g);
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+}
+
+// The state of the "true" robot: pose of the axle midpoint and velocities.
+struct RobotState {
+  double x = 0.0, y = 0.0, psi = 0.0;
+  Velocity v = Velocity::Zero();
+};
+
+// RK4 over one piece of constant command; the velocity part is computed exactly
+// as rk4_interval computes it, so asking for poses leaves u, w bit for bit.
+RobotState rk4_piece(const Phi& phi, RobotState s, double u_ref, double w_ref, double length_s,
+                     int substeps, bool poses) {
+  if (!poses) {
+    s.v = rk4_interval<double, double>(phi, s.v, u_ref, w_ref, length_s, substeps);
+    return s;
+  }
+  const double h = length_s / double(substeps);
+  auto pose_rate = [](const Velocity& v, double psi) {
+    return Eigen::Vector3d(v(0) * std::cos(psi), v(0) * std::sin(psi), v(1));
+  };
+  for (int i = 0; i < substeps; ++i) {
+    const Eigen::Vector3d p(s.x, s.y, s.psi);
+    const Velocity x = s.v;
+    const Velocity k1 = velocity_dynamics<double, double>(phi, x(0), x(1), u_ref, w_ref);
+    const Eigen::Vector3d q1 = pose_rate(x, p(2));
+    const Velocity x2 = x + (0.5 * h) * k1;
+    const Eigen::Vector3d p2 = p + (0.5 * h) * q1;
+    const Velocity k2 = velocity_dynamics<double, double>(phi, x2(0), x2(1), u_ref, w_ref);
+    const Eigen::Vector3d q2 = pose_rate(x2, p2(2));
+    const Velocity x3 = x + (0.5 * h) * k2;
+    const Eigen::Vector3d p3 = p + (0.5 * h) * q2;
+    const Velocity k3 = velocity_dynamics<double, double>(phi, x3(0), x3(1), u_ref, w_ref);
+    const Eigen::Vector3d q3 = pose_rate(x3, p3(2));
+    const Velocity x4 = x + h * k3;
+    const Eigen::Vector3d p4 = p + h * q3;
+    const Velocity k4 = velocity_dynamics<double, double>(phi, x4(0), x4(1), u_ref, w_ref);
+    const Eigen::Vector3d q4 = pose_rate(x4, p4(2));
+    s.v = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    const Eigen::Vector3d pn = p + (h / 6.0) * (q1 + 2.0 * q2 + 2.0 * q3 + q4);
+    s.x = pn(0);
+    s.y = pn(1);
+    s.psi = pn(2);
+  }
+  return s;
 }
 
 }  // namespace
@@ -116,7 +168,8 @@ CommandLog make_commands(const ExcitationOptions& o) {
   return c;
 }
 
-IdentificationLog excite(const Phi& phi, CommandLog commands, const ExcitationOptions& o) {
+IdentificationLog excite(const Phi& phi, CommandLog commands, const ExcitationOptions& o,
+                         PoseLog* poses) {
   o.validate();
   if (!phi.allFinite() || !(phi(0) > 0.0) || !(phi(1) > 0.0))
     throw InputError("excitation: phi must be finite with phi1, phi2 > 0");
@@ -140,17 +193,60 @@ IdentificationLog excite(const Phi& phi, CommandLog commands, const ExcitationOp
   log.u.resize(n);
   log.w.resize(n);
   std::mt19937_64 noise(o.seed ^ 0x9E3779B97F4A7C15ULL);
-  Velocity x = o.initial;
+  std::mt19937_64 pose_noise(o.seed ^ 0xD1B54A32D192ED03ULL);
+  const bool want_poses = poses != nullptr;
+  if (want_poses) {
+    poses->source = log.source;
+    poses->t = log.t;
+    poses->x.resize(n);
+    poses->y.resize(n);
+    poses->psi.resize(n);
+  }
+  const double rho = o.noise_ar1, innovation = std::sqrt(1.0 - rho * rho);
+  double color_u = 0.0, color_w = 0.0;
+  RobotState state;
+  state.v = o.initial;
+  std::size_t j = 0;  // the row whose command acts (delayed by o.delay_s)
   for (std::size_t k = 0; k < n; ++k) {
     // Both draws always happen, so one channel's noise does not depend on the other's std.
     const double nu = standard_normal(noise), nw = standard_normal(noise);
-    log.u[k] = x(0) + o.noise_u * nu;
-    log.w[k] = x(1) + o.noise_w * nw;
+    if (rho == 0.0) {
+      log.u[k] = state.v(0) + o.noise_u * nu;
+      log.w[k] = state.v(1) + o.noise_w * nw;
+    } else {
+      color_u = k == 0 ? nu : rho * color_u + innovation * nu;
+      color_w = k == 0 ? nw : rho * color_w + innovation * nw;
+      log.u[k] = state.v(0) + o.noise_u * color_u;
+      log.w[k] = state.v(1) + o.noise_w * color_w;
+    }
+    if (want_poses) {
+      const double ex = standard_normal(pose_noise), ey = standard_normal(pose_noise);
+      const double ep = standard_normal(pose_noise);
+      poses->x[k] = state.x + o.pose_noise_xy * ex;
+      poses->y[k] = state.y + o.pose_noise_xy * ey;
+      poses->psi[k] = state.psi + o.pose_noise_psi * ep;
+    }
     if (k + 1 < n) {
       const double dt = log.t[k + 1] - log.t[k];
-      x = rk4_interval<double, double>(phi, x, log.u_ref[k], log.w_ref[k], dt,
-                                       substep_count(dt, o.max_step_s));
-      if (!x.allFinite())
+      if (o.delay_s == 0.0) {
+        state = rk4_piece(phi, state, log.u_ref[k], log.w_ref[k], dt, substep_count(dt, o.max_step_s),
+                          want_poses);
+      } else {
+        // The delayed command changes at t_j + delay inside the interval (the
+        // convention of identification.hpp's delay_commands).
+        double start = 0.0;
+        while (true) {
+          const bool change = j + 1 < n && log.t[j + 1] + o.delay_s <= log.t[k + 1];
+          const double end = change ? std::max(start, std::min(dt, log.t[j + 1] + o.delay_s - log.t[k])) : dt;
+          if (end > start)
+            state = rk4_piece(phi, state, log.u_ref[j], log.w_ref[j], end - start,
+                              substep_count(end - start, o.max_step_s), want_poses);
+          if (!change) break;
+          start = end;
+          ++j;
+        }
+      }
+      if (!state.v.allFinite())
         throw RunFailure("excitation: the simulated velocities are not finite at t = " +
                          std::to_string(log.t[k + 1]) + " s (check phi)");
     }

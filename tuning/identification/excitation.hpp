@@ -35,11 +35,28 @@ struct ExcitationOptions {
   double noise_u = 0.0;        ///< standard deviation of the u measurement noise [m/s]
   double noise_w = 0.0;        ///< standard deviation of the w measurement noise [rad/s]
   std::uint64_t seed = 1;      ///< same seed, same log (commands and noise)
+  /// Measurement noise colour: each channel's noise is the AR(1) sequence
+  /// n_k = rho n_k-1 + sqrt(1 - rho^2) sigma e_k (std sigma at every sample), in
+  /// [0, 1); 0 = white.
+  double noise_ar1 = 0.0;
+  /// Command dead time [s] (>= 0): the robot acts at t on the command of time t - delay_s.
+  double delay_s = 0.0;
+  /// Pose log (PoseLog): Gaussian noise of the measured x, y [m] and psi [rad].
+  double pose_noise_xy = 0.0;
+  double pose_noise_psi = 0.0;
   Velocity initial = Velocity::Zero();  ///< (u, w) at the first sample
   double max_step_s = 1e-3;    ///< RK4 substep of the "true" robot (> 0)
 
   /// Throws InputError naming the option, its value and the rule it broke.
   void validate() const;
+};
+
+/// Poses of the robot's wheel-axle midpoint (docs/model.md §1.1 with a = 0):
+/// x, y [m] and the unwrapped heading psi [rad] at each time t [s].
+struct PoseLog {
+  std::string source;
+  std::vector<double> t, x, y, psi;
+  std::size_t size() const { return t.size(); }
 };
 
 /// The commands of a steps, prbs or chirp experiment at t_k = k / rate_hz,
@@ -50,7 +67,11 @@ CommandLog make_commands(const ExcitationOptions& options);
 /// (held from each time to the next): measured u, w at each command time,
 /// integrated with RK4 substeps of at most max_step_s, plus noise from the seed.
 /// For replay the commands are first limited to duration_s (when > 0) and their
-/// times shifted to start at 0.
-IdentificationLog excite(const Phi& phi, CommandLog commands, const ExcitationOptions& options);
+/// times shifted to start at 0. With `poses`, also the pose log at the same
+/// times, integrated from (0, 0, 0) with the velocities (xdot = u cos psi,
+/// ydot = u sin psi, psidot = w), with its own noise stream: asking for poses
+/// does not change the velocity log.
+IdentificationLog excite(const Phi& phi, CommandLog commands, const ExcitationOptions& options,
+                         PoseLog* poses = nullptr);
 
 }  // namespace formtune::identification

@@ -96,6 +96,13 @@ struct IdentificationOptions {
   double max_step_s = 0.01;
   /// Equation error: the Savitzky–Golay differentiator.
   SavitzkyGolayOptions derivative{2, 0.1};
+  /// Command dead time [s] (docs/formats.md §4 logs hold the commands as sent):
+  /// none = no dead time in the model (the default, and the fastest fit); a value
+  /// >= 0 = that dead time, held; estimate_delay = estimated jointly with phi
+  /// (output error only), starting from the best of a grid over [0, max_delay_s].
+  std::optional<double> delay_s;
+  bool estimate_delay = false;
+  double max_delay_s = 1.0;   ///< upper bound of the estimated dead time (> 0)
   int max_iterations = 100;   ///< per Ceres solve (> 0)
   int num_threads = 0;        ///< Ceres threads; 0 = hardware concurrency
   /// Numerical rank tolerance on the eigenvalues of the scaled information matrix.
@@ -158,6 +165,12 @@ struct IdentificationReport {
   double loss_scale = 0.0;
   Phi phi = Phi::Zero();
   Phi equation_error_phi = Phi::Zero();         ///< the first estimate
+  /// Command dead time [s] of the model: none when the fit had none; estimated
+  /// (with std error and 95% interval, clipped at 0) or given (std error 0).
+  std::optional<double> delay_s;
+  bool delay_estimated = false;
+  std::optional<double> delay_std_error;
+  std::optional<std::pair<double, double>> delay_ci95;
   std::array<std::optional<double>, 6> std_error{};
   std::array<std::optional<std::pair<double, double>>, 6> ci95{};
   /// Covariance of phi; rows and columns of fixed or unidentifiable parameters are 0.
@@ -185,8 +198,12 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
                               const IdentificationOptions& options);
 
 /// Simulated (u, w) at every sample of `log` from x0 under its held commands,
-/// with RK4 substeps of at most max_step_s.
+/// delayed by delay_s (docs/formats.md §4), with RK4 substeps of at most max_step_s.
 std::vector<Velocity> simulate_log(const Phi& phi, const IdentificationLog& log,
-                                   const Velocity& x0, double max_step_s);
+                                   const Velocity& x0, double max_step_s, double delay_s = 0.0);
+
+/// The log with its commands delayed by delay_s >= 0: row k's command is the one
+/// of the last row j with t_j + delay_s <= t_k (the first row's before that).
+IdentificationLog delay_commands(const IdentificationLog& log, double delay_s);
 
 }  // namespace formtune::identification

@@ -6,6 +6,7 @@
 // are the velocities measured at t. Other columns are ignored.
 #pragma once
 
+#include <functional>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -62,5 +63,10 @@ CommandLog read_command_log(const std::string& path);
 /// digits at most (round-trip exact; same input, same bytes).
 void write_identification_log(std::ostream& out, const IdentificationLog& log,
                               const std::vector<std::string>& comments = {});
+
+/// Writes a file through `write` into PATH.tmp beside it and renames that into
+/// place, so that a reader never sees a half-written file. Throws InputError
+/// naming the file if it cannot be written.
+void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write);
 
 }  // namespace formtune

@@ -80,6 +80,13 @@ nlohmann::json identification_json(const IdentificationReport& r, const std::str
   j["files"] = r.fit.files;
   j["noise"] = {{"u", r.noise_u}, {"w", r.noise_w}};
   j["residual_variance"] = r.residual_variance;
+  j["delay_s"] = opt_number(r.delay_s);
+  j["delay"] = r.delay_s ? nlohmann::json{{"estimated", r.delay_estimated},
+                                          {"std_error", opt_number(r.delay_std_error)},
+                                          {"ci95", r.delay_ci95 ? nlohmann::json({r.delay_ci95->first,
+                                                                                  r.delay_ci95->second})
+                                                                : nlohmann::json(nullptr)}}
+                         : nlohmann::json(nullptr);
   j["equation_error_phi"] =
       std::vector<double>(r.equation_error_phi.data(), r.equation_error_phi.data() + 6);
   nlohmann::json stages = nlohmann::json::array();

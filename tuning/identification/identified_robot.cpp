@@ -99,7 +99,7 @@ IdentifiedRobot read_identified_robot(const std::string& path) {
                      std::to_string(e.mark.column + 1) + ": not valid YAML: " + e.msg);
   }
   if (!root.IsMap()) r.fail("(top level)", "expected a map with phi, std_error, covariance, got " + describe(root));
-  r.only_keys(root, "", {"phi", "std_error", "covariance", "unidentifiable", "fixed", "source"});
+  r.only_keys(root, "", {"phi", "std_error", "covariance", "unidentifiable", "fixed", "delay_s", "source"});
   IdentifiedRobot robot;
   if (!root["phi"]) r.fail("phi", "missing (expected a list of 6 numbers)");
   const YAML::Node phi = r.list(root["phi"], "phi", 6);
@@ -130,6 +130,10 @@ IdentifiedRobot read_identified_robot(const std::string& path) {
                                  std::to_string(j) + "] and [" + std::to_string(j) + "][" +
                                  std::to_string(i) + "] differ)");
     }
+  }
+  if (root["delay_s"]) {
+    robot.delay_s = r.number(root["delay_s"], "delay_s");
+    if (*robot.delay_s < 0.0) r.fail("delay_s", "expected a dead time >= 0 s, got " + describe(root["delay_s"]));
   }
   robot.unidentifiable = r.names(root["unidentifiable"], "unidentifiable");
   robot.fixed = r.names(root["fixed"], "fixed");
@@ -183,6 +187,7 @@ std::string identified_robot_yaml(const IdentifiedRobot& robot) {
   out << YAML::EndSeq;
   out << YAML::Key << "unidentifiable" << YAML::Value << YAML::Flow << robot.unidentifiable;
   out << YAML::Key << "fixed" << YAML::Value << YAML::Flow << robot.fixed;
+  if (robot.delay_s) out << YAML::Key << "delay_s" << YAML::Value << *robot.delay_s;
   out << YAML::Key << "source" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "files" << YAML::Value << YAML::Flow << robot.files;
   out << YAML::Key << "method" << YAML::Value << robot.method;

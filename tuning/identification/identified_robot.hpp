@@ -8,6 +8,7 @@
 //   covariance: [[...6...], ...6 rows...]  # rows/cols of undetermined or fixed parameters are 0
 //   unidentifiable: [phi3, phi5]           # optional, default none
 //   fixed: []                              # optional, default none
+//   delay_s: 0.12                          # optional: command dead time [s] (>= 0)
 //   source: {files: [run1.csv], method: output-error, samples: 6001, loss: none}
 //
 // The covariance is the 6×6 covariance of phi in docs/model.md §1 units.
@@ -31,6 +32,9 @@ struct IdentifiedRobot {
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
   std::vector<std::string> unidentifiable;  ///< parameter names
   std::vector<std::string> fixed;           ///< parameter names held by the user
+  /// Command dead time [s] (>= 0): the robot acts at t on the command sent at
+  /// t - delay_s. None when the file has no delay_s (no dead time modelled).
+  std::optional<double> delay_s;
   std::vector<std::string> files;           ///< logs the fit used
   std::string method;                       ///< "output-error" or "equation-error"
   std::string loss = "none";

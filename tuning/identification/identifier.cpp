@@ -42,6 +42,9 @@ Identifier::Identifier(const std::vector<IdentificationLog>& logs, const Identif
     prepared_.push_back(std::move(p));
   }
   for (int i = 0; i < 6; ++i) phi_[i] = options.fixed[i] ? *options.fixed[i] : options.initial_guess[i];
+  delay_model_ = options.delay_s.has_value() || options.estimate_delay;
+  delay_free_ = options.estimate_delay;
+  delay_ = options.delay_s.value_or(0.0);
   // Noise estimates before any model is fitted.
   std::vector<double> eu, ew;
   for (const auto& log : logs) {
@@ -104,12 +107,27 @@ std::vector<Velocity> Identifier::simulate(const Phi& phi, const PreparedLog& p,
   const IdentificationLog& log = *p.log;
   std::vector<Velocity> out(log.size());
   Velocity x(x0[0], x0[1]);
+  if (delay_model_) {
+    std::size_t j = delayed_command_row(log.t, 0, delay_);
+    for (std::size_t k = 0; k < log.size(); ++k) {
+      out[k] = x;
+      if (k + 1 < log.size()) x = delayed_interval<double>(p, k, phi, x, delay_, j);
+    }
+    return out;
+  }
   for (std::size_t k = 0; k < log.size(); ++k) {
     out[k] = x;
     if (k + 1 < log.size())
       x = rk4_interval<double, double>(phi, x, log.u_ref[k], log.w_ref[k], p.dt[k], p.substeps[k]);
   }
   return out;
+}
+
+void Identifier::add_delay_block(ceres::Problem& problem, bool constant) {
+  problem.AddParameterBlock(&delay_, 1);
+  problem.SetParameterLowerBound(&delay_, 0, 0.0);
+  problem.SetParameterUpperBound(&delay_, 0, options_.max_delay_s);
+  if (!delay_free_ || constant) problem.SetParameterBlockConstant(&delay_);
 }
 
 void Identifier::add_phi_blocks(ceres::Problem& problem) {

@@ -79,11 +79,24 @@ class Identifier {
                                                           bool phi_constant);
   std::unique_ptr<ceres::Problem> output_error_problem();
 
+  // ---- dead time (output_error.cpp) -----------------------------------------
+  // Whether the model has a command dead time, and whether it is estimated.
+  bool delay_model() const { return delay_model_; }
+  bool delay_free() const { return delay_free_; }
+  double& delay() { return delay_; }
+  // The start of the estimated dead time: the grid point over [0, max_delay_s]
+  // (steps of the shortest median sample interval) whose simulation at the
+  // current phi fits best, refined with the equation error at that delay, twice.
+  void profile_delay();
+
   // ---- shared (identifier.cpp) -----------------------------------------------
   void solve(ceres::Problem& problem, const std::string& stage, bool dense);
   std::vector<Velocity> simulate(const Phi& phi, const PreparedLog& p,
                                  const std::array<double, 2>& x0) const;
   void add_phi_blocks(ceres::Problem& problem);
+  // The dead-time block (when the model has one): bounded to [0, max_delay_s],
+  // constant unless estimated (or `constant`).
+  void add_delay_block(ceres::Problem& problem, bool constant = false);
   std::vector<double*> phi_ptrs();
 
   double* phi_data() { return phi_; }
@@ -107,6 +120,8 @@ class Identifier {
   std::size_t ee_rows_ = 0;
   Weights ee_weights_;
   double noise_u_ = 1.0, noise_w_ = 1.0;
+  double delay_ = 0.0;
+  bool delay_model_ = false, delay_free_ = false;
   bool interrupted_ = false;
   bool last_converged_ = false;
   std::vector<SolverStage> stages_;

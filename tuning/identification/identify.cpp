@@ -37,7 +37,19 @@ void check_logs(const std::vector<IdentificationLog>& logs, const char* what) {
 }  // namespace
 
 std::vector<Velocity> simulate_log(const Phi& phi, const IdentificationLog& log, const Velocity& x0,
-                                   double max_step_s) {
+                                   double max_step_s, double delay_s) {
+  if (delay_s > 0.0) {
+    PreparedLog p(log);
+    p.size_substeps(max_step_s);
+    std::vector<Velocity> out(log.size());
+    Velocity x = x0;
+    std::size_t j = delayed_command_row(log.t, 0, delay_s);
+    for (std::size_t k = 0; k < log.size(); ++k) {
+      out[k] = x;
+      if (k + 1 < log.size()) x = delayed_interval<double>(p, k, phi, x, delay_s, j);
+    }
+    return out;
+  }
   std::vector<Velocity> out(log.size());
   Velocity x = x0;
   for (std::size_t k = 0; k < log.size(); ++k) {
@@ -47,6 +59,17 @@ std::vector<Velocity> simulate_log(const Phi& phi, const IdentificationLog& log,
       x = rk4_interval<double, double>(phi, x, log.u_ref[k], log.w_ref[k], dt,
                                        substep_count(dt, max_step_s));
     }
+  }
+  return out;
+}
+
+IdentificationLog delay_commands(const IdentificationLog& log, double delay_s) {
+  IdentificationLog out = log;
+  std::size_t j = 0;
+  for (std::size_t k = 0; k < log.size(); ++k) {
+    while (j + 1 < log.size() && log.t[j + 1] + delay_s <= log.t[k]) ++j;
+    out.u_ref[k] = log.u_ref[j];
+    out.w_ref[k] = log.w_ref[j];
   }
   return out;
 }
@@ -70,6 +93,7 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
   id.equation_error();
   id.sanitize_start();
   report.equation_error_phi = id.phi();
+  if (options.estimate_delay) id.profile_delay();
 
   // Holds the parameters the current problem cannot determine at their start
   // values, one at a time, refitting after each; returns the last information.
@@ -137,6 +161,11 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
                                   true, /*practical=*/false);
   report.phi = id.phi();
   report.residual_variance = s2;
+  if (id.delay_model()) {
+    report.delay_s = id.delay();
+    report.delay_estimated = id.delay_free();
+    if (!id.delay_free()) report.delay_std_error = 0.0;
+  }
 
   // Covariance of the free, identifiable parameters from Ceres.
   std::vector<int> free;
@@ -152,8 +181,14 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
     for (std::size_t a = 0; a < free.size(); ++a)
       for (std::size_t b = a; b < free.size(); ++b)
         pairs.emplace_back(&id.phi_data()[free[a]], &id.phi_data()[free[b]]);
+    if (id.delay_free()) pairs.emplace_back(&id.delay(), &id.delay());
     Eigen::MatrixXd cov(free.size(), free.size());
     if (covariance.Compute(pairs, problem.get())) {
+      if (id.delay_free()) {
+        double v = 0.0;
+        covariance.GetCovarianceBlock(&id.delay(), &id.delay(), &v);
+        if (std::isfinite(v) && v >= 0.0) report.delay_std_error = std::sqrt(v * s2);
+      }
       for (std::size_t a = 0; a < free.size(); ++a)
         for (std::size_t b = a; b < free.size(); ++b) {
           double v = 0.0;
@@ -168,6 +203,9 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
     for (std::size_t a = 0; a < free.size(); ++a)
       for (std::size_t b = 0; b < free.size(); ++b) report.covariance(free[a], free[b]) = cov(a, b);
   }
+  if (report.delay_s && report.delay_std_error)
+    report.delay_ci95 = std::make_pair(std::max(0.0, *report.delay_s - 1.96 * *report.delay_std_error),
+                                       *report.delay_s + 1.96 * *report.delay_std_error);
   for (int i = 0; i < 6; ++i) {
     if (report.fixed[i]) {
       report.std_error[i] = 0.0;

@@ -22,11 +22,13 @@ inline int substep_count(double dt_s, double max_step_s) {
 /// (u_ref, w_ref) with `substeps` classical RK4 steps of the dynamics
 ///   udot = ( phi3 w^2 - phi4 u + u_ref) / phi1,
 ///   wdot = (-phi5 u w - phi6 w + w_ref) / phi2        (docs/model.md §1).
-/// T is the state scalar, P the parameter scalar (double or ceres::Jet).
-template <typename T, typename P>
+/// T is the state scalar, P the parameter scalar (double or ceres::Jet), D the
+/// interval's (double, or a Jet where the interval ends at a delayed command
+/// change whose dead time is estimated).
+template <typename T, typename P, typename D = double>
 VelocityT<T> rk4_interval(const PhiT<P>& phi, VelocityT<T> x, double u_ref, double w_ref,
-                          double dt_s, int substeps) {
-  const double h = dt_s / substeps;
+                          const D& dt_s, int substeps) {
+  const D h = dt_s / double(substeps);
   const T ur(u_ref), wr(w_ref);
   for (int i = 0; i < substeps; ++i) {
     const VelocityT<T> k1 = velocity_dynamics<T, P>(phi, x(0), x(1), ur, wr);

@@ -50,6 +50,12 @@ void IdentificationOptions::validate() const {
   if (!(max_step_s > 0.0)) fail("max_step_s", max_step_s, "must be > 0");
   if (derivative.degree < 1 || derivative.degree > 5) fail("derivative.degree", derivative.degree, "must be in 1..5");
   if (!(derivative.half_window_s > 0.0)) fail("derivative.half_window_s", derivative.half_window_s, "must be > 0");
+  if (!(max_delay_s > 0.0) || !std::isfinite(max_delay_s)) fail("max_delay_s", max_delay_s, "must be > 0");
+  if (delay_s && !(*delay_s >= 0.0 && *delay_s <= max_delay_s))
+    fail("delay_s", *delay_s, "must be in [0, max_delay_s]");
+  if (delay_s && estimate_delay) fail("delay_s", *delay_s, "cannot be given when the delay is estimated");
+  if (estimate_delay && method == Method::kEquationError)
+    fail("estimate_delay", 1, "needs the output-error method");
   if (max_iterations <= 0) fail("max_iterations", max_iterations, "must be > 0");
   if (num_threads < 0) fail("num_threads", num_threads, "must be >= 0");
   if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0)) fail("rank_tolerance", rank_tolerance, "must be in (0, 1)");

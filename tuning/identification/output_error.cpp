@@ -4,6 +4,7 @@
 // (stage 2, the exact maximum-likelihood cost under white noise).
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "formtune/tuning/identification/identifier.hpp"
 
@@ -25,6 +26,7 @@ std::unique_ptr<ceres::Problem> Identifier::multiple_shooting_problem() {
   auto problem_ptr = std::make_unique<ceres::Problem>(problem_options());
   ceres::Problem& problem = *problem_ptr;
   add_phi_blocks(problem);
+  if (delay_model_) add_delay_block(problem);
   struct Seg { const PreparedLog* p; std::size_t a, b; double* s; };
   std::vector<Seg> segs;
   const bool fresh = segment_states_.empty();
@@ -49,7 +51,24 @@ std::unique_ptr<ceres::Problem> Identifier::multiple_shooting_problem() {
     const bool last = i + 1 == segs.size() || segs[i + 1].p != g.p;
     std::vector<double*> blocks = phi_ptrs();
     blocks.push_back(g.s);
-    if (!last) {
+    if (delay_model_) {
+      if (!last) blocks.push_back(segs[i + 1].s);
+      blocks.push_back(&delay_);
+      if (!last) {
+        auto* f = new DelayedShootingSegment{g.p, g.a, g.b, wt, options_.loss, scale_,
+                                             options_.continuity_weight};
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<DelayedShootingSegment, ceres::DYNAMIC, 1, 1, 1, 1, 1, 1,
+                                            2, 2, 1>(f, f->residuals()),
+            nullptr, blocks);
+      } else {
+        auto* f = new DelayedFinalSegment{g.p, g.a, g.b, wt, options_.loss, scale_};
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<DelayedFinalSegment, ceres::DYNAMIC, 1, 1, 1, 1, 1, 1, 2, 1>(
+                f, f->residuals()),
+            nullptr, blocks);
+      }
+    } else if (!last) {
       blocks.push_back(segs[i + 1].s);
       auto* f = new ShootingSegment{g.p, g.a, g.b, wt, options_.loss, scale_, options_.continuity_weight};
       problem.AddResidualBlock(
@@ -100,10 +119,20 @@ std::unique_ptr<ceres::Problem> Identifier::single_shooting_problem(
     std::vector<std::array<double, 2>>& x0, const std::vector<PreparedLog>& logs, bool phi_constant) {
   auto problem = std::make_unique<ceres::Problem>(problem_options());
   add_phi_blocks(*problem);
+  if (delay_model_) add_delay_block(*problem, phi_constant);
   const Weights wt{1.0 / noise_u_, 1.0 / noise_w_};
   for (std::size_t e = 0; e < logs.size(); ++e) {
     std::vector<double*> blocks = phi_ptrs();
     blocks.push_back(x0[e].data());
+    if (delay_model_) {
+      blocks.push_back(&delay_);
+      auto* f = new DelayedFinalSegment{&logs[e], 0, logs[e].log->size() - 1, wt, options_.loss, scale_};
+      problem->AddResidualBlock(
+          new ceres::AutoDiffCostFunction<DelayedFinalSegment, ceres::DYNAMIC, 1, 1, 1, 1, 1, 1, 2, 1>(
+              f, f->residuals()),
+          nullptr, blocks);
+      continue;
+    }
     auto* f = new FinalSegment{&logs[e], 0, logs[e].log->size() - 1, wt, options_.loss, scale_};
     problem->AddResidualBlock(
         new ceres::AutoDiffCostFunction<FinalSegment, ceres::DYNAMIC, 1, 1, 1, 1, 1, 1, 2>(
@@ -121,6 +150,43 @@ std::unique_ptr<ceres::Problem> Identifier::output_error_problem() {
     for (const auto& p : prepared_) initial_states_.push_back({p.u_s.value[0], p.w_s.value[0]});
   }
   return single_shooting_problem(initial_states_, prepared_, false);
+}
+
+void Identifier::profile_delay() {
+  double step = options_.max_delay_s;
+  for (const auto& p : prepared_) {
+    std::vector<double> dt = p.dt;
+    std::nth_element(dt.begin(), dt.begin() + dt.size() / 2, dt.end());
+    step = std::min(step, dt[dt.size() / 2]);
+  }
+  step = std::max(step, options_.max_delay_s / 1000.0);
+  const int points = static_cast<int>(std::floor(options_.max_delay_s / step + 1e-9));
+  const Weights wt{1.0 / noise_u_, 1.0 / noise_w_};
+  for (int round = 0; round < 2 && !stopped(); ++round) {
+    size_substeps();
+    const Phi phi = this->phi();
+    double best = 0.0, best_cost = std::numeric_limits<double>::infinity();
+    for (int i = 0; i <= points; ++i) {
+      delay_ = i * step;
+      double cost = 0.0;
+      for (const auto& p : prepared_) {
+        const auto sim = simulate(phi, p, {p.u_s.value[0], p.w_s.value[0]});
+        for (std::size_t k = 0; k < sim.size(); ++k) {
+          const double ru = (sim[k](0) - p.log->u[k]) * wt.u, rw = (sim[k](1) - p.log->w[k]) * wt.w;
+          cost += robustify(ru, options_.loss, scale_) * robustify(ru, options_.loss, scale_) +
+                  robustify(rw, options_.loss, scale_) * robustify(rw, options_.loss, scale_);
+        }
+      }
+      if (std::isfinite(cost) && cost < best_cost) {
+        best_cost = cost;
+        best = delay_;
+      }
+    }
+    delay_ = best;
+    // phi for that dead time (the equation error sees the delayed commands).
+    equation_error();
+    sanitize_start();
+  }
 }
 
 }  // namespace formtune::identification::detail
