@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -159,9 +160,51 @@ std::pair<int, double> parse_fix(const std::string& text) {
   return {index, v};
 }
 
+// "A:B" with either side empty (-inf, +inf): the times [A, B) in seconds.
+std::pair<double, double> parse_range(const std::string& option, const std::string& text) {
+  const auto colon = text.find(':');
+  auto side = [&](const std::string& v, double none) {
+    if (v.empty()) return none;
+    std::size_t used = 0;
+    double x = 0.0;
+    try {
+      x = std::stod(v, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != v.size() || !std::isfinite(x))
+      throw InputError(option + ": expected A:B in seconds (either may be empty), got '" + text + "'");
+    return x;
+  };
+  if (colon == std::string::npos)
+    throw InputError(option + ": expected A:B in seconds (either may be empty), got '" + text + "'");
+  const double a = side(text.substr(0, colon), -std::numeric_limits<double>::infinity());
+  const double b = side(text.substr(colon + 1), std::numeric_limits<double>::infinity());
+  if (!(a < b)) throw InputError(option + ": expected A < B, got '" + text + "'");
+  return {a, b};
+}
+
+// The samples of `log` with t in [a, b); the name says which part it is.
+IdentificationLog slice_log(const IdentificationLog& log, double a, double b, const std::string& what) {
+  IdentificationLog out;
+  out.source = log.source + " [" + what.substr(what.find(' ') + 1) + "]";
+  for (std::size_t k = 0; k < log.size(); ++k) {
+    if (!(log.t[k] >= a && log.t[k] < b)) continue;
+    out.t.push_back(log.t[k]);
+    out.u_ref.push_back(log.u_ref[k]);
+    out.w_ref.push_back(log.w_ref[k]);
+    out.u.push_back(log.u[k]);
+    out.w.push_back(log.w[k]);
+  }
+  if (out.size() < kMinLogSamples)
+    throw InputError(log.source + ": " + what + ": " + std::to_string(out.size()) +
+                     " samples in the range, need at least " + std::to_string(kMinLogSamples));
+  return out;
+}
+
 struct IdentifyArgs {
   std::vector<std::string> logs, validate, fix;
-  std::string out, report, method = "output-error", loss = "none", delay;
+  std::string out, report, method = "output-error", loss = "none", delay, fit_range, validate_range;
   double loss_scale = 0.0, segment_s = 5.0;
   int max_iterations = 100;
   bool json = false;
@@ -179,6 +222,8 @@ std::string command_line(const IdentifyArgs& a) {
   for (const auto& f : a.fix) c += " --fix " + f;
   if (a.loss != "none") c += " --loss " + a.loss;
   if (!a.delay.empty()) c += " --delay " + a.delay;
+  if (!a.fit_range.empty()) c += " --fit-range " + a.fit_range;
+  if (!a.validate_range.empty()) c += " --validate-range " + a.validate_range;
   if (a.loss_scale > 0.0) c += " --loss-scale " + fmt(a.loss_scale);
   if (a.segment_s != 5.0) c += " --segment " + fmt(a.segment_s);
   if (a.max_iterations != 100) c += " --max-iterations " + std::to_string(a.max_iterations);
@@ -212,6 +257,10 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
       ->check(CLI::PositiveNumber);
   sub->add_option("--max-iterations", opt->max_iterations, "per solver stage (default 100)")
       ->check(CLI::PositiveNumber);
+  sub->add_option("--fit-range", opt->fit_range,
+                  "fit only the samples with t in [A, B) s of each LOG (A:B, either may be empty)");
+  sub->add_option("--validate-range", opt->validate_range,
+                  "validate only the samples with t in [A, B) s of each --validate log");
   sub->add_option("--delay", opt->delay,
                   "command dead time: auto (estimated with phi, output error) or SECONDS (held); "
                   "default none");
@@ -252,6 +301,15 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
     std::vector<IdentificationLog> logs, validation;
     for (const auto& path : opt->logs) logs.push_back(read_identification_log(path));
     for (const auto& path : opt->validate) validation.push_back(read_identification_log(path));
+    if (!opt->fit_range.empty()) {
+      const auto [a, b] = parse_range("--fit-range", opt->fit_range);
+      for (auto& log : logs) log = slice_log(log, a, b, "--fit-range " + opt->fit_range);
+    }
+    if (!opt->validate_range.empty()) {
+      if (validation.empty()) throw InputError("--validate-range: no --validate log to cut");
+      const auto [a, b] = parse_range("--validate-range", opt->validate_range);
+      for (auto& log : validation) log = slice_log(log, a, b, "--validate-range " + opt->validate_range);
+    }
 
     // Progress for long fits, only on a terminal.
     const bool tty = isatty(STDERR_FILENO) != 0;
