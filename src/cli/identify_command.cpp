@@ -78,6 +78,28 @@ void write_fit_line(std::ostream& out, const char* label, const identification::
       << ", max |.| " << fmt(q.w.max_abs, 3) << ", " << q.w.outliers << " beyond 4 sigma\n";
 }
 
+std::string pvalue(double p) {
+  std::ostringstream s;
+  s << std::setprecision(2) << p;
+  return s.str();
+}
+
+void write_adequacy_line(std::ostream& out, const identification::FitQuality& q) {
+  const auto& a = q.adequacy;
+  out << "    adequacy: residuals " << (a.white ? "white" : "NOT white") << " (Ljung-Box, " << a.lags
+      << " lags: u Q " << fmt(a.u.ljung_box_q, 4) << " p " << pvalue(a.u.p_value) << ", w Q "
+      << fmt(a.w.ljung_box_q, 4) << " p " << pvalue(a.w.p_value) << "; level " << a.alpha << ")";
+  const identification::CrossCorrelation* worst = nullptr;
+  for (const auto& c : a.cross)
+    if (!worst || c.max_abs > worst->max_abs) worst = &c;
+  out << ", " << (a.uncorrelated_with_commands ? "uncorrelated with" : "CORRELATED with")
+      << " the commands";
+  if (worst)
+    out << " (largest |r| " << fmt(worst->max_abs, 2) << ": " << worst->residual << " vs "
+        << worst->command << " at lag " << worst->max_lag << ", band " << fmt(a.band, 2) << ")";
+  out << "\n";
+}
+
 void write_report(std::ostream& out, const IdentificationReport& r) {
   out << "formtune identify: " << identification::method_name(r.method) << ", "
       << r.fit.files.size() << (r.fit.files.size() == 1 ? " log, " : " logs, ") << r.samples
@@ -85,7 +107,15 @@ void write_report(std::ostream& out, const IdentificationReport& r) {
   if (r.loss != identification::Loss::kNone) out << " (scale " << fmt(r.loss_scale, 4) << " sigma)";
   if (r.interrupted) out << "  [INTERRUPTED: best estimate so far]";
   out << "\n\n";
-  out << "  parameter      estimate     std error   95% interval\n";
+  // When the residuals are not white, the white-noise intervals are too narrow:
+  // the honest (sandwich) ones are printed beside them.
+  const bool honest = r.honest && !r.fit.adequacy.white;
+  auto interval = [](const std::pair<double, double>& ci) {
+    return "[" + fmt(ci.first) + ", " + fmt(ci.second) + "]";
+  };
+  out << "  parameter      estimate     std error   95% interval";
+  if (honest) out << " (white noise)      " << r.honest->method << " 95% interval";
+  out << "\n";
   for (int i = 0; i < 6; ++i) {
     out << "  " << std::left << std::setw(8) << kPhiNames[i] << std::right << std::setw(14)
         << fmt(r.phi[i]);
@@ -94,8 +124,14 @@ void write_report(std::ostream& out, const IdentificationReport& r) {
     } else if (r.std_error[i]) {
       const bool weak = std::find(r.unidentifiable.begin(), r.unidentifiable.end(),
                                   kPhiNames[i]) != r.unidentifiable.end();
-      out << std::setw(14) << fmt(*r.std_error[i], 3) << "   [" << fmt(r.ci95[i]->first) << ", "
-          << fmt(r.ci95[i]->second) << "]" << (weak ? "  barely determined" : "") << "\n";
+      out << std::setw(14) << fmt(*r.std_error[i], 3) << "   ";
+      if (honest) {
+        out << std::left << std::setw(34) << interval(*r.ci95[i]) << std::right
+            << (r.honest->ci95[i] ? interval(*r.honest->ci95[i]) : std::string("-"));
+      } else {
+        out << interval(*r.ci95[i]);
+      }
+      out << (weak ? "  barely determined" : "") << "\n";
     } else {
       out << "   unidentifiable (held at its start value)\n";
     }
@@ -104,16 +140,30 @@ void write_report(std::ostream& out, const IdentificationReport& r) {
     out << "  " << std::left << std::setw(8) << "delay_s" << std::right << std::setw(14) << fmt(*r.delay_s);
     if (!r.delay_estimated)
       out << "   given\n";
-    else if (r.delay_std_error && r.delay_ci95)
-      out << std::setw(14) << fmt(*r.delay_std_error, 3) << "   [" << fmt(r.delay_ci95->first) << ", "
-          << fmt(r.delay_ci95->second) << "]  command dead time [s]\n";
+    else if (r.delay_std_error && r.delay_ci95) {
+      out << std::setw(14) << fmt(*r.delay_std_error, 3) << "   ";
+      if (honest && r.honest->delay_ci95)
+        out << std::left << std::setw(34) << interval(*r.delay_ci95) << std::right
+            << interval(*r.honest->delay_ci95);
+      else
+        out << interval(*r.delay_ci95);
+      out << "  command dead time [s]\n";
+    }
     else
       out << "   (no interval)  command dead time [s]\n";
   }
   for (const auto& [name, why] : r.reasons) out << "  " << name << ": " << why << "\n";
+  if (honest)
+    out << "  The fit's residuals are not white, so the white-noise intervals are too narrow; the "
+        << r.honest->method << " intervals (HAC sandwich covariance, Bartlett kernel, bandwidth "
+        << r.honest->bandwidth << " samples) allow for their correlation.\n";
   out << "\n";
   write_fit_line(out, "fit", r.fit);
-  if (r.validation) write_fit_line(out, "validation", *r.validation);
+  write_adequacy_line(out, r.fit);
+  if (r.validation) {
+    write_fit_line(out, "validation", *r.validation);
+    write_adequacy_line(out, *r.validation);
+  }
   out << "noise estimate: u " << fmt(r.noise_u, 3) << " m/s, w " << fmt(r.noise_w, 3)
       << " rad/s; normalized residual variance " << fmt(r.residual_variance, 4) << "\n\n";
   out << "correlation:\n       ";

@@ -9,6 +9,8 @@ add_library(formtune_identification
   output_error.cpp
   identifiability.cpp
   fit_quality.cpp
+  adequacy.cpp
+  honest_covariance.cpp
   identify.cpp
   excitation.cpp
   savitzky_golay.cpp

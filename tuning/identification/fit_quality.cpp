@@ -1,5 +1,7 @@
 #include "formtune/tuning/identification/fit_quality.hpp"
 
+#include "formtune/tuning/identification/adequacy.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -51,6 +53,8 @@ FitQuality fit_quality(const Identifier& id, const Phi& phi, const std::vector<P
     }
     lf.u = channel_fit(lu, log.u, id.noise_u());
     lf.w = channel_fit(lw, log.w, id.noise_w());
+    lf.adequacy = adequacy(lu, lw, log.u_ref, log.w_ref, id.options().adequacy_lags,
+                           id.options().adequacy_alpha);
     ru.insert(ru.end(), lu.begin(), lu.end());
     rw.insert(rw.end(), lw.begin(), lw.end());
     yu.insert(yu.end(), log.u.begin(), log.u.end());
@@ -61,6 +65,9 @@ FitQuality fit_quality(const Identifier& id, const Phi& phi, const std::vector<P
   }
   q.u = channel_fit(ru, yu, id.noise_u());
   q.w = channel_fit(rw, yw, id.noise_w());
+  std::vector<const LogFit*> all;
+  for (const auto& l : q.logs) all.push_back(&l);
+  q.adequacy = adequacy(all, id.options().adequacy_lags, id.options().adequacy_alpha);
   return q;
 }
 

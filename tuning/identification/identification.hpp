@@ -105,6 +105,9 @@ struct IdentificationOptions {
   double max_delay_s = 1.0;   ///< upper bound of the estimated dead time (> 0)
   int max_iterations = 100;   ///< per Ceres solve (> 0)
   int num_threads = 0;        ///< Ceres threads; 0 = hardware concurrency
+  /// Level of the whiteness and command-correlation tests (in (0, 1)), and their lags L.
+  double adequacy_alpha = 0.01;
+  int adequacy_lags = 20;
   /// Numerical rank tolerance on the eigenvalues of the scaled information matrix.
   double rank_tolerance = 1e-9;
   /// Set by the caller (e.g. a SIGINT handler) to stop the fit: the best estimate
@@ -130,6 +133,45 @@ struct ChannelFit {
   std::size_t outliers = 0;         ///< residuals beyond 4 robust noise deviations
 };
 
+/// Whiteness of one residual channel: its autocorrelation at lags 1..L against
+/// the 95% band +-1.96/sqrt(n) of white noise, and the Ljung–Box portmanteau
+/// Q = n (n + 2) sum_k r_k^2 / (n - k), chi-square with L degrees of freedom.
+struct Whiteness {
+  std::vector<double> autocorrelation;  ///< r_1 .. r_L
+  std::size_t lags_outside_band = 0;
+  double ljung_box_q = 0.0;
+  double p_value = 1.0;
+  bool white = true;                    ///< p_value >= the channel's level
+};
+
+/// Cross-correlation of a residual channel with a (mean-removed) command at
+/// lags -L..L (lag > 0: the command leads), and the portmanteau
+/// S = n sum r_l^2, chi-square with 2L + 1 degrees of freedom when the residual
+/// is white and independent of the command.
+struct CrossCorrelation {
+  std::string residual, command;        ///< "u"/"w", "u_ref"/"w_ref"
+  std::vector<double> values;           ///< lags -L..L
+  double max_abs = 0.0;
+  int max_lag = 0;
+  double statistic = 0.0;
+  double p_value = 1.0;
+  bool uncorrelated = true;
+};
+
+/// Model adequacy of one log (or all of a data set): are the residuals white,
+/// and independent of the commands? Each verdict is a test at level `alpha`
+/// overall, Bonferroni-split over its channels (whiteness: 2, cross: 4).
+struct Adequacy {
+  std::size_t samples = 0;
+  int lags = 0;              ///< L
+  double band = 0.0;         ///< 1.96 / sqrt(n)
+  double alpha = 0.01;
+  Whiteness u, w;
+  std::vector<CrossCorrelation> cross;  ///< (u, u_ref), (u, w_ref), (w, u_ref), (w, w_ref)
+  bool white = true;                    ///< both channels white
+  bool uncorrelated_with_commands = true;
+};
+
 /// One log's measured velocities beside the model's simulation of them, at the
 /// log's samples: the plain-double instance of the templated RK4 the fit
 /// differentiates (log_integrator.hpp), driven by the logged held commands from
@@ -142,10 +184,14 @@ struct LogFit {
   std::vector<double> u_simulated, w_simulated;  ///< [m/s], [rad/s]
   Velocity initial_state = Velocity::Zero();     ///< fitted (u, w) at t_s[0]
   ChannelFit u, w;                               ///< this log alone
+  Adequacy adequacy;                             ///< of this log's residuals
 };
 
 struct FitQuality {
   ChannelFit u, w;
+  /// Over all logs of the set (pooled, no lag across logs); `white` here is the
+  /// pooled test, and each log has its own in logs[i].adequacy.
+  Adequacy adequacy;
   std::size_t samples = 0;
   std::vector<std::string> files;
   std::vector<LogFit> logs;  ///< per log, in the order of `files`
@@ -185,6 +231,18 @@ struct IdentificationReport {
   double noise_u = 0.0, noise_w = 0.0;  ///< robust noise estimates [m/s], [rad/s]
   FitQuality fit;
   std::optional<FitQuality> validation;
+  /// Intervals that do not assume white residuals: the Newey–West sandwich
+  /// covariance (Bartlett kernel, bandwidth by Andrews' AR(1) rule) of the same
+  /// estimate. Shown beside the white-noise ones when the residuals are not white.
+  struct Honest {
+    std::string method;        ///< "newey-west"
+    int bandwidth = 0;         ///< samples
+    std::array<std::optional<double>, 6> std_error{};
+    std::array<std::optional<std::pair<double, double>>, 6> ci95{};
+    std::optional<double> delay_std_error;
+    std::optional<std::pair<double, double>> delay_ci95;
+  };
+  std::optional<Honest> honest;
   std::size_t samples = 0;
   std::vector<SolverStage> stages;
   bool interrupted = false;

@@ -30,13 +30,43 @@ nlohmann::json channel_json(const ChannelFit& c) {
           {"max_abs", c.max_abs}, {"outliers", c.outliers}};
 }
 
+nlohmann::json whiteness_json(const identification::Whiteness& w) {
+  return {{"white", w.white}, {"ljung_box", {{"q", w.ljung_box_q}, {"p_value", w.p_value}}},
+          {"lags_outside_band", w.lags_outside_band}, {"autocorrelation", w.autocorrelation}};
+}
+
+nlohmann::json adequacy_json(const identification::Adequacy& a) {
+  nlohmann::json cross = nlohmann::json::array();
+  for (const auto& c : a.cross)
+    cross.push_back({{"residual", c.residual}, {"command", c.command}, {"max_abs", c.max_abs},
+                     {"max_lag", c.max_lag}, {"statistic", c.statistic}, {"p_value", c.p_value},
+                     {"uncorrelated", c.uncorrelated}, {"values", c.values}});
+  return {{"white", a.white},
+          {"uncorrelated_with_commands", a.uncorrelated_with_commands},
+          {"alpha", a.alpha},
+          {"lags", a.lags},
+          {"band", a.band},
+          {"samples", a.samples},
+          {"ljung_box", {{"u", {{"q", a.u.ljung_box_q}, {"p_value", a.u.p_value}, {"dof", a.lags}}},
+                         {"w", {{"q", a.w.ljung_box_q}, {"p_value", a.w.p_value}, {"dof", a.lags}}}}},
+          {"u", whiteness_json(a.u)},
+          {"w", whiteness_json(a.w)},
+          {"cross_correlation", cross}};
+}
+
 nlohmann::json fit_json(const FitQuality& q) {
+  nlohmann::json logs = nlohmann::json::array();
+  for (const auto& l : q.logs)
+    logs.push_back({{"file", l.source}, {"samples", l.t_s.size()}, {"u_nrmse", opt_number(l.u.nrmse_pct)},
+                    {"w_nrmse", opt_number(l.w.nrmse_pct)}, {"adequacy", adequacy_json(l.adequacy)}});
   return {{"u_nrmse", opt_number(q.u.nrmse_pct)},
           {"w_nrmse", opt_number(q.w.nrmse_pct)},
           {"u", channel_json(q.u)},
           {"w", channel_json(q.w)},
           {"samples", q.samples},
-          {"files", q.files}};
+          {"files", q.files},
+          {"adequacy", adequacy_json(q.adequacy)},
+          {"logs", logs}};
 }
 
 }  // namespace
@@ -87,6 +117,25 @@ nlohmann::json identification_json(const IdentificationReport& r, const std::str
                                                                                   r.delay_ci95->second})
                                                                 : nlohmann::json(nullptr)}}
                          : nlohmann::json(nullptr);
+  if (r.honest) {
+    nlohmann::json se = nlohmann::json::array(), ci = nlohmann::json::array();
+    for (int i = 0; i < 6; ++i) {
+      se.push_back(opt_number(r.honest->std_error[i]));
+      ci.push_back(r.honest->ci95[i] ? nlohmann::json({r.honest->ci95[i]->first, r.honest->ci95[i]->second})
+                                     : nlohmann::json(nullptr));
+    }
+    j["honest"] = {{"method", r.honest->method},
+                   {"bandwidth", r.honest->bandwidth},
+                   {"std_error", se},
+                   {"ci95", ci},
+                   {"delay_std_error", opt_number(r.honest->delay_std_error)},
+                   {"delay_ci95", r.honest->delay_ci95 ? nlohmann::json({r.honest->delay_ci95->first,
+                                                                         r.honest->delay_ci95->second})
+                                                       : nlohmann::json(nullptr)}};
+  } else {
+    j["honest"] = nullptr;
+  }
+  j["adequacy"] = adequacy_json(r.fit.adequacy);
   j["equation_error_phi"] =
       std::vector<double>(r.equation_error_phi.data(), r.equation_error_phi.data() + 6);
   nlohmann::json stages = nlohmann::json::array();

@@ -10,6 +10,7 @@
 
 #include "formtune/models/errors.hpp"
 #include "formtune/tuning/identification/fit_quality.hpp"
+#include "formtune/tuning/identification/honest_covariance.hpp"
 #include "formtune/tuning/identification/identifiability.hpp"
 #include "formtune/tuning/identification/identification.hpp"
 #include "formtune/tuning/identification/identifier.hpp"
@@ -216,6 +217,45 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
     const double se = std::sqrt(std::max(report.covariance(i, i), 0.0));
     report.std_error[i] = se;
     report.ci95[i] = std::make_pair(report.phi[i] - 1.96 * se, report.phi[i] + 1.96 * se);
+  }
+  // Honest intervals: the sandwich covariance of the same estimate, valid for
+  // coloured residuals (honest_covariance.hpp).
+  {
+    std::vector<double*> blocks;
+    for (int i : free) blocks.push_back(&id.phi_data()[i]);
+    if (id.delay_free()) blocks.push_back(&id.delay());
+    std::vector<double*> all;
+    problem->GetParameterBlocks(&all);
+    for (double* b : all)
+      if (!problem->IsParameterBlockConstant(b) && std::find(blocks.begin(), blocks.end(), b) == blocks.end())
+        blocks.push_back(b);
+    std::vector<std::size_t> groups;
+    if (options.method == Method::kOutputError)
+      for (const auto& log : logs) groups.push_back(log.size());
+    if (!free.empty() || id.delay_free())
+      if (const auto nw = newey_west(*problem, blocks, groups)) {
+        IdentificationReport::Honest h;
+        h.method = "newey-west";
+        h.bandwidth = nw->bandwidth;
+        for (std::size_t a = 0; a < free.size(); ++a) {
+          const int i = free[a];
+          const double se = std::sqrt(std::max(nw->covariance(a, a), 0.0));
+          h.std_error[i] = se;
+          h.ci95[i] = std::make_pair(report.phi[i] - 1.96 * se, report.phi[i] + 1.96 * se);
+        }
+        for (int i = 0; i < 6; ++i)
+          if (report.fixed[i]) {
+            h.std_error[i] = 0.0;
+            h.ci95[i] = std::make_pair(report.phi[i], report.phi[i]);
+          }
+        if (id.delay_free()) {
+          const int c = nw->offsets[free.size()];
+          const double se = std::sqrt(std::max(nw->covariance(c, c), 0.0));
+          h.delay_std_error = se;
+          h.delay_ci95 = std::make_pair(std::max(0.0, id.delay() - 1.96 * se), id.delay() + 1.96 * se);
+        }
+        report.honest = h;
+      }
   }
   // Barely determined: estimated, with its (wide) interval, but flagged.
   for (int i = 0; i < 6; ++i) {

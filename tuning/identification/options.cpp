@@ -56,6 +56,8 @@ void IdentificationOptions::validate() const {
   if (delay_s && estimate_delay) fail("delay_s", *delay_s, "cannot be given when the delay is estimated");
   if (estimate_delay && method == Method::kEquationError)
     fail("estimate_delay", 1, "needs the output-error method");
+  if (!(adequacy_alpha > 0.0 && adequacy_alpha < 1.0)) fail("adequacy_alpha", adequacy_alpha, "must be in (0, 1)");
+  if (adequacy_lags < 1) fail("adequacy_lags", adequacy_lags, "must be >= 1");
   if (max_iterations <= 0) fail("max_iterations", max_iterations, "must be > 0");
   if (num_threads < 0) fail("num_threads", num_threads, "must be >= 0");
   if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0)) fail("rank_tolerance", rank_tolerance, "must be in (0, 1)");

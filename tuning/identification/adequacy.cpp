@@ -1,0 +1,158 @@
+#include "formtune/tuning/identification/adequacy.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <boost/math/distributions/chi_squared.hpp>
+#include <cmath>
+
+namespace formtune::identification::detail {
+namespace {
+
+struct Series {
+  const std::vector<double>* ru;
+  const std::vector<double>* rw;
+  const std::vector<double>* ur;
+  const std::vector<double>* wr;
+};
+
+std::vector<double> demeaned(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) m += x;
+  m /= static_cast<double>(std::max<std::size_t>(v.size(), 1));
+  std::vector<double> out(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) out[i] = v[i] - m;
+  return out;
+}
+
+// sum over the logs of sum_i a_i b_{i-lag} (lags within each log only).
+double lagged_sum(const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b,
+                  int lag) {
+  double s = 0.0;
+  for (std::size_t e = 0; e < a.size(); ++e) {
+    const auto& x = a[e];
+    const auto& y = b[e];
+    const long n = static_cast<long>(x.size());
+    for (long i = std::max(0L, static_cast<long>(lag)); i < n && i - lag < n; ++i) s += x[i] * y[i - lag];
+  }
+  return s;
+}
+
+Whiteness whiteness(const std::vector<std::vector<double>>& e, std::size_t n, int lags, double band,
+                    double level) {
+  Whiteness w;
+  const double c0 = lagged_sum(e, e, 0);
+  const double dn = static_cast<double>(n);
+  for (int k = 1; k <= lags; ++k) {
+    const double r = c0 > 0.0 ? lagged_sum(e, e, k) / c0 : 0.0;
+    w.autocorrelation.push_back(r);
+    if (std::abs(r) > band) ++w.lags_outside_band;
+    w.ljung_box_q += r * r / (dn - k);
+  }
+  w.ljung_box_q *= dn * (dn + 2.0);
+  w.p_value = chi_square_upper_tail(w.ljung_box_q, lags);
+  w.white = w.p_value >= level;
+  return w;
+}
+
+// Ljung's test (System Identification, 2nd ed., §16.6): under independence of
+// a white residual and the command, the cross-correlations r = (r_-L .. r_L)
+// have covariance P / n with P the command's autocorrelation (Toeplitz) matrix,
+// so S = n r^T P^-1 r is chi-square with 2L + 1 degrees of freedom whatever the
+// command's colour (a plain n sum r^2 would reject far too often for a slowly
+// varying command).
+CrossCorrelation cross(const std::vector<std::vector<double>>& e, const std::vector<std::vector<double>>& c,
+                       std::size_t n, int lags, double level, const char* residual, const char* command) {
+  CrossCorrelation x;
+  x.residual = residual;
+  x.command = command;
+  const double ee = lagged_sum(e, e, 0), cc = lagged_sum(c, c, 0);
+  const double den = std::sqrt(ee * cc);
+  const int m = 2 * lags + 1;
+  Eigen::VectorXd r(m);
+  for (int l = -lags; l <= lags; ++l) {
+    // lag l > 0: e_i against c_{i-l}, the command l samples earlier.
+    const double v = den > 0.0 ? lagged_sum(e, c, l) / den : 0.0;
+    r(l + lags) = v;
+    x.values.push_back(v);
+    if (std::abs(v) > x.max_abs) {
+      x.max_abs = std::abs(v);
+      x.max_lag = l;
+    }
+  }
+  if (!(den > 0.0)) return x;  // a constant command: nothing to correlate with
+  Eigen::MatrixXd P(m, m);
+  std::vector<double> rho(m);
+  for (int k = 0; k < m; ++k) rho[k] = lagged_sum(c, c, k) / cc;
+  for (int a = 0; a < m; ++a)
+    for (int b = 0; b < m; ++b) P(a, b) = rho[std::abs(a - b)];
+  // A ridge keeps a slowly varying command's nearly singular P invertible; it
+  // only makes the test more conservative.
+  P.diagonal().array() += 1e-6;
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(P);
+  if (ldlt.info() != Eigen::Success) return x;
+  x.statistic = static_cast<double>(n) * r.dot(ldlt.solve(r));
+  x.p_value = chi_square_upper_tail(x.statistic, m);
+  x.uncorrelated = x.p_value >= level;
+  return x;
+}
+
+Adequacy adequacy_of(const std::vector<Series>& series, int lags, double alpha) {
+  Adequacy a;
+  a.alpha = alpha;
+  std::vector<std::vector<double>> eu, ew, cu, cw;
+  std::size_t shortest = series.empty() ? 0 : series.front().ru->size();
+  for (const auto& s : series) {
+    eu.push_back(demeaned(*s.ru));
+    ew.push_back(demeaned(*s.rw));
+    cu.push_back(demeaned(*s.ur));
+    cw.push_back(demeaned(*s.wr));
+    a.samples += s.ru->size();
+    shortest = std::min(shortest, s.ru->size());
+  }
+  if (a.samples < 3) return a;
+  a.lags = std::max(1, std::min(lags, static_cast<int>(shortest / 4)));
+  a.band = 1.96 / std::sqrt(static_cast<double>(a.samples));
+  // Bonferroni: each verdict is at level alpha over its channels.
+  a.u = whiteness(eu, a.samples, a.lags, a.band, alpha / 2.0);
+  a.w = whiteness(ew, a.samples, a.lags, a.band, alpha / 2.0);
+  a.white = a.u.white && a.w.white;
+  a.cross.push_back(cross(eu, cu, a.samples, a.lags, alpha / 4.0, "u", "u_ref"));
+  a.cross.push_back(cross(eu, cw, a.samples, a.lags, alpha / 4.0, "u", "w_ref"));
+  a.cross.push_back(cross(ew, cu, a.samples, a.lags, alpha / 4.0, "w", "u_ref"));
+  a.cross.push_back(cross(ew, cw, a.samples, a.lags, alpha / 4.0, "w", "w_ref"));
+  a.uncorrelated_with_commands =
+      std::all_of(a.cross.begin(), a.cross.end(), [](const CrossCorrelation& c) { return c.uncorrelated; });
+  return a;
+}
+
+}  // namespace
+
+double chi_square_upper_tail(double x, double dof) {
+  if (!(x > 0.0)) return 1.0;
+  if (!std::isfinite(x)) return 0.0;
+  return boost::math::cdf(boost::math::complement(boost::math::chi_squared_distribution<double>(dof), x));
+}
+
+Adequacy adequacy(const std::vector<double>& ru, const std::vector<double>& rw,
+                  const std::vector<double>& u_ref, const std::vector<double>& w_ref, int lags,
+                  double alpha) {
+  return adequacy_of({Series{&ru, &rw, &u_ref, &w_ref}}, lags, alpha);
+}
+
+Adequacy adequacy(const std::vector<const LogFit*>& logs, int lags, double alpha) {
+  // The residuals are simulated - measured; kept per log so that no lag spans two logs.
+  std::vector<std::vector<double>> ru(logs.size()), rw(logs.size());
+  std::vector<Series> series;
+  for (std::size_t e = 0; e < logs.size(); ++e) {
+    const LogFit& l = *logs[e];
+    for (std::size_t k = 0; k < l.t_s.size(); ++k) {
+      ru[e].push_back(l.u_simulated[k] - l.u_measured[k]);
+      rw[e].push_back(l.w_simulated[k] - l.w_measured[k]);
+    }
+  }
+  for (std::size_t e = 0; e < logs.size(); ++e)
+    series.push_back({&ru[e], &rw[e], &logs[e]->u_ref, &logs[e]->w_ref});
+  return adequacy_of(series, lags, alpha);
+}
+
+}  // namespace formtune::identification::detail
