@@ -10,6 +10,7 @@
 
 #include "formtune/models/errors.hpp"
 #include "formtune/tuning/identification/fit_quality.hpp"
+#include "formtune/tuning/identification/honest_covariance.hpp"
 #include "formtune/tuning/identification/identifiability.hpp"
 #include "formtune/tuning/identification/identification.hpp"
 #include "formtune/tuning/identification/identifier.hpp"
@@ -37,7 +38,19 @@ void check_logs(const std::vector<IdentificationLog>& logs, const char* what) {
 }  // namespace
 
 std::vector<Velocity> simulate_log(const Phi& phi, const IdentificationLog& log, const Velocity& x0,
-                                   double max_step_s) {
+                                   double max_step_s, double delay_s) {
+  if (delay_s > 0.0) {
+    PreparedLog p(log);
+    p.size_substeps(max_step_s);
+    std::vector<Velocity> out(log.size());
+    Velocity x = x0;
+    std::size_t j = delayed_command_row(log.t, 0, delay_s);
+    for (std::size_t k = 0; k < log.size(); ++k) {
+      out[k] = x;
+      if (k + 1 < log.size()) x = delayed_interval<double>(p, k, phi, x, delay_s, j);
+    }
+    return out;
+  }
   std::vector<Velocity> out(log.size());
   Velocity x = x0;
   for (std::size_t k = 0; k < log.size(); ++k) {
@@ -47,6 +60,17 @@ std::vector<Velocity> simulate_log(const Phi& phi, const IdentificationLog& log,
       x = rk4_interval<double, double>(phi, x, log.u_ref[k], log.w_ref[k], dt,
                                        substep_count(dt, max_step_s));
     }
+  }
+  return out;
+}
+
+IdentificationLog delay_commands(const IdentificationLog& log, double delay_s) {
+  IdentificationLog out = log;
+  std::size_t j = 0;
+  for (std::size_t k = 0; k < log.size(); ++k) {
+    while (j + 1 < log.size() && log.t[j + 1] + delay_s <= log.t[k]) ++j;
+    out.u_ref[k] = log.u_ref[j];
+    out.w_ref[k] = log.w_ref[j];
   }
   return out;
 }
@@ -70,6 +94,7 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
   id.equation_error();
   id.sanitize_start();
   report.equation_error_phi = id.phi();
+  if (options.estimate_delay) id.profile_delay();
 
   // Holds the parameters the current problem cannot determine at their start
   // values, one at a time, refitting after each; returns the last information.
@@ -137,6 +162,11 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
                                   true, /*practical=*/false);
   report.phi = id.phi();
   report.residual_variance = s2;
+  if (id.delay_model()) {
+    report.delay_s = id.delay();
+    report.delay_estimated = id.delay_free();
+    if (!id.delay_free()) report.delay_std_error = 0.0;
+  }
 
   // Covariance of the free, identifiable parameters from Ceres.
   std::vector<int> free;
@@ -152,8 +182,14 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
     for (std::size_t a = 0; a < free.size(); ++a)
       for (std::size_t b = a; b < free.size(); ++b)
         pairs.emplace_back(&id.phi_data()[free[a]], &id.phi_data()[free[b]]);
+    if (id.delay_free()) pairs.emplace_back(&id.delay(), &id.delay());
     Eigen::MatrixXd cov(free.size(), free.size());
     if (covariance.Compute(pairs, problem.get())) {
+      if (id.delay_free()) {
+        double v = 0.0;
+        covariance.GetCovarianceBlock(&id.delay(), &id.delay(), &v);
+        if (std::isfinite(v) && v >= 0.0) report.delay_std_error = std::sqrt(v * s2);
+      }
       for (std::size_t a = 0; a < free.size(); ++a)
         for (std::size_t b = a; b < free.size(); ++b) {
           double v = 0.0;
@@ -168,6 +204,9 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
     for (std::size_t a = 0; a < free.size(); ++a)
       for (std::size_t b = 0; b < free.size(); ++b) report.covariance(free[a], free[b]) = cov(a, b);
   }
+  if (report.delay_s && report.delay_std_error)
+    report.delay_ci95 = std::make_pair(std::max(0.0, *report.delay_s - 1.96 * *report.delay_std_error),
+                                       *report.delay_s + 1.96 * *report.delay_std_error);
   for (int i = 0; i < 6; ++i) {
     if (report.fixed[i]) {
       report.std_error[i] = 0.0;
@@ -178,6 +217,45 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
     const double se = std::sqrt(std::max(report.covariance(i, i), 0.0));
     report.std_error[i] = se;
     report.ci95[i] = std::make_pair(report.phi[i] - 1.96 * se, report.phi[i] + 1.96 * se);
+  }
+  // Honest intervals: the sandwich covariance of the same estimate, valid for
+  // coloured residuals (honest_covariance.hpp).
+  {
+    std::vector<double*> blocks;
+    for (int i : free) blocks.push_back(&id.phi_data()[i]);
+    if (id.delay_free()) blocks.push_back(&id.delay());
+    std::vector<double*> all;
+    problem->GetParameterBlocks(&all);
+    for (double* b : all)
+      if (!problem->IsParameterBlockConstant(b) && std::find(blocks.begin(), blocks.end(), b) == blocks.end())
+        blocks.push_back(b);
+    std::vector<std::size_t> groups;
+    if (options.method == Method::kOutputError)
+      for (const auto& log : logs) groups.push_back(log.size());
+    if (!free.empty() || id.delay_free())
+      if (const auto nw = newey_west(*problem, blocks, groups)) {
+        IdentificationReport::Honest h;
+        h.method = "newey-west";
+        h.bandwidth = nw->bandwidth;
+        for (std::size_t a = 0; a < free.size(); ++a) {
+          const int i = free[a];
+          const double se = std::sqrt(std::max(nw->covariance(a, a), 0.0));
+          h.std_error[i] = se;
+          h.ci95[i] = std::make_pair(report.phi[i] - 1.96 * se, report.phi[i] + 1.96 * se);
+        }
+        for (int i = 0; i < 6; ++i)
+          if (report.fixed[i]) {
+            h.std_error[i] = 0.0;
+            h.ci95[i] = std::make_pair(report.phi[i], report.phi[i]);
+          }
+        if (id.delay_free()) {
+          const int c = nw->offsets[free.size()];
+          const double se = std::sqrt(std::max(nw->covariance(c, c), 0.0));
+          h.delay_std_error = se;
+          h.delay_ci95 = std::make_pair(std::max(0.0, id.delay() - 1.96 * se), id.delay() + 1.96 * se);
+        }
+        report.honest = h;
+      }
   }
   // Barely determined: estimated, with its (wide) interval, but flagged.
   for (int i = 0; i < 6; ++i) {
