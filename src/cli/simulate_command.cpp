@@ -1,16 +1,29 @@
 // formtune simulate SCENARIO [--controller NAME[,NAME…] | all] [--json] [--trace FILE.csv]
 //                            [--trace-interval S] [--report DIR]
-#include <fstream>
+//
+// Ctrl-C stops the simulation at once (exit 130, nothing written).
+#include <atomic>
+#include <cmath>
+#include <csignal>
 #include <iostream>
 #include <memory>
 
 #include "cli/command.hpp"
+#include "formtune/io/atomic_file.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/simulation/result_output.hpp"
 #include "formtune/simulation/scenario_yaml.hpp"
 #include "formtune/simulation/simulate_report.hpp"
 
 namespace formtune::cli {
+
+namespace {
+std::atomic<bool> g_simulate_stop{false};
+void on_simulate_sigint(int) {
+  g_simulate_stop.store(true);
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the program
+}
+}  // namespace
 
 void add_simulate_command(CLI::App& app, CommandList& commands) {
   struct Options {
@@ -29,18 +42,22 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
                   "replace controller.name: pd, pd-di, pd-smcv, smc, smc-smcv, smc-di; several "
                   "(comma separated) or all run one after the other")
       ->delimiter(',');
-  sub->add_flag("--json", opt->json, "print one JSON object instead of tables");
+  sub->add_flag("--json", opt->json, "print one JSON object instead of tables (also when the run fails)");
   sub->add_option("--trace", opt->trace_path,
                   "write the time series (t, q, q_d, robot states, U_c, U_ref) as CSV (one cascade)");
-  CLI::Option* interval = sub->add_option(
-      "--trace-interval", opt->trace_interval_s,
-      "trace spacing in continuous mode [s] (default 0.1; sampled mode traces one row per sample)")
-                              ->check(CLI::PositiveNumber);
+  CLI::Option* interval =
+      sub->add_option("--trace-interval", opt->trace_interval_s,
+                      "trace spacing in continuous mode [s] (default 0.1; sampled mode traces one row "
+                      "per sample and warns); at most " +
+                          std::to_string(static_cast<long>(kMaxTraceRows)) + " rows")
+          ->check(CLI::PositiveNumber);
   sub->add_option("--report", opt->report_dir,
                   "write a report to DIR: report.md (ISE table), results.json, figures/ (errors, "
                   "centroid path, commands; SVG and PNG), traces/");
 
   commands.push_back({sub, [opt, interval]() -> int {
+    if (!std::isfinite(opt->trace_interval_s) || !(opt->trace_interval_s > 0.0))
+      throw InputError("--trace-interval: expected a finite number > 0");
     std::vector<std::optional<std::string>> names;
     for (const std::string& n : opt->controllers) {
       if (n == "all")
@@ -55,27 +72,57 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
       throw InputError("--trace: writes the time series of one cascade; with several, use --report DIR "
                        "(its traces/ holds one CSV per cascade)");
 
-    const bool sampled = scenarios.front().simulation.sample_time_s.has_value();
-    const bool traced = !opt->trace_path.empty() || !opt->report_dir.empty();
+    const Scenario& scenario = scenarios.front();
+    const bool sampled = scenario.simulation.sample_time_s.has_value();
+    SimulateOptions options;
+    options.record_trace = !opt->trace_path.empty() || !opt->report_dir.empty();
+    options.trace_interval_s = opt->trace_interval_s;
+    // Sampled mode has no trace spacing to choose: said, not silently ignored.
     if (interval->count() > 0 && sampled)
       std::cerr << "formtune: warning: --trace-interval is ignored in sampled mode: the trace has one row "
                    "per sample (Ts = "
-                << format_number(*scenarios.front().simulation.sample_time_s, 6) << " s) and one at the end\n";
-    else if (interval->count() > 0 && !traced)
+                << format_number(*scenario.simulation.sample_time_s, 6) << " s) and one at the end\n";
+    else if (interval->count() > 0 && !options.record_trace)
       std::cerr << "formtune: warning: --trace-interval has no effect without --trace or --report\n";
-
-    SimulateOptions options;
-    options.record_trace = traced;
-    options.trace_interval_s = opt->trace_interval_s;
-    std::ofstream trace_file;
-    if (!opt->trace_path.empty()) {
-      trace_file.open(opt->trace_path);
-      if (!trace_file) throw InputError(opt->trace_path + ": cannot write the trace file");
+    if (options.record_trace) {
+      if (const std::string why = trace_size_problem(scenario, options); !why.empty())
+        throw InputError("--trace-interval: " + why);
+      if (!opt->trace_path.empty())
+        io::refuse_same_file(opt->trace_path, "trace file", opt->scenario, "scenario file");
     }
-    std::vector<SimulationResult> results;
-    for (const Scenario& s : scenarios) results.push_back(simulate(s, options));
-    if (!opt->trace_path.empty()) write_trace_csv(trace_file, results.front());
+    // The temporary is created up front: a path that cannot be written is
+    // refused before the simulation, and a failed run replaces nothing.
+    std::unique_ptr<io::AtomicFile> trace_file;
+    if (!opt->trace_path.empty()) trace_file = std::make_unique<io::AtomicFile>(opt->trace_path, "trace file");
 
+    g_simulate_stop.store(false);
+    struct sigaction action {}, previous {};
+    action.sa_handler = on_simulate_sigint;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, &previous);
+    options.stop = &g_simulate_stop;
+    std::vector<SimulationResult> results;
+    try {
+      for (const Scenario& s : scenarios) {
+        results.push_back(simulate(s, options));
+        if (results.back().status == SimulationStatus::kInterrupted) break;
+      }
+    } catch (...) {
+      sigaction(SIGINT, &previous, nullptr);
+      throw;
+    }
+    sigaction(SIGINT, &previous, nullptr);
+    if (results.back().status == SimulationStatus::kInterrupted) {
+      std::cerr << "formtune: interrupted at t = " << results.back().failure_time_s
+                << " s; nothing was written\n";
+      return 130;
+    }
+    // The trace of a failed run is written too (it shows how it failed); the
+    // exit status says that it failed.
+    if (trace_file) {
+      write_trace_csv(trace_file->stream(), results.front());
+      trace_file->commit();
+    }
     const std::string label = scenario_label(opt->scenario);
     if (!opt->report_dir.empty()) {
       std::string command = "formtune simulate " + opt->scenario + " --report " + opt->report_dir;
@@ -84,19 +131,22 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
         for (std::size_t i = 0; i < opt->controllers.size(); ++i) command += (i ? "," : "") + opt->controllers[i];
       }
       if (interval->count() > 0 && !sampled) command += " --trace-interval " + format_number(opt->trace_interval_s, 6);
-      write_simulate_report(opt->scenario, scenarios.front(), results, opt->report_dir, command,
-                            opt->trace_interval_s);
+      write_simulate_report(opt->scenario, scenario, results, opt->report_dir, command, opt->trace_interval_s);
     }
+
     const SimulationResult* failed = nullptr;
     for (const auto& r : results)
       if (!r.ok() && !failed) failed = &r;
     if (results.size() == 1) {
-      // One cascade: nothing is printed for a failed run, only why it failed.
-      if (failed) throw RunFailure(failed->controller + ": " + failed->message);
+      const SimulationResult& result = results.front();
+      if (failed) {
+        if (opt->json) std::cout << simulation_failure_json(result).dump(2) << "\n" << std::flush;
+        throw RunFailure(result.controller + ": " + result.message);
+      }
       if (opt->json)
-        std::cout << simulation_json(results.front()).dump(2) << "\n";
+        std::cout << simulation_json(result).dump(2) << "\n";
       else
-        write_simulation_table(std::cout, label, results.front());
+        write_simulation_table(std::cout, label, result);
     } else if (opt->json) {
       std::cout << simulate_report_json(label, results).dump(2) << "\n";
     } else {
