@@ -5,6 +5,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "formtune/io/atomic_file.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/plot/plot.hpp"
 #include "formtune/simulation/reproduce_report.hpp"
@@ -17,18 +18,9 @@ namespace {
 /// ISE units per variable of q: lengths give m² s, angles rad² s.
 const char* kIseUnits[6] = {"m² s", "m² s", "rad² s", "m² s", "m² s", "rad² s"};
 
-/// Writes `text` to `path` through a temporary file beside it, renamed into
-/// place, so a reader never sees half a file.
+/// Writes `text` whole or not at all (a temporary beside it, renamed).
 void write_atomically(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) throw InputError(path.string() + ": cannot write the file");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw InputError(path.string() + ": cannot write the file (" + ec.message() + ")");
+  io::write_file_atomically(path, "report file", [&](std::ostream& out) { out << text; });
 }
 
 std::string scenario_summary(const Scenario& s) {
