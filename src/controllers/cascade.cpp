@@ -91,6 +91,8 @@ CascadeController::CascadeController(const CascadeConfig& config) : config_(conf
     throw InputError("robot.phi_model: expected 6 finite numbers with phi1, phi2 > 0");
   if (config.saturate && !(config.saturation.u_max > 0.0 && config.saturation.w_max > 0.0))
     throw InputError("robot.saturation: expected u_max > 0 and w_max > 0");
+  if (config.anti_windup && !config.saturate)
+    throw InputError("controller.anti_windup: expected robot.saturation (without it no command saturates)");
   const Gains& g = config.gains;
   smc_ratio_ = g.lambda_iF.cwiseQuotient(g.lambda_pF);
   smc_gain_ = g.delta_c.cwiseQuotient(g.lambda_pF);
@@ -141,7 +143,7 @@ double CascadeController::switch_value(double s, double width) const {
 }
 
 Vec6 CascadeController::inner(const Vec6& U_c, const Vec6& Udot_c, const Vec6& U_r,
-                              const Vec6& z_V) const {
+                              const Vec6& z_V, Vec6* excess) const {
   const Gains& g = config_.gains;
   const Phi& phi = config_.phi_model;
   Vec6 U_ref;
@@ -165,11 +167,17 @@ Vec6 CascadeController::inner(const Vec6& U_c, const Vec6& Udot_c, const Vec6& U
       }
     }
   }
+  if (excess) excess->setZero();
   if (config_.saturate) {
     for (int i = 0; i < 3; ++i) {
+      const Vec2 unclamped(U_ref(2 * i), U_ref(2 * i + 1));
       U_ref(2 * i) = std::clamp(U_ref(2 * i), -config_.saturation.u_max, config_.saturation.u_max);
       U_ref(2 * i + 1) =
           std::clamp(U_ref(2 * i + 1), -config_.saturation.w_max, config_.saturation.w_max);
+      if (excess) {
+        (*excess)(2 * i) = unclamped(0) - U_ref(2 * i);
+        (*excess)(2 * i + 1) = unclamped(1) - U_ref(2 * i + 1);
+      }
     }
   }
   return U_ref;

@@ -47,6 +47,12 @@ struct ControlOutput {
   Vec6 U_c = Vec6::Zero();      ///< outer-law command
   Vec6 Udot_c = Vec6::Zero();   ///< its time derivative (AD in continuous mode)
   Vec6 U_ref = Vec6::Zero();    ///< command sent to the robots (after saturation)
+  /// The inner law's command minus U_ref: what saturation cut off (> 0 above
+  /// the limit, < 0 below it, 0 where the command was not clamped).
+  Vec6 U_excess = Vec6::Zero();
+  /// Anti-windup held z_F at this evaluation (continuous mode: zdot_F = 0,
+  /// and Udot_c is the derivative along that flow).
+  bool z_F_held = false;
   FormationDegeneracy degeneracy = FormationDegeneracy::kNone;
 };
 
@@ -57,6 +63,10 @@ struct CascadeConfig {
   Phi phi_model = phi_sets::paper();  ///< the compensator's parameters (M^, eta^)
   bool saturate = false;
   Saturation saturation;
+  /// Conditional integration while the command saturates (docs/model.md
+  /// §1.4): z_F stops while any command is clamped, z_V,k while command k is
+  /// clamped and p~_k pushes it further out. Needs `saturate`.
+  bool anti_windup = false;
 };
 
 class CascadeController {
@@ -92,7 +102,22 @@ class CascadeController {
   ///   smcv: p~ = U_c - U_r, s = lambda_pV p~ + lambda_iV z_V,
   ///         U_ref = M^ ((lambda_iV/lambda_pV) p~ + Udot_c) + eta^(U_r)
   ///                 + lambda_pV M^-1 kV sig(s)      (eq. (17) as printed)
-  Vec6 inner(const Vec6& U_c, const Vec6& Udot_c, const Vec6& U_r, const Vec6& z_V) const;
+  /// `excess`, if given, receives the command before saturation minus after
+  /// (ControlOutput::U_excess).
+  Vec6 inner(const Vec6& U_c, const Vec6& Udot_c, const Vec6& U_r, const Vec6& z_V,
+             Vec6* excess = nullptr) const;
+
+  /// Anti-windup by conditional integration (docs/model.md §1.4), given what
+  /// saturation cut off: z_F (every component drives every command through
+  /// (J J_R)^-1) stops while any command is clamped; z_V,k, which drives
+  /// command k alone and raises it with p~_k, stops while command k is
+  /// clamped on the side p~_k pushes it to. Never without anti_windup.
+  bool holds_z_F(const Vec6& excess) const {
+    return config_.anti_windup && (excess.array() != 0.0).any();
+  }
+  bool holds_z_V(const Vec6& excess, int k, double p_error) const {
+    return config_.anti_windup && excess(k) * p_error > 0.0;
+  }
 
   /// sig(s) of the configured switching function, elementwise.
   double switch_value(double s, double width) const;

@@ -10,6 +10,9 @@
 //   z_V,k    = z_V,k-1 + Ts (U_c,k - U_r,k)   (z_V,-1 = 0)
 //   U_ref,k  = inner law, eqs. (9)–(17), then saturation (docs/model.md §1.4)
 //
+// With anti_windup, a z_F,k or z_V,k step is skipped while the command held
+// since t_k-1 is clamped (CascadeController::holds_z_F, holds_z_V).
+//
 // This is exactly what `formtune simulate` runs in sampled mode (one
 // implementation). The header needs Eigen only, the step allocates nothing.
 // One object per formation; it is not thread-safe (it owns the discrete
@@ -81,6 +84,7 @@ class SampledController {
   Vec6 z_F_ = Vec6::Zero();
   Vec6 z_V_ = Vec6::Zero();
   Vec6 U_c_previous_ = Vec6::Zero();
+  Vec6 U_excess_previous_ = Vec6::Zero();  ///< what saturation cut off the held command
   long samples_ = 0;
   double last_time_s_ = 0.0;
   Status status_ = Status::kOk;

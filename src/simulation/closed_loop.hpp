@@ -172,8 +172,10 @@ class ClosedLoop : public RhsFailure {
     if (!control_continuous(t, y, out)) return false;
     plant_derivative(phi_plant_, scenario_.robot.a_m, y, out.U_ref, ydot);
     for (int j = 0; j < 6; ++j) {
-      ydot[kRobotStates + j] = out.q_error(j);                     // zdot_F = q~
-      ydot[kRobotStates + 6 + j] = out.U_c(j) - y[5 * (j / 2) + 3 + j % 2];  // zdot_V = U_c - U_r
+      const double p_error = out.U_c(j) - y[5 * (j / 2) + 3 + j % 2];
+      // zdot_F = q~, zdot_V = U_c - U_r, unless anti-windup holds them (docs/model.md §1.4).
+      ydot[kRobotStates + j] = out.z_F_held ? 0.0 : out.q_error(j);
+      ydot[kRobotStates + 6 + j] = controller_.holds_z_V(out.U_excess, j, p_error) ? 0.0 : p_error;
     }
     return finite_or_fail(t, ydot, kLoopStates, "state derivative");
   }

@@ -10,20 +10,20 @@ namespace {
 
 using Jet = ceres::Jet<double, 1>;
 
-/// z_F enters the outer law with its derivative along the flow, zdot_F = q~.
+/// z_F enters the outer law with its derivative along the flow, zdot_F = q~,
+/// or 0 while anti-windup holds it.
 struct FlowIntegral {
+  bool held = false;
   Jet operator()(double z_F, double zdot_F) const {
     Jet z(z_F, 0);
-    z.v(0) = zdot_F;
+    z.v(0) = held ? 0.0 : zdot_F;
     return z;
   }
 };
 
-}  // namespace
-
-void step_continuous(const CascadeController& controller, const FormationState& x,
-                     const Vec6& z_F, const Vec6& z_V, const ReferenceSample& ref,
-                     ControlOutput& out) {
+/// One pass of the cascade with z_F integrating (held = false) or held.
+void cascade_pass(const CascadeController& controller, const FormationState& x, const Vec6& z_F,
+                  const Vec6& z_V, const ReferenceSample& ref, bool z_F_held, ControlOutput& out) {
   const double a_m = controller.config().a_m;
   // One sin/cos per heading, shared by hdot = J_R U and by J_R^-1 below.
   double c[3], s[3];
@@ -50,7 +50,7 @@ void step_continuous(const CascadeController& controller, const FormationState& 
   }
   Vec6T<Jet> q_j, q_error_j, y_j;
   const bool ok = controller.outer_closed_form<Jet>(h_j, z_F, qd_j, qdotd_j, q_j, q_error_j, y_j,
-                                                    out.degeneracy, FlowIntegral{});
+                                                    out.degeneracy, FlowIntegral{z_F_held});
   for (int k = 0; k < 6; ++k) {
     out.q(k) = q_j(k).a;
     out.q_error(k) = q_error_j(k).a;
@@ -74,7 +74,23 @@ void step_continuous(const CascadeController& controller, const FormationState& 
     out.degeneracy = FormationDegeneracy::kSingularJacobian;
     return;
   }
-  out.U_ref = controller.inner(out.U_c, out.Udot_c, x.U, z_V);
+  out.U_ref = controller.inner(out.U_c, out.Udot_c, x.U, z_V, &out.U_excess);
+}
+
+}  // namespace
+
+void step_continuous(const CascadeController& controller, const FormationState& x,
+                     const Vec6& z_F, const Vec6& z_V, const ReferenceSample& ref,
+                     ControlOutput& out) {
+  out.z_F_held = false;
+  out.degeneracy = FormationDegeneracy::kNone;
+  cascade_pass(controller, x, z_F, z_V, ref, false, out);
+  if (out.degeneracy != FormationDegeneracy::kNone || !controller.holds_z_F(out.U_excess)) return;
+  // Anti-windup holds z_F: zdot_F = 0 along this flow. The SMC outer law
+  // reads z_F, so its Udot_c (and the command) is taken again along the held
+  // flow; the PD law does not, and its command stands.
+  out.z_F_held = true;
+  if (controller.config().kind.outer == OuterLaw::kSmc) cascade_pass(controller, x, z_F, z_V, ref, true, out);
 }
 
 }  // namespace formtune

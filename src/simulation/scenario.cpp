@@ -79,6 +79,9 @@ std::string Scenario::validate() const {
       return "disturbance.factor: expected the factors of phi1 and phi2 > 0";
   }
   if (auto g = validate_gains(controller.gains); !g.empty()) return "controller.gains." + g;
+  if (controller.anti_windup && !robot.saturation)
+    return "controller.anti_windup: expected robot.saturation too (without it no command saturates, "
+           "so there is nothing to hold)";
   if (controller.kind.inner == InnerLaw::kSmcv &&
       controller.gains.switch_function == SwitchFunction::kSign && !s.sample_time_s)
     return "controller.gains.switch: 'sign' makes the continuous closed loop not an ODE; "
@@ -94,6 +97,7 @@ CascadeConfig cascade_config(const Scenario& scenario) {
   c.phi_model = scenario.robot.phi_model;
   c.saturate = scenario.robot.saturation.has_value();
   if (c.saturate) c.saturation = *scenario.robot.saturation;
+  c.anti_windup = scenario.controller.anti_windup;
   return c;
 }
 

@@ -43,6 +43,10 @@ struct Disturbance {
 struct ControllerSpec {
   CascadeKind kind;
   Gains gains;
+  /// controller.anti_windup: conditional (true) or none (false, the default):
+  /// conditional integration of z_F, z_V while the command saturates
+  /// (docs/model.md §1.4); needs robot.saturation.
+  bool anti_windup = false;
 };
 
 struct Scenario {

@@ -174,11 +174,17 @@ Scenario parse_scenario(const YAML::Node& root, const YamlReader& r,
     s.disturbance = dist;
   }
   const YAML::Node controller = r.required(root, "", "controller");
-  r.expect_map(controller, "controller", {"name", "gains"});
+  r.expect_map(controller, "controller", {"name", "gains", "anti_windup"});
   const std::string name = r.string(r.required(controller, "controller", "name"), "controller.name");
   s.controller.kind = parse_cascade(name, "controller.name", r);
   if (const YAML::Node gains = controller["gains"])
     parse_gains(gains, "controller.gains", r, s.controller.gains);
+  if (const YAML::Node aw = controller["anti_windup"]) {
+    const std::string mode = r.string(aw, "controller.anti_windup");
+    if (mode != "none" && mode != "conditional")
+      r.fail("controller.anti_windup", "expected none or conditional, got '" + mode + "'");
+    s.controller.anti_windup = mode == "conditional";
+  }
   if (controller_override)
     s.controller.kind = parse_cascade(*controller_override, "--controller", r);
   if (const std::string problem = s.validate(); !problem.empty()) throw InputError(r.label() + ": " + r.qualify(problem));

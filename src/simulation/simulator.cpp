@@ -210,7 +210,10 @@ TraceSample trace_sample(double t, const double* y, const ControlOutput& out,
   std::array<RobotState, 3> robots;
   for (int i = 0; i < 3; ++i)
     for (int k = 0; k < 5; ++k) robots[i](k) = y[5 * i + k];
-  return trace_sample(t, robots, out, ref);
+  TraceSample sample = trace_sample(t, robots, out, ref);
+  sample.z_F = Eigen::Map<const Vec6>(y + kRobotStates);
+  sample.z_V = Eigen::Map<const Vec6>(y + kRobotStates + 6);
+  return sample;
 }
 
 bool stop_requested(const SimulateOptions& o) {
@@ -351,7 +354,11 @@ void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationR
                          ? SimulationStatus::kDegenerateFormation
                          : SimulationStatus::kNonFinite,
                      t_k, controller.failure_reason());
-    if (opt.record_trace) result.trace.push_back(trace_sample(t_k, robots, out, ref));
+    if (opt.record_trace) {
+      result.trace.push_back(trace_sample(t_k, robots, out, ref));
+      result.trace.back().z_F = controller.z_F();
+      result.trace.back().z_V = controller.z_V();
+    }
 
     if (plant.advance(out.U_ref, t_next) != SimulationStatus::kOk) {
       result.status = plant.status();
@@ -368,6 +375,8 @@ void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationR
     ControlOutput last = controller.output();
     last.q = formation_q<double>(formation_state(robots).h);
     result.trace.push_back(trace_sample(T, robots, last, evaluate_reference(s.reference, T)));
+    result.trace.back().z_F = controller.z_F();
+    result.trace.back().z_V = controller.z_V();
   }
   result.final_time_s = T;
   result.final_robots = robots;

@@ -37,6 +37,10 @@ struct TraceSample {
   std::array<RobotState, 3> robots{};
   Vec6 U_c = Vec6::Zero();
   Vec6 U_ref = Vec6::Zero();
+  /// The integral states there (not written to the CSV): continuous mode
+  /// z_F(t), z_V(t); sampled mode z_F,k and z_V,k.
+  Vec6 z_F = Vec6::Zero();
+  Vec6 z_V = Vec6::Zero();
 };
 
 enum class SimulationStatus {

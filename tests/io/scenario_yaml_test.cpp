@@ -75,6 +75,10 @@ TEST(ScenarioYamlTest, EachCategoryOfBadInputIsNamed) {
       {edited("", "disturbance: {time: -1, factor: 15}"), "disturbance.time: expected a number >= 0"},
       {edited("", "disturbance: {time: 1, factor: [1, 0, 1, 1, 1, 1]}"), "disturbance.factor: expected the factors of phi1 and phi2 > 0"},
       {edited("", "robot2: {}"), "robot2: unknown key"},
+      {edited("  name: pd-smcv", "  name: pd-smcv\n  anti_windup: always"),
+       "controller.anti_windup: expected none or conditional, got 'always'"},
+      {edited("  name: pd-smcv", "  name: pd-smcv\n  anti_windup: conditional"),
+       "controller.anti_windup: expected robot.saturation too"},
       {edited("  rate: 0.01", "  rate: 0"), "reference.rate: expected a nonzero number with theta: tangent"},
       {edited("", "robot: {a: 0.2"), "scenario.yaml: line"},
       {"- 1\n- 2\n", "(top level): expected a mapping, got a list of 2"},
@@ -94,6 +98,12 @@ TEST(ScenarioYamlTest, OptionalKeysTakeTheirDefaults) {
   EXPECT_DOUBLE_EQ(s.simulation.rtol, 1e-8);
   EXPECT_DOUBLE_EQ(s.simulation.atol, 1e-10);
   EXPECT_DOUBLE_EQ(s.initial[2](3), 0.0);
+  EXPECT_FALSE(s.controller.anti_windup);
+  const std::string aw = edited("  name: pd-smcv", "  name: pd-smcv\n  anti_windup: conditional",
+                                "paper-exp1");
+  std::string with_saturation = aw;
+  with_saturation.replace(with_saturation.find("  a: 0.2"), 8, "  a: 0.2\n  saturation: {u_max: 1, w_max: 2}");
+  EXPECT_TRUE(parse_scenario(parse_yaml(with_saturation, "s.yaml"), YamlReader("s.yaml")).controller.anti_windup);
   // sign is accepted in sampled mode.
   const std::string sign_sampled = edited("  duration: 50", "  duration: 50\n  sample_time: 0.1");
   std::string t = sign_sampled;

@@ -55,6 +55,7 @@ std::string problem_fingerprint(const TuningProblem& p) {
     const Scenario& s = ws.scenario;
     c << ws.label << ws.weight << s.robot.a_m << s.robot.phi << s.robot.phi_model;
     if (s.robot.saturation) c << "saturated" << s.robot.saturation->u_max << s.robot.saturation->w_max;
+    if (s.controller.anti_windup) c << "anti_windup";  // absent when off: older histories still match
     c << s.simulation.duration_s << (s.simulation.sample_time_s ? *s.simulation.sample_time_s : -1.0)
       << s.simulation.rtol << s.simulation.atol;
     if (s.disturbance) c << "disturbance" << s.disturbance->time_s << s.disturbance->factor;

@@ -149,6 +149,7 @@ std::string sweep_fingerprint(const SweepProblem& p) {
     add(s.robot.saturation->u_max);
     add(s.robot.saturation->w_max);
   }
+  if (s.controller.anti_windup) text += "anti_windup;";  // absent when off: older histories still match
   add(s.simulation.duration_s);
   add(s.simulation.sample_time_s ? *s.simulation.sample_time_s : -1.0);
   add(s.simulation.rtol);
