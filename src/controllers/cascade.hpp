@@ -111,12 +111,14 @@ class CascadeController {
   /// saturation cut off: z_F (every component drives every command through
   /// (J J_R)^-1) stops while any command is clamped; z_V,k, which drives
   /// command k alone and raises it with p~_k, stops while command k is
-  /// clamped on the side p~_k pushes it to. Never without anti_windup.
+  /// clamped on the side p~_k pushes it to. Never without anti_windup, nor
+  /// for an integral the cascade does not read (z_F: PD outer law; z_V: no
+  /// SMCV inner law), so that those runs stay as they are.
   bool holds_z_F(const Vec6& excess) const {
-    return config_.anti_windup && (excess.array() != 0.0).any();
+    return config_.anti_windup && config_.kind.outer == OuterLaw::kSmc && (excess.array() != 0.0).any();
   }
   bool holds_z_V(const Vec6& excess, int k, double p_error) const {
-    return config_.anti_windup && excess(k) * p_error > 0.0;
+    return config_.anti_windup && config_.kind.inner == InnerLaw::kSmcv && excess(k) * p_error > 0.0;
   }
 
   /// sig(s) of the configured switching function, elementwise.

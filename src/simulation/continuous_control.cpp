@@ -86,11 +86,10 @@ void step_continuous(const CascadeController& controller, const FormationState& 
   out.degeneracy = FormationDegeneracy::kNone;
   cascade_pass(controller, x, z_F, z_V, ref, false, out);
   if (out.degeneracy != FormationDegeneracy::kNone || !controller.holds_z_F(out.U_excess)) return;
-  // Anti-windup holds z_F: zdot_F = 0 along this flow. The SMC outer law
-  // reads z_F, so its Udot_c (and the command) is taken again along the held
-  // flow; the PD law does not, and its command stands.
+  // Anti-windup holds z_F (SMC outer law only): zdot_F = 0 along this flow,
+  // so Udot_c, and the command, are taken again along the held flow.
   out.z_F_held = true;
-  if (controller.config().kind.outer == OuterLaw::kSmc) cascade_pass(controller, x, z_F, z_V, ref, true, out);
+  cascade_pass(controller, x, z_F, z_V, ref, true, out);
 }
 
 }  // namespace formtune

@@ -1,7 +1,9 @@
 #include "formtune/simulation/simulate_report.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
+#include <limits>
 #include <numeric>
 #include <sstream>
 
@@ -46,9 +48,28 @@ std::string scenario_summary(const Scenario& s) {
   }
   if (s.robot.saturation)
     os << ", commands saturated at |u_ref| <= " << format_number(s.robot.saturation->u_max, 6)
-       << " m/s and |w_ref| <= " << format_number(s.robot.saturation->w_max, 6) << " rad/s";
+       << " m/s and |w_ref| <= " << format_number(s.robot.saturation->w_max, 6) << " rad/s"
+       << (s.controller.anti_windup ? ", anti-windup by conditional integration" : "");
   os << ".";
   return os.str();
+}
+
+/// Errors below this (m for lengths, rad for angles) count as settled.
+constexpr double kSettledError = 0.01;
+
+/// The first trace time from which every |q~_j| stays below kSettledError;
+/// NaN if the last row is not below it (or there is no trace).
+double settled_time(const SimulationResult& r) {
+  double settled = std::numeric_limits<double>::quiet_NaN();
+  for (const TraceSample& row : r.trace) {
+    Vec6 e = row.q_d - row.q;
+    e(kTheta) = wrap_angle(e(kTheta));
+    if (e.cwiseAbs().maxCoeff() >= kSettledError)
+      settled = std::numeric_limits<double>::quiet_NaN();
+    else if (std::isnan(settled))
+      settled = row.t_s;
+  }
+  return settled;
 }
 
 }  // namespace
@@ -57,8 +78,8 @@ std::string simulate_report_table(const std::vector<SimulationResult>& runs) {
   std::ostringstream md;
   md << "| controller | status |";
   for (int k = 0; k < 6; ++k) md << " ISE " << kFormationNames[k] << " [" << kIseUnits[k] << "] |";
-  md << " sum of the six | effort ∫\\|U_ref\\|² dt |\n|---|---|";
-  for (int k = 0; k < 8; ++k) md << "---:|";
+  md << " sum of the six | effort ∫\\|U_ref\\|² dt | settled [s] |\n|---|---|";
+  for (int k = 0; k < 9; ++k) md << "---:|";
   md << "\n";
   for (const SimulationResult& r : runs) {
     md << "| " << r.controller << " | " << status_name(r.status) << " |";
@@ -67,13 +88,17 @@ std::string simulate_report_table(const std::vector<SimulationResult>& runs) {
       for (std::size_t at = message.find('|'); at != std::string::npos; at = message.find('|', at + 2))
         message.replace(at, 1, "\\|");
       md << " " << message << " |";
-      for (int k = 0; k < 7; ++k) md << " |";
+      for (int k = 0; k < 8; ++k) md << " |";
       md << "\n";
       continue;
     }
     for (int k = 0; k < 6; ++k) md << " " << format_number(r.metrics.ise(k)) << " |";
-    md << " " << format_number(r.metrics.ise.sum()) << " | " << format_number(r.metrics.effort) << " |\n";
+    const double settled = settled_time(r);
+    md << " " << format_number(r.metrics.ise.sum()) << " | " << format_number(r.metrics.effort) << " | "
+       << (std::isnan(settled) ? std::string("not settled") : format_number(settled, 6)) << " |\n";
   }
+  md << "\nsettled: from this time on every |q~_j| stays below " << format_number(kSettledError)
+     << " (m for d1, d2, xc, yc; rad for beta, theta) on the trace rows.\n";
   std::vector<const SimulationResult*> ok;
   for (const auto& r : runs)
     if (r.ok()) ok.push_back(&r);

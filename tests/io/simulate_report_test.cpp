@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -56,6 +57,7 @@ TEST(SimulateReportTest, SeveralCascadesOnTheDisturbedExperiment) {
   EXPECT_THAT(md, HasSubstr("disturbance from t = 50 s (plant phi × 15)"));
   EXPECT_THAT(md, HasSubstr("| ISE d1 [m² s] |"));
   EXPECT_THAT(md, HasSubstr("| ISE theta [rad² s] |"));
+  EXPECT_THAT(md, HasSubstr("| settled [s] |"));
   for (const auto& r : runs) {
     std::ostringstream row;
     row << "| " << r.controller << " | ok |";
@@ -79,6 +81,26 @@ TEST(SimulateReportTest, SeveralCascadesOnTheDisturbedExperiment) {
   // The cascades keep their colours of the reproduce report.
   EXPECT_THAT(read_bytes(dir / "figures" / "errors.gp"), HasSubstr("lc rgb '" + cascade_color("smc-smcv") + "'"));
   fs::remove_all(dir);
+}
+
+TEST(SimulateReportTest, SettledIsWhenEveryErrorStaysBelowOneHundredth) {
+  auto run = [](const std::vector<double>& xc_errors) {
+    SimulationResult r;
+    r.controller = "pd";
+    for (std::size_t i = 0; i < xc_errors.size(); ++i) {
+      TraceSample row;
+      for (auto& robot : row.robots) robot.setZero();  // Eigen leaves them unset
+      row.t_s = 0.5 * static_cast<double>(i);
+      row.q_d(kXc) = xc_errors[i];
+      row.q(kTheta) = 2 * M_PI - 0.001;  // wrapped: an error of 0.001 rad, not 2 pi
+      r.trace.push_back(row);
+    }
+    return r;
+  };
+  // Below 0.01 from t = 2 on (the dip at t = 1 does not count: it comes back).
+  EXPECT_THAT(simulate_report_table({run({0.5, 0.02, 0.005, 0.02, 0.001, 0.009})}), HasSubstr("| 2 |\n"));
+  EXPECT_THAT(simulate_report_table({run({0.5, 0.001, 0.02})}), HasSubstr("| not settled |\n"));
+  EXPECT_THAT(simulate_report_table({run({0.001, 0.001})}), HasSubstr("| 0 |\n"));
 }
 
 TEST(SimulateReportTest, TheProgramWritesItAndSaysWhere) {

@@ -168,6 +168,18 @@ INSTANTIATE_TEST_SUITE_P(AllCascades, NonBindingSaturation, ::testing::ValuesIn(
                            return n;
                          });
 
+TEST(AntiWindup, CascadesThatReadNoIntegralAreUntouchedEvenWhenClamped) {
+  // pd reads neither z_F nor z_V, pd-di neither: nothing is held, to the bit.
+  for (const char* cascade : {"pd", "pd-di"})
+    for (double Ts : {0.0, 0.05}) {
+      const SimulationResult off = simulate(saturated(cascade, {0.5, 1.0}, false, 20.0, Ts));
+      const SimulationResult on = simulate(saturated(cascade, {0.5, 1.0}, true, 20.0, Ts));
+      ASSERT_TRUE(off.ok() && on.ok()) << off.message << on.message;
+      EXPECT_EQ(on.metrics.ise, off.metrics.ise) << cascade << " " << Ts;
+      EXPECT_EQ(on.steps, off.steps) << cascade << " " << Ts;
+    }
+}
+
 TEST(AntiWindup, BindingSaturationKeepsTheIntegralsBoundedAndLowersTheIse) {
   // smc-smcv at |u_ref| <= 0.5 m/s, |w_ref| <= 1 rad/s, in both modes.
   // Measured (continuous / Ts = 0.05): max |z_V| 23.7 / 23.8 without, 0.0002

@@ -146,11 +146,12 @@ std::string plant_spread_text(const tuning::TuningProblem& problem, bool markdow
   }
   os << "robust plants   " << head << "\n";
   os << "                " << std::left << std::setw(8) << "" << std::right << std::setw(12) << "nominal"
-     << std::setw(12) << "min drawn" << std::setw(12) << "max drawn" << std::setw(20) << "vs nominal" << "\n";
+     << std::setw(12) << "min drawn" << std::setw(12) << "max drawn" << "  " << std::setw(22) << "vs nominal"
+     << "\n";
   for (int i = 0; i < 6; ++i)
     os << "                " << std::left << std::setw(8) << kPhiNames[i] << std::right << std::setw(12)
        << format_number(spread->nominal(i)) << std::setw(12) << format_number(spread->min(i)) << std::setw(12)
-       << format_number(spread->max(i)) << std::setw(20)
+       << format_number(spread->max(i)) << "  " << std::setw(22)
        << relative_text(spread->min(i), spread->nominal(i)) + " .. " +
               relative_text(spread->max(i), spread->nominal(i))
        << "\n";

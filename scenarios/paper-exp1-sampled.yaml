@@ -1,0 +1,37 @@
+# paper-exp1 in sampled mode: the cascade runs every Ts = 0.05 s with a
+# zero-order hold (docs/model.md §5.2). The *-smcv loops chatter at this Ts with
+# the preset's switch_width 0.05 (docs/model.md §5.6).
+#   build/formtune simulate scenarios/paper-exp1-sampled.yaml --controller all --report /tmp/sampled
+robot:
+  a: 0.2
+  phi: [0.4072, 0.2937, -0.0287, 0.9979, -0.0004, 0.9865]
+reference:
+  type: circle
+  center: [1, 1]
+  radius: 10
+  rate: 0.01
+  d1: 2.0
+  d2: 2.0
+  beta: 1.0471975511965976
+  theta: tangent
+initial:
+  - {x: 10.5, y: 1.5, psi: 1.5707963267948966}
+  - {x: 9.5, y: 0.0, psi: 1.5707963267948966}
+  - {x: 11.5, y: -0.5, psi: 1.5707963267948966}
+simulation:
+  duration: 50
+  sample_time: 0.05
+controller:
+  name: pd-smcv
+  gains:
+    k1: [1, 1, 2, 5, 1, 1]
+    lambda_pF: 1
+    lambda_iF: 1
+    delta_c: 0.6
+    boundary_F: 0.5
+    QD: 7
+    lambda_pV: 1
+    lambda_iV: 1
+    kV: 1.5
+    switch: sigmoid
+    switch_width: 0.05
