@@ -48,6 +48,8 @@ foreach(layer_dir IN ITEMS models:models controllers:src/controllers simulation:
   list(GET layer_dir 1 dir)
   file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${dir} ${FORMTUNE_BUILD_INCLUDE_DIR}/formtune/${layer} SYMBOLIC)
 endforeach()
+# formtune/version.hpp: the version of project() for the program and the package alike.
+configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in ${FORMTUNE_BUILD_INCLUDE_DIR}/formtune/version.hpp @ONLY)
 include(GNUInstallDirs)
 set(FORMTUNE_INCLUDES $<BUILD_INTERFACE:${FORMTUNE_BUILD_INCLUDE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
@@ -55,6 +57,9 @@ add_subdirectory(models)
 add_subdirectory(src)
 add_subdirectory(tuning)
 add_subdirectory(src/cli)
+
+# cmake --install: program, libraries, headers, formtuneConfig.cmake (cmake/FormtuneInstall.cmake).
+include(cmake/FormtuneInstall.cmake)
 
 if(FORMTUNE_BUILD_TESTS)
   enable_testing()

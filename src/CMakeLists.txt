@@ -35,6 +35,7 @@ add_library(formtune_simulation
   simulation/sampled_plant.cpp
   simulation/reproduce.cpp
   simulation/scenario_yaml.cpp
+  simulation/controller_file.cpp
   simulation/result_output.cpp
   simulation/reproduce_report.cpp
 )

@@ -7,6 +7,7 @@
 
 #include "cli/command.hpp"
 #include "formtune/models/errors.hpp"
+#include "formtune/version.hpp"
 
 int main(int argc, char** argv) {
   using namespace formtune;
@@ -14,7 +15,7 @@ int main(int argc, char** argv) {
       "formtune — simulate, tune, identify and profile cascaded formation controllers for "
       "three unicycle robots (Camino et al. 2024)."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "formtune 0.1.0");
+  app.set_version_flag("--version", "formtune " FORMTUNE_VERSION);
 
   cli::CommandList commands;
   cli::add_simulate_command(app, commands);

@@ -1,4 +1,4 @@
-// formtune simulate SCENARIO [--controller NAME] [--json] [--trace FILE.csv]
+// formtune simulate SCENARIO [--controller NAME] [--controller-file FILE] [--json] [--trace FILE.csv]
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -14,6 +14,7 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
   struct Options {
     std::string scenario;
     std::optional<std::string> controller;
+    std::optional<std::string> controller_file;
     bool json = false;
     std::string trace_path;
     double trace_interval_s = 0.1;
@@ -24,6 +25,9 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
   sub->add_option("SCENARIO", opt->scenario, "scenario file or preset name")->required();
   sub->add_option("--controller", opt->controller,
                   "replace controller.name: pd, pd-di, pd-smcv, smc, smc-smcv, smc-di");
+  sub->add_option("--controller-file", opt->controller_file,
+                  "use the controller of this file (formtune tune --out) instead of the "
+                  "scenario's, as controller: {from: FILE} would");
   sub->add_flag("--json", opt->json, "print one JSON object instead of tables");
   sub->add_option("--trace", opt->trace_path,
                   "write the time series (t, q, q_d, robot states, U_c, U_ref) as CSV");
@@ -32,7 +36,10 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
       ->check(CLI::PositiveNumber);
 
   commands.push_back({sub, [opt]() -> int {
-    const Scenario scenario = load_scenario(opt->scenario, opt->controller);
+    ScenarioOverrides overrides;
+    overrides.controller_name = opt->controller;
+    overrides.controller_file = opt->controller_file;
+    const Scenario scenario = load_scenario(opt->scenario, overrides);
     SimulateOptions options;
     options.record_trace = !opt->trace_path.empty();
     options.trace_interval_s = opt->trace_interval_s;

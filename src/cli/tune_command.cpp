@@ -1,5 +1,5 @@
 // formtune tune TUNING.yaml [--json] [--history FILE] [--threads N] [--max-evaluations N]
-//                            [--report DIR]
+//                            [--report DIR] [--out CONTROLLER.yaml]
 //
 // Tunes the gains of one or more cascades (docs/tuning.md). Ctrl-C
 // stops at once and still reports the best gains so far, marked interrupted
@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "cli/command.hpp"
+#include "formtune/simulation/controller_file.hpp"
 #include "formtune/tuning/gains/tuning_output.hpp"
 #include "formtune/tuning/gains/tuning_report.hpp"
 #include "formtune/tuning/gains/tuning_yaml.hpp"
@@ -88,6 +89,48 @@ class Progress {
   std::chrono::steady_clock::time_point last_print_{};
 };
 
+/// --out: the first cascade of the ranking as a controller file
+/// (docs/formats.md §6), with the tuned gains as applied to the first
+/// scenario and that scenario's a, phi_model, saturation and sample time.
+void write_winner(const std::string& path, const std::string& tuning_file,
+                  const tuning::TuningProblem& problem,
+                  const std::vector<tuning::TuningResult>& results) {
+  const std::vector<std::string> order = tuning::ranking(results);
+  const tuning::TuningResult* winner = nullptr;
+  for (const auto& r : results)
+    if (!order.empty() && r.controller == order.front() && (r.found || r.initial.ok)) winner = &r;
+  if (!winner) {
+    std::cerr << "formtune: " << path << " not written: no cascade has a usable cost\n";
+    return;
+  }
+  const tuning::WeightedScenario& first = problem.scenarios.front();
+  Scenario s = first.scenario;
+  s.controller.kind = winner->kind;
+  if (winner->found) s.controller.gains = winner->best_gains.front();
+  ControllerFile file;
+  file.config = cascade_config(s);
+  file.sample_time_s = s.simulation.sample_time_s;
+  std::ostringstream comment;
+  comment.precision(17);
+  comment << "formtune controller file (docs/formats.md §6): " << winner->controller
+          << (winner->found ? ", tuned" : ", not improved (its initial gains)") << " by formtune tune "
+          << tuning_file << "\n"
+          << (winner->interrupted ? "interrupted run, best so far: " : "") << "cost "
+          << winner->final_cost() << " over " << problem.scenarios.size()
+          << " scenario(s); a, phi_model, saturation and sample_time of " << first.label;
+  write_controller_file(path, file, comment.str());
+  for (std::size_t i = 1; i < problem.scenarios.size(); ++i) {
+    Scenario other = problem.scenarios[i].scenario;
+    other.controller.kind = winner->kind;
+    if (winner->found) other.controller.gains = winner->best_gains[i];
+    const ControllerFile o{cascade_config(other), other.simulation.sample_time_s};
+    if (controller_file_yaml(o) != controller_file_yaml(file))
+      std::cerr << "formtune: note: " << path << " holds the controller as on " << first.label
+                << "; on " << problem.scenarios[i].label
+                << " it differs (gains, a, phi_model, saturation or sample time)\n";
+  }
+}
+
 }  // namespace
 
 void add_tune_command(CLI::App& app, CommandList& commands) {
@@ -99,6 +142,7 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
     int max_evaluations = 0;
     std::string report;
     std::string resume;
+    std::string out;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
@@ -117,6 +161,10 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
   sub->add_option("--resume", opt->resume,
                   "reuse the evaluations of this history (a killed run) and continue it; "
                   "the history is then also the output unless --history is given");
+
+  sub->add_option("--out", opt->out,
+                  "write the winning cascade (best tuned cost) as a controller file that "
+                  "scenarios, simulate --controller-file and the library load");
 
   commands.push_back({sub, [opt]() -> int {
     tuning::TuningProblem problem = load_tuning_file(opt->tuning_file);
@@ -178,6 +226,8 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
       write_tuning_report_directory(opt->report, opt->tuning_file, problem, results,
                                     read_tuning_history(history_path), history_path);
     }
+
+    if (!opt->out.empty()) write_winner(opt->out, opt->tuning_file, problem, results);
 
     bool interrupted = false, failed = false;
     for (const auto& r : results) {

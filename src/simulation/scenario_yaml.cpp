@@ -2,8 +2,10 @@
 
 #include <filesystem>
 #include <numbers>
+#include <sstream>
 
 #include "formtune/models/presets.hpp"
+#include "formtune/simulation/controller_file.hpp"
 
 namespace formtune {
 
@@ -15,19 +17,15 @@ std::string cascade_list() {
   return list;
 }
 
-Phi read_phi(const YamlReader& r, const YAML::Node& node, const std::string& path) {
-  const Phi phi = r.numbers(node, path, 6);
-  if (!(phi(0) > 0.0)) r.fail(path, "expected phi1 > 0, got " + describe_node(node[0]));
-  if (!(phi(1) > 0.0)) r.fail(path, "expected phi2 > 0, got " + describe_node(node[1]));
-  return phi;
-}
-
-void parse_robot(const YamlReader& r, const YAML::Node& node, RobotConfig& robot) {
+void parse_robot(const YamlReader& r, const YAML::Node& node, const std::filesystem::path& base_dir,
+                 RobotConfig& robot) {
   const std::string path = "robot";
   r.expect_map(node, path, {"a", "phi", "phi_model", "saturation"});
   robot.a_m = r.positive(r.required(node, path, "a"), "robot.a");
-  robot.phi = read_phi(r, r.required(node, path, "phi"), "robot.phi");
-  robot.phi_model = node["phi_model"] ? read_phi(r, node["phi_model"], "robot.phi_model") : robot.phi;
+  robot.phi = read_phi_or_robot_file(r, r.required(node, path, "phi"), "robot.phi", base_dir);
+  robot.phi_model = node["phi_model"]
+                        ? read_phi_or_robot_file(r, node["phi_model"], "robot.phi_model", base_dir)
+                        : robot.phi;
   if (const YAML::Node sat = node["saturation"]) {
     r.expect_map(sat, "robot.saturation", {"u_max", "w_max"});
     Saturation s;
@@ -160,11 +158,72 @@ void parse_gains(const YAML::Node& node, const std::string& path, const YamlRead
   }
 }
 
+namespace {
+
+std::string number_text(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+/// controller: {from: FILE} (docs/formats.md §1, §6): the file's cascade and
+/// gains; its a, phi_model, saturation and sample_time must agree with what
+/// the scenario says itself, and fill in what it does not say.
+void apply_controller_file(const YamlReader& r, const YAML::Node& root, const std::string& from,
+                           Scenario& s) {
+  const ControllerFile c = load_controller_file(from);
+  const YAML::Node robot = root["robot"];
+  s.controller.kind = c.config.kind;
+  s.controller.gains = c.config.gains;
+  if (s.robot.a_m != c.config.a_m)
+    r.fail("robot.a", "expected " + number_text(c.config.a_m) + ", the a of the controller file " +
+                          from + ", got " + number_text(s.robot.a_m));
+  if (!robot["phi_model"])
+    s.robot.phi_model = c.config.phi_model;
+  else if (s.robot.phi_model != c.config.phi_model)
+    r.fail("robot.phi_model", "expected no phi_model or the one of the controller file " + from +
+                                  ", got a different one");
+  if (!robot["saturation"]) {
+    if (c.config.saturate) s.robot.saturation = c.config.saturation;
+  } else if (!c.config.saturate || s.robot.saturation->u_max != c.config.saturation.u_max ||
+             s.robot.saturation->w_max != c.config.saturation.w_max) {
+    r.fail("robot.saturation",
+           "expected no saturation or the one of the controller file " + from + " (" +
+               (c.config.saturate ? "u_max " + number_text(c.config.saturation.u_max) +
+                                        ", w_max " + number_text(c.config.saturation.w_max)
+                                  : std::string("none")) +
+               "), got u_max " + number_text(s.robot.saturation->u_max) + ", w_max " +
+               number_text(s.robot.saturation->w_max));
+  }
+  if (!s.simulation.sample_time_s) {
+    s.simulation.sample_time_s = c.sample_time_s;
+  } else if (!c.sample_time_s) {
+    r.fail("simulation.sample_time", "expected none: the controller file " + from +
+                                         " is a continuous-mode controller, got " +
+                                         number_text(*s.simulation.sample_time_s));
+  } else if (*s.simulation.sample_time_s != *c.sample_time_s) {
+    r.fail("simulation.sample_time", "expected none or " + number_text(*c.sample_time_s) +
+                                         ", the sample_time of the controller file " + from +
+                                         ", got " + number_text(*s.simulation.sample_time_s));
+  }
+}
+
+}  // namespace
+
 Scenario parse_scenario(const YAML::Node& root, const YamlReader& r,
                         const std::optional<std::string>& controller_override) {
+  ScenarioOverrides overrides;
+  overrides.controller_name = controller_override;
+  return parse_scenario(root, r, overrides, {});
+}
+
+Scenario parse_scenario(const YAML::Node& root, const YamlReader& r,
+                        const ScenarioOverrides& overrides, const std::filesystem::path& base_dir) {
+  const std::optional<std::string>& controller_override = overrides.controller_name;
   r.expect_map(root, "", {"robot", "reference", "initial", "simulation", "disturbance", "controller"});
   Scenario s;
-  parse_robot(r, r.required(root, "", "robot"), s.robot);
+  parse_robot(r, r.required(root, "", "robot"), base_dir, s.robot);
   parse_reference(r, r.required(root, "", "reference"), s.reference);
   parse_initial(r, r.required(root, "", "initial"), s.initial);
   parse_simulation(r, r.required(root, "", "simulation"), s.simulation);
@@ -173,12 +232,26 @@ Scenario parse_scenario(const YAML::Node& root, const YamlReader& r,
     parse_disturbance(r, d, dist);
     s.disturbance = dist;
   }
-  const YAML::Node controller = r.required(root, "", "controller");
-  r.expect_map(controller, "controller", {"name", "gains"});
-  const std::string name = r.string(r.required(controller, "controller", "name"), "controller.name");
-  s.controller.kind = parse_cascade(name, "controller.name", r);
-  if (const YAML::Node gains = controller["gains"])
-    parse_gains(gains, "controller.gains", r, s.controller.gains);
+  if (overrides.controller_file) {
+    apply_controller_file(r, root, *overrides.controller_file, s);
+  } else {
+    const YAML::Node controller = r.required(root, "", "controller");
+    if (controller.IsMap() && controller["from"]) {
+      r.expect_map(controller, "controller", {"from"});
+      const std::string from = r.string(controller["from"], "controller.from");
+      const std::string path = path_beside(from, base_dir);
+      if (!std::filesystem::is_regular_file(path))
+        r.fail("controller.from", "expected a controller file, got '" + from + "': no such file");
+      apply_controller_file(r, root, path, s);
+    } else {
+      r.expect_map(controller, "controller", {"name", "gains", "from"});
+      const std::string name =
+          r.string(r.required(controller, "controller", "name"), "controller.name");
+      s.controller.kind = parse_cascade(name, "controller.name", r);
+      if (const YAML::Node gains = controller["gains"])
+        parse_gains(gains, "controller.gains", r, s.controller.gains);
+    }
+  }
   if (controller_override)
     s.controller.kind = parse_cascade(*controller_override, "--controller", r);
   if (const std::string problem = s.validate(); !problem.empty()) throw InputError(r.label() + ": " + problem);
@@ -193,18 +266,24 @@ std::string scenario_label(const std::string& path_or_preset) {
 
 Scenario load_scenario(const std::string& path_or_preset,
                        const std::optional<std::string>& controller_override) {
+  ScenarioOverrides overrides;
+  overrides.controller_name = controller_override;
+  return load_scenario(path_or_preset, overrides);
+}
+
+Scenario load_scenario(const std::string& path_or_preset, const ScenarioOverrides& overrides) {
   if (!std::filesystem::exists(path_or_preset)) {
     if (const PresetText* preset = find_scenario_preset(path_or_preset)) {
       const std::string label = scenario_label(path_or_preset);
       return parse_scenario(parse_yaml(std::string(preset->yaml), label), YamlReader(label),
-                            controller_override);
+                            overrides, {});
     }
     std::string names;
     for (const auto& p : scenario_presets()) names += (names.empty() ? "" : ", ") + std::string(p.name);
     throw InputError(path_or_preset + ": no such file, and not a preset (presets: " + names + ")");
   }
-  return parse_scenario(load_yaml_file(path_or_preset), YamlReader(path_or_preset),
-                        controller_override);
+  return parse_scenario(load_yaml_file(path_or_preset), YamlReader(path_or_preset), overrides,
+                        std::filesystem::path(path_or_preset).parent_path());
 }
 
 }  // namespace formtune

@@ -1,0 +1,143 @@
+#include "formtune/simulation/controller_file.hpp"
+
+#include <unistd.h>
+
+#include <charconv>
+#include <fstream>
+#include <sstream>
+
+#include "formtune/simulation/scenario_yaml.hpp"
+
+namespace formtune {
+
+namespace {
+
+/// The shortest text that reads back to the same double (std::to_chars).
+std::string number_text(double v) {
+  char buffer[64];
+  const auto r = std::to_chars(buffer, buffer + sizeof buffer, v, std::chars_format::general);
+  return std::string(buffer, r.ptr);
+}
+
+std::string list_text(const double* v, int n) {
+  std::string s = "[";
+  for (int i = 0; i < n; ++i) s += (i ? ", " : "") + number_text(v[i]);
+  return s + "]";
+}
+
+Phi checked_phi(const YamlReader& r, const YAML::Node& node, const std::string& key) {
+  const Phi phi = r.numbers(node, key, 6);
+  if (!(phi(0) > 0.0)) r.fail(key, "expected phi1 > 0, got " + describe_node(node[0]));
+  if (!(phi(1) > 0.0)) r.fail(key, "expected phi2 > 0, got " + describe_node(node[1]));
+  return phi;
+}
+
+}  // namespace
+
+std::string path_beside(const std::string& path, const std::filesystem::path& base_dir) {
+  const std::filesystem::path p(path);
+  if (p.is_absolute() || base_dir.empty()) return path;
+  return (base_dir / p).lexically_normal().string();
+}
+
+Phi read_robot_file_phi(const std::string& path) {
+  const YamlReader r(path);
+  const YAML::Node root = load_yaml_file(path);
+  if (!root.IsMap())
+    r.fail("", "expected an identified-robot file (a mapping with phi), got " + describe_node(root));
+  return checked_phi(r, r.required(root, "", "phi"), "phi");
+}
+
+Phi read_phi_or_robot_file(const YamlReader& r, const YAML::Node& node, const std::string& key,
+                           const std::filesystem::path& base_dir) {
+  if (node.IsMap()) {
+    r.expect_map(node, key, {"from"});
+    const std::string from = r.string(r.required(node, key, "from"), key_path(key, "from"));
+    const std::string path = path_beside(from, base_dir);
+    if (!std::filesystem::is_regular_file(path))
+      r.fail(key_path(key, "from"),
+             "expected an identified-robot file, got '" + from + "': no such file");
+    return read_robot_file_phi(path);
+  }
+  if (!node.IsSequence())
+    r.fail(key, "expected a list of 6 numbers or {from: ROBOT_FILE}, got " + describe_node(node));
+  return checked_phi(r, node, key);
+}
+
+ControllerFile load_controller_file(const std::string& path) {
+  const YamlReader r(path);
+  const YAML::Node root = load_yaml_file(path);
+  r.expect_map(root, "", {"cascade", "sample_time", "a", "phi_model", "saturation", "gains"});
+  ControllerFile file;
+  CascadeConfig& c = file.config;
+  const std::string name = r.string(r.required(root, "", "cascade"), "cascade");
+  c.kind = parse_cascade(name, "cascade", r);
+  if (const YAML::Node ts = root["sample_time"]) file.sample_time_s = r.positive(ts, "sample_time");
+  c.a_m = r.positive(r.required(root, "", "a"), "a");
+  c.phi_model = read_phi_or_robot_file(r, r.required(root, "", "phi_model"), "phi_model",
+                                       std::filesystem::path(path).parent_path());
+  if (const YAML::Node sat = root["saturation"]) {
+    r.expect_map(sat, "saturation", {"u_max", "w_max"});
+    c.saturate = true;
+    c.saturation.u_max = r.positive(r.required(sat, "saturation", "u_max"), "saturation.u_max");
+    c.saturation.w_max = r.positive(r.required(sat, "saturation", "w_max"), "saturation.w_max");
+  }
+  const YAML::Node gains = r.required(root, "", "gains");
+  parse_gains(gains, "gains", r, c.gains);
+  // The file is the whole controller: no gain it reads may fall back to a default.
+  for (const auto& info : kGainInfo)
+    if (cascade_uses_gain(c.kind, info.name) && !gains[std::string(info.name)])
+      r.fail(key_path("gains", std::string(info.name)),
+             "required key is missing (" + name + " reads it)");
+  if (c.kind.inner == InnerLaw::kSmcv && !gains["switch"])
+    r.fail("gains.switch", "required key is missing (" + name + " reads it)");
+  return file;
+}
+
+std::string controller_file_yaml(const ControllerFile& file, const std::string& comment) {
+  const CascadeConfig& c = file.config;
+  std::ostringstream out;
+  std::istringstream lines(comment);
+  for (std::string line; std::getline(lines, line);) out << "# " << line << "\n";
+  out << "cascade: " << cascade_name(c.kind) << "\n";
+  if (file.sample_time_s) out << "sample_time: " << number_text(*file.sample_time_s) << "\n";
+  out << "a: " << number_text(c.a_m) << "\n";
+  out << "phi_model: " << list_text(c.phi_model.data(), 6) << "\n";
+  if (c.saturate)
+    out << "saturation: {u_max: " << number_text(c.saturation.u_max)
+        << ", w_max: " << number_text(c.saturation.w_max) << "}\n";
+  out << "gains:\n";
+  Gains g = c.gains;
+  for (const auto& info : kGainInfo) {
+    const GainRef ref = gain_by_name(g, info.name);
+    out << "  " << info.name << ": " << list_text(ref.data, ref.size) << "\n";
+  }
+  out << "  switch: " << switch_function_name(c.gains.switch_function) << "\n";
+  return out.str();
+}
+
+void write_controller_file(const std::string& path, const ControllerFile& file,
+                           const std::string& comment) {
+  const std::string text = controller_file_yaml(file, comment);
+  const std::string temporary = path + ".tmp" + std::to_string(::getpid());
+  {
+    std::ofstream f(temporary, std::ios::binary | std::ios::trunc);
+    if (!f) throw InputError(path + ": cannot write the file");
+    f << text;
+    f.flush();
+    if (!f) {
+      std::error_code ignored;
+      std::filesystem::remove(temporary, ignored);
+      throw InputError(path + ": cannot write the file");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(temporary, path, ec);
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(temporary, ignored);
+    throw InputError(path + ": cannot write the file (" + ec.message() + ")");
+  }
+}
+
+}  // namespace formtune
