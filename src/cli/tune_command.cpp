@@ -22,6 +22,7 @@
 #include "formtune/tuning/gains/tuning_output.hpp"
 #include "formtune/tuning/gains/tuning_report.hpp"
 #include "formtune/tuning/gains/tuning_yaml.hpp"
+#include "formtune/io/atomic_file.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/tuning/gains/distributed.hpp"
 #include "formtune/tuning/gains/tuner.hpp"
@@ -92,9 +93,10 @@ class Progress {
 /// --out: the first cascade of the ranking as a controller file
 /// (docs/formats.md §6), with the tuned gains as applied to the first
 /// scenario and that scenario's a, phi_model, saturation and sample time.
-void write_winner(const std::string& path, const std::string& tuning_file,
+void write_winner(io::AtomicFile& out, const std::string& tuning_file,
                   const tuning::TuningProblem& problem,
                   const std::vector<tuning::TuningResult>& results) {
+  const std::string path = out.target().string();
   const std::vector<std::string> order = tuning::ranking(results);
   const tuning::TuningResult* winner = nullptr;
   for (const auto& r : results)
@@ -118,7 +120,8 @@ void write_winner(const std::string& path, const std::string& tuning_file,
           << (winner->interrupted ? "interrupted run, best so far: " : "") << "cost "
           << winner->final_cost() << " over " << problem.scenarios.size()
           << " scenario(s); a, phi_model, saturation and sample_time of " << first.label;
-  write_controller_file(path, file, comment.str());
+  out.stream() << controller_file_yaml(file, comment.str());
+  out.commit();
   for (std::size_t i = 1; i < problem.scenarios.size(); ++i) {
     Scenario other = problem.scenarios[i].scenario;
     other.controller.kind = winner->kind;
@@ -183,10 +186,22 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
     const std::string history_path = !opt->history.empty()  ? opt->history
                                      : !opt->resume.empty() ? opt->resume
                                                             : default_history_path(opt->tuning_file);
-    tuning::HistoryFile history_out(history_path, resumed.has_value());
-    std::ostream& history_file = history_out.stream();
-    HistoryWriter history(history_file, problem);
-    history_out.write_fingerprint(problem);
+    io::refuse_same_file(history_path, "history", opt->tuning_file, "tuning file");
+    if (!opt->report.empty()) {
+      io::refuse_same_file(opt->report, "report directory", opt->tuning_file, "tuning file");
+      io::refuse_same_file(opt->report, "report directory", history_path, "history");
+    }
+    // --out: refused now if it cannot be written, not after the tuning.
+    std::unique_ptr<io::AtomicFile> out_file;
+    if (!opt->out.empty()) {
+      io::refuse_same_file(opt->out, "controller file", opt->tuning_file, "tuning file");
+      io::refuse_same_file(opt->out, "controller file", history_path, "history");
+      out_file = std::make_unique<io::AtomicFile>(opt->out, "controller file");
+    }
+    // history.hpp: locked; the old file stays whole until a new row is complete.
+    tuning::HistoryLog history(history_path, tuning::tuning_history_format(problem),
+                               tuning::problem_fingerprint(problem));
+    std::vector<HistoryPoint> points;  // for --report
     Progress progress(static_cast<int>(problem.cascades.size()));
 
     g_stop_requested.store(false);
@@ -200,14 +215,18 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
     options.stop = &g_stop_requested;
     options.resume = resumed ? &*resumed : nullptr;
     options.on_evaluation = [&](const tuning::EvaluationRecord& rec) {
-      history_out.before_row(rec.replayed);
-      history.write(rec);
+      const std::string row = tuning::tuning_history_row(problem, rec);
+      if (rec.replayed)
+        history.append_replayed(row);
+      else
+        history.append(row);
+      points.push_back(history_point(rec));
       progress.update(rec);
     };
     std::vector<tuning::TuningResult> results;
     try {
       results = tuning::tune(problem, options);
-      history_out.commit();
+      history.finish();
     } catch (...) {
       progress.clear();
       sigaction(SIGINT, &previous, nullptr);
@@ -215,19 +234,20 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
     }
     progress.clear();
     sigaction(SIGINT, &previous, nullptr);
+    // The history named in the outputs is the one on disk: a run that added
+    // nothing (interrupted at once) leaves the old one, or none.
+    const bool history_exists = history.published() || std::filesystem::exists(history_path);
+    const std::string shown_history = history_exists ? history_path : std::string();
 
     if (opt->json)
-      std::cout << tuning_json(problem, results, history_path).dump(2) << "\n";
+      std::cout << tuning_json(problem, results, shown_history).dump(2) << "\n";
     else
-      write_tuning_report(std::cout, opt->tuning_file, problem, results, history_path);
+      write_tuning_report(std::cout, opt->tuning_file, problem, results, shown_history);
     std::cout.flush();
-    if (!opt->report.empty()) {
-      history_file.flush();
-      write_tuning_report_directory(opt->report, opt->tuning_file, problem, results,
-                                    read_tuning_history(history_path), history_path);
-    }
+    if (!opt->report.empty())
+      write_tuning_report_directory(opt->report, opt->tuning_file, problem, results, points, shown_history);
 
-    if (!opt->out.empty()) write_winner(opt->out, opt->tuning_file, problem, results);
+    if (out_file) write_winner(*out_file, opt->tuning_file, problem, results);
 
     bool interrupted = false, failed = false;
     for (const auto& r : results) {

@@ -1,11 +1,9 @@
 #include "formtune/simulation/controller_file.hpp"
 
-#include <unistd.h>
-
 #include <charconv>
-#include <fstream>
 #include <sstream>
 
+#include "formtune/io/atomic_file.hpp"
 #include "formtune/simulation/scenario_yaml.hpp"
 
 namespace formtune {
@@ -119,25 +117,7 @@ std::string controller_file_yaml(const ControllerFile& file, const std::string& 
 void write_controller_file(const std::string& path, const ControllerFile& file,
                            const std::string& comment) {
   const std::string text = controller_file_yaml(file, comment);
-  const std::string temporary = path + ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream f(temporary, std::ios::binary | std::ios::trunc);
-    if (!f) throw InputError(path + ": cannot write the file");
-    f << text;
-    f.flush();
-    if (!f) {
-      std::error_code ignored;
-      std::filesystem::remove(temporary, ignored);
-      throw InputError(path + ": cannot write the file");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temporary, path, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(temporary, ignored);
-    throw InputError(path + ": cannot write the file (" + ec.message() + ")");
-  }
+  io::write_file_atomically(path, "controller file", [&](std::ostream& out) { out << text; });
 }
 
 }  // namespace formtune

@@ -44,8 +44,8 @@ ControllerFile load_controller_file(const std::string& path);
 /// same double, `comment` (one or more lines, without '#') at the top.
 std::string controller_file_yaml(const ControllerFile& file, const std::string& comment = {});
 
-/// Writes the file through a temporary file beside it, renamed into place.
-/// Throws InputError if it cannot be written.
+/// Writes the file through a temporary file beside it, renamed into place
+/// (io::write_file_atomically: InputError or RunFailure if it cannot).
 void write_controller_file(const std::string& path, const ControllerFile& file,
                            const std::string& comment = {});
 

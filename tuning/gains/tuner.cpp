@@ -9,7 +9,6 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <stdexcept>
 
 #include "formtune/models/errors.hpp"
 
@@ -82,6 +81,8 @@ class Search {
   bool evaluate_initial(const Eigen::VectorXd& values, const char* label) {
     Evaluation e = cost_.evaluate_scenario_gains(options_.stop);
     if (e.interrupted) {
+      // Reports read `initial`: it must say that it never completed.
+      result_.initial = e;
       result_.interrupted = true;
       return false;
     }
@@ -94,13 +95,9 @@ class Search {
         const long limit = std::max(OptimizerOptions::kMinStepLimit,
                                     static_cast<long>(ratio * static_cast<double>(e.max_job_steps)));
         cost_.set_step_limit(limit);
-        if (!simulator_bounds_steps() && e.steps > 0)
-          cost_.set_time_limit(std::max(0.2, 3.0 * static_cast<double>(limit) * e.job_seconds /
-                                                 static_cast<double>(e.steps)));
       }
     }
     result_.step_limit = cost_.step_limit();
-    result_.time_limit_s = cost_.time_limit();
     result_.initial = e;
     result_.penalty_base = cost_.penalty_base();
     bool replayed = false;
@@ -256,7 +253,7 @@ class Search {
       return report;
     }
     nlopt_opt opt = nlopt_create(algorithm, n);
-    if (!opt) throw std::invalid_argument("cannot create NLopt algorithm " + name);
+    if (!opt) throw RunFailure("NLopt cannot create the algorithm " + name);
     nlopt_opt local = nullptr;
     const std::vector<double> lower(n, 0.0), upper(n, 1.0);
     nlopt_set_lower_bounds(opt, lower.data());
@@ -316,6 +313,7 @@ class Search {
     result_.seconds = std::chrono::duration<double>(Clock::now() - start_).count();
     result_.penalty_base = cost_.penalty_base();
     if (result_.found) {
+      result_.at_bound = bound_contacts(space_, result_.best_values);
       result_.best_gains.clear();
       for (const auto& ws : problem_.scenarios) {
         Gains g = ws.scenario.controller.gains;
@@ -336,6 +334,18 @@ class Search {
 };
 
 }  // namespace
+
+std::vector<BoundContact> bound_contacts(const GainSpace& space, const Eigen::VectorXd& values) {
+  std::vector<BoundContact> contacts;
+  if (values.size() != space.dimension()) return contacts;
+  const Eigen::VectorXd unit = space.unit_of_values(values);
+  for (int i = 0; i < space.dimension(); ++i) {
+    const SearchVariable& v = space.variables()[static_cast<std::size_t>(i)];
+    const bool low = unit(i) <= kNearBoundUnit, high = unit(i) >= 1.0 - kNearBoundUnit;
+    if (low || high) contacts.push_back({v.column, high, values(i), high ? v.upper : v.lower});
+  }
+  return contacts;
+}
 
 int TuningResult::failed_evaluations() const {
   return std::accumulate(failures.begin(), failures.end(), 0);
@@ -367,7 +377,7 @@ TuningResult tune_cascade(const TuningProblem& problem, CascadeKind kind, int ca
                           const TuneOptions& options) {
   for (const std::string& a : problem.optimizer.algorithms)
     if (const std::string why = check_algorithm(a); !why.empty())
-      throw std::invalid_argument(a + ": " + why);
+      throw InputError("optimizer.algorithms: " + a + ": " + why);
   TuningResult result;
   result.kind = kind;
   result.controller = cascade_name(kind);

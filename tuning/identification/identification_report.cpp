@@ -1,5 +1,7 @@
 #include "formtune/tuning/identification/identification_report.hpp"
 
+#include "formtune/io/atomic_file.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -30,13 +32,43 @@ nlohmann::json channel_json(const ChannelFit& c) {
           {"max_abs", c.max_abs}, {"outliers", c.outliers}};
 }
 
+nlohmann::json whiteness_json(const identification::Whiteness& w) {
+  return {{"white", w.white}, {"ljung_box", {{"q", w.ljung_box_q}, {"p_value", w.p_value}}},
+          {"lags_outside_band", w.lags_outside_band}, {"autocorrelation", w.autocorrelation}};
+}
+
+nlohmann::json adequacy_json(const identification::Adequacy& a) {
+  nlohmann::json cross = nlohmann::json::array();
+  for (const auto& c : a.cross)
+    cross.push_back({{"residual", c.residual}, {"command", c.command}, {"max_abs", c.max_abs},
+                     {"max_lag", c.max_lag}, {"statistic", c.statistic}, {"p_value", c.p_value},
+                     {"uncorrelated", c.uncorrelated}, {"values", c.values}});
+  return {{"white", a.white},
+          {"uncorrelated_with_commands", a.uncorrelated_with_commands},
+          {"alpha", a.alpha},
+          {"lags", a.lags},
+          {"band", a.band},
+          {"samples", a.samples},
+          {"ljung_box", {{"u", {{"q", a.u.ljung_box_q}, {"p_value", a.u.p_value}, {"dof", a.lags}}},
+                         {"w", {{"q", a.w.ljung_box_q}, {"p_value", a.w.p_value}, {"dof", a.lags}}}}},
+          {"u", whiteness_json(a.u)},
+          {"w", whiteness_json(a.w)},
+          {"cross_correlation", cross}};
+}
+
 nlohmann::json fit_json(const FitQuality& q) {
+  nlohmann::json logs = nlohmann::json::array();
+  for (const auto& l : q.logs)
+    logs.push_back({{"file", l.source}, {"samples", l.t_s.size()}, {"u_nrmse", opt_number(l.u.nrmse_pct)},
+                    {"w_nrmse", opt_number(l.w.nrmse_pct)}, {"adequacy", adequacy_json(l.adequacy)}});
   return {{"u_nrmse", opt_number(q.u.nrmse_pct)},
           {"w_nrmse", opt_number(q.w.nrmse_pct)},
           {"u", channel_json(q.u)},
           {"w", channel_json(q.w)},
           {"samples", q.samples},
-          {"files", q.files}};
+          {"files", q.files},
+          {"adequacy", adequacy_json(q.adequacy)},
+          {"logs", logs}};
 }
 
 }  // namespace
@@ -80,6 +112,32 @@ nlohmann::json identification_json(const IdentificationReport& r, const std::str
   j["files"] = r.fit.files;
   j["noise"] = {{"u", r.noise_u}, {"w", r.noise_w}};
   j["residual_variance"] = r.residual_variance;
+  j["delay_s"] = opt_number(r.delay_s);
+  j["delay"] = r.delay_s ? nlohmann::json{{"estimated", r.delay_estimated},
+                                          {"std_error", opt_number(r.delay_std_error)},
+                                          {"ci95", r.delay_ci95 ? nlohmann::json({r.delay_ci95->first,
+                                                                                  r.delay_ci95->second})
+                                                                : nlohmann::json(nullptr)}}
+                         : nlohmann::json(nullptr);
+  if (r.honest) {
+    nlohmann::json se = nlohmann::json::array(), ci = nlohmann::json::array();
+    for (int i = 0; i < 6; ++i) {
+      se.push_back(opt_number(r.honest->std_error[i]));
+      ci.push_back(r.honest->ci95[i] ? nlohmann::json({r.honest->ci95[i]->first, r.honest->ci95[i]->second})
+                                     : nlohmann::json(nullptr));
+    }
+    j["honest"] = {{"method", r.honest->method},
+                   {"bandwidth", r.honest->bandwidth},
+                   {"std_error", se},
+                   {"ci95", ci},
+                   {"delay_std_error", opt_number(r.honest->delay_std_error)},
+                   {"delay_ci95", r.honest->delay_ci95 ? nlohmann::json({r.honest->delay_ci95->first,
+                                                                         r.honest->delay_ci95->second})
+                                                       : nlohmann::json(nullptr)}};
+  } else {
+    j["honest"] = nullptr;
+  }
+  j["adequacy"] = adequacy_json(r.fit.adequacy);
   j["equation_error_phi"] =
       std::vector<double>(r.equation_error_phi.data(), r.equation_error_phi.data() + 6);
   nlohmann::json stages = nlohmann::json::array();
@@ -283,14 +341,15 @@ Figure residual_figure(const std::string& set_title, const FitQuality& q, const 
 }
 
 void write_fit_csv(const std::filesystem::path& path, const LogFit& log) {
-  std::ofstream out(path);
-  if (!out) throw InputError(path.string() + ": cannot write");
+  io::AtomicFile file(path, "fit table");
+  std::ostream& out = file.stream();
   out << "# " << log.source << ": measured and simulated velocities (residual = simulated - measured)\n"
       << "t,u_ref,w_ref,u,w,u_sim,w_sim\n"
       << std::setprecision(10);
   for (std::size_t k = 0; k < log.t_s.size(); ++k)
     out << log.t_s[k] << "," << log.u_ref[k] << "," << log.w_ref[k] << "," << log.u_measured[k] << ","
         << log.w_measured[k] << "," << log.u_simulated[k] << "," << log.w_simulated[k] << "\n";
+  file.commit();
 }
 
 void write_parameter_table(std::ostream& md, const IdentificationReport& r) {
@@ -399,10 +458,12 @@ void write_identification_report(const IdentificationReport& r, const Identifica
   if (!ec) fs::create_directories(dir / "fits", ec);
   if (ec) throw InputError(dir.string() + ": cannot create the directory (" + ec.message() + ")");
 
-  std::ofstream(dir / "identification.json") << identification_json(r, options.robot_file).dump(2) << "\n";
+  io::write_file_atomically(dir / "identification.json", "results", [&](std::ostream& out) {
+    out << identification_json(r, options.robot_file).dump(2) << "\n";
+  });
 
-  std::ofstream md(dir / "report.md");
-  if (!md) throw InputError((dir / "report.md").string() + ": cannot write");
+  io::AtomicFile report(dir / "report.md", "report");
+  std::ostream& md = report.stream();
   md << "# Identification report\n\n";
   if (!options.command.empty()) md << "Generated by `" << options.command << "`.\n\n";
   if (r.interrupted)
@@ -472,7 +533,7 @@ void write_identification_report(const IdentificationReport& r, const Identifica
     md << "| " << s.name << " | " << s.iterations << " | " << num(s.initial_cost, 6) << " | "
        << num(s.final_cost, 6) << " | " << num(s.time_s, 2) << " | " << cell(s.termination) << " |\n";
   md << "\n`identification.json` holds all of the above (the `identify --json` object).\n";
-  if (!md) throw InputError((dir / "report.md").string() + ": cannot write");
+  report.commit();
 }
 
 }  // namespace formtune
