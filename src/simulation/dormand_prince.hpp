@@ -14,6 +14,17 @@
 // accepted step), a PI step-size controller (Hairer, Nørsett & Wanner,
 // Solving ODEs I, II.4; DOPRI5's constants) and a stop time reached by
 // splitting the remainder evenly instead of leaving a sliver.
+//
+// Why not Boost.Odeint's runge_kutta_dopri5 either (a well-kept header-only
+// library): benchmarks/integrator_bench.cpp runs the same sampled episodes
+// with it (same error weights, in its max norm), `build/formtune_bench
+// --benchmark_filter='Odeint|Episode/exp1/(pd|pd_smcv|smc_di)/sampled'`:
+// CPU 2.91 / 11.5 / 2.91 ms against ours 1.00 / 5.76 / 0.93 ms for pd /
+// pd-smcv / smc-di (2.0–3.1x; the ISE sums agree to 1e-9), mostly because
+// integrate_adaptive restarts every sample from a fixed first step where this
+// one carries the step it planned (2.5x the steps on pd), and its max norm is
+// stricter. Far outside 20%, so we keep this one, with its own test suite
+// (tests/simulation/dormand_prince_test.cpp).
 #pragma once
 
 #include <array>
