@@ -24,5 +24,6 @@ void add_tune_command(CLI::App& app, CommandList& commands);
 void add_identify_command(CLI::App& app, CommandList& commands);
 void add_excite_command(CLI::App& app, CommandList& commands);
 void add_sweep_command(CLI::App& app, CommandList& commands);
+void add_log_command(CLI::App& app, CommandList& commands);
 
 }  // namespace formtune::cli

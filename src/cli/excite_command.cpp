@@ -49,15 +49,6 @@ Phi parse_phi(const std::vector<std::string>& values) {
   return phi;
 }
 
-void write_pose_log(std::ostream& out, const identification::PoseLog& poses,
-                    const std::vector<std::string>& comments) {
-  for (const auto& c : comments) out << "# " << c << "\n";
-  out << "t,x,y,psi\n";
-  out.precision(17);
-  for (std::size_t k = 0; k < poses.size(); ++k)
-    out << poses.t[k] << ',' << poses.x[k] << ',' << poses.y[k] << ',' << poses.psi[k] << '\n';
-}
-
 std::string phi_text(const Phi& phi) {
   std::ostringstream s;
   s.precision(17);
@@ -167,7 +158,7 @@ void add_excite_command(CLI::App& app, CommandList& commands) {
     o.pose_noise_psi = opt->pose_noise_psi;
     if (!opt->initial.empty()) o.initial = Velocity(opt->initial[0], opt->initial[1]);
     const CommandLog commands = replay ? read_command_log(opt->replay) : identification::make_commands(o);
-    identification::PoseLog poses;
+    PoseLog poses;
     const IdentificationLog log =
         identification::excite(phi, commands, o, opt->poses_out.empty() ? nullptr : &poses);
 

@@ -21,6 +21,7 @@
 
 #include "cli/command.hpp"
 #include "formtune/tuning/identification/identification_log.hpp"
+#include "formtune/tuning/identification/pose_log.hpp"
 #include "formtune/tuning/identification/identification_report.hpp"
 #include "formtune/tuning/identification/identified_robot.hpp"
 #include "formtune/models/errors.hpp"
@@ -234,8 +235,10 @@ std::pair<double, double> parse_range(const std::string& option, const std::stri
   return {a, b};
 }
 
-// The samples of `log` with t in [a, b); the name says which part it is.
-IdentificationLog slice_log(const IdentificationLog& log, double a, double b, const std::string& what) {
+// The samples of `log` with t in [a, b); the name says which part it is. None
+// when no sample is in the range (a segment outside it).
+std::optional<IdentificationLog> slice_log(const IdentificationLog& log, double a, double b,
+                                           const std::string& what) {
   IdentificationLog out;
   out.source = log.source + " [" + what.substr(what.find(' ') + 1) + "]";
   for (std::size_t k = 0; k < log.size(); ++k) {
@@ -246,6 +249,7 @@ IdentificationLog slice_log(const IdentificationLog& log, double a, double b, co
     out.u.push_back(log.u[k]);
     out.w.push_back(log.w[k]);
   }
+  if (out.size() == 0) return std::nullopt;
   if (out.size() < kMinLogSamples)
     throw InputError(log.source + ": " + what + ": " + std::to_string(out.size()) +
                      " samples in the range, need at least " + std::to_string(kMinLogSamples));
@@ -349,16 +353,23 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
       options.delay_s = v;
     }
     std::vector<IdentificationLog> logs, validation;
-    for (const auto& path : opt->logs) logs.push_back(read_identification_log(path));
-    for (const auto& path : opt->validate) validation.push_back(read_identification_log(path));
-    if (!opt->fit_range.empty()) {
-      const auto [a, b] = parse_range("--fit-range", opt->fit_range);
-      for (auto& log : logs) log = slice_log(log, a, b, "--fit-range " + opt->fit_range);
-    }
+    // A log with a segment column (log from-poses) is several experiments.
+    for (const auto& path : opt->logs)
+      for (auto& part : read_identification_logs(path)) logs.push_back(std::move(part));
+    for (const auto& path : opt->validate)
+      for (auto& part : read_identification_logs(path)) validation.push_back(std::move(part));
+    auto cut = [](std::vector<IdentificationLog>& set, const std::string& option, const std::string& range) {
+      const auto [a, b] = parse_range(option, range);
+      std::vector<IdentificationLog> kept;
+      for (const auto& log : set)
+        if (auto part = slice_log(log, a, b, option + " " + range)) kept.push_back(std::move(*part));
+      if (kept.empty()) throw InputError(option + " " + range + ": no sample of the logs is in the range");
+      set = std::move(kept);
+    };
+    if (!opt->fit_range.empty()) cut(logs, "--fit-range", opt->fit_range);
     if (!opt->validate_range.empty()) {
       if (validation.empty()) throw InputError("--validate-range: no --validate log to cut");
-      const auto [a, b] = parse_range("--validate-range", opt->validate_range);
-      for (auto& log : validation) log = slice_log(log, a, b, "--validate-range " + opt->validate_range);
+      cut(validation, "--validate-range", opt->validate_range);
     }
 
     // Progress for long fits, only on a terminal.

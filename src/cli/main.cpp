@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   cli::add_excite_command(app, commands);
   cli::add_tune_command(app, commands);
   cli::add_sweep_command(app, commands);
+  cli::add_log_command(app, commands);
   // Further subcommands add themselves here (see cli/command.hpp).
 
   std::string names;

@@ -11,6 +11,7 @@ add_library(formtune_identification
   fit_quality.cpp
   adequacy.cpp
   honest_covariance.cpp
+  pose_log.cpp
   identify.cpp
   excitation.cpp
   savitzky_golay.cpp

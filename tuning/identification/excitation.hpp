@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "formtune/tuning/identification/identification_log.hpp"
+#include "formtune/tuning/identification/pose_log.hpp"
 #include "formtune/models/robot.hpp"
 
 namespace formtune::identification {
@@ -49,14 +50,6 @@ struct ExcitationOptions {
 
   /// Throws InputError naming the option, its value and the rule it broke.
   void validate() const;
-};
-
-/// Poses of the robot's wheel-axle midpoint (docs/model.md §1.1 with a = 0):
-/// x, y [m] and the unwrapped heading psi [rad] at each time t [s].
-struct PoseLog {
-  std::string source;
-  std::vector<double> t, x, y, psi;
-  std::size_t size() const { return t.size(); }
 };
 
 /// The commands of a steps, prbs or chirp experiment at t_k = k / rate_hz,

@@ -69,4 +69,55 @@ SmoothedSignal savitzky_golay(const std::vector<double>& t, const std::vector<do
   return out;
 }
 
+SmoothedSignal savitzky_golay_at(const std::vector<double>& t, const std::vector<double>& y,
+                                 const std::vector<double>& at, const SavitzkyGolayOptions& options) {
+  const int degree = options.degree;
+  if (degree < 1) throw std::invalid_argument("savitzky_golay: degree must be >= 1, got " +
+                                              std::to_string(degree));
+  if (!(options.half_window_s > 0.0))
+    throw std::invalid_argument("savitzky_golay: half_window_s must be > 0");
+  const std::size_t n = t.size();
+  if (y.size() != n) throw std::invalid_argument("savitzky_golay: t and y differ in size");
+  if (n < static_cast<std::size_t>(degree) + 1)
+    throw std::invalid_argument("savitzky_golay: need at least degree + 1 samples");
+  const std::size_t min_points = std::min(static_cast<std::size_t>(degree) + 2, n);
+  SmoothedSignal out;
+  out.value.resize(at.size());
+  out.derivative.resize(at.size());
+  Eigen::MatrixXd A;
+  Eigen::VectorXd b;
+  for (std::size_t k = 0; k < at.size(); ++k) {
+    const double c = at[k];
+    std::size_t a = static_cast<std::size_t>(
+        std::lower_bound(t.begin(), t.end(), c - options.half_window_s) - t.begin());
+    std::size_t e = static_cast<std::size_t>(
+        std::upper_bound(t.begin(), t.end(), c + options.half_window_s) - t.begin());
+    if (e < a) e = a;
+    while (e - a < min_points) {
+      const bool can_left = a > 0, can_right = e < n;
+      if (can_left && (!can_right || c - t[a - 1] <= t[e] - c))
+        --a;
+      else
+        ++e;
+    }
+    const int m = static_cast<int>(e - a);
+    const double scale = std::max({t[e - 1] - c, c - t[a], 1e-12});
+    A.resize(m, degree + 1);
+    b.resize(m);
+    for (int i = 0; i < m; ++i) {
+      const double s = (t[a + i] - c) / scale;
+      double p = 1.0;
+      for (int j = 0; j <= degree; ++j) {
+        A(i, j) = p;
+        p *= s;
+      }
+      b(i) = y[a + i];
+    }
+    const Eigen::VectorXd coef = A.colPivHouseholderQr().solve(b);
+    out.value[k] = coef(0);
+    out.derivative[k] = coef(1) / scale;
+  }
+  return out;
+}
+
 }  // namespace formtune::identification

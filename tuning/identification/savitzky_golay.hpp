@@ -26,4 +26,10 @@ struct SmoothedSignal {
 SmoothedSignal savitzky_golay(const std::vector<double>& t, const std::vector<double>& y,
                               const SavitzkyGolayOptions& options = {});
 
+/// The local polynomial fits evaluated at other times `at` (each within or near
+/// the samples' span): at each at_i, the samples with |t - at_i| <= half_window_s
+/// (widened to the nearest degree + 2 where sparse). Same rules and errors.
+SmoothedSignal savitzky_golay_at(const std::vector<double>& t, const std::vector<double>& y,
+                                 const std::vector<double>& at, const SavitzkyGolayOptions& options = {});
+
 }  // namespace formtune::identification

@@ -1,0 +1,80 @@
+// Identification logs from poses (`formtune log from-poses`): a pose log
+// (t, x, y, psi from odometry or motion capture, irregular, with gaps) and a
+// command log (t, u_ref, w_ref) become the identification log of
+// docs/formats.md §4, with a `segment` column where gaps cut the poses into
+// separate stretches.
+//
+//   - the poses are cut into segments at every gap longer than max_gap_s;
+//   - the heading is unwrapped (steps of more than pi are taken as wraps);
+//   - each segment is resampled on a uniform grid at rate_hz (multiples of
+//     1/rate_hz), at least half_window_s from its ends and not before the first
+//     command, by local polynomial (Savitzky–Golay) fits of x, y and psi of
+//     degree `degree` over +-half_window_s: their value and slope there;
+//   - u = xdot cos psi + ydot sin psi (the velocity along the heading, the same
+//     for every point on the robot's axis), w = psidot;
+//   - the lateral velocity v = -xdot sin psi + ydot cos psi - a w, which the
+//     non-holonomic model says is 0 for a point at `offset_a` ahead of the axle
+//     (docs/model.md §1.1), is kept as a data-quality figure;
+//   - the commands are zero-order held: each sample gets the last command at or
+//     before its time.
+#pragma once
+
+#include <cstddef>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "formtune/tuning/identification/identification_log.hpp"
+
+namespace formtune {
+
+/// Poses at times t [s]: x, y [m] and the heading psi [rad] (wrapped or not).
+struct PoseLog {
+  std::string source;
+  std::vector<double> t, x, y, psi;
+  std::size_t size() const { return t.size(); }
+};
+
+/// Reads a pose log: CSV with columns t, x, y, psi (any order, others ignored),
+/// `#` comments, t strictly increasing, at least 10 rows. Throws InputError as
+/// read_csv_columns.
+PoseLog read_pose_log(const std::string& path);
+
+/// Writes a pose log: the comment lines, the header t,x,y,psi, one row per pose
+/// (round-trip exact numbers).
+void write_pose_log(std::ostream& out, const PoseLog& poses, const std::vector<std::string>& comments = {});
+
+struct FromPosesOptions {
+  double rate_hz = 0.0;        ///< output rate; 0 = the poses' median rate
+  double half_window_s = 0.0;  ///< smoothing half window; 0 = max(0.1 s, 3 median pose intervals)
+  int degree = 4;              ///< local polynomial degree (1..5)
+  double max_gap_s = 0.0;      ///< longest pose interval inside a segment; 0 = max(0.2 s, 10 median intervals)
+  double offset_a = 0.0;       ///< the pose point's distance ahead of the wheel axle [m]
+};
+
+struct FromPosesResult {
+  std::vector<IdentificationLog> segments;  ///< each a separate experiment
+  double rate_hz = 0.0, half_window_s = 0.0, max_gap_s = 0.0;  ///< as used
+  std::size_t gaps = 0;                      ///< pose intervals longer than max_gap_s
+  std::size_t dropped_segments = 0;          ///< too short for a log (< kMinLogSamples samples)
+  double u_rms = 0.0;                        ///< rms of u over all samples [m/s]
+  double lateral_rms = 0.0;                  ///< rms of the lateral velocity [m/s]
+  double lateral_max_abs = 0.0;
+};
+
+/// Throws InputError for options out of range, or when no segment overlaps the commands.
+FromPosesResult log_from_poses(const PoseLog& poses, const CommandLog& commands,
+                               const FromPosesOptions& options = {});
+
+/// Writes the segments as one log (docs/formats.md §4) with the columns
+/// t,u_ref,w_ref,u,w,segment (segment = 1, 2, ...).
+void write_segmented_log(std::ostream& out, const std::vector<IdentificationLog>& segments,
+                         const std::vector<std::string>& comments = {});
+
+/// Reads an identification log and splits it into its segments when it has a
+/// `segment` column (numbers that do not decrease; a change starts a new
+/// experiment), else returns it whole. Each part is named FILE#SEGMENT and must
+/// have at least kMinLogSamples samples.
+std::vector<IdentificationLog> read_identification_logs(const std::string& path);
+
+}  // namespace formtune
