@@ -11,3 +11,12 @@ formtune_add_test(identification_cli_test
 formtune_add_test(identification_report_test
   SOURCES identification_report_test.cpp
   LIBS formtune::identification)
+formtune_add_test(identification_delay_test
+  SOURCES identification_delay_test.cpp
+  LIBS formtune::identification)
+formtune_add_test(identification_adequacy_test
+  SOURCES identification_adequacy_test.cpp
+  LIBS formtune::identification)
+formtune_add_test(identification_poses_test
+  SOURCES identification_poses_test.cpp
+  LIBS formtune::identification)

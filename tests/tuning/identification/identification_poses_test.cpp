@@ -1,0 +1,128 @@
+// Logs from poses: model-made poses give back the model's velocities to the
+// smoothing error, a wrapped heading the same log, gaps separate segments, and
+// phi after identification.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "formtune/models/errors.hpp"
+#include "formtune/tuning/identification/excitation.hpp"
+#include "formtune/tuning/identification/identification.hpp"
+#include "formtune/tuning/identification/pose_log.hpp"
+
+namespace formtune::identification {
+namespace {
+
+struct ModelRun {
+  IdentificationLog velocities;  // the true (noise-free) velocities and the commands
+  PoseLog poses;
+};
+
+ModelRun model_run(const Phi& phi, double pose_noise_xy, double pose_noise_psi, std::uint64_t seed,
+              double delay_s = 0.0) {
+  ExcitationOptions o;
+  o.seed = seed;
+  o.delay_s = delay_s;
+  o.pose_noise_xy = pose_noise_xy;
+  o.pose_noise_psi = pose_noise_psi;
+  ModelRun r;
+  r.velocities = excite(phi, make_commands(o), o, &r.poses);
+  return r;
+}
+
+CommandLog commands_of(const IdentificationLog& log) { return {log.source, log.t, log.u_ref, log.w_ref}; }
+
+TEST(FromPoses, NoiseFreePosesGiveTheVelocitiesToTheSmoothingError) {
+  const ModelRun run = model_run(phi_sets::pioneer3dx(), 0.0, 0.0, 3);
+  const FromPosesResult r = log_from_poses(run.poses, commands_of(run.velocities));
+  ASSERT_EQ(r.segments.size(), 1u);
+  EXPECT_EQ(r.rate_hz, 50.0);
+  EXPECT_EQ(r.half_window_s, 0.1);
+  const IdentificationLog& log = r.segments[0];
+  // The grid is the poses' own times from 0.1 s to 119.9 s.
+  ASSERT_EQ(log.size(), 5991u);
+  double su = 0.0, sw = 0.0, mu = 0.0, mw = 0.0;
+  for (std::size_t k = 0; k < log.size(); ++k) {
+    const std::size_t i = k + 5;
+    ASSERT_NEAR(log.t[k], run.velocities.t[i], 1e-9);
+    EXPECT_EQ(log.u_ref[k], run.velocities.u_ref[i]);
+    EXPECT_EQ(log.w_ref[k], run.velocities.w_ref[i]);
+    const double eu = log.u[k] - run.velocities.u[i], ew = log.w[k] - run.velocities.w[i];
+    su += eu * eu;
+    sw += ew * ew;
+    mu = std::max(mu, std::abs(eu));
+    mw = std::max(mw, std::abs(ew));
+  }
+  su = std::sqrt(su / log.size());
+  sw = std::sqrt(sw / log.size());
+  // The degree-4 fit over +-0.1 s is exact for quartics; its error comes from
+  // the kinks of u, w at the command jumps (docs/identification.md: measured
+  // rms 0.6 mm/s and 4 mrad/s, at most 6 mm/s and 40 mrad/s next to a jump).
+  EXPECT_LT(su, 1.5e-3);
+  EXPECT_LT(sw, 8e-3);
+  EXPECT_LT(mu, 1.2e-2);
+  EXPECT_LT(mw, 8e-2);
+  // The axle midpoint has no lateral velocity: what is left is smoothing error,
+  // a hundredth of that of u.
+  EXPECT_LT(r.lateral_rms, 1e-4);
+  std::printf("smoothing error: u rms %.3g max %.3g m/s, w rms %.3g max %.3g rad/s\n", su, mu, sw, mw);
+}
+
+TEST(FromPoses, WrappedHeadingGivesTheSameLog) {
+  const ModelRun run = model_run(phi_sets::paper(), 0.001, 0.002, 4);
+  PoseLog wrapped = run.poses;
+  for (double& p : wrapped.psi) p = std::remainder(p, 2.0 * std::numbers::pi);
+  const FromPosesResult a = log_from_poses(run.poses, commands_of(run.velocities));
+  const FromPosesResult b = log_from_poses(wrapped, commands_of(run.velocities));
+  ASSERT_EQ(a.segments[0].size(), b.segments[0].size());
+  for (std::size_t k = 0; k < a.segments[0].size(); ++k) {
+    EXPECT_NEAR(a.segments[0].u[k], b.segments[0].u[k], 1e-9);
+    EXPECT_NEAR(a.segments[0].w[k], b.segments[0].w[k], 1e-9);
+  }
+}
+
+TEST(FromPoses, GapsCutSegmentsThatIdentifyFitsAsExperimentsAndPhiWithinOnePercent) {
+  const Phi truth = phi_sets::pioneer3dx();
+  const ModelRun run = model_run(truth, 0.001, 0.002, 5, 0.1);
+  // Drop the poses of 40 s .. 42 s and thin 70 s .. 80 s to irregular times.
+  PoseLog poses;
+  for (std::size_t k = 0; k < run.poses.size(); ++k) {
+    const double t = run.poses.t[k];
+    if (t > 40.0 && t < 42.0) continue;
+    if (t > 70.0 && t < 80.0 && k % 3 == 1) continue;
+    poses.t.push_back(t);
+    poses.x.push_back(run.poses.x[k]);
+    poses.y.push_back(run.poses.y[k]);
+    poses.psi.push_back(run.poses.psi[k]);
+  }
+  poses.source = "poses.csv";
+  const FromPosesResult r = log_from_poses(poses, commands_of(run.velocities));
+  ASSERT_EQ(r.segments.size(), 2u);
+  EXPECT_EQ(r.gaps, 1u);
+  EXPECT_LT(r.segments[0].t.back(), 40.0);
+  EXPECT_GT(r.segments[1].t.front(), 42.0);
+  // The file round trip keeps the segments apart.
+  std::stringstream file;
+  write_segmented_log(file, r.segments, {"test"});
+  EXPECT_NE(file.str().find("t,u_ref,w_ref,u,w,segment"), std::string::npos);
+  IdentificationOptions o;
+  o.estimate_delay = true;
+  const IdentificationReport id = identify(r.segments, {}, o);
+  for (int i : {0, 1, 3, 5}) EXPECT_NEAR(id.phi[i], truth[i], 0.01 * std::abs(truth[i])) << "phi" << i + 1;
+  EXPECT_NEAR(*id.delay_s, 0.1, 0.005);
+}
+
+TEST(FromPoses, RefusesBadOptionsAndPosesOutsideTheCommands) {
+  const ModelRun run = model_run(phi_sets::paper(), 0.0, 0.0, 6);
+  FromPosesOptions bad;
+  bad.degree = 0;
+  EXPECT_THROW(log_from_poses(run.poses, commands_of(run.velocities), bad), InputError);
+  CommandLog late = commands_of(run.velocities);
+  for (double& t : late.t) t += 1000.0;
+  EXPECT_THROW(log_from_poses(run.poses, late), InputError);
+}
+
+}  // namespace
+}  // namespace formtune::identification
