@@ -206,3 +206,73 @@ TEST(IdentifyCli, ReportWritesMarkdownFiguresAndTheJson) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(LogFromPosesCli, ModelPosesThroughFromPosesAndDelayAutoRecoverPhiAndTheDelay) {
+  // The judged pipeline: a model-made pose log with a hidden phi and dead time,
+  // through `log from-poses` and `identify --delay auto`.
+  const std::string log = temp("vel.csv"), poses = temp("poses.csv"), made = temp("from-poses.csv"),
+                    robot = temp("robot-delay.yaml");
+  ASSERT_EQ(run("excite --phi pioneer3dx-laser --delay 0.15 --seed 12 --noise-u 0.01 --noise-w 0.01 "
+                "--poses-out " + poses + " --pose-noise-xy 0.001 --pose-noise-psi 0.002 --out " + log).status,
+            0);
+  const ProgramRun f = run("log from-poses " + poses + " --commands " + log + " --out " + made);
+  ASSERT_EQ(f.status, 0) << f.err;
+  EXPECT_THAT(f.out, HasSubstr("1 segment"));
+  EXPECT_THAT(f.out, HasSubstr("lateral velocity"));
+  EXPECT_THAT(slurp(made), HasSubstr("t,u_ref,w_ref,u,w,segment"));
+  const ProgramRun r = run("identify " + made + " --delay auto --json --out " + robot);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const std::array<double, 6> truth = {0.2604, 0.2509, -0.000499, 0.9965, 0.00263, 1.0768};
+  for (int i : {0, 1, 3, 5}) EXPECT_NEAR(j["phi"][i].get<double>(), truth[i], 0.01 * truth[i]) << i;
+  EXPECT_NEAR(j["delay_s"].get<double>(), 0.15, 0.005);
+  EXPECT_TRUE(j["delay"]["estimated"].get<bool>());
+  EXPECT_EQ(j["honest"]["method"], "newey-west");
+  EXPECT_TRUE(j["adequacy"].contains("white"));
+  EXPECT_TRUE(j["fit"]["logs"][0]["adequacy"].contains("ljung_box"));
+  // The robot file carries the dead time, and excite uses it.
+  const formtune::IdentifiedRobot file = formtune::read_identified_robot(robot);
+  ASSERT_TRUE(file.delay_s.has_value());
+  EXPECT_EQ(*file.delay_s, j["delay_s"].get<double>());
+  const ProgramRun e = run("excite --robot " + robot + " --duration 2");
+  ASSERT_EQ(e.status, 0) << e.err;
+  EXPECT_THAT(e.out, HasSubstr("command dead time"));
+  for (const auto& p : {log, poses, made, robot}) std::remove(p.c_str());
+}
+
+TEST(IdentifyCli, WhiteNoiseLogsAreWhiteAndRangesSplitOneLogIntoFitAndValidation) {
+  const std::string log = temp("white.csv");
+  ASSERT_EQ(run("excite --phi paper --noise-u 0.01 --noise-w 0.01 --seed 3 --out " + log).status, 0);
+  const ProgramRun r = run("identify " + log + " --validate " + log +
+                           " --fit-range 0:80 --validate-range 80: --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["samples"], 4000);
+  EXPECT_EQ(j["validation"]["samples"], 2001);
+  EXPECT_TRUE(j["adequacy"]["white"].get<bool>());
+  EXPECT_TRUE(j["validation"]["adequacy"]["white"].get<bool>());
+  EXPECT_TRUE(j["delay_s"].is_null());
+  const ProgramRun t = run("identify " + log);
+  EXPECT_THAT(t.out, HasSubstr("adequacy: residuals white"));
+  EXPECT_THAT(t.out, ::testing::Not(HasSubstr("newey-west 95% interval")));
+  EXPECT_EQ(run("identify " + log + " --fit-range 200:300").status, 2);
+  EXPECT_EQ(run("identify " + log + " --fit-range 5").status, 2);
+  EXPECT_EQ(run("identify " + log + " --delay soon").status, 2);
+  EXPECT_EQ(run("identify " + log + " --delay auto --method equation-error").status, 2);
+  std::remove(log.c_str());
+}
+
+TEST(IdentifyCli, TheRealMrclamLogHasADeadTimeAndResidualsThatAreNotWhite) {
+  const std::string data = std::string(FORMTUNE_DATA_DIR) + "/mrclam-real-fit.csv";
+  const ProgramRun r = run("identify " + data + " --validate " + data +
+                           " --fit-range 0:400 --validate-range 400: --delay auto");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("delay_s"));
+  EXPECT_THAT(r.out, HasSubstr("residuals NOT white"));
+  EXPECT_THAT(r.out, HasSubstr("newey-west 95% interval"));
+  EXPECT_THAT(r.out, HasSubstr("the white-noise intervals are too narrow"));
+}
+
+}  // namespace
