@@ -427,15 +427,110 @@ void write_fit_table(std::ostream& md, const IdentificationReport& r) {
 
 }  // namespace
 
+namespace {
+
+/// The residuals' autocorrelation and their cross-correlation with the
+/// commands (pooled over the set's logs) against the 95% band of white noise.
+Figure adequacy_figure(const std::string& set_title, const identification::Adequacy& a) {
+  Figure fig;
+  fig.title = "Model adequacy, " + set_title + " data: correlations of the residuals (95% band of white noise)";
+  fig.height_px = 800;
+  auto band = [&](double lo, double hi) {
+    PlotSeries plus, minus;
+    plus.title = "95% band";
+    plus.style = "lines dt 2 lc rgb '#555555'";
+    minus.title = "";
+    minus.style = plus.style;
+    for (double x : {lo, hi}) {
+      plus.x.push_back(x);
+      plus.y.push_back(a.band);
+      minus.x.push_back(x);
+      minus.y.push_back(-a.band);
+    }
+    return std::make_pair(plus, minus);
+  };
+  PlotPanel acf;
+  acf.title = "autocorrelation of the residuals (Ljung-Box p: u " + num(a.u.p_value, 2) + ", w " +
+              num(a.w.p_value, 2) + ")";
+  acf.xlabel = "lag [samples]";
+  acf.ylabel = "r";
+  const char* colours[4] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd"};
+  for (int c = 0; c < 2; ++c) {
+    PlotSeries sr;
+    sr.title = std::string(kChannels[c].name) + " residual";
+    sr.style = std::string("linespoints pt 7 ps 0.5 lc rgb '") + colours[c] + "'";
+    const auto& r = c == 0 ? a.u.autocorrelation : a.w.autocorrelation;
+    for (std::size_t k = 0; k < r.size(); ++k) {
+      sr.x.push_back(static_cast<double>(k + 1));
+      sr.y.push_back(r[k]);
+    }
+    acf.series.push_back(std::move(sr));
+  }
+  auto [p1, m1] = band(1.0, std::max(1, a.lags));
+  acf.series.push_back(p1);
+  acf.series.push_back(m1);
+  fig.panels.push_back(std::move(acf));
+  PlotPanel ccf;
+  ccf.title = "cross-correlation of the residuals with the commands (lag > 0: command leads)";
+  ccf.xlabel = "lag [samples]";
+  ccf.ylabel = "r";
+  for (std::size_t i = 0; i < a.cross.size(); ++i) {
+    const auto& c = a.cross[i];
+    PlotSeries sr;
+    sr.title = c.residual + " residual x " + c.command;
+    sr.style = std::string("lines lw 1.5 lc rgb '") + colours[i % 4] + "'";
+    for (std::size_t k = 0; k < c.values.size(); ++k) {
+      sr.x.push_back(static_cast<double>(static_cast<int>(k) - a.lags));
+      sr.y.push_back(c.values[k]);
+    }
+    ccf.series.push_back(std::move(sr));
+  }
+  auto [p2, m2] = band(-a.lags, a.lags);
+  ccf.series.push_back(p2);
+  ccf.series.push_back(m2);
+  fig.panels.push_back(std::move(ccf));
+  return fig;
+}
+
+void write_adequacy_table(std::ostream& md, const IdentificationReport& r) {
+  md << "| data | log | samples | white | Ljung-Box u: Q (p) | Ljung-Box w: Q (p) | lags outside band (u / w) "
+        "| uncorrelated with commands | largest cross-correlation |\n"
+     << "|---|---|---:|---|---:|---:|---:|---|---|\n";
+  auto rows = [&](const char* set, const FitQuality& q) {
+    auto row = [&](const std::string& name, const identification::Adequacy& a) {
+      const identification::CrossCorrelation* worst = nullptr;
+      for (const auto& c : a.cross)
+        if (!worst || c.max_abs > worst->max_abs) worst = &c;
+      md << "| " << set << " | " << cell(name) << " | " << a.samples << " | " << (a.white ? "yes" : "**no**")
+         << " | " << num(a.u.ljung_box_q, 4) << " (" << num(a.u.p_value, 2) << ") | " << num(a.w.ljung_box_q, 4)
+         << " (" << num(a.w.p_value, 2) << ") | " << a.u.lags_outside_band << " / " << a.w.lags_outside_band
+         << " of " << a.lags << " | " << (a.uncorrelated_with_commands ? "yes" : "**no**") << " | ";
+      if (worst)
+        md << num(worst->max_abs, 2) << " (" << worst->residual << " x " << worst->command << ", lag "
+           << worst->max_lag << ")";
+      md << " |\n";
+    };
+    for (const auto& l : q.logs) row(l.source, l.adequacy);
+    if (q.logs.size() > 1) row("all", q.adequacy);
+  };
+  rows("fitting", r.fit);
+  if (r.validation) rows("validation", *r.validation);
+  md << "\n";
+}
+
+}  // namespace
+
 std::vector<std::string> identification_figure_stems(const IdentificationReport& report) {
   std::vector<std::string> stems;
   for (std::size_t e = 0; e < report.fit.logs.size(); ++e)
     stems.push_back(log_stem("fit", e, report.fit.logs[e]));
   stems.push_back("fit-residuals");
+  stems.push_back("fit-adequacy");
   if (report.validation) {
     for (std::size_t e = 0; e < report.validation->logs.size(); ++e)
       stems.push_back(log_stem("validation", e, report.validation->logs[e]));
     stems.push_back("validation-residuals");
+    stems.push_back("validation-adequacy");
   }
   return stems;
 }
@@ -482,6 +577,43 @@ void write_identification_report(const IdentificationReport& r, const Identifica
      << "Estimates with standard errors from Ceres' covariance (scaled by the residual variance) "
         "and 95% intervals (estimate ± 1.96 s.e.).\n\n";
   write_parameter_table(md, r);
+  if (r.delay_s) {
+    md << "Command dead time (the robot acts at t on the command sent at t − delay): **"
+       << num(*r.delay_s, 4) << " s**";
+    if (!r.delay_estimated)
+      md << " (given, held).\n\n";
+    else if (r.delay_std_error && r.delay_ci95)
+      md << ", std error " << num(*r.delay_std_error, 3) << " s, 95% interval [" << num(r.delay_ci95->first, 4)
+         << ", " << num(r.delay_ci95->second, 4) << "] s (white noise)"
+         << (r.honest && r.honest->delay_ci95 ? ", [" + num(r.honest->delay_ci95->first, 4) + ", " +
+                                                    num(r.honest->delay_ci95->second, 4) + "] s (" +
+                                                    r.honest->method + ")"
+                                              : std::string())
+         << ".\n\n";
+    else
+      md << ".\n\n";
+  }
+  if (r.honest) {
+    md << "### Honest intervals\n\n";
+    if (r.fit.adequacy.white)
+      md << "The residuals of the fit pass the whiteness test, so the intervals above hold; the "
+            "sandwich ones below agree with them up to their own noise.\n\n";
+    else
+      md << "**The residuals of the fit are not white** (Model adequacy below): the intervals above "
+            "assume white noise and are too narrow. These allow for the residuals' correlation: the "
+         << r.honest->method << " heteroscedasticity-and-autocorrelation-consistent sandwich covariance "
+         << "(Bartlett kernel, bandwidth " << r.honest->bandwidth << " samples by Andrews' AR(1) rule).\n\n";
+    md << "| parameter | estimate | 95% interval (white noise) | 95% interval (" << r.honest->method
+       << ") | width ratio |\n|---|---:|---|---|---:|\n";
+    for (int i = 0; i < 6; ++i) {
+      if (!r.ci95[i] || !r.honest->ci95[i] || r.fixed[i]) continue;
+      const double ww = r.ci95[i]->second - r.ci95[i]->first, hw = r.honest->ci95[i]->second - r.honest->ci95[i]->first;
+      md << "| " << kPhiNames[i] << " | " << num(r.phi[i]) << " | [" << num(r.ci95[i]->first) << ", "
+         << num(r.ci95[i]->second) << "] | [" << num(r.honest->ci95[i]->first) << ", "
+         << num(r.honest->ci95[i]->second) << "] | " << (ww > 0.0 ? num(hw / ww, 3) : std::string("–")) << " |\n";
+    }
+    md << "\n";
+  }
   md << "### Correlation\n\n";
   write_correlation_table(md, r);
 
@@ -492,6 +624,15 @@ void write_identification_report(const IdentificationReport& r, const Identifica
         "fitted — only their initial (u, w) is, with phi held. With white noise the NRMSE cannot go "
         "below 100 · noise / std(measured).\n\n";
   write_fit_table(md, r);
+  md << "## Model adequacy\n\n"
+     << "Whiteness of the residuals (autocorrelation at lags 1.." << r.fit.adequacy.lags
+     << " against the 95% band ±1.96/√n, and the Ljung–Box portmanteau, chi-square with as many degrees "
+        "of freedom as lags) and their cross-correlation with the commands (Ljung's test, chi-square with "
+     << 2 * r.fit.adequacy.lags + 1 << " degrees of freedom). Each verdict is a test at level "
+     << r.fit.adequacy.alpha
+     << ", Bonferroni-split over its channels. Residuals that are not white mean the model (or the "
+        "noise) leaves structure in the data: the white-noise intervals are then too narrow.\n\n";
+  write_adequacy_table(md, r);
 
   const auto stems = identification_figure_stems(r);
   std::size_t next = 0;
@@ -506,6 +647,9 @@ void write_identification_report(const IdentificationReport& r, const Identifica
     const std::string& stem = stems[next++];
     render_figure(residual_figure(set, q, r, options), dir / "figures" / stem);
     md << "![Residuals, " << set << " data](figures/" << stem << ".svg)\n\n";
+    const std::string& adequacy_stem = stems[next++];
+    render_figure(adequacy_figure(set, q.adequacy), dir / "figures" / adequacy_stem);
+    md << "![Model adequacy, " << set << " data](figures/" << adequacy_stem << ".svg)\n\n";
   };
   md << "## Figures\n\n"
      << "SVG and PNG beside each other under `figures/` (with the gnuplot script `.gp` and data "

@@ -78,7 +78,8 @@ TEST(IdentificationReportTest, WritesTablesAndEveryFigureForFittingAndValidation
   // one series per log against time, and a histogram with the noise density.
   const std::vector<std::pair<std::string, int>> figures = {
       {"fit-1-synthetic-3", 4}, {"fit-2-synthetic-4", 4}, {"fit-residuals", 2 * 2 + 4},
-      {"validation-1-synthetic-5", 4}, {"validation-residuals", 2 * 1 + 4}};
+      {"fit-adequacy", 4 + 6}, {"validation-1-synthetic-5", 4}, {"validation-residuals", 2 * 1 + 4},
+      {"validation-adequacy", 4 + 6}};
   std::vector<std::string> stems;
   for (const auto& [stem, series] : figures) {
     stems.push_back(stem);
@@ -150,7 +151,7 @@ TEST(IdentificationReportTest, FlagsUnidentifiableParametersAndSaysWhenNoValidat
   for (const auto& [name, why] : report.reasons) EXPECT_THAT(md, HasSubstr("- " + name + ": " + why));
   EXPECT_THAT(md, HasSubstr("No validation logs"));
   EXPECT_THAT(md, Not(HasSubstr("nan")));
-  EXPECT_EQ(identification_figure_stems(report), (std::vector<std::string>{"fit-1-straight_run", "fit-residuals"}));
+  EXPECT_EQ(identification_figure_stems(report), (std::vector<std::string>{"fit-1-straight_run", "fit-residuals", "fit-adequacy"}));
   expect_figure(dir, "fit-1-straight_run", 4);
   expect_figure(dir, "fit-residuals", 2 + 4);
   EXPECT_FALSE(fs::exists(dir / "figures" / "validation-residuals.svg"));
