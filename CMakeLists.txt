@@ -5,6 +5,8 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The static libraries also link into the Python extension module (python/).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -13,6 +15,7 @@ option(FORMTUNE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FORMTUNE_BUILD_BENCHMARKS "Build the Google Benchmark suite formtune_bench" ON)
 option(FORMTUNE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FORMTUNE_WERROR "Treat warnings as errors" OFF)
+option(FORMTUNE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang++; scripts/fuzz.sh)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(FORMTUNE_WERROR)
@@ -20,6 +23,14 @@ if(FORMTUNE_WERROR)
 endif()
 if(FORMTUNE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(FORMTUNE_FUZZ)
+  # Every library instrumented for libFuzzer's coverage and checked by ASan
+  # and UBSan; only the fuzz targets link the fuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -56,6 +67,10 @@ add_subdirectory(src)
 add_subdirectory(tuning)
 add_subdirectory(src/cli)
 
+if(FORMTUNE_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
+
 if(FORMTUNE_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
@@ -66,4 +81,12 @@ endif()
 if(FORMTUNE_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(benchmarks)
+endif()
+
+# Python bindings `import formtune` (python/, docs/python.md): AUTO builds them
+# when pybind11 and the Python 3 development files are found.
+set(FORMTUNE_BUILD_PYTHON AUTO CACHE STRING "Build the Python module formtune: AUTO, ON or OFF")
+set_property(CACHE FORMTUNE_BUILD_PYTHON PROPERTY STRINGS AUTO ON OFF)
+if(NOT FORMTUNE_BUILD_PYTHON STREQUAL "OFF")
+  add_subdirectory(python)
 endif()

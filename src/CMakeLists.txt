@@ -6,13 +6,16 @@
 # a robot's own code can link it (formtune::controllers).
 add_library(formtune_controllers
   controllers/cascade.cpp
+  controllers/sampled_controller.cpp
 )
 add_library(formtune::controllers ALIAS formtune_controllers)
-target_link_libraries(formtune_controllers PUBLIC formtune::models Ceres::ceres)
+target_link_libraries(formtune_controllers PUBLIC formtune::models)
 
-# The strict YAML reader shared by every file format.
+# The strict YAML reader shared by every file format, atomic output files,
+# locks and bounded input reading.
 add_library(formtune_io
   io/yaml_reader.cpp
+  io/atomic_file.cpp
 )
 add_library(formtune::io ALIAS formtune_io)
 target_include_directories(formtune_io PUBLIC ${FORMTUNE_INCLUDES})
@@ -24,12 +27,15 @@ add_library(formtune_plot
 )
 add_library(formtune::plot ALIAS formtune_plot)
 target_include_directories(formtune_plot PUBLIC ${FORMTUNE_INCLUDES})
+target_link_libraries(formtune_plot PUBLIC formtune::io)  # atomic writes
 
 # The closed loop (CVODES continuous mode, the sampled loop), scenarios and
 # their YAML format, result writers and the paper report.
 add_library(formtune_simulation
   simulation/scenario.cpp
   simulation/simulator.cpp
+  simulation/continuous_control.cpp
+  simulation/sampled_plant.cpp
   simulation/reproduce.cpp
   simulation/scenario_yaml.cpp
   simulation/result_output.cpp
@@ -38,6 +44,11 @@ add_library(formtune_simulation
 add_library(formtune::simulation ALIAS formtune_simulation)
 target_link_libraries(formtune_simulation
   PUBLIC formtune::controllers formtune::io nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE formtune::presets formtune::plot Ceres::ceres
+  PRIVATE formtune::presets formtune::plot
     SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
     SUNDIALS::sunlinsoldense_shared)
+# The continuous mode's AD uses ceres::Jet, a header-only template: Ceres's
+# headers, not its library, so that consumers of formtune::simulation do not
+# need Ceres.
+target_include_directories(formtune_simulation PRIVATE
+  $<TARGET_PROPERTY:Ceres::ceres,INTERFACE_INCLUDE_DIRECTORIES>)

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli/command.hpp"
+#include "formtune/io/atomic_file.hpp"
 #include "formtune/tuning/identification/identification_log.hpp"
 #include "formtune/tuning/identification/identified_robot.hpp"
 #include "formtune/simulation/scenario_yaml.hpp"
@@ -185,7 +186,8 @@ void add_excite_command(CLI::App& app, CommandList& commands) {
     if (opt->out.empty()) {
       write_identification_log(std::cout, log, comments);
     } else {
-      write_file_atomically(opt->out, [&](std::ostream& f) { write_identification_log(f, log, comments); });
+      io::write_file_atomically(opt->out, "identification log",
+                                [&](std::ostream& f) { write_identification_log(f, log, comments); });
     }
     if (!opt->poses_out.empty()) {
       std::ostringstream pn;
@@ -194,8 +196,8 @@ void add_excite_command(CLI::App& app, CommandList& commands) {
           "formtune excite: synthetic pose log of the wheel-axle midpoint (docs/formats.md §4)",
           "phi = " + phi_text(phi) + " (" + phi_source + ")", settings.str(), pn.str(),
           "x, y [m] and the unwrapped heading psi [rad] at t [s], from (0, 0, 0)"};
-      write_file_atomically(opt->poses_out,
-                            [&](std::ostream& f) { write_pose_log(f, poses, pose_comments); });
+      io::write_file_atomically(opt->poses_out, "pose log",
+                                [&](std::ostream& f) { write_pose_log(f, poses, pose_comments); });
     }
     return 0;
   }});
