@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli/command.hpp"
+#include "formtune/io/atomic_file.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/tuning/identification/identification_log.hpp"
 #include "formtune/tuning/identification/pose_log.hpp"
@@ -64,7 +65,8 @@ void add_log_command(CLI::App& app, CommandList& commands) {
         settings.str(),
         "u = xdot cos(psi) + ydot sin(psi), w = dpsi/dt (unwrapped); u_ref, w_ref the last command at or before t",
         quality.str(), "segment: separate stretches between pose gaps (identify fits each as an experiment)"};
-    write_file_atomically(opt->out, [&](std::ostream& f) { write_segmented_log(f, r.segments, comments); });
+    io::write_file_atomically(opt->out, "identification log",
+                              [&](std::ostream& f) { write_segmented_log(f, r.segments, comments); });
     std::cout << "formtune log from-poses: " << poses.size() << " poses, " << cmds.size() << " commands -> "
               << samples << " samples in " << r.segments.size()
               << (r.segments.size() == 1 ? " segment" : " segments") << " (" << r.gaps
