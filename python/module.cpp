@@ -7,11 +7,10 @@
 // program writes CSV). The Python package (formtune/__init__.py) wraps these
 // dicts in documented result classes.
 //
-// Interruption: the work runs on a worker thread while the calling thread
-// polls for signals every 50 ms (PyErr_CheckSignals needs the main thread and
-// the GIL). On Ctrl-C the library's stop flag is raised: simulate() then
-// re-raises KeyboardInterrupt, tune() and identify() return the best so far
-// marked interrupted (as the program does, exit status 130).
+// Interruption: while a run holds the main thread, SIGINT raises the
+// library's stop flag (SigintGuard). simulate() then lets Python's handler
+// raise KeyboardInterrupt; tune() and identify() return the best so far,
+// marked interrupted (as the program does, with exit status 130).
 #include <glog/logging.h>
 #include <pybind11/functional.h>
 #include <pybind11/numpy.h>
@@ -19,17 +18,14 @@
 #include <pybind11/stl.h>
 
 #include <atomic>
-#include <chrono>
 #include <cmath>
-#include <condition_variable>
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
 #include <fstream>
-#include <mutex>
 #include <optional>
 #include <sstream>
-#include <thread>
 #include <unistd.h>
 
 #include "convert.hpp"
@@ -53,7 +49,6 @@
 #endif
 
 namespace py = pybind11;
-using namespace std::chrono_literals;
 
 namespace formtune::python {
 namespace {
@@ -64,67 +59,80 @@ namespace {
 /// What happened to a run besides its result.
 struct RunControl {
   std::atomic<bool> stop{false};
-  bool interrupted_by_signal = false;
-  /// An exception raised by a Python callback on the worker thread; the run
-  /// was stopped and the exception is raised again in the caller.
+  std::atomic<bool> signal_seen{false};
+  /// An exception raised by a Python callback; the run was stopped and the
+  /// exception is raised again in the caller.
   std::exception_ptr callback_error;
 };
+static_assert(std::atomic<bool>::is_always_lock_free, "the SIGINT handler needs lock-free flags");
 
-/// Runs `work()` on a worker thread with the GIL released; the calling thread
-/// checks for signals every 50 ms and raises control.stop on one. Library
-/// exceptions are rethrown here. A pending KeyboardInterrupt is kept in
-/// `pending` (the caller decides whether to raise it).
-template <class Work>
-auto run_released(RunControl& control, Work&& work, py::object& pending_signal) -> decltype(work()) {
-  using Result = decltype(work());
-  std::optional<Result> result;
-  std::exception_ptr error;
-  std::mutex mutex;
-  std::condition_variable finished;
-  bool done = false;
-  {
-    py::gil_scoped_release release;
-    std::thread worker([&] {
-      try {
-        result.emplace(work());
-      } catch (...) {
-        error = std::current_exception();
-      }
-      std::lock_guard<std::mutex> lock(mutex);
-      done = true;
-      finished.notify_one();
-    });
-    std::unique_lock<std::mutex> lock(mutex);
-    while (!finished.wait_for(lock, 50ms, [&] { return done; })) {
-      lock.unlock();
-      {
-        py::gil_scoped_acquire acquire;
-        if (!control.interrupted_by_signal && PyErr_CheckSignals() != 0) {
-          // Keep the exception (KeyboardInterrupt) and stop the run.
-          PyObject *type = nullptr, *value = nullptr, *trace = nullptr;
-          PyErr_Fetch(&type, &value, &trace);
-          PyErr_NormalizeException(&type, &value, &trace);
-          if (trace) PyException_SetTraceback(value, trace);
-          pending_signal = py::reinterpret_steal<py::object>(value);
-          Py_XDECREF(type);
-          Py_XDECREF(trace);
-          control.interrupted_by_signal = true;
-          control.stop.store(true);
-        }
-      }
-      lock.lock();
-    }
-    lock.unlock();
-    worker.join();
+std::atomic<RunControl*> g_interruptible{nullptr};
+static_assert(std::atomic<RunControl*>::is_always_lock_free, "the SIGINT handler needs a lock-free pointer");
+
+extern "C" void on_sigint(int) {
+  if (RunControl* c = g_interruptible.load()) {
+    c->signal_seen.store(true);
+    c->stop.store(true);
   }
-  if (control.callback_error) std::rethrow_exception(control.callback_error);
-  if (error) std::rethrow_exception(error);
-  return std::move(*result);
 }
 
-[[noreturn]] void raise_pending(const py::object& pending) {
-  PyErr_SetObject(reinterpret_cast<PyObject*>(Py_TYPE(pending.ptr())), pending.ptr());
-  throw py::error_already_set();
+bool on_main_thread() {
+  const py::module_ threading = py::module_::import("threading");
+  return threading.attr("get_ident")().equal(threading.attr("main_thread")().attr("ident"));
+}
+
+/// While a run holds the calling (main) thread, SIGINT raises the library's
+/// stop flag instead of Python's "signal tripped" flag, which nothing would
+/// look at until the run returns. Installed only on the main thread and when
+/// Python handles SIGINT (not ignored, not the default action); the previous
+/// handler is restored afterwards (so nested runs, e.g. a simulate() in a
+/// tune() callback, restore each other's).
+class SigintGuard {
+ public:
+  explicit SigintGuard(RunControl& control) {
+    if (!on_main_thread()) return;
+    struct sigaction current {};
+    sigaction(SIGINT, nullptr, &current);
+    if (current.sa_handler == SIG_IGN || current.sa_handler == SIG_DFL) return;
+    previous_control_ = g_interruptible.exchange(&control);
+    struct sigaction action {};
+    action.sa_handler = on_sigint;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, &previous_);
+    installed_ = true;
+  }
+  ~SigintGuard() {
+    if (!installed_) return;
+    sigaction(SIGINT, &previous_, nullptr);
+    g_interruptible.store(previous_control_);
+  }
+  SigintGuard(const SigintGuard&) = delete;
+  SigintGuard& operator=(const SigintGuard&) = delete;
+
+ private:
+  bool installed_ = false;
+  struct sigaction previous_ {};
+  RunControl* previous_control_ = nullptr;
+};
+
+/// Runs `work()` on the calling thread with the GIL released and Ctrl-C
+/// turned into control.stop. A callback's exception is rethrown here.
+template <class Work>
+auto run_released(RunControl& control, Work&& work) -> decltype(work()) {
+  auto result = [&] {
+    SigintGuard guard(control);
+    py::gil_scoped_release release;
+    return work();
+  }();
+  if (control.callback_error) std::rethrow_exception(control.callback_error);
+  return result;
+}
+
+/// After a run stopped by Ctrl-C: Python's SIGINT handler runs now (by
+/// default it raises KeyboardInterrupt, thrown here as error_already_set).
+void deliver_sigint() {
+  PyErr_SetInterrupt();
+  if (PyErr_CheckSignals() != 0) throw py::error_already_set();
 }
 
 // ---------------------------------------------------------------------------
@@ -290,10 +298,8 @@ py::dict simulate_py(const py::object& scenario_arg, const std::optional<std::st
   options.trace_interval_s = positive_argument(trace_interval, function, "trace_interval");
   RunControl control;
   options.stop = &control.stop;
-  py::object pending;
-  SimulationResult result =
-      run_released(control, [&] { return simulate(scenario, options); }, pending);
-  if (control.interrupted_by_signal) raise_pending(pending);
+  SimulationResult result = run_released(control, [&] { return simulate(scenario, options); });
+  if (control.signal_seen.load()) deliver_sigint();
 
   py::dict out = to_python(simulation_json(result)).cast<py::dict>();
   out["source"] = source;
@@ -420,9 +426,8 @@ py::dict tune_py(const py::object& problem_arg, const py::object& threads,
         control.stop.store(true);
       }
     };
-  py::object pending;
   const std::vector<tuning::TuningResult> results =
-      run_released(control, [&] { return tuning::tune(problem, options); }, pending);
+      run_released(control, [&] { return tuning::tune(problem, options); });
 
   py::dict out = to_python(tuning_json(problem, results, "")).cast<py::dict>();
   bool interrupted = false;
@@ -443,7 +448,7 @@ py::dict tune_py(const py::object& problem_arg, const py::object& threads,
   out["scenarios"] = labels;
   out["interrupted"] = interrupted;
   out["stopped_by"] = !interrupted                       ? py::object(py::none())
-                      : control.interrupted_by_signal    ? py::object(py::str("KeyboardInterrupt"))
+                      : control.signal_seen.load()    ? py::object(py::str("KeyboardInterrupt"))
                       : stopped_by_callback              ? py::object(py::str("callback"))
                                                          : py::object(py::none());
   out["untuned"] = untuned;
@@ -550,15 +555,14 @@ py::dict identify_py(const py::list& logs_arg, const py::list& validate_arg, con
   RunControl control;
   options.stop = &control.stop;
   FLAGS_minloglevel = google::GLOG_FATAL;  // Ceres logs through glog; the result says what matters
-  py::object pending;
-  const identification::IdentificationReport report = run_released(
-      control, [&] { return identification::identify(logs, validation, options); }, pending);
+  const identification::IdentificationReport report =
+      run_released(control, [&] { return identification::identify(logs, validation, options); });
 
   py::dict out = to_python(identification_json(report)).cast<py::dict>();
   out["robot_yaml"] = identified_robot_yaml(robot_of(report));
   out["fit_series"] = fit_series(report.fit);
   out["validation_series"] = report.validation ? py::object(fit_series(*report.validation)) : py::object(py::none());
-  out["stopped_by"] = control.interrupted_by_signal ? py::object(py::str("KeyboardInterrupt")) : py::object(py::none());
+  out["stopped_by"] = control.signal_seen.load() ? py::object(py::str("KeyboardInterrupt")) : py::object(py::none());
   return out;
 }
 

@@ -226,3 +226,29 @@ def test_help_is_documented():
     for f in (formtune.simulate, formtune.tune, formtune.identify, formtune.excite,
               formtune.SimulationResult, formtune.TuningResult, formtune.IdentificationResult):
         assert f.__doc__ and len(f.__doc__) > 100
+
+
+def test_simulate_releases_the_gil():
+    # While a long simulation runs on another thread, this thread keeps
+    # running Python: it could not if the call held the GIL.
+    scenario = short_scenario(**{"simulation.duration": 3000})
+    results = []
+    worker = threading.Thread(target=lambda: results.append(formtune.simulate(scenario)))
+    spins = 0
+    worker.start()
+    time.sleep(0.01)
+    while worker.is_alive():
+        spins += 1
+    worker.join()
+    assert results[0].ok and results[0].final["t"] == 3000.0
+    assert spins > 10000
+    # Concurrent calls give the single-thread result.
+    alone = formtune.simulate(short_scenario()).to_json()
+    out = []
+    threads = [threading.Thread(target=lambda: out.append(formtune.simulate(short_scenario()).to_json()))
+               for _ in range(3)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert out == [alone] * 3
