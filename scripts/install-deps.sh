@@ -10,6 +10,8 @@ packages=(
   gnuplot-nox                  # figures of the reports (SVG and PNG)
   openmpi-bin libopenmpi-dev   # optional: mpirun formtune tune (FORMTUNE_WITH_MPI, docs/cluster.md)
   python3-numpy python3-scipy  # the SciPy peer of benchmarks/peers/
+  pybind11-dev python3-pybind11 python3-dev python3-venv   # the Python module formtune (docs/python.md)
+  python3-pytest python3-matplotlib python3-setuptools python3-wheel python3-pip
 )
 missing=()
 for p in "${packages[@]}"; do

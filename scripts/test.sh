@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Builds formtune and runs the whole GoogleTest suite through ctest.
+# Builds formtune and runs the whole GoogleTest suite through ctest; ctest's
+# python_pytest test runs the pytest suite of the Python module (tests/python).
 # Extra arguments are passed to cmake's configure step; BUILD_DIR picks the tree.
 set -euo pipefail
 cd "$(dirname "$0")/.."
