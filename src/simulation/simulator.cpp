@@ -75,6 +75,7 @@ class Cvodes {
     check(CVodeQuadInit(mem_, fQ, yQ_), "CVodeQuadInit");
     check(CVodeQuadSStolerances(mem_, rtol, atol), "CVodeQuadSStolerances");
     check(CVodeSetQuadErrCon(mem_, SUNTRUE), "CVodeSetQuadErrCon");
+    fresh_ = true;
   }
 
   /// Restart at t from the current y and yQ (after a jump of the inputs),
@@ -84,6 +85,7 @@ class Cvodes {
     check(CVodeReInit(mem_, t, y_), "CVodeReInit");
     check(CVodeQuadReInit(mem_, yQ_), "CVodeQuadReInit");
     ++restarts_;
+    fresh_ = true;
   }
 
   /// Integrates to t_end exactly (stop time). Returns the CVODE flag; t_reached is set.
@@ -97,6 +99,21 @@ class Cvodes {
       if (left <= 0) return CV_TOO_MUCH_WORK;
       check(CVodeSetMaxNumSteps(mem_, std::min(left, kMaxStepsPerCall)), "CVodeSetMaxNumSteps");
     }
+    if (fresh_ && t_out < t_stop) {
+      // CVODE sizes the first step after a (re)start from the first output
+      // time: take it toward t_stop, as a run without trace rows does, so
+      // that trace rows never change the solution.
+      fresh_ = false;
+      const int flag = CVode(mem_, t_stop, y_, &t_reached, CV_ONE_STEP);
+      if (flag < 0) return flag;
+      if (t_reached >= t_out) {
+        check(CVodeGetDky(mem_, t_out, 0, y_), "CVodeGetDky");
+        check(CVodeGetQuadDky(mem_, t_out, 0, yQ_), "CVodeGetQuadDky");
+        t_reached = t_out;
+        return CV_SUCCESS;
+      }
+    }
+    fresh_ = false;
     const int flag = CVode(mem_, t_out, y_, &t_reached, CV_NORMAL);
     if (flag >= 0) CVodeGetQuad(mem_, &t_reached, yQ_);
     return flag;
@@ -142,6 +159,7 @@ class Cvodes {
   SUNLinearSolver LS_ = nullptr;
   std::string last_error_;
   long steps_ = 0, rhs_ = 0, restarts_ = 1;
+  bool fresh_ = true;  // no step taken since init or the last restart
 };
 
 

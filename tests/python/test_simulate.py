@@ -96,8 +96,8 @@ def test_trace_equals_program_csv(program, tmp_path, sampled):
         # The CSV holds 10 significant digits: agreement to 5e-10 relative.
         np.testing.assert_allclose(column, body[:, k], rtol=6e-10, atol=1e-300, err_msg=name)
     assert r.to_json() == json.loads(out)
-    if sampled:  # a sampled run's trace does not change its result
-        assert formtune.simulate(scenario).to_json() == r.to_json()
+    # Recording a trace does not change the result (the step sequence is the same).
+    assert formtune.simulate(scenario).to_json() == r.to_json()
 
 
 def test_numerical_failure_is_a_status(program, tmp_path):
