@@ -4,7 +4,8 @@
 Times formtune.simulate on the paper-exp1 pd-smcv episode (continuous, and
 sampled at Ts = 0.1) in three forms -- a preset name, a scenario dict, a dict
 with trace=True -- and runs formtune_bench's BM_Episode on the same episodes
-(the simulation alone, the scenario already parsed). The difference is the
+(the simulation alone, the scenario already parsed), both as CPU time of the
+calling thread's process (medians). The difference is the
 Python call's overhead: parsing or converting the scenario, the worker thread
 that lets Ctrl-C through, and building the result objects.
 
@@ -26,9 +27,9 @@ def median_ms(call, repeats):
     call()  # warm up (first import, page faults)
     times = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = time.process_time()  # CPU time: less disturbed by other load than wall time
         call()
-        times.append(time.perf_counter() - start)
+        times.append(time.process_time() - start)
     return 1e3 * statistics.median(times)
 
 
@@ -39,7 +40,7 @@ def cpp_episode_ms(bench, name):
     for b in json.loads(out)["benchmarks"]:
         if b.get("aggregate_name") == "median":
             scale = {"ms": 1.0, "us": 1e-3, "ns": 1e-6}[b["time_unit"]]
-            return b["real_time"] * scale
+            return b["cpu_time"] * scale
     raise SystemExit(f"no median for {name}")
 
 

@@ -30,7 +30,7 @@ problem = {
     "scenarios": [{"scenario": scenario, "name": "exp1"}],
     "controller": "pd-smcv",
     "tune": {"k1": {"lower": 0.1, "upper": 20},
-             "kV": {"lower": 0.05, "upper": 10, "per_component": True}},
+             "kV": {"lower": 0.05, "upper": 40, "per_component": True}},
 }
 
 
@@ -61,6 +61,7 @@ for ax, q in zip(axes.flat, formtune.FORMATION_NAMES):
             error = error - 2 * math.pi * np.ceil((error - math.pi) / (2 * math.pi))
         ax.plot(run.trace["t"], error, label=name)
     ax.set_title(f"{q} error")
+    ax.set_xlim(0, 15)
     ax.grid(alpha=0.3)
 for ax in axes[1]:
     ax.set_xlabel("t [s]")
@@ -85,7 +86,7 @@ scenario_real["simulation"]["duration"] = 30
 robust = formtune.tune({
     "scenarios": [{"scenario": scenario_real, "name": "exp1 on the identified robot"}],
     "controller": "pd-smcv",
-    "tune": {"kV": {"lower": 0.05, "upper": 10, "per_component": True}},
+    "tune": {"kV": {"lower": 0.05, "upper": 40, "per_component": True}},
     "robust": {"from": str(out / "robot.yaml"), "samples": 8},
 }, max_evaluations=40)
 r = robust["pd-smcv"]
