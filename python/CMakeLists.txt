@@ -41,6 +41,12 @@ pybind11_add_module(_formtune MODULE
   module.cpp
   convert.cpp
 )
+# The sampled controller and the steppable plant, where the libraries have them.
+if(EXISTS ${PROJECT_SOURCE_DIR}/src/controllers/sampled_controller.hpp AND
+   EXISTS ${PROJECT_SOURCE_DIR}/src/simulation/sampled_plant.hpp)
+  target_sources(_formtune PRIVATE sampled.cpp)
+  target_compile_definitions(_formtune PRIVATE FORMTUNE_PYTHON_SAMPLED)
+endif()
 target_include_directories(_formtune PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(_formtune PRIVATE formtune::simulation formtune::presets
   $<TARGET_NAME_IF_EXISTS:formtune_tuning>

@@ -29,6 +29,7 @@
 #include <unistd.h>
 
 #include "convert.hpp"
+#include "sampled.hpp"
 #include "formtune/io/yaml_reader.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/models/presets.hpp"
@@ -220,11 +221,11 @@ void write_file_atomically(const std::string& path, const std::string& text) {
   }
 }
 
+}  // namespace
+
 // ---------------------------------------------------------------------------
 // Scenarios and simulate.
 
-/// A scenario from a path, a preset name or a dict, validated as the program
-/// validates a file. `function` names the caller in argument messages.
 Scenario scenario_argument(const py::handle& scenario, const std::optional<std::string>& controller,
                            const std::string& function, std::string& source) {
   if (controller && !parse_cascade_name(*controller))
@@ -249,6 +250,8 @@ Scenario scenario_argument(const py::handle& scenario, const std::optional<std::
                     }() +
                     ") or a dict with the scenario keys, got " + describe(scenario));
 }
+
+namespace {
 
 /// The trace as one float64 array per CSV column (docs/model.md §5.5 names).
 py::dict trace_arrays(const SimulationResult& r) {
@@ -672,6 +675,9 @@ PYBIND11_MODULE(_formtune, m) {
 #ifdef FORMTUNE_PYTHON_TUNING
   m.def("tune", &tune_py, py::arg("problem"), py::arg("threads") = py::none(),
         py::arg("max_evaluations") = py::none(), py::arg("callback") = py::none());
+#endif
+#ifdef FORMTUNE_PYTHON_SAMPLED
+  bind_sampled(m);
 #endif
 #ifdef FORMTUNE_PYTHON_IDENTIFICATION
   m.def("identify", &identify_py, py::arg("logs"), py::arg("validate"), py::arg("method"),

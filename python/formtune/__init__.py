@@ -580,8 +580,7 @@ def write_log(path: PathLike, log: Any, comments: Iterable[str] = ()) -> None:
     _formtune.write_log(os.fspath(path), _log_argument(log, "log"), [str(c) for c in comments])
 
 
-try:  # the sampled controller and plant, when the library has them
-    from ._sampled import SampledController, SampledPlant  # noqa: F401
+if hasattr(_formtune, "SampledController"):  # built with the sampled controller and plant
+    SampledController = _formtune.SampledController
+    SampledPlant = _formtune.SampledPlant
     __all__ += ["SampledController", "SampledPlant"]
-except ImportError:  # pragma: no cover - built without them
-    pass
