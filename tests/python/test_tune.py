@@ -185,3 +185,15 @@ def test_bad_arguments():
         formtune.tune(good, callback=3)
     with pytest.raises(formtune.InputError, match=r"^formtune\.tune: problem: expected a tuning file path"):
         formtune.tune([good])
+
+
+def test_bare_scenario_dicts_in_the_list():
+    # A scenario dict as a list item is an inline scenario too (weight 1, named by its place).
+    wrapped = {"scenarios": [{"scenario": scenario(duration=5)}], "controller": "pd", "tune": {"k1": None},
+               "optimizer": {"max_evaluations": 10}}
+    bare = {**wrapped, "scenarios": [scenario(duration=5)]}
+    a, b = formtune.tune(wrapped), formtune.tune(bare)
+    assert comparable(a.to_json()["results"]) == comparable(b.to_json()["results"])
+    assert b.scenarios == ["scenarios[0]"]
+    with pytest.raises(formtune.InputError, match=r"^<dict>: scenarios\[0\]\.robot\.a: expected a number > 0"):
+        formtune.tune({**bare, "scenarios": [{**scenario(), "robot": {**scenario()["robot"], "a": -1}}]})

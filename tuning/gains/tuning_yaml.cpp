@@ -37,6 +37,15 @@ void parse_scenarios(const YamlReader& r, const YAML::Node& node,
     tuning::WeightedScenario ws;
     std::string name;
     // (yaml-cpp's Node::operator= writes through to the node, so no reassignment.)
+    if (item.IsMap() && !item["scenario"] &&
+        (item["robot"] || item["reference"] || item["initial"] || item["simulation"] ||
+         item["controller"] || item["disturbance"])) {
+      // A bare scenario mapping in the list: inline, weight 1, named by its place.
+      ws.label = path;
+      ws.scenario = parse_scenario(item, r.within(path));
+      p.scenarios.push_back(std::move(ws));
+      continue;
+    }
     if (item.IsMap()) {
       r.expect_map(item, path, {"scenario", "weight", "name"});
       if (item["weight"]) ws.weight = r.positive(item["weight"], key_path(path, "weight"));
