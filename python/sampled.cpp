@@ -14,7 +14,6 @@
 
 #include "formtune/controllers/sampled_controller.hpp"
 #include "formtune/models/errors.hpp"
-#include "formtune/simulation/result_output.hpp"
 #include "formtune/simulation/sampled_plant.hpp"
 
 namespace py = pybind11;
@@ -127,11 +126,18 @@ PyController make_controller(const py::object& scenario_arg, const py::object& s
   return PyController{s.reference, SampledController(cascade_config(s), Ts)};
 }
 
+/// {"d1": …, …, "theta": …} in the order of q.
+py::dict per_variable(const Vec6& v) {
+  py::dict d;
+  for (int k = 0; k < 6; ++k) d[py::str(kFormationNames[k])] = v(k);
+  return d;
+}
+
 py::dict metrics_dict(const Metrics& m) {
   py::dict d;
-  d["ise"] = to_python(per_variable_json(m.ise));
-  d["iae"] = to_python(per_variable_json(m.iae));
-  d["itae"] = to_python(per_variable_json(m.itae));
+  d["ise"] = per_variable(m.ise);
+  d["iae"] = per_variable(m.iae);
+  d["itae"] = per_variable(m.itae);
   d["effort"] = m.effort;
   return d;
 }
