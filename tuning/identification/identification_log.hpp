@@ -6,6 +6,7 @@
 // are the velocities measured at t. Other columns are ignored.
 #pragma once
 
+#include <functional>
 #include <iosfwd>
 #include <string>
 #include <vector>
