@@ -34,13 +34,21 @@ bool is_mapping(const py::handle& value) {
   return PyObject_IsInstance(value.ptr(), mapping) == 1;
 }
 
+/// A scalar as the parser makes it: plain ("?", what the reader takes as a
+/// number or a bool) or quoted ("!", always text).
+YAML::Node scalar(const std::string& text, bool plain) {
+  YAML::Node node(text);
+  node.SetTag(plain ? "?" : "!");
+  return node;
+}
+
 YAML::Node convert(const py::handle& value, const std::string& label, const std::string& path) {
   PyObject* o = value.ptr();
   if (o == Py_None) return YAML::Node(YAML::NodeType::Null);
-  if (PyBool_Check(o)) return YAML::Node(std::string(o == Py_True ? "true" : "false"));
-  if (PyLong_Check(o)) return YAML::Node(py::str(value).cast<std::string>());
-  if (PyFloat_Check(o)) return YAML::Node(number_text(value));
-  if (PyUnicode_Check(o)) return YAML::Node(value.cast<std::string>());
+  if (PyBool_Check(o)) return scalar(o == Py_True ? "true" : "false", true);
+  if (PyLong_Check(o)) return scalar(py::str(value).cast<std::string>(), true);
+  if (PyFloat_Check(o)) return scalar(number_text(value), true);
+  if (PyUnicode_Check(o)) return scalar(value.cast<std::string>(), false);  // a str is text, like 'quoted
   if (is_mapping(value)) {
     YAML::Node map(YAML::NodeType::Map);
     for (const py::handle item : value.attr("items")()) {

@@ -19,7 +19,9 @@ inline constexpr const char* kDictLabel = "<dict>";
 /// a Mapping becomes a map (its keys must be str), a list, tuple or numpy
 /// array a sequence, None a null, bool "true"/"false", int its decimal text,
 /// float its repr (the shortest text that reads back as the same double;
-/// ".inf", "-.inf", ".nan" as YAML spells them), str itself. Anything else is an InputError
+/// ".inf", "-.inf", ".nan" as YAML spells them) -- all plain scalars -- and
+/// str a quoted scalar (text: "0.5" as a str is not a number, as '0.5' in a
+/// file is not). Anything else is an InputError
 /// "<label>: <key path>: expected …, got a Python '<type>'".
 YAML::Node to_yaml(const pybind11::handle& value, const std::string& label);
 

@@ -23,13 +23,12 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
-#include <fstream>
 #include <optional>
 #include <sstream>
-#include <unistd.h>
 
 #include "convert.hpp"
 #include "sampled.hpp"
+#include "formtune/io/atomic_file.hpp"
 #include "formtune/io/yaml_reader.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/models/presets.hpp"
@@ -196,29 +195,9 @@ py::array_t<double> to_array(const std::vector<double>& values) {
   return a;
 }
 
-/// Writes `text` to a temporary file beside `path` and renames it into place.
-void write_file_atomically(const std::string& path, const std::string& text) {
-  const std::filesystem::path target(path);
-  const std::filesystem::path temp =
-      target.parent_path() / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()));
-  {
-    std::ofstream out(temp, std::ios::binary);
-    if (!out) throw InputError(path + ": cannot write the file");
-    out << text;
-    out.close();
-    if (!out) {
-      std::error_code ignored;
-      std::filesystem::remove(temp, ignored);
-      throw InputError(path + ": cannot write the file");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, target, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(temp, ignored);
-    throw InputError(path + ": cannot write the file (" + ec.message() + ")");
-  }
+/// Writes `text` through a temporary file beside `path`, renamed into place (io/atomic_file.hpp).
+void write_file_atomically(const std::string& path, const std::string& text, const std::string& what) {
+  io::write_file_atomically(path, what, [&](std::ostream& out) { out << text; });
 }
 
 }  // namespace
@@ -299,12 +278,20 @@ py::dict simulate_py(const py::object& scenario_arg, const std::optional<std::st
   SimulateOptions options;
   options.record_trace = trace;
   options.trace_interval_s = positive_argument(trace_interval, function, "trace_interval");
+  if (trace)
+    if (const std::string why = trace_size_problem(scenario, options); !why.empty())
+      fail_argument(function, "trace_interval", why);
   RunControl control;
   options.stop = &control.stop;
   SimulationResult result = run_released(control, [&] { return simulate(scenario, options); });
   if (control.signal_seen.load()) deliver_sigint();
 
-  py::dict out = to_python(simulation_json(result)).cast<py::dict>();
+  // The program's --json object (simulation_failure_json for a failed run),
+  // and the result's fields beside it.
+  py::dict out;
+  out["json"] = to_python(result.ok() ? simulation_json(result) : simulation_failure_json(result));
+  out["controller"] = result.controller;
+  out["mode"] = result.sampled ? "sampled" : "continuous";
   out["source"] = source;
   out["status"] = status_name(result.status);
   out["message"] = result.message;
@@ -478,21 +465,6 @@ IdentificationLog log_argument(const py::handle& item) {
   return log;
 }
 
-IdentifiedRobot robot_of(const identification::IdentificationReport& report) {
-  IdentifiedRobot robot;
-  robot.phi = report.phi;
-  robot.std_error = report.std_error;
-  robot.covariance = report.covariance;
-  robot.unidentifiable = report.unidentifiable;
-  for (int i = 0; i < 6; ++i)
-    if (report.fixed[i]) robot.fixed.push_back(kPhiNames[i]);
-  robot.files = report.fit.files;
-  robot.method = identification::method_name(report.method);
-  robot.loss = identification::loss_name(report.loss);
-  robot.samples = report.samples;
-  return robot;
-}
-
 py::dict channel_dict(const identification::ChannelFit& c) {
   py::dict d;
   d["nrmse"] = c.nrmse_pct ? py::object(py::float_(*c.nrmse_pct)) : py::object(py::none());
@@ -526,7 +498,7 @@ py::dict fit_series(const identification::FitQuality& q) {
 py::dict identify_py(const py::list& logs_arg, const py::list& validate_arg, const std::string& method,
                      const std::string& loss, const py::object& loss_scale,
                      const std::map<std::string, double>& fix, const py::object& segment,
-                     const py::object& max_iterations) {
+                     const py::object& max_iterations, const py::object& delay) {
   const std::string function = "formtune.identify";
   identification::IdentificationOptions options;
   if (method == "output-error")
@@ -551,6 +523,23 @@ py::dict identify_py(const py::list& logs_arg, const py::list& validate_arg, con
     if (index < 2 && !(value > 0.0)) fail_argument(function, "fix." + name, "expected a number > 0 (" + name + " divides)");
     options.fixed[static_cast<std::size_t>(index)] = value;
   }
+  if (py::isinstance<py::str>(delay)) {
+    if (delay.cast<std::string>() != "auto")
+      fail_argument(function, "delay", "expected None, 'auto' or a number of seconds, got " + describe(delay));
+    if (options.method == identification::Method::kEquationError)
+      fail_argument(function, "delay", "'auto' is estimated by output error only (use method='output-error' "
+                                       "or give the dead time in seconds)");
+    options.estimate_delay = true;
+  } else if (!delay.is_none()) {
+    const double v = PyBool_Check(delay.ptr()) || !(PyFloat_Check(delay.ptr()) || PyIndex_Check(delay.ptr()))
+                         ? -1.0
+                         : delay.cast<double>();
+    if (!(std::isfinite(v) && v >= 0.0 && v <= options.max_delay_s))
+      fail_argument(function, "delay", "expected None, 'auto' or a number of seconds in [0, " +
+                                           py::repr(py::float_(options.max_delay_s)).cast<std::string>() +
+                                           "], got " + describe(delay));
+    options.delay_s = v;
+  }
   std::vector<IdentificationLog> logs, validation;
   for (const auto& item : logs_arg) logs.push_back(log_argument(item));
   for (const auto& item : validate_arg) validation.push_back(log_argument(item));
@@ -562,14 +551,16 @@ py::dict identify_py(const py::list& logs_arg, const py::list& validate_arg, con
       run_released(control, [&] { return identification::identify(logs, validation, options); });
 
   py::dict out = to_python(identification_json(report)).cast<py::dict>();
-  out["robot_yaml"] = identified_robot_yaml(robot_of(report));
+  out["robot_yaml"] = identified_robot_yaml(identified_robot_of(report));
   out["fit_series"] = fit_series(report.fit);
   out["validation_series"] = report.validation ? py::object(fit_series(*report.validation)) : py::object(py::none());
   out["stopped_by"] = control.signal_seen.load() ? py::object(py::str("KeyboardInterrupt")) : py::object(py::none());
   return out;
 }
 
-void save_text_py(const std::string& path, const std::string& text) { write_file_atomically(path, text); }
+void save_text_py(const std::string& path, const std::string& text) {
+  write_file_atomically(path, text, "identified-robot file");
+}
 
 py::dict log_dict(const IdentificationLog& log) {
   py::dict d;
@@ -586,7 +577,7 @@ py::dict read_log_py(const std::string& path) { return log_dict(read_identificat
 void write_log_py(const std::string& path, const py::tuple& log, const std::vector<std::string>& comments) {
   std::ostringstream text;
   write_identification_log(text, log_argument(log), comments);
-  write_file_atomically(path, text.str());
+  write_file_atomically(path, text.str(), "identification log");
 }
 
 py::dict excite_py(const std::vector<double>& phi_values, const std::string& signal,
@@ -682,7 +673,7 @@ PYBIND11_MODULE(_formtune, m) {
 #ifdef FORMTUNE_PYTHON_IDENTIFICATION
   m.def("identify", &identify_py, py::arg("logs"), py::arg("validate"), py::arg("method"),
         py::arg("loss"), py::arg("loss_scale"), py::arg("fix"), py::arg("segment"),
-        py::arg("max_iterations"));
+        py::arg("max_iterations"), py::arg("delay"));
   m.def("excite", &excite_py, py::arg("phi"), py::arg("signal"), py::arg("replay"), py::arg("numbers"),
         py::arg("seed"), py::arg("initial"));
   m.def("robot_phi", &robot_phi_py, py::arg("path"));

@@ -105,7 +105,7 @@ class SimulationResult:
     """
 
     def __init__(self, data: dict):
-        self._data = data
+        self._json = data["json"]
         self.status: str = data["status"]
         self.message: str = data["message"]
         self.failure_time: Optional[float] = data["failure_time"]
@@ -113,12 +113,13 @@ class SimulationResult:
         self.mode: str = data["mode"]
         self.source: str = data["source"]
         ok = self.status == "ok"
-        self.ise = _per_variable(data["ise"]) if ok else None
-        self.iae = _per_variable(data["iae"]) if ok else None
-        self.itae = _per_variable(data["itae"]) if ok else None
-        self.effort: Optional[float] = data["effort"] if ok else None
+        j = self._json
+        self.ise = _per_variable(j["ise"]) if ok else None
+        self.iae = _per_variable(j["iae"]) if ok else None
+        self.itae = _per_variable(j["itae"]) if ok else None
+        self.effort: Optional[float] = j["effort"] if ok else None
         if ok:
-            final = data["final"]
+            final = j["final"]
             self.final: Optional[dict] = {
                 "t": final["t"],
                 "q": np.array(final["q"], dtype=np.float64),
@@ -126,7 +127,7 @@ class SimulationResult:
             }
         else:
             self.final = None
-        self.solver: dict = dict(data["solver"])
+        self.solver: dict = dict(j["solver"])
         self.steps: int = self.solver["steps"]
         self.rhs_evaluations: int = self.solver["rhs_evaluations"]
         self.restarts: int = self.solver["restarts"]
@@ -137,9 +138,9 @@ class SimulationResult:
         return self.status == "ok"
 
     def to_json(self) -> dict:
-        """The object ``formtune simulate --json`` prints for this run (an ok run only)."""
-        keys = ("controller", "mode", "ise", "iae", "itae", "effort", "final", "solver")
-        return {k: self._data[k] for k in keys}
+        """The object ``formtune simulate --json`` prints for this run (for a failed
+        run: controller, status, mode, time, message, solver)."""
+        return self._json
 
     def __repr__(self) -> str:
         if not self.ok:
@@ -271,8 +272,11 @@ class TuningResult:
         return self[self.ranking[0]]
 
     def to_json(self) -> dict:
-        """``{"results": [...], "ranking": [...]}`` as ``formtune tune --json`` prints it (without "history")."""
-        return {"results": [r.to_json() for r in self.results], "ranking": list(self.ranking)}
+        """The object ``formtune tune --json`` prints: "results" (without "history"), "ranking", ..."""
+        extras = ("source", "scenarios", "interrupted", "stopped_by", "untuned")
+        out = {k: v for k, v in self._data.items() if k not in extras}
+        out["results"] = [r.to_json() for r in self.results]
+        return out
 
     def __repr__(self) -> str:
         return f"TuningResult(ranking={self.ranking}, interrupted={self.interrupted})"
@@ -399,7 +403,9 @@ class IdentificationResult:
         validation_logs: the same for the validation logs, or None.
         noise: {"u", "w"} noise estimates; residual_variance; samples; files;
         method; loss ({"type", "scale"}); equation_error_phi (ndarray (6,));
-        solver (stages); interrupted (stopped by Ctrl-C: the best estimate so far).
+        solver (stages); interrupted (stopped by Ctrl-C: the best estimate so far);
+        delay_s, delay: the command dead time and how it was found.
+        to_json() has every key of ``identify --json`` (also "honest", "adequacy").
     """
 
     def __init__(self, data: dict):
@@ -425,6 +431,9 @@ class IdentificationResult:
         self.equation_error_phi = np.array(data["equation_error_phi"], dtype=np.float64)
         self.solver: list = data["solver"]
         self.interrupted: bool = data["interrupted"]
+        #: The command dead time [s] (None: not modelled); delay: how it was found.
+        self.delay_s: Optional[float] = data.get("delay_s")
+        self.delay: Optional[dict] = data.get("delay")
         self._robot_yaml: str = data["robot_yaml"]
 
     def save(self, path: PathLike) -> None:
@@ -441,10 +450,8 @@ class IdentificationResult:
 
     def to_json(self) -> dict:
         """The object ``formtune identify --json`` prints ("out" is None)."""
-        keys = ("phi", "std_error", "ci95", "correlation", "covariance", "fit", "validation",
-                "unidentifiable", "reasons", "fixed", "method", "loss", "samples", "files",
-                "noise", "residual_variance", "equation_error_phi", "solver", "interrupted", "out")
-        return {k: self._data[k] for k in keys}
+        extras = ("robot_yaml", "fit_series", "validation_series", "stopped_by")
+        return {k: v for k, v in self._data.items() if k not in extras}
 
     def __repr__(self) -> str:
         phi = ", ".join(f"{v:.6g}" for v in self.phi)
@@ -454,7 +461,8 @@ class IdentificationResult:
 def identify(logs: Any, validate: Any = None, method: str = "output-error",
              loss: Optional[str] = None, fix: Optional[Mapping[str, float]] = None,
              loss_scale: Optional[float] = None, segment: Optional[float] = None,
-             max_iterations: Optional[int] = None) -> IdentificationResult:
+             max_iterations: Optional[int] = None,
+             delay: Union[None, str, float] = None) -> IdentificationResult:
     """Identify phi from logs, as ``formtune identify LOGS --json`` (docs/identification.md).
 
     Args:
@@ -471,6 +479,10 @@ def identify(logs: Any, validate: Any = None, method: str = "output-error",
         loss_scale: robust-loss scale in noise standard deviations.
         segment: output error: multiple-shooting segment length [s] (default 5).
         max_iterations: per solver stage (default 100).
+        delay: the command dead time: None (none modelled), "auto" (estimated
+            with phi, output error only) or seconds (held), as --delay.
+            (To fit a time range, slice the arrays: --fit-range has no
+            argument here.)
 
     Returns:
         An IdentificationResult; .save(path) writes the identified-robot file.
@@ -500,7 +512,7 @@ def identify(logs: Any, validate: Any = None, method: str = "output-error",
     if not fitting:
         raise InputError("formtune.identify: logs: expected at least one log")
     data = _formtune.identify(fitting, _log_list(validate, "validate"), method, loss,
-                              loss_scale, fixed, segment, max_iterations)
+                              loss_scale, fixed, segment, max_iterations, delay)
     return IdentificationResult(data)
 
 

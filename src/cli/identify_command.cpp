@@ -383,21 +383,7 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
     if (report.interrupted)
       std::cerr << "formtune identify: interrupted; reporting the best estimate so far\n";
 
-    if (!opt->out.empty()) {
-      IdentifiedRobot robot;
-      robot.phi = report.phi;
-      robot.std_error = report.std_error;
-      robot.covariance = report.covariance;
-      robot.unidentifiable = report.unidentifiable;
-      for (int i = 0; i < 6; ++i)
-        if (report.fixed[i]) robot.fixed.push_back(kPhiNames[i]);
-      robot.files = report.fit.files;
-      robot.method = identification::method_name(report.method);
-      robot.loss = identification::loss_name(report.loss);
-      robot.samples = report.samples;
-      robot.delay_s = report.delay_s;
-      write_identified_robot(opt->out, robot);
-    }
+    if (!opt->out.empty()) write_identified_robot(opt->out, identified_robot_of(report));
     if (!opt->report.empty()) {
       IdentificationReportOptions ro;
       ro.command = command_line(*opt);

@@ -125,7 +125,7 @@ BAD_LOGS = {
     "not numbers": ({**short_log(), "u": ["fast"] * 50}, r"^logs\[0\]: u: expected a 1-D array of numbers"),
     "two-dimensional": ({**short_log(), "u": np.ones((50, 2))}, r"^logs\[0\]: u: expected a 1-D array of numbers, got an array of shape \(50, 2\)$"),
     "not a log": (3.5, r"^formtune\.identify: logs: expected a log, or a list of logs"),
-    "missing file": ("nowhere.csv", r"^nowhere\.csv: cannot open the file$"),
+    "missing file": ("nowhere.csv", r"^nowhere\.csv: cannot open the CSV log \(No such file or directory\)$"),
 }
 
 
@@ -159,3 +159,16 @@ def test_write_log_round_trips(tmp_path):
     for name in log:
         np.testing.assert_array_equal(back[name], log[name])
     assert not list(tmp_path.glob(".*tmp*"))  # the temporary file was renamed into place
+
+
+def test_delay(program, logs):
+    fit, _ = logs
+    for given, args in (("auto", ["--delay", "auto"]), (0.05, ["--delay", 0.05])):
+        expected = program.json("identify", fit, *args)
+        result = formtune.identify(fit, delay=given)
+        assert comparable(result.to_json()) == comparable(expected)
+        assert result.delay_s == expected["delay_s"]
+    with pytest.raises(formtune.InputError, match=r"^formtune\.identify: delay: 'auto' is estimated by output error only"):
+        formtune.identify(fit, method="equation-error", delay="auto")
+    with pytest.raises(formtune.InputError, match=r"^formtune\.identify: delay: expected None, 'auto' or a number of seconds in \[0, 1\.0\]"):
+        formtune.identify(fit, delay=-0.1)

@@ -105,9 +105,10 @@ def test_numerical_failure_is_a_status(program, tmp_path):
     scenario = short_scenario(initial=[{"x": 0.0, "y": 0.0, "psi": 0.0}, {"x": 1.0, "y": 0.0, "psi": 0.0},
                                        {"x": 2.0, "y": 0.0, "psi": 0.0}])
     path = write_yaml(tmp_path / "scenario.yaml", scenario)
-    status, _, err = program.run("simulate", path)
+    status, out, err = program.run("simulate", path, "--json")
     assert status == 1
     r = formtune.simulate(scenario)
+    assert r.to_json() == json.loads(out)
     assert not r.ok and r.status == "degenerate_formation"
     assert err.strip() == f"formtune: run failed: pd-smcv: {r.message}"
     assert r.failure_time == 0.0

@@ -73,6 +73,22 @@ nlohmann::json fit_json(const FitQuality& q) {
 
 }  // namespace
 
+IdentifiedRobot identified_robot_of(const IdentificationReport& report) {
+  IdentifiedRobot robot;
+  robot.phi = report.phi;
+  robot.std_error = report.std_error;
+  robot.covariance = report.covariance;
+  robot.unidentifiable = report.unidentifiable;
+  for (int i = 0; i < 6; ++i)
+    if (report.fixed[i]) robot.fixed.push_back(kPhiNames[i]);
+  robot.files = report.fit.files;
+  robot.method = identification::method_name(report.method);
+  robot.loss = identification::loss_name(report.loss);
+  robot.samples = report.samples;
+  robot.delay_s = report.delay_s;
+  return robot;
+}
+
 nlohmann::json identification_json(const IdentificationReport& r, const std::string& out_path) {
   nlohmann::json j;
   j["phi"] = std::vector<double>(r.phi.data(), r.phi.data() + 6);

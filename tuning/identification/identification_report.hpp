@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "formtune/tuning/identification/identification.hpp"
+#include "formtune/tuning/identification/identified_robot.hpp"
 
 namespace formtune {
 
@@ -22,6 +23,10 @@ namespace formtune {
 /// not determine are null, never NaN.
 nlohmann::json identification_json(const identification::IdentificationReport& report,
                                    const std::string& out_path = "");
+
+/// The identified-robot file's content (docs/formats.md §5) for a report:
+/// what `identify --out` writes.
+IdentifiedRobot identified_robot_of(const identification::IdentificationReport& report);
 
 struct IdentificationReportOptions {
   /// How the report was made, quoted at its top (e.g. the command line); may be empty.
