@@ -96,8 +96,8 @@ def test_trace_equals_program_csv(program, tmp_path, sampled):
         # The CSV holds 10 significant digits: agreement to 5e-10 relative.
         np.testing.assert_allclose(column, body[:, k], rtol=6e-10, atol=1e-300, err_msg=name)
     assert r.to_json() == json.loads(out)
-    if sampled:  # a sampled run's trace does not change its result
-        assert formtune.simulate(scenario).to_json() == r.to_json()
+    # Recording a trace does not change the result (the step sequence is the same).
+    assert formtune.simulate(scenario).to_json() == r.to_json()
 
 
 def test_numerical_failure_is_a_status(program, tmp_path):
@@ -105,9 +105,10 @@ def test_numerical_failure_is_a_status(program, tmp_path):
     scenario = short_scenario(initial=[{"x": 0.0, "y": 0.0, "psi": 0.0}, {"x": 1.0, "y": 0.0, "psi": 0.0},
                                        {"x": 2.0, "y": 0.0, "psi": 0.0}])
     path = write_yaml(tmp_path / "scenario.yaml", scenario)
-    status, _, err = program.run("simulate", path)
+    status, out, err = program.run("simulate", path, "--json")
     assert status == 1
     r = formtune.simulate(scenario)
+    assert r.to_json() == json.loads(out)
     assert not r.ok and r.status == "degenerate_formation"
     assert err.strip() == f"formtune: run failed: pd-smcv: {r.message}"
     assert r.failure_time == 0.0
@@ -226,3 +227,29 @@ def test_help_is_documented():
     for f in (formtune.simulate, formtune.tune, formtune.identify, formtune.excite,
               formtune.SimulationResult, formtune.TuningResult, formtune.IdentificationResult):
         assert f.__doc__ and len(f.__doc__) > 100
+
+
+def test_simulate_releases_the_gil():
+    # While a long simulation runs on another thread, this thread keeps
+    # running Python: it could not if the call held the GIL.
+    scenario = short_scenario(**{"simulation.duration": 3000})
+    results = []
+    worker = threading.Thread(target=lambda: results.append(formtune.simulate(scenario)))
+    spins = 0
+    worker.start()
+    time.sleep(0.01)
+    while worker.is_alive():
+        spins += 1
+    worker.join()
+    assert results[0].ok and results[0].final["t"] == 3000.0
+    assert spins > 10000
+    # Concurrent calls give the single-thread result.
+    alone = formtune.simulate(short_scenario()).to_json()
+    out = []
+    threads = [threading.Thread(target=lambda: out.append(formtune.simulate(short_scenario()).to_json()))
+               for _ in range(3)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert out == [alone] * 3
