@@ -10,6 +10,7 @@ packages=(
   gnuplot-nox                  # figures of the reports (SVG and PNG)
   openmpi-bin libopenmpi-dev   # optional: mpirun formtune tune (FORMTUNE_WITH_MPI, docs/cluster.md)
   python3-numpy python3-scipy  # the SciPy peer of benchmarks/peers/
+  clang libfuzzer-14-dev       # the fuzz targets of tests/fuzz (scripts/fuzz.sh)
 )
 missing=()
 for p in "${packages[@]}"; do

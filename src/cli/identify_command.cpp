@@ -12,6 +12,7 @@
 #include <csignal>
 #include <filesystem>
 #include <cstdio>
+#include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -75,6 +76,51 @@ void write_fit_line(std::ostream& out, const char* label, const identification::
       << fmt(q.u.mean, 2) << ", max |.| " << fmt(q.u.max_abs, 3) << ", " << q.u.outliers
       << " beyond 4 sigma; w rms " << fmt(q.w.rms, 3) << " rad/s, mean " << fmt(q.w.mean, 2)
       << ", max |.| " << fmt(q.w.max_abs, 3) << ", " << q.w.outliers << " beyond 4 sigma\n";
+}
+
+/// At most this many RK4 substeps to simulate one log (each fit iteration
+/// does it again).
+constexpr double kMaxLogSubsteps = 1e7;
+
+/// An estimate whose simulation of the logs is not finite cannot be
+/// reported (no NaN is printed or drawn): exit 1 saying where.
+void check_simulable(const IdentificationReport& r) {
+  auto finite = [](const identification::ChannelFit& c) {
+    return std::isfinite(c.rms) && std::isfinite(c.mean) && std::isfinite(c.max_abs) &&
+           (!c.nrmse_pct || std::isfinite(*c.nrmse_pct));
+  };
+  std::vector<const identification::FitQuality*> sets = {&r.fit};
+  if (r.validation) sets.push_back(&*r.validation);
+  for (const auto* q : sets)
+    for (const auto& log : q->logs) {
+      bool ok = finite(log.u) && finite(log.w);
+      for (std::size_t k = 0; ok && k < log.u_simulated.size(); ++k)
+        ok = std::isfinite(log.u_simulated[k]) && std::isfinite(log.w_simulated[k]);
+      if (!ok || !r.phi.allFinite()) {
+        std::string phi;
+        for (int i = 0; i < 6; ++i) phi += (i ? ", " : "[") + fmt(r.phi[i], 4);
+        throw RunFailure("the estimate phi = " + phi + "] cannot be simulated on " + log.source +
+                         ": its simulated velocities are not finite (check the log's sampling and units)");
+      }
+    }
+}
+
+/// Warnings on stderr (the result stands): sampling or time constants that
+/// suggest a log in other units than seconds, m/s and rad/s.
+void warn_if_implausible(const std::vector<IdentificationLog>& logs, const IdentificationReport& r) {
+  for (const auto& log : logs) {
+    if (log.t.size() < 2) continue;
+    const double span = log.t.back() - log.t.front();
+    const double step = span / static_cast<double>(log.t.size() - 1);
+    if (step > 1.0 || span > 1e5)
+      std::cerr << "formtune identify: warning: " << log.source << ": mean sample step " << fmt(step, 3)
+                << " s over " << fmt(span, 3) << " s; is t in seconds (not milliseconds)?\n";
+  }
+  // phi1, phi2 are the velocity time constants [s] of docs/model.md §1.
+  for (int i = 0; i < 2; ++i)
+    if (r.phi[i] > 60.0 || r.phi[i] < 1e-4)
+      std::cerr << "formtune identify: warning: " << kPhiNames[i] << " = " << fmt(r.phi[i], 4)
+                << " s is an implausible time constant for a wheeled robot; check the units of t, u and w\n";
 }
 
 void write_report(std::ostream& out, const IdentificationReport& r) {
@@ -219,6 +265,17 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
     std::vector<IdentificationLog> logs, validation;
     for (const auto& path : opt->logs) logs.push_back(read_identification_log(path));
     for (const auto& path : opt->validate) validation.push_back(read_identification_log(path));
+    // Every fit iteration integrates each interval with RK4 substeps of at
+    // most max_step_s: a huge gap would hang it. Refused up front.
+    for (const auto* set : {&logs, &validation})
+      for (const auto& log : *set) {
+        double substeps = 0.0;
+        for (std::size_t k = 0; k + 1 < log.t.size(); ++k) substeps += std::ceil((log.t[k + 1] - log.t[k]) / options.max_step_s);
+        if (substeps > kMaxLogSubsteps)
+          throw InputError(log.source + ": its " + fmt(log.t.back() - log.t.front(), 6) + " s need " + fmt(substeps, 3) +
+                           " integration substeps of at most " + fmt(options.max_step_s, 3) + " s, more than the limit of " +
+                           fmt(kMaxLogSubsteps, 3) + " per log (a gap or a time unit other than seconds?)");
+      }
 
     // Progress for long fits, only on a terminal.
     const bool tty = isatty(STDERR_FILENO) != 0;
@@ -241,6 +298,8 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
     if (progress_shown) std::fprintf(stderr, "\r%80s\r", "");
     if (report.interrupted)
       std::cerr << "formtune identify: interrupted; reporting the best estimate so far\n";
+    check_simulable(report);
+    warn_if_implausible(logs, report);
 
     if (!opt->out.empty()) {
       IdentifiedRobot robot;

@@ -113,7 +113,9 @@ void add_sweep_command(CLI::App& app, CommandList& commands) {
     tuning::SweepResult result;
     try {
       result = tuning::run_sweep(problem, options);
-      history.finish();
+      // Resumed into another file: it gets the replayed rows even when
+      // nothing new was evaluated; resumed in place, the old file stays.
+      history.finish(!opt->resume.empty() && !io::same_file(opt->resume, history_path));
     } catch (...) {
       sigaction(SIGINT, &previous, nullptr);
       throw;

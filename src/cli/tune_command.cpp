@@ -169,7 +169,9 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
     std::vector<tuning::TuningResult> results;
     try {
       results = tuning::tune(problem, options);
-      history.finish();
+      // Resumed into another file: it gets the replayed rows even when
+      // nothing new was evaluated; resumed in place, the old file stays.
+      history.finish(!opt->resume.empty() && !io::same_file(opt->resume, history_path));
     } catch (...) {
       progress.clear();
       sigaction(SIGINT, &previous, nullptr);

@@ -195,15 +195,18 @@ FileLock::~FileLock() {
   ::close(fd_);
 }
 
+bool same_file(const std::filesystem::path& a, const std::filesystem::path& b) {
+  std::error_code ec1, ec2;
+  bool same = std::filesystem::weakly_canonical(a, ec1) == std::filesystem::weakly_canonical(b, ec2) && !ec1 && !ec2;
+  std::error_code ec;
+  if (!same && std::filesystem::exists(a, ec) && std::filesystem::exists(b, ec))
+    same = std::filesystem::equivalent(a, b, ec) && !ec;
+  return same;
+}
+
 void refuse_same_file(const std::filesystem::path& output, const std::string& output_what,
                       const std::filesystem::path& input, const std::string& input_what) {
-  std::error_code ec1, ec2;
-  bool same = std::filesystem::weakly_canonical(output, ec1) == std::filesystem::weakly_canonical(input, ec2) &&
-              !ec1 && !ec2;
-  std::error_code ec;
-  if (!same && std::filesystem::exists(output, ec) && std::filesystem::exists(input, ec))
-    same = std::filesystem::equivalent(output, input, ec) && !ec;
-  if (same)
+  if (same_file(output, input))
     throw InputError(output.string() + ": the " + output_what + " would overwrite the " + input_what + " " +
                      input.string() + "; choose another path");
 }

@@ -84,6 +84,10 @@ class FileLock {
   int fd_ = -1;
 };
 
+/// Whether two paths name one file (same path after resolving "." and "..",
+/// or the same existing file through links).
+bool same_file(const std::filesystem::path& a, const std::filesystem::path& b);
+
 /// Throws InputError if `output` names the same file as `input` (same path
 /// after resolving "." and "..", or the same existing file through links):
 /// "<output>: the <output_what> would overwrite the <input_what> <input>".

@@ -11,6 +11,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "formtune/simulation/simulator.hpp"
@@ -98,11 +99,39 @@ class ClosedLoop {
     return true;
   }
 
+  /// Within the divergence bounds of docs/model.md §5.4 (speeds of y, the
+  /// commands U_ref); else records the failure. No allocation unless it fails.
+  bool bounded(double t, const double* y, const Vec6& U_ref) {
+    const double max_speed = scenario_.simulation.max_speed, max_command = scenario_.simulation.max_command;
+    for (int i = 0; i < 3; ++i)
+      for (int k = 3; k < 5; ++k)
+        if (!(std::abs(y[5 * i + k]) <= max_speed)) {
+          diverge(t, std::string(k == 3 ? "u" : "w") + std::to_string(i + 1), y[5 * i + k],
+                  k == 3 ? "m/s" : "rad/s", "max_speed", max_speed);
+          return false;
+        }
+    for (int j = 0; j < 6; ++j)
+      if (!(std::abs(U_ref(j)) <= max_command)) {
+        diverge(t, std::string(j % 2 == 0 ? "u_ref" : "w_ref") + std::to_string(j / 2 + 1), U_ref(j),
+                j % 2 == 0 ? "m/s" : "rad/s", "max_command", max_command);
+        return false;
+      }
+    return true;
+  }
+
+  void diverge(double t, const std::string& what, double value, const char* unit, const char* bound, double limit) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "|%s| = %.4g %s > simulation.divergence.%s = %.4g", what.c_str(), std::abs(value),
+                  unit, bound, limit);
+    fail(SimulationStatus::kDiverged, t, buf);
+  }
+
   /// Continuous mode: ydot[27] of the whole cascade at (t, y[27]).
   bool continuous_rhs(double t, const double* y, double* ydot) {
     if (stopped(t)) return false;
     ControlOutput& out = scratch_;
     if (!control_continuous(t, y, out)) return false;
+    if (!bounded(t, y, out.U_ref)) return false;
     plant_derivative(phi_plant_, scenario_.robot.a_m, y, out.U_ref, ydot);
     for (int j = 0; j < 6; ++j) {
       ydot[kRobotStates + j] = out.q_error(j);                     // zdot_F = q~
@@ -122,6 +151,7 @@ class ClosedLoop {
   /// Sampled mode: ydot[34], the plant under held_U_ref_ and the metric integrands.
   bool sampled_rhs(double t, const double* y, double* ydot) {
     if (stopped(t)) return false;
+    if (!bounded(t, y, held_U_ref_)) return false;
     plant_derivative(phi_plant_, scenario_.robot.a_m, y, held_U_ref_, ydot);
     Vec6 h;
     for (int i = 0; i < 3; ++i) {
@@ -131,6 +161,14 @@ class ClosedLoop {
     metric_integrands(t, formation_error(scenario_.reference, t, h), held_U_ref_,
                       ydot + kRobotStates);
     return finite_or_fail(t, ydot, kSampledStates, "state derivative");
+  }
+
+  /// The cascade at (t, y) for a trace row: like control_continuous but
+  /// records nothing (a trace must not change the run).
+  void observe(double t, const double* y, ControlOutput& out) const {
+    const FormationState x = unpack_robots(y);
+    const Eigen::Map<const Vec6> z_F(y + kRobotStates), z_V(y + kRobotStates + 6);
+    controller_.step_continuous(x, z_F, z_V, evaluate_reference(scenario_.reference, t), out);
   }
 
   bool control_continuous(double t, const double* y, ControlOutput& out) {

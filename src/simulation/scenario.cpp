@@ -45,6 +45,8 @@ std::string Scenario::validate() const {
   if (!finite_positive(s.duration_s)) return "simulation.duration: expected a number > 0";
   if (!finite_positive(s.rtol)) return "simulation.rtol: expected a number > 0";
   if (!finite_positive(s.atol)) return "simulation.atol: expected a number > 0";
+  if (!finite_positive(s.max_speed)) return "simulation.divergence.max_speed: expected a number > 0";
+  if (!finite_positive(s.max_command)) return "simulation.divergence.max_command: expected a number > 0";
   if (s.sample_time_s) {
     const double Ts = *s.sample_time_s;
     if (!finite_positive(Ts)) return "simulation.sample_time: expected a number > 0";

@@ -31,6 +31,11 @@ struct SimulationOptions {
   std::optional<double> sample_time_s;
   double rtol = 1e-8;
   double atol = 1e-10;
+  /// Divergence bounds (docs/model.md §5.4): a run in which a robot's speed
+  /// |u_i| [m/s] or |w_i| [rad/s] exceeds max_speed, or a command |u_ref,i|,
+  /// |w_ref,i| exceeds max_command, ends with status diverged.
+  double max_speed = 100.0;
+  double max_command = 1000.0;
 };
 
 /// Experiment 2's disturbance: from time_s on the plant's parameters are

@@ -97,13 +97,18 @@ void parse_initial(const YamlReader& r, const YAML::Node& node, std::array<Robot
 
 void parse_simulation(const YamlReader& r, const YAML::Node& node, SimulationOptions& sim) {
   const std::string path = "simulation";
-  r.expect_map(node, path, {"duration", "sample_time", "rtol", "atol"});
+  r.expect_map(node, path, {"duration", "sample_time", "rtol", "atol", "divergence"});
   sim.duration_s = r.positive(r.required(node, path, "duration"), "simulation.duration");
   sim.sample_time_s.reset();
   if (node["sample_time"])
     sim.sample_time_s = r.positive(node["sample_time"], "simulation.sample_time");
   if (node["rtol"]) sim.rtol = r.positive(node["rtol"], "simulation.rtol");
   if (node["atol"]) sim.atol = r.positive(node["atol"], "simulation.atol");
+  if (const YAML::Node d = node["divergence"]) {
+    r.expect_map(d, "simulation.divergence", {"max_speed", "max_command"});
+    if (d["max_speed"]) sim.max_speed = r.positive(d["max_speed"], "simulation.divergence.max_speed");
+    if (d["max_command"]) sim.max_command = r.positive(d["max_command"], "simulation.divergence.max_command");
+  }
 }
 
 void parse_disturbance(const YamlReader& r, const YAML::Node& node, Disturbance& d) {

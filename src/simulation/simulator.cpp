@@ -6,6 +6,8 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -24,6 +26,7 @@ const char* status_name(SimulationStatus status) {
     case SimulationStatus::kIntegratorFailure: return "integrator_failure";
     case SimulationStatus::kNonFinite: return "non_finite";
     case SimulationStatus::kInterrupted: return "interrupted";
+    case SimulationStatus::kDiverged: return "diverged";
   }
   return "unknown";
 }
@@ -86,20 +89,28 @@ class Cvodes {
     ++restarts_;
   }
 
-  /// Integrates to t_end exactly (stop time). Returns the CVODE flag; t_reached is set.
-  /// With max_total_steps > 0, this call may take only what is left of it.
-  int advance(double t_out, double t_stop, double& t_reached, long max_total_steps = 0) {
-    check(CVodeSetStopTime(mem_, t_stop), "CVodeSetStopTime");
-    if (max_total_steps > 0) {
-      long nst = 0;
-      CVodeGetNumSteps(mem_, &nst);
-      const long left = max_total_steps - steps_ - nst;
-      if (left <= 0) return CV_TOO_MUCH_WORK;
-      check(CVodeSetMaxNumSteps(mem_, std::min(left, kMaxStepsPerCall)), "CVodeSetMaxNumSteps");
-    }
-    const int flag = CVode(mem_, t_out, y_, &t_reached, CV_NORMAL);
+  /// Takes one internal step toward t_stop, never past it (CV_ONE_STEP):
+  /// the steps are those of one CV_NORMAL call to t_stop, whatever the
+  /// caller reads in between (trace rows interpolate, they do not stop the
+  /// integrator). Returns the CVODE flag; t_reached is the step's end.
+  int step(double t_stop, double& t_reached) {
+    const int flag = CVode(mem_, t_stop, y_, &t_reached, CV_ONE_STEP);
     if (flag >= 0) CVodeGetQuad(mem_, &t_reached, yQ_);
     return flag;
+  }
+  void set_stop_time(double t_stop) { check(CVodeSetStopTime(mem_, t_stop), "CVodeSetStopTime"); }
+  /// Steps taken since the last (re)start.
+  long segment_steps() const {
+    long nst = 0;
+    CVodeGetNumSteps(mem_, &nst);
+    return nst;
+  }
+  /// The solution at t inside the last step (CVODES's dense output).
+  void interpolate(double t, double* y_out) {
+    N_Vector v = N_VMake_Serial(n_, y_out, ctx_);
+    const int flag = CVodeGetDky(mem_, t, 0, v);
+    N_VDestroy(v);
+    check(flag, "CVodeGetDky");
   }
 
   double* y() { return N_VGetArrayPointer(y_); }
@@ -171,13 +182,20 @@ std::string time_prefix(double t) {
   return os.str();
 }
 
+/// "t = <t> s: <reason>" (docs/model.md §5.4); a divergence reads
+/// "diverged at t = <t> s: <which bound>".
+std::string failure_message(SimulationStatus status, double t, const std::string& reason) {
+  if (status == SimulationStatus::kDiverged) return "diverged at " + time_prefix(t) + reason;
+  return time_prefix(t) + reason;
+}
+
 /// Fills the result's message from a failed CVODE call.
 void record_cvode_failure(SimulationResult& result, const ClosedLoop& loop, const Cvodes& cv,
                           int flag) {
   if (loop.failure_status_ != SimulationStatus::kOk) {
     result.status = loop.failure_status_;
     result.failure_time_s = loop.failure_time_;
-    result.message = time_prefix(loop.failure_time_) + loop.failure_reason_;
+    result.message = failure_message(loop.failure_status_, loop.failure_time_, loop.failure_reason_);
     return;
   }
   result.status = SimulationStatus::kIntegratorFailure;
@@ -258,47 +276,72 @@ void simulate_continuous(const Scenario& s, const SimulateOptions& opt, Simulati
   if (td) segment_ends.push_back(*td);
   segment_ends.push_back(T);
 
-  auto record = [&](double t) {
+  // Trace rows are read from the dense output between steps: they never
+  // change the steps (SimulateOptions::record_trace).
+  std::array<double, kLoopStates> y_row{};
+  auto record = [&](double t, const double* y) {
     ControlOutput out;
-    const ReferenceSample ref = evaluate_reference(s.reference, t);
-    loop.control_continuous(t, cv.y(), out);
-    result.trace.push_back(trace_sample(t, cv.y(), out, ref));
+    loop.observe(t, y, out);
+    result.trace.push_back(trace_sample(t, y, out, evaluate_reference(s.reference, t)));
   };
   long next_trace = 0;
   const double dt_trace = opt.trace_interval_s;
   if (opt.record_trace) {
-    if (!loop.control_continuous(0.0, cv.y(), loop.scratch_)) {
-      record_cvode_failure(result, loop, cv, 0);
-      return;
-    }
-    record(0.0);
+    record(0.0, cv.y());
     next_trace = 1;
   }
 
+  auto finish_stats = [&] {
+    cv.accumulate_stats();
+    result.steps = cv.steps();
+    result.rhs_evaluations = cv.rhs_evaluations();
+  };
   double t = 0.0;
   for (const double t_end : segment_ends) {
+    cv.set_stop_time(t_end);
+    // The steps one CV_NORMAL call would allow: kMaxStepsPerCall, and what
+    // is left of max_steps.
+    long allowed = kMaxStepsPerCall;
+    if (opt.max_steps > 0) allowed = std::min(allowed, opt.max_steps - cv.steps());
     while (t < t_end) {
       if (stop_requested(opt)) {
         result.status = SimulationStatus::kInterrupted;
         result.failure_time_s = t;
         result.message = time_prefix(t) + "interrupted";
+        finish_stats();
         return;
       }
-      double t_out = t_end;
-      if (opt.record_trace) t_out = std::min(t_end, next_trace * dt_trace);
-      const int flag = cv.advance(t_out, t_end, t, opt.max_steps);
+      if (cv.segment_steps() >= allowed) {
+        finish_stats();
+        result.status = SimulationStatus::kIntegratorFailure;
+        result.failure_time_s = cv.current_time();
+        result.message = time_prefix(result.failure_time_s) +
+                         (opt.max_steps > 0 && cv.steps() >= opt.max_steps
+                              ? too_much_work(opt.max_steps)
+                              : "integrator failure (too much work: " + std::to_string(kMaxStepsPerCall) +
+                                    " steps in one segment)");
+        return;
+      }
+      const double t_before = t;
+      const int flag = cv.step(t_end, t);
       if (flag < 0) {
-        cv.accumulate_stats();
+        finish_stats();
         record_cvode_failure(result, loop, cv, flag);
-        if (flag == CV_TOO_MUCH_WORK && opt.max_steps > 0 && cv.steps() >= opt.max_steps)
-          result.message = time_prefix(result.failure_time_s) + too_much_work(opt.max_steps);
-        result.steps = cv.steps();
-        result.rhs_evaluations = cv.rhs_evaluations();
         return;
       }
       if (flag == CV_TSTOP_RETURN) t = t_end;
-      if (opt.record_trace && std::abs(t - next_trace * dt_trace) <= 1e-9 * dt_trace) {
-        record(t);
+      while (opt.record_trace) {
+        const double t_row = static_cast<double>(next_trace) * dt_trace;
+        if (t_row > t + 1e-9 * dt_trace || t_row > T) break;
+        if (t_row >= t_before) {  // inside this step: interpolated
+          const double t_at = std::min(t_row, t);
+          if (t_at == t)
+            record(t, cv.y());
+          else {
+            cv.interpolate(t_at, y_row.data());
+            record(t_row, y_row.data());
+          }
+        }
         ++next_trace;
       }
     }
@@ -308,10 +351,8 @@ void simulate_continuous(const Scenario& s, const SimulateOptions& opt, Simulati
       cv.restart(t_end);
     }
   }
-  if (opt.record_trace && result.trace.back().t_s < T - 1e-9 * dt_trace) record(T);
-  cv.accumulate_stats();
-  result.steps = cv.steps();
-  result.rhs_evaluations = cv.rhs_evaluations();
+  if (opt.record_trace && result.trace.back().t_s < T - 1e-9 * dt_trace) record(T, cv.y());
+  finish_stats();
   result.restarts = cv.restarts();
   fill_final(result, cv.y(), cv.yQ(), T);
 }
@@ -343,7 +384,7 @@ void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationR
   auto fail_at = [&](SimulationStatus status, double t, const std::string& reason) {
     result.status = status;
     result.failure_time_s = t;
-    result.message = time_prefix(t) + reason;
+    result.message = failure_message(status, t, reason);
     finish_stats();
   };
 
@@ -370,6 +411,8 @@ void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationR
     out.U_ref = loop.controller_.inner(out.U_c, out.Udot_c, x.U, z_V);
     if (!out.U_ref.allFinite())
       return fail_at(SimulationStatus::kNonFinite, t_k, "non-finite command");
+    if (!loop.bounded(t_k, rk.y().data(), out.U_ref))
+      return fail_at(loop.failure_status_, loop.failure_time_, loop.failure_reason_);
     loop.held_U_ref_ = out.U_ref;
     if (opt.record_trace) result.trace.push_back(trace_sample(t_k, rk.y().data(), out, ref));
 

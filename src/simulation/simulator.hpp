@@ -45,6 +45,7 @@ enum class SimulationStatus {
   kIntegratorFailure,    ///< CVODES gave up (error test, convergence, too many steps)
   kNonFinite,            ///< a non-finite value appeared in the state or the metrics
   kInterrupted,          ///< the caller's stop flag was raised
+  kDiverged,             ///< a speed or command beyond simulation.divergence (docs/model.md §5.4)
 };
 const char* status_name(SimulationStatus status);
 
@@ -70,6 +71,9 @@ struct SimulationResult {
 };
 
 struct SimulateOptions {
+  /// Records the trace without changing the integration: continuous mode
+  /// interpolates CVODES's dense output at the trace times, so the metrics,
+  /// the steps and a failure time are the same with and without a trace.
   bool record_trace = false;
   /// Trace spacing in continuous mode [s]; sampled mode records every t_k.
   double trace_interval_s = 0.1;

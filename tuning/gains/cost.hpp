@@ -28,9 +28,9 @@
 namespace formtune::tuning {
 
 /// Failure reasons as counted in reports: the SimulationStatus names.
-inline constexpr std::array<SimulationStatus, 3> kFailureReasons = {
+inline constexpr std::array<SimulationStatus, 4> kFailureReasons = {
     SimulationStatus::kDegenerateFormation, SimulationStatus::kIntegratorFailure,
-    SimulationStatus::kNonFinite};
+    SimulationStatus::kNonFinite, SimulationStatus::kDiverged};
 
 /// One scenario's share of an evaluation.
 struct ScenarioCost {

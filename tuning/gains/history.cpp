@@ -153,9 +153,9 @@ void HistoryLog::append(const std::string& row) {
   file_.publish();
 }
 
-void HistoryLog::finish() {
+void HistoryLog::finish(bool keep_replayed) {
   finished_ = true;
-  if (file_.published())
+  if (file_.published() || keep_replayed)
     file_.commit();
   else
     file_.discard();

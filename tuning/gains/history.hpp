@@ -91,8 +91,10 @@ class HistoryLog {
   /// A new row: written and flushed; the first one publishes the file.
   void append(const std::string& row);
   /// At the end of a run: publishes if new rows were written (and closes
-  /// with every check), else leaves the old file untouched.
-  void finish();
+  /// with every check), else leaves the old file untouched — unless
+  /// `keep_replayed` (the history goes to another file than the one resumed,
+  /// which then receives the replayed rows).
+  void finish(bool keep_replayed = false);
   const std::string& path() const { return path_; }
   /// Whether the file at path() holds this run's rows.
   bool published() const { return file_.published(); }

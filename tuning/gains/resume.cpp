@@ -116,6 +116,13 @@ std::string tuning_history_row(const TuningProblem& problem, const EvaluationRec
   return row.str();
 }
 
+const HistoryRow* ResumeHistory::find(int cascade, int index) const {
+  if (cascade < 0 || cascade >= static_cast<int>(cascades.size())) return nullptr;
+  const auto& rows = cascades[static_cast<std::size_t>(cascade)];
+  if (index < 0 || index >= static_cast<int>(rows.size())) return nullptr;
+  return &rows[static_cast<std::size_t>(index)];
+}
+
 ResumeHistory load_resume_history(const std::string& path, const TuningProblem& problem) {
   const HistoryFormat format = tuning_history_format(problem);
   const HistoryText text = read_history(path, format, problem_fingerprint(problem));

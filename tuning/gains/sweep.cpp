@@ -191,7 +191,8 @@ SweepHistory load_sweep_history(const std::string& path, const SweepProblem& pro
       throw corrupt("controller and point must be indices of this sweep");
     bool known = false;
     for (SimulationStatus st : {SimulationStatus::kOk, SimulationStatus::kDegenerateFormation,
-                                SimulationStatus::kIntegratorFailure, SimulationStatus::kNonFinite})
+                                SimulationStatus::kIntegratorFailure, SimulationStatus::kNonFinite,
+                                SimulationStatus::kDiverged})
       if (f[2] == status_name(st)) {
         c.status = st;
         known = true;

@@ -40,9 +40,12 @@ void ExcitationOptions::validate() const {
   check(std::isfinite(noise_w) && noise_w >= 0.0, "noise_w", noise_w, "must be >= 0");
   check(std::isfinite(max_step_s) && max_step_s > 0.0, "max_step", max_step_s, "must be > 0");
   check(initial.allFinite(), "initial", initial.norm(), "must be finite");
-  if (!replay)
+  if (!replay) {
     check(duration_s * rate_hz <= 1e8, "duration*rate", duration_s * rate_hz,
           "must be at most 1e8 samples");
+    // The PRBS clock ticks every hold/2: bounded like the samples.
+    check(duration_s / hold_s <= 1e8, "duration/hold", duration_s / hold_s, "must be at most 1e8 switching times");
+  }
 }
 
 namespace {
