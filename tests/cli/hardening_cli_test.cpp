@@ -38,7 +38,13 @@ std::string preset_with(const std::string& from, const std::string& to) {
   return text.replace(at, from.size(), to);
 }
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+/// A shell word (paths without quotes in them).
+std::string q(const fs::path& p) {
+  std::string word = "'";
+  word += p.string();
+  word += '\'';
+  return word;
+}
 
 /// A 64 kB tmpfs, filled but for `free_kb`: needs root (CI runs as root).
 class FullDisk : public ::testing::Test {
@@ -193,9 +199,10 @@ TEST(Interrupt, SimulateHonoursCtrlCInALongRun) {
   const fs::path dir = fresh_dir("sigint");
   // 1e6 samples: minutes of work, stopped within the second.
   write(dir / "s.yaml", preset_with("  duration: 50", "  duration: 10000\n  sample_time: 0.01"));
-  const auto r = run_command("'" + std::string(FORMTUNE_PROGRAM) + "' simulate " + q(dir / "s.yaml") +
-                                 " & p=$!; sleep 1; kill -INT $p; wait $p",
-                             dir);
+  std::string command = q(FORMTUNE_PROGRAM);
+  command += " simulate " + q(dir / "s.yaml");
+  command += " & p=$!; sleep 1; kill -INT $p; wait $p";
+  const auto r = run_command(command, dir);
   EXPECT_EQ(r.exit_status, 130) << r.err;
   EXPECT_THAT(r.err, HasSubstr("interrupted"));
 }

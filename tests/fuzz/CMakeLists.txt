@@ -2,15 +2,15 @@
 # in build-fuzz under ASan+UBSan and runs each on its seed corpus in
 # tests/fuzz/corpus/<target>). Configured only with -DFORMTUNE_FUZZ=ON.
 set(FORMTUNE_FUZZ_TARGETS
-  fuzz_scenario_yaml:formtune::simulation
-  fuzz_tuning_yaml:formtune::tuning
-  fuzz_sweep_yaml:formtune::tuning
-  fuzz_identified_robot:formtune::identification
-  fuzz_identification_csv:formtune::identification
-  fuzz_tuning_history:formtune::tuning
-  fuzz_sweep_history:formtune::tuning)
+  fuzz_scenario_yaml=formtune::simulation
+  fuzz_tuning_yaml=formtune::tuning
+  fuzz_sweep_yaml=formtune::tuning
+  fuzz_identified_robot=formtune::identification
+  fuzz_identification_csv=formtune::identification
+  fuzz_tuning_history=formtune::tuning
+  fuzz_sweep_history=formtune::tuning)
 foreach(entry IN LISTS FORMTUNE_FUZZ_TARGETS)
-  string(REPLACE ":" ";" entry "${entry}")
+  string(REPLACE "=" ";" entry "${entry}")
   list(GET entry 0 target)
   list(GET entry 1 library)
   if(NOT TARGET ${library})

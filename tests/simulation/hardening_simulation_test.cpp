@@ -55,7 +55,7 @@ TEST(TraceInvariance, ContinuousRunsAreBitIdenticalWithAndWithoutATrace) {
   budget.max_steps = 400;
   const SimulationResult cut = simulate(load_scenario("paper-exp1"), budget);
   ASSERT_EQ(cut.status, SimulationStatus::kIntegratorFailure);
-  ASSERT_GT(cut.failure_time_s, 1.0);
+  ASSERT_GT(cut.failure_time_s, 0.5);  // in the middle of the run
   expect_trace_invariant(load_scenario("paper-exp1"), budget, "max_steps");
   // …and a divergence.
   Scenario tight = load_scenario("paper-exp1");

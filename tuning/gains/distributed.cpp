@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "formtune/models/errors.hpp"
+
 #ifdef FORMTUNE_WITH_MPI
 #include <mpi.h>
 #endif
@@ -53,7 +55,7 @@ Gains unpack_gains(const double* d) {
 }
 
 void check(int rc, const char* what) {
-  if (rc != MPI_SUCCESS) throw std::runtime_error(std::string("MPI: ") + what + " failed");
+  if (rc != MPI_SUCCESS) throw RunFailure(std::string("MPI: ") + what + " failed");
 }
 
 /// What a worker rank sends back: its results as doubles, then its messages

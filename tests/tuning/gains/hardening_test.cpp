@@ -23,7 +23,13 @@ using ::testing::HasSubstr;
 constexpr auto read = &formtune::testing::read_text_file;
 constexpr auto run = &formtune::testing::run_program;
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+/// A shell word (paths without quotes in them).
+std::string q(const fs::path& p) {
+  std::string word = "'";
+  word += p.string();
+  word += '\'';
+  return word;
+}
 std::string program() { return std::string("'") + FORMTUNE_PROGRAM + "'"; }
 
 /// Runs `formtune ARGS` in the background and sends `signal` after `delay_s`.
@@ -88,8 +94,8 @@ TEST(Interrupted, AResumeStoppedBeforeANewRowLeavesTheHistoryByteForByte) {
   // The lock of the killed process is not held: the history resumes.
   const ProgramRun again = run(dir, "tune " + q(dir / "t.yaml") + " --resume " + q(dir / "h.csv"));
   EXPECT_EQ(again.exit_status, 0) << again.err;
-  EXPECT_EQ(std::count(read(dir / "h.csv").begin(), read(dir / "h.csv").end(), '\n'),
-            std::count(full.begin(), full.end(), '\n'));
+  const std::string resumed = read(dir / "h.csv");
+  EXPECT_EQ(std::count(resumed.begin(), resumed.end(), '\n'), std::count(full.begin(), full.end(), '\n'));
 }
 
 TEST(Lock, ASecondProcessOnTheSameHistoryIsRefused) {
