@@ -7,11 +7,10 @@
 // program writes CSV). The Python package (formtune/__init__.py) wraps these
 // dicts in documented result classes.
 //
-// Interruption: the work runs on a worker thread while the calling thread
-// polls for signals every 50 ms (PyErr_CheckSignals needs the main thread and
-// the GIL). On Ctrl-C the library's stop flag is raised: simulate() then
-// re-raises KeyboardInterrupt, tune() and identify() return the best so far
-// marked interrupted (as the program does, exit status 130).
+// Interruption: while a run holds the main thread, SIGINT raises the
+// library's stop flag (SigintGuard). simulate() then lets Python's handler
+// raise KeyboardInterrupt; tune() and identify() return the best so far,
+// marked interrupted (as the program does, with exit status 130).
 #include <glog/logging.h>
 #include <pybind11/functional.h>
 #include <pybind11/numpy.h>
@@ -19,20 +18,17 @@
 #include <pybind11/stl.h>
 
 #include <atomic>
-#include <chrono>
 #include <cmath>
-#include <condition_variable>
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
-#include <fstream>
-#include <mutex>
 #include <optional>
 #include <sstream>
-#include <thread>
-#include <unistd.h>
 
 #include "convert.hpp"
+#include "sampled.hpp"
+#include "formtune/io/atomic_file.hpp"
 #include "formtune/io/yaml_reader.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/models/presets.hpp"
@@ -53,7 +49,6 @@
 #endif
 
 namespace py = pybind11;
-using namespace std::chrono_literals;
 
 namespace formtune::python {
 namespace {
@@ -64,67 +59,80 @@ namespace {
 /// What happened to a run besides its result.
 struct RunControl {
   std::atomic<bool> stop{false};
-  bool interrupted_by_signal = false;
-  /// An exception raised by a Python callback on the worker thread; the run
-  /// was stopped and the exception is raised again in the caller.
+  std::atomic<bool> signal_seen{false};
+  /// An exception raised by a Python callback; the run was stopped and the
+  /// exception is raised again in the caller.
   std::exception_ptr callback_error;
 };
+static_assert(std::atomic<bool>::is_always_lock_free, "the SIGINT handler needs lock-free flags");
 
-/// Runs `work()` on a worker thread with the GIL released; the calling thread
-/// checks for signals every 50 ms and raises control.stop on one. Library
-/// exceptions are rethrown here. A pending KeyboardInterrupt is kept in
-/// `pending` (the caller decides whether to raise it).
-template <class Work>
-auto run_released(RunControl& control, Work&& work, py::object& pending_signal) -> decltype(work()) {
-  using Result = decltype(work());
-  std::optional<Result> result;
-  std::exception_ptr error;
-  std::mutex mutex;
-  std::condition_variable finished;
-  bool done = false;
-  {
-    py::gil_scoped_release release;
-    std::thread worker([&] {
-      try {
-        result.emplace(work());
-      } catch (...) {
-        error = std::current_exception();
-      }
-      std::lock_guard<std::mutex> lock(mutex);
-      done = true;
-      finished.notify_one();
-    });
-    std::unique_lock<std::mutex> lock(mutex);
-    while (!finished.wait_for(lock, 50ms, [&] { return done; })) {
-      lock.unlock();
-      {
-        py::gil_scoped_acquire acquire;
-        if (!control.interrupted_by_signal && PyErr_CheckSignals() != 0) {
-          // Keep the exception (KeyboardInterrupt) and stop the run.
-          PyObject *type = nullptr, *value = nullptr, *trace = nullptr;
-          PyErr_Fetch(&type, &value, &trace);
-          PyErr_NormalizeException(&type, &value, &trace);
-          if (trace) PyException_SetTraceback(value, trace);
-          pending_signal = py::reinterpret_steal<py::object>(value);
-          Py_XDECREF(type);
-          Py_XDECREF(trace);
-          control.interrupted_by_signal = true;
-          control.stop.store(true);
-        }
-      }
-      lock.lock();
-    }
-    lock.unlock();
-    worker.join();
+std::atomic<RunControl*> g_interruptible{nullptr};
+static_assert(std::atomic<RunControl*>::is_always_lock_free, "the SIGINT handler needs a lock-free pointer");
+
+extern "C" void on_sigint(int) {
+  if (RunControl* c = g_interruptible.load()) {
+    c->signal_seen.store(true);
+    c->stop.store(true);
   }
-  if (control.callback_error) std::rethrow_exception(control.callback_error);
-  if (error) std::rethrow_exception(error);
-  return std::move(*result);
 }
 
-[[noreturn]] void raise_pending(const py::object& pending) {
-  PyErr_SetObject(reinterpret_cast<PyObject*>(Py_TYPE(pending.ptr())), pending.ptr());
-  throw py::error_already_set();
+bool on_main_thread() {
+  const py::module_ threading = py::module_::import("threading");
+  return threading.attr("get_ident")().equal(threading.attr("main_thread")().attr("ident"));
+}
+
+/// While a run holds the calling (main) thread, SIGINT raises the library's
+/// stop flag instead of Python's "signal tripped" flag, which nothing would
+/// look at until the run returns. Installed only on the main thread and when
+/// Python handles SIGINT (not ignored, not the default action); the previous
+/// handler is restored afterwards (so nested runs, e.g. a simulate() in a
+/// tune() callback, restore each other's).
+class SigintGuard {
+ public:
+  explicit SigintGuard(RunControl& control) {
+    if (!on_main_thread()) return;
+    struct sigaction current {};
+    sigaction(SIGINT, nullptr, &current);
+    if (current.sa_handler == SIG_IGN || current.sa_handler == SIG_DFL) return;
+    previous_control_ = g_interruptible.exchange(&control);
+    struct sigaction action {};
+    action.sa_handler = on_sigint;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, &previous_);
+    installed_ = true;
+  }
+  ~SigintGuard() {
+    if (!installed_) return;
+    sigaction(SIGINT, &previous_, nullptr);
+    g_interruptible.store(previous_control_);
+  }
+  SigintGuard(const SigintGuard&) = delete;
+  SigintGuard& operator=(const SigintGuard&) = delete;
+
+ private:
+  bool installed_ = false;
+  struct sigaction previous_ {};
+  RunControl* previous_control_ = nullptr;
+};
+
+/// Runs `work()` on the calling thread with the GIL released and Ctrl-C
+/// turned into control.stop. A callback's exception is rethrown here.
+template <class Work>
+auto run_released(RunControl& control, Work&& work) -> decltype(work()) {
+  auto result = [&] {
+    SigintGuard guard(control);
+    py::gil_scoped_release release;
+    return work();
+  }();
+  if (control.callback_error) std::rethrow_exception(control.callback_error);
+  return result;
+}
+
+/// After a run stopped by Ctrl-C: Python's SIGINT handler runs now (by
+/// default it raises KeyboardInterrupt, thrown here as error_already_set).
+void deliver_sigint() {
+  PyErr_SetInterrupt();
+  if (PyErr_CheckSignals() != 0) throw py::error_already_set();
 }
 
 // ---------------------------------------------------------------------------
@@ -187,36 +195,16 @@ py::array_t<double> to_array(const std::vector<double>& values) {
   return a;
 }
 
-/// Writes `text` to a temporary file beside `path` and renames it into place.
-void write_file_atomically(const std::string& path, const std::string& text) {
-  const std::filesystem::path target(path);
-  const std::filesystem::path temp =
-      target.parent_path() / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()));
-  {
-    std::ofstream out(temp, std::ios::binary);
-    if (!out) throw InputError(path + ": cannot write the file");
-    out << text;
-    out.close();
-    if (!out) {
-      std::error_code ignored;
-      std::filesystem::remove(temp, ignored);
-      throw InputError(path + ": cannot write the file");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, target, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(temp, ignored);
-    throw InputError(path + ": cannot write the file (" + ec.message() + ")");
-  }
+/// Writes `text` through a temporary file beside `path`, renamed into place (io/atomic_file.hpp).
+void write_file_atomically(const std::string& path, const std::string& text, const std::string& what) {
+  io::write_file_atomically(path, what, [&](std::ostream& out) { out << text; });
 }
+
+}  // namespace
 
 // ---------------------------------------------------------------------------
 // Scenarios and simulate.
 
-/// A scenario from a path, a preset name or a dict, validated as the program
-/// validates a file. `function` names the caller in argument messages.
 Scenario scenario_argument(const py::handle& scenario, const std::optional<std::string>& controller,
                            const std::string& function, std::string& source) {
   if (controller && !parse_cascade_name(*controller))
@@ -241,6 +229,8 @@ Scenario scenario_argument(const py::handle& scenario, const std::optional<std::
                     }() +
                     ") or a dict with the scenario keys, got " + describe(scenario));
 }
+
+namespace {
 
 /// The trace as one float64 array per CSV column (docs/model.md §5.5 names).
 py::dict trace_arrays(const SimulationResult& r) {
@@ -288,14 +278,20 @@ py::dict simulate_py(const py::object& scenario_arg, const std::optional<std::st
   SimulateOptions options;
   options.record_trace = trace;
   options.trace_interval_s = positive_argument(trace_interval, function, "trace_interval");
+  if (trace)
+    if (const std::string why = trace_size_problem(scenario, options); !why.empty())
+      fail_argument(function, "trace_interval", why);
   RunControl control;
   options.stop = &control.stop;
-  py::object pending;
-  SimulationResult result =
-      run_released(control, [&] { return simulate(scenario, options); }, pending);
-  if (control.interrupted_by_signal) raise_pending(pending);
+  SimulationResult result = run_released(control, [&] { return simulate(scenario, options); });
+  if (control.signal_seen.load()) deliver_sigint();
 
-  py::dict out = to_python(simulation_json(result)).cast<py::dict>();
+  // The program's --json object (simulation_failure_json for a failed run),
+  // and the result's fields beside it.
+  py::dict out;
+  out["json"] = to_python(result.ok() ? simulation_json(result) : simulation_failure_json(result));
+  out["controller"] = result.controller;
+  out["mode"] = result.sampled ? "sampled" : "continuous";
   out["source"] = source;
   out["status"] = status_name(result.status);
   out["message"] = result.message;
@@ -420,9 +416,8 @@ py::dict tune_py(const py::object& problem_arg, const py::object& threads,
         control.stop.store(true);
       }
     };
-  py::object pending;
   const std::vector<tuning::TuningResult> results =
-      run_released(control, [&] { return tuning::tune(problem, options); }, pending);
+      run_released(control, [&] { return tuning::tune(problem, options); });
 
   py::dict out = to_python(tuning_json(problem, results, "")).cast<py::dict>();
   bool interrupted = false;
@@ -443,7 +438,7 @@ py::dict tune_py(const py::object& problem_arg, const py::object& threads,
   out["scenarios"] = labels;
   out["interrupted"] = interrupted;
   out["stopped_by"] = !interrupted                       ? py::object(py::none())
-                      : control.interrupted_by_signal    ? py::object(py::str("KeyboardInterrupt"))
+                      : control.signal_seen.load()    ? py::object(py::str("KeyboardInterrupt"))
                       : stopped_by_callback              ? py::object(py::str("callback"))
                                                          : py::object(py::none());
   out["untuned"] = untuned;
@@ -468,21 +463,6 @@ IdentificationLog log_argument(const py::handle& item) {
   log.u = t[4].cast<std::vector<double>>();
   log.w = t[5].cast<std::vector<double>>();
   return log;
-}
-
-IdentifiedRobot robot_of(const identification::IdentificationReport& report) {
-  IdentifiedRobot robot;
-  robot.phi = report.phi;
-  robot.std_error = report.std_error;
-  robot.covariance = report.covariance;
-  robot.unidentifiable = report.unidentifiable;
-  for (int i = 0; i < 6; ++i)
-    if (report.fixed[i]) robot.fixed.push_back(kPhiNames[i]);
-  robot.files = report.fit.files;
-  robot.method = identification::method_name(report.method);
-  robot.loss = identification::loss_name(report.loss);
-  robot.samples = report.samples;
-  return robot;
 }
 
 py::dict channel_dict(const identification::ChannelFit& c) {
@@ -518,7 +498,7 @@ py::dict fit_series(const identification::FitQuality& q) {
 py::dict identify_py(const py::list& logs_arg, const py::list& validate_arg, const std::string& method,
                      const std::string& loss, const py::object& loss_scale,
                      const std::map<std::string, double>& fix, const py::object& segment,
-                     const py::object& max_iterations) {
+                     const py::object& max_iterations, const py::object& delay) {
   const std::string function = "formtune.identify";
   identification::IdentificationOptions options;
   if (method == "output-error")
@@ -543,6 +523,23 @@ py::dict identify_py(const py::list& logs_arg, const py::list& validate_arg, con
     if (index < 2 && !(value > 0.0)) fail_argument(function, "fix." + name, "expected a number > 0 (" + name + " divides)");
     options.fixed[static_cast<std::size_t>(index)] = value;
   }
+  if (py::isinstance<py::str>(delay)) {
+    if (delay.cast<std::string>() != "auto")
+      fail_argument(function, "delay", "expected None, 'auto' or a number of seconds, got " + describe(delay));
+    if (options.method == identification::Method::kEquationError)
+      fail_argument(function, "delay", "'auto' is estimated by output error only (use method='output-error' "
+                                       "or give the dead time in seconds)");
+    options.estimate_delay = true;
+  } else if (!delay.is_none()) {
+    const double v = PyBool_Check(delay.ptr()) || !(PyFloat_Check(delay.ptr()) || PyIndex_Check(delay.ptr()))
+                         ? -1.0
+                         : delay.cast<double>();
+    if (!(std::isfinite(v) && v >= 0.0 && v <= options.max_delay_s))
+      fail_argument(function, "delay", "expected None, 'auto' or a number of seconds in [0, " +
+                                           py::repr(py::float_(options.max_delay_s)).cast<std::string>() +
+                                           "], got " + describe(delay));
+    options.delay_s = v;
+  }
   std::vector<IdentificationLog> logs, validation;
   for (const auto& item : logs_arg) logs.push_back(log_argument(item));
   for (const auto& item : validate_arg) validation.push_back(log_argument(item));
@@ -550,19 +547,20 @@ py::dict identify_py(const py::list& logs_arg, const py::list& validate_arg, con
   RunControl control;
   options.stop = &control.stop;
   FLAGS_minloglevel = google::GLOG_FATAL;  // Ceres logs through glog; the result says what matters
-  py::object pending;
-  const identification::IdentificationReport report = run_released(
-      control, [&] { return identification::identify(logs, validation, options); }, pending);
+  const identification::IdentificationReport report =
+      run_released(control, [&] { return identification::identify(logs, validation, options); });
 
   py::dict out = to_python(identification_json(report)).cast<py::dict>();
-  out["robot_yaml"] = identified_robot_yaml(robot_of(report));
+  out["robot_yaml"] = identified_robot_yaml(identified_robot_of(report));
   out["fit_series"] = fit_series(report.fit);
   out["validation_series"] = report.validation ? py::object(fit_series(*report.validation)) : py::object(py::none());
-  out["stopped_by"] = control.interrupted_by_signal ? py::object(py::str("KeyboardInterrupt")) : py::object(py::none());
+  out["stopped_by"] = control.signal_seen.load() ? py::object(py::str("KeyboardInterrupt")) : py::object(py::none());
   return out;
 }
 
-void save_text_py(const std::string& path, const std::string& text) { write_file_atomically(path, text); }
+void save_text_py(const std::string& path, const std::string& text) {
+  write_file_atomically(path, text, "identified-robot file");
+}
 
 py::dict log_dict(const IdentificationLog& log) {
   py::dict d;
@@ -579,7 +577,7 @@ py::dict read_log_py(const std::string& path) { return log_dict(read_identificat
 void write_log_py(const std::string& path, const py::tuple& log, const std::vector<std::string>& comments) {
   std::ostringstream text;
   write_identification_log(text, log_argument(log), comments);
-  write_file_atomically(path, text.str());
+  write_file_atomically(path, text.str(), "identification log");
 }
 
 py::dict excite_py(const std::vector<double>& phi_values, const std::string& signal,
@@ -669,10 +667,13 @@ PYBIND11_MODULE(_formtune, m) {
   m.def("tune", &tune_py, py::arg("problem"), py::arg("threads") = py::none(),
         py::arg("max_evaluations") = py::none(), py::arg("callback") = py::none());
 #endif
+#ifdef FORMTUNE_PYTHON_SAMPLED
+  bind_sampled(m);
+#endif
 #ifdef FORMTUNE_PYTHON_IDENTIFICATION
   m.def("identify", &identify_py, py::arg("logs"), py::arg("validate"), py::arg("method"),
         py::arg("loss"), py::arg("loss_scale"), py::arg("fix"), py::arg("segment"),
-        py::arg("max_iterations"));
+        py::arg("max_iterations"), py::arg("delay"));
   m.def("excite", &excite_py, py::arg("phi"), py::arg("signal"), py::arg("replay"), py::arg("numbers"),
         py::arg("seed"), py::arg("initial"));
   m.def("robot_phi", &robot_phi_py, py::arg("path"));

@@ -15,12 +15,14 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "cli/command.hpp"
 #include "formtune/tuning/identification/identification_log.hpp"
+#include "formtune/tuning/identification/pose_log.hpp"
 #include "formtune/tuning/identification/identification_report.hpp"
 #include "formtune/tuning/identification/identified_robot.hpp"
 #include "formtune/models/errors.hpp"
@@ -121,6 +123,26 @@ void warn_if_implausible(const std::vector<IdentificationLog>& logs, const Ident
     if (r.phi[i] > 60.0 || r.phi[i] < 1e-4)
       std::cerr << "formtune identify: warning: " << kPhiNames[i] << " = " << fmt(r.phi[i], 4)
                 << " s is an implausible time constant for a wheeled robot; check the units of t, u and w\n";
+std::string pvalue(double p) {
+  std::ostringstream s;
+  s << std::setprecision(2) << p;
+  return s.str();
+}
+
+void write_adequacy_line(std::ostream& out, const identification::FitQuality& q) {
+  const auto& a = q.adequacy;
+  out << "    adequacy: residuals " << (a.white ? "white" : "NOT white") << " (Ljung-Box, " << a.lags
+      << " lags: u Q " << fmt(a.u.ljung_box_q, 4) << " p " << pvalue(a.u.p_value) << ", w Q "
+      << fmt(a.w.ljung_box_q, 4) << " p " << pvalue(a.w.p_value) << "; level " << a.alpha << ")";
+  const identification::CrossCorrelation* worst = nullptr;
+  for (const auto& c : a.cross)
+    if (!worst || c.max_abs > worst->max_abs) worst = &c;
+  out << ", " << (a.uncorrelated_with_commands ? "uncorrelated with" : "CORRELATED with")
+      << " the commands";
+  if (worst)
+    out << " (largest |r| " << fmt(worst->max_abs, 2) << ": " << worst->residual << " vs "
+        << worst->command << " at lag " << worst->max_lag << ", band " << fmt(a.band, 2) << ")";
+  out << "\n";
 }
 
 void write_report(std::ostream& out, const IdentificationReport& r) {
@@ -130,7 +152,15 @@ void write_report(std::ostream& out, const IdentificationReport& r) {
   if (r.loss != identification::Loss::kNone) out << " (scale " << fmt(r.loss_scale, 4) << " sigma)";
   if (r.interrupted) out << "  [INTERRUPTED: best estimate so far]";
   out << "\n\n";
-  out << "  parameter      estimate     std error   95% interval\n";
+  // When the residuals are not white, the white-noise intervals are too narrow:
+  // the honest (sandwich) ones are printed beside them.
+  const bool honest = r.honest && !r.fit.adequacy.white;
+  auto interval = [](const std::pair<double, double>& ci) {
+    return "[" + fmt(ci.first) + ", " + fmt(ci.second) + "]";
+  };
+  out << "  parameter      estimate     std error   95% interval";
+  if (honest) out << " (white noise)      " << r.honest->method << " 95% interval";
+  out << "\n";
   for (int i = 0; i < 6; ++i) {
     out << "  " << std::left << std::setw(8) << kPhiNames[i] << std::right << std::setw(14)
         << fmt(r.phi[i]);
@@ -139,16 +169,46 @@ void write_report(std::ostream& out, const IdentificationReport& r) {
     } else if (r.std_error[i]) {
       const bool weak = std::find(r.unidentifiable.begin(), r.unidentifiable.end(),
                                   kPhiNames[i]) != r.unidentifiable.end();
-      out << std::setw(14) << fmt(*r.std_error[i], 3) << "   [" << fmt(r.ci95[i]->first) << ", "
-          << fmt(r.ci95[i]->second) << "]" << (weak ? "  barely determined" : "") << "\n";
+      out << std::setw(14) << fmt(*r.std_error[i], 3) << "   ";
+      if (honest) {
+        out << std::left << std::setw(34) << interval(*r.ci95[i]) << std::right
+            << (r.honest->ci95[i] ? interval(*r.honest->ci95[i]) : std::string("-"));
+      } else {
+        out << interval(*r.ci95[i]);
+      }
+      out << (weak ? "  barely determined" : "") << "\n";
     } else {
       out << "   unidentifiable (held at its start value)\n";
     }
   }
+  if (r.delay_s) {
+    out << "  " << std::left << std::setw(8) << "delay_s" << std::right << std::setw(14) << fmt(*r.delay_s);
+    if (!r.delay_estimated)
+      out << "   given\n";
+    else if (r.delay_std_error && r.delay_ci95) {
+      out << std::setw(14) << fmt(*r.delay_std_error, 3) << "   ";
+      if (honest && r.honest->delay_ci95)
+        out << std::left << std::setw(34) << interval(*r.delay_ci95) << std::right
+            << interval(*r.honest->delay_ci95);
+      else
+        out << interval(*r.delay_ci95);
+      out << "  command dead time [s]\n";
+    }
+    else
+      out << "   (no interval)  command dead time [s]\n";
+  }
   for (const auto& [name, why] : r.reasons) out << "  " << name << ": " << why << "\n";
+  if (honest)
+    out << "  The fit's residuals are not white, so the white-noise intervals are too narrow; the "
+        << r.honest->method << " intervals (HAC sandwich covariance, Bartlett kernel, bandwidth "
+        << r.honest->bandwidth << " samples) allow for their correlation.\n";
   out << "\n";
   write_fit_line(out, "fit", r.fit);
-  if (r.validation) write_fit_line(out, "validation", *r.validation);
+  write_adequacy_line(out, r.fit);
+  if (r.validation) {
+    write_fit_line(out, "validation", *r.validation);
+    write_adequacy_line(out, *r.validation);
+  }
   out << "noise estimate: u " << fmt(r.noise_u, 3) << " m/s, w " << fmt(r.noise_w, 3)
       << " rad/s; normalized residual variance " << fmt(r.residual_variance, 4) << "\n\n";
   out << "correlation:\n       ";
@@ -195,9 +255,54 @@ std::pair<int, double> parse_fix(const std::string& text) {
   return {index, v};
 }
 
+// "A:B" with either side empty (-inf, +inf): the times [A, B) in seconds.
+std::pair<double, double> parse_range(const std::string& option, const std::string& text) {
+  const auto colon = text.find(':');
+  auto side = [&](const std::string& v, double none) {
+    if (v.empty()) return none;
+    std::size_t used = 0;
+    double x = 0.0;
+    try {
+      x = std::stod(v, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != v.size() || !std::isfinite(x))
+      throw InputError(option + ": expected A:B in seconds (either may be empty), got '" + text + "'");
+    return x;
+  };
+  if (colon == std::string::npos)
+    throw InputError(option + ": expected A:B in seconds (either may be empty), got '" + text + "'");
+  const double a = side(text.substr(0, colon), -std::numeric_limits<double>::infinity());
+  const double b = side(text.substr(colon + 1), std::numeric_limits<double>::infinity());
+  if (!(a < b)) throw InputError(option + ": expected A < B, got '" + text + "'");
+  return {a, b};
+}
+
+// The samples of `log` with t in [a, b); the name says which part it is. None
+// when no sample is in the range (a segment outside it).
+std::optional<IdentificationLog> slice_log(const IdentificationLog& log, double a, double b,
+                                           const std::string& what) {
+  IdentificationLog out;
+  out.source = log.source + " [" + what.substr(what.find(' ') + 1) + "]";
+  for (std::size_t k = 0; k < log.size(); ++k) {
+    if (!(log.t[k] >= a && log.t[k] < b)) continue;
+    out.t.push_back(log.t[k]);
+    out.u_ref.push_back(log.u_ref[k]);
+    out.w_ref.push_back(log.w_ref[k]);
+    out.u.push_back(log.u[k]);
+    out.w.push_back(log.w[k]);
+  }
+  if (out.size() == 0) return std::nullopt;
+  if (out.size() < kMinLogSamples)
+    throw InputError(log.source + ": " + what + ": " + std::to_string(out.size()) +
+                     " samples in the range, need at least " + std::to_string(kMinLogSamples));
+  return out;
+}
+
 struct IdentifyArgs {
   std::vector<std::string> logs, validate, fix;
-  std::string out, report, method = "output-error", loss = "none";
+  std::string out, report, method = "output-error", loss = "none", delay, fit_range, validate_range;
   double loss_scale = 0.0, segment_s = 5.0;
   int max_iterations = 100;
   bool json = false;
@@ -214,6 +319,9 @@ std::string command_line(const IdentifyArgs& a) {
   if (a.method != "output-error") c += " --method " + a.method;
   for (const auto& f : a.fix) c += " --fix " + f;
   if (a.loss != "none") c += " --loss " + a.loss;
+  if (!a.delay.empty()) c += " --delay " + a.delay;
+  if (!a.fit_range.empty()) c += " --fit-range " + a.fit_range;
+  if (!a.validate_range.empty()) c += " --validate-range " + a.validate_range;
   if (a.loss_scale > 0.0) c += " --loss-scale " + fmt(a.loss_scale);
   if (a.segment_s != 5.0) c += " --segment " + fmt(a.segment_s);
   if (a.max_iterations != 100) c += " --max-iterations " + std::to_string(a.max_iterations);
@@ -247,6 +355,13 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
       ->check(CLI::PositiveNumber);
   sub->add_option("--max-iterations", opt->max_iterations, "per solver stage (default 100)")
       ->check(CLI::PositiveNumber);
+  sub->add_option("--fit-range", opt->fit_range,
+                  "fit only the samples with t in [A, B) s of each LOG (A:B, either may be empty)");
+  sub->add_option("--validate-range", opt->validate_range,
+                  "validate only the samples with t in [A, B) s of each --validate log");
+  sub->add_option("--delay", opt->delay,
+                  "command dead time: auto (estimated with phi, output error) or SECONDS (held); "
+                  "default none");
 
   commands.push_back({sub, [opt]() -> int {
     identification::IdentificationOptions options;
@@ -262,9 +377,44 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
       const auto [index, value] = parse_fix(f);
       options.fixed[index] = value;
     }
+    if (opt->delay == "auto") {
+      if (options.method == identification::Method::kEquationError)
+        throw InputError("--delay auto: the dead time is estimated by output error only (drop "
+                         "--method equation-error or give --delay SECONDS)");
+      options.estimate_delay = true;
+    } else if (!opt->delay.empty()) {
+      std::size_t used = 0;
+      double v = -1.0;
+      try {
+        v = std::stod(opt->delay, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != opt->delay.size() || !std::isfinite(v) || v < 0.0 ||
+          v > options.max_delay_s)
+        throw InputError("--delay: expected auto or a number of seconds in [0, " +
+                         fmt(options.max_delay_s) + "], got '" + opt->delay + "'");
+      options.delay_s = v;
+    }
     std::vector<IdentificationLog> logs, validation;
-    for (const auto& path : opt->logs) logs.push_back(read_identification_log(path));
-    for (const auto& path : opt->validate) validation.push_back(read_identification_log(path));
+    // A log with a segment column (log from-poses) is several experiments.
+    for (const auto& path : opt->logs)
+      for (auto& part : read_identification_logs(path)) logs.push_back(std::move(part));
+    for (const auto& path : opt->validate)
+      for (auto& part : read_identification_logs(path)) validation.push_back(std::move(part));
+    auto cut = [](std::vector<IdentificationLog>& set, const std::string& option, const std::string& range) {
+      const auto [a, b] = parse_range(option, range);
+      std::vector<IdentificationLog> kept;
+      for (const auto& log : set)
+        if (auto part = slice_log(log, a, b, option + " " + range)) kept.push_back(std::move(*part));
+      if (kept.empty()) throw InputError(option + " " + range + ": no sample of the logs is in the range");
+      set = std::move(kept);
+    };
+    if (!opt->fit_range.empty()) cut(logs, "--fit-range", opt->fit_range);
+    if (!opt->validate_range.empty()) {
+      if (validation.empty()) throw InputError("--validate-range: no --validate log to cut");
+      cut(validation, "--validate-range", opt->validate_range);
+    }
     // Every fit iteration integrates each interval with RK4 substeps of at
     // most max_step_s: a huge gap would hang it. Refused up front.
     for (const auto* set : {&logs, &validation})
@@ -301,20 +451,7 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
     check_simulable(report);
     warn_if_implausible(logs, report);
 
-    if (!opt->out.empty()) {
-      IdentifiedRobot robot;
-      robot.phi = report.phi;
-      robot.std_error = report.std_error;
-      robot.covariance = report.covariance;
-      robot.unidentifiable = report.unidentifiable;
-      for (int i = 0; i < 6; ++i)
-        if (report.fixed[i]) robot.fixed.push_back(kPhiNames[i]);
-      robot.files = report.fit.files;
-      robot.method = identification::method_name(report.method);
-      robot.loss = identification::loss_name(report.loss);
-      robot.samples = report.samples;
-      write_identified_robot(opt->out, robot);
-    }
+    if (!opt->out.empty()) write_identified_robot(opt->out, identified_robot_of(report));
     if (!opt->report.empty()) {
       IdentificationReportOptions ro;
       ro.command = command_line(*opt);

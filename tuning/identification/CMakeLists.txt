@@ -9,6 +9,9 @@ add_library(formtune_identification
   output_error.cpp
   identifiability.cpp
   fit_quality.cpp
+  adequacy.cpp
+  honest_covariance.cpp
+  pose_log.cpp
   identify.cpp
   excitation.cpp
   savitzky_golay.cpp
