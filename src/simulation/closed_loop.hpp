@@ -12,6 +12,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <string>
 
@@ -32,6 +33,13 @@ inline std::string time_prefix(double t) {
   os.precision(6);
   os << "t = " << t << " s: ";
   return os.str();
+}
+
+/// "t = <t> s: <reason>" (docs/model.md §5.4); a divergence reads
+/// "diverged at t = <t> s: <which bound>".
+inline std::string failure_message(SimulationStatus status, double t, const std::string& reason) {
+  if (status == SimulationStatus::kDiverged) return "diverged at " + time_prefix(t) + reason;
+  return time_prefix(t) + reason;
 }
 
 inline std::string too_much_work(long max_steps) {
@@ -126,6 +134,41 @@ struct RhsFailure {
     failure_reason_ = std::move(reason);
   }
 
+  /// Within the divergence bounds of docs/model.md §5.4 (the speeds of the
+  /// robot states y, the commands U_ref); else records the failure. No
+  /// allocation unless it fails.
+  bool bounded(double t, const double* y, const Vec6& U_ref) {
+    for (int i = 0; i < 3; ++i)
+      for (int k = 3; k < 5; ++k)
+        if (!(std::abs(y[5 * i + k]) <= max_speed_)) {
+          diverge(t, std::string(k == 3 ? "u" : "w") + std::to_string(i + 1), y[5 * i + k],
+                  k == 3 ? "m/s" : "rad/s", "max_speed", max_speed_);
+          return false;
+        }
+    for (int j = 0; j < 6; ++j)
+      if (!(std::abs(U_ref(j)) <= max_command_)) {
+        diverge(t, std::string(j % 2 == 0 ? "u_ref" : "w_ref") + std::to_string(j / 2 + 1), U_ref(j),
+                j % 2 == 0 ? "m/s" : "rad/s", "max_command", max_command_);
+        return false;
+      }
+    return true;
+  }
+
+  void diverge(double t, const std::string& what, double value, const char* unit, const char* bound, double limit) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "|%s| = %.4g %s > simulation.divergence.%s = %.4g", what.c_str(), std::abs(value),
+                  unit, bound, limit);
+    fail(SimulationStatus::kDiverged, t, buf);
+  }
+
+  /// The bounds of bounded() (SimulationOptions::max_speed, max_command).
+  void set_bounds(const SimulationOptions& o) {
+    max_speed_ = o.max_speed;
+    max_command_ = o.max_command;
+  }
+
+  double max_speed_ = HUGE_VAL;
+  double max_command_ = HUGE_VAL;
   const std::atomic<bool>* stop_ = nullptr;
   SimulationStatus failure_status_ = SimulationStatus::kOk;
   double failure_time_ = 0.0;
@@ -141,6 +184,7 @@ class SampledPlantRhs : public RhsFailure {
 
   bool operator()(double t, const double* y, double* ydot) {
     if (stopped(t)) return false;
+    if (!bounded(t, y, held_U_ref_)) return false;
     plant_derivative(phi_plant_, a_m_, y, held_U_ref_, ydot);
     Vec6 h;
     for (int i = 0; i < 3; ++i) {
@@ -163,13 +207,16 @@ class SampledPlantRhs : public RhsFailure {
 class ClosedLoop : public RhsFailure {
  public:
   explicit ClosedLoop(const Scenario& s)
-      : scenario_(s), controller_(cascade_config(s)), phi_plant_(s.robot.phi) {}
+      : scenario_(s), controller_(cascade_config(s)), phi_plant_(s.robot.phi) {
+    set_bounds(s.simulation);
+  }
 
   /// Continuous mode: ydot[27] of the whole cascade at (t, y[27]).
   bool continuous_rhs(double t, const double* y, double* ydot) {
     if (stopped(t)) return false;
     ControlOutput& out = scratch_;
     if (!control_continuous(t, y, out)) return false;
+    if (!bounded(t, y, out.U_ref)) return false;
     plant_derivative(phi_plant_, scenario_.robot.a_m, y, out.U_ref, ydot);
     for (int j = 0; j < 6; ++j) {
       ydot[kRobotStates + j] = out.q_error(j);                     // zdot_F = q~
@@ -184,6 +231,14 @@ class ClosedLoop : public RhsFailure {
     if (!control_continuous(t, y, out)) return false;
     metric_integrands(t, out.q_error, out.U_ref, yQdot);
     return finite_or_fail(t, yQdot, kQuadratures, "metric integrand");
+  }
+
+  /// The cascade at (t, y) for a trace row: like control_continuous but
+  /// records nothing (a trace must not change the run).
+  void observe(double t, const double* y, ControlOutput& out) const {
+    const FormationState x = unpack_robots(y);
+    const Eigen::Map<const Vec6> z_F(y + kRobotStates), z_V(y + kRobotStates + 6);
+    step_continuous(controller_, x, z_F, z_V, evaluate_reference(scenario_.reference, t), out);
   }
 
   bool control_continuous(double t, const double* y, ControlOutput& out) {

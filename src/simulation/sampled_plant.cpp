@@ -42,6 +42,7 @@ struct SampledPlant::Impl {
         rk(s.simulation.rtol, s.simulation.atol, detail::kMaxStepsPerCall),
         rhs(scenario.reference, s.robot.a_m, initial_phi(s)) {
     rhs.stop_ = o.stop;
+    rhs.set_bounds(s.simulation);  // divergence (docs/model.md §5.4)
     load_initial();
   }
 
@@ -55,7 +56,7 @@ struct SampledPlant::Impl {
   void fail(SimulationStatus s, double t, const std::string& reason) {
     status = s;
     failure_time_s = t;
-    message = detail::time_prefix(t) + reason;
+    message = detail::failure_message(s, t, reason);
   }
 
   /// One segment from the current time to t_to under the held command.

@@ -6,6 +6,8 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -25,6 +27,7 @@ const char* status_name(SimulationStatus status) {
     case SimulationStatus::kIntegratorFailure: return "integrator_failure";
     case SimulationStatus::kNonFinite: return "non_finite";
     case SimulationStatus::kInterrupted: return "interrupted";
+    case SimulationStatus::kDiverged: return "diverged";
   }
   return "unknown";
 }
@@ -38,6 +41,7 @@ using detail::kRobotStates;
 using detail::kMaxStepsPerCall;
 using detail::time_prefix;
 using detail::too_much_work;
+using detail::failure_message;
 using detail::unpack_robots;
 
 /// RAII owner of one CVODES problem (context, vectors, memory, dense solver).
@@ -77,7 +81,6 @@ class Cvodes {
     check(CVodeQuadInit(mem_, fQ, yQ_), "CVodeQuadInit");
     check(CVodeQuadSStolerances(mem_, rtol, atol), "CVodeQuadSStolerances");
     check(CVodeSetQuadErrCon(mem_, SUNTRUE), "CVodeSetQuadErrCon");
-    fresh_ = true;
   }
 
   /// Restart at t from the current y and yQ (after a jump of the inputs),
@@ -87,38 +90,30 @@ class Cvodes {
     check(CVodeReInit(mem_, t, y_), "CVodeReInit");
     check(CVodeQuadReInit(mem_, yQ_), "CVodeQuadReInit");
     ++restarts_;
-    fresh_ = true;
   }
 
-  /// Integrates to t_end exactly (stop time). Returns the CVODE flag; t_reached is set.
-  /// With max_total_steps > 0, this call may take only what is left of it.
-  int advance(double t_out, double t_stop, double& t_reached, long max_total_steps = 0) {
-    check(CVodeSetStopTime(mem_, t_stop), "CVodeSetStopTime");
-    if (max_total_steps > 0) {
-      long nst = 0;
-      CVodeGetNumSteps(mem_, &nst);
-      const long left = max_total_steps - steps_ - nst;
-      if (left <= 0) return CV_TOO_MUCH_WORK;
-      check(CVodeSetMaxNumSteps(mem_, std::min(left, kMaxStepsPerCall)), "CVodeSetMaxNumSteps");
-    }
-    if (fresh_ && t_out < t_stop) {
-      // CVODE sizes the first step after a (re)start from the first output
-      // time: take it toward t_stop, as a run without trace rows does, so
-      // that trace rows never change the solution.
-      fresh_ = false;
-      const int flag = CVode(mem_, t_stop, y_, &t_reached, CV_ONE_STEP);
-      if (flag < 0) return flag;
-      if (t_reached >= t_out) {
-        check(CVodeGetDky(mem_, t_out, 0, y_), "CVodeGetDky");
-        check(CVodeGetQuadDky(mem_, t_out, 0, yQ_), "CVodeGetQuadDky");
-        t_reached = t_out;
-        return CV_SUCCESS;
-      }
-    }
-    fresh_ = false;
-    const int flag = CVode(mem_, t_out, y_, &t_reached, CV_NORMAL);
+  /// Takes one internal step toward t_stop, never past it (CV_ONE_STEP):
+  /// the steps are those of one CV_NORMAL call to t_stop, whatever the
+  /// caller reads in between (trace rows interpolate, they do not stop the
+  /// integrator). Returns the CVODE flag; t_reached is the step's end.
+  int step(double t_stop, double& t_reached) {
+    const int flag = CVode(mem_, t_stop, y_, &t_reached, CV_ONE_STEP);
     if (flag >= 0) CVodeGetQuad(mem_, &t_reached, yQ_);
     return flag;
+  }
+  void set_stop_time(double t_stop) { check(CVodeSetStopTime(mem_, t_stop), "CVodeSetStopTime"); }
+  /// Steps taken since the last (re)start.
+  long segment_steps() const {
+    long nst = 0;
+    CVodeGetNumSteps(mem_, &nst);
+    return nst;
+  }
+  /// The solution at t inside the last step (CVODES's dense output).
+  void interpolate(double t, double* y_out) {
+    N_Vector v = N_VMake_Serial(n_, y_out, ctx_);
+    const int flag = CVodeGetDky(mem_, t, 0, v);
+    N_VDestroy(v);
+    check(flag, "CVodeGetDky");
   }
 
   double* y() { return N_VGetArrayPointer(y_); }
@@ -161,7 +156,6 @@ class Cvodes {
   SUNLinearSolver LS_ = nullptr;
   std::string last_error_;
   long steps_ = 0, rhs_ = 0, restarts_ = 1;
-  bool fresh_ = true;  // no step taken since init or the last restart
 };
 
 
@@ -185,7 +179,7 @@ void record_cvode_failure(SimulationResult& result, const ClosedLoop& loop, cons
   if (loop.failure_status_ != SimulationStatus::kOk) {
     result.status = loop.failure_status_;
     result.failure_time_s = loop.failure_time_;
-    result.message = time_prefix(loop.failure_time_) + loop.failure_reason_;
+    result.message = failure_message(loop.failure_status_, loop.failure_time_, loop.failure_reason_);
     return;
   }
   result.status = SimulationStatus::kIntegratorFailure;
@@ -273,47 +267,72 @@ void simulate_continuous(const Scenario& s, const SimulateOptions& opt, Simulati
   if (td) segment_ends.push_back(*td);
   segment_ends.push_back(T);
 
-  auto record = [&](double t) {
+  // Trace rows are read from the dense output between steps: they never
+  // change the steps (SimulateOptions::record_trace).
+  std::array<double, kLoopStates> y_row{};
+  auto record = [&](double t, const double* y) {
     ControlOutput out;
-    const ReferenceSample ref = evaluate_reference(s.reference, t);
-    loop.control_continuous(t, cv.y(), out);
-    result.trace.push_back(trace_sample(t, cv.y(), out, ref));
+    loop.observe(t, y, out);
+    result.trace.push_back(trace_sample(t, y, out, evaluate_reference(s.reference, t)));
   };
   long next_trace = 0;
   const double dt_trace = opt.trace_interval_s;
   if (opt.record_trace) {
-    if (!loop.control_continuous(0.0, cv.y(), loop.scratch_)) {
-      record_cvode_failure(result, loop, cv, 0);
-      return;
-    }
-    record(0.0);
+    record(0.0, cv.y());
     next_trace = 1;
   }
 
+  auto finish_stats = [&] {
+    cv.accumulate_stats();
+    result.steps = cv.steps();
+    result.rhs_evaluations = cv.rhs_evaluations();
+  };
   double t = 0.0;
   for (const double t_end : segment_ends) {
+    cv.set_stop_time(t_end);
+    // The steps one CV_NORMAL call would allow: kMaxStepsPerCall, and what
+    // is left of max_steps.
+    long allowed = kMaxStepsPerCall;
+    if (opt.max_steps > 0) allowed = std::min(allowed, opt.max_steps - cv.steps());
     while (t < t_end) {
       if (stop_requested(opt)) {
         result.status = SimulationStatus::kInterrupted;
         result.failure_time_s = t;
         result.message = time_prefix(t) + "interrupted";
+        finish_stats();
         return;
       }
-      double t_out = t_end;
-      if (opt.record_trace) t_out = std::min(t_end, next_trace * dt_trace);
-      const int flag = cv.advance(t_out, t_end, t, opt.max_steps);
+      if (cv.segment_steps() >= allowed) {
+        finish_stats();
+        result.status = SimulationStatus::kIntegratorFailure;
+        result.failure_time_s = cv.current_time();
+        result.message = time_prefix(result.failure_time_s) +
+                         (opt.max_steps > 0 && cv.steps() >= opt.max_steps
+                              ? too_much_work(opt.max_steps)
+                              : "integrator failure (too much work: " + std::to_string(kMaxStepsPerCall) +
+                                    " steps in one segment)");
+        return;
+      }
+      const double t_before = t;
+      const int flag = cv.step(t_end, t);
       if (flag < 0) {
-        cv.accumulate_stats();
+        finish_stats();
         record_cvode_failure(result, loop, cv, flag);
-        if (flag == CV_TOO_MUCH_WORK && opt.max_steps > 0 && cv.steps() >= opt.max_steps)
-          result.message = time_prefix(result.failure_time_s) + too_much_work(opt.max_steps);
-        result.steps = cv.steps();
-        result.rhs_evaluations = cv.rhs_evaluations();
         return;
       }
       if (flag == CV_TSTOP_RETURN) t = t_end;
-      if (opt.record_trace && std::abs(t - next_trace * dt_trace) <= 1e-9 * dt_trace) {
-        record(t);
+      while (opt.record_trace) {
+        const double t_row = static_cast<double>(next_trace) * dt_trace;
+        if (t_row > t + 1e-9 * dt_trace || t_row > T) break;
+        if (t_row >= t_before) {  // inside this step: interpolated
+          const double t_at = std::min(t_row, t);
+          if (t_at == t)
+            record(t, cv.y());
+          else {
+            cv.interpolate(t_at, y_row.data());
+            record(t_row, y_row.data());
+          }
+        }
         ++next_trace;
       }
     }
@@ -323,10 +342,8 @@ void simulate_continuous(const Scenario& s, const SimulateOptions& opt, Simulati
       cv.restart(t_end);
     }
   }
-  if (opt.record_trace && result.trace.back().t_s < T - 1e-9 * dt_trace) record(T);
-  cv.accumulate_stats();
-  result.steps = cv.steps();
-  result.rhs_evaluations = cv.rhs_evaluations();
+  if (opt.record_trace && result.trace.back().t_s < T - 1e-9 * dt_trace) record(T, cv.y());
+  finish_stats();
   result.restarts = cv.restarts();
   fill_final(result, cv.y(), cv.yQ(), T);
 }
@@ -352,10 +369,13 @@ void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationR
   auto fail_at = [&](SimulationStatus status, double t, const std::string& reason) {
     result.status = status;
     result.failure_time_s = t;
-    result.message = time_prefix(t) + reason;
+    result.message = failure_message(status, t, reason);
     finish_stats();
   };
 
+  detail::RhsFailure bounds;
+  bounds.set_bounds(s.simulation);
+  std::array<double, kRobotStates> y_k{};
   for (long k = 0; k < N; ++k) {
     const double t_k = k * Ts;
     const double t_next = (k == N - 1) ? T : (k + 1) * Ts;
@@ -369,6 +389,11 @@ void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationR
                          ? SimulationStatus::kDegenerateFormation
                          : SimulationStatus::kNonFinite,
                      t_k, controller.failure_reason());
+    // docs/model.md §5.4: the robots' speeds and the command at the sample.
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 5; ++k) y_k[5 * i + k] = robots[i](k);
+    if (!bounds.bounded(t_k, y_k.data(), out.U_ref))
+      return fail_at(SimulationStatus::kDiverged, t_k, bounds.failure_reason_);
     if (opt.record_trace) result.trace.push_back(trace_sample(t_k, robots, out, ref));
 
     if (plant.advance(out.U_ref, t_next) != SimulationStatus::kOk) {
