@@ -78,6 +78,9 @@ std::string Scenario::validate() const {
     if (!(disturbance->factor(0) > 0.0) || !(disturbance->factor(1) > 0.0))
       return "disturbance.factor: expected the factors of phi1 and phi2 > 0";
   }
+  if (!(std::isfinite(robot.delay_s) && robot.delay_s >= 0.0)) return "robot.delay: expected a number >= 0";
+  if (robot.delay_s > 0.0 && !s.sample_time_s)
+    return "robot.delay: a command dead time needs sampled mode; expected 0, or set simulation.sample_time";
   if (auto g = validate_gains(controller.gains); !g.empty()) return "controller.gains." + g;
   if (controller.kind.inner == InnerLaw::kSmcv &&
       controller.gains.switch_function == SwitchFunction::kSign && !s.sample_time_s)

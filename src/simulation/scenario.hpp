@@ -17,6 +17,10 @@ struct RobotConfig {
   Phi phi = phi_sets::paper();        ///< the plant
   Phi phi_model = phi_sets::paper();  ///< the compensator's model of it
   std::optional<Saturation> saturation;
+  /// Command dead time [s] (>= 0, sampled mode only): a command computed at
+  /// t_k reaches the plant at t_k + delay_s; before the first one arrives the
+  /// plant receives zero commands.
+  double delay_s = 0.0;
 };
 
 /// Sampled mode: at most this many samples (duration / sample_time) per run,

@@ -24,7 +24,7 @@ Phi read_phi(const YamlReader& r, const YAML::Node& node, const std::string& pat
 
 void parse_robot(const YamlReader& r, const YAML::Node& node, RobotConfig& robot) {
   const std::string path = "robot";
-  r.expect_map(node, path, {"a", "phi", "phi_model", "saturation"});
+  r.expect_map(node, path, {"a", "phi", "phi_model", "saturation", "delay"});
   robot.a_m = r.positive(r.required(node, path, "a"), "robot.a");
   robot.phi = read_phi(r, r.required(node, path, "phi"), "robot.phi");
   robot.phi_model = node["phi_model"] ? read_phi(r, node["phi_model"], "robot.phi_model") : robot.phi;
@@ -35,6 +35,7 @@ void parse_robot(const YamlReader& r, const YAML::Node& node, RobotConfig& robot
     s.w_max = r.positive(r.required(sat, "robot.saturation", "w_max"), "robot.saturation.w_max");
     robot.saturation = s;
   }
+  if (node["delay"]) robot.delay_s = r.non_negative(node["delay"], "robot.delay");
 }
 
 void parse_reference(const YamlReader& r, const YAML::Node& node, ReferenceSpec& ref) {

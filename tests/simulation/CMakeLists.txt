@@ -1,4 +1,4 @@
-formtune_add_test(simulation_test SOURCES simulator_test.cpp sampled_plant_test.cpp LIBS formtune::simulation)
+formtune_add_test(simulation_test SOURCES simulator_test.cpp sampled_plant_test.cpp command_delay_test.cpp LIBS formtune::simulation)
 # Its own binary: it replaces the global operator new to count allocations.
 formtune_add_test(closed_loop_alloc_test SOURCES closed_loop_alloc_test.cpp LIBS formtune::simulation)
 formtune_add_test(dormand_prince_test SOURCES dormand_prince_test.cpp LIBS formtune::simulation)
