@@ -20,7 +20,7 @@ std::string cascade_list() {
 void parse_robot(const YamlReader& r, const YAML::Node& node, const std::filesystem::path& base_dir,
                  RobotConfig& robot) {
   const std::string path = "robot";
-  r.expect_map(node, path, {"a", "phi", "phi_model", "saturation"});
+  r.expect_map(node, path, {"a", "phi", "phi_model", "saturation", "delay"});
   robot.a_m = r.positive(r.required(node, path, "a"), "robot.a");
   robot.phi = read_phi_or_robot_file(r, r.required(node, path, "phi"), "robot.phi", base_dir);
   robot.phi_model = node["phi_model"]
@@ -33,6 +33,7 @@ void parse_robot(const YamlReader& r, const YAML::Node& node, const std::filesys
     s.w_max = r.positive(r.required(sat, "robot.saturation", "w_max"), "robot.saturation.w_max");
     robot.saturation = s;
   }
+  if (node["delay"]) robot.delay_s = r.non_negative(node["delay"], "robot.delay");
 }
 
 void parse_reference(const YamlReader& r, const YAML::Node& node, ReferenceSpec& ref) {
