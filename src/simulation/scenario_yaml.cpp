@@ -238,24 +238,35 @@ Scenario parse_scenario(const YAML::Node& root, const YamlReader& r,
     parse_disturbance(r, d, dist);
     s.disturbance = dist;
   }
+  // With a controller file given on the command line the scenario's own
+  // controller key is optional (the file replaces it).
+  const YAML::Node controller =
+      overrides.controller_file ? root["controller"] : r.required(root, "", "controller");
   if (overrides.controller_file) {
     apply_controller_file(r, root, *overrides.controller_file, s);
   } else {
-    const YAML::Node controller = r.required(root, "", "controller");
     if (controller.IsMap() && controller["from"]) {
-      r.expect_map(controller, "controller", {"from"});
+      r.expect_map(controller, "controller", {"from", "anti_windup"});
       const std::string from = r.string(controller["from"], "controller.from");
       const std::string path = path_beside(from, base_dir);
       if (!std::filesystem::is_regular_file(path))
         r.fail("controller.from", "expected a controller file, got '" + from + "': no such file");
       apply_controller_file(r, root, path, s);
     } else {
-      r.expect_map(controller, "controller", {"name", "gains", "from"});
+      r.expect_map(controller, "controller", {"name", "gains", "from", "anti_windup"});
       const std::string name =
           r.string(r.required(controller, "controller", "name"), "controller.name");
       s.controller.kind = parse_cascade(name, "controller.name", r);
       if (const YAML::Node gains = controller["gains"])
         parse_gains(gains, "controller.gains", r, s.controller.gains);
+    }
+  }
+  if (controller.IsMap()) {
+    if (const YAML::Node aw = controller["anti_windup"]) {
+      const std::string mode = r.string(aw, "controller.anti_windup");
+      if (mode != "none" && mode != "conditional")
+        r.fail("controller.anti_windup", "expected none or conditional, got '" + mode + "'");
+      s.controller.anti_windup = mode == "conditional";
     }
   }
   if (controller_override)
