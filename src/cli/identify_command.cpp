@@ -12,6 +12,7 @@
 #include <csignal>
 #include <filesystem>
 #include <cstdio>
+#include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <limits>
@@ -21,6 +22,7 @@
 
 #include "cli/command.hpp"
 #include "formtune/tuning/identification/identification_log.hpp"
+#include "formtune/tuning/identification/pose_log.hpp"
 #include "formtune/tuning/identification/identification_report.hpp"
 #include "formtune/tuning/identification/identified_robot.hpp"
 #include "formtune/models/errors.hpp"
@@ -78,6 +80,49 @@ void write_fit_line(std::ostream& out, const char* label, const identification::
       << ", max |.| " << fmt(q.w.max_abs, 3) << ", " << q.w.outliers << " beyond 4 sigma\n";
 }
 
+/// At most this many RK4 substeps to simulate one log (each fit iteration
+/// does it again).
+constexpr double kMaxLogSubsteps = 1e7;
+
+/// An estimate whose simulation of the logs is not finite cannot be
+/// reported (no NaN is printed or drawn): exit 1 saying where.
+void check_simulable(const IdentificationReport& r) {
+  auto finite = [](const identification::ChannelFit& c) {
+    return std::isfinite(c.rms) && std::isfinite(c.mean) && std::isfinite(c.max_abs) &&
+           (!c.nrmse_pct || std::isfinite(*c.nrmse_pct));
+  };
+  std::vector<const identification::FitQuality*> sets = {&r.fit};
+  if (r.validation) sets.push_back(&*r.validation);
+  for (const auto* q : sets)
+    for (const auto& log : q->logs) {
+      bool ok = finite(log.u) && finite(log.w);
+      for (std::size_t k = 0; ok && k < log.u_simulated.size(); ++k)
+        ok = std::isfinite(log.u_simulated[k]) && std::isfinite(log.w_simulated[k]);
+      if (!ok || !r.phi.allFinite()) {
+        std::string phi;
+        for (int i = 0; i < 6; ++i) phi += (i ? ", " : "[") + fmt(r.phi[i], 4);
+        throw RunFailure("the estimate phi = " + phi + "] cannot be simulated on " + log.source +
+                         ": its simulated velocities are not finite (check the log's sampling and units)");
+      }
+    }
+}
+
+/// Warnings on stderr (the result stands): sampling or time constants that
+/// suggest a log in other units than seconds, m/s and rad/s.
+void warn_if_implausible(const std::vector<IdentificationLog>& logs, const IdentificationReport& r) {
+  for (const auto& log : logs) {
+    if (log.t.size() < 2) continue;
+    const double span = log.t.back() - log.t.front();
+    const double step = span / static_cast<double>(log.t.size() - 1);
+    if (step > 1.0 || span > 1e5)
+      std::cerr << "formtune identify: warning: " << log.source << ": mean sample step " << fmt(step, 3)
+                << " s over " << fmt(span, 3) << " s; is t in seconds (not milliseconds)?\n";
+  }
+  // phi1, phi2 are the velocity time constants [s] of docs/model.md §1.
+  for (int i = 0; i < 2; ++i)
+    if (r.phi[i] > 60.0 || r.phi[i] < 1e-4)
+      std::cerr << "formtune identify: warning: " << kPhiNames[i] << " = " << fmt(r.phi[i], 4)
+                << " s is an implausible time constant for a wheeled robot; check the units of t, u and w\n";
 std::string pvalue(double p) {
   std::ostringstream s;
   s << std::setprecision(2) << p;
@@ -234,8 +279,10 @@ std::pair<double, double> parse_range(const std::string& option, const std::stri
   return {a, b};
 }
 
-// The samples of `log` with t in [a, b); the name says which part it is.
-IdentificationLog slice_log(const IdentificationLog& log, double a, double b, const std::string& what) {
+// The samples of `log` with t in [a, b); the name says which part it is. None
+// when no sample is in the range (a segment outside it).
+std::optional<IdentificationLog> slice_log(const IdentificationLog& log, double a, double b,
+                                           const std::string& what) {
   IdentificationLog out;
   out.source = log.source + " [" + what.substr(what.find(' ') + 1) + "]";
   for (std::size_t k = 0; k < log.size(); ++k) {
@@ -246,6 +293,7 @@ IdentificationLog slice_log(const IdentificationLog& log, double a, double b, co
     out.u.push_back(log.u[k]);
     out.w.push_back(log.w[k]);
   }
+  if (out.size() == 0) return std::nullopt;
   if (out.size() < kMinLogSamples)
     throw InputError(log.source + ": " + what + ": " + std::to_string(out.size()) +
                      " samples in the range, need at least " + std::to_string(kMinLogSamples));
@@ -349,17 +397,35 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
       options.delay_s = v;
     }
     std::vector<IdentificationLog> logs, validation;
-    for (const auto& path : opt->logs) logs.push_back(read_identification_log(path));
-    for (const auto& path : opt->validate) validation.push_back(read_identification_log(path));
-    if (!opt->fit_range.empty()) {
-      const auto [a, b] = parse_range("--fit-range", opt->fit_range);
-      for (auto& log : logs) log = slice_log(log, a, b, "--fit-range " + opt->fit_range);
-    }
+    // A log with a segment column (log from-poses) is several experiments.
+    for (const auto& path : opt->logs)
+      for (auto& part : read_identification_logs(path)) logs.push_back(std::move(part));
+    for (const auto& path : opt->validate)
+      for (auto& part : read_identification_logs(path)) validation.push_back(std::move(part));
+    auto cut = [](std::vector<IdentificationLog>& set, const std::string& option, const std::string& range) {
+      const auto [a, b] = parse_range(option, range);
+      std::vector<IdentificationLog> kept;
+      for (const auto& log : set)
+        if (auto part = slice_log(log, a, b, option + " " + range)) kept.push_back(std::move(*part));
+      if (kept.empty()) throw InputError(option + " " + range + ": no sample of the logs is in the range");
+      set = std::move(kept);
+    };
+    if (!opt->fit_range.empty()) cut(logs, "--fit-range", opt->fit_range);
     if (!opt->validate_range.empty()) {
       if (validation.empty()) throw InputError("--validate-range: no --validate log to cut");
-      const auto [a, b] = parse_range("--validate-range", opt->validate_range);
-      for (auto& log : validation) log = slice_log(log, a, b, "--validate-range " + opt->validate_range);
+      cut(validation, "--validate-range", opt->validate_range);
     }
+    // Every fit iteration integrates each interval with RK4 substeps of at
+    // most max_step_s: a huge gap would hang it. Refused up front.
+    for (const auto* set : {&logs, &validation})
+      for (const auto& log : *set) {
+        double substeps = 0.0;
+        for (std::size_t k = 0; k + 1 < log.t.size(); ++k) substeps += std::ceil((log.t[k + 1] - log.t[k]) / options.max_step_s);
+        if (substeps > kMaxLogSubsteps)
+          throw InputError(log.source + ": its " + fmt(log.t.back() - log.t.front(), 6) + " s need " + fmt(substeps, 3) +
+                           " integration substeps of at most " + fmt(options.max_step_s, 3) + " s, more than the limit of " +
+                           fmt(kMaxLogSubsteps, 3) + " per log (a gap or a time unit other than seconds?)");
+      }
 
     // Progress for long fits, only on a terminal.
     const bool tty = isatty(STDERR_FILENO) != 0;
@@ -382,22 +448,10 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
     if (progress_shown) std::fprintf(stderr, "\r%80s\r", "");
     if (report.interrupted)
       std::cerr << "formtune identify: interrupted; reporting the best estimate so far\n";
+    check_simulable(report);
+    warn_if_implausible(logs, report);
 
-    if (!opt->out.empty()) {
-      IdentifiedRobot robot;
-      robot.phi = report.phi;
-      robot.std_error = report.std_error;
-      robot.covariance = report.covariance;
-      robot.unidentifiable = report.unidentifiable;
-      for (int i = 0; i < 6; ++i)
-        if (report.fixed[i]) robot.fixed.push_back(kPhiNames[i]);
-      robot.files = report.fit.files;
-      robot.method = identification::method_name(report.method);
-      robot.loss = identification::loss_name(report.loss);
-      robot.samples = report.samples;
-      robot.delay_s = report.delay_s;
-      write_identified_robot(opt->out, robot);
-    }
+    if (!opt->out.empty()) write_identified_robot(opt->out, identified_robot_of(report));
     if (!opt->report.empty()) {
       IdentificationReportOptions ro;
       ro.command = command_line(*opt);

@@ -8,6 +8,7 @@
 #include "cli/command.hpp"
 #include "formtune/io/atomic_file.hpp"
 #include "formtune/models/errors.hpp"
+#include "formtune/version.hpp"
 
 int main(int argc, char** argv) {
   using namespace formtune;
@@ -15,7 +16,7 @@ int main(int argc, char** argv) {
       "formtune — simulate, tune, identify and profile cascaded formation controllers for "
       "three unicycle robots (Camino et al. 2024)."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "formtune 0.1.0");
+  app.set_version_flag("--version", "formtune " FORMTUNE_VERSION);
 
   cli::CommandList commands;
   cli::add_simulate_command(app, commands);
@@ -24,6 +25,7 @@ int main(int argc, char** argv) {
   cli::add_excite_command(app, commands);
   cli::add_tune_command(app, commands);
   cli::add_sweep_command(app, commands);
+  cli::add_log_command(app, commands);
   // Further subcommands add themselves here (see cli/command.hpp).
 
   std::string names;

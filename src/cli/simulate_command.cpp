@@ -1,5 +1,5 @@
-// formtune simulate SCENARIO [--controller NAME[,NAME…] | all] [--json] [--trace FILE.csv]
-//                            [--trace-interval S] [--report DIR]
+// formtune simulate SCENARIO [--controller NAME[,NAME…] | all] [--controller-file FILE] [--json]
+//                            [--trace FILE.csv] [--trace-interval S] [--report DIR]
 //
 // Ctrl-C stops the simulation at once (exit 130, nothing written).
 #include <atomic>
@@ -29,6 +29,7 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
   struct Options {
     std::string scenario;
     std::vector<std::string> controllers;
+    std::optional<std::string> controller_file;
     bool json = false;
     std::string trace_path;
     double trace_interval_s = 0.1;
@@ -42,6 +43,9 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
                   "replace controller.name: pd, pd-di, pd-smcv, smc, smc-smcv, smc-di; several "
                   "(comma separated) or all run one after the other")
       ->delimiter(',');
+  sub->add_option("--controller-file", opt->controller_file,
+                  "use the controller of this file (formtune tune --out) instead of the "
+                  "scenario's, as controller: {from: FILE} would");
   sub->add_flag("--json", opt->json, "print one JSON object instead of tables (also when the run fails)");
   sub->add_option("--trace", opt->trace_path,
                   "write the time series (t, q, q_d, robot states, U_c, U_ref) as CSV (one cascade)");
@@ -67,7 +71,12 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
     }
     if (names.empty()) names.emplace_back(std::nullopt);  // the scenario's own controller
     std::vector<Scenario> scenarios;
-    for (const auto& n : names) scenarios.push_back(load_scenario(opt->scenario, n));
+    for (const auto& n : names) {
+      ScenarioOverrides overrides;
+      overrides.controller_name = n;
+      overrides.controller_file = opt->controller_file;
+      scenarios.push_back(load_scenario(opt->scenario, overrides));
+    }
     if (scenarios.size() > 1 && !opt->trace_path.empty())
       throw InputError("--trace: writes the time series of one cascade; with several, use --report DIR "
                        "(its traces/ holds one CSV per cascade)");

@@ -1,5 +1,5 @@
 // formtune tune TUNING.yaml [--json] [--history FILE] [--threads N] [--max-evaluations N]
-//                            [--report DIR]
+//                            [--report DIR] [--out CONTROLLER.yaml]
 //
 // Tunes the gains of one or more cascades (docs/tuning.md). Ctrl-C
 // stops at once and still reports the best gains so far, marked interrupted
@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "cli/command.hpp"
+#include "formtune/simulation/controller_file.hpp"
 #include "formtune/tuning/gains/tuning_output.hpp"
 #include "formtune/tuning/gains/tuning_report.hpp"
 #include "formtune/tuning/gains/tuning_yaml.hpp"
@@ -89,6 +90,50 @@ class Progress {
   std::chrono::steady_clock::time_point last_print_{};
 };
 
+/// --out: the first cascade of the ranking as a controller file
+/// (docs/formats.md §6), with the tuned gains as applied to the first
+/// scenario and that scenario's a, phi_model, saturation and sample time.
+void write_winner(io::AtomicFile& out, const std::string& tuning_file,
+                  const tuning::TuningProblem& problem,
+                  const std::vector<tuning::TuningResult>& results) {
+  const std::string path = out.target().string();
+  const std::vector<std::string> order = tuning::ranking(results);
+  const tuning::TuningResult* winner = nullptr;
+  for (const auto& r : results)
+    if (!order.empty() && r.controller == order.front() && (r.found || r.initial.ok)) winner = &r;
+  if (!winner) {
+    std::cerr << "formtune: " << path << " not written: no cascade has a usable cost\n";
+    return;
+  }
+  const tuning::WeightedScenario& first = problem.scenarios.front();
+  Scenario s = first.scenario;
+  s.controller.kind = winner->kind;
+  if (winner->found) s.controller.gains = winner->best_gains.front();
+  ControllerFile file;
+  file.config = cascade_config(s);
+  file.sample_time_s = s.simulation.sample_time_s;
+  std::ostringstream comment;
+  comment.precision(17);
+  comment << "formtune controller file (docs/formats.md §6): " << winner->controller
+          << (winner->found ? ", tuned" : ", not improved (its initial gains)") << " by formtune tune "
+          << tuning_file << "\n"
+          << (winner->interrupted ? "interrupted run, best so far: " : "") << "cost "
+          << winner->final_cost() << " over " << problem.scenarios.size()
+          << " scenario(s); a, phi_model, saturation and sample_time of " << first.label;
+  out.stream() << controller_file_yaml(file, comment.str());
+  out.commit();
+  for (std::size_t i = 1; i < problem.scenarios.size(); ++i) {
+    Scenario other = problem.scenarios[i].scenario;
+    other.controller.kind = winner->kind;
+    if (winner->found) other.controller.gains = winner->best_gains[i];
+    const ControllerFile o{cascade_config(other), other.simulation.sample_time_s};
+    if (controller_file_yaml(o) != controller_file_yaml(file))
+      std::cerr << "formtune: note: " << path << " holds the controller as on " << first.label
+                << "; on " << problem.scenarios[i].label
+                << " it differs (gains, a, phi_model, saturation or sample time)\n";
+  }
+}
+
 }  // namespace
 
 void add_tune_command(CLI::App& app, CommandList& commands) {
@@ -100,6 +145,7 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
     int max_evaluations = 0;
     std::string report;
     std::string resume;
+    std::string out;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
@@ -118,6 +164,10 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
   sub->add_option("--resume", opt->resume,
                   "reuse the evaluations of this history (a killed run) and continue it; "
                   "the history is then also the output unless --history is given");
+
+  sub->add_option("--out", opt->out,
+                  "write the winning cascade (best tuned cost) as a controller file that "
+                  "scenarios, simulate --controller-file and the library load");
 
   commands.push_back({sub, [opt]() -> int {
     tuning::TuningProblem problem = load_tuning_file(opt->tuning_file);
@@ -140,6 +190,13 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
     if (!opt->report.empty()) {
       io::refuse_same_file(opt->report, "report directory", opt->tuning_file, "tuning file");
       io::refuse_same_file(opt->report, "report directory", history_path, "history");
+    }
+    // --out: refused now if it cannot be written, not after the tuning.
+    std::unique_ptr<io::AtomicFile> out_file;
+    if (!opt->out.empty()) {
+      io::refuse_same_file(opt->out, "controller file", opt->tuning_file, "tuning file");
+      io::refuse_same_file(opt->out, "controller file", history_path, "history");
+      out_file = std::make_unique<io::AtomicFile>(opt->out, "controller file");
     }
     // history.hpp: locked; the old file stays whole until a new row is complete.
     tuning::HistoryLog history(history_path, tuning::tuning_history_format(problem),
@@ -169,7 +226,9 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
     std::vector<tuning::TuningResult> results;
     try {
       results = tuning::tune(problem, options);
-      history.finish();
+      // Resumed into another file: it gets the replayed rows even when
+      // nothing new was evaluated; resumed in place, the old file stays.
+      history.finish(!opt->resume.empty() && !io::same_file(opt->resume, history_path));
     } catch (...) {
       progress.clear();
       sigaction(SIGINT, &previous, nullptr);
@@ -189,6 +248,8 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
     std::cout.flush();
     if (!opt->report.empty())
       write_tuning_report_directory(opt->report, opt->tuning_file, problem, results, points, shown_history);
+
+    if (out_file) write_winner(*out_file, opt->tuning_file, problem, results);
 
     bool interrupted = false, failed = false;
     for (const auto& r : results) {

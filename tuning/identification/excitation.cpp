@@ -48,9 +48,12 @@ void ExcitationOptions::validate() const {
   check(std::isfinite(pose_noise_xy) && pose_noise_xy >= 0.0, "pose_noise_xy", pose_noise_xy, "must be >= 0");
   check(std::isfinite(pose_noise_psi) && pose_noise_psi >= 0.0, "pose_noise_psi", pose_noise_psi,
         "must be >= 0");
-  if (!replay)
+  if (!replay) {
     check(duration_s * rate_hz <= 1e8, "duration*rate", duration_s * rate_hz,
           "must be at most 1e8 samples");
+    // The PRBS clock ticks every hold/2: bounded like the samples.
+    check(duration_s / hold_s <= 1e8, "duration/hold", duration_s / hold_s, "must be at most 1e8 switching times");
+  }
 }
 
 namespace {
