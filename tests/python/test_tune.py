@@ -138,7 +138,7 @@ def test_failed_simulations_get_the_penalty(tmp_path):
     result = formtune.tune(problem)
     r = result["pd-smcv"]
     assert r.status == "ok"
-    assert set(r.failed_evaluations) == {"degenerate_formation", "integrator_failure", "non_finite"}
+    assert set(r.failed_evaluations) == {"degenerate_formation", "integrator_failure", "non_finite", "diverged"}
 
 
 BAD_PROBLEMS = {

@@ -76,10 +76,14 @@ TEST(IdentificationReportTest, WritesTablesAndEveryFigureForFittingAndValidation
 
   // Per log: u and w panels, measured and simulated each. Residuals: per channel
   // one series per log against time, and a histogram with the noise density.
+  // The figure's one legend is drawn with its first panel, which holds an
+  // empty series for each title first seen in a later one (src/plot/plot.hpp):
+  // the residual density and the two noise densities (+3), and the four
+  // residual-by-command cross-correlations of the adequacy figure (+4).
   const std::vector<std::pair<std::string, int>> figures = {
-      {"fit-1-synthetic-3", 4}, {"fit-2-synthetic-4", 4}, {"fit-residuals", 2 * 2 + 4},
-      {"fit-adequacy", 4 + 6}, {"validation-1-synthetic-5", 4}, {"validation-residuals", 2 * 1 + 4},
-      {"validation-adequacy", 4 + 6}};
+      {"fit-1-synthetic-3", 4}, {"fit-2-synthetic-4", 4}, {"fit-residuals", 2 * 2 + 4 + 3},
+      {"fit-adequacy", 4 + 6 + 4}, {"validation-1-synthetic-5", 4}, {"validation-residuals", 2 * 1 + 4 + 3},
+      {"validation-adequacy", 4 + 6 + 4}};
   std::vector<std::string> stems;
   for (const auto& [stem, series] : figures) {
     stems.push_back(stem);
@@ -153,7 +157,7 @@ TEST(IdentificationReportTest, FlagsUnidentifiableParametersAndSaysWhenNoValidat
   EXPECT_THAT(md, Not(HasSubstr("nan")));
   EXPECT_EQ(identification_figure_stems(report), (std::vector<std::string>{"fit-1-straight_run", "fit-residuals", "fit-adequacy"}));
   expect_figure(dir, "fit-1-straight_run", 4);
-  expect_figure(dir, "fit-residuals", 2 + 4);
+  expect_figure(dir, "fit-residuals", 2 + 4 + 3);  // + the legend's empty series, as above
   EXPECT_FALSE(fs::exists(dir / "figures" / "validation-residuals.svg"));
   fs::remove_all(dir);
 }
