@@ -154,7 +154,8 @@ std::string script_for(const Figure& fig, const std::filesystem::path& data,
            << cy + half << "]\n";
       }
     }
-    gp << (panel.log_y ? "set logscale y\n" : "unset logscale y\n");
+    // Log axes: tics as 0.001, 0.01, 1e-05 rather than gnuplot's 0.0000100.
+    gp << (panel.log_y ? "set logscale y\nset format y '%g'\n" : "unset logscale y\nset format y\n");
     if (panel.y_from_zero && !panel.log_y) gp << "set yrange [0:*]\n";
     if (!panel.xtic_labels.empty()) {
       gp << "set xtics (";

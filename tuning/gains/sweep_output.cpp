@@ -2,6 +2,7 @@
 
 #include <iomanip>
 
+#include "formtune/simulation/reproduce_report.hpp"
 #include "formtune/simulation/result_output.hpp"
 #include "formtune/tuning/gains/tuning_output.hpp"
 
@@ -97,6 +98,10 @@ Figure sweep_figure(const tuning::SweepProblem& p, const tuning::SweepResult& r)
   f.columns = 2;
   const std::string xlabel =
       p.parameter == tuning::SweepParameter::kDisturbanceFactor ? "disturbance factor k [-]" : "sample [-]";
+  // Each cascade in its colour of every report, unless two lines share a cascade.
+  bool distinct_kinds = true;
+  for (std::size_t a = 0; a < p.controllers.size(); ++a)
+    for (std::size_t b = 0; b < a; ++b) distinct_kinds = distinct_kinds && p.controllers[a].kind != p.controllers[b].kind;
   for (int panel = -1; panel < 6; ++panel) {
     PlotPanel pp;
     pp.title = panel < 0 ? "sum of the six ISE" : std::string("ISE ") + kVariables[panel];
@@ -109,6 +114,7 @@ Figure sweep_figure(const tuning::SweepProblem& p, const tuning::SweepResult& r)
       PlotSeries s;
       s.title = p.controllers[c].label;
       s.style = "linespoints";
+      if (distinct_kinds) s.color = cascade_color(cascade_name(p.controllers[c].kind));
       for (std::size_t k = 0; k < p.points.size(); ++k) {
         const tuning::SweepCell& cell = cell_of(p, r, c, k);
         if (cell.status != SimulationStatus::kOk) continue;

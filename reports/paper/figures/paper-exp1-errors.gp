@@ -12,6 +12,7 @@ set xlabel 't [s]'
 set ylabel 'd1 error [m]'
 set size noratio
 unset logscale y
+set format y
 plot 'paper-exp1-errors.dat' index 0 using 1:2 with lines lw 1.5 lc rgb '#0072B2' title 'pd', 'paper-exp1-errors.dat' index 1 using 1:2 with lines lw 1.5 lc rgb '#D55E00' title 'pd-di', 'paper-exp1-errors.dat' index 2 using 1:2 with lines lw 1.5 lc rgb '#009E73' title 'pd-smcv', 'paper-exp1-errors.dat' index 3 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' title 'smc', 'paper-exp1-errors.dat' index 4 using 1:2 with lines lw 1.5 lc rgb '#E69F00' title 'smc-smcv', 'paper-exp1-errors.dat' index 5 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' title 'smc-di'
 set origin 0.5,0.617778
 set size 0.5,0.308889
@@ -21,6 +22,7 @@ set xlabel 't [s]'
 set ylabel 'd2 error [m]'
 set size noratio
 unset logscale y
+set format y
 plot 'paper-exp1-errors.dat' index 6 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp1-errors.dat' index 7 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp1-errors.dat' index 8 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp1-errors.dat' index 9 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp1-errors.dat' index 10 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp1-errors.dat' index 11 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle
 set origin 0,0.308889
 set size 0.5,0.308889
@@ -30,6 +32,7 @@ set xlabel 't [s]'
 set ylabel 'beta error [rad]'
 set size noratio
 unset logscale y
+set format y
 plot 'paper-exp1-errors.dat' index 12 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp1-errors.dat' index 13 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp1-errors.dat' index 14 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp1-errors.dat' index 15 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp1-errors.dat' index 16 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp1-errors.dat' index 17 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle
 set origin 0.5,0.308889
 set size 0.5,0.308889
@@ -39,6 +42,7 @@ set xlabel 't [s]'
 set ylabel 'xc error [m]'
 set size noratio
 unset logscale y
+set format y
 plot 'paper-exp1-errors.dat' index 18 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp1-errors.dat' index 19 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp1-errors.dat' index 20 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp1-errors.dat' index 21 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp1-errors.dat' index 22 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp1-errors.dat' index 23 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle
 set origin 0,0
 set size 0.5,0.308889
@@ -48,6 +52,7 @@ set xlabel 't [s]'
 set ylabel 'yc error [m]'
 set size noratio
 unset logscale y
+set format y
 plot 'paper-exp1-errors.dat' index 24 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp1-errors.dat' index 25 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp1-errors.dat' index 26 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp1-errors.dat' index 27 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp1-errors.dat' index 28 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp1-errors.dat' index 29 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle
 set origin 0.5,0
 set size 0.5,0.308889
@@ -57,6 +62,7 @@ set xlabel 't [s]'
 set ylabel 'theta error [rad]'
 set size noratio
 unset logscale y
+set format y
 plot 'paper-exp1-errors.dat' index 30 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp1-errors.dat' index 31 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp1-errors.dat' index 32 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp1-errors.dat' index 33 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp1-errors.dat' index 34 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp1-errors.dat' index 35 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle
 unset multiplot
 unset output
@@ -73,6 +79,7 @@ set xlabel 't [s]'
 set ylabel 'd1 error [m]'
 set size noratio
 unset logscale y
+set format y
 plot 'paper-exp1-errors.dat' index 0 using 1:2 with lines lw 1.5 lc rgb '#0072B2' title 'pd', 'paper-exp1-errors.dat' index 1 using 1:2 with lines lw 1.5 lc rgb '#D55E00' title 'pd-di', 'paper-exp1-errors.dat' index 2 using 1:2 with lines lw 1.5 lc rgb '#009E73' title 'pd-smcv', 'paper-exp1-errors.dat' index 3 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' title 'smc', 'paper-exp1-errors.dat' index 4 using 1:2 with lines lw 1.5 lc rgb '#E69F00' title 'smc-smcv', 'paper-exp1-errors.dat' index 5 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' title 'smc-di'
 set origin 0.5,0.617778
 set size 0.5,0.308889
@@ -82,6 +89,7 @@ set xlabel 't [s]'
 set ylabel 'd2 error [m]'
 set size noratio
 unset logscale y
+set format y
 plot 'paper-exp1-errors.dat' index 6 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp1-errors.dat' index 7 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp1-errors.dat' index 8 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp1-errors.dat' index 9 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp1-errors.dat' index 10 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp1-errors.dat' index 11 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle
 set origin 0,0.308889
 set size 0.5,0.308889
@@ -91,6 +99,7 @@ set xlabel 't [s]'
 set ylabel 'beta error [rad]'
 set size noratio
 unset logscale y
+set format y
 plot 'paper-exp1-errors.dat' index 12 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp1-errors.dat' index 13 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp1-errors.dat' index 14 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp1-errors.dat' index 15 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp1-errors.dat' index 16 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp1-errors.dat' index 17 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle
 set origin 0.5,0.308889
 set size 0.5,0.308889
@@ -100,6 +109,7 @@ set xlabel 't [s]'
 set ylabel 'xc error [m]'
 set size noratio
 unset logscale y
+set format y
 plot 'paper-exp1-errors.dat' index 18 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp1-errors.dat' index 19 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp1-errors.dat' index 20 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp1-errors.dat' index 21 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp1-errors.dat' index 22 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp1-errors.dat' index 23 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle
 set origin 0,0
 set size 0.5,0.308889
@@ -109,6 +119,7 @@ set xlabel 't [s]'
 set ylabel 'yc error [m]'
 set size noratio
 unset logscale y
+set format y
 plot 'paper-exp1-errors.dat' index 24 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp1-errors.dat' index 25 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp1-errors.dat' index 26 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp1-errors.dat' index 27 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp1-errors.dat' index 28 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp1-errors.dat' index 29 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle
 set origin 0.5,0
 set size 0.5,0.308889
@@ -118,6 +129,7 @@ set xlabel 't [s]'
 set ylabel 'theta error [rad]'
 set size noratio
 unset logscale y
+set format y
 plot 'paper-exp1-errors.dat' index 30 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp1-errors.dat' index 31 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp1-errors.dat' index 32 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp1-errors.dat' index 33 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp1-errors.dat' index 34 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp1-errors.dat' index 35 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle
 unset multiplot
 unset output

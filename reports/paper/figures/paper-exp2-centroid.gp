@@ -12,6 +12,7 @@ set size ratio -1
 set xrange [3.69723:13.8243]
 set yrange [-0.230966:9.8961]
 unset logscale y
+set format y
 plot 'paper-exp2-centroid.dat' index 0 using 1:2 with lines dt 2 lw 2 lc rgb 'black' title 'reference', 'paper-exp2-centroid.dat' index 1 using 1:2 with lines lc rgb '#0072B2' title 'pd', 'paper-exp2-centroid.dat' index 2 using 1:2 with lines lc rgb '#D55E00' title 'pd-di', 'paper-exp2-centroid.dat' index 3 using 1:2 with lines lc rgb '#009E73' title 'pd-smcv', 'paper-exp2-centroid.dat' index 4 using 1:2 with lines lc rgb '#CC79A7' title 'smc', 'paper-exp2-centroid.dat' index 5 using 1:2 with lines lc rgb '#E69F00' title 'smc-smcv', 'paper-exp2-centroid.dat' index 6 using 1:2 with lines lc rgb '#56B4E9' title 'smc-di'
 set autoscale x
 set autoscale y
@@ -30,6 +31,7 @@ set size ratio -1
 set xrange [3.69723:13.8243]
 set yrange [-0.230966:9.8961]
 unset logscale y
+set format y
 plot 'paper-exp2-centroid.dat' index 0 using 1:2 with lines dt 2 lw 2 lc rgb 'black' title 'reference', 'paper-exp2-centroid.dat' index 1 using 1:2 with lines lc rgb '#0072B2' title 'pd', 'paper-exp2-centroid.dat' index 2 using 1:2 with lines lc rgb '#D55E00' title 'pd-di', 'paper-exp2-centroid.dat' index 3 using 1:2 with lines lc rgb '#009E73' title 'pd-smcv', 'paper-exp2-centroid.dat' index 4 using 1:2 with lines lc rgb '#CC79A7' title 'smc', 'paper-exp2-centroid.dat' index 5 using 1:2 with lines lc rgb '#E69F00' title 'smc-smcv', 'paper-exp2-centroid.dat' index 6 using 1:2 with lines lc rgb '#56B4E9' title 'smc-di'
 set autoscale x
 set autoscale y

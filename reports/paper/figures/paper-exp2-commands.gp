@@ -12,6 +12,7 @@ set xlabel 't [s]'
 set ylabel 'u_ref [m/s]'
 set size noratio
 unset logscale y
+set format y
 plot 'paper-exp2-commands.dat' index 0 using 1:2 with lines lw 1.5 lc rgb '#0072B2' title 'pd', 'paper-exp2-commands.dat' index 1 using 1:2 with lines lw 1.5 lc rgb '#D55E00' title 'pd-di', 'paper-exp2-commands.dat' index 2 using 1:2 with lines lw 1.5 lc rgb '#009E73' title 'pd-smcv', 'paper-exp2-commands.dat' index 3 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' title 'smc', 'paper-exp2-commands.dat' index 4 using 1:2 with lines lw 1.5 lc rgb '#E69F00' title 'smc-smcv', 'paper-exp2-commands.dat' index 5 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' title 'smc-di', 'paper-exp2-commands.dat' index 6 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' title 'disturbance'
 set origin 0.5,0.604444
 set size 0.5,0.302222
@@ -21,6 +22,7 @@ set xlabel 't [s]'
 set ylabel 'w_ref [rad/s]'
 set size noratio
 unset logscale y
+set format y
 plot 'paper-exp2-commands.dat' index 7 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp2-commands.dat' index 8 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp2-commands.dat' index 9 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp2-commands.dat' index 10 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp2-commands.dat' index 11 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp2-commands.dat' index 12 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle, 'paper-exp2-commands.dat' index 13 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' notitle
 set origin 0,0.302222
 set size 0.5,0.302222
@@ -30,6 +32,7 @@ set xlabel 't [s]'
 set ylabel 'u_ref [m/s]'
 set size noratio
 unset logscale y
+set format y
 plot 'paper-exp2-commands.dat' index 14 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp2-commands.dat' index 15 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp2-commands.dat' index 16 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp2-commands.dat' index 17 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp2-commands.dat' index 18 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp2-commands.dat' index 19 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle, 'paper-exp2-commands.dat' index 20 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' notitle
 set origin 0.5,0.302222
 set size 0.5,0.302222
@@ -39,6 +42,7 @@ set xlabel 't [s]'
 set ylabel 'w_ref [rad/s]'
 set size noratio
 unset logscale y
+set format y
 plot 'paper-exp2-commands.dat' index 21 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp2-commands.dat' index 22 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp2-commands.dat' index 23 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp2-commands.dat' index 24 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp2-commands.dat' index 25 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp2-commands.dat' index 26 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle, 'paper-exp2-commands.dat' index 27 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' notitle
 set origin 0,-1.11022e-16
 set size 0.5,0.302222
@@ -48,6 +52,7 @@ set xlabel 't [s]'
 set ylabel 'u_ref [m/s]'
 set size noratio
 unset logscale y
+set format y
 plot 'paper-exp2-commands.dat' index 28 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp2-commands.dat' index 29 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp2-commands.dat' index 30 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp2-commands.dat' index 31 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp2-commands.dat' index 32 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp2-commands.dat' index 33 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle, 'paper-exp2-commands.dat' index 34 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' notitle
 set origin 0.5,-1.11022e-16
 set size 0.5,0.302222
@@ -57,6 +62,7 @@ set xlabel 't [s]'
 set ylabel 'w_ref [rad/s]'
 set size noratio
 unset logscale y
+set format y
 plot 'paper-exp2-commands.dat' index 35 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp2-commands.dat' index 36 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp2-commands.dat' index 37 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp2-commands.dat' index 38 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp2-commands.dat' index 39 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp2-commands.dat' index 40 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle, 'paper-exp2-commands.dat' index 41 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' notitle
 unset multiplot
 unset output
@@ -73,6 +79,7 @@ set xlabel 't [s]'
 set ylabel 'u_ref [m/s]'
 set size noratio
 unset logscale y
+set format y
 plot 'paper-exp2-commands.dat' index 0 using 1:2 with lines lw 1.5 lc rgb '#0072B2' title 'pd', 'paper-exp2-commands.dat' index 1 using 1:2 with lines lw 1.5 lc rgb '#D55E00' title 'pd-di', 'paper-exp2-commands.dat' index 2 using 1:2 with lines lw 1.5 lc rgb '#009E73' title 'pd-smcv', 'paper-exp2-commands.dat' index 3 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' title 'smc', 'paper-exp2-commands.dat' index 4 using 1:2 with lines lw 1.5 lc rgb '#E69F00' title 'smc-smcv', 'paper-exp2-commands.dat' index 5 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' title 'smc-di', 'paper-exp2-commands.dat' index 6 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' title 'disturbance'
 set origin 0.5,0.604444
 set size 0.5,0.302222
@@ -82,6 +89,7 @@ set xlabel 't [s]'
 set ylabel 'w_ref [rad/s]'
 set size noratio
 unset logscale y
+set format y
 plot 'paper-exp2-commands.dat' index 7 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp2-commands.dat' index 8 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp2-commands.dat' index 9 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp2-commands.dat' index 10 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp2-commands.dat' index 11 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp2-commands.dat' index 12 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle, 'paper-exp2-commands.dat' index 13 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' notitle
 set origin 0,0.302222
 set size 0.5,0.302222
@@ -91,6 +99,7 @@ set xlabel 't [s]'
 set ylabel 'u_ref [m/s]'
 set size noratio
 unset logscale y
+set format y
 plot 'paper-exp2-commands.dat' index 14 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp2-commands.dat' index 15 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp2-commands.dat' index 16 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp2-commands.dat' index 17 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp2-commands.dat' index 18 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp2-commands.dat' index 19 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle, 'paper-exp2-commands.dat' index 20 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' notitle
 set origin 0.5,0.302222
 set size 0.5,0.302222
@@ -100,6 +109,7 @@ set xlabel 't [s]'
 set ylabel 'w_ref [rad/s]'
 set size noratio
 unset logscale y
+set format y
 plot 'paper-exp2-commands.dat' index 21 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp2-commands.dat' index 22 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp2-commands.dat' index 23 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp2-commands.dat' index 24 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp2-commands.dat' index 25 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp2-commands.dat' index 26 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle, 'paper-exp2-commands.dat' index 27 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' notitle
 set origin 0,-1.11022e-16
 set size 0.5,0.302222
@@ -109,6 +119,7 @@ set xlabel 't [s]'
 set ylabel 'u_ref [m/s]'
 set size noratio
 unset logscale y
+set format y
 plot 'paper-exp2-commands.dat' index 28 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp2-commands.dat' index 29 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp2-commands.dat' index 30 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp2-commands.dat' index 31 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp2-commands.dat' index 32 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp2-commands.dat' index 33 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle, 'paper-exp2-commands.dat' index 34 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' notitle
 set origin 0.5,-1.11022e-16
 set size 0.5,0.302222
@@ -118,6 +129,7 @@ set xlabel 't [s]'
 set ylabel 'w_ref [rad/s]'
 set size noratio
 unset logscale y
+set format y
 plot 'paper-exp2-commands.dat' index 35 using 1:2 with lines lw 1.5 lc rgb '#0072B2' notitle, 'paper-exp2-commands.dat' index 36 using 1:2 with lines lw 1.5 lc rgb '#D55E00' notitle, 'paper-exp2-commands.dat' index 37 using 1:2 with lines lw 1.5 lc rgb '#009E73' notitle, 'paper-exp2-commands.dat' index 38 using 1:2 with lines lw 1.5 lc rgb '#CC79A7' notitle, 'paper-exp2-commands.dat' index 39 using 1:2 with lines lw 1.5 lc rgb '#E69F00' notitle, 'paper-exp2-commands.dat' index 40 using 1:2 with lines lw 1.5 lc rgb '#56B4E9' notitle, 'paper-exp2-commands.dat' index 41 using 1:2 with lines dt 2 lw 1.5 lc rgb 'black' notitle
 unset multiplot
 unset output
