@@ -65,7 +65,8 @@ Phi read_phi_or_robot_file(const YamlReader& r, const YAML::Node& node, const st
 ControllerFile load_controller_file(const std::string& path) {
   const YamlReader r(path);
   const YAML::Node root = load_yaml_file(path);
-  r.expect_map(root, "", {"cascade", "sample_time", "a", "phi_model", "saturation", "gains"});
+  r.expect_map(root, "",
+               {"cascade", "sample_time", "a", "phi_model", "saturation", "anti_windup", "gains"});
   ControllerFile file;
   CascadeConfig& c = file.config;
   const std::string name = r.string(r.required(root, "", "cascade"), "cascade");
@@ -79,6 +80,14 @@ ControllerFile load_controller_file(const std::string& path) {
     c.saturate = true;
     c.saturation.u_max = r.positive(r.required(sat, "saturation", "u_max"), "saturation.u_max");
     c.saturation.w_max = r.positive(r.required(sat, "saturation", "w_max"), "saturation.w_max");
+  }
+  if (const YAML::Node aw = root["anti_windup"]) {
+    const std::string mode = r.string(aw, "anti_windup");
+    if (mode != "none" && mode != "conditional")
+      r.fail("anti_windup", "expected none or conditional, got '" + mode + "'");
+    c.anti_windup = mode == "conditional";
+    if (c.anti_windup && !c.saturate)
+      r.fail("anti_windup", "expected saturation too (without it no command saturates), got conditional");
   }
   const YAML::Node gains = r.required(root, "", "gains");
   parse_gains(gains, "gains", r, c.gains);
@@ -104,6 +113,7 @@ std::string controller_file_yaml(const ControllerFile& file, const std::string& 
   if (c.saturate)
     out << "saturation: {u_max: " << number_text(c.saturation.u_max)
         << ", w_max: " << number_text(c.saturation.w_max) << "}\n";
+  out << "anti_windup: " << (c.anti_windup ? "conditional" : "none") << "\n";
   out << "gains:\n";
   Gains g = c.gains;
   for (const auto& info : kGainInfo) {

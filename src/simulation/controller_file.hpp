@@ -11,6 +11,7 @@
 //   a: 0.2
 //   phi_model: [0.4072, 0.2937, -0.0287, 0.9979, -0.0004, 0.9865]   # or {from: robot.yaml}
 //   saturation: {u_max: 0.75, w_max: 1.745}  # optional: absent = no saturation
+//   anti_windup: none                       # optional: none (default) or conditional
 //   gains:
 //     k1: [1, 1, 2, 5, 1, 1]
 //     ...
@@ -30,7 +31,7 @@
 namespace formtune {
 
 struct ControllerFile {
-  CascadeConfig config;                 ///< cascade, gains, a, phi_model, saturation
+  CascadeConfig config;                 ///< cascade, gains, a, phi_model, saturation, anti_windup
   std::optional<double> sample_time_s;  ///< absent: a continuous-mode controller
 };
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <optional>
+#include <vector>
 
 #include "formtune/models/errors.hpp"
 #include "formtune/simulation/closed_loop.hpp"
@@ -44,6 +45,66 @@ struct SampledPlant::Impl {
     rhs.stop_ = o.stop;
     rhs.set_bounds(s.simulation);  // divergence (docs/model.md §5.4)
     load_initial();
+    // Commands in flight (robot.delay): about delay / Ts of them, so that
+    // advancing sample by sample allocates nothing.
+    if (s.robot.delay_s > 0.0 && s.simulation.sample_time_s)
+      in_flight.resize(static_cast<std::size_t>(std::ceil(s.robot.delay_s / *s.simulation.sample_time_s)) + 3);
+  }
+
+  /// The held command U on [t, t_to], split at the disturbance (docs/model.md §5.3).
+  SimulationStatus hold(const Vec6& U, double t_to, double Ts) {
+    rhs.held_U_ref_ = U;
+    // A disturbance within a rounding error of the interval's start takes
+    // effect there, one inside it splits it.
+    if (td && *td <= t + 1e-9 * Ts) disturb();
+    if (td && *td < t_to - 1e-9 * Ts) {
+      if (!integrate_to(*td)) return status;
+      disturb();
+    }
+    integrate_to(t_to);
+    return status;
+  }
+
+  struct Command {
+    double arrival_s;
+    Vec6 U_ref;
+  };
+  const Command& front() const { return in_flight[head]; }
+  void pop() {
+    head = (head + 1) % in_flight.size();
+    --count;
+  }
+  void push(const Command& c) {
+    if (count == in_flight.size()) {  // more in flight than delay / Ts (shorter intervals)
+      std::vector<Command> grown(2 * in_flight.size() + 1);
+      for (std::size_t i = 0; i < count; ++i) grown[i] = in_flight[(head + i) % in_flight.size()];
+      in_flight = std::move(grown);
+      head = 0;
+    }
+    in_flight[(head + count) % in_flight.size()] = c;
+    ++count;
+  }
+
+  /// robot.delay (docs/model.md §5.2): the command given at t arrives at
+  /// t + delay; the interval is integrated in pieces between the arrivals,
+  /// and an arrival within 1e-9 Ts of the interval's end takes effect there.
+  SimulationStatus advance_delayed(const Vec6& U, double t_next, double Ts) {
+    push({t + scenario.robot.delay_s, U});
+    while (count > 0 && front().arrival_s <= t_next + 1e-9 * Ts) {
+      const double arrival = front().arrival_s;
+      if (arrival > t + 1e-9 * Ts && arrival < t_next - 1e-9 * Ts &&
+          hold(applied, arrival, Ts) != SimulationStatus::kOk)
+        break;
+      if (arrival >= t_next - 1e-9 * Ts) break;  // takes effect at the next sample
+      applied = front().U_ref;
+      pop();
+    }
+    if (status == SimulationStatus::kOk) hold(applied, t_next, Ts);
+    if (count > 0 && front().arrival_s <= t_next + 1e-9 * Ts) {
+      applied = front().U_ref;
+      pop();
+    }
+    return status;
   }
 
   void load_initial() {
@@ -93,6 +154,9 @@ struct SampledPlant::Impl {
   Integrator rk;
   detail::SampledPlantRhs rhs;
   std::optional<double> td;  ///< disturbance time still to come
+  std::vector<Command> in_flight;  ///< ring buffer of delayed commands
+  std::size_t head = 0, count = 0;
+  Vec6 applied = Vec6::Zero();     ///< the delayed command the plant holds
   double t = 0.0;
   SimulationStatus status = SimulationStatus::kOk;
   std::string message;
@@ -124,17 +188,9 @@ SimulationStatus SampledPlant::advance(const Vec6& U_ref, double t_to_s) {
     p.fail(SimulationStatus::kNonFinite, p.t, "non-finite command");
     return p.status;
   }
-  p.rhs.held_U_ref_ = U_ref;
   const double Ts = p.scenario.simulation.sample_time_s.value_or(t_to_s - p.t);
-  // A disturbance within a rounding error of the interval's start takes
-  // effect there, one inside it splits it (docs/model.md §5.3).
-  if (p.td && *p.td <= p.t + 1e-9 * Ts) p.disturb();
-  if (p.td && *p.td < t_to_s - 1e-9 * Ts) {
-    if (!p.integrate_to(*p.td)) return p.status;
-    p.disturb();
-  }
-  p.integrate_to(t_to_s);
-  return p.status;
+  if (p.scenario.robot.delay_s > 0.0) return p.advance_delayed(U_ref, t_to_s, Ts);
+  return p.hold(U_ref, t_to_s, Ts);
 }
 
 double SampledPlant::time_s() const { return impl_->t; }

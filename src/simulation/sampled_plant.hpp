@@ -59,7 +59,11 @@ class SampledPlant {
 
   /// Holds U_ref = [u_ref1 w_ref1 u_ref2 w_ref2 u_ref3 w_ref3] on
   /// [time_s(), t_to_s] and integrates the robots and the metrics to t_to_s
-  /// exactly. A disturbance time inside the interval splits it; one within
+  /// exactly. With the scenario's robot.delay > 0 the command given now
+  /// reaches the robots at time_s() + delay (the robots hold the earlier
+  /// ones until then, zero before the first arrives; an arrival within
+  /// 1e-9 sample times of t_to_s takes effect at t_to_s), as in
+  /// docs/model.md §5.2. A disturbance time inside the interval splits it; one within
   /// 1e-9 sample times of either end takes effect at that end (the sample
   /// time is the scenario's simulation.sample_time, or t_to_s - time_s() if
   /// it has none). Returns status(); after a failure the plant stays where

@@ -182,6 +182,7 @@ void apply_controller_file(const YamlReader& r, const YAML::Node& root, const st
   const YAML::Node robot = root["robot"];
   s.controller.kind = c.config.kind;
   s.controller.gains = c.config.gains;
+  s.controller.anti_windup = c.config.anti_windup;
   if (s.robot.a_m != c.config.a_m)
     r.fail("robot.a", "expected " + number_text(c.config.a_m) + ", the a of the controller file " +
                           from + ", got " + number_text(s.robot.a_m));
@@ -252,6 +253,11 @@ Scenario parse_scenario(const YAML::Node& root, const YamlReader& r,
       if (!std::filesystem::is_regular_file(path))
         r.fail("controller.from", "expected a controller file, got '" + from + "': no such file");
       apply_controller_file(r, root, path, s);
+      if (const YAML::Node aw = controller["anti_windup"];
+          aw && aw.IsScalar() && (aw.Scalar() == "conditional") != s.controller.anti_windup)
+        r.fail("controller.anti_windup",
+               "expected no anti_windup or the one of the controller file " + path + " (" +
+                   (s.controller.anti_windup ? "conditional" : "none") + "), got '" + aw.Scalar() + "'");
     } else {
       r.expect_map(controller, "controller", {"name", "gains", "from", "anti_windup"});
       const std::string name =
@@ -261,7 +267,7 @@ Scenario parse_scenario(const YAML::Node& root, const YamlReader& r,
         parse_gains(gains, "controller.gains", r, s.controller.gains);
     }
   }
-  if (controller.IsMap()) {
+  if (controller.IsMap() && !overrides.controller_file) {
     if (const YAML::Node aw = controller["anti_windup"]) {
       const std::string mode = r.string(aw, "controller.anti_windup");
       if (mode != "none" && mode != "conditional")

@@ -9,7 +9,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <deque>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -364,11 +363,6 @@ void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationR
   const double Ts = *s.simulation.sample_time_s;
   SampledController controller(cascade_config(s), Ts);
   const long N = std::lround(T / Ts);
-  // Command dead time (docs/model.md §5.2): commands on their way to the
-  // plant, and the one it holds (zero until the first arrives).
-  const double delay = s.robot.delay_s;
-  std::deque<std::pair<double, Vec6>> in_flight;
-  Vec6 applied = Vec6::Zero();
 
   auto finish_stats = [&] {
     result.steps = plant.steps();
@@ -409,28 +403,8 @@ void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationR
       result.trace.back().z_V = controller.z_V();
     }
 
-    if (delay > 0.0) {
-      // The command of t_k reaches the plant at t_k + delay; the interval is
-      // integrated in pieces between the arrivals (an arrival within 1e-9 Ts
-      // of a sample takes effect at that sample).
-      in_flight.push_back({t_k + delay, out.U_ref});
-      while (!in_flight.empty() && in_flight.front().first <= t_next + 1e-9 * Ts) {
-        const double arrival = in_flight.front().first;
-        if (arrival > plant.time_s() + 1e-9 * Ts && arrival < t_next - 1e-9 * Ts &&
-            plant.advance(applied, arrival) != SimulationStatus::kOk)
-          break;
-        if (arrival >= t_next - 1e-9 * Ts) break;  // takes effect at the next sample
-        applied = in_flight.front().second;
-        in_flight.pop_front();
-      }
-      if (plant.status() == SimulationStatus::kOk) plant.advance(applied, t_next);
-      if (!in_flight.empty() && in_flight.front().first <= t_next + 1e-9 * Ts) {
-        applied = in_flight.front().second;
-        in_flight.pop_front();
-      }
-    } else {
-      plant.advance(out.U_ref, t_next);
-    }
+    // The plant delays the command by robot.delay itself (sampled_plant.hpp).
+    plant.advance(out.U_ref, t_next);
     if (plant.status() != SimulationStatus::kOk) {
       result.status = plant.status();
       result.failure_time_s = plant.failure_time_s();

@@ -95,7 +95,8 @@ void expect_relative(double got, double expected, const std::string& what) {
 }
 
 /// Sampled-mode scenarios: both presets at Ts = 0.1 (exp2 with its
-/// disturbance between two samples) and a lemniscate with another robot,
+/// disturbance between two samples), exp1 with a command delay of 1.5
+/// samples, saturation and anti-windup, and a lemniscate with another robot,
 /// saturation, a per-parameter disturbance and the sign switch.
 std::vector<fs::path> sampled_scenarios() {
   const std::string source = FORMTUNE_SOURCE_DIR;
@@ -108,6 +109,10 @@ std::vector<fs::path> sampled_scenarios() {
     files.push_back(testing::write_temp_file(name, text));
   };
   edited("paper-exp1", "exp1-sampled.yaml", "  duration: 50\n", "  duration: 50\n  sample_time: 0.1\n");
+  edited("paper-exp1", "exp1-delayed.yaml", "  duration: 50\n", "  duration: 50\n  sample_time: 0.1\n",
+         "  a: 0.2\n", "  a: 0.2\n  delay: 0.15\n  saturation: {u_max: 0.75, w_max: 1.745}\n");
+  files.back() = testing::write_temp_file(
+      "exp1-delayed.yaml", read_text(files.back()) + "  anti_windup: conditional\n");
   edited("paper-exp2", "exp2-sampled.yaml", "  duration: 100\n", "  duration: 100\n  sample_time: 0.1\n",
          "  time: 50\n", "  time: 50.05\n");
   files.push_back(testing::write_temp_file("lemniscate-sampled.yaml", R"(robot:
@@ -166,7 +171,7 @@ TEST(InstalledPackageTest, RobotLoopBuiltAgainstThePrefixMatchesSimulate) {
       ++compared;
     }
   }
-  EXPECT_EQ(compared, 18);
+  EXPECT_EQ(compared, 24);
   // A continuous scenario is refused with exit 2 and the reason.
   const fs::path log = work_dir() / "continuous.log";
   EXPECT_EQ(run(quoted(robot_loop) + " paper-exp1", log), 2);
