@@ -123,6 +123,8 @@ void warn_if_implausible(const std::vector<IdentificationLog>& logs, const Ident
     if (r.phi[i] > 60.0 || r.phi[i] < 1e-4)
       std::cerr << "formtune identify: warning: " << kPhiNames[i] << " = " << fmt(r.phi[i], 4)
                 << " s is an implausible time constant for a wheeled robot; check the units of t, u and w\n";
+}
+
 std::string pvalue(double p) {
   std::ostringstream s;
   s << std::setprecision(2) << p;
