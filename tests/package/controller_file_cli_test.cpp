@@ -170,7 +170,7 @@ TEST(ControllerFileCliTest, ConflictsBetweenScenarioAndControllerFileExitTwo) {
        "simulation.sample_time: expected none or 0.10000000000000001"},
       {"  a: 0.2", "  a: 0.2\n  phi_model: [1, 1, 0, 1, 0, 1]", "robot.phi_model: expected no phi_model or the one of the controller file"},
       {"  a: 0.2", "  a: 0.2\n  saturation: {u_max: 1, w_max: 1}", "robot.saturation: expected no saturation or the one of the controller file"},
-      {"controller: {from: cf-controller.yaml}", "controller: {from: cf-controller.yaml, name: pd}", "controller.name: unknown key (expected one of: from)"},
+      {"controller: {from: cf-controller.yaml}", "controller: {from: cf-controller.yaml, name: pd}", "controller.name: unknown key (expected one of: from, anti_windup)"},
       {"controller: {from: cf-controller.yaml}", "controller: {from: missing.yaml}", "controller.from: expected a controller file, got 'missing.yaml': no such file"},
   };
   int k = 0;

@@ -26,7 +26,9 @@ Scenario sampled_exp1(double Ts, double duration_s) {
 }
 
 TEST(CommandDelay, WholeSamplesAreTheShiftedCommandRun) {
-  const Scenario undelayed = sampled_exp1(0.1, 10.0);
+  // 5 s: at the paper's gains the loop with a 3-sample dead time is
+  // unstable and passes the divergence bound (docs/model.md §5.4) at 8.4 s.
+  const Scenario undelayed = sampled_exp1(0.1, 5.0);
   Scenario s = undelayed;
   s.robot.delay_s = 0.3;  // 3 samples
   const SimulationResult delayed = simulate(s);
@@ -35,11 +37,11 @@ TEST(CommandDelay, WholeSamplesAreTheShiftedCommandRun) {
   SampledPlant plant(undelayed);
   SampledController controller(cascade_config(undelayed), 0.1);
   std::deque<Vec6> pipe(3, Vec6::Zero());
-  const long N = 100;
+  const long N = 50;
   for (long k = 0; k < N; ++k) {
     const double t_k = k * 0.1;
     pipe.push_back(controller.step(t_k, plant.robots(), evaluate_reference(undelayed.reference, t_k)).U_ref);
-    ASSERT_EQ(plant.advance(pipe.front(), k == N - 1 ? 10.0 : (k + 1) * 0.1), SimulationStatus::kOk);
+    ASSERT_EQ(plant.advance(pipe.front(), k == N - 1 ? 5.0 : (k + 1) * 0.1), SimulationStatus::kOk);
     pipe.pop_front();
   }
   EXPECT_EQ(plant.metrics().ise, delayed.metrics.ise);
