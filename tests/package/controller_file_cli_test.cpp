@@ -134,11 +134,13 @@ TEST(ControllerFileCliTest, BadControllerFilesExitTwoWithFileKeyAndExpectation) 
       {replaced("  kV: [1.5, 1.5]\n", ""), "gains.kV: required key is missing (pd-smcv reads it)"},
       {replaced("  switch: sigmoid\n", ""), "gains.switch: required key is missing (pd-smcv reads it)"},
       {replaced("a: 0.2", "a: -1"), "a: expected a number > 0, got '-1'"},
-      {replaced("a: 0.2", "a: 0.2\nrate: 3"), "rate: unknown key (expected one of: cascade, sample_time, a, phi_model, saturation, gains)"},
+      {replaced("a: 0.2", "a: 0.2\nrate: 3"), "rate: unknown key (expected one of: cascade, sample_time, a, phi_model, saturation, anti_windup, gains)"},
       {replaced("phi_model: [0.4072,", "phi_model: [0.4072, 1,"), "phi_model: expected a list of 6 numbers, got a list of 7"},
       {replaced("phi_model: [0.4072, 0.2937, -0.0287, 0.9979, -0.0004, 0.9865]", "phi_model: {from: no-such-robot.yaml}"),
        "phi_model.from: expected an identified-robot file, got 'no-such-robot.yaml': no such file"},
       {replaced("sample_time: 0.1", "sample_time: fast"), "sample_time: expected a number, got 'fast'"},
+      {replaced("anti_windup: none", "anti_windup: conditional"),
+       "anti_windup: expected saturation too (without it no command saturates), got conditional"},
       {replaced("  QD: [7, 7]", "  QD: [7, 0]"), "gains.QD[1]: expected a number > 0, got '0'"},
       {"cascade: [pd\n", "line 2, column 1: not valid YAML"},
   };
@@ -168,7 +170,7 @@ TEST(ControllerFileCliTest, ConflictsBetweenScenarioAndControllerFileExitTwo) {
        "simulation.sample_time: expected none or 0.10000000000000001"},
       {"  a: 0.2", "  a: 0.2\n  phi_model: [1, 1, 0, 1, 0, 1]", "robot.phi_model: expected no phi_model or the one of the controller file"},
       {"  a: 0.2", "  a: 0.2\n  saturation: {u_max: 1, w_max: 1}", "robot.saturation: expected no saturation or the one of the controller file"},
-      {"controller: {from: cf-controller.yaml}", "controller: {from: cf-controller.yaml, name: pd}", "controller.name: unknown key (expected one of: from)"},
+      {"controller: {from: cf-controller.yaml}", "controller: {from: cf-controller.yaml, name: pd}", "controller.name: unknown key (expected one of: from, anti_windup)"},
       {"controller: {from: cf-controller.yaml}", "controller: {from: missing.yaml}", "controller.from: expected a controller file, got 'missing.yaml': no such file"},
   };
   int k = 0;
