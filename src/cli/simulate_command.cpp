@@ -93,6 +93,11 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
                 << format_number(*scenario.simulation.sample_time_s, 6) << " s) and one at the end\n";
     else if (interval->count() > 0 && !options.record_trace)
       std::cerr << "formtune: warning: --trace-interval has no effect without --trace or --report\n";
+    if (scenario.robot.unapplied_file_delay_s > 0.0)
+      std::cerr << "formtune: warning: robot.phi's robot file has a dead time of "
+                << format_number(scenario.robot.unapplied_file_delay_s, 6)
+                << " s; the continuous mode has none, so it is not applied (give "
+                   "simulation.sample_time to apply it)\n";
     if (options.record_trace) {
       if (const std::string why = trace_size_problem(scenario, options); !why.empty())
         throw InputError("--trace-interval: " + why);

@@ -171,6 +171,11 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
 
   commands.push_back({sub, [opt]() -> int {
     tuning::TuningProblem problem = load_tuning_file(opt->tuning_file);
+    for (const auto& ws : problem.scenarios)
+      if (ws.scenario.robot.unapplied_file_delay_s > 0.0)
+        std::cerr << "formtune: warning: " << ws.label << ": robot.phi's robot file has a dead time of "
+                  << ws.scenario.robot.unapplied_file_delay_s
+                  << " s; the continuous mode has none, so it is not applied\n";
     if (opt->threads > 0) problem.optimizer.threads = opt->threads;
     if (opt->max_evaluations > 0) problem.optimizer.max_evaluations = opt->max_evaluations;
     // Under mpirun: rank 0 tunes, every rank simulates a share of each

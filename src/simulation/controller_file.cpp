@@ -38,16 +38,22 @@ std::string path_beside(const std::string& path, const std::filesystem::path& ba
   return (base_dir / p).lexically_normal().string();
 }
 
-Phi read_robot_file_phi(const std::string& path) {
+Phi read_robot_file_phi(const std::string& path, std::optional<double>* delay_s) {
   const YamlReader r(path);
   const YAML::Node root = load_yaml_file(path);
   if (!root.IsMap())
     r.fail("", "expected an identified-robot file (a mapping with phi), got " + describe_node(root));
-  return checked_phi(r, r.required(root, "", "phi"), "phi");
+  const Phi phi = checked_phi(r, r.required(root, "", "phi"), "phi");
+  if (delay_s) {
+    delay_s->reset();
+    if (const YAML::Node d = root["delay_s"]) *delay_s = r.non_negative(d, "delay_s");
+  }
+  return phi;
 }
 
 Phi read_phi_or_robot_file(const YamlReader& r, const YAML::Node& node, const std::string& key,
-                           const std::filesystem::path& base_dir) {
+                           const std::filesystem::path& base_dir, std::optional<double>* delay_s) {
+  if (delay_s) delay_s->reset();
   if (node.IsMap()) {
     r.expect_map(node, key, {"from"});
     const std::string from = r.string(r.required(node, key, "from"), key_path(key, "from"));
@@ -55,7 +61,7 @@ Phi read_phi_or_robot_file(const YamlReader& r, const YAML::Node& node, const st
     if (!std::filesystem::is_regular_file(path))
       r.fail(key_path(key, "from"),
              "expected an identified-robot file, got '" + from + "': no such file");
-    return read_robot_file_phi(path);
+    return read_robot_file_phi(path, delay_s);
   }
   if (!node.IsSequence())
     r.fail(key, "expected a list of 6 numbers or {from: ROBOT_FILE}, got " + describe_node(node));

@@ -52,14 +52,18 @@ void write_controller_file(const std::string& path, const ControllerFile& file,
 
 /// The `phi` of an identified-robot file (the file `formtune identify --out`
 /// writes, docs/formats.md §5): a mapping whose `phi` is 6 numbers with
-/// phi1, phi2 > 0. Other keys are not read here.
-Phi read_robot_file_phi(const std::string& path);
+/// phi1, phi2 > 0. With `delay_s` non-null it also reads the file's command
+/// dead time (`delay_s`, a number >= 0; absent: nullopt). Other keys are not
+/// read here.
+Phi read_robot_file_phi(const std::string& path, std::optional<double>* delay_s = nullptr);
 
 /// A parameter vector given as 6 numbers or as {from: ROBOT_FILE} (a path
 /// relative to base_dir): the strict form of `robot.phi`, `robot.phi_model`
-/// and a controller file's `phi_model`.
+/// and a controller file's `phi_model`. With `delay_s` non-null, the robot
+/// file's dead time (nullopt for 6 numbers or a file without delay_s).
 Phi read_phi_or_robot_file(const YamlReader& reader, const YAML::Node& node,
-                           const std::string& key, const std::filesystem::path& base_dir);
+                           const std::string& key, const std::filesystem::path& base_dir,
+                           std::optional<double>* delay_s = nullptr);
 
 /// `path` taken relative to the directory base_dir, unless it is absolute or
 /// base_dir is empty (then as given: relative to the working directory).

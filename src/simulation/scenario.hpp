@@ -21,6 +21,10 @@ struct RobotConfig {
   /// t_k reaches the plant at t_k + delay_s; before the first one arrives the
   /// plant receives zero commands.
   double delay_s = 0.0;
+  /// The dead time of robot.phi's identified-robot file when it was not
+  /// applied: the continuous mode has no dead time (docs/formats.md §1), so
+  /// the program warns that it is ignored. 0 when applied or absent.
+  double unapplied_file_delay_s = 0.0;
 };
 
 /// Sampled mode: at most this many samples (duration / sample_time) per run,

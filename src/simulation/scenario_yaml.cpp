@@ -18,11 +18,12 @@ std::string cascade_list() {
 }
 
 void parse_robot(const YamlReader& r, const YAML::Node& node, const std::filesystem::path& base_dir,
-                 RobotConfig& robot) {
+                 RobotConfig& robot, std::optional<double>& file_delay_s) {
   const std::string path = "robot";
   r.expect_map(node, path, {"a", "phi", "phi_model", "saturation", "delay"});
   robot.a_m = r.positive(r.required(node, path, "a"), "robot.a");
-  robot.phi = read_phi_or_robot_file(r, r.required(node, path, "phi"), "robot.phi", base_dir);
+  robot.phi =
+      read_phi_or_robot_file(r, r.required(node, path, "phi"), "robot.phi", base_dir, &file_delay_s);
   robot.phi_model = node["phi_model"]
                         ? read_phi_or_robot_file(r, node["phi_model"], "robot.phi_model", base_dir)
                         : robot.phi;
@@ -230,7 +231,9 @@ Scenario parse_scenario(const YAML::Node& root, const YamlReader& r,
   const std::optional<std::string>& controller_override = overrides.controller_name;
   r.expect_map(root, "", {"robot", "reference", "initial", "simulation", "disturbance", "controller"});
   Scenario s;
-  parse_robot(r, r.required(root, "", "robot"), base_dir, s.robot);
+  std::optional<double> file_delay_s;  // robot.phi's identified-robot file's delay_s
+  const YAML::Node robot = r.required(root, "", "robot");
+  parse_robot(r, robot, base_dir, s.robot, file_delay_s);
   parse_reference(r, r.required(root, "", "reference"), s.reference);
   parse_initial(r, r.required(root, "", "initial"), s.initial);
   parse_simulation(r, r.required(root, "", "simulation"), s.simulation);
@@ -277,6 +280,15 @@ Scenario parse_scenario(const YAML::Node& root, const YamlReader& r,
   }
   if (controller_override)
     s.controller.kind = parse_cascade(*controller_override, "--controller", r);
+  // The identified robot's dead time is part of the plant robot.phi names: a
+  // sampled run holds the command for it unless robot.delay says otherwise
+  // (the sample time may come from a controller file, hence here, last).
+  if (file_delay_s && *file_delay_s > 0.0 && !robot["delay"]) {
+    if (s.simulation.sample_time_s)
+      s.robot.delay_s = *file_delay_s;
+    else
+      s.robot.unapplied_file_delay_s = *file_delay_s;
+  }
   if (const std::string problem = s.validate(); !problem.empty()) throw InputError(r.label() + ": " + r.qualify(problem));
   return s;
 }

@@ -121,6 +121,44 @@ struct BadFile {
   const char* message;  // after "formtune: <file>: "
 };
 
+TEST(ControllerFileCliTest, ARobotFilesDeadTimeIsThePlantsInSampledMode) {
+  // The identified robot's delay_s is part of the plant robot.phi names.
+  const std::string phi_line = "  phi: [0.4072, 0.2937, -0.0287, 0.9979, -0.0004, 0.9865]\n";
+  const auto robot = write_temp_file("delay-robot.yaml",
+                                     "phi: [0.4072, 0.2937, -0.0287, 0.9979, -0.0004, 0.9865]\ndelay_s: 0.1\n");
+  auto variant = [&](const std::string& name, const std::string& phi, bool sampled) {
+    std::string t = preset("paper-exp1");
+    t.replace(t.find("  duration: 50\n"), 15, sampled ? "  duration: 5\n  sample_time: 0.05\n" : "  duration: 5\n");
+    t.replace(t.find(phi_line), phi_line.size(), phi);
+    return write_temp_file(name, t);
+  };
+  auto ise_sum = [](const testing::ProgramRun& r) {
+    EXPECT_EQ(r.exit_status, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    double sum = 0.0;
+    for (const auto& [k, v] : j.at("ise").items()) sum += v.get<double>();
+    EXPECT_GT(sum, 0.0);
+    return sum;
+  };
+  const std::string from = "  phi: {from: " + robot.filename().string() + "}\n";
+  const double from_file = ise_sum(run_formtune("simulate " + q(variant("delay-from.yaml", from, true)) + " --json"));
+  const double stated =
+      ise_sum(run_formtune("simulate " + q(variant("delay-stated.yaml", phi_line + "  delay: 0.1\n", true)) + " --json"));
+  const double none = ise_sum(run_formtune("simulate " + q(variant("delay-none.yaml", phi_line, true)) + " --json"));
+  EXPECT_EQ(from_file, stated);
+  EXPECT_NE(from_file, none);
+  // robot.delay given in the scenario wins over the file's.
+  const double overridden =
+      ise_sum(run_formtune("simulate " + q(variant("delay-zero.yaml", from + "  delay: 0\n", true)) + " --json"));
+  EXPECT_EQ(overridden, none);
+  // The continuous mode has no dead time: not applied, and said so.
+  const auto continuous = run_formtune("simulate " + q(variant("delay-cont.yaml", from, false)));
+  EXPECT_EQ(continuous.exit_status, 0) << continuous.err;
+  EXPECT_NE(continuous.err.find("robot.phi's robot file has a dead time of 0.1 s; the continuous mode has none"),
+            std::string::npos)
+      << continuous.err;
+}
+
 TEST(ControllerFileCliTest, BadControllerFilesExitTwoWithFileKeyAndExpectation) {
   const std::string good = controller_file_yaml(ControllerFile{CascadeConfig{}, 0.1});
   auto replaced = [&](const std::string& from, const std::string& to) {

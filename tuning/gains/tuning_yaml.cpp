@@ -42,7 +42,7 @@ void parse_scenarios(const YamlReader& r, const YAML::Node& node,
          item["controller"] || item["disturbance"])) {
       // A bare scenario mapping in the list: inline, weight 1, named by its place.
       ws.label = path;
-      ws.scenario = parse_scenario(item, r.within(path));
+      ws.scenario = parse_scenario(item, r.within(path), {}, base_dir);
       p.scenarios.push_back(std::move(ws));
       continue;
     }
@@ -55,7 +55,7 @@ void parse_scenarios(const YamlReader& r, const YAML::Node& node,
         // in reports by `name`, else by its place in the list.
         const std::string inline_path = key_path(path, "scenario");
         ws.label = item["name"] ? r.string(item["name"], key_path(path, "name")) : path;
-        ws.scenario = parse_scenario(scenario, r.within(inline_path));
+        ws.scenario = parse_scenario(scenario, r.within(inline_path), {}, base_dir);
         p.scenarios.push_back(std::move(ws));
         continue;
       }

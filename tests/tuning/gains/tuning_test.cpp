@@ -213,6 +213,26 @@ TEST(TuningRobust, PlantSamplesAreCommonRandomNumbersFromTheSeed) {
   EXPECT_NEAR(p.tune[0].upper(0), std::pow(10.0, 1.0 / 6.0) * 10.0, 1e-12);
 }
 
+TEST(TuningFile, InlineScenarioPathsStartBesideTheTuningFile) {
+  // An inline scenario's `from:` keys are relative to the tuning file, as in a
+  // scenario file, not to the working directory (the test runs elsewhere).
+  std::string scenario = short_paper_yaml(2.0, "pd");
+  const std::string phi = "phi: [0.4072, 0.2937, -0.0287, 0.9979, -0.0004, 0.9865]";
+  scenario.replace(scenario.find(phi), phi.size(), "phi: {from: robot.yaml}");
+  std::string indented;  // the scenario under `- scenario:`
+  for (std::size_t at = 0; at < scenario.size();) {
+    const std::size_t end = scenario.find('\n', at);
+    indented += "      " + scenario.substr(at, end - at + 1);
+    at = end + 1;
+  }
+  const TuningProblem p = load("inline_from",
+                               "scenarios:\n  - scenario:\n" + indented + "controller: pd\ntune: {k1: {}}\n",
+                               {{"robot.yaml", "phi: [0.3, 0.25, -0.01, 1.0, 0.001, 1.05]\n"}});
+  ASSERT_EQ(p.scenarios.size(), 1u);
+  EXPECT_EQ(p.scenarios[0].scenario.robot.phi(0), 0.3);
+  EXPECT_EQ(p.scenarios[0].scenario.robot.phi(5), 1.05);
+}
+
 TEST(TuningRobust, FromAnIdentifiedRobotFile) {
   // A covariance that only spreads phi4: every sample keeps the other five.
   const TuningProblem p = load("robust_from",
