@@ -6,6 +6,7 @@ set(FORMTUNE_FUZZ_TARGETS
   fuzz_tuning_yaml=formtune::tuning
   fuzz_sweep_yaml=formtune::tuning
   fuzz_identified_robot=formtune::identification
+  fuzz_controller_file=formtune::simulation
   fuzz_identification_csv=formtune::identification
   fuzz_tuning_history=formtune::tuning
   fuzz_sweep_history=formtune::tuning)
