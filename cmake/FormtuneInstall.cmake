@@ -11,8 +11,8 @@
 #   simulation      formtune::simulation (+ io, plot, presets)     + yaml-cpp, nlohmann_json,
 #                                                                    Threads, SUNDIALS
 #   tuning          formtune::tuning                               + NLopt (and MPI if built with it)
-#   identification  formtune::identification                       Eigen3, Ceres, nlohmann_json,
-#                                                                    yaml-cpp (io)
+#   identification  formtune::identification                       + Ceres (and simulation: the
+#                                                                    identified-robot file's reader)
 # Each component is its own export file, so a robot-side project that asks
 # only for `controllers` never looks for the others' packages.
 include(CMakePackageConfigHelpers)

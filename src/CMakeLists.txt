@@ -39,6 +39,7 @@ add_library(formtune_simulation
   simulation/reproduce.cpp
   simulation/scenario_yaml.cpp
   simulation/controller_file.cpp
+  simulation/identified_robot_file.cpp
   simulation/result_output.cpp
   simulation/reproduce_report.cpp
   simulation/simulate_report.cpp

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "formtune/io/atomic_file.hpp"
+#include "formtune/simulation/identified_robot_file.hpp"
 #include "formtune/simulation/scenario_yaml.hpp"
 
 namespace formtune {
@@ -39,16 +40,9 @@ std::string path_beside(const std::string& path, const std::filesystem::path& ba
 }
 
 Phi read_robot_file_phi(const std::string& path, std::optional<double>* delay_s) {
-  const YamlReader r(path);
-  const YAML::Node root = load_yaml_file(path);
-  if (!root.IsMap())
-    r.fail("", "expected an identified-robot file (a mapping with phi), got " + describe_node(root));
-  const Phi phi = checked_phi(r, r.required(root, "", "phi"), "phi");
-  if (delay_s) {
-    delay_s->reset();
-    if (const YAML::Node d = root["delay_s"]) *delay_s = r.non_negative(d, "delay_s");
-  }
-  return phi;
+  const IdentifiedRobot robot = read_identified_robot(path);  // the one reader of the format
+  if (delay_s) *delay_s = robot.delay_s;
+  return robot.phi;
 }
 
 Phi read_phi_or_robot_file(const YamlReader& r, const YAML::Node& node, const std::string& key,

@@ -117,10 +117,15 @@ std::string simulate_report_table(const std::vector<SimulationResult>& runs) {
 
 nlohmann::json simulate_report_json(const std::string& label, const std::vector<SimulationResult>& runs) {
   nlohmann::json results = nlohmann::json::array();
+  // A failed run has no metrics or final state to speak of (the run ended
+  // early): its object is the failure one, status, time and message.
   for (const SimulationResult& r : runs) {
+    if (!r.ok()) {
+      results.push_back(simulation_failure_json(r));
+      continue;
+    }
     nlohmann::json j = simulation_json(r);
     j["status"] = status_name(r.status);
-    if (!r.ok()) j["message"] = r.message;
     results.push_back(std::move(j));
   }
   return {{"scenario", label}, {"results", results}};

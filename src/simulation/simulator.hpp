@@ -65,7 +65,7 @@ struct SimulationResult {
   Metrics metrics;
   double final_time_s = 0.0;
   Vec6 final_q = Vec6::Zero();
-  std::array<RobotState, 3> final_robots{};
+  std::array<RobotState, 3> final_robots = {RobotState::Zero(), RobotState::Zero(), RobotState::Zero()};
   long steps = 0;              ///< integrator steps (CVODES or Dormand–Prince), summed over restarts
   long rhs_evaluations = 0;    ///< right-hand side calls, incl. difference-quotient Jacobians
   long restarts = 0;           ///< integrator (re)starts

@@ -54,6 +54,26 @@ TEST(SimulateReportTest, TheProgramWritesItAndSaysWhere) {
   fs::remove_all(dir);
 }
 
+TEST(SimulateReportTest, AFailedCascadeInSeveralIsItsFailureObject) {
+  // Robots 1 and 3 at one point: a degenerate formation at t = 0, for every
+  // cascade. Its object says so and carries no metrics of a run that did not happen.
+  std::string text = read_bytes(fs::path(FORMTUNE_SOURCE_DIR) / "models/presets/paper-exp1.yaml");
+  const std::string third = "{x: 11.5, y: -0.5,";
+  ASSERT_NE(text.find(third), std::string::npos);
+  text.replace(text.find(third), third.size(), "{x: 10.5, y: 1.5,");
+  const fs::path file = formtune::testing::write_temp_file("coincident.yaml", text);
+  const auto r = run_formtune("simulate '" + file.string() + "' --controller pd,smc --json");
+  EXPECT_EQ(r.exit_status, 1) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["results"].size(), 2u);
+  for (const auto& run : j["results"]) {
+    EXPECT_EQ(run["status"], "degenerate_formation");
+    EXPECT_THAT(run["message"].get<std::string>(), HasSubstr("degenerate formation"));
+    EXPECT_FALSE(run.contains("ise"));
+    EXPECT_FALSE(run.contains("final"));
+  }
+}
+
 TEST(SimulateReportTest, TraceOptionsSayWhatTheyDo) {
   // One CSV holds one cascade.
   const auto several = run_formtune("simulate paper-exp1 --controller pd,smc --trace /dev/null");

@@ -1,8 +1,11 @@
 #include "formtune/tuning/gains/tuning_yaml.hpp"
 
+#include "formtune/simulation/identified_robot_file.hpp"
+
 #include <algorithm>
 #include <cmath>
 
+#include "formtune/simulation/identified_robot_file.hpp"
 #include "formtune/simulation/scenario_yaml.hpp"
 #include "formtune/models/presets.hpp"
 #include "formtune/tuning/gains/tuner.hpp"
@@ -302,28 +305,14 @@ void parse_optimizer(const YamlReader& r, const YAML::Node& node, TuningProblem&
 }  // namespace
 
 tuning::PhiDistribution load_phi_distribution(const std::string& path) {
-  const YAML::Node root = load_yaml_file(path);
-  const YamlReader r(path);
-  if (!root.IsMap()) r.fail("", "expected a mapping with phi and covariance, got " + describe_node(root));
+  const IdentifiedRobot robot = read_identified_robot(path);  // the one reader of the format
+  if (!robot.has_covariance)
+    throw InputError(path + ": covariance: required key is missing (robust tuning draws plants from "
+                            "it; a file of phi alone has no spread to draw: use phi_spread)");
   tuning::PhiDistribution d;
   d.source = path;
-  d.mean = r.numbers(r.required(root, "", "phi"), "phi", 6);
-  if (!(d.mean(0) > 0.0) || !(d.mean(1) > 0.0)) r.fail("phi", "expected phi1 > 0 and phi2 > 0");
-  const YAML::Node cov = r.required(root, "", "covariance");
-  if (!cov.IsSequence() || cov.size() != 6)
-    r.fail("covariance", "expected a list of 6 rows of 6 numbers, got " + describe_node(cov));
-  for (int i = 0; i < 6; ++i) d.covariance.row(i) = r.numbers(cov[i], index_path("covariance", i), 6).transpose();
-  for (int i = 0; i < 6; ++i) {
-    if (d.covariance(i, i) < 0.0)
-      r.fail(index_path("covariance", i), "expected a non-negative diagonal, got " + number_text(d.covariance(i, i)));
-    for (int j = 0; j < i; ++j) {
-      const double a = d.covariance(i, j), b = d.covariance(j, i);
-      if (std::abs(a - b) > 1e-9 * std::max({std::abs(a), std::abs(b), 1e-300}))
-        r.fail("covariance", "expected a symmetric matrix, got [" + std::to_string(i) + "][" +
-                                 std::to_string(j) + "] != [" + std::to_string(j) + "][" +
-                                 std::to_string(i) + "]");
-    }
-  }
+  d.mean = robot.phi;
+  d.covariance = robot.covariance;
   return d;
 }
 

@@ -24,8 +24,7 @@ tuning::TuningProblem parse_tuning(const YAML::Node& root, const YamlReader& rea
                                    const std::filesystem::path& base_dir);
 
 /// Reads phi and covariance from an identified-robot file (`formtune
-/// identify`): keys phi: [6], covariance: [[6] x 6]; its other keys are not
-/// read here.
+/// identify`, read_identified_robot); a file without a covariance is refused.
 tuning::PhiDistribution load_phi_distribution(const std::string& path);
 
 }  // namespace formtune

@@ -20,5 +20,7 @@ add_library(formtune_identification
   identification_report.cpp
 )
 add_library(formtune::identification ALIAS formtune_identification)
-target_link_libraries(formtune_identification PUBLIC formtune::models Ceres::ceres
+# formtune::simulation: the identified-robot file's struct and its one reader
+# (scenarios read the file too); the rest of identification uses the models.
+target_link_libraries(formtune_identification PUBLIC formtune::models formtune::simulation Ceres::ceres
   nlohmann_json::nlohmann_json PRIVATE formtune::io formtune::plot)

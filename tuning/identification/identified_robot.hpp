@@ -1,51 +1,13 @@
-// The identified-robot file written by `formtune identify --out` and read by
-// `formtune excite --robot`, the tuning issue's `robust: {from: FILE}`, and
-// anything else that wants identified parameters with their uncertainty:
-//
-//   # formtune identify: ...
-//   phi: [0.4072, 0.2937, -0.0287, 0.9979, -0.0004, 0.9865]
-//   std_error: [0.0011, 0.0009, null, 0.0012, null, 0.0010]  # null: not determined
-//   covariance: [[...6...], ...6 rows...]  # rows/cols of undetermined or fixed parameters are 0
-//   unidentifiable: [phi3, phi5]           # optional, default none
-//   fixed: []                              # optional, default none
-//   delay_s: 0.12                          # optional: command dead time [s] (>= 0)
-//   source: {files: [run1.csv], method: output-error, samples: 6001, loss: none}
-//
-// The covariance is the 6×6 covariance of phi in docs/model.md §1 units.
+// Writing the identified-robot file (docs/formats.md §5) that `formtune
+// identify --out` produces; the struct and its one reader are
+// formtune/simulation/identified_robot_file.hpp (scenarios read the file too).
 #pragma once
 
-#include <Eigen/Core>
-#include <array>
-#include <optional>
 #include <string>
-#include <vector>
 
-#include "formtune/models/robot.hpp"
+#include "formtune/simulation/identified_robot_file.hpp"
 
 namespace formtune {
-
-struct IdentifiedRobot {
-  Phi phi = Phi::Zero();
-  /// Standard errors; none where the data did not determine the parameter.
-  std::array<std::optional<double>, 6> std_error{};
-  /// Covariance of phi; zero rows and columns where std_error is none or 0.
-  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
-  std::vector<std::string> unidentifiable;  ///< parameter names
-  std::vector<std::string> fixed;           ///< parameter names held by the user
-  /// Command dead time [s] (>= 0): the robot acts at t on the command sent at
-  /// t - delay_s. None when the file has no delay_s (no dead time modelled).
-  std::optional<double> delay_s;
-  std::vector<std::string> files;           ///< logs the fit used
-  std::string method;                       ///< "output-error" or "equation-error"
-  std::string loss = "none";
-  std::size_t samples = 0;
-};
-
-/// Reads an identified-robot file. Throws InputError naming the file, the key and
-/// what was expected (a missing phi, a list of the wrong length, a non-finite
-/// number, phi1 or phi2 <= 0, a negative standard error, an asymmetric or
-/// non-positive-semidefinite-looking covariance (a negative diagonal), an unknown key).
-IdentifiedRobot read_identified_robot(const std::string& path);
 
 /// Writes the file (numbers round-trip exactly). Throws InputError if it cannot be
 /// written.
