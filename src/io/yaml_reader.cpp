@@ -12,21 +12,31 @@ namespace formtune {
 
 namespace {
 
-/// Nesting deeper than this is refused (yaml-cpp recurses on it).
-constexpr int kMaxDepth = 64;
-
 std::string where(const std::string& label, const YAML::Mark& mark) {
   if (mark.is_null()) return label;
   return label + ": line " + std::to_string(mark.line + 1) + ", column " + std::to_string(mark.column + 1);
 }
 
 /// Mapping keys must be distinct scalars (yaml-cpp keeps duplicates and
-/// returns the first); checked once for the whole document.
-void check_keys(const YAML::Node& node, const std::string& label, const std::string& path, int depth) {
-  if (depth > kMaxDepth)
-    throw InputError(where(label, node.Mark()) + ": nested deeper than " + std::to_string(kMaxDepth) + " levels");
+/// returns the first); checked once for the whole document, which is also
+/// where its size is bounded: an alias is a shared node, walked once per use,
+/// so the walk counts nodes and stops at kMaxYamlNodes (every later reader
+/// walks at most what this walk did).
+struct KeyCheck {
+  const std::string& label;
+  std::size_t nodes = 0;
+};
+
+void check_keys(const YAML::Node& node, KeyCheck& check, const std::string& path, int depth) {
+  const std::string& label = check.label;
+  if (++check.nodes > kMaxYamlNodes)
+    throw InputError(label + ": expands to more than " + std::to_string(kMaxYamlNodes) +
+                     " nodes (YAML aliases count once per use)");
+  if (depth > kMaxYamlDepth)
+    throw InputError(where(label, node.Mark()) + ": nested deeper than " + std::to_string(kMaxYamlDepth) + " levels");
   if (node.IsSequence()) {
-    for (std::size_t i = 0; i < node.size(); ++i) check_keys(node[i], label, index_path(path, i), depth + 1);
+    std::size_t i = 0;
+    for (const auto& item : node) check_keys(item, check, index_path(path, i++), depth + 1);
   } else if (node.IsMap()) {
     std::set<std::string> seen;
     for (const auto& entry : node) {
@@ -37,7 +47,7 @@ void check_keys(const YAML::Node& node, const std::string& label, const std::str
       if (!seen.insert(key).second)
         throw InputError(label + ": " + key_path(path, io::one_line(key, 60)) + ": duplicate key (" +
                          where("", entry.first.Mark()).substr(2) + ")");
-      check_keys(entry.second, label, key_path(path, key), depth + 1);
+      check_keys(entry.second, check, key_path(path, key), depth + 1);
     }
   }
 }
@@ -58,7 +68,8 @@ YAML::Node parse_yaml(const std::string& text, const std::string& label) {
     throw InputError(where(label, documents[1].Mark()) +
                      ": a second YAML document (expected one document, without '---' separators)");
   YAML::Node root = documents.empty() ? YAML::Node() : documents.front();
-  check_keys(root, label, "", 0);
+  KeyCheck check{label};
+  check_keys(root, check, "", 0);
   return root;
 }
 

@@ -15,7 +15,17 @@
 
 namespace formtune {
 
-/// Parses YAML text; a syntax error becomes an InputError with line and column.
+/// Nesting deeper than this is refused (yaml-cpp recurses on it): the
+/// top-level node is at depth 0, so a scalar may sit at depth kMaxYamlDepth.
+inline constexpr int kMaxYamlDepth = 64;
+/// A document of more nodes than this is refused, counting a node once per
+/// use: an alias (*name) counts as a copy of what its anchor names, so a
+/// small file of aliases of aliases cannot make a reader walk 2^40 nodes.
+inline constexpr std::size_t kMaxYamlNodes = 1000000;
+
+/// Parses YAML text; a syntax error becomes an InputError with line and
+/// column; nesting deeper than kMaxYamlDepth, more than kMaxYamlNodes nodes,
+/// a duplicate or non-text key, or a second document is an InputError too.
 YAML::Node parse_yaml(const std::string& text, const std::string& label);
 /// Reads and parses a file; a missing or unreadable file is an InputError.
 YAML::Node load_yaml_file(const std::string& path);

@@ -150,7 +150,13 @@ TEST(Bounds, ImpossibleSizesAreRefusedUpFront) {
   struct Case {
     std::string yaml, args, expected;
   };
+  // About 1 KB of aliases of aliases expanding to 2^42 nodes.
+  std::string alias_bomb = "a0: &x0 [1, 2]\n";
+  for (int i = 1; i <= 40; ++i)
+    alias_bomb += "a" + std::to_string(i) + ": &x" + std::to_string(i) + " [*x" + std::to_string(i - 1) + ", *x" +
+                  std::to_string(i - 1) + "]\n";
   const std::vector<Case> cases = {
+      {alias_bomb + preset_with("  duration: 50", "  duration: 50"), "", "nodes (YAML aliases count once per use)"},
       // An integer overflow once made this zero samples and every ISE 0.
       {preset_with("  duration: 50", "  duration: 50\n  sample_time: 1e-300"), "", "more than the limit of 1e+07"},
       {preset_with("  duration: 50", "  duration: 1e9\n  sample_time: 0.05"), "", "more than the limit of 1e+07"},

@@ -224,6 +224,46 @@ TEST(StrictYaml, DeepNestingIsRefusedNotACrash) {
   EXPECT_THROW(parse_yaml("x: " + deep, "deep.yaml"), InputError);
 }
 
+/// `a0: &x0 [1, 2]` then `aI: &xI [*x(I-1), *x(I-1)]`: about 1 KB that
+/// expands to 2^(levels+2) nodes.
+std::string alias_bomb(int levels) {
+  std::string text = "a0: &x0 [1, 2]\n";
+  for (int i = 1; i <= levels; ++i) {
+    const std::string prev = "*x" + std::to_string(i - 1);
+    text += "a" + std::to_string(i) + ": &x" + std::to_string(i) + " [" + prev + ", " + prev + "]\n";
+  }
+  return text;
+}
+
+TEST(StrictYaml, AnAliasBombIsRefusedBeforeItIsWalked) {
+  const std::string bomb = alias_bomb(40);
+  EXPECT_LT(bomb.size(), 1200u);
+  const std::string limit = "bomb.yaml: expands to more than " + std::to_string(kMaxYamlNodes) + " nodes (YAML aliases";
+  try {
+    parse_yaml(bomb, "bomb.yaml");
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(limit));
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
+  }
+  // The same from a file, as every reader loads one, and with the bomb
+  // under a key a scenario knows.
+  const fs::path dir = fresh_dir("bomb");
+  std::ofstream(dir / "bomb.yaml") << bomb;
+  EXPECT_THROW(load_yaml_file((dir / "bomb.yaml").string()), InputError);
+  std::string scenario = preset_with("  duration: 50", "  duration: 50\n  x: *x40");
+  scenario = alias_bomb(40) + scenario;
+  EXPECT_THAT(yaml_error(scenario), HasSubstr("nodes (YAML aliases"));
+  // Aliases within the limit are read as copies.
+  const YAML::Node small = parse_yaml(alias_bomb(10), "small.yaml");
+  EXPECT_EQ(small["a10"].size(), 2u);
+  EXPECT_EQ(small["a10"][1][1][0][0][0][0][0][0][0][0][1].Scalar(), "2");
+}
+
+TEST(StrictYaml, ASelfReferringAliasIsRefusedNotACrash) {
+  EXPECT_THROW(parse_yaml("a: &x [1, *x]\n", "self.yaml"), InputError);
+}
+
 TEST(StrictYaml, ADirectoryAsAFileIsAnInputError) {
   const fs::path dir = fresh_dir("yamldir");
   try {
