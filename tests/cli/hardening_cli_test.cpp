@@ -152,9 +152,11 @@ TEST(Bounds, ImpossibleSizesAreRefusedUpFront) {
   };
   // About 1 KB of aliases of aliases expanding to 2^42 nodes.
   std::string alias_bomb = "a0: &x0 [1, 2]\n";
-  for (int i = 1; i <= 40; ++i)
-    alias_bomb += "a" + std::to_string(i) + ": &x" + std::to_string(i) + " [*x" + std::to_string(i - 1) + ", *x" +
-                  std::to_string(i - 1) + "]\n";
+  for (int i = 1; i <= 40; ++i) {
+    const std::string n = std::to_string(i), previous = std::string("*x").append(std::to_string(i - 1));
+    alias_bomb.append("a").append(n).append(": &x").append(n).append(" [");
+    alias_bomb.append(previous).append(", ").append(previous).append("]\n");
+  }
   const std::vector<Case> cases = {
       {alias_bomb + preset_with("  duration: 50", "  duration: 50"), "", "nodes (YAML aliases count once per use)"},
       // An integer overflow once made this zero samples and every ISE 0.
