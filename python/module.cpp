@@ -645,8 +645,12 @@ std::vector<double> phi_set_py(const std::string& name) {
 PYBIND11_MODULE(_formtune, m) {
   using namespace formtune::python;
   m.doc() = "The compiled half of the formtune package: use `import formtune` (docs/python.md).";
-  py::register_exception<formtune::InputError>(m, "InputError", PyExc_ValueError);
-  py::register_exception<formtune::RunFailure>(m, "RunFailure", PyExc_RuntimeError);
+  py::register_exception<formtune::InputError>(m, "InputError", PyExc_ValueError).attr("__doc__") =
+      "Bad input (a ValueError): the message is one line \"file: key.path: expected ..., got ...\" "
+      "(\"<dict>\" for a dict argument, \"formtune.<function>: <argument>: ...\" for a bad argument).";
+  py::register_exception<formtune::RunFailure>(m, "RunFailure", PyExc_RuntimeError).attr("__doc__") =
+      "A run that failed in a way that is not a result's status (a RuntimeError), e.g. an output file "
+      "that cannot be written; the message names the file.";
 
   m.def("simulate", &simulate_py, py::arg("scenario"), py::arg("controller") = py::none(),
         py::arg("trace") = false, py::arg("trace_interval") = 0.1);

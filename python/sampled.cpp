@@ -182,7 +182,8 @@ returns zeros (stop) and latches until reset().
 )doc")
       .def("reference", [](const PyController& c, double t) { return reference_dict(evaluate_reference(c.reference, t)); },
            py::arg("t"), "The scenario's reference at t: dict of q_d, qdot_d, qddot_d (arrays (6,)).")
-      .def_property_readonly("ok", [](const PyController& c) { return c.controller.ok(); })
+      .def_property_readonly("ok", [](const PyController& c) { return c.controller.ok(); },
+                             "False once a step failed (degenerate formation, non-finite command); latches until reset().")
       .def_property_readonly("status", [](const PyController& c) { return controller_status_name(c.controller.status()); },
                              "'ok', 'degenerate_formation' or 'non_finite'.")
       .def_property_readonly("failure_reason", [](const PyController& c) { return c.controller.failure_reason(); },
@@ -197,11 +198,14 @@ returns zeros (stop) and latches until reset().
             d["U_ref"] = vector_array(o.U_ref);
             return d;
           }, "The last step's q, q_error (theta wrapped), U_c, Udot_c, U_ref (arrays (6,)).")
-      .def_property_readonly("z_F", [](const PyController& c) { return vector_array(c.controller.z_F()); })
-      .def_property_readonly("z_V", [](const PyController& c) { return vector_array(c.controller.z_V()); })
+      .def_property_readonly("z_F", [](const PyController& c) { return vector_array(c.controller.z_F()); },
+                             "The formation controller's internal state z_F (float64 array (6,)); zeros after reset().")
+      .def_property_readonly("z_V", [](const PyController& c) { return vector_array(c.controller.z_V()); },
+                             "The velocity controller's internal state z_V (float64 array (6,)); zeros after reset().")
       .def_property_readonly("samples", [](const PyController& c) { return c.controller.samples(); },
                              "Steps since construction or reset() (the next step's k).")
-      .def_property_readonly("sample_time", [](const PyController& c) { return c.controller.sample_time_s(); });
+      .def_property_readonly("sample_time", [](const PyController& c) { return c.controller.sample_time_s(); },
+                             "The sample period Ts [s].");
 
   py::class_<SampledPlant>(m, "SampledPlant", R"doc(
 The three simulated robots of a scenario as a plant stepped under a held
@@ -238,22 +242,25 @@ the status: 'ok', or the failure kind ('integrator_failure', 'non_finite',
 ...) with .message; after a failure the plant stays where it stopped until
 reset(). InputError if t_to <= .time.
 )doc")
-      .def_property_readonly("time", &SampledPlant::time_s)
+      .def_property_readonly("time", &SampledPlant::time_s, "The plant's time [s]: 0 after reset(), then the last advance()'s t_to.")
       .def_property_readonly("state", [](const SampledPlant& p) { return robots_array(p.robots()); },
                              "(3, 5) float64 array: x, y, psi, u, w of robots 1, 2, 3 at .time.")
       .def_property_readonly("metrics", [](const SampledPlant& p) { return metrics_dict(p.metrics()); },
                              "ise, iae, itae (dicts keyed d1 … theta) and effort over [0, .time].")
       .def_property_readonly("phi", [](const SampledPlant& p) { return vector_array(p.plant_phi()); },
                              "The plant's parameters now (disturbed after the disturbance time).")
-      .def_property_readonly("ok", &SampledPlant::ok)
-      .def_property_readonly("status", [](const SampledPlant& p) { return std::string(status_name(p.status())); })
-      .def_property_readonly("message", &SampledPlant::message)
+      .def_property_readonly("ok", &SampledPlant::ok, "status == 'ok': no advance() has failed since reset().")
+      .def_property_readonly("status", [](const SampledPlant& p) { return std::string(status_name(p.status())); },
+                             "'ok', or the failure kind ('integrator_failure', 'non_finite', ...) of the failed advance().")
+      .def_property_readonly("message", &SampledPlant::message, "'' when ok, else 't = <t> s: <reason>'.")
       .def_property_readonly("failure_time", [](const SampledPlant& p) {
             return p.ok() ? py::object(py::none()) : py::object(py::float_(p.failure_time_s()));
-          })
-      .def_property_readonly("steps", &SampledPlant::steps)
-      .def_property_readonly("rhs_evaluations", &SampledPlant::rhs_evaluations)
-      .def_property_readonly("restarts", &SampledPlant::restarts);
+          }, "When the plant failed [s], or None when ok.")
+      .def_property_readonly("steps", &SampledPlant::steps, "Accepted integrator steps since reset(), summed over advance() calls.")
+      .def_property_readonly("rhs_evaluations", &SampledPlant::rhs_evaluations,
+                             "Right-hand-side evaluations since reset().")
+      .def_property_readonly("restarts", &SampledPlant::restarts,
+                             "Integrator (re)starts since reset(): one per advance(), two when a disturbance time splits it.");
 }
 
 }  // namespace formtune::python

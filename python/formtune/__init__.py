@@ -135,6 +135,7 @@ class SimulationResult:
 
     @property
     def ok(self) -> bool:
+        """status == "ok": the run reached the end (else see status, message, failure_time)."""
         return self.status == "ok"
 
     def to_json(self) -> dict:
