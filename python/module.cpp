@@ -142,8 +142,16 @@ std::string type_name(const py::handle& value) {
   return py::str(py::type::handle_of(value).attr("__name__")).cast<std::string>();
 }
 
+/// "2 (a Python 'int')": the value's repr, bounded (Python refuses to print
+/// an int of more than 4300 digits).
 std::string describe(const py::handle& value) {
-  return py::repr(value).cast<std::string>() + " (a Python '" + type_name(value) + "')";
+  std::string shown;
+  try {
+    shown = io::one_line(py::repr(value).cast<std::string>(), 60);
+  } catch (const py::error_already_set&) {
+    shown = "a value without a repr";
+  }
+  return shown + " (a Python '" + type_name(value) + "')";
 }
 
 [[noreturn]] void fail_argument(const std::string& function, const std::string& argument,
@@ -167,26 +175,31 @@ bool is_mapping(const py::handle& value) {
   return PyObject_IsInstance(value.ptr(), mapping) == 1;
 }
 
-/// None, or a whole number >= 1 (bool refused: True is not a thread count).
+/// The largest count an argument takes (threads, evaluations, iterations).
+constexpr std::uint64_t kMaxCountArgument = 1000000000;
+
+/// None, or a whole number in [1, kMaxCountArgument] (an int or a numpy
+/// integer; bool refused: True is not a thread count).
 std::optional<int> whole_number_argument(const py::handle& value, const std::string& function,
                                          const std::string& argument) {
   if (value.is_none()) return std::nullopt;
-  if (PyBool_Check(value.ptr()) || !PyIndex_Check(value.ptr()))
-    fail_argument(function, argument, "expected a whole number >= 1 or None, got " + describe(value));
-  const long long v = value.cast<long long>();
-  if (v < 1 || v > 1000000000)
-    fail_argument(function, argument, "expected a whole number >= 1 or None, got " + describe(value));
-  return static_cast<int>(v);
+  if (const auto v = whole_value(value, 1, kMaxCountArgument)) return static_cast<int>(*v);
+  const bool integer = !PyBool_Check(value.ptr()) && PyIndex_Check(value.ptr());
+  if (integer && py::reinterpret_borrow<py::object>(value) > py::int_(kMaxCountArgument))
+    fail_argument(function, argument,
+                  "expected a whole number <= " + std::to_string(kMaxCountArgument) + " or None, got " + describe(value));
+  fail_argument(function, argument, "expected a whole number >= 1 or None, got " + describe(value));
 }
 
 double positive_argument(const py::handle& value, const std::string& function,
                          const std::string& argument) {
-  if (PyBool_Check(value.ptr()) || !(PyFloat_Check(value.ptr()) || PyIndex_Check(value.ptr())))
-    fail_argument(function, argument, "expected a number > 0, got " + describe(value));
-  const double v = value.cast<double>();
-  if (!(std::isfinite(v) && v > 0.0))
+  const std::optional<double> v = number_value(value);
+  if (!v && (PyFloat_Check(value.ptr()) || PyIndex_Check(value.ptr())) && !PyBool_Check(value.ptr()))
     fail_argument(function, argument, "expected a finite number > 0, got " + describe(value));
-  return v;
+  if (!v) fail_argument(function, argument, "expected a number > 0, got " + describe(value));
+  if (!(std::isfinite(*v) && *v > 0.0))
+    fail_argument(function, argument, "expected a finite number > 0, got " + describe(value));
+  return *v;
 }
 
 py::array_t<double> to_array(const std::vector<double>& values) {
@@ -531,9 +544,7 @@ py::dict identify_py(const py::list& logs_arg, const py::list& validate_arg, con
                                        "or give the dead time in seconds)");
     options.estimate_delay = true;
   } else if (!delay.is_none()) {
-    const double v = PyBool_Check(delay.ptr()) || !(PyFloat_Check(delay.ptr()) || PyIndex_Check(delay.ptr()))
-                         ? -1.0
-                         : delay.cast<double>();
+    const double v = number_value(delay).value_or(-1.0);
     if (!(std::isfinite(v) && v >= 0.0 && v <= options.max_delay_s))
       fail_argument(function, "delay", "expected None, 'auto' or a number of seconds in [0, " +
                                            py::repr(py::float_(options.max_delay_s)).cast<std::string>() +
@@ -581,9 +592,13 @@ void write_log_py(const std::string& path, const py::tuple& log, const std::vect
 }
 
 py::dict excite_py(const std::vector<double>& phi_values, const std::string& signal,
-                   const py::object& replay, const py::dict& numbers, std::uint64_t seed,
+                   const py::object& replay, const py::dict& numbers, const py::object& seed,
                    const std::vector<double>& initial) {
   identification::ExcitationOptions o;
+  const std::optional<std::uint64_t> seed_value = whole_value(seed, 0, UINT64_MAX);
+  if (!seed_value)
+    fail_argument("formtune.excite", "seed",
+                  "expected a whole number in [0, " + std::to_string(UINT64_MAX) + "], got " + describe(seed));
   const bool is_replay = !replay.is_none();
   o.signal = is_replay             ? identification::Signal::kReplay
              : signal == "steps"   ? identification::Signal::kSteps
@@ -604,7 +619,7 @@ py::dict excite_py(const std::vector<double>& phi_values, const std::string& sig
   o.chirp_f1_hz = number("f1", o.chirp_f1_hz);
   o.noise_u = number("noise_u", o.noise_u);
   o.noise_w = number("noise_w", o.noise_w);
-  o.seed = seed;
+  o.seed = *seed_value;
   o.initial = Velocity(initial.at(0), initial.at(1));
   Phi phi;
   for (int i = 0; i < 6; ++i) phi[i] = phi_values.at(static_cast<std::size_t>(i));

@@ -112,9 +112,9 @@ PyController make_controller(const py::object& scenario_arg, const py::object& s
   const Scenario s = scenario_argument(scenario_arg, controller_name, "formtune.SampledController", source);
   double Ts = 0.0;
   if (!sample_time.is_none()) {
-    if (PyBool_Check(sample_time.ptr()) || !(PyFloat_Check(sample_time.ptr()) || PyIndex_Check(sample_time.ptr())))
-      throw InputError("formtune.SampledController: sample_time: expected a number > 0");
-    Ts = sample_time.cast<double>();
+    const std::optional<double> v = number_value(sample_time);
+    if (!v) throw InputError("formtune.SampledController: sample_time: expected a finite number > 0");
+    Ts = *v;
   } else if (s.simulation.sample_time_s) {
     Ts = *s.simulation.sample_time_s;
   } else {

@@ -500,9 +500,7 @@ def identify(logs: Any, validate: Any = None, method: str = "output-error",
                          f"got a Python '{type(fix).__name__}'")
     fixed = {}
     for name, value in fix.items():
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-            raise InputError(f"formtune.identify: fix.{name}: expected a number, got {value!r}")
-        fixed[str(name)] = float(value)
+        fixed[str(name)] = _float(value, "formtune.identify", f"fix.{name}")
     if not isinstance(method, str):
         raise InputError(f"formtune.identify: method: expected 'output-error' or 'equation-error', got {method!r}")
     if loss is None:
@@ -517,10 +515,27 @@ def identify(logs: Any, validate: Any = None, method: str = "output-error",
     return IdentificationResult(data)
 
 
-def _number(value: Any, name: str) -> float:
+def _shown(value: Any) -> str:
+    """repr(value) for a message: bounded, and for an int too long to print, what it is."""
+    try:
+        text = repr(value)
+    except ValueError:  # an int of more than sys.get_int_max_str_digits() digits
+        return f"an int of {value.bit_length()} bits"
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _float(value: Any, function: str, name: str) -> float:
+    """A number argument as a float, or InputError naming it (a bool, a str, an int beyond a float)."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise InputError(f"formtune.excite: {name}: expected a number, got {value!r}")
-    return float(value)
+        raise InputError(f"{function}: {name}: expected a number, got {_shown(value)}")
+    try:
+        return float(value)
+    except OverflowError:
+        raise InputError(f"{function}: {name}: expected a number a float can hold, got {_shown(value)}") from None
+
+
+def _number(value: Any, name: str) -> float:
+    return _float(value, "formtune.excite", name)
 
 
 def excite(phi: Union[str, Sequence[float], None] = "paper", *, signal: str = "prbs",
@@ -542,7 +557,8 @@ def excite(phi: Union[str, Sequence[float], None] = "paper", *, signal: str = "p
             [-0.2 u_max, u_max], w_ref in [-w_max, w_max]); hold: time per
             level (steps) or twice the PRBS clock [s]; f0, f1: chirp band [Hz].
         noise_u, noise_w: standard deviations of the measurement noise.
-        seed: same seed, same log. initial: (u, w) at the first sample.
+        seed: a whole number in [0, 2**64 - 1]; same seed, same log.
+        initial: (u, w) at the first sample.
         robot: take phi from an identified-robot file; scenario: from a
             scenario's robot.phi (path, preset or dict).
 
@@ -568,15 +584,13 @@ def excite(phi: Union[str, Sequence[float], None] = "paper", *, signal: str = "p
                "noise_u": noise_u, "noise_w": noise_w}
     numbers = {k: _number(v, k) for k, v in numbers.items()}
     numbers["duration"] = None if duration is None else _number(duration, "duration")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise InputError(f"formtune.excite: seed: expected a whole number >= 0, got {seed!r}")
     initial_values = [_number(v, f"initial[{i}]") for i, v in enumerate(initial)]
     if len(initial_values) != 2:
         raise InputError(f"formtune.excite: initial: expected 2 numbers (u, w), got {len(initial_values)}")
     if not isinstance(signal, str):
         raise InputError(f"formtune.excite: signal: expected 'steps', 'prbs' or 'chirp', got {signal!r}")
     return _formtune.excite(phi_values, signal, None if replay is None else os.fspath(replay),
-                            numbers, int(seed), initial_values)
+                            numbers, seed, initial_values)
 
 
 def read_log(path: PathLike) -> dict:
