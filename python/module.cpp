@@ -218,6 +218,12 @@ void write_file_atomically(const std::string& path, const std::string& text, con
 // ---------------------------------------------------------------------------
 // Scenarios and simulate.
 
+std::optional<std::string> controller_argument(const py::handle& value) {
+  if (value.is_none()) return std::nullopt;
+  if (PyUnicode_Check(value.ptr())) return value.cast<std::string>();
+  return io::one_line(py::repr(value).cast<std::string>(), 60);
+}
+
 Scenario scenario_argument(const py::handle& scenario, const std::optional<std::string>& controller,
                            const std::string& function, std::string& source) {
   if (controller && !parse_cascade_name(*controller))
@@ -283,11 +289,11 @@ py::dict trace_arrays(const SimulationResult& r) {
   return out;
 }
 
-py::dict simulate_py(const py::object& scenario_arg, const std::optional<std::string>& controller,
+py::dict simulate_py(const py::object& scenario_arg, const py::object& controller,
                      bool trace, const py::object& trace_interval) {
   const std::string function = "formtune.simulate";
   std::string source;
-  const Scenario scenario = scenario_argument(scenario_arg, controller, function, source);
+  const Scenario scenario = scenario_argument(scenario_arg, controller_argument(controller), function, source);
   SimulateOptions options;
   options.record_trace = trace;
   options.trace_interval_s = positive_argument(trace_interval, function, "trace_interval");

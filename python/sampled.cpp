@@ -66,6 +66,13 @@ Vec6 six_argument(const py::handle& value, const std::string& where) {
   return v;
 }
 
+/// A time argument [s]: a finite number (an int or a float, not a bool).
+double time_argument(const py::handle& value, const char* where) {
+  const std::optional<double> v = number_value(value);
+  if (!v || !std::isfinite(*v)) throw InputError(std::string(where) + ": expected a finite number of seconds");
+  return *v;
+}
+
 py::dict reference_dict(const ReferenceSample& ref) {
   py::dict d;
   d["q_d"] = vector_array(ref.q_d);
@@ -107,9 +114,10 @@ struct PyController {
 };
 
 PyController make_controller(const py::object& scenario_arg, const py::object& sample_time,
-                             const std::optional<std::string>& controller_name) {
+                             const py::object& controller_name) {
   std::string source;
-  const Scenario s = scenario_argument(scenario_arg, controller_name, "formtune.SampledController", source);
+  const Scenario s = scenario_argument(scenario_arg, controller_argument(controller_name), "formtune.SampledController",
+                                       source);
   double Ts = 0.0;
   if (!sample_time.is_none()) {
     const std::optional<double> v = number_value(sample_time);
@@ -167,7 +175,8 @@ sampled mode, to the bit.
            "Back to before the first sample: z_F = z_V = 0, no previous U_c, status ok.")
       .def(
           "step",
-          [](PyController& c, double t, const py::handle& robots, const py::handle& reference) {
+          [](PyController& c, const py::handle& t_arg, const py::handle& robots, const py::handle& reference) {
+            const double t = time_argument(t_arg, "SampledController.step: t");
             const std::array<RobotState, 3> states = robots_argument(robots, "SampledController.step");
             const ReferenceSample ref = reference_argument(reference, c.reference, t);
             return vector_array(c.controller.step(t, states, ref).U_ref);
@@ -180,7 +189,9 @@ Returns U_ref, a float64 array (6,) = [u_ref1 w_ref1 u_ref2 w_ref2 u_ref3 w_ref3
 Check .ok after every step: a degenerate formation or a non-finite command
 returns zeros (stop) and latches until reset().
 )doc")
-      .def("reference", [](const PyController& c, double t) { return reference_dict(evaluate_reference(c.reference, t)); },
+      .def("reference", [](const PyController& c, const py::handle& t) {
+             return reference_dict(evaluate_reference(c.reference, time_argument(t, "SampledController.reference: t")));
+           },
            py::arg("t"), "The scenario's reference at t: dict of q_d, qdot_d, qddot_d (arrays (6,)).")
       .def_property_readonly("ok", [](const PyController& c) { return c.controller.ok(); },
                              "False once a step failed (degenerate formation, non-finite command); latches until reset().")
@@ -227,7 +238,8 @@ robots' sensors would measure.
       .def("reset", &SampledPlant::reset, "Back to t = 0, the initial states, zero metrics, status ok.")
       .def(
           "advance",
-          [](SampledPlant& p, const py::handle& U_ref, double t_to) {
+          [](SampledPlant& p, const py::handle& U_ref, const py::handle& t_to_arg) {
+            const double t_to = time_argument(t_to_arg, "SampledPlant.advance: t_to");
             const Vec6 u = six_argument(U_ref, "SampledPlant.advance: U_ref");
             SimulationStatus status;
             {

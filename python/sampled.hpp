@@ -17,6 +17,10 @@ namespace formtune::python {
 Scenario scenario_argument(const pybind11::handle& scenario, const std::optional<std::string>& controller,
                            const std::string& function, std::string& source);
 
+/// A `controller` argument: None, or a cascade name (anything else becomes
+/// its repr, which scenario_argument refuses with the program's message).
+std::optional<std::string> controller_argument(const pybind11::handle& value);
+
 /// Adds SampledController and SampledPlant to the module (sampled.cpp).
 void bind_sampled(pybind11::module_& m);
 

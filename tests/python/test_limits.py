@@ -166,3 +166,23 @@ def test_tune_counts_are_checked():
         for value in (0, -1, -(2 ** 70), True, 2.0, "2", np.float64(2)):
             with pytest.raises(formtune.InputError, match=rf"^formtune\.tune: {argument}: expected a whole number >= 1"):
                 formtune.tune(problem, **{argument: value})
+
+
+def test_wrong_types_of_other_arguments_are_input_errors():
+    with pytest.raises(formtune.InputError, match=r"^formtune\.simulate: controller: expected one of .*, got '5'$"):
+        formtune.simulate("paper-exp1", controller=5)
+    if hasattr(formtune, "SampledController"):
+        with pytest.raises(formtune.InputError, match=r"^formtune\.SampledController: controller: expected one of"):
+            formtune.SampledController("paper-exp1", sample_time=0.1, controller=["pd"])
+        controller = formtune.SampledController("paper-exp1", sample_time=0.1)
+        plant = formtune.SampledPlant("paper-exp1")
+        for t in ("0", None, True, float("nan"), 10 ** 400):
+            with pytest.raises(formtune.InputError, match=r"^SampledController\.step: t: expected a finite number"):
+                controller.step(t, plant.state)
+            with pytest.raises(formtune.InputError, match=r"^SampledPlant\.advance: t_to: expected a finite number"):
+                plant.advance(np.zeros(6), t)
+            with pytest.raises(formtune.InputError, match=r"^SampledController\.reference: t: expected a finite number"):
+                controller.reference(t)
+        # Ints and numpy numbers are times.
+        u_ref = controller.step(np.float64(0), plant.state)
+        assert plant.advance(u_ref, 1) == "ok" and plant.time == 1.0
