@@ -253,31 +253,6 @@ std::string read_input_file(const std::filesystem::path& path, std::uintmax_t ma
   return text;
 }
 
-std::string one_line(std::string_view text, std::size_t max_chars) {
-  std::string out;
-  std::size_t shown = 0;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const unsigned char c = static_cast<unsigned char>(text[i]);
-    if (shown >= max_chars && (c & 0xC0) != 0x80) {  // never inside a UTF-8 sequence
-      out += "…";
-      break;
-    }
-    if (c < 0x20 || c == 0x7f) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02X", c);
-      out += buf;
-    } else if (c == 0xEF && i + 2 < text.size() && static_cast<unsigned char>(text[i + 1]) == 0xBB &&
-               static_cast<unsigned char>(text[i + 2]) == 0xBF) {
-      out += "\\xEF\\xBB\\xBF";  // an invisible byte order mark
-      i += 2;
-    } else {
-      out += static_cast<char>(c);
-    }
-    if ((c & 0xC0) != 0x80) ++shown;
-  }
-  return out;
-}
-
 namespace testing {
 void fail_writes_after(long long bytes) { g_fault_budget.store(bytes); }
 }  // namespace testing

@@ -105,10 +105,8 @@ inline constexpr std::uintmax_t kMaxHistoryFileBytes = 256u << 20;  ///< tuning 
 std::string read_input_file(const std::filesystem::path& path, std::uintmax_t max_bytes,
                             const std::string& what = "file");
 
-/// A message made safe for one line of stderr: control bytes as \xNN (a
-/// UTF-8 byte order mark as "\xEF\xBB\xBF"), at most `max_chars` characters
-/// (then "…").
-std::string one_line(std::string_view text, std::size_t max_chars = 400);
+/// A message made safe for one line of stderr (models/errors.hpp).
+using formtune::one_line;
 
 namespace testing {
 /// Fault injection for tests: after `bytes` more bytes, every write of an

@@ -6,6 +6,8 @@
 #include <set>
 #include <sstream>
 
+#include <yaml-cpp/eventhandler.h>
+
 #include "formtune/io/atomic_file.hpp"
 
 namespace formtune {
@@ -52,22 +54,51 @@ void check_keys(const YAML::Node& node, KeyCheck& check, const std::string& path
   }
 }
 
+/// Counts the documents of a stream and where each starts, without building
+/// nodes. yaml-cpp's LoadAll loops forever on some invalid input (a lone ','
+/// makes every further HandleNextDocument report another empty document
+/// without consuming a token), so parse_yaml never calls it: it asks for at
+/// most two documents here and then loads the one with YAML::Load.
+class DocumentCounter : public YAML::EventHandler {
+ public:
+  std::vector<YAML::Mark> starts;
+  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
 }  // namespace
 
 YAML::Node parse_yaml(const std::string& text, const std::string& label) {
-  std::vector<YAML::Node> documents;
-  try {
-    documents = YAML::LoadAll(text);
-  } catch (const YAML::Exception& e) {
+  YAML::Node root;
+  auto refuse = [&](const YAML::Mark& mark, const std::string& what) {
     std::ostringstream os;
-    os << label << ": line " << e.mark.line + 1 << ", column " << e.mark.column + 1
-       << ": not valid YAML (" << io::one_line(e.msg, 120) << ")";
+    os << label << ": line " << mark.line + 1 << ", column " << mark.column + 1 << ": " << what;
     throw InputError(os.str());
+  };
+  try {
+    std::istringstream stream(text);
+    YAML::Parser parser(stream);
+    DocumentCounter counter;
+    for (int k = 0; k < 2 && parser.HandleNextDocument(counter); ++k) {
+    }
+    if (counter.starts.size() > 1) {
+      // A second document that starts where the first did consumed nothing:
+      // a token that begins no value (yaml-cpp's parser does not refuse it).
+      if (counter.starts[1].pos == counter.starts[0].pos)
+        refuse(counter.starts[0], "not valid YAML (a token that starts no value, such as a lone ',')");
+      refuse(counter.starts[1], "a second YAML document (expected one document, without '---' separators)");
+    }
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    refuse(e.mark, "not valid YAML (" + io::one_line(e.msg, 120) + ")");
   }
-  if (documents.size() > 1)
-    throw InputError(where(label, documents[1].Mark()) +
-                     ": a second YAML document (expected one document, without '---' separators)");
-  YAML::Node root = documents.empty() ? YAML::Node() : documents.front();
   KeyCheck check{label};
   check_keys(root, check, "", 0);
   return root;

@@ -264,6 +264,37 @@ TEST(StrictYaml, ASelfReferringAliasIsRefusedNotACrash) {
   EXPECT_THROW(parse_yaml("a: &x [1, *x]\n", "self.yaml"), InputError);
 }
 
+TEST(StrictYaml, TokensThatStartNoValueAreRefusedNotAnEndlessLoop) {
+  // yaml-cpp's LoadAll reports empty documents forever after a lone ','
+  // (a fuzzer found ",\n" as an identified-robot file): parse_yaml never calls it.
+  for (const std::string text : {",\n", ",", "a: 1\n,\n", "  ,\n,"}) {
+    try {
+      (void)parse_yaml(text, "comma.yaml");
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("comma.yaml: line ")) << text;
+      continue;
+    }
+    // Accepted as something: then it is one document, not a loop.
+    SUCCEED();
+  }
+  EXPECT_THAT(yaml_error(",\n"), HasSubstr("not valid YAML"));
+}
+
+TEST(StrictYaml, ErrorMessagesAreOneBoundedLineWhateverTheyQuote) {
+  // Messages quote input (names, scalars, paths); the error itself keeps
+  // them on one line, bounded, so a library caller never gets raw control bytes.
+  std::string quoted = "x.yaml: scenario: got 'pa\npe";
+  quoted.push_back('\0');
+  quoted += "r" + std::string(10000, 'y') + "'";
+  const InputError e(quoted);
+  const std::string what = e.what();
+  EXPECT_EQ(what.find('\n'), std::string::npos);
+  EXPECT_EQ(what.find('\0'), std::string::npos);
+  EXPECT_THAT(what, HasSubstr("pa\\x0Ape\\x00r"));
+  EXPECT_LT(what.size(), kMaxErrorMessageChars + 10);
+  EXPECT_EQ(one_line(what), one_line(one_line(what)));
+}
+
 TEST(StrictYaml, ADirectoryAsAFileIsAnInputError) {
   const fs::path dir = fresh_dir("yamldir");
   try {
