@@ -15,15 +15,28 @@ Options after the command, separated by " ;; ":
     status N           the exit status the command must end with (default 0)
     head N / tail N    keep the first / last N lines, with a "…" line for the rest
     keep REGEX         keep only the lines matching REGEX, "…" for each gap
-    mask REGEX         parts that change from run to run (timings): compared as
-                       equal in --check, written as printed when regenerating
-    cwd DIR            run in DIR (relative to the repository; default the root)
     shown CMD          the command line shown after "$ " (default: the command)
+    then CMD           a further command, run after the previous one succeeded in
+                       the same directory and shown as its own `$ CMD` line
+                       followed by its output; the options stderr, status, head,
+                       tail, keep and shown after it are its own (repeatable)
+    mask REGEX         parts that change from run to run (timings): compared as
+                       equal in --check; when regenerating, a block that differs
+                       only there is kept as committed (for the whole block)
+    cwd DIR            run every command of the block in DIR: relative to the
+                       repository (default the root), or an absolute directory,
+                       created if missing (e.g. /tmp/formtune-docs/NAME)
 
-`formtune` at the start of a command is the program of the build tree
-(FORMTUNE_PROGRAM, default build/formtune); a command runs through `bash -c`
-from the repository root. Commands must write their outputs outside the
-source tree or to git-ignored paths: --check fails when `git status` changed.
+`formtune` at the start of a command (and of each `then` command) is the
+program of the build tree (FORMTUNE_PROGRAM, default build/formtune). Commands
+run through `bash -c` with FORMTUNE_PROGRAM (absolute) and FORMTUNE_SOURCE_DIR
+(the repository root) in the environment, so a command run elsewhere can call
+"$FORMTUNE_PROGRAM" later on its line and read "$FORMTUNE_SOURCE_DIR/data/…"
+(with `shown` saying `data/…`). Commands must write their outputs outside the
+source tree (a /tmp cwd) or to git-ignored paths: --check fails when
+`git status` changed. A block whose commands need files of another block makes
+them itself (a setup prefix hidden by `shown`), so blocks do not depend on
+their order.
 
 Usage:
     scripts/doc_examples.py            rewrite the blocks in place
@@ -48,43 +61,53 @@ def doc_files():
     return [f for f in files if f.exists()]
 
 
+def new_step(command):
+    return {"command": command, "stderr": False, "status": 0, "head": None, "tail": None,
+            "keep": None, "shown": None}
+
+
 def parse_options(spec):
     parts = [p.strip() for p in spec.split(" ;; ")]
-    opts = {"command": parts[0], "stderr": False, "status": 0, "head": None, "tail": None,
-            "keep": None, "mask": [], "cwd": ".", "shown": None}
+    opts = {"command": parts[0], "mask": [], "cwd": ".", "steps": [new_step(parts[0])]}
     for p in parts[1:]:
         key, _, value = p.partition(" ")
-        if key == "stderr":
-            opts["stderr"] = True
+        step = opts["steps"][-1]
+        if key == "then":
+            opts["steps"].append(new_step(value))
+        elif key == "stderr":
+            step["stderr"] = True
         elif key in ("status", "head", "tail"):
-            opts[key] = int(value)
+            step[key] = int(value)
         elif key == "keep":
-            opts["keep"] = re.compile(value)
+            step["keep"] = re.compile(value)
+        elif key == "shown":
+            step["shown"] = value
         elif key == "mask":
             opts["mask"].append(re.compile(value))
-        elif key in ("cwd", "shown"):
-            opts[key] = value
+        elif key == "cwd":
+            opts["cwd"] = value
         else:
             raise SystemExit(f"doc_examples: unknown option '{key}' in: {spec}")
     return opts
 
 
-def run(opts, program):
-    command = opts["command"]
+def run_step(step, program, cwd):
+    command = step["command"]
     if command.startswith("formtune "):
         command = f"{program} {command[len('formtune '):]}"
-    proc = subprocess.run(["bash", "-c", command], cwd=ROOT / opts["cwd"], capture_output=True,
+    proc = subprocess.run(["bash", "-c", command], cwd=cwd, capture_output=True,
                           text=True, timeout=MAX_SECONDS,
-                          env=dict(os.environ, LC_ALL="C", COLUMNS="100"))
-    if proc.returncode != opts["status"]:
-        raise SystemExit(f"doc_examples: `{opts['command']}` exited {proc.returncode}, "
-                         f"expected {opts['status']}:\n{proc.stderr[-2000:]}")
-    text = proc.stdout + (proc.stderr if opts["stderr"] else "")
+                          env=dict(os.environ, LC_ALL="C", COLUMNS="100",
+                                   FORMTUNE_PROGRAM=program, FORMTUNE_SOURCE_DIR=str(ROOT)))
+    if proc.returncode != step["status"]:
+        raise SystemExit(f"doc_examples: `{step['command']}` exited {proc.returncode}, "
+                         f"expected {step['status']}:\n{proc.stderr[-2000:]}")
+    text = proc.stdout + (proc.stderr if step["stderr"] else "")
     lines = text.rstrip("\n").split("\n") if text.strip() else []
-    if opts["keep"] is not None:
+    if step["keep"] is not None:
         kept, gap = [], False
         for line in lines:
-            if opts["keep"].search(line):
+            if step["keep"].search(line):
                 if gap and kept:
                     kept.append("…")
                 kept.append(line)
@@ -92,12 +115,24 @@ def run(opts, program):
             else:
                 gap = True
         lines = kept
-    if opts["head"] is not None and len(lines) > opts["head"]:
-        lines = lines[: opts["head"]] + ["…"]
-    if opts["tail"] is not None and len(lines) > opts["tail"]:
-        lines = ["…"] + lines[-opts["tail"]:]
-    shown = opts["shown"] or opts["command"]
+    if step["head"] is not None and len(lines) > step["head"]:
+        lines = lines[: step["head"]] + ["…"]
+    if step["tail"] is not None and len(lines) > step["tail"]:
+        lines = ["…"] + lines[-step["tail"]:]
+    shown = step["shown"] or step["command"]
     return [f"$ {shown}"] + lines
+
+
+def run(opts, program):
+    cwd = pathlib.Path(opts["cwd"])
+    if cwd.is_absolute():
+        cwd.mkdir(parents=True, exist_ok=True)
+    else:
+        cwd = ROOT / cwd
+    out = []
+    for step in opts["steps"]:
+        out += run_step(step, program, cwd)
+    return out
 
 
 def masked(lines, masks):
@@ -120,7 +155,8 @@ def process(path, program, check, listing):
             continue
         opts = parse_options(m.group(1))
         if listing:
-            print(f"{path.relative_to(ROOT)}: {opts['command']}")
+            for step in opts["steps"]:
+                print(f"{path.relative_to(ROOT)}: {step['command']}")
         if i >= len(lines) or not lines[i].startswith("```"):
             raise SystemExit(f"doc_examples: {path.relative_to(ROOT)}:{i}: the example comment "
                              "must be followed by a fenced code block")
@@ -137,6 +173,8 @@ def process(path, program, check, listing):
             new = run(opts, program)
             if masked(old, opts["mask"]) != masked(new, opts["mask"]):
                 stale.append((opts["command"], old, new))
+            else:
+                new = old  # equal but for the masked parts: no churn
         out.append(fence)
         out.extend(old if (check or listing) else new)
         out.append("```")
@@ -162,7 +200,7 @@ def main():
     ap.add_argument("--list", action="store_true", help="list the example commands")
     ap.add_argument("files", nargs="*", help="markdown files (default README.md docs/*.md)")
     args = ap.parse_args()
-    program = os.environ.get("FORMTUNE_PROGRAM", str(ROOT / "build" / "formtune"))
+    program = os.path.abspath(os.environ.get("FORMTUNE_PROGRAM", str(ROOT / "build" / "formtune")))
     files = [pathlib.Path(f).resolve() for f in args.files] or doc_files()
     before = git_status()
     failures = 0
