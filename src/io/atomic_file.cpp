@@ -196,8 +196,14 @@ FileLock::~FileLock() {
 }
 
 bool same_file(const std::filesystem::path& a, const std::filesystem::path& b) {
+  // Absolute first: weakly_canonical leaves a relative path none of whose
+  // parts exists as it is, so "x.csv" and "./x.csv" would differ.
+  auto resolved = [](const std::filesystem::path& p, std::error_code& ec) {
+    const std::filesystem::path absolute = std::filesystem::absolute(p, ec);
+    return ec ? absolute : std::filesystem::weakly_canonical(absolute, ec).lexically_normal();
+  };
   std::error_code ec1, ec2;
-  bool same = std::filesystem::weakly_canonical(a, ec1) == std::filesystem::weakly_canonical(b, ec2) && !ec1 && !ec2;
+  bool same = resolved(a, ec1) == resolved(b, ec2) && !ec1 && !ec2;
   std::error_code ec;
   if (!same && std::filesystem::exists(a, ec) && std::filesystem::exists(b, ec))
     same = std::filesystem::equivalent(a, b, ec) && !ec;
@@ -211,8 +217,53 @@ void refuse_same_file(const std::filesystem::path& output, const std::string& ou
                      input.string() + "; choose another path");
 }
 
+void FileRoles::input(const std::filesystem::path& path, const std::string& what) {
+  if (!path.empty()) inputs_.push_back({path, what});
+}
+
+void FileRoles::inputs(const std::vector<std::string>& paths, const std::string& what) {
+  for (const auto& p : paths) input(p, what);
+}
+
+void FileRoles::output(const std::filesystem::path& path, const std::string& what) {
+  if (!path.empty()) outputs_.push_back({path, what});
+}
+
+void FileRoles::check() const {
+  for (std::size_t i = 0; i < outputs_.size(); ++i) {
+    const Entry& out = outputs_[i];
+    for (const Entry& in : inputs_) refuse_same_file(out.path, out.what, in.path, in.what);
+    for (std::size_t j = 0; j < i; ++j)
+      if (same_file(out.path, outputs_[j].path))
+        throw InputError(out.path.string() + ": the " + out.what + " and the " + outputs_[j].what +
+                         " would be one file; choose another path");
+  }
+}
+
+namespace {
+thread_local std::vector<InputRecorder*> t_recorders;
+}  // namespace
+
+InputRecorder::InputRecorder() { t_recorders.push_back(this); }
+
+InputRecorder::~InputRecorder() {
+  for (auto it = t_recorders.begin(); it != t_recorders.end(); ++it)
+    if (*it == this) {
+      t_recorders.erase(it);
+      break;
+    }
+}
+
+void InputRecorder::record(const std::filesystem::path& path) {
+  const std::string text = path.string();
+  for (const auto& p : paths_)
+    if (p == text) return;
+  paths_.push_back(text);
+}
+
 std::string read_input_file(const std::filesystem::path& path, std::uintmax_t max_bytes,
                             const std::string& what) {
+  for (InputRecorder* r : t_recorders) r->record(path);
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
   if (ec || !std::filesystem::exists(status))

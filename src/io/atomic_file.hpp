@@ -16,6 +16,7 @@
 #include <ostream>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "formtune/models/errors.hpp"
 
@@ -93,6 +94,47 @@ bool same_file(const std::filesystem::path& a, const std::filesystem::path& b);
 /// "<output>: the <output_what> would overwrite the <input_what> <input>".
 void refuse_same_file(const std::filesystem::path& output, const std::string& output_what,
                       const std::filesystem::path& input, const std::string& input_what);
+
+/// The files of one command, by role: every output must be a file of its
+/// own, neither an input nor another output. check() throws InputError for
+/// the first clash, naming both roles:
+///   "<output>: the <what> would overwrite the <input what> <input>; choose another path"
+///   "<output>: the <what> and the <other what> would be one file; choose another path"
+class FileRoles {
+ public:
+  void input(const std::filesystem::path& path, const std::string& what);
+  /// Every path an InputRecorder saw (or a problem's list of files read).
+  void inputs(const std::vector<std::string>& paths, const std::string& what);
+  void output(const std::filesystem::path& path, const std::string& what);
+  void check() const;
+
+ private:
+  struct Entry {
+    std::filesystem::path path;
+    std::string what;
+  };
+  std::vector<Entry> inputs_, outputs_;
+};
+
+/// While it lives, records the path of every file read_input_file reads on
+/// this thread (the YAML, CSV and history readers all read through it), so
+/// that the program knows which files a loader read: a tuning file's
+/// scenarios, their robot and controller files. Recorders nest; each sees
+/// every read made while it lives.
+class InputRecorder {
+ public:
+  InputRecorder();
+  ~InputRecorder();
+  InputRecorder(const InputRecorder&) = delete;
+  InputRecorder& operator=(const InputRecorder&) = delete;
+  /// The files read so far, each once, in the order first read.
+  const std::vector<std::string>& paths() const { return paths_; }
+  /// Adds a path (read_input_file calls this on every live recorder).
+  void record(const std::filesystem::path& path);
+
+ private:
+  std::vector<std::string> paths_;
+};
 
 /// Input size limits (docs/formats.md §8), in bytes.
 inline constexpr std::uintmax_t kMaxYamlFileBytes = 4u << 20;     ///< scenario, tuning, sweep, robot, controller files

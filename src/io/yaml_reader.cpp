@@ -67,7 +67,8 @@ YAML::Node load_yaml_file(const std::string& path) {
 }
 
 std::string describe_node(const YAML::Node& node) {
-  if (!node.IsDefined() || node.IsNull()) return "nothing";
+  if (!node.IsDefined()) return "nothing";
+  if (node.IsNull()) return "null";  // ~, null or no value after the colon
   if (node.IsSequence()) return "a list of " + std::to_string(node.size());
   if (node.IsMap()) return "a mapping";
   // Bounded and free of control bytes: a message is one short line.
@@ -111,8 +112,10 @@ void YamlReader::expect_map(const YAML::Node& node, const std::string& path,
 
 YAML::Node YamlReader::required(const YAML::Node& map, const std::string& path,
                                 const char* key) const {
+  // A key given as null (duration: ~) is there: the reader of its value
+  // says what was expected ("expected a number, got null").
   const YAML::Node node = map[key];
-  if (!node.IsDefined() || node.IsNull()) fail(key_path(path, key), "required key is missing");
+  if (!node.IsDefined()) fail(key_path(path, key), "required key is missing");
   return node;
 }
 
@@ -163,12 +166,39 @@ double YamlReader::non_negative(const YAML::Node& node, const std::string& path)
 }
 
 long YamlReader::whole_number(const YAML::Node& node, const std::string& path,
-                              long min_value) const {
+                              long min_value, long max_value) const {
   const double v = number(node, path);
-  if (v != std::floor(v) || v < static_cast<double>(min_value) || v > 1e15)
+  if (v != std::floor(v) || v < static_cast<double>(min_value))
     fail(path, "expected a whole number >= " + std::to_string(min_value) + ", got " +
                    describe_node(node));
+  if (v > static_cast<double>(max_value))
+    fail(path, "expected a whole number <= " + std::to_string(max_value) + ", got " +
+                   describe_node(node));
   return static_cast<long>(v);
+}
+
+std::uint64_t YamlReader::unsigned_integer(const YAML::Node& node, const std::string& path) const {
+  const std::string expected = "expected a whole number in [0, 18446744073709551615], got ";
+  double v = 0.0;
+  if (!try_number(node, v)) fail(path, "expected a number, got " + describe_node(node));
+  std::string digits = node.Scalar();
+  if (!digits.empty() && digits[0] == '+') digits.erase(0, 1);
+  if (!digits.empty() && digits.find_first_not_of("0123456789") == std::string::npos) {
+    // The digits themselves, not the nearest double (2^53 + 1 is itself).
+    std::uint64_t value = 0;
+    for (const char c : digits) {
+      const std::uint64_t d = static_cast<std::uint64_t>(c - '0');
+      if (value > (UINT64_MAX - d) / 10) fail(path, expected + describe_node(node));
+      value = value * 10 + d;
+    }
+    return value;
+  }
+  // 1e3, 5.0: exact only while a double holds every whole number.
+  if (!std::isfinite(v) || v != std::floor(v) || v < 0.0 || v > 9007199254740992.0)
+    fail(path, expected + describe_node(node) + (std::isfinite(v) && v == std::floor(v) && v > 0.0
+                                                     ? " (beyond 2^53 write the digits, not an exponent)"
+                                                     : ""));
+  return static_cast<std::uint64_t>(v);
 }
 
 std::string YamlReader::string(const YAML::Node& node, const std::string& path) const {

@@ -7,6 +7,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <initializer_list>
 #include <string>
 #include <vector>
@@ -20,7 +21,7 @@ YAML::Node parse_yaml(const std::string& text, const std::string& label);
 /// Reads and parses a file; a missing or unreadable file is an InputError.
 YAML::Node load_yaml_file(const std::string& path);
 
-/// "a list of 3", "a mapping", "'abc'", "nothing": how a node reads in a message.
+/// "a list of 3", "a mapping", "'abc'", "null", "nothing" (absent): how a node reads in a message.
 std::string describe_node(const YAML::Node& node);
 
 /// Joins key paths: key_path("controller", "gains") == "controller.gains",
@@ -51,13 +52,20 @@ class YamlReader {
                   std::initializer_list<std::string_view> allowed) const;
   void expect_map(const YAML::Node& node, const std::string& path,
                   const std::vector<std::string>& allowed) const;
-  /// map[key], which must be present.
+  /// map[key], which must be present (it may be null: the caller's typed
+  /// reader then refuses it, saying "got null").
   YAML::Node required(const YAML::Node& map, const std::string& path, const char* key) const;
 
   double number(const YAML::Node& node, const std::string& path) const;
   double positive(const YAML::Node& node, const std::string& path) const;
   double non_negative(const YAML::Node& node, const std::string& path) const;
-  long whole_number(const YAML::Node& node, const std::string& path, long min_value) const;
+  /// A whole number in [min_value, max_value] (the message says which bound
+  /// and the value given).
+  long whole_number(const YAML::Node& node, const std::string& path, long min_value,
+                    long max_value = 1000000000000000L) const;
+  /// A whole number in [0, 2^64 - 1], read exactly from its digits (a seed):
+  /// 18446744073709551615 is itself, not the nearest double.
+  std::uint64_t unsigned_integer(const YAML::Node& node, const std::string& path) const;
   std::string string(const YAML::Node& node, const std::string& path) const;
   bool boolean(const YAML::Node& node, const std::string& path) const;
 

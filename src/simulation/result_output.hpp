@@ -16,8 +16,9 @@ nlohmann::json per_variable_json(const Vec6& values);
 /// The `simulate --json` object of docs/formats.md §8.
 nlohmann::json simulation_json(const SimulationResult& result);
 
-/// What `simulate --json` prints for a run that failed (exit status 1):
-/// {"controller", "status", "mode", "time" (the failure time [s]), "message",
+/// What `simulate --json` prints for a run that failed (exit status 1) or
+/// was interrupted (status "interrupted", exit status 130):
+/// {"controller", "status", "mode", "t" (the time it stopped [s]), "message",
 ///  "solver": {"steps", "rhs_evaluations", "restarts"}}.
 nlohmann::json simulation_failure_json(const SimulationResult& result);
 

@@ -31,6 +31,9 @@ struct RobotConfig {
 /// refused up front (docs/model.md §5.4): at ~10 µs a sample, more would run
 /// for hours.
 inline constexpr double kMaxSamples = 1e7;
+/// The shortest simulation.duration [s] (docs/formats.md §1): the
+/// integrator cannot step over less.
+inline constexpr double kMinDuration = 1e-6;
 
 struct SimulationOptions {
   double duration_s = 50.0;

@@ -1,5 +1,6 @@
 #include "formtune/simulation/scenario_yaml.hpp"
 
+#include <charconv>
 #include <filesystem>
 #include <numbers>
 #include <sstream>
@@ -167,11 +168,11 @@ void parse_gains(const YAML::Node& node, const std::string& path, const YamlRead
 
 namespace {
 
+/// The shortest text that reads back as v (0.3, not 0.29999999999999999).
 std::string number_text(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 /// controller: {from: FILE} (docs/formats.md §1, §6): the file's cascade and

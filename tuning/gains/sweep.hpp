@@ -47,6 +47,10 @@ struct SweepProblem {
   SweepParameter parameter = SweepParameter::kDisturbanceFactor;
   std::vector<SweepPoint> points;             ///< at least one
   int threads = 0;                            ///< 0: all hardware threads
+  /// The files read to make it (the sweep file, its scenario and the files
+  /// that reads); filled by load_sweep_file, for the program's check that
+  /// no output overwrites one.
+  std::vector<std::string> input_files;
 
   /// "disturbance_factor" or "sample": the CSV column of the points.
   std::string parameter_name() const;

@@ -1,7 +1,11 @@
 #include "formtune/tuning/gains/sweep_yaml.hpp"
 
 #include "formtune/simulation/scenario_yaml.hpp"
+#include <limits>
+
+#include "formtune/io/atomic_file.hpp"
 #include "formtune/models/presets.hpp"
+#include "formtune/tuning/gains/tuning_problem.hpp"
 
 namespace formtune {
 
@@ -73,7 +77,9 @@ void parse_perturbation(const YamlReader& r, const YAML::Node& node, SweepProble
     const double from = r.positive(r.required(d, path, "from"), key_path(path, "from"));
     const double to = r.positive(r.required(d, path, "to"), key_path(path, "to"));
     const long n = r.whole_number(r.required(d, path, "points"), key_path(path, "points"), 1);
-    if (n > 100000) r.fail(key_path(path, "points"), "expected at most 100000 points");
+    if (n > tuning::kMaxPlantSamples)
+      r.fail(key_path(path, "points"), "expected at most " + std::to_string(tuning::kMaxPlantSamples) +
+                                           " points, got " + std::to_string(n));
     double time = p.scenario.disturbance ? p.scenario.disturbance->time_s : 0.0;
     if (d["time"]) time = r.non_negative(d["time"], key_path(path, "time"));
     if (time >= p.scenario.simulation.duration_s)
@@ -95,11 +101,13 @@ void parse_perturbation(const YamlReader& r, const YAML::Node& node, SweepProble
     const double spread = r.non_negative(r.required(d, path, "spread"), key_path(path, "spread"));
     if (spread >= 1.0) r.fail(key_path(path, "spread"), "expected a number in [0, 1)");
     const long n = r.whole_number(r.required(d, path, "samples"), key_path(path, "samples"), 1);
-    if (n > 100000) r.fail(key_path(path, "samples"), "expected at most 100000 samples");
-    const long seed = d["seed"] ? r.whole_number(d["seed"], key_path(path, "seed"), 0) : 1;
+    if (n > tuning::kMaxPlantSamples)
+      r.fail(key_path(path, "samples"), "expected at most " + std::to_string(tuning::kMaxPlantSamples) +
+                                            " samples, got " + std::to_string(n));
+    const std::uint64_t seed = d["seed"] ? r.unsigned_integer(d["seed"], key_path(path, "seed")) : 1;
     p.parameter = tuning::SweepParameter::kPhiSample;
     const auto plants = tuning::spread_plants(p.scenario.robot.phi, spread, static_cast<int>(n),
-                                              static_cast<std::uint64_t>(seed));
+                                              seed);
     for (std::size_t i = 0; i < plants.size(); ++i) {
       tuning::SweepPoint pt;
       pt.value = static_cast<double>(i);
@@ -119,13 +127,17 @@ SweepProblem parse_sweep(const YAML::Node& root, const YamlReader& r,
   p.scenario = read_scenario(r, r.required(root, "", "scenario"), base_dir, p.scenario_label);
   parse_controllers(r, r.required(root, "", "controllers"), p);
   parse_perturbation(r, r.required(root, "", "perturbation"), p);
-  if (root["threads"]) p.threads = static_cast<int>(r.whole_number(root["threads"], "threads", 1));
+  if (root["threads"])
+    p.threads = static_cast<int>(r.whole_number(root["threads"], "threads", 1, std::numeric_limits<int>::max()));
   return p;
 }
 
 SweepProblem load_sweep_file(const std::string& path) {
+  const io::InputRecorder read;
   const YAML::Node root = load_yaml_file(path);
-  return parse_sweep(root, YamlReader(path), std::filesystem::path(path).parent_path());
+  SweepProblem p = parse_sweep(root, YamlReader(path), std::filesystem::path(path).parent_path());
+  p.input_files = read.paths();
+  return p;
 }
 
 }  // namespace formtune

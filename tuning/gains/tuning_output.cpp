@@ -223,8 +223,23 @@ void write_tuning_report(std::ostream& out, const std::string& source,
                          const tuning::TuningProblem& problem,
                          const std::vector<TuningResult>& results,
                          const std::string& history_path) {
+  // The first column is the scenario's label and its weight, at most
+  // kMaxLabel characters (longer ones end in "..."), and always two spaces
+  // before the next column.
+  constexpr std::size_t kMaxLabel = 40;
+  std::vector<std::string> labels;
   std::size_t label_width = 12;
-  for (const auto& ws : problem.scenarios) label_width = std::max(label_width, ws.label.size() + 2);
+  for (const auto& ws : problem.scenarios) {
+    std::string label = ws.label;
+    if (ws.weight != 1.0) label += " x" + format_number(ws.weight);
+    if (label.size() > kMaxLabel) {
+      std::size_t cut = kMaxLabel - 3;
+      while (cut > 0 && (static_cast<unsigned char>(label[cut]) & 0xC0) == 0x80) --cut;  // not inside a UTF-8 character
+      label = label.substr(0, cut) + "...";
+    }
+    label_width = std::max(label_width, label.size() + 2);
+    labels.push_back(std::move(label));
+  }
   for (const TuningResult& r : results) {
     out << "formtune tune " << source << ": " << r.controller << ", " << r.variables.size()
         << " tuned value" << (r.variables.size() == 1 ? "" : "s");
@@ -245,8 +260,7 @@ void write_tuning_report(std::ostream& out, const std::string& source,
     for (const char* n : kFormationNames) out << std::setw(12) << n;
     out << "\n";
     for (std::size_t s = 0; s < problem.scenarios.size(); ++s) {
-      std::string label = problem.scenarios[s].label;
-      if (problem.scenarios[s].weight != 1.0) label += " x" + format_number(problem.scenarios[s].weight);
+      const std::string& label = labels[s];
       auto row = [&](const std::string& first, const char* which, const tuning::Evaluation& e, bool ok) {
         out << std::left << std::setw(static_cast<int>(label_width)) << first << std::setw(9) << which
             << std::right;

@@ -72,7 +72,10 @@ std::string TuningProblem::validate() const {
   if (objective.weights.sum() == 0.0 && objective.effort == 0.0)
     return "objective: every weight and the effort are 0, so every gain costs 0";
   if (robust) {
-    if (robust->samples < 1) return "robust.samples: expected a whole number >= 1";
+    if (robust->samples < 1) return "robust.samples: expected a whole number >= 1, got " + std::to_string(robust->samples);
+    if (robust->samples > kMaxPlantSamples)
+      return "robust.samples: expected at most " + std::to_string(kMaxPlantSamples) +
+             " samples (every evaluation simulates each one), got " + std::to_string(robust->samples);
     if (!robust->from && !(robust->phi_spread >= 0.0 && robust->phi_spread < 1.0))
       return "robust.phi_spread: expected a number in [0, 1)";
     if (robust->from && !(robust->from->mean(0) > 0.0 && robust->from->mean(1) > 0.0))

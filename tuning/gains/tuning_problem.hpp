@@ -60,6 +60,11 @@ struct PhiDistribution {
   std::string source;           ///< file it came from, for reports
 };
 
+/// At most this many plant samples (robust.samples of a tuning file, the
+/// samples and points of a sweep): every one is a simulation per evaluation,
+/// and the plants are drawn and held up front (README "Limits").
+inline constexpr int kMaxPlantSamples = 100000;
+
 /// Monte Carlo over the plant's parameters. Only the plant changes; each
 /// scenario's phi_model (the compensator's model) is kept.
 struct RobustOptions {
@@ -105,6 +110,10 @@ struct TuningProblem {
   Objective objective;
   std::optional<RobustOptions> robust;
   OptimizerOptions optimizer;
+  /// The files read to make it (the tuning file, its scenario files, their
+  /// robot and controller files, robust.from); filled by load_tuning_file,
+  /// for the program's check that no output overwrites one.
+  std::vector<std::string> input_files;
 
   /// Empty if consistent; else "key.path: what was expected".
   std::string validate() const;

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/io/atomic_file.hpp"
 #include "formtune/models/presets.hpp"
 #include "formtune/tuning/gains/tuner.hpp"
 
@@ -12,6 +14,7 @@ namespace formtune {
 namespace {
 
 using tuning::TunedGain;
+constexpr long kMaxInt = std::numeric_limits<int>::max();
 using tuning::TuningProblem;
 
 std::string number_text(double v) {
@@ -240,7 +243,15 @@ void parse_robust(const YamlReader& r, const YAML::Node& node,
   tuning::RobustOptions robust;
   if (!node.IsNull()) {
     r.expect_map(node, "robust", {"samples", "phi_spread", "from", "inflate", "aggregate", "seed"});
-    if (node["samples"]) robust.samples = static_cast<int>(r.whole_number(node["samples"], "robust.samples", 1));
+    if (node["samples"]) {
+      const long n = r.whole_number(node["samples"], "robust.samples", 1);
+      // Refused before any plant is drawn: each sample is held and simulated per evaluation.
+      if (n > tuning::kMaxPlantSamples)
+        r.fail("robust.samples", "expected at most " + std::to_string(tuning::kMaxPlantSamples) +
+                                     " samples (every evaluation simulates each one; README \"Limits\"), got " +
+                                     describe_node(node["samples"]));
+      robust.samples = static_cast<int>(n);
+    }
     if (node["phi_spread"] && node["from"])
       r.fail("robust.from", "expected either phi_spread or from, not both");
     if (const YAML::Node s = node["phi_spread"]) {
@@ -269,7 +280,7 @@ void parse_robust(const YamlReader& r, const YAML::Node& node,
       else if (s == "max") robust.aggregate = tuning::SampleAggregate::kMax;
       else r.fail("robust.aggregate", "expected mean or max, got '" + s + "'");
     }
-    if (node["seed"]) robust.seed = static_cast<std::uint64_t>(r.whole_number(node["seed"], "robust.seed", 0));
+    if (node["seed"]) robust.seed = r.unsigned_integer(node["seed"], "robust.seed");
   }
   p.robust = robust;
 }
@@ -294,9 +305,9 @@ void parse_optimizer(const YamlReader& r, const YAML::Node& node, TuningProblem&
   }
   if (node["max_evaluations"])
     p.optimizer.max_evaluations =
-        static_cast<int>(r.whole_number(node["max_evaluations"], "optimizer.max_evaluations", 1));
+        static_cast<int>(r.whole_number(node["max_evaluations"], "optimizer.max_evaluations", 1, kMaxInt));
   if (node["threads"])
-    p.optimizer.threads = static_cast<int>(r.whole_number(node["threads"], "optimizer.threads", 1));
+    p.optimizer.threads = static_cast<int>(r.whole_number(node["threads"], "optimizer.threads", 1, kMaxInt));
 }
 
 }  // namespace
@@ -343,7 +354,10 @@ tuning::TuningProblem parse_tuning(const YAML::Node& root, const YamlReader& r,
 
 tuning::TuningProblem load_tuning_file(const std::string& path) {
   const std::filesystem::path base = std::filesystem::path(path).parent_path();
-  return parse_tuning(load_yaml_file(path), YamlReader(path), base);
+  const io::InputRecorder read;
+  tuning::TuningProblem p = parse_tuning(load_yaml_file(path), YamlReader(path), base);
+  p.input_files = read.paths();
+  return p;
 }
 
 }  // namespace formtune

@@ -102,6 +102,11 @@ CsvColumns read_csv_columns(const std::string& path, const std::vector<std::stri
       }
       continue;
     }
+    // A row longer than the header has cells no column names (a shifted or
+    // merged row): refused, not read by position.
+    if (cells.size() > header_cells)
+      throw InputError(path + ": line " + std::to_string(line_no) + ": expected " + std::to_string(header_cells) +
+                       " cells (as in the header), got " + std::to_string(cells.size()));
     for (std::size_t r = 0; r < required.size(); ++r) {
       const std::size_t c = index[r];
       if (c >= cells.size())

@@ -115,6 +115,20 @@ FromPosesResult log_from_poses(const PoseLog& poses, const CommandLog& commands,
       spans.emplace_back(a, k);
       a = k;
     }
+  // The rows of the resampled log, counted before any is made: a high --rate
+  // would otherwise grow the grid without bound.
+  double rows = 0.0;
+  for (const auto& [s, e] : spans) {
+    const double first = std::max(poses.t[s] + r.half_window_s, commands.t.front());
+    const double last = poses.t[e - 1] - r.half_window_s;
+    if (last >= first) rows += std::floor((last - first) * r.rate_hz) + 1.0;
+  }
+  if (rows > kMaxFromPosesRows) {
+    std::ostringstream m;
+    m << "--rate " << r.rate_hz << " Hz: the log would have " << rows << " rows, more than the limit of "
+      << kMaxFromPosesRows << " (about 100 bytes each; identify reads logs up to 256 MiB)";
+    fail(m.str());
+  }
   const identification::SavitzkyGolayOptions sg{o.degree, r.half_window_s};
   double u2 = 0.0, v2 = 0.0;
   std::size_t count = 0;

@@ -44,6 +44,10 @@ PoseLog read_pose_log(const std::string& path);
 /// (round-trip exact numbers).
 void write_pose_log(std::ostream& out, const PoseLog& poses, const std::vector<std::string>& comments = {});
 
+/// At most this many rows in the log log_from_poses makes (README "Limits"):
+/// at about 100 bytes a row, the file identify can still read (256 MiB).
+inline constexpr double kMaxFromPosesRows = 2e6;
+
 struct FromPosesOptions {
   double rate_hz = 0.0;        ///< output rate; 0 = the poses' median rate
   double half_window_s = 0.0;  ///< smoothing half window; 0 = max(0.1 s, 3 median pose intervals)
@@ -62,7 +66,8 @@ struct FromPosesResult {
   double lateral_max_abs = 0.0;
 };
 
-/// Throws InputError for options out of range, or when no segment overlaps the commands.
+/// Throws InputError for options out of range, a rate that would make more
+/// than kMaxFromPosesRows rows, or when no segment overlaps the commands.
 FromPosesResult log_from_poses(const PoseLog& poses, const CommandLog& commands,
                                const FromPosesOptions& options = {});
 
