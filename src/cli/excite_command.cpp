@@ -5,10 +5,12 @@
 // Writes a synthetic identification log (docs/formats.md §4) from the model of docs/model.md §1.
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <sstream>
 
 #include "cli/command.hpp"
+#include "cli/option_checks.hpp"
 #include "formtune/io/atomic_file.hpp"
 #include "formtune/tuning/identification/identification_log.hpp"
 #include "formtune/tuning/identification/identified_robot.hpp"
@@ -76,8 +78,7 @@ void add_excite_command(CLI::App& app, CommandList& commands) {
       "excite", "Make an identification log (docs/formats.md §4) from the model: excitation, robot, noise");
   auto* phi = sub->add_option("--phi", opt->phi,
                               "robot parameters: 6 numbers (comma separated) or a named set: " +
-                                  phi_sets::names_text() + " (default paper)")
-                  ->delimiter(',');
+                                  phi_sets::names_text() + " (default paper)");
   auto* robot = sub->add_option("--robot", opt->robot, "take phi from an identified-robot YAML file");
   auto* scenario = sub->add_option("--scenario", opt->scenario,
                                    "take phi (robot.phi) from a scenario file or preset");
@@ -89,44 +90,49 @@ void add_excite_command(CLI::App& app, CommandList& commands) {
                   "replay a command file (columns t, u_ref, w_ref) at its own times")
       ->excludes(signal);
   sub->add_option("--duration", opt->duration,
-                  "length [s] (default 120; replay: the whole file)")->check(CLI::PositiveNumber);
+                  "length [s] (default 120; replay: the whole file)")->check(number_above(0.0));
   sub->add_option("--rate", opt->rate, "log rate [Hz] (default 50; not for replay)")
-      ->check(CLI::PositiveNumber);
+      ->check(number_above(0.0));
   sub->add_option("--u-max", opt->u_max, "u_ref spans [-0.2 u_max, u_max] [m/s] (default 0.5)")
-      ->check(CLI::PositiveNumber);
+      ->check(number_above(0.0));
   sub->add_option("--w-max", opt->w_max, "w_ref spans [-w_max, w_max] [rad/s] (default 1)")
-      ->check(CLI::PositiveNumber);
+      ->check(number_above(0.0));
   sub->add_option("--hold", opt->hold, "steps: time per level; prbs: twice the clock [s] (default 1)")
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--f0", opt->f0, "chirp start frequency [Hz] (default 0.02)")->check(CLI::PositiveNumber);
-  sub->add_option("--f1", opt->f1, "chirp end frequency [Hz] (default 1)")->check(CLI::PositiveNumber);
+      ->check(number_above(0.0));
+  sub->add_option("--f0", opt->f0, "chirp start frequency [Hz] (default 0.02)")->check(number_above(0.0));
+  sub->add_option("--f1", opt->f1, "chirp end frequency [Hz] (default 1)")->check(number_above(0.0));
   sub->add_option("--noise-u", opt->noise_u, "std of the u measurement noise [m/s] (default 0)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(number_at_least(0.0));
   sub->add_option("--noise-w", opt->noise_w, "std of the w measurement noise [rad/s] (default 0)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(number_at_least(0.0));
   sub->add_option("--noise-ar", opt->noise_ar,
                   "AR(1) coefficient of the measurement noise in [0, 1) (default 0: white)")
-      ->check(CLI::Range(0.0, 0.999999));
+      ->check(number_in_half_open(0.0, 1.0));
   sub->add_option("--delay", opt->delay,
                   "command dead time [s] (default: the --robot file's delay_s, else 0)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(number_at_least(0.0));
   sub->add_option("--poses-out", opt->poses_out,
                   "also write the pose log t,x,y,psi of the wheel-axle midpoint (for log from-poses)");
   sub->add_option("--pose-noise-xy", opt->pose_noise_xy, "std of the x, y noise of the pose log [m] (default 0)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(number_at_least(0.0));
   sub->add_option("--pose-noise-psi", opt->pose_noise_psi,
                   "std of the heading noise of the pose log [rad] (default 0)")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("--seed", opt->seed, "random seed (default 1): same seed, same file");
+      ->check(number_at_least(0.0));
+  sub->add_option("--seed", opt->seed, "random seed (default 1): same seed, same file")
+      ->check(whole_number_in(0, std::numeric_limits<std::uint64_t>::max()));
   sub->add_option("--initial", opt->initial, "initial u,w (default 0,0)")->delimiter(',')->expected(2);
   sub->add_option("--out", opt->out, "output file (default: standard output)");
 
   commands.push_back({sub, [opt]() -> int {
+    // No output may be a file read (the robot file, the scenario and what it
+    // reads, the replayed commands) or the other output.
+    const io::InputRecorder read;
     Phi phi = phi_sets::paper();
     std::string phi_source = "paper";
     if (!opt->phi.empty()) {
-      phi = parse_phi(opt->phi);
-      phi_source = opt->phi.size() == 1 ? opt->phi[0] : "--phi";
+      const std::vector<std::string> values = split_list("--phi", opt->phi);
+      phi = parse_phi(values);
+      phi_source = values.size() == 1 ? values[0] : "--phi";
     } else if (!opt->robot.empty()) {
       const IdentifiedRobot robot = read_identified_robot(opt->robot);
       phi = robot.phi;
@@ -158,6 +164,13 @@ void add_excite_command(CLI::App& app, CommandList& commands) {
     o.pose_noise_psi = opt->pose_noise_psi;
     if (!opt->initial.empty()) o.initial = Velocity(opt->initial[0], opt->initial[1]);
     const CommandLog commands = replay ? read_command_log(opt->replay) : identification::make_commands(o);
+    io::FileRoles files;
+    files.input(opt->replay, "command file");
+    files.input(opt->robot, "robot file");
+    files.inputs(read.paths(), "input file");
+    files.output(opt->out, "identification log");
+    files.output(opt->poses_out, "pose log");
+    files.check();
     PoseLog poses;
     const IdentificationLog log =
         identification::excite(phi, commands, o, opt->poses_out.empty() ? nullptr : &poses);

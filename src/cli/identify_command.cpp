@@ -2,11 +2,13 @@
 //   [--report DIR] [--method output-error|equation-error] [--fix phi3=0 ...]
 //   [--loss none|huber|cauchy] [--loss-scale X]
 // Fits the dynamic parameters phi of docs/model.md §1 to logs in the format of docs/formats.md §4.
-// Ctrl-C stops the fit; the best estimate so far is still reported (interrupted).
+// Ctrl-C stops the fit; the best estimate so far is still reported (interrupted),
+// and --out is not written.
 #include <glog/logging.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -21,6 +23,8 @@
 #include <sstream>
 
 #include "cli/command.hpp"
+#include "cli/option_checks.hpp"
+#include "formtune/io/atomic_file.hpp"
 #include "formtune/tuning/identification/identification_log.hpp"
 #include "formtune/tuning/identification/pose_log.hpp"
 #include "formtune/tuning/identification/identification_report.hpp"
@@ -351,12 +355,12 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
       ->check(CLI::IsMember({"none", "huber", "cauchy"}));
   sub->add_option("--loss-scale", opt->loss_scale,
                   "robust-loss scale in noise standard deviations (default huber 1.345, cauchy 2.385)")
-      ->check(CLI::PositiveNumber);
+      ->check(number_above(0.0));
   sub->add_option("--segment", opt->segment_s,
                   "output error: multiple-shooting segment length [s] (default 5)")
-      ->check(CLI::PositiveNumber);
+      ->check(number_above(0.0));
   sub->add_option("--max-iterations", opt->max_iterations, "per solver stage (default 100)")
-      ->check(CLI::PositiveNumber);
+      ->check(whole_number_at_least(1));
   sub->add_option("--fit-range", opt->fit_range,
                   "fit only the samples with t in [A, B) s of each LOG (A:B, either may be empty)");
   sub->add_option("--validate-range", opt->validate_range,
@@ -375,8 +379,13 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
     options.loss_scale = opt->loss_scale;
     options.shooting_segment_s = opt->segment_s;
     options.max_iterations = opt->max_iterations;
+    std::array<std::string, 6> fixed_by;  // the --fix that holds each parameter
     for (const auto& f : opt->fix) {
       const auto [index, value] = parse_fix(f);
+      if (!fixed_by[index].empty())
+        throw InputError("--fix " + f + ": " + kPhiNames[index] + " is already held by --fix " + fixed_by[index] +
+                         " (give each parameter once)");
+      fixed_by[index] = f;
       options.fixed[index] = value;
     }
     if (opt->delay == "auto") {
@@ -404,6 +413,16 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
       for (auto& part : read_identification_logs(path)) logs.push_back(std::move(part));
     for (const auto& path : opt->validate)
       for (auto& part : read_identification_logs(path)) validation.push_back(std::move(part));
+    // No output may be one of the logs or the other output.
+    io::FileRoles files;
+    for (const auto& path : opt->logs) files.input(path, "log");
+    for (const auto& path : opt->validate) files.input(path, "validation log");
+    files.output(opt->out, "robot file");
+    if (!opt->report.empty()) {
+      files.output(opt->report, "report directory");
+      files.output(std::filesystem::path(opt->report) / "report.md", "report");
+    }
+    files.check();
     auto cut = [](std::vector<IdentificationLog>& set, const std::string& option, const std::string& range) {
       const auto [a, b] = parse_range(option, range);
       std::vector<IdentificationLog> kept;
@@ -453,18 +472,23 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
     check_simulable(report);
     warn_if_implausible(logs, report);
 
-    if (!opt->out.empty()) write_identified_robot(opt->out, identified_robot_of(report));
+    // An interrupted fit is reported, but no robot file is written: it would
+    // read like a finished identification wherever it is used.
+    const std::string out = report.interrupted ? std::string() : opt->out;
+    if (report.interrupted && !opt->out.empty())
+      std::cerr << "formtune identify: " << opt->out << " not written: the fit was interrupted\n";
+    if (!out.empty()) write_identified_robot(out, identified_robot_of(report));
     if (!opt->report.empty()) {
       IdentificationReportOptions ro;
       ro.command = command_line(*opt);
-      ro.robot_file = opt->out;
+      ro.robot_file = out;
       write_identification_report(report, ro, opt->report);
     }
     if (opt->json) {
-      std::cout << identification_json(report, opt->out).dump(2) << "\n";
+      std::cout << identification_json(report, out).dump(2) << "\n";
     } else {
       write_report(std::cout, report);
-      if (!opt->out.empty()) std::cout << "wrote " << opt->out << "\n";
+      if (!out.empty()) std::cout << "wrote " << out << "\n";
       if (!opt->report.empty())
         std::cout << "wrote " << (std::filesystem::path(opt->report) / "report.md").string() << "\n";
     }

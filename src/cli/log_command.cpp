@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli/command.hpp"
+#include "cli/option_checks.hpp"
 #include "formtune/io/atomic_file.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/tuning/identification/identification_log.hpp"
@@ -34,18 +35,23 @@ void add_log_command(CLI::App& app, CommandList& commands) {
   sub->add_option("--out", opt->out, "the identification log to write (columns t,u_ref,w_ref,u,w,segment)")
       ->required();
   sub->add_option("--rate", opt->from.rate_hz, "output rate [Hz] (default: the poses' median rate)")
-      ->check(CLI::PositiveNumber);
+      ->check(number_above(0.0));
   sub->add_option("--window", opt->from.half_window_s,
                   "smoothing half window [s] (default: max(0.1 s, 3 median pose intervals))")
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--degree", opt->from.degree, "local polynomial degree (default 4)")->check(CLI::Range(1, 5));
+      ->check(number_above(0.0));
+  sub->add_option("--degree", opt->from.degree, "local polynomial degree (default 4)")->check(whole_number_in(1, 5));
   sub->add_option("--gap", opt->from.max_gap_s,
                   "cut segments at pose gaps longer than this [s] (default: max(0.2 s, 10 median intervals))")
-      ->check(CLI::PositiveNumber);
+      ->check(number_above(0.0));
   sub->add_option("--offset", opt->from.offset_a,
                   "distance of the pose point ahead of the wheel axle [m] (default 0), for the lateral check");
 
   commands.push_back({log, [opt]() -> int {
+    io::FileRoles files;
+    files.input(opt->poses, "pose log");
+    files.input(opt->commands, "command log");
+    files.output(opt->out, "identification log");
+    files.check();
     const PoseLog poses = read_pose_log(opt->poses);
     const CommandLog cmds = read_command_log(opt->commands);
     const FromPosesResult r = log_from_poses(poses, cmds, opt->from);

@@ -1,14 +1,17 @@
 // formtune simulate SCENARIO [--controller NAME[,NAME…] | all] [--controller-file FILE] [--json]
 //                            [--trace FILE.csv] [--trace-interval S] [--report DIR]
 //
-// Ctrl-C stops the simulation at once (exit 130, nothing written).
+// Ctrl-C stops the simulation at once (exit 130, nothing written; with --json
+// the object of an interrupted run on stdout).
 #include <atomic>
 #include <cmath>
 #include <csignal>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
 #include "cli/command.hpp"
+#include "cli/option_checks.hpp"
 #include "formtune/io/atomic_file.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/simulation/result_output.hpp"
@@ -41,8 +44,7 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
   sub->add_option("SCENARIO", opt->scenario, "scenario file or preset name")->required();
   sub->add_option("--controller", opt->controllers,
                   "replace controller.name: pd, pd-di, pd-smcv, smc, smc-smcv, smc-di; several "
-                  "(comma separated) or all run one after the other")
-      ->delimiter(',');
+                  "(comma separated) or all run one after the other");
   sub->add_option("--controller-file", opt->controller_file,
                   "use the controller of this file (formtune tune --out) instead of the "
                   "scenario's, as controller: {from: FILE} would");
@@ -54,7 +56,7 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
                       "trace spacing in continuous mode [s] (default 0.1; sampled mode traces one row "
                       "per sample and warns); at most " +
                           std::to_string(static_cast<long>(kMaxTraceRows)) + " rows")
-          ->check(CLI::PositiveNumber);
+          ->check(number_above(0.0));
   sub->add_option("--report", opt->report_dir,
                   "write a report to DIR: report.md (ISE table), results.json, figures/ (errors, "
                   "centroid path, commands; SVG and PNG), traces/");
@@ -62,8 +64,10 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
   commands.push_back({sub, [opt, interval]() -> int {
     if (!std::isfinite(opt->trace_interval_s) || !(opt->trace_interval_s > 0.0))
       throw InputError("--trace-interval: expected a finite number > 0");
+    if (!opt->controllers.empty() && opt->controller_file)
+      throw InputError("--controller and --controller-file: give one (the file holds the cascade and its gains)");
     std::vector<std::optional<std::string>> names;
-    for (const std::string& n : opt->controllers) {
+    for (const std::string& n : split_list("--controller", opt->controllers)) {
       if (n == "all")
         for (const auto c : kCascadeNames) names.emplace_back(std::string(c));
       else
@@ -71,6 +75,7 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
     }
     if (names.empty()) names.emplace_back(std::nullopt);  // the scenario's own controller
     std::vector<Scenario> scenarios;
+    const io::InputRecorder read;  // the scenario and the robot, controller files it names
     for (const auto& n : names) {
       ScenarioOverrides overrides;
       overrides.controller_name = n;
@@ -101,9 +106,17 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
     if (options.record_trace) {
       if (const std::string why = trace_size_problem(scenario, options); !why.empty())
         throw InputError("--trace-interval: " + why);
-      if (!opt->trace_path.empty())
-        io::refuse_same_file(opt->trace_path, "trace file", opt->scenario, "scenario file");
     }
+    io::FileRoles files;
+    if (std::filesystem::exists(opt->scenario)) files.input(opt->scenario, "scenario file");  // not a preset
+    files.inputs(read.paths(), "input file (read for the scenario)");
+    files.output(opt->trace_path, "trace file");
+    if (!opt->report_dir.empty()) {
+      files.output(opt->report_dir, "report directory");
+      files.output(std::filesystem::path(opt->report_dir) / "report.md", "report");
+      files.output(std::filesystem::path(opt->report_dir) / "results.json", "report's results.json");
+    }
+    files.check();
     // The temporary is created up front: a path that cannot be written is
     // refused before the simulation, and a failed run replaces nothing.
     std::unique_ptr<io::AtomicFile> trace_file;
@@ -127,6 +140,8 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
     }
     sigaction(SIGINT, &previous, nullptr);
     if (results.back().status == SimulationStatus::kInterrupted) {
+      // --json still prints one object, as for a failed run (docs/formats.md §8).
+      if (opt->json) std::cout << simulation_failure_json(results.back()).dump(2) << "\n" << std::flush;
       std::cerr << "formtune: interrupted at t = " << results.back().failure_time_s
                 << " s; nothing was written\n";
       return 130;
@@ -141,8 +156,9 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
     if (!opt->report_dir.empty()) {
       std::string command = "formtune simulate " + opt->scenario + " --report " + opt->report_dir;
       if (!opt->controllers.empty()) {
+        const std::vector<std::string> listed = split_list("--controller", opt->controllers);
         command += " --controller ";
-        for (std::size_t i = 0; i < opt->controllers.size(); ++i) command += (i ? "," : "") + opt->controllers[i];
+        for (std::size_t i = 0; i < listed.size(); ++i) command += (i ? "," : "") + listed[i];
       }
       if (interval->count() > 0 && !sampled) command += " --trace-interval " + format_number(opt->trace_interval_s, 6);
       write_simulate_report(opt->scenario, scenario, results, opt->report_dir, command, opt->trace_interval_s);

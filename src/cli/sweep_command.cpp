@@ -17,6 +17,7 @@
 #include <optional>
 
 #include "cli/command.hpp"
+#include "cli/option_checks.hpp"
 #include "formtune/tuning/gains/sweep_output.hpp"
 #include "formtune/tuning/gains/sweep_yaml.hpp"
 #include "formtune/io/atomic_file.hpp"
@@ -62,7 +63,7 @@ void add_sweep_command(CLI::App& app, CommandList& commands) {
   sub->add_option("--history", opt->history,
                   "one row per finished simulation (default: <stem>.sweep-history.csv)");
   sub->add_option("--resume", opt->resume, "reuse the simulations of this sweep history");
-  sub->add_option("--threads", opt->threads, "replace threads")->check(CLI::PositiveNumber);
+  sub->add_option("--threads", opt->threads, "replace threads")->check(whole_number_at_least(1));
 
   commands.push_back({sub, [opt]() -> int {
     tuning::SweepProblem problem = load_sweep_file(opt->file);
@@ -81,14 +82,18 @@ void add_sweep_command(CLI::App& app, CommandList& commands) {
                                      : !opt->resume.empty() ? opt->resume
                                                             : beside(opt->file, ".sweep-history.csv");
     const std::string csv_path = opt->csv.empty() ? beside(opt->file, ".sweep.csv") : opt->csv;
-    io::refuse_same_file(history_path, "history", opt->file, "sweep file");
-    io::refuse_same_file(csv_path, "sweep table", opt->file, "sweep file");
-    io::refuse_same_file(csv_path, "sweep table", history_path, "history");
-    if (!opt->resume.empty()) io::refuse_same_file(csv_path, "sweep table", opt->resume, "history");
+    // No output may be a file the sweep file read (its scenario, the robot
+    // and controller files that reads) or another output. Resumed in place,
+    // the history is both, by design.
+    io::FileRoles files;
+    files.input(opt->file, "sweep file");
+    files.inputs(problem.input_files, "input file (read for the sweep file)");
+    if (!opt->resume.empty() && !io::same_file(opt->resume, history_path)) files.input(opt->resume, "resumed history");
+    files.output(history_path, "history");
+    files.output(csv_path, "sweep table");
     if (!opt->figure.empty())
-      for (const char* ext : {".dat", ".gp", ".svg", ".png"})
-        for (const std::string& input : {opt->file, history_path, csv_path})
-          io::refuse_same_file(opt->figure + ext, "figure", input, "input or output");
+      for (const char* ext : {".dat", ".gp", ".svg", ".png"}) files.output(opt->figure + ext, "figure");
+    files.check();
     // As tune --resume re-simulates evaluation 0: the replayed numbers are
     // checked against a fresh simulation of the first one.
     if (resumed) tuning::verify_sweep_history(problem, *resumed);

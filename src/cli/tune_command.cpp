@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "cli/command.hpp"
+#include "cli/option_checks.hpp"
 #include "formtune/simulation/controller_file.hpp"
 #include "formtune/tuning/gains/tuning_output.hpp"
 #include "formtune/tuning/gains/tuning_report.hpp"
@@ -155,9 +156,9 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
   sub->add_option("--history", opt->history,
                   "history CSV, one row per evaluation (default: TUNING's directory, "
                   "<stem>.history.csv)");
-  sub->add_option("--threads", opt->threads, "replace optimizer.threads")->check(CLI::PositiveNumber);
+  sub->add_option("--threads", opt->threads, "replace optimizer.threads")->check(whole_number_at_least(1));
   sub->add_option("--max-evaluations", opt->max_evaluations, "replace optimizer.max_evaluations")
-      ->check(CLI::PositiveNumber);
+      ->check(whole_number_at_least(1));
   sub->add_option("--report", opt->report,
                   "also write DIR/report.md with figures (convergence, error curves, ranking)");
 
@@ -191,18 +192,23 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
     const std::string history_path = !opt->history.empty()  ? opt->history
                                      : !opt->resume.empty() ? opt->resume
                                                             : default_history_path(opt->tuning_file);
-    io::refuse_same_file(history_path, "history", opt->tuning_file, "tuning file");
+    // No output may be a file the tuning file read (its scenarios, their
+    // robot and controller files) or another output. Resumed in place, the
+    // history is both, by design.
+    io::FileRoles files;
+    files.input(opt->tuning_file, "tuning file");
+    files.inputs(problem.input_files, "input file (read for the tuning file)");
+    if (!opt->resume.empty() && !io::same_file(opt->resume, history_path)) files.input(opt->resume, "resumed history");
+    files.output(history_path, "history");
     if (!opt->report.empty()) {
-      io::refuse_same_file(opt->report, "report directory", opt->tuning_file, "tuning file");
-      io::refuse_same_file(opt->report, "report directory", history_path, "history");
+      files.output(opt->report, "report directory");
+      files.output(std::filesystem::path(opt->report) / "report.md", "report");
     }
+    files.output(opt->out, "controller file");
+    files.check();
     // --out: refused now if it cannot be written, not after the tuning.
     std::unique_ptr<io::AtomicFile> out_file;
-    if (!opt->out.empty()) {
-      io::refuse_same_file(opt->out, "controller file", opt->tuning_file, "tuning file");
-      io::refuse_same_file(opt->out, "controller file", history_path, "history");
-      out_file = std::make_unique<io::AtomicFile>(opt->out, "controller file");
-    }
+    if (!opt->out.empty()) out_file = std::make_unique<io::AtomicFile>(opt->out, "controller file");
     // history.hpp: locked; the old file stays whole until a new row is complete.
     tuning::HistoryLog history(history_path, tuning::tuning_history_format(problem),
                                tuning::problem_fingerprint(problem));
@@ -256,18 +262,24 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
 
     if (out_file) write_winner(*out_file, opt->tuning_file, problem, results);
 
-    bool interrupted = false, failed = false;
+    bool interrupted = false;
+    const tuning::TuningResult* failed = nullptr;
     for (const auto& r : results) {
       interrupted = interrupted || r.interrupted;
-      failed = failed || (!r.found && !r.variables.empty() && !r.interrupted);
+      if (!failed && !r.found && !r.variables.empty() && !r.interrupted) failed = &r;
     }
     if (interrupted) {
       std::cerr << "formtune: interrupted; the best gains so far are reported\n";
       return 130;
     }
     if (failed) {
-      std::cerr << "formtune: run failed: every simulation of some cascade failed (see "
-                << history_path << ")\n";
+      // The cascade, and why its first evaluation (the initial gains) failed.
+      const tuning::Evaluation& first = failed->initial;
+      std::string why = first.failure ? std::string(status_name(*first.failure)) + ": " + first.failure_message
+                                      : first.failure_message;
+      if (why.empty()) why = "no finite cost";
+      std::cerr << "formtune: run failed: " << failed->controller << ": every evaluation failed; the first (the "
+                << "initial gains): " << io::one_line(why, 240) << " (see " << history_path << ")\n";
       return 1;
     }
     return 0;

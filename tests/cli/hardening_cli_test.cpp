@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "cli_helpers.hpp"
 #include "formtune/models/presets.hpp"
@@ -179,6 +180,224 @@ TEST(Outputs, AnOutputThatIsAnInputIsRefused) {
   EXPECT_EQ(read_text(dir / "s.yaml"), scenario);
 }
 
+TEST(Outputs, NoOutputMayBeAFileReadOrAnotherOutput) {
+  const fs::path dir = fresh_dir("roles");
+  write(dir / "s.yaml", preset_with("  duration: 50", "  duration: 2"));
+  write(dir / "robot.yaml", "phi: [0.4072, 0.2937, -0.0287, 0.9979, -0.0004, 0.9865]\n");
+  std::string s2 = preset_with("  duration: 50", "  duration: 2");
+  const auto phi = s2.find("  phi: [");
+  ASSERT_NE(phi, std::string::npos);
+  s2.replace(phi, s2.find('\n', phi) - phi, "  phi: {from: robot.yaml}");
+  write(dir / "s2.yaml", s2);
+  write(dir / "t.yaml",
+        "scenarios: [s.yaml, {scenario: s2.yaml, weight: 2}]\ncontroller: pd\ntune: {k1: {lower: 0.1, upper: 20}}\n"
+        "optimizer: {max_evaluations: 3, threads: 1}\n");
+  write(dir / "w.yaml", "scenario: s2.yaml\ncontrollers: [pd]\n"
+                        "perturbation: {disturbance_factor: {from: 1, to: 2, points: 2, time: 1}}\n");
+  write(dir / "cmd.csv", "t,u_ref,w_ref\n0,0.1,0\n1,0.2,0.1\n2,0.1,0\n");
+  ASSERT_EQ(run_formtune("excite --duration 20 --out " + q(dir / "run1.csv") + " --poses-out " + q(dir / "p.csv"), dir)
+                .exit_status, 0);
+  fs::copy_file(dir / "run1.csv", dir / "run2.csv");
+  struct Case {
+    std::string args;
+    fs::path file;  ///< must stay as it was
+    std::string expected;
+  };
+  const std::vector<Case> cases = {
+      {"tune t.yaml --out s.yaml", "s.yaml", "controller file would overwrite"},
+      {"tune t.yaml --out s2.yaml", "s2.yaml", "controller file would overwrite"},
+      {"tune t.yaml --history s2.yaml", "s2.yaml", "history would overwrite"},
+      {"tune t.yaml --report s.yaml", "s.yaml", "report directory would overwrite"},
+      {"tune t.yaml --out robot.yaml", "robot.yaml", "controller file would overwrite"},
+      {"tune t.yaml --out h.csv --history h.csv", "t.yaml", "controller file and the history would be one file"},
+      {"sweep w.yaml --csv s2.yaml", "s2.yaml", "sweep table would overwrite"},
+      {"sweep w.yaml --history robot.yaml", "robot.yaml", "history would overwrite"},
+      {"simulate s2.yaml --trace robot.yaml", "robot.yaml", "trace file would overwrite"},
+      {"identify run1.csv --out run1.csv", "run1.csv", "robot file would overwrite the log"},
+      {"identify run1.csv --validate run2.csv --out ./run2.csv", "run2.csv", "would overwrite the validation log"},
+      {"excite --replay cmd.csv --out cmd.csv", "cmd.csv", "identification log would overwrite the command file"},
+      {"excite --replay cmd.csv --poses-out cmd.csv", "cmd.csv", "pose log would overwrite the command file"},
+      {"excite --scenario s2.yaml --poses-out robot.yaml", "robot.yaml", "pose log would overwrite the input file"},
+      {"excite --out x.csv --poses-out ./x.csv", "x.csv", "pose log and the identification log would be one file"},
+      {"log from-poses p.csv --commands cmd.csv --out p.csv", "p.csv", "would overwrite the pose log"},
+      {"log from-poses p.csv --commands cmd.csv --out cmd.csv", "cmd.csv", "would overwrite the command log"},
+  };
+  for (const Case& c : cases) {
+    const bool existed = fs::exists(dir / c.file);
+    const std::string before = existed ? read_text(dir / c.file) : "";
+    const auto r = run_command("cd " + q(dir) + " && " + q(FORMTUNE_PROGRAM) + " " + c.args, dir / "run");
+    EXPECT_EQ(r.exit_status, 2) << c.args << "\n" << r.err;
+    EXPECT_THAT(r.err, HasSubstr(c.expected)) << c.args;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(fs::exists(dir / c.file), existed) << c.args;
+    if (existed) {
+      EXPECT_EQ(read_text(dir / c.file), before) << c.args << ": an input was changed";
+    }
+  }
+  EXPECT_FALSE(fs::exists(dir / "h.csv"));
+}
+
+/// The run's stderr is one line holding `expected`, with exit status 2.
+void expect_refused(const testing::ProgramRun& r, const std::string& args, const std::string& expected) {
+  EXPECT_EQ(r.exit_status, 2) << args << "\n" << r.err;
+  EXPECT_THAT(r.err, HasSubstr(expected)) << args;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << "\n" << r.err;
+}
+
+const char* const kTuneHead = "scenarios: [s.yaml]\ncontroller: pd\ntune: {k1: {lower: 0.1, upper: 20}}\n";
+
+TEST(Bounds, RobustSamplesAndResampledRowsAreBoundedUpFront) {
+  const fs::path dir = fresh_dir("bounds2");
+  write(dir / "s.yaml", preset_with("  duration: 50", "  duration: 2"));
+  write(dir / "t.yaml", std::string(kTuneHead) + "robust: {samples: 100000000000}\n");
+  const std::string tune = "tune " + q(dir / "t.yaml") + " --history " + q(dir / "h.csv");
+  expect_refused(run_formtune(tune, dir), tune, "robust.samples: expected at most 100000 samples");
+  EXPECT_FALSE(fs::exists(dir / "h.csv"));
+  ASSERT_EQ(run_formtune("excite --duration 20 --out " + q(dir / "run.csv") + " --poses-out " + q(dir / "p.csv"), dir)
+                .exit_status, 0);
+  write(dir / "cmd.csv", "t,u_ref,w_ref\n0,0.1,0\n10,0.2,0.1\n");
+  for (const char* rate : {"1e9", "1e6"}) {
+    const std::string args = "log from-poses " + q(dir / "p.csv") + " --commands " + q(dir / "cmd.csv") + " --out " +
+                             q(dir / "l.csv") + " --rate " + rate;
+    expect_refused(run_formtune(args, dir), args, "rows, more than the limit of 2e+06");
+    EXPECT_FALSE(fs::exists(dir / "l.csv"));
+  }
+}
+
+TEST(Options, RangeErrorsAreShortAndIntegersAreNeverClamped) {
+  const fs::path dir = fresh_dir("options");
+  struct Case {
+    std::string args, expected;
+  };
+  const std::vector<Case> cases = {
+      {"simulate paper-exp1 --trace-interval 0", "--trace-interval: expected a number > 0, got '0'"},
+      {"tune t.yaml --threads 0", "--threads: expected a whole number >= 1, got '0'"},
+      {"tune t.yaml --threads -1", "--threads: expected a whole number >= 1, got '-1'"},
+      {"tune t.yaml --threads 1.5", "--threads: expected a whole number >= 1, got '1.5'"},
+      {"tune t.yaml --max-evaluations 0", "--max-evaluations: expected a whole number >= 1, got '0'"},
+      {"tune t.yaml --max-evaluations 99999999999", "--max-evaluations: expected a whole number in [1, 2147483647]"},
+      {"sweep w.yaml --threads 0", "--threads: expected a whole number >= 1, got '0'"},
+      {"identify run.csv --max-iterations 0", "--max-iterations: expected a whole number >= 1, got '0'"},
+      {"identify run.csv --loss-scale 0", "--loss-scale: expected a number > 0, got '0'"},
+      {"excite --noise-u -1", "--noise-u: expected a number >= 0, got '-1'"},
+      {"excite --noise-ar 1", "--noise-ar: expected a number in [0, 1), got '1'"},
+      {"excite --rate nan", "--rate: expected a number > 0, got 'nan'"},
+      {"log from-poses p.csv --commands c.csv --out l.csv --degree 6", "--degree: expected a whole number in [1, 5]"},
+      {"excite --seed -1", "--seed: expected a whole number in [0, 18446744073709551615], got '-1'"},
+      {"excite --seed 18446744073709551616", "got '18446744073709551616'"},
+      {"excite --seed 99999999999999999999999", "got '99999999999999999999999'"},
+  };
+  for (const Case& c : cases) {
+    const auto r = run_formtune(c.args, dir);
+    expect_refused(r, c.args, c.expected);
+    EXPECT_THAT(r.err, ::testing::Not(HasSubstr("1797693134862315"))) << c.args;
+  }
+  const auto top = run_formtune("excite --duration 1 --seed 18446744073709551615", dir);
+  ASSERT_EQ(top.exit_status, 0) << top.err;
+  EXPECT_THAT(top.out, HasSubstr("seed 18446744073709551615;"));
+}
+
+TEST(Options, ContradictionsAndEmptyListItemsAreRefused) {
+  const fs::path dir = fresh_dir("contra");
+  write(dir / "ctl.yaml", "cascade: pd\na: 0.2\nphi_model: [0.4072, 0.2937, -0.0287, 0.9979, -0.0004, 0.9865]\n"
+                          "gains: {k1: 1, lambda_pF: 1, lambda_iF: 1, QD: 7, lambda_pV: 1, lambda_iV: 1}\n");
+  ASSERT_EQ(run_formtune("excite --duration 20 --out " + q(dir / "run.csv"), dir).exit_status, 0);
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"simulate paper-exp1 --controller pd --controller-file " + q(dir / "ctl.yaml"),
+       "--controller and --controller-file: give one"},
+      {"simulate paper-exp1 --controller pd,,smc", "--controller: expected a comma-separated list without empty items"},
+      {"excite --phi 1,,2,3,4,5,6", "--phi: expected a comma-separated list without empty items"},
+      {"identify " + q(dir / "run.csv") + " --fix phi3=0 --fix phi3=1", "phi3 is already held by --fix phi3=0"},
+  };
+  for (const auto& [args, expected] : cases) expect_refused(run_formtune(args, dir), args, expected);
+}
+
+TEST(TuningFile, WholeNumbersSayTheirLimitAndSeedsAreExact) {
+  const fs::path dir = fresh_dir("tunefile");
+  write(dir / "s.yaml", preset_with("  duration: 50", "  duration: 1"));
+  const std::string quick = "optimizer: {max_evaluations: 2, threads: 1}\n";
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {"optimizer: {max_evaluations: 1000000000000}\n",
+       "optimizer.max_evaluations: expected a whole number <= 2147483647, got '1000000000000'"},
+      {"robust: {samples: 1, seed: 18446744073709551616}\n" + quick,
+       "robust.seed: expected a whole number in [0, 18446744073709551615], got '18446744073709551616'"},
+      {"robust: {samples: 1, seed: -1}\n" + quick, "robust.seed: expected a whole number in [0, 18446744073709551615]"},
+  };
+  for (const auto& [tail, expected] : refused) {
+    write(dir / "t.yaml", kTuneHead + tail);
+    const std::string args = "tune " + q(dir / "t.yaml") + " --history " + q(dir / "h.csv");
+    expect_refused(run_formtune(args, dir), tail, expected);
+  }
+  for (const char* seed : {"18446744073709551615", "9007199254740993"}) {
+    write(dir / "t.yaml", kTuneHead + std::string("robust: {samples: 1, seed: ") + seed + "}\n" + quick);
+    const auto r = run_formtune("tune " + q(dir / "t.yaml") + " --history " + q(dir / "h.csv"), dir);
+    EXPECT_EQ(r.exit_status, 0) << seed << "\n" << r.err;
+  }
+}
+
+TEST(Tune, WeightedLabelsKeepTheColumnsApart) {
+  const fs::path dir = fresh_dir("labels");
+  write(dir / "s.yaml", preset_with("  duration: 50", "  duration: 1"));
+  write(dir / "t.yaml",
+        "scenarios: [{scenario: s.yaml, weight: 2}, {scenario: s.yaml, weight: 1e308},\n"
+        "  {scenario: s.yaml, name: a-label-much-longer-than-forty-characters-in-all}]\n"
+        "controller: pd\ntune: {k1: {lower: 0.1, upper: 20}}\noptimizer: {max_evaluations: 2, threads: 1}\n");
+  const auto r = run_formtune("tune " + q(dir / "t.yaml") + " --history " + q(dir / "h.csv"), dir);
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("s.yaml x2  "));
+  EXPECT_THAT(r.out, HasSubstr("s.yaml#2 x1.000e+308  "));
+  EXPECT_THAT(r.out, HasSubstr("a-label-much-longer-than-forty-charac...  "));
+  // Every row of the table has its cells where the header has its names.
+  std::istringstream lines(r.out);
+  std::string line;
+  std::size_t initial_column = std::string::npos;
+  while (std::getline(lines, line)) {
+    if (line.rfind("scenario ", 0) == 0) initial_column = line.find("gains");
+    if (line.find(" initial ") != std::string::npos && line.rfind("total", 0) != 0 &&
+        initial_column != std::string::npos) {
+      EXPECT_EQ(line.find("initial"), initial_column) << line;
+    }
+  }
+  EXPECT_NE(initial_column, std::string::npos) << r.out;
+}
+
+TEST(Failures, SayWhichCascadeFailedAndWhyOrAreRefusedUpFront) {
+  std::string text = preset_with("  duration: 50", "  duration: 2");
+  text.replace(text.find("  - {x: 10.5, y: 1.5,"), 21, "  - {x: 10.5, y: 0.5,");
+  text.replace(text.find("  - {x: 9.5, y: 0.0,"), 20, "  - {x: 9.5, y: 0.5,");
+  text.replace(text.find("  - {x: 11.5, y: -0.5,"), 22, "  - {x: 11.5, y: 0.5,");
+  const fs::path dir = fresh_dir("failures");
+  write(dir / "s.yaml", text);
+  write(dir / "t.yaml", std::string(kTuneHead) + "optimizer: {max_evaluations: 3, threads: 1}\n");
+  const auto r = run_formtune("tune " + q(dir / "t.yaml") + " --history " + q(dir / "hh.csv"), dir);
+  EXPECT_EQ(r.exit_status, 1) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("pd: every evaluation failed; the first (the initial gains): degenerate_formation: "
+                               "s.yaml: t = 0 s: degenerate formation"));
+  EXPECT_THAT(r.err, HasSubstr("hh.csv"));
+
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {preset_with("  duration: 50", "  duration: 1e-300"),
+       "simulation.duration: expected at least 1e-06 s (a shorter run cannot be integrated), got 1e-300"},
+      {preset_with("  duration: 50", "  duration: ~"), "simulation.duration: expected a number, got null"},
+      {preset_with("  duration: 50", "  duration: 1\n  sample_time: 0.3"),
+       "expected a whole number of sample_time (0.3), got 3.3333333333333335 samples"},
+  };
+  for (const auto& [yaml, expected] : refused) {
+    write(dir / "bad.yaml", yaml);
+    const std::string args = "simulate " + q(dir / "bad.yaml");
+    expect_refused(run_formtune(args, dir), args, expected);
+  }
+}
+
+TEST(Csv, ARowLongerThanTheHeaderIsRefused) {
+  const fs::path dir = fresh_dir("csv");
+  std::string log = "t,u_ref,w_ref,u,w\n";
+  for (int k = 0; k < 40; ++k) log += std::to_string(0.1 * k) + ",0.1,0.1,0.1,0.1" + (k == 7 ? ",9" : "") + "\n";
+  write(dir / "extra.csv", log);
+  const std::string args = "identify " + q(dir / "extra.csv");
+  expect_refused(run_formtune(args, dir), args, "extra.csv: line 9: expected 5 cells (as in the header), got 6");
+}
+
 TEST(SimulateJson, AFailedRunPrintsItsStatusTimeAndMessage) {
   std::string text = preset_with("  - {x: 10.5, y: 1.5,", "  - {x: 10.5, y: 0.5,");
   text.replace(text.find("  - {x: 9.5, y: 0.0,"), 20, "  - {x: 9.5, y: 0.5,");
@@ -189,7 +408,8 @@ TEST(SimulateJson, AFailedRunPrintsItsStatusTimeAndMessage) {
   EXPECT_EQ(r.exit_status, 1);
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["status"], "degenerate_formation");
-  EXPECT_EQ(j["time"].get<double>(), 0.0);
+  EXPECT_EQ(j["t"].get<double>(), 0.0);
+  EXPECT_FALSE(j.contains("time"));
   EXPECT_THAT(j["message"].get<std::string>(), HasSubstr("collinear robots"));
   const auto ok = nlohmann::json::parse(run_formtune("simulate paper-exp1 --json", dir).out);
   EXPECT_EQ(ok["status"], "ok");
@@ -205,6 +425,20 @@ TEST(Interrupt, SimulateHonoursCtrlCInALongRun) {
   const auto r = run_command(command, dir);
   EXPECT_EQ(r.exit_status, 130) << r.err;
   EXPECT_THAT(r.err, HasSubstr("interrupted"));
+}
+
+TEST(Interrupt, SimulateJsonPrintsTheInterruptedRun) {
+  const fs::path dir = fresh_dir("sigint_json");
+  write(dir / "s.yaml", preset_with("  duration: 50", "  duration: 10000\n  sample_time: 0.01"));
+  std::string command = q(FORMTUNE_PROGRAM);
+  command += " simulate " + q(dir / "s.yaml") + " --json";
+  command += " & p=$!; sleep 1; kill -INT $p; wait $p";
+  const auto r = run_command(command, dir);
+  EXPECT_EQ(r.exit_status, 130) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["status"], "interrupted");
+  EXPECT_GT(j["t"].get<double>(), 0.0);
+  EXPECT_THAT(j["message"].get<std::string>(), HasSubstr("interrupted"));
 }
 
 }  // namespace
