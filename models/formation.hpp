@@ -26,11 +26,12 @@ using Mat6 = Mat6T<double>;
 enum FormationIndex : int { kD1 = 0, kD2 = 1, kBeta = 2, kXc = 3, kYc = 4, kTheta = 5 };
 inline constexpr const char* kFormationNames[6] = {"d1", "d2", "beta", "xc", "yc", "theta"};
 
-/// The plain value of a scalar (double, or the real part of a ceres::Jet).
+/// The plain value of a scalar (double, or the real part of a ceres::Jet,
+/// also of a Jet whose parts are Jets: the gradient's nested dual numbers).
 inline double scalar_value(double v) { return v; }
 template <typename J>
 double scalar_value(const J& v) {
-  return v.a;
+  return scalar_value(v.a);
 }
 
 /// Wraps an angle to (-pi, pi]. Only the value is shifted (by a multiple of

@@ -35,6 +35,7 @@ add_library(formtune_simulation
   simulation/scenario.cpp
   simulation/simulator.cpp
   simulation/continuous_control.cpp
+  simulation/sensitivity.cpp
   simulation/sampled_plant.cpp
   simulation/reproduce.cpp
   simulation/scenario_yaml.cpp

@@ -117,10 +117,6 @@ void CascadeController::outer_sampled(const FormationState& x, const Vec6& z_F_p
                                       double sample_time_s, const ReferenceSample& ref,
                                       ControlOutput& out) const {
   // z_F,k = z_F,k-1 + Ts e_k, as SampledController adds it to its own state.
-  struct SampledIntegral {
-    double Ts;
-    double operator()(double z_previous, double e) const { return z_previous + Ts * e; }
-  };
   Vec6 y;
   if (!outer_closed_form<double>(x.h, z_F_previous, ref.q_d, ref.qdot_d, out.q, out.q_error, y,
                                  out.degeneracy, SampledIntegral{sample_time_s}))
@@ -133,54 +129,12 @@ void CascadeController::outer_sampled(const FormationState& x, const Vec6& z_F_p
 }
 
 double CascadeController::switch_value(double s, double width) const {
-  switch (config_.gains.switch_function) {
-    case SwitchFunction::kSigmoid: return s / (std::abs(s) + width);
-    case SwitchFunction::kTanh: return std::tanh(s / width);
-    case SwitchFunction::kSat: return std::clamp(s / width, -1.0, 1.0);
-    case SwitchFunction::kSign: return s > 0.0 ? 1.0 : (s < 0.0 ? -1.0 : 0.0);
-  }
-  return 0.0;
+  return switch_law(s, width);
 }
 
 Vec6 CascadeController::inner(const Vec6& U_c, const Vec6& Udot_c, const Vec6& U_r,
                               const Vec6& z_V, Vec6* excess) const {
-  const Gains& g = config_.gains;
-  const Phi& phi = config_.phi_model;
-  Vec6 U_ref;
-  for (int i = 0; i < 3; ++i) {
-    const int ku = 2 * i, kw = 2 * i + 1;
-    if (config_.kind.inner == InnerLaw::kNone) {
-      U_ref(ku) = U_c(ku);
-      U_ref(kw) = U_c(kw);
-      continue;
-    }
-    const Velocity eta = eta_term<double>(phi, U_r(ku), U_r(kw));
-    for (int c = 0; c < 2; ++c) {
-      const int k = 2 * i + c;
-      const double p_err = U_c(k) - U_r(k);
-      if (config_.kind.inner == InnerLaw::kDi) {
-        U_ref(k) = M_hat_(c) * (Udot_c(k) + g.QD(c) * std::tanh(p_err)) + eta(c);
-      } else {
-        const double s = g.lambda_pV(c) * p_err + g.lambda_iV(c) * z_V(k);
-        U_ref(k) = M_hat_(c) * (smcv_ratio_(c) * p_err + Udot_c(k)) + eta(c) +
-                   g.lambda_pV(c) / M_hat_(c) * g.kV(c) * switch_value(s, g.switch_width(c));
-      }
-    }
-  }
-  if (excess) excess->setZero();
-  if (config_.saturate) {
-    for (int i = 0; i < 3; ++i) {
-      const Vec2 unclamped(U_ref(2 * i), U_ref(2 * i + 1));
-      U_ref(2 * i) = std::clamp(U_ref(2 * i), -config_.saturation.u_max, config_.saturation.u_max);
-      U_ref(2 * i + 1) =
-          std::clamp(U_ref(2 * i + 1), -config_.saturation.w_max, config_.saturation.w_max);
-      if (excess) {
-        (*excess)(2 * i) = unclamped(0) - U_ref(2 * i);
-        (*excess)(2 * i + 1) = unclamped(1) - U_ref(2 * i + 1);
-      }
-    }
-  }
-  return U_ref;
+  return inner_law<double>(config_.gains, U_c, Udot_c, U_r, z_V, excess);
 }
 
 }  // namespace formtune

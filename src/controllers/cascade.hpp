@@ -27,12 +27,16 @@ template <typename T>
 using Vec3T = Eigen::Matrix<T, 3, 1>;
 using Vec3 = Vec3T<double>;
 
-/// Positions h and headings psi of the three robots, and their velocities U.
-struct FormationState {
-  Vec6 h = Vec6::Zero();    ///< [x1 y1 x2 y2 x3 y3] [m]
-  Vec3 psi = Vec3::Zero();  ///< headings [rad]
-  Vec6 U = Vec6::Zero();    ///< [u1 w1 u2 w2 u3 w3] measured velocities
+/// Positions h and headings psi of the three robots, and their velocities U,
+/// on a scalar S (double; a ceres::Jet carrying derivatives with respect to
+/// gains for the exact gradient of the tuning cost).
+template <typename S>
+struct FormationStateT {
+  Vec6T<S> h = Vec6T<S>::Zero();    ///< [x1 y1 x2 y2 x3 y3] [m]
+  Vec3T<S> psi = Vec3T<S>::Zero();  ///< headings [rad]
+  Vec6T<S> U = Vec6T<S>::Zero();    ///< [u1 w1 u2 w2 u3 w3] measured velocities
 };
+using FormationState = FormationStateT<double>;
 
 /// Optional command saturation |u_ref| <= u_max, |w_ref| <= w_max (docs/model.md §1).
 struct Saturation {
@@ -40,13 +44,14 @@ struct Saturation {
   double w_max = 0.0;  ///< [rad/s]
 };
 
-/// What one evaluation of the cascade produces.
-struct ControlOutput {
-  Vec6 q = Vec6::Zero();        ///< formation variables
-  Vec6 q_error = Vec6::Zero();  ///< q~ = q_d - q, theta wrapped to (-pi, pi]
-  Vec6 U_c = Vec6::Zero();      ///< outer-law command
-  Vec6 Udot_c = Vec6::Zero();   ///< its time derivative (AD in continuous mode)
-  Vec6 U_ref = Vec6::Zero();    ///< command sent to the robots (after saturation)
+/// What one evaluation of the cascade produces (on the scalar S of its inputs).
+template <typename S>
+struct ControlOutputT {
+  Vec6T<S> q = Vec6T<S>::Zero();        ///< formation variables
+  Vec6T<S> q_error = Vec6T<S>::Zero();  ///< q~ = q_d - q, theta wrapped to (-pi, pi]
+  Vec6T<S> U_c = Vec6T<S>::Zero();      ///< outer-law command
+  Vec6T<S> Udot_c = Vec6T<S>::Zero();   ///< its time derivative (AD in continuous mode)
+  Vec6T<S> U_ref = Vec6T<S>::Zero();    ///< command sent to the robots (after saturation)
   /// The inner law's command minus U_ref: what saturation cut off (> 0 above
   /// the limit, < 0 below it, 0 where the command was not clamped).
   Vec6 U_excess = Vec6::Zero();
@@ -54,6 +59,18 @@ struct ControlOutput {
   /// and Udot_c is the derivative along that flow).
   bool z_F_held = false;
   FormationDegeneracy degeneracy = FormationDegeneracy::kNone;
+};
+using ControlOutput = ControlOutputT<double>;
+
+/// The numeric gains of docs/model.md §4.6 on a scalar G, member for member
+/// as in Gains: the laws below are templates on "something with the members
+/// of Gains", so the simulator runs them on Gains (double) and the exact
+/// gradient of the tuning cost on GainsT<ceres::Jet> seeded with the
+/// directions of the tuned values (formtune/simulation/sensitivity.hpp).
+template <typename G>
+struct GainsT {
+  Vec6T<G> k1, lambda_pF, lambda_iF, delta_c, boundary_F;
+  Eigen::Matrix<G, 2, 1> QD, lambda_pV, lambda_iV, kV, switch_width;
 };
 
 struct CascadeConfig {
@@ -126,9 +143,17 @@ class CascadeController {
 
   /// How z_F enters outer_closed_form: as a constant (double, sampled mode).
   /// A dual-number caller passes its own policy that gives z_F the
-  /// derivative q~ along the flow (continuous mode).
+  /// derivative q~ along the flow (continuous mode). Called as
+  /// integral(z_F_j, q~_j) with q~_j on the law's scalar.
   struct ConstantIntegral {
-    double operator()(double z_F, double /*zdot_F*/) const { return z_F; }
+    template <typename Z, typename E>
+    Z operator()(const Z& z_F, const E& /*zdot_F*/) const { return z_F; }
+  };
+  /// z_F,k = z_F,k-1 + Ts e_k (sampled mode), from the e_k the law computes.
+  struct SampledIntegral {
+    double Ts;
+    template <typename E>
+    E operator()(const E& z_previous, const E& e) const { return z_previous + Ts * e; }
   };
 
   /// The outer law on scalar T (double for the sampled mode, a one-direction
@@ -137,11 +162,34 @@ class CascadeController {
   /// cluster Jacobian (docs/model.md §2.4). `integral(z_F_j, q~_j)` makes the
   /// scalar T of z_F's component j. Returns false if a geometric degeneracy
   /// of docs/model.md §2.5 holds (degeneracy says which); q and q~ are
-  /// filled anyway.
+  /// filled anyway. Uses the configured gains.
   template <typename T, typename Integral = ConstantIntegral>
   bool outer_closed_form(const Vec6T<T>& h, const Vec6& z_F, const Vec6T<T>& q_d,
                          const Vec6T<T>& qdot_d, Vec6T<T>& q, Vec6T<T>& q_error, Vec6T<T>& y,
-                         FormationDegeneracy& degeneracy, Integral integral = {}) const;
+                         FormationDegeneracy& degeneracy, Integral integral = {}) const {
+    return outer_law(config_.gains, h, z_F, q_d, qdot_d, q, q_error, y, degeneracy, integral);
+  }
+
+  /// The same law with explicit gains `g` (Gains, or GainsT<G> on another
+  /// scalar) and z_F of any scalar: the one implementation behind
+  /// outer_closed_form, outer_double, outer_sampled and the gradient.
+  template <typename T, typename GainSet, typename ZF, typename Integral>
+  bool outer_law(const GainSet& g, const Vec6T<T>& h, const ZF& z_F, const Vec6T<T>& q_d,
+                 const Vec6T<T>& qdot_d, Vec6T<T>& q, Vec6T<T>& q_error, Vec6T<T>& y,
+                 FormationDegeneracy& degeneracy, Integral integral) const;
+
+  /// inner() with explicit gains on any scalar S (the one implementation of
+  /// eqs. (9)–(17) and the saturation of docs/model.md §1.4). Saturation is
+  /// decided on the values: a clamped command is the constant limit, so its
+  /// derivative is 0 there (exact wherever the command is not at a limit
+  /// exactly). `excess` receives the values before minus after saturation.
+  template <typename S, typename GainSet>
+  Vec6T<S> inner_law(const GainSet& g, const Vec6T<S>& U_c, const Vec6T<S>& Udot_c,
+                     const Vec6T<S>& U_r, const Vec6T<S>& z_V, Vec6* excess) const;
+
+  /// sig(s) of the configured switching function on any scalar.
+  template <typename S, typename W>
+  S switch_law(const S& s, const W& width) const;
 
  private:
   CascadeConfig config_;
@@ -206,12 +254,11 @@ inline FormationDegeneracy degeneracy_of(double ax, double ay, double bx, double
 // where the geometric checks pass (d1, d2, |r1 - c| bounded away from 0), and
 // costs three divisions instead of a 6×6 LU. On a Jet the same code gives the
 // exact time derivative of J^-1 v along the flow.
-template <typename T, typename Integral>
-bool CascadeController::outer_closed_form(const Vec6T<T>& h, const Vec6& z_F,
-                                          const Vec6T<T>& q_d, const Vec6T<T>& qdot_d,
-                                          Vec6T<T>& q, Vec6T<T>& q_error, Vec6T<T>& y,
-                                          FormationDegeneracy& degeneracy,
-                                          Integral integral) const {
+template <typename T, typename GainSet, typename ZF, typename Integral>
+bool CascadeController::outer_law(const GainSet& g, const Vec6T<T>& h, const ZF& z_F,
+                                  const Vec6T<T>& q_d, const Vec6T<T>& qdot_d, Vec6T<T>& q,
+                                  Vec6T<T>& q_error, Vec6T<T>& y,
+                                  FormationDegeneracy& degeneracy, Integral integral) const {
   using std::abs;
   using std::atan2;
   using std::sqrt;
@@ -233,16 +280,17 @@ bool CascadeController::outer_closed_form(const Vec6T<T>& h, const Vec6& z_F,
                              scalar_value(cross), scalar_value(X), scalar_value(Y));
   if (degeneracy != FormationDegeneracy::kNone) return false;
 
-  // v of eq. (5) or (6)–(8).
-  const Gains& g = config_.gains;
+  // v of eq. (5) or (6)–(8); lambda_iF / lambda_pF and delta_c / lambda_pF
+  // are formed here from g (the same divisions as the precomputed ratios).
   Vec6T<T> v;
   if (config_.kind.outer == OuterLaw::kPd) {
     for (int j = 0; j < 6; ++j) v(j) = qdot_d(j) + g.k1(j) * q_error(j);
   } else {
     for (int j = 0; j < 6; ++j) {
-      const T z = integral(z_F(j), scalar_value(q_error(j)));  // zdot_F = q~
+      const T z = integral(z_F(j), q_error(j));  // zdot_F = q~
       const T s = g.lambda_pF(j) * q_error(j) + g.lambda_iF(j) * z;
-      v(j) = qdot_d(j) + smc_ratio_(j) * q_error(j) + smc_gain_(j) * s / (abs(s) + g.boundary_F(j));
+      v(j) = qdot_d(j) + (g.lambda_iF(j) / g.lambda_pF(j)) * q_error(j) +
+             (g.delta_c(j) / g.lambda_pF(j)) * s / (abs(s) + g.boundary_F(j));
     }
   }
 
@@ -264,6 +312,77 @@ bool CascadeController::outer_closed_form(const Vec6T<T>& h, const Vec6& z_F,
   y(4) = y(0) + dbx;
   y(5) = y(1) + dby;
   return true;
+}
+
+template <typename S, typename W>
+S CascadeController::switch_law(const S& s, const W& width) const {
+  using std::abs;
+  using std::tanh;
+  switch (config_.gains.switch_function) {
+    case SwitchFunction::kSigmoid: return s / (abs(s) + width);
+    case SwitchFunction::kTanh: return tanh(s / width);
+    case SwitchFunction::kSat: {
+      // clamp(s / width, -1, 1), decided on the value (std::clamp's order).
+      const S r = s / width;
+      if (scalar_value(r) < -1.0) return S(-1.0);
+      if (1.0 < scalar_value(r)) return S(1.0);
+      return r;
+    }
+    case SwitchFunction::kSign:
+      return S(scalar_value(s) > 0.0 ? 1.0 : (scalar_value(s) < 0.0 ? -1.0 : 0.0));
+  }
+  return S(0.0);
+}
+
+template <typename S, typename GainSet>
+Vec6T<S> CascadeController::inner_law(const GainSet& g, const Vec6T<S>& U_c,
+                                      const Vec6T<S>& Udot_c, const Vec6T<S>& U_r,
+                                      const Vec6T<S>& z_V, Vec6* excess) const {
+  using std::tanh;
+  const Phi& phi = config_.phi_model;
+  Vec6T<S> U_ref;
+  for (int i = 0; i < 3; ++i) {
+    const int ku = 2 * i, kw = 2 * i + 1;
+    if (config_.kind.inner == InnerLaw::kNone) {
+      U_ref(ku) = U_c(ku);
+      U_ref(kw) = U_c(kw);
+      continue;
+    }
+    // eta^ at the measured velocities (docs/model.md §4.4), as eta_term.
+    const S& u = U_r(ku);
+    const S& w = U_r(kw);
+    const S eta[2] = {-phi(2) * w * w + phi(3) * u, phi(4) * u * w + phi(5) * w};
+    for (int c = 0; c < 2; ++c) {
+      const int k = 2 * i + c;
+      const S p_err = U_c(k) - U_r(k);
+      if (config_.kind.inner == InnerLaw::kDi) {
+        U_ref(k) = M_hat_(c) * (Udot_c(k) + g.QD(c) * tanh(p_err)) + eta[c];
+      } else {
+        const S s = g.lambda_pV(c) * p_err + g.lambda_iV(c) * z_V(k);
+        U_ref(k) = M_hat_(c) * ((g.lambda_iV(c) / g.lambda_pV(c)) * p_err + Udot_c(k)) + eta[c] +
+                   g.lambda_pV(c) / M_hat_(c) * g.kV(c) * switch_law(s, g.switch_width(c));
+      }
+    }
+  }
+  if (excess) excess->setZero();
+  if (config_.saturate) {
+    // clamp(U_ref, -limit, limit) on the values (std::clamp's order).
+    auto clamp = [](const S& x, double limit) {
+      if (scalar_value(x) < -limit) return S(-limit);
+      if (limit < scalar_value(x)) return S(limit);
+      return x;
+    };
+    for (int i = 0; i < 3; ++i) {
+      const double unclamped_u = scalar_value(U_ref(2 * i)), unclamped_w = scalar_value(U_ref(2 * i + 1));
+      U_ref(2 * i) = clamp(U_ref(2 * i), config_.saturation.u_max);
+      U_ref(2 * i + 1) = clamp(U_ref(2 * i + 1), config_.saturation.w_max);
+      if (excess) {
+        (*excess)(2 * i) = unclamped_u - scalar_value(U_ref(2 * i));
+        (*excess)(2 * i + 1) = unclamped_w - scalar_value(U_ref(2 * i + 1));
+      }
+    }
+  }
+  return U_ref;
 }
 
 }  // namespace formtune

@@ -20,6 +20,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <string>
 
 #include "formtune/controllers/cascade.hpp"
@@ -27,6 +28,64 @@
 #include "formtune/models/robot.hpp"
 
 namespace formtune {
+
+/// The discrete state of the sampled cascade (docs/model.md §5.2) on a scalar
+/// S: z_F,k-1, z_V,k-1, U_c,k-1, what saturation cut off the held command,
+/// and the samples taken.
+template <typename S>
+struct SampledLawState {
+  Vec6T<S> z_F = Vec6T<S>::Zero();
+  Vec6T<S> z_V = Vec6T<S>::Zero();
+  Vec6T<S> U_c_previous = Vec6T<S>::Zero();
+  Vec6 U_excess_previous = Vec6::Zero();
+  long samples = 0;
+};
+
+/// One sample k of the discrete cascade above on any scalar S, with the gains
+/// g (Gains, or GainsT<S> for the exact gradient): the one implementation
+/// behind SampledController::step. Updates `state` and fills `out`; returns
+/// false on a degenerate formation (out.degeneracy says which; z_F is
+/// updated from out.q_error all the same, the rest of the state is not).
+template <typename S, typename GainSet>
+bool sampled_law_step(const CascadeController& cascade, const GainSet& g, double Ts,
+                      const FormationStateT<S>& x, const ReferenceSample& ref,
+                      SampledLawState<S>& state, ControlOutputT<S>& out) {
+  // Anti-windup (docs/model.md §1.4) decides on the command held since the
+  // last sample: while it is clamped, the integrators it names take no step.
+  const bool hold_z_F = cascade.holds_z_F(state.U_excess_previous);
+  // The outer law reads z_F,k = z_F,k-1 + Ts e_k, formed from the e_k it
+  // computes (held: z_F,k = z_F,k-1).
+  Vec6T<S> y;
+  const Vec6T<S> q_d = ref.q_d.template cast<S>(), qdot_d = ref.qdot_d.template cast<S>();
+  out.degeneracy = FormationDegeneracy::kNone;
+  if (cascade.outer_law(g, x.h, state.z_F, q_d, qdot_d, out.q, out.q_error, y, out.degeneracy,
+                        CascadeController::SampledIntegral{hold_z_F ? 0.0 : Ts})) {
+    bool finite = true;
+    for (int k = 0; k < 6; ++k) finite = finite && std::isfinite(scalar_value(y(k)));
+    if (!finite)
+      out.degeneracy = FormationDegeneracy::kSingularJacobian;
+    else
+      out.U_c = robot_velocities_from_points<S>(x.psi, y, cascade.config().a_m);
+  }
+  if (!hold_z_F) state.z_F += Ts * out.q_error;
+  out.z_F_held = hold_z_F;
+  if (out.degeneracy != FormationDegeneracy::kNone) return false;
+  out.Udot_c = state.samples == 0 ? Vec6T<S>(Vec6T<S>::Zero()) : Vec6T<S>((out.U_c - state.U_c_previous) / Ts);
+  state.U_c_previous = out.U_c;
+  if (!cascade.config().anti_windup) {
+    state.z_V += Ts * (out.U_c - x.U);  // z_V,k = z_V,k-1 + Ts (U_c,k - U_r,k)
+  } else {
+    for (int k = 0; k < 6; ++k) {
+      const S p_error = out.U_c(k) - x.U(k);
+      if (!cascade.holds_z_V(state.U_excess_previous, k, scalar_value(p_error)))
+        state.z_V(k) += Ts * p_error;
+    }
+  }
+  out.U_ref = cascade.inner_law<S>(g, out.U_c, out.Udot_c, x.U, state.z_V, &out.U_excess);
+  state.U_excess_previous = out.U_excess;
+  ++state.samples;
+  return true;
+}
 
 class SampledController {
  public:
@@ -68,10 +127,10 @@ class SampledController {
   std::string failure_reason() const;
 
   const ControlOutput& output() const { return out_; }
-  const Vec6& z_F() const { return z_F_; }
-  const Vec6& z_V() const { return z_V_; }
+  const Vec6& z_F() const { return state_.z_F; }
+  const Vec6& z_V() const { return state_.z_V; }
   /// Samples taken since construction or reset() (the next step's k).
-  long samples() const { return samples_; }
+  long samples() const { return state_.samples; }
   /// t_k of the last step (0 before the first).
   double last_time_s() const { return last_time_s_; }
   double sample_time_s() const { return sample_time_s_; }
@@ -81,11 +140,7 @@ class SampledController {
  private:
   CascadeController cascade_;
   double sample_time_s_;
-  Vec6 z_F_ = Vec6::Zero();
-  Vec6 z_V_ = Vec6::Zero();
-  Vec6 U_c_previous_ = Vec6::Zero();
-  Vec6 U_excess_previous_ = Vec6::Zero();  ///< what saturation cut off the held command
-  long samples_ = 0;
+  SampledLawState<double> state_;
   double last_time_s_ = 0.0;
   Status status_ = Status::kOk;
   ControlOutput out_;

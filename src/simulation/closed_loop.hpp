@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <sstream>
 #include <string>
+#include <type_traits>
 
 #include "formtune/simulation/continuous_control.hpp"
 #include "formtune/simulation/simulator.hpp"
@@ -71,39 +72,52 @@ inline void plant_derivative(const Phi& phi, double a_m, const double* y, const 
   }
 }
 
-/// The metric integrands of docs/model.md §6 at time t.
-inline void metric_integrands(double t, const Vec6& q_error, const Vec6& U_ref, double* yQdot) {
+/// The metric integrands of docs/model.md §6 at time t (on double, or on the
+/// gradient's Jets).
+template <typename S>
+void metric_integrands(double t, const Vec6T<S>& q_error, const Vec6T<S>& U_ref, S* yQdot) {
+  using std::abs;
   for (int j = 0; j < 6; ++j) {
     yQdot[j] = q_error(j) * q_error(j);
-    yQdot[6 + j] = std::abs(q_error(j));
-    yQdot[12 + j] = t * std::abs(q_error(j));
+    yQdot[6 + j] = abs(q_error(j));
+    yQdot[12 + j] = t * abs(q_error(j));
   }
-  yQdot[18] = U_ref.squaredNorm();
+  if constexpr (std::is_same_v<S, double>) {
+    yQdot[18] = U_ref.squaredNorm();
+  } else {
+    S sum = U_ref(0) * U_ref(0);
+    for (int k = 1; k < 6; ++k) sum += U_ref(k) * U_ref(k);
+    yQdot[18] = sum;
+  }
 }
 
 /// q~ = q_d - q(h) (theta wrapped to (-pi, pi]) without the reference's
 /// derivatives: what the sampled-mode metrics need between samples. With
 /// theta tangent, theta_d - theta is taken as one atan2 of the angle between
 /// the path tangent (x', y') and r1 - centroid (same value, one atan2 fewer).
-inline Vec6 formation_error(const ReferenceSpec& ref, double t, const Vec6& h) {
+template <typename S>
+Vec6T<S> formation_error(const ReferenceSpec& ref, double t, const Vec6T<S>& h) {
+  using std::abs;
+  using std::atan2;
+  using std::sqrt;
   const PathDerivatives p = centroid_path(ref, t);
-  const double ax = h(2) - h(0), ay = h(3) - h(1);
-  const double bx = h(4) - h(0), by = h(5) - h(1);
-  const double xc = (h(0) + h(2) + h(4)) / 3.0, yc = (h(1) + h(3) + h(5)) / 3.0;
-  const double X = h(0) - xc, Y = h(1) - yc;
-  Vec6 e;
-  e(kD1) = ref.d1_m - std::sqrt(ax * ax + ay * ay);
-  e(kD2) = ref.d2_m - std::sqrt(bx * bx + by * by);
-  e(kBeta) = ref.beta_rad - std::atan2(std::abs(ax * by - ay * bx), ax * bx + ay * by);
+  const S ax = h(2) - h(0), ay = h(3) - h(1);
+  const S bx = h(4) - h(0), by = h(5) - h(1);
+  const S xc = (h(0) + h(2) + h(4)) / 3.0, yc = (h(1) + h(3) + h(5)) / 3.0;
+  const S X = h(0) - xc, Y = h(1) - yc;
+  Vec6T<S> e;
+  e(kD1) = ref.d1_m - sqrt(ax * ax + ay * ay);
+  e(kD2) = ref.d2_m - sqrt(bx * bx + by * by);
+  e(kBeta) = ref.beta_rad - atan2(abs(ax * by - ay * bx), ax * bx + ay * by);
   e(kXc) = p.x[0] - xc;
   e(kYc) = p.y[0] - yc;
   if (ref.theta_tangent) {
     // theta_d = atan2(x', y'), theta = atan2(X, Y), both from +y toward +x:
     // sin(theta_d - theta) ∝ x' Y - y' X, cos(theta_d - theta) ∝ y' Y + x' X.
     const double xp = p.x[1], yp = p.y[1];
-    e(kTheta) = std::atan2(xp * Y - yp * X, yp * Y + xp * X);
+    e(kTheta) = atan2(xp * Y - yp * X, yp * Y + xp * X);
   } else {
-    e(kTheta) = wrap_angle(ref.theta_const_rad - std::atan2(X, Y));
+    e(kTheta) = wrap_angle(ref.theta_const_rad - atan2(X, Y));
   }
   return e;
 }
@@ -191,7 +205,7 @@ class SampledPlantRhs : public RhsFailure {
       h(2 * i) = y[5 * i];
       h(2 * i + 1) = y[5 * i + 1];
     }
-    metric_integrands(t, formation_error(reference_, t, h), held_U_ref_, ydot + kRobotStates);
+    metric_integrands<double>(t, formation_error<double>(reference_, t, h), held_U_ref_, ydot + kRobotStates);
     return finite_or_fail(t, ydot, kSampledStates, "state derivative");
   }
 
@@ -231,7 +245,7 @@ class ClosedLoop : public RhsFailure {
   bool quadrature_rhs(double t, const double* y, double* yQdot) {
     ControlOutput& out = scratch_;
     if (!control_continuous(t, y, out)) return false;
-    metric_integrands(t, out.q_error, out.U_ref, yQdot);
+    metric_integrands<double>(t, out.q_error, out.U_ref, yQdot);
     return finite_or_fail(t, yQdot, kQuadratures, "metric integrand");
   }
 

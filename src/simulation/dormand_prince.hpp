@@ -31,12 +31,19 @@
 #include <cmath>
 #include <limits>
 
+#include "formtune/models/formation.hpp"  // scalar_value
+
 namespace formtune::detail {
 
-template <int N>
+/// On the scalar S: double for the simulation; a ceres::Jet for the exact
+/// gradient of the sampled mode (sensitivity.cpp), where the error test and
+/// the step sizes are computed from the values only, so every step size and
+/// accept decision is a constant of the run and the dual parts are the exact
+/// derivative of the discrete map those steps define.
+template <int N, typename S = double>
 class DormandPrince {
  public:
-  using State = std::array<double, N>;
+  using State = std::array<S, N>;
 
   enum class Status { kOk, kRhsFailed, kTooManySteps, kStepTooSmall };
 
@@ -123,7 +130,7 @@ class DormandPrince {
   double wrms(const State& v) const {
     double sum = 0.0;
     for (int i = 0; i < N; ++i) {
-      const double w = v[i] / (rtol_ * std::abs(y_[i]) + atol_);
+      const double w = scalar_value(v[i]) / (rtol_ * std::abs(scalar_value(y_[i])) + atol_);
       sum += w * w;
     }
     return std::sqrt(sum / N);

@@ -1,0 +1,617 @@
+#include "formtune/simulation/sensitivity.hpp"
+
+#include <cvodes/cvodes.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <optional>
+
+#include "formtune/controllers/sampled_controller.hpp"
+#include "formtune/models/errors.hpp"
+#include "formtune/simulation/closed_loop.hpp"
+#include "formtune/simulation/continuous_control_ad.ipp"
+#include "formtune/simulation/dormand_prince.hpp"
+
+namespace formtune {
+
+namespace {
+
+using detail::ClosedLoop;
+using detail::kLoopStates;
+using detail::kMaxStepsPerCall;
+using detail::kRobotStates;
+using detail::kSampledStates;
+
+/// Directions per pass: the gains are Jets of this many directions, and P
+/// parameters take ceil(P / kDirections) passes of the right-hand side
+/// (one instantiation of the nested laws; 4 covers the shipped examples in
+/// one pass).
+constexpr int kDirections = 4;
+using Dual = ceres::Jet<double, kDirections>;
+
+/// The metrics that enter the tuning cost: ISE (6) and effort (1).
+constexpr int kCostQuadratures = 7;
+
+/// The gains on Dual, with direction d = 1 on the components that parameter
+/// first + d moves.
+GainsT<Dual> seeded_gains(const Gains& gains, const std::vector<GainParameter>& parameters,
+                          int first) {
+  GainsT<Dual> g;
+  auto seed = [&](std::string_view name, auto& dst) {
+    const double* v = gain_by_name(gains, name);
+    for (int k = 0; k < dst.size(); ++k) dst(k) = Dual(v[k]);
+    for (int d = 0; d < kDirections; ++d) {
+      const int p = first + d;
+      if (p >= static_cast<int>(parameters.size()) || parameters[p].gain != name) continue;
+      for (int k = 0; k < dst.size(); ++k)
+        if (parameters[p].component < 0 || parameters[p].component == k) dst(k).v(d) = 1.0;
+    }
+  };
+  seed("k1", g.k1);
+  seed("lambda_pF", g.lambda_pF);
+  seed("lambda_iF", g.lambda_iF);
+  seed("delta_c", g.delta_c);
+  seed("boundary_F", g.boundary_F);
+  seed("QD", g.QD);
+  seed("lambda_pV", g.lambda_pV);
+  seed("lambda_iV", g.lambda_iV);
+  seed("kV", g.kV);
+  seed("switch_width", g.switch_width);
+  return g;
+}
+
+int passes(int n_parameters) { return (n_parameters + kDirections - 1) / kDirections; }
+
+template <typename S>
+FormationStateT<S> unpack(const S* y) {
+  FormationStateT<S> x;
+  for (int i = 0; i < 3; ++i) {
+    x.h(2 * i) = y[5 * i];
+    x.h(2 * i + 1) = y[5 * i + 1];
+    x.psi(i) = y[5 * i + 2];
+    x.U(2 * i) = y[5 * i + 3];
+    x.U(2 * i + 1) = y[5 * i + 4];
+  }
+  return x;
+}
+
+/// The plant derivative of the three robots (docs/model.md §1) on S.
+template <typename S>
+void plant_derivative_t(const Phi& phi, double a_m, const S* y, const Vec6T<S>& U_ref, S* ydot) {
+  for (int i = 0; i < 3; ++i) {
+    RobotStateT<S> r;
+    for (int k = 0; k < 5; ++k) r(k) = y[5 * i + k];
+    const RobotStateT<S> d = robot_derivative<S>(phi, a_m, r, U_ref(2 * i), U_ref(2 * i + 1));
+    for (int k = 0; k < 5; ++k) ydot[5 * i + k] = d(k);
+  }
+}
+
+std::optional<double> disturbance_inside(const Scenario& s) {
+  if (!s.disturbance) return std::nullopt;
+  const double td = s.disturbance->time_s;
+  if (td <= 0.0 || td >= s.simulation.duration_s) return std::nullopt;
+  return td;
+}
+
+Phi starting_phi(const Scenario& s) {
+  if (s.disturbance && s.disturbance->time_s <= 0.0)
+    return s.disturbance->factor.cwiseProduct(s.robot.phi);
+  return s.robot.phi;
+}
+
+void fail(SimulationResult& r, SimulationStatus status, double t, const std::string& reason) {
+  r.status = status;
+  r.failure_time_s = t;
+  r.message = detail::failure_message(status, t, reason);
+}
+
+// ---------------------------------------------------------------------------
+// Continuous mode: CVODES forward sensitivities.
+
+/// The closed loop of simulator.cpp (its double right-hand side records
+/// failures) plus the same loop on Dual for the sensitivity equations.
+struct SensitivityLoop {
+  explicit SensitivityLoop(const Scenario& s, const std::vector<GainParameter>& params)
+      : loop(s), parameters(params) {
+    for (int c = 0; c < passes(static_cast<int>(params.size())); ++c)
+      gains.push_back(seeded_gains(s.controller.gains, params, c * kDirections));
+  }
+
+  /// ydot and the cost quadratures' integrands on Dual at (t, y); false on
+  /// a degenerate formation.
+  bool rhs(double t, const Dual* y, const GainsT<Dual>& g, Dual* ydot, Dual* yQdot) const {
+    const FormationStateT<Dual> x = unpack(y);
+    Vec6T<Dual> z_F, z_V;
+    for (int j = 0; j < 6; ++j) {
+      z_F(j) = y[kRobotStates + j];
+      z_V(j) = y[kRobotStates + 6 + j];
+    }
+    ControlOutputT<Dual> out;
+    detail::step_continuous_t(loop.controller_, g, x, z_F, z_V,
+                              evaluate_reference(loop.scenario_.reference, t), out);
+    if (out.degeneracy != FormationDegeneracy::kNone) return false;
+    if (ydot) {
+      plant_derivative_t(loop.phi_plant_, loop.scenario_.robot.a_m, y, out.U_ref, ydot);
+      for (int j = 0; j < 6; ++j) {
+        const Dual p_error = out.U_c(j) - x.U(j);
+        // The rates of simulator.cpp, held by anti-windup on the values (docs/model.md §1.4).
+        ydot[kRobotStates + j] = out.z_F_held ? Dual(0.0) : out.q_error(j);
+        ydot[kRobotStates + 6 + j] =
+            loop.controller_.holds_z_V(out.U_excess, j, scalar_value(p_error)) ? Dual(0.0) : p_error;
+      }
+    }
+    if (yQdot) {
+      for (int j = 0; j < 6; ++j) yQdot[j] = out.q_error(j) * out.q_error(j);
+      Dual effort = out.U_ref(0) * out.U_ref(0);
+      for (int k = 1; k < 6; ++k) effort += out.U_ref(k) * out.U_ref(k);
+      yQdot[6] = effort;
+    }
+    return true;
+  }
+
+  /// Seeds y on Dual: value y, direction d the sensitivity of parameter first + d.
+  void seed(const double* y, N_Vector* yS, int first, int n, Dual* out) const {
+    const int P = static_cast<int>(parameters.size());
+    for (int k = 0; k < n; ++k) {
+      out[k] = Dual(y[k]);
+      for (int d = 0; d < kDirections && first + d < P; ++d)
+        out[k].v(d) = N_VGetArrayPointer(yS[first + d])[k];
+    }
+  }
+
+  ClosedLoop loop;
+  std::vector<GainParameter> parameters;
+  std::vector<GainsT<Dual>> gains;  ///< one per pass
+};
+
+int f_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
+  return static_cast<SensitivityLoop*>(user)->loop.continuous_rhs(t, N_VGetArrayPointer(y),
+                                                                 N_VGetArrayPointer(ydot))
+             ? 0
+             : -1;
+}
+
+int f_quad(sunrealtype t, N_Vector y, N_Vector yQdot, void* user) {
+  auto& s = *static_cast<SensitivityLoop*>(user);
+  ControlOutput out;
+  if (!s.loop.control_continuous(t, N_VGetArrayPointer(y), out)) return -1;
+  double* q = N_VGetArrayPointer(yQdot);
+  for (int j = 0; j < 6; ++j) q[j] = out.q_error(j) * out.q_error(j);
+  q[6] = out.U_ref.squaredNorm();
+  return s.loop.finite_or_fail(t, q, kCostQuadratures, "metric integrand") ? 0 : -1;
+}
+
+int f_sens(int Ns, sunrealtype t, N_Vector y, N_Vector /*ydot*/, N_Vector* yS, N_Vector* ySdot,
+           void* user, N_Vector, N_Vector) {
+  auto& s = *static_cast<SensitivityLoop*>(user);
+  const double* yv = N_VGetArrayPointer(y);
+  std::array<Dual, kLoopStates> yd, dd;
+  for (int c = 0; c * kDirections < Ns; ++c) {
+    const int first = c * kDirections;
+    s.seed(yv, yS, first, kLoopStates, yd.data());
+    if (!s.rhs(t, yd.data(), s.gains[c], dd.data(), nullptr)) return -1;
+    for (int d = 0; d < kDirections && first + d < Ns; ++d) {
+      double* out = N_VGetArrayPointer(ySdot[first + d]);
+      for (int k = 0; k < kLoopStates; ++k) out[k] = dd[k].v(d);
+      for (int k = 0; k < kLoopStates; ++k)
+        if (!std::isfinite(out[k])) return -1;
+    }
+  }
+  return 0;
+}
+
+int f_quad_sens(int Ns, sunrealtype t, N_Vector y, N_Vector* yS, N_Vector /*yQdot*/,
+                N_Vector* yQSdot, void* user, N_Vector, N_Vector) {
+  auto& s = *static_cast<SensitivityLoop*>(user);
+  const double* yv = N_VGetArrayPointer(y);
+  std::array<Dual, kLoopStates> yd;
+  std::array<Dual, kCostQuadratures> qd;
+  for (int c = 0; c * kDirections < Ns; ++c) {
+    const int first = c * kDirections;
+    s.seed(yv, yS, first, kLoopStates, yd.data());
+    if (!s.rhs(t, yd.data(), s.gains[c], nullptr, qd.data())) return -1;
+    for (int d = 0; d < kDirections && first + d < Ns; ++d) {
+      double* out = N_VGetArrayPointer(yQSdot[first + d]);
+      for (int k = 0; k < kCostQuadratures; ++k) out[k] = qd[k].v(d);
+    }
+  }
+  return 0;
+}
+
+/// RAII owner of the CVODES problem with sensitivities.
+class SensitivityCvodes {
+ public:
+  SensitivityCvodes(int n_sens) : ns_(n_sens) {
+    check(SUNContext_Create(nullptr, &ctx_), "SUNContext_Create");
+    y_ = N_VNew_Serial(kLoopStates, ctx_);
+    yQ_ = N_VNew_Serial(kCostQuadratures, ctx_);
+    mem_ = CVodeCreate(CV_BDF, ctx_);
+    if (!y_ || !yQ_ || !mem_) throw RunFailure("CVODES: out of memory");
+    N_VConst(0.0, y_);
+    N_VConst(0.0, yQ_);
+    yS_ = N_VCloneVectorArray(ns_, y_);
+    yQS_ = N_VCloneVectorArray(ns_, yQ_);
+    if (!yS_ || !yQS_) throw RunFailure("CVODES: out of memory");
+    for (int i = 0; i < ns_; ++i) {
+      N_VConst(0.0, yS_[i]);  // the initial state does not depend on the gains
+      N_VConst(0.0, yQS_[i]);
+    }
+  }
+  ~SensitivityCvodes() {
+    if (mem_) CVodeFree(&mem_);
+    if (LS_) SUNLinSolFree(LS_);
+    if (A_) SUNMatDestroy(A_);
+    if (yQS_) N_VDestroyVectorArray(yQS_, ns_);
+    if (yS_) N_VDestroyVectorArray(yS_, ns_);
+    if (yQ_) N_VDestroy(yQ_);
+    if (y_) N_VDestroy(y_);
+    if (ctx_) SUNContext_Free(&ctx_);
+  }
+  SensitivityCvodes(const SensitivityCvodes&) = delete;
+  SensitivityCvodes& operator=(const SensitivityCvodes&) = delete;
+
+  void init(void* user, double rtol, double atol, std::vector<double> pbar) {
+    check(CVodeInit(mem_, &f_rhs, 0.0, y_), "CVodeInit");
+    check(CVodeSStolerances(mem_, rtol, atol), "CVodeSStolerances");
+    check(CVodeSetUserData(mem_, user), "CVodeSetUserData");
+    check(CVodeSetErrHandlerFn(mem_, &SensitivityCvodes::silence, this), "CVodeSetErrHandlerFn");
+    A_ = SUNDenseMatrix(kLoopStates, kLoopStates, ctx_);
+    LS_ = SUNLinSol_Dense(y_, A_, ctx_);
+    check(CVodeSetLinearSolver(mem_, LS_, A_), "CVodeSetLinearSolver");
+    // The cost's integrals as quadratures under error control, as in simulator.cpp.
+    check(CVodeQuadInit(mem_, &f_quad, yQ_), "CVodeQuadInit");
+    check(CVodeQuadSStolerances(mem_, rtol, atol), "CVodeQuadSStolerances");
+    check(CVodeSetQuadErrCon(mem_, SUNTRUE), "CVodeSetQuadErrCon");
+    // Forward sensitivities with the AD right-hand side, staggered (the
+    // state's Newton iteration converges first, then the sensitivities'
+    // linear corrector reuses its matrix), error control on the
+    // sensitivities too, with the tolerances CVODES estimates from the
+    // state's scaled by the parameters' magnitudes pbar.
+    check(CVodeSensInit(mem_, ns_, CV_STAGGERED, &f_sens, yS_), "CVodeSensInit");
+    check(CVodeSetSensParams(mem_, nullptr, pbar.data(), nullptr), "CVodeSetSensParams");
+    check(CVodeSensEEtolerances(mem_), "CVodeSensEEtolerances");
+    check(CVodeSetSensErrCon(mem_, SUNTRUE), "CVodeSetSensErrCon");
+    check(CVodeQuadSensInit(mem_, &f_quad_sens, yQS_), "CVodeQuadSensInit");
+    check(CVodeQuadSensEEtolerances(mem_), "CVodeQuadSensEEtolerances");
+    check(CVodeSetQuadSensErrCon(mem_, SUNTRUE), "CVodeSetQuadSensErrCon");
+  }
+
+  /// Integrates to t_stop exactly (stop time) in at most max_steps steps.
+  int advance(double t_stop, long max_steps, double& t_reached) {
+    check(CVodeSetStopTime(mem_, t_stop), "CVodeSetStopTime");
+    check(CVodeSetMaxNumSteps(mem_, max_steps), "CVodeSetMaxNumSteps");
+    const int flag = CVode(mem_, t_stop, y_, &t_reached, CV_NORMAL);
+    if (flag >= 0) {
+      sunrealtype t = 0.0;
+      check(CVodeGetQuad(mem_, &t, yQ_), "CVodeGetQuad");
+      check(CVodeGetSens(mem_, &t, yS_), "CVodeGetSens");
+      check(CVodeGetQuadSens(mem_, &t, yQS_), "CVodeGetQuadSens");
+    }
+    return flag;
+  }
+
+  /// Restart at t with the current state, quadratures and sensitivities.
+  void restart(double t) {
+    accumulate();
+    check(CVodeReInit(mem_, t, y_), "CVodeReInit");
+    check(CVodeQuadReInit(mem_, yQ_), "CVodeQuadReInit");
+    check(CVodeSensReInit(mem_, CV_STAGGERED, yS_), "CVodeSensReInit");
+    check(CVodeQuadSensReInit(mem_, yQS_), "CVodeQuadSensReInit");
+    ++restarts_;
+  }
+
+  void accumulate() {
+    long nst = 0, nfe = 0;
+    CVodeGetNumSteps(mem_, &nst);
+    CVodeGetNumRhsEvals(mem_, &nfe);
+    steps_ += nst;
+    rhs_ += nfe;
+  }
+  long segment_steps() const {
+    long nst = 0;
+    CVodeGetNumSteps(mem_, &nst);
+    return nst;
+  }
+  double current_time() const {
+    sunrealtype t = 0.0;
+    CVodeGetCurrentTime(mem_, &t);
+    return t;
+  }
+
+  double* y() { return N_VGetArrayPointer(y_); }
+  const double* yQ() const { return N_VGetArrayPointer(yQ_); }
+  const double* yS(int i) const { return N_VGetArrayPointer(yS_[i]); }
+  const double* yQS(int i) const { return N_VGetArrayPointer(yQS_[i]); }
+  const std::string& last_error() const { return last_error_; }
+  long steps() const { return steps_; }
+  long rhs_evaluations() const { return rhs_; }
+  long restarts() const { return restarts_; }
+
+ private:
+  static void check(int flag, const char* what) {
+    if (flag < 0) throw RunFailure(std::string("CVODES setup failed in ") + what);
+  }
+  static void silence(int, const char*, const char* function, char* msg, void* self) {
+    static_cast<SensitivityCvodes*>(self)->last_error_ = std::string(function) + ": " + msg;
+  }
+
+  int ns_;
+  SUNContext ctx_ = nullptr;
+  N_Vector y_ = nullptr, yQ_ = nullptr;
+  N_Vector* yS_ = nullptr;
+  N_Vector* yQS_ = nullptr;
+  void* mem_ = nullptr;
+  SUNMatrix A_ = nullptr;
+  SUNLinearSolver LS_ = nullptr;
+  std::string last_error_;
+  long steps_ = 0, rhs_ = 0, restarts_ = 1;
+};
+
+/// The magnitude of each parameter (CVODES scales the sensitivities'
+/// tolerances by it).
+std::vector<double> parameter_scales(const Gains& gains, const std::vector<GainParameter>& params) {
+  std::vector<double> pbar;
+  for (const GainParameter& p : params) {
+    const double* v = gain_by_name(gains, p.gain);
+    int size = 0;
+    for (const auto& info : kGainInfo)
+      if (info.name == p.gain) size = info.size;
+    double scale = 0.0;
+    for (int k = 0; k < size; ++k)
+      if (p.component < 0 || p.component == k) scale = std::max(scale, std::abs(v[k]));
+    pbar.push_back(scale > 0.0 ? scale : 1.0);
+  }
+  return pbar;
+}
+
+void sensitivities_continuous(const Scenario& s, const std::vector<GainParameter>& params,
+                              const SimulateOptions& opt, MetricSensitivities& m) {
+  const int P = static_cast<int>(params.size());
+  SensitivityLoop sl(s, params);
+  sl.loop.phi_plant_ = starting_phi(s);
+  sl.loop.stop_ = opt.stop;
+  SimulationResult& r = m.run;
+  SensitivityCvodes cv(P);
+  for (int i = 0; i < 3; ++i)
+    for (int k = 0; k < 5; ++k) cv.y()[5 * i + k] = s.initial[i](k);
+  cv.init(&sl, s.simulation.rtol, s.simulation.atol, parameter_scales(s.controller.gains, params));
+
+  const double T = s.simulation.duration_s;
+  const std::optional<double> td = disturbance_inside(s);
+  std::vector<double> ends;
+  if (td) ends.push_back(*td);
+  ends.push_back(T);
+  for (const double t_end : ends) {
+    long allowed = kMaxStepsPerCall;
+    if (opt.max_steps > 0) allowed = std::min(allowed, opt.max_steps - cv.steps());
+    double t = 0.0;
+    const int flag = allowed > 0 ? cv.advance(t_end, allowed, t) : CV_TOO_MUCH_WORK;
+    if (flag < 0) {
+      cv.accumulate();
+      r.steps = cv.steps();
+      if (sl.loop.failure_status_ != SimulationStatus::kOk) {
+        fail(r, sl.loop.failure_status_, sl.loop.failure_time_, sl.loop.failure_reason_);
+      } else if (flag == CV_TOO_MUCH_WORK) {
+        fail(r, SimulationStatus::kIntegratorFailure, cv.current_time(),
+             opt.max_steps > 0 && cv.steps() >= opt.max_steps
+                 ? detail::too_much_work(opt.max_steps)
+                 : "integrator failure (too much work in one segment)");
+      } else {
+        char* name = CVodeGetReturnFlagName(flag);
+        fail(r, SimulationStatus::kIntegratorFailure, cv.current_time(),
+             std::string("integrator failure (") + (name ? name : "?") +
+                 (cv.last_error().empty() ? "" : ": " + cv.last_error()) + ")");
+        std::free(name);
+      }
+      return;
+    }
+    if (td && t_end == *td) {
+      // The plant changes, phi_model does not (docs/model.md §5.3); the
+      // state and its sensitivities carry on.
+      sl.loop.phi_plant_ = s.disturbance->factor.cwiseProduct(s.robot.phi);
+      cv.restart(t_end);
+    }
+  }
+  cv.accumulate();
+  r.steps = cv.steps();
+  r.rhs_evaluations = cv.rhs_evaluations();
+  r.restarts = cv.restarts();
+  r.final_time_s = T;
+  for (int j = 0; j < 6; ++j) r.metrics.ise(j) = cv.yQ()[j];
+  r.metrics.effort = cv.yQ()[6];
+  for (int i = 0; i < P; ++i) {
+    for (int j = 0; j < 6; ++j) m.ise(j, i) = cv.yQS(i)[j];
+    m.effort(i) = cv.yQS(i)[6];
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Sampled mode: forward-mode AD through the sampled simulation.
+
+using DualIntegrator = detail::DormandPrince<kSampledStates, Dual>;
+
+/// One pass (kDirections parameters from `first`) of the sampled loop of
+/// simulator.cpp on Dual; fills the result's columns of those parameters.
+void sampled_pass(const Scenario& s, const std::vector<GainParameter>& params, int first,
+                  const SimulateOptions& opt, MetricSensitivities& m) {
+  SimulationResult& r = m.run;
+  const CascadeController cascade(cascade_config(s));
+  const GainsT<Dual> g = seeded_gains(s.controller.gains, params, first);
+  const double T = s.simulation.duration_s;
+  const double Ts = *s.simulation.sample_time_s;
+  const long N = std::lround(T / Ts);
+  SampledLawState<Dual> state;
+  DualIntegrator rk(s.simulation.rtol, s.simulation.atol, kMaxStepsPerCall);
+  for (auto& v : rk.y()) v = Dual(0.0);
+  for (int i = 0; i < 3; ++i)
+    for (int k = 0; k < 5; ++k) rk.y()[5 * i + k] = Dual(s.initial[i](k));
+  Phi phi = starting_phi(s);
+  std::optional<double> td = disturbance_inside(s);
+  Vec6T<Dual> held = Vec6T<Dual>::Zero();
+  detail::RhsFailure watch;  // divergence bounds, stop flag, first failure
+  watch.set_bounds(s.simulation);
+  watch.stop_ = opt.stop;
+
+  // The plant and the 19 metric integrands between samples (SampledPlantRhs on Dual).
+  auto rhs = [&](double t, const Dual* y, Dual* ydot) {
+    if (watch.stopped(t)) return false;
+    std::array<double, kRobotStates> yv;
+    for (int k = 0; k < kRobotStates; ++k) yv[k] = y[k].a;
+    Vec6 Uv;
+    for (int k = 0; k < 6; ++k) Uv(k) = held(k).a;
+    if (!watch.bounded(t, yv.data(), Uv)) return false;
+    plant_derivative_t(phi, s.robot.a_m, y, held, ydot);
+    Vec6T<Dual> h;
+    for (int i = 0; i < 3; ++i) {
+      h(2 * i) = y[5 * i];
+      h(2 * i + 1) = y[5 * i + 1];
+    }
+    detail::metric_integrands<Dual>(t, detail::formation_error<Dual>(s.reference, t, h), held,
+                                    ydot + kRobotStates);
+    for (int k = 0; k < kSampledStates; ++k)
+      if (!std::isfinite(ydot[k].a)) {
+        watch.fail(SimulationStatus::kNonFinite, t, "non-finite state derivative");
+        return false;
+      }
+    return true;
+  };
+  double t = 0.0;
+  auto integrate_to = [&](double t_to) {
+    rk.restart(t);
+    const auto st = rk.advance(t_to, rhs);
+    if (st != DualIntegrator::Status::kOk) {
+      if (watch.failure_status_ != SimulationStatus::kOk)
+        fail(r, watch.failure_status_, watch.failure_time_, watch.failure_reason_);
+      else
+        fail(r, SimulationStatus::kIntegratorFailure, rk.t(),
+             st == DualIntegrator::Status::kTooManySteps
+                 ? "integrator failure (too many steps between samples)"
+                 : "integrator failure (step size too small)");
+      return false;
+    }
+    t = t_to;
+    if (opt.max_steps > 0 && rk.steps() > opt.max_steps) {
+      fail(r, SimulationStatus::kIntegratorFailure, t_to, detail::too_much_work(opt.max_steps));
+      return false;
+    }
+    return true;
+  };
+  auto disturb = [&] {
+    phi = s.disturbance->factor.cwiseProduct(s.robot.phi);
+    td.reset();
+  };
+
+  for (long k = 0; k < N; ++k) {
+    const double t_k = k * Ts;
+    const double t_next = (k == N - 1) ? T : (k + 1) * Ts;
+    if (opt.stop && opt.stop->load(std::memory_order_relaxed))
+      return fail(r, SimulationStatus::kInterrupted, t_k, "interrupted");
+    const FormationStateT<Dual> x = unpack(rk.y().data());
+    ControlOutputT<Dual> out;
+    if (!sampled_law_step(cascade, g, Ts, x, evaluate_reference(s.reference, t_k), state, out))
+      return fail(r, SimulationStatus::kDegenerateFormation, t_k,
+                  std::string("degenerate formation: ") + describe(out.degeneracy));
+    std::array<double, kRobotStates> yv;
+    for (int q = 0; q < kRobotStates; ++q) yv[q] = rk.y()[q].a;
+    Vec6 Uv;
+    for (int q = 0; q < 6; ++q) Uv(q) = out.U_ref(q).a;
+    if (!Uv.allFinite()) return fail(r, SimulationStatus::kNonFinite, t_k, "non-finite command");
+    if (!watch.bounded(t_k, yv.data(), Uv))
+      return fail(r, SimulationStatus::kDiverged, t_k, watch.failure_reason_);
+    held = out.U_ref;
+    // The held command on [t_k, t_next], split at the disturbance as
+    // SampledPlant does (docs/model.md §5.3).
+    if (td && *td <= t + 1e-9 * Ts) disturb();
+    if (td && *td < t_next - 1e-9 * Ts) {
+      if (!integrate_to(*td)) return;
+      disturb();
+    }
+    if (!integrate_to(t_next)) return;
+  }
+  r.steps = rk.steps();
+  r.rhs_evaluations = rk.rhs_evaluations();
+  r.restarts = rk.restarts();
+  r.final_time_s = T;
+  const int P = static_cast<int>(params.size());
+  for (int j = 0; j < 6; ++j) {
+    r.metrics.ise(j) = rk.y()[kRobotStates + j].a;
+    r.metrics.iae(j) = rk.y()[kRobotStates + 6 + j].a;
+    r.metrics.itae(j) = rk.y()[kRobotStates + 12 + j].a;
+  }
+  r.metrics.effort = rk.y()[kRobotStates + 18].a;
+  for (int d = 0; d < kDirections && first + d < P; ++d) {
+    for (int j = 0; j < 6; ++j) m.ise(j, first + d) = rk.y()[kRobotStates + j].v(d);
+    m.effort(first + d) = rk.y()[kRobotStates + 18].v(d);
+  }
+}
+
+}  // namespace
+
+std::string sensitivity_problem(const Scenario& s) {
+  if (s.controller.kind.inner == InnerLaw::kSmcv) {
+    const SwitchFunction f = s.controller.gains.switch_function;
+    if (f == SwitchFunction::kSign)
+      return "controller.gains.switch: sign jumps at s = 0, so the cost has no gradient (use "
+             "sigmoid or tanh)";
+    if (f == SwitchFunction::kSat)
+      return "controller.gains.switch: sat has kinks at |s| = switch_width, so the cost is not "
+             "differentiable there (use sigmoid or tanh)";
+  }
+  if (s.controller.anti_windup && !s.simulation.sample_time_s)
+    return "controller.anti_windup: in continuous mode conditional integration switches the "
+           "integrators' rates on and off, so the cost has kinks there (sampled mode decides at "
+           "the samples and is differentiable)";
+  if (s.robot.delay_s > 0.0)
+    return "robot.delay: the gradient does not follow a command delay (sampled mode with "
+           "robot.delay > 0)";
+  return {};
+}
+
+MetricSensitivities simulate_sensitivities(const Scenario& scenario,
+                                           const std::vector<GainParameter>& parameters,
+                                           const SimulateOptions& options) {
+  if (const std::string problem = scenario.validate(); !problem.empty()) throw InputError(problem);
+  if (const std::string problem = sensitivity_problem(scenario); !problem.empty())
+    throw InputError(problem);
+  for (const GainParameter& p : parameters) {
+    int size = 0;
+    for (const auto& info : kGainInfo)
+      if (info.name == p.gain) size = info.size;
+    if (size == 0) throw InputError("gradient: '" + p.gain + "' is not a numeric gain");
+    if (p.component < -1 || p.component >= size)
+      throw InputError("gradient: " + p.gain + " has no component " + std::to_string(p.component));
+  }
+  const int P = static_cast<int>(parameters.size());
+  MetricSensitivities m;
+  m.ise = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, P);
+  m.effort = Eigen::VectorXd::Zero(P);
+  m.run.controller = cascade_name(scenario.controller.kind);
+  m.run.sampled = scenario.simulation.sample_time_s.has_value();
+  if (m.run.sampled) {
+    // One pass per kDirections parameters (at least one: the values).
+    for (int first = 0; first < std::max(P, 1); first += kDirections) {
+      sampled_pass(scenario, parameters, first, options, m);
+      if (!m.run.ok()) break;
+    }
+  } else {
+    sensitivities_continuous(scenario, parameters, options, m);
+  }
+  if (!m.run.ok()) {
+    m.ise.setZero();
+    m.effort.setZero();
+  } else if (!m.ise.allFinite() || !m.effort.allFinite() || !m.run.metrics.ise.allFinite()) {
+    fail(m.run, SimulationStatus::kNonFinite, scenario.simulation.duration_s,
+         "non-finite metric or derivative");
+    m.ise.setZero();
+    m.effort.setZero();
+  }
+  return m;
+}
+
+}  // namespace formtune
