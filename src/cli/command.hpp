@@ -25,5 +25,6 @@ void add_identify_command(CLI::App& app, CommandList& commands);
 void add_excite_command(CLI::App& app, CommandList& commands);
 void add_sweep_command(CLI::App& app, CommandList& commands);
 void add_log_command(CLI::App& app, CommandList& commands);
+void add_gradient_command(CLI::App& app, CommandList& commands);
 
 }  // namespace formtune::cli

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   cli::add_identify_command(app, commands);
   cli::add_excite_command(app, commands);
   cli::add_tune_command(app, commands);
+  cli::add_gradient_command(app, commands);
   cli::add_sweep_command(app, commands);
   cli::add_log_command(app, commands);
   // Further subcommands add themselves here (see cli/command.hpp).

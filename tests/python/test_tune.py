@@ -158,7 +158,7 @@ BAD_PROBLEMS = {
                                      "tune": {"k1": None}},
                                     r"^<dict>: scenarios\[0\]\.scenario\.colour: unknown key"),
     "bad algorithm": ({"scenarios": ["paper-exp1"], "controller": "pd", "tune": {"k1": None},
-                       "optimizer": {"algorithm": "LD_LBFGS"}},
+                       "optimizer": {"algorithm": "GD_STOGO"}},
                       r"^<dict>: optimizer\.algorithm: expected a derivative-free NLopt algorithm"),
 }
 

@@ -21,6 +21,7 @@ add_library(formtune_tuning
   sweep_yaml.cpp
   sweep_output.cpp
   tuning_report.cpp
+  gradient.cpp
 )
 add_library(formtune::tuning ALIAS formtune_tuning)
 target_link_libraries(formtune_tuning PUBLIC formtune::simulation

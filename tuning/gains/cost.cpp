@@ -10,6 +10,7 @@
 
 #include "formtune/models/errors.hpp"
 #include "formtune/simulation/parallel_for.hpp"
+#include "formtune/simulation/sensitivity.hpp"
 #include "formtune/tuning/gains/distributed.hpp"
 
 namespace formtune::tuning {
@@ -105,6 +106,85 @@ Evaluation CostFunction::evaluate(const GainSpace& space, const Eigen::VectorXd&
     gains.push_back(g);
   }
   return evaluate_gains(gains, stop);
+}
+
+std::vector<Gains> CostFunction::scenario_gains() const {
+  std::vector<Gains> gains;
+  for (const Scenario& sc : scenarios_) gains.push_back(sc.controller.gains);
+  return gains;
+}
+
+GradientEvaluation CostFunction::gradient(const GainSpace& space, const Eigen::VectorXd& values,
+                                          const std::atomic<bool>* stop) const {
+  std::vector<Gains> gains;
+  for (const Scenario& sc : scenarios_) {
+    Gains g = sc.controller.gains;
+    space.apply(values, g);
+    gains.push_back(g);
+  }
+  return gradient_at(space, gains, stop);
+}
+
+GradientEvaluation CostFunction::gradient_at(const GainSpace& space, const std::vector<Gains>& gains,
+                                             const std::atomic<bool>* stop) const {
+  if (const std::string why = gradient_problem(problem_); !why.empty())
+    throw InputError("the cost has no gradient: " + why);
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  std::vector<GainParameter> parameters;
+  for (const SearchVariable& v : space.variables()) parameters.push_back({v.gain, v.component});
+  const int n_jobs = static_cast<int>(jobs_.size());
+  const int P = space.dimension();
+  // d(cost of the job) / d v, and the job's run; fixed slots, filled in any order.
+  std::vector<Eigen::VectorXd> d_cost(n_jobs, Eigen::VectorXd::Zero(P));
+  std::vector<SimulationResult> runs(n_jobs);
+  parallel_for(n_jobs, threads_, [&](int j) {
+    const Job& job = jobs_[j];
+    Scenario sc = scenarios_[job.scenario];
+    sc.controller.gains = gains[job.scenario];
+    sc.robot.phi = plants_[job.scenario][job.sample];
+    SimulateOptions options;
+    options.stop = stop;
+    // The sensitivities' error control takes more steps than the plain
+    // run: the work limit of the cost (a chattering loop) with room for that.
+    if (step_limit_ > 0) options.max_steps = 4 * step_limit_ + 1;
+    const MetricSensitivities m = simulate_sensitivities(sc, parameters, options);
+    runs[j] = m.run;
+    if (m.run.ok())
+      d_cost[j] = m.ise.transpose() * problem_.objective.weights + problem_.objective.effort * m.effort;
+  });
+  // The reduction of evaluate_gains (mean over the samples, weighted sum
+  // over the scenarios), in (scenario, sample) order.
+  GradientEvaluation g;
+  g.gradient = Eigen::VectorXd::Zero(P);
+  g.ok = true;
+  for (int j = 0; j < n_jobs; ++j) {
+    g.steps += runs[j].steps;
+    if (runs[j].status == SimulationStatus::kInterrupted) g.interrupted = true;
+    if (!runs[j].ok() && g.ok) {
+      g.ok = false;
+      const Job& job = jobs_[j];
+      g.failure_message = problem_.scenarios[job.scenario].label;
+      if (problem_.robust) g.failure_message += " sample " + std::to_string(job.sample);
+      g.failure_message += ": " + runs[j].message;
+    }
+  }
+  if (g.ok) {
+    int j = 0;
+    for (std::size_t s = 0; s < scenarios_.size(); ++s) {
+      const int n_samples = static_cast<int>(plants_[s].size());
+      Eigen::VectorXd sum = Eigen::VectorXd::Zero(P);
+      for (int k = 0; k < n_samples; ++k, ++j) sum += d_cost[j];
+      g.gradient += problem_.scenarios[s].weight * (sum / n_samples);
+    }
+    if (!g.gradient.allFinite()) {
+      g.ok = false;
+      g.failure_message = "the gradient is not finite";
+    }
+  }
+  if (!g.ok) g.gradient.setZero();
+  g.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return g;
 }
 
 Evaluation CostFunction::evaluate_scenario_gains(const std::atomic<bool>* stop) const {

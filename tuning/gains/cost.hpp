@@ -79,6 +79,20 @@ struct JobResult {
   Metrics metrics;
 };
 
+/// The gradient of the cost of one gain vector (CostFunction::gradient).
+struct GradientEvaluation {
+  bool ok = false;            ///< every sensitivity run succeeded
+  bool interrupted = false;
+  /// dC/dv per tuned value, in the values' natural units (the gains' own),
+  /// in the GainSpace's order. For a shared value whose components differ
+  /// (evaluation 0 of a shared gain with unequal components) the derivative
+  /// of moving every component by the same amount.
+  Eigen::VectorXd gradient;
+  std::string failure_message;  ///< "<scenario> [sample k]: <message>" if !ok
+  long steps = 0;               ///< integrator steps, summed over the runs
+  double seconds = 0.0;         ///< wall time
+};
+
 class CostFunction {
  public:
   /// Throws InputError if a `from` distribution keeps giving phi1 or phi2 <= 0.
@@ -93,6 +107,20 @@ class CostFunction {
   /// The cost with explicit gains per scenario.
   Evaluation evaluate_gains(const std::vector<Gains>& gains,
                             const std::atomic<bool>* stop = nullptr) const;
+
+  /// The exact gradient of the cost at the tuned values (each scenario keeps
+  /// its other gains): the scenarios × samples sensitivity runs
+  /// (formtune/simulation/sensitivity.hpp) on this process's threads, reduced
+  /// in (scenario, sample) order exactly as evaluate() reduces the cost, so
+  /// the result does not depend on the thread count. Throws InputError if
+  /// gradient_problem(problem) is not empty.
+  GradientEvaluation gradient(const GainSpace& space, const Eigen::VectorXd& values,
+                              const std::atomic<bool>* stop = nullptr) const;
+  /// The same with explicit gains per scenario (e.g. each scenario's own).
+  GradientEvaluation gradient_at(const GainSpace& space, const std::vector<Gains>& gains,
+                                 const std::atomic<bool>* stop = nullptr) const;
+  /// The scenarios with their own gains and this cascade.
+  std::vector<Gains> scenario_gains() const;
 
   void set_penalty_base(double p0) { penalty_base_ = p0; }
   /// Integrator steps above which a simulation counts as an integrator

@@ -41,6 +41,16 @@ Eigen::VectorXd GainSpace::values_of_unit(const double* unit) const {
   return values;
 }
 
+Eigen::VectorXd GainSpace::value_derivatives(const Eigen::VectorXd& values) const {
+  Eigen::VectorXd d(dimension());
+  for (int i = 0; i < dimension(); ++i) {
+    const SearchVariable& v = variables_[i];
+    d(i) = v.scale == Scale::kLog ? values(i) * (std::log(v.upper) - std::log(v.lower))
+                                  : v.upper - v.lower;
+  }
+  return d;
+}
+
 Eigen::VectorXd GainSpace::unit_of_values(const Eigen::VectorXd& values) const {
   Eigen::VectorXd unit(dimension());
   for (int i = 0; i < dimension(); ++i) {

@@ -35,6 +35,10 @@ class GainSpace {
 
   /// Physical values (clamped into the bounds) of a unit point (clamped into [0, 1]).
   Eigen::VectorXd values_of_unit(const double* unit) const;
+  /// d value_i / d t_i at the physical values (the chain rule from the
+  /// gradient in natural units to the unit box): value_i (ln upper - ln lower)
+  /// on a log scale, upper - lower on a linear one.
+  Eigen::VectorXd value_derivatives(const Eigen::VectorXd& values) const;
   /// The unit point of physical values.
   Eigen::VectorXd unit_of_values(const Eigen::VectorXd& values) const;
 

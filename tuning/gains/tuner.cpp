@@ -27,6 +27,11 @@ std::string lower_case(std::string s) {
   return s;
 }
 
+/// Gradient-based algorithms that run a local optimizer inside: they get LD_LBFGS.
+bool needs_gradient_local_optimizer(nlopt_algorithm a) {
+  return a == NLOPT_LD_AUGLAG || a == NLOPT_LD_AUGLAG_EQ;
+}
+
 /// Algorithms that run a local optimizer inside: they get LN_BOBYQA.
 bool needs_local_optimizer(nlopt_algorithm a) {
   return a == NLOPT_GN_MLSL || a == NLOPT_GN_MLSL_LDS || a == NLOPT_G_MLSL ||
@@ -217,7 +222,7 @@ class Search {
     int evaluations = 0;
   };
 
-  static double objective(unsigned n, const double* x, double* /*grad*/, void* data) {
+  static double objective(unsigned n, const double* x, double* grad, void* data) {
     auto& c = *static_cast<StageContext*>(data);
     Search& s = *c.search;
     if (s.options_.stop && s.options_.stop->load()) {
@@ -226,7 +231,10 @@ class Search {
       return HUGE_VAL;
     }
     // NLopt's local methods evaluate their start point, the best so far: reuse it.
-    if (s.result_.found && std::equal(x, x + n, s.best_unit_.data())) return s.result_.best.cost;
+    if (s.result_.found && std::equal(x, x + n, s.best_unit_.data())) {
+      if (grad && !s.unit_gradient(s.result_.best_values, s.best_gradient_, grad, c)) return HUGE_VAL;
+      return s.result_.best.cost;
+    }
     const Eigen::VectorXd values = s.space_.values_of_unit(x);
     Evaluation e;
     const bool replayed = s.replay(values, e);
@@ -236,10 +244,45 @@ class Search {
       nlopt_force_stop(c.opt);
       return HUGE_VAL;
     }
+    Eigen::VectorXd gradient;
+    if (grad) {
+      // A gradient algorithm: the exact gradient of this point's cost. A
+      // penalized point gets 0 (its cost, 1000x the start's, already sends
+      // the line search back).
+      if (e.ok) {
+        if (!s.unit_gradient(values, gradient, grad, c)) return HUGE_VAL;
+      } else {
+        std::fill(grad, grad + n, 0.0);
+      }
+    }
     ++c.evaluations;
+    const bool better = e.ok && (!s.result_.found || e.cost < s.result_.best.cost);
     s.consider(values, e);
+    if (better) s.best_gradient_ = gradient;
     s.record(values, e, c.stage, c.algorithm, replayed);
     return e.cost;
+  }
+
+  /// The gradient of the cost at `values` in the unit box (chain rule
+  /// through the scaling, gain_space.hpp) into grad; `natural` caches it in
+  /// the values' units (computed if empty). False if interrupted.
+  bool unit_gradient(const Eigen::VectorXd& values, Eigen::VectorXd& natural, double* grad,
+                     StageContext& c) {
+    const int n = space_.dimension();
+    if (natural.size() != n) {
+      const GradientEvaluation g = cost_.gradient(space_, values, options_.stop);
+      ++result_.gradient_evaluations;
+      if (g.interrupted) {
+        result_.interrupted = true;
+        nlopt_force_stop(c.opt);
+        return false;
+      }
+      natural = g.ok ? g.gradient : Eigen::VectorXd::Zero(n);
+      if (!g.ok) ++result_.failed_gradients;
+    }
+    const Eigen::VectorXd d = space_.value_derivatives(values);
+    for (int i = 0; i < n; ++i) grad[i] = natural(i) * d(i);
+    return true;
   }
 
   StageReport run_stage(const std::string& name, int stage_index, int budget) {
@@ -262,8 +305,8 @@ class Search {
     nlopt_set_xtol_abs1(opt, problem_.optimizer.xtol_abs);
     nlopt_set_ftol_rel(opt, problem_.optimizer.ftol_rel);
     nlopt_set_initial_step1(opt, 0.1);
-    if (needs_local_optimizer(algorithm)) {
-      local = nlopt_create(NLOPT_LN_BOBYQA, n);
+    if (needs_local_optimizer(algorithm) || needs_gradient_local_optimizer(algorithm)) {
+      local = nlopt_create(needs_gradient_local_optimizer(algorithm) ? NLOPT_LD_LBFGS : NLOPT_LN_BOBYQA, n);
       nlopt_set_xtol_abs1(local, problem_.optimizer.xtol_abs);
       nlopt_set_ftol_rel(local, problem_.optimizer.ftol_rel);
       nlopt_set_local_optimizer(opt, local);
@@ -331,6 +374,7 @@ class Search {
   int cascade_index_;
   Clock::time_point start_;
   Eigen::VectorXd best_unit_;
+  Eigen::VectorXd best_gradient_;  ///< dC/dv at the best point, if computed
 };
 
 }  // namespace
@@ -366,10 +410,12 @@ std::string check_algorithm(const std::string& name) {
   if (static_cast<int>(a) < 0 || a >= NLOPT_NUM_ALGORITHMS) return "not an NLopt algorithm";
   const char* canonical = nlopt_algorithm_to_string(a);
   if (!canonical || bare != canonical) return "not an NLopt algorithm";
+  // LD_* get the exact gradient (CostFunction::gradient). The global
+  // gradient-based ones (GD_*) and the MLSL variants are not offered: a
+  // GN_ stage followed by an LD_ one does their job.
+  if (bare.rfind("LD_", 0) == 0) return {};
   if (bare.size() > 1 && bare[1] == 'D')
-    return "a gradient-based algorithm (the simulated cost has no gradient; use an LN_ or GN_ one)";
-  if (a == NLOPT_GD_STOGO || a == NLOPT_GD_STOGO_RAND)
-    return "a gradient-based algorithm (the simulated cost has no gradient; use an LN_ or GN_ one)";
+    return "a global gradient-based algorithm (use a GN_ one, then an LD_ one such as LD_SLSQP)";
   return {};
 }
 
@@ -378,6 +424,10 @@ TuningResult tune_cascade(const TuningProblem& problem, CascadeKind kind, int ca
   for (const std::string& a : problem.optimizer.algorithms)
     if (const std::string why = check_algorithm(a); !why.empty())
       throw InputError("optimizer.algorithms: " + a + ": " + why);
+  for (const std::string& a : problem.optimizer.algorithms)
+    if (is_gradient_algorithm(a))
+      if (const std::string why = gradient_problem(problem); !why.empty())
+        throw InputError("optimizer.algorithm: " + a + " needs the gradient of the cost, which is not defined here: " + why);
   TuningResult result;
   result.kind = kind;
   result.controller = cascade_name(kind);

@@ -91,6 +91,10 @@ struct TuningResult {
   std::vector<Gains> best_gains;           ///< per scenario, the tuned values applied
   std::vector<BoundContact> at_bound;      ///< tuned values on or near a bound (if found)
   int evaluations = 0;                     ///< gain vectors simulated, initial included
+  /// Gradients computed for a gradient algorithm (LD_*): each one is the
+  /// scenarios × samples sensitivity runs at an evaluated point.
+  int gradient_evaluations = 0;
+  int failed_gradients = 0;                ///< of which a sensitivity run failed
   int replayed_evaluations = 0;            ///< of which taken from a resumed history
   int max_evaluations = 0;
   std::array<int, kFailureReasons.size()> failures{};  ///< failed evaluations by reason
@@ -107,8 +111,9 @@ struct TuningResult {
   double final_cost() const;
 };
 
-/// Throws InputError if an algorithm name is not a derivative-free NLopt
-/// algorithm (the loader checks first, with file and key).
+/// Throws InputError if an algorithm name is not a derivative-free or LD_*
+/// NLopt algorithm, or an LD_* one is asked for a cost without a gradient
+/// (gradient_problem; the loader checks first, with file and key).
 TuningResult tune_cascade(const TuningProblem& problem, CascadeKind kind, int cascade_index,
                           const TuneOptions& options = {});
 
@@ -119,8 +124,9 @@ std::vector<TuningResult> tune(const TuningProblem& problem, const TuneOptions& 
 /// order); cascades where nothing succeeded come last.
 std::vector<std::string> ranking(const std::vector<TuningResult>& results);
 
-/// Whether `name` is an NLopt algorithm that needs no gradient (e.g.
-/// "LN_BOBYQA"; the "NLOPT_" prefix is optional). Empty if so, else why not.
+/// Whether `name` is an NLopt algorithm the tuner runs: derivative-free
+/// (e.g. "LN_BOBYQA") or local gradient-based ("LD_SLSQP", given the exact
+/// gradient); the "NLOPT_" prefix is optional. Empty if so, else why not.
 std::string check_algorithm(const std::string& name);
 
 }  // namespace formtune::tuning

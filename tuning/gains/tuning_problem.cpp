@@ -1,5 +1,7 @@
 #include "formtune/tuning/gains/tuning_problem.hpp"
 
+#include "formtune/simulation/sensitivity.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -28,6 +30,29 @@ std::vector<TunedGain> gains_used_by(const TuningProblem& problem, CascadeKind k
   for (const TunedGain& g : problem.tune)
     if (cascade_uses_gain(kind, g.name)) used.push_back(g);
   return used;
+}
+
+bool is_gradient_algorithm(const std::string& name) {
+  const std::string bare = name.rfind("NLOPT_", 0) == 0 ? name.substr(6) : name;
+  return bare.rfind("LD_", 0) == 0;
+}
+
+std::string gradient_problem(const TuningProblem& problem) {
+  if (problem.objective.aggregate == ScenarioAggregate::kMax)
+    return "objective.aggregate: max is not differentiable where the largest scenario cost "
+           "changes hands (use sum)";
+  if (problem.robust && problem.robust->aggregate == SampleAggregate::kMax)
+    return "robust.aggregate: max is not differentiable where the worst plant sample changes "
+           "(use mean)";
+  for (std::size_t s = 0; s < problem.scenarios.size(); ++s)
+    for (CascadeKind kind : problem.cascades) {
+      Scenario copy = problem.scenarios[s].scenario;
+      copy.controller.kind = kind;
+      if (const std::string why = sensitivity_problem(copy); !why.empty())
+        return "scenarios[" + std::to_string(s) + "]: " + problem.scenarios[s].label + " with " +
+               cascade_name(kind) + ": " + why;
+    }
+  return {};
 }
 
 std::string TuningProblem::validate() const {
@@ -83,6 +108,10 @@ std::string TuningProblem::validate() const {
       return "robust.inflate: a factor on the covariance of `from`, so only with from";
   }
   if (optimizer.algorithms.empty()) return "optimizer.algorithm: expected at least one algorithm";
+  for (const std::string& a : optimizer.algorithms)
+    if (is_gradient_algorithm(a))
+      if (const std::string why = gradient_problem(*this); !why.empty())
+        return "optimizer.algorithm: " + a + " needs the gradient of the cost, which is not defined here: " + why;
   if (optimizer.max_evaluations < 0) return "optimizer.max_evaluations: expected a whole number >= 1";
   if (optimizer.threads < 0) return "optimizer.threads: expected a whole number >= 1";
   return {};

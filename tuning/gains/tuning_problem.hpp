@@ -110,6 +110,19 @@ struct TuningProblem {
   std::string validate() const;
 };
 
+/// Whether `name` (with or without "NLOPT_") is a gradient-based local NLopt
+/// algorithm (LD_*): the tuner then gives it the exact gradient of the cost
+/// (cost.hpp, CostFunction::gradient).
+bool is_gradient_algorithm(const std::string& name);
+
+/// Empty if the cost of `problem` has a gradient for every cascade it lists;
+/// else why not, naming the key: objective.aggregate or robust.aggregate
+/// max (not differentiable where the largest term changes hands), or a
+/// scenario whose metrics are not differentiable in the gains
+/// (sensitivity_problem of formtune/simulation/sensitivity.hpp: the sign and
+/// sat switching functions, continuous-mode anti-windup, a command delay).
+std::string gradient_problem(const TuningProblem& problem);
+
 /// The gains of `problem.tune` that `kind` uses, in the problem's order.
 std::vector<TunedGain> gains_used_by(const TuningProblem& problem, CascadeKind kind);
 

@@ -282,7 +282,8 @@ void parse_optimizer(const YamlReader& r, const YAML::Node& node, TuningProblem&
       const std::string name = r.string(n, path);
       if (const std::string why = tuning::check_algorithm(name); !why.empty())
         r.fail(path, "expected a derivative-free NLopt algorithm (e.g. GN_DIRECT_L, GN_CRS2_LM, "
-                     "LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD, LN_COBYLA), got '" + name + "': " + why);
+                     "LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD, LN_COBYLA) or a local gradient-based one "
+                     "(e.g. LD_SLSQP, LD_MMA, LD_LBFGS), got '" + name + "': " + why);
       p.optimizer.algorithms.push_back(name.rfind("NLOPT_", 0) == 0 ? name.substr(6) : name);
     };
     if (a.IsSequence()) {

@@ -68,8 +68,11 @@ INSTANTIATE_TEST_SUITE_P(
                 "tune.kV.lower: expected a list of 2 numbers, got a list of 3"},
         BadFile{"unknown_algorithm", TUNE_OK "tune: {k1: {}}\noptimizer: {algorithm: [GN_DIRECT_L, LN_FOO]}\n",
                 "optimizer.algorithm[1]: expected a derivative-free NLopt algorithm"},
-        BadFile{"gradient_algorithm", TUNE_OK "tune: {k1: {}}\noptimizer: {algorithm: LD_LBFGS}\n",
-                "gradient-based"},
+        BadFile{"global_gradient_algorithm", TUNE_OK "tune: {k1: {}}\noptimizer: {algorithm: GD_STOGO}\n",
+                "a global gradient-based algorithm"},
+        BadFile{"gradient_of_a_max", TUNE_OK "tune: {k1: {}}\nobjective: {aggregate: max}\noptimizer: {algorithm: LD_SLSQP}\n",
+                "optimizer.algorithm: LD_SLSQP needs the gradient of the cost, which is not defined here: "
+                "objective.aggregate: max"},
         BadFile{"bad_budget", TUNE_OK "tune: {k1: {}}\noptimizer: {max_evaluations: 0}\n",
                 "optimizer.max_evaluations: expected a whole number >= 1"},
         BadFile{"bad_threads", TUNE_OK "tune: {k1: {}}\noptimizer: {threads: 1.5}\n",
