@@ -20,9 +20,9 @@ struct GradientCheckOptions {
   /// The differences' step: this times |value| (the tuned value at
   /// evaluation 0; 1 if it is 0), in the value's natural units.
   double relative_step = 1e-4;
-  /// The differences' simulations run at rtol and atol times this (1000x
-  /// tighter, the accuracy check of docs/model.md §8).
-  double tolerance_factor = 1e-3;
+  /// The differences' simulations run at rtol and atol times this (10^4x
+  /// tighter).
+  double tolerance_factor = 1e-4;
   const std::atomic<bool>* stop = nullptr;
 };
 

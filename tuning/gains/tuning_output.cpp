@@ -181,6 +181,8 @@ nlohmann::json tuning_json(const tuning::TuningProblem& problem,
     j["ise"] = ise;
     j["initial_ise"] = initial_ise;
     j["evaluations"] = r.evaluations;
+    // Gradient algorithms (LD_*): the sensitivity runs, one set per gradient.
+    if (r.gradient_evaluations > 0) j["gradient_evaluations"] = r.gradient_evaluations;
     j["max_evaluations"] = r.max_evaluations;
     nlohmann::json failed = nlohmann::json::object();
     for (std::size_t k = 0; k < tuning::kFailureReasons.size(); ++k)
@@ -288,6 +290,7 @@ void write_tuning_report(std::ostream& out, const std::string& source,
     out << "\nevaluations     " << r.evaluations << " of " << r.max_evaluations << " in "
         << std::fixed << std::setprecision(1) << r.seconds << std::defaultfloat
         << std::setprecision(6) << " s";
+    if (r.gradient_evaluations > 0) out << " (and " << r.gradient_evaluations << " gradients)";
     out << ", failed " << r.failed_evaluations();
     if (r.failed_evaluations() > 0) {
       out << " (";
