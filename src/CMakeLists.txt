@@ -36,6 +36,7 @@ add_library(formtune_simulation
   simulation/simulator.cpp
   simulation/continuous_control.cpp
   simulation/sensitivity.cpp
+  simulation/fixed_dense_solver.cpp
   simulation/sampled_plant.cpp
   simulation/reproduce.cpp
   simulation/scenario_yaml.cpp

@@ -15,6 +15,7 @@
 #include "formtune/controllers/sampled_controller.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/simulation/closed_loop.hpp"
+#include "formtune/simulation/fixed_dense_solver.hpp"
 #include "formtune/simulation/continuous_control_ad.ipp"
 #include "formtune/simulation/dormand_prince.hpp"
 
@@ -37,6 +38,7 @@ using Dual = ceres::Jet<double, kDirections>;
 
 /// The metrics that enter the tuning cost: ISE (6) and effort (1).
 constexpr int kCostQuadratures = 7;
+static_assert(kLoopStates == detail::kFixedDenseSize, "the Newton systems are the loop's 27 states");
 
 /// The gains on Dual, with direction d = 1 on the components that parameter
 /// first + d moves.
@@ -262,7 +264,7 @@ class SensitivityCvodes {
     check(CVodeSetUserData(mem_, user), "CVodeSetUserData");
     check(CVodeSetErrHandlerFn(mem_, &SensitivityCvodes::silence, this), "CVodeSetErrHandlerFn");
     A_ = SUNDenseMatrix(kLoopStates, kLoopStates, ctx_);
-    LS_ = SUNLinSol_Dense(y_, A_, ctx_);
+    LS_ = detail::make_fixed_dense_solver(ctx_);  // bit for bit SUNLinSol_Dense, fixed size
     check(CVodeSetLinearSolver(mem_, LS_, A_), "CVodeSetLinearSolver");
     // The cost's integrals as quadratures under error control, as in simulator.cpp.
     check(CVodeQuadInit(mem_, &f_quad, yQ_), "CVodeQuadInit");

@@ -15,6 +15,7 @@
 
 #include "formtune/models/errors.hpp"
 #include "formtune/simulation/closed_loop.hpp"
+#include "formtune/simulation/fixed_dense_solver.hpp"
 #include "formtune/simulation/sampled_plant.hpp"
 #include "formtune/controllers/sampled_controller.hpp"
 
@@ -74,7 +75,9 @@ class Cvodes {
     check(CVodeSetMaxNumSteps(mem_, kMaxStepsPerCall), "CVodeSetMaxNumSteps");
     check(CVodeSetErrHandlerFn(mem_, &Cvodes::silence, this), "CVodeSetErrHandlerFn");
     A_ = SUNDenseMatrix(n_, n_, ctx_);
-    LS_ = SUNLinSol_Dense(y_, A_, ctx_);
+    // The 27-state loop's Newton systems: a fixed-size LU, bit for bit
+    // SUNLinSol_Dense's (fixed_dense_solver.hpp).
+    LS_ = n_ == detail::kFixedDenseSize ? detail::make_fixed_dense_solver(ctx_) : SUNLinSol_Dense(y_, A_, ctx_);
     check(CVodeSetLinearSolver(mem_, LS_, A_), "CVodeSetLinearSolver");
     // The metrics are quadratures: integrated by the same method and under
     // error control (docs/model.md §5), but outside the Newton system.

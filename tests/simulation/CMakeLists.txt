@@ -5,3 +5,7 @@ formtune_add_test(closed_loop_alloc_test SOURCES closed_loop_alloc_test.cpp LIBS
 formtune_add_test(dormand_prince_test SOURCES dormand_prince_test.cpp LIBS formtune::simulation)
 # The exact derivatives of the metrics against finite differences.
 formtune_add_test(sensitivity_test SOURCES sensitivity_test.cpp LIBS formtune::simulation)
+# The fixed-size LU of the continuous mode against SUNDIALS' dense solver.
+formtune_add_test(fixed_dense_solver_test SOURCES fixed_dense_solver_test.cpp
+  LIBS formtune::simulation SUNDIALS::sunlinsoldense_shared SUNDIALS::sunmatrixdense_shared
+    SUNDIALS::nvecserial_shared)
