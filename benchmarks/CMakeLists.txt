@@ -4,6 +4,8 @@ add_executable(formtune_bench ${FORMTUNE_BENCH_SOURCES})
 target_include_directories(formtune_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(formtune_bench PRIVATE formtune::simulation benchmark::benchmark benchmark::benchmark_main
   $<TARGET_NAME_IF_EXISTS:formtune_tuning>
-  $<TARGET_NAME_IF_EXISTS:formtune_identification>)
+  $<TARGET_NAME_IF_EXISTS:formtune_identification>
+  # linear_solver_bench.cpp: SUNDIALS' dense solver beside the fixed-size one.
+  SUNDIALS::sunlinsoldense_shared SUNDIALS::sunmatrixdense_shared SUNDIALS::nvecserial_shared)
 target_compile_definitions(formtune_bench PRIVATE FORMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(formtune_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${FORMTUNE_PROGRAM_DIR})
