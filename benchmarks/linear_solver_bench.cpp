@@ -1,9 +1,9 @@
 // The continuous mode's Newton systems, 27 x 27: SUNDIALS' dense solver
 // (SUNLinSol_Dense) against the fixed-size LU that replaced it
 // (simulation/fixed_dense_solver.hpp), same matrix, same results to the bit.
-// One iteration is a factorization (CVODES's "setup") and one solve; an
-// episode does about 200 setups and 2,000 solves (paper-exp1 pd-smcv), so
-// Solve dominates.
+// Setup is CVODES's factorization of I - gamma J (every few steps, at most
+// every 20 by default), Solve one Newton iteration's solve (one or more per
+// step).
 #include <benchmark/benchmark.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
