@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <type_traits>
 
 #include "formtune/controllers/gains.hpp"
 #include "formtune/models/formation.hpp"
@@ -192,6 +193,29 @@ class CascadeController {
   S switch_law(const S& s, const W& width) const;
 
  private:
+  /// lambda_iF / lambda_pF, delta_c / lambda_pF, lambda_iV / lambda_pV of g:
+  /// the precomputed quotients for the configured gains (the simulator's
+  /// path; the same divisions, so the same bits), formed here for others
+  /// (the gradient's Jets).
+  template <typename GainSet>
+  auto smc_ratio(const GainSet& g, int j) const {
+    if constexpr (std::is_same_v<GainSet, Gains>)
+      if (&g == &config_.gains) return smc_ratio_(j);
+    return g.lambda_iF(j) / g.lambda_pF(j);
+  }
+  template <typename GainSet>
+  auto smc_gain(const GainSet& g, int j) const {
+    if constexpr (std::is_same_v<GainSet, Gains>)
+      if (&g == &config_.gains) return smc_gain_(j);
+    return g.delta_c(j) / g.lambda_pF(j);
+  }
+  template <typename GainSet>
+  auto smcv_ratio(const GainSet& g, int c) const {
+    if constexpr (std::is_same_v<GainSet, Gains>)
+      if (&g == &config_.gains) return smcv_ratio_(c);
+    return g.lambda_iV(c) / g.lambda_pV(c);
+  }
+
   CascadeConfig config_;
   Vec6 smc_ratio_;  ///< lambda_iF / lambda_pF
   Vec6 smc_gain_;   ///< delta_c / lambda_pF
@@ -280,8 +304,7 @@ bool CascadeController::outer_law(const GainSet& g, const Vec6T<T>& h, const ZF&
                              scalar_value(cross), scalar_value(X), scalar_value(Y));
   if (degeneracy != FormationDegeneracy::kNone) return false;
 
-  // v of eq. (5) or (6)–(8); lambda_iF / lambda_pF and delta_c / lambda_pF
-  // are formed here from g (the same divisions as the precomputed ratios).
+  // v of eq. (5) or (6)–(8).
   Vec6T<T> v;
   if (config_.kind.outer == OuterLaw::kPd) {
     for (int j = 0; j < 6; ++j) v(j) = qdot_d(j) + g.k1(j) * q_error(j);
@@ -289,8 +312,7 @@ bool CascadeController::outer_law(const GainSet& g, const Vec6T<T>& h, const ZF&
     for (int j = 0; j < 6; ++j) {
       const T z = integral(z_F(j), q_error(j));  // zdot_F = q~
       const T s = g.lambda_pF(j) * q_error(j) + g.lambda_iF(j) * z;
-      v(j) = qdot_d(j) + (g.lambda_iF(j) / g.lambda_pF(j)) * q_error(j) +
-             (g.delta_c(j) / g.lambda_pF(j)) * s / (abs(s) + g.boundary_F(j));
+      v(j) = qdot_d(j) + smc_ratio(g, j) * q_error(j) + smc_gain(g, j) * s / (abs(s) + g.boundary_F(j));
     }
   }
 
@@ -359,7 +381,7 @@ Vec6T<S> CascadeController::inner_law(const GainSet& g, const Vec6T<S>& U_c,
         U_ref(k) = M_hat_(c) * (Udot_c(k) + g.QD(c) * tanh(p_err)) + eta[c];
       } else {
         const S s = g.lambda_pV(c) * p_err + g.lambda_iV(c) * z_V(k);
-        U_ref(k) = M_hat_(c) * ((g.lambda_iV(c) / g.lambda_pV(c)) * p_err + Udot_c(k)) + eta[c] +
+        U_ref(k) = M_hat_(c) * (smcv_ratio(g, c) * p_err + Udot_c(k)) + eta[c] +
                    g.lambda_pV(c) / M_hat_(c) * g.kV(c) * switch_law(s, g.switch_width(c));
       }
     }

@@ -7,6 +7,7 @@
 #include <ceres/jet.h>
 
 #include <cmath>
+#include <type_traits>
 
 #include "formtune/simulation/continuous_control.hpp"
 #include "formtune/simulation/nested_jet.ipp"
@@ -28,6 +29,7 @@ struct FlowIntegral {
 
 template <typename S>
 bool all_values_finite(const Vec6T<S>& v) {
+  if constexpr (std::is_same_v<S, double>) return v.allFinite();  // Eigen's, vectorized
   for (int k = 0; k < 6; ++k)
     if (!std::isfinite(scalar_value(v(k)))) return false;
   return true;

@@ -137,6 +137,15 @@ TEST(GradientCli, TuneRunsAGradientChainAndCountsTheGradients) {
   EXPECT_EQ(res["stages"][0]["algorithm"], "LD_SLSQP");
   EXPECT_GT(res["gradient_evaluations"].get<int>(), 0);
   EXPECT_LT(res["cost"]["final"].get<double>(), res["cost"]["initial"].get<double>());
+  // Resumed from its history: every evaluation replays (the gradients are
+  // computed again, deterministically), so the same path and the same result.
+  const ProgramRun resumed = run(dir, "tune '" + (dir / "t.yaml").string() + "' --json --resume '" +
+                                          (dir / "h.csv").string() + "' --history '" + (dir / "h2.csv").string() + "'");
+  ASSERT_EQ(resumed.exit_status, 0) << resumed.err;
+  const auto again = nlohmann::json::parse(resumed.out)["results"][0];
+  EXPECT_EQ(again["cost"], res["cost"]);
+  EXPECT_EQ(again["gains"], res["gains"]);
+  EXPECT_EQ(again["evaluations"], res["evaluations"]);
 }
 
 }  // namespace
