@@ -1,6 +1,6 @@
 // The cost of the control step, the formation model, the closed-loop
-// right-hand sides and one closed-loop episode per cascade. Fixtures own preallocated state; nothing is allocated in
-// the timed loops of the control step.
+// right-hand sides and one closed-loop episode per cascade. Fixtures own preallocated state;
+// nothing is allocated in the timed loops of the control step.
 #include <benchmark/benchmark.h>
 
 #include "formtune/controllers/sampled_controller.hpp"
@@ -187,14 +187,14 @@ BENCHMARK(BM_ClosedLoopRhsSampled);
 // One episode of each cascade on both presets, continuous (default
 // tolerances) and sampled at Ts = 0.1. The headline is
 // exp1/pd_smcv (continuous < 10 ms, sampled < 5 ms).
-#define FORMTUNE_EPISODES(NAME, CASCADE)                                                         \
-  BENCHMARK_CAPTURE(BM_Episode, exp1/NAME/continuous, "paper-exp1", CASCADE, 0.0)                \
-      ->Unit(benchmark::kMillisecond);                                                           \
-  BENCHMARK_CAPTURE(BM_Episode, exp1/NAME/sampled_0.1, "paper-exp1", CASCADE, 0.1)               \
-      ->Unit(benchmark::kMillisecond);                                                           \
-  BENCHMARK_CAPTURE(BM_Episode, exp2/NAME/continuous, "paper-exp2", CASCADE, 0.0)                \
-      ->Unit(benchmark::kMillisecond);                                                           \
-  BENCHMARK_CAPTURE(BM_Episode, exp2/NAME/sampled_0.1, "paper-exp2", CASCADE, 0.1)               \
+#define FORMTUNE_EPISODES(NAME, CASCADE)                                                \
+  BENCHMARK_CAPTURE(BM_Episode, exp1 / NAME / continuous, "paper-exp1", CASCADE, 0.0)   \
+      ->Unit(benchmark::kMillisecond);                                                  \
+  BENCHMARK_CAPTURE(BM_Episode, exp1 / NAME / sampled_0 .1, "paper-exp1", CASCADE, 0.1) \
+      ->Unit(benchmark::kMillisecond);                                                  \
+  BENCHMARK_CAPTURE(BM_Episode, exp2 / NAME / continuous, "paper-exp2", CASCADE, 0.0)   \
+      ->Unit(benchmark::kMillisecond);                                                  \
+  BENCHMARK_CAPTURE(BM_Episode, exp2 / NAME / sampled_0 .1, "paper-exp2", CASCADE, 0.1) \
       ->Unit(benchmark::kMillisecond)
 FORMTUNE_EPISODES(pd, "pd");
 FORMTUNE_EPISODES(pd_di, "pd-di");

@@ -23,7 +23,9 @@ const IdentificationLog& bench_log(double duration_s, double rate_hz) {
     o.rate_hz = rate_hz;
     o.noise_u = o.noise_w = 0.01;
     o.seed = 2024;
-    it = logs.emplace(std::make_pair(duration_s, rate_hz), excite(phi_sets::paper(), make_commands(o), o)).first;
+    it = logs.emplace(std::make_pair(duration_s, rate_hz),
+                      excite(phi_sets::paper(), make_commands(o), o))
+             .first;
   }
   return it->second;
 }
@@ -43,10 +45,18 @@ void identify_bench(benchmark::State& state, Method method, double duration_s, d
   state.counters["phi1_rel_err"] = phi1 / phi_sets::paper()[0] - 1.0;
 }
 
-void BM_IdentifyEquationError_2min_50Hz(benchmark::State& s) { identify_bench(s, Method::kEquationError, 120, 50); }
-void BM_IdentifyOutputError_2min_50Hz(benchmark::State& s) { identify_bench(s, Method::kOutputError, 120, 50); }
-void BM_IdentifyEquationError_10min_100Hz(benchmark::State& s) { identify_bench(s, Method::kEquationError, 600, 100); }
-void BM_IdentifyOutputError_10min_100Hz(benchmark::State& s) { identify_bench(s, Method::kOutputError, 600, 100); }
+void BM_IdentifyEquationError_2min_50Hz(benchmark::State& s) {
+  identify_bench(s, Method::kEquationError, 120, 50);
+}
+void BM_IdentifyOutputError_2min_50Hz(benchmark::State& s) {
+  identify_bench(s, Method::kOutputError, 120, 50);
+}
+void BM_IdentifyEquationError_10min_100Hz(benchmark::State& s) {
+  identify_bench(s, Method::kEquationError, 600, 100);
+}
+void BM_IdentifyOutputError_10min_100Hz(benchmark::State& s) {
+  identify_bench(s, Method::kOutputError, 600, 100);
+}
 
 // Ceres solves on several threads: wall-clock time is the figure that matters.
 BENCHMARK(BM_IdentifyEquationError_2min_50Hz)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -40,7 +40,8 @@ double odeint_episode(const Scenario& s, long& steps) {
   // The error weights closest to ours: atol + rtol |y| (a_x = 1, a_dxdt = 0),
   // in Odeint's max norm (ours is the RMS norm, a looser test for 34 states).
   using Dopri5 = odeint::runge_kutta_dopri5<State>;
-  using Checker = odeint::default_error_checker<double, Dopri5::algebra_type, Dopri5::operations_type>;
+  using Checker =
+      odeint::default_error_checker<double, Dopri5::algebra_type, Dopri5::operations_type>;
   odeint::controlled_runge_kutta<Dopri5> stepper(
       Checker(s.simulation.atol, s.simulation.rtol, 1.0, 0.0));
   steps = 0;
@@ -76,16 +77,19 @@ void BM_SampledEpisodeOdeintDopri5(benchmark::State& state, const char* preset,
   const SimulationResult ours = simulate(s);
   state.counters["steps"] = static_cast<double>(steps);
   state.counters["ours_steps"] = static_cast<double>(ours.steps);
-  state.counters["ise_rel_diff"] = std::abs(ise_sum - ours.metrics.ise.sum()) / ours.metrics.ise.sum();
+  state.counters["ise_rel_diff"] =
+      std::abs(ise_sum - ours.metrics.ise.sum()) / ours.metrics.ise.sum();
 }
 
 }  // namespace
 
-BENCHMARK_CAPTURE(BM_SampledEpisodeOdeintDopri5, exp1/pd/sampled_0.1, "paper-exp1", "pd")
+BENCHMARK_CAPTURE(BM_SampledEpisodeOdeintDopri5, exp1 / pd / sampled_0 .1, "paper-exp1", "pd")
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_SampledEpisodeOdeintDopri5, exp1/pd_smcv/sampled_0.1, "paper-exp1", "pd-smcv")
+BENCHMARK_CAPTURE(BM_SampledEpisodeOdeintDopri5, exp1 / pd_smcv / sampled_0 .1, "paper-exp1",
+                  "pd-smcv")
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_SampledEpisodeOdeintDopri5, exp1/smc_di/sampled_0.1, "paper-exp1", "smc-di")
+BENCHMARK_CAPTURE(BM_SampledEpisodeOdeintDopri5, exp1 / smc_di / sampled_0 .1, "paper-exp1",
+                  "smc-di")
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace formtune

@@ -30,7 +30,8 @@ struct System {
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     double* m = SUNDenseMatrix_Data(M);
     for (int j = 0; j < kFixedDenseSize; ++j)
-      for (int i = 0; i < kFixedDenseSize; ++i) m[j * kFixedDenseSize + i] = (i == j ? 1.0 : 0.0) - 0.05 * u(engine);
+      for (int i = 0; i < kFixedDenseSize; ++i)
+        m[j * kFixedDenseSize + i] = (i == j ? 1.0 : 0.0) - 0.05 * u(engine);
     for (int i = 0; i < kFixedDenseSize; ++i) N_VGetArrayPointer(b)[i] = u(engine);
   }
   ~System() {

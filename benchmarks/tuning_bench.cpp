@@ -24,7 +24,8 @@ TuningProblem paper_problem(std::initializer_list<const char*> presets, int thre
 }
 
 void BM_TuningCostPaper(benchmark::State& state) {
-  const TuningProblem p = paper_problem({"paper-exp1", "paper-exp2"}, static_cast<int>(state.range(0)));
+  const TuningProblem p =
+      paper_problem({"paper-exp1", "paper-exp2"}, static_cast<int>(state.range(0)));
   const CostFunction cost(p, p.cascades[0]);
   for (auto _ : state) {
     const Evaluation e = cost.evaluate_scenario_gains();

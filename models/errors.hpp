@@ -26,7 +26,8 @@ inline std::string one_line(std::string_view text, std::size_t max_chars = 400) 
       char buf[8];
       std::snprintf(buf, sizeof buf, "\\x%02X", c);
       out += buf;
-    } else if (c == 0xEF && i + 2 < text.size() && static_cast<unsigned char>(text[i + 1]) == 0xBB &&
+    } else if (c == 0xEF && i + 2 < text.size() &&
+               static_cast<unsigned char>(text[i + 1]) == 0xBB &&
                static_cast<unsigned char>(text[i + 2]) == 0xBF) {
       out += "\\xEF\\xBB\\xBF";  // an invisible byte order mark
       i += 2;

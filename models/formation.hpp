@@ -125,7 +125,8 @@ Mat6T<T> formation_jacobian(const Vec6T<T>& h) {
   return J;
 }
 
-/// hdot = J_R(psi) U, docs/model.md §2: J_R = blkdiag([cos psi_i, -a sin psi_i; sin psi_i, a cos psi_i]).
+/// hdot = J_R(psi) U, docs/model.md §2: J_R = blkdiag([cos psi_i, -a sin psi_i; sin psi_i, a cos
+/// psi_i]).
 template <typename T>
 Vec6T<T> robot_point_velocities(const Eigen::Matrix<T, 3, 1>& psi, const Vec6T<T>& U, double a_m) {
   using std::cos;

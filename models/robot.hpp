@@ -33,8 +33,7 @@ using Velocity = VelocityT<double>;
 
 /// Kinematics, paper eq. (1): derivative of (x, y, psi) from (u, w).
 template <typename T>
-Eigen::Matrix<T, 3, 1> unicycle_kinematics(const T& psi_rad, const T& u, const T& w,
-                                           double a_m) {
+Eigen::Matrix<T, 3, 1> unicycle_kinematics(const T& psi_rad, const T& u, const T& w, double a_m) {
   using std::cos;
   using std::sin;
   Eigen::Matrix<T, 3, 1> d;

@@ -33,7 +33,8 @@ std::string number_text(const py::handle& value) {
 
 bool is_mapping(const py::handle& value) {
   if (PyDict_Check(value.ptr())) return true;
-  static PyObject* mapping = py::object(py::module_::import("collections.abc").attr("Mapping")).release().ptr();
+  static PyObject* mapping =
+      py::object(py::module_::import("collections.abc").attr("Mapping")).release().ptr();
   return PyObject_IsInstance(value.ptr(), mapping) == 1;
 }
 
@@ -90,7 +91,8 @@ void place(const Slot& slot, const YAML::Node& node) {
 /// cycles, depth, node count) and makes no node: to_yaml checks first, so a
 /// value beyond a limit is refused before a node is made (a yaml-cpp node
 /// costs a few hundred bytes).
-void convert(const py::handle& value, const Slot* slot, Conversion& c, const std::string& path, int depth) {
+void convert(const py::handle& value, const Slot* slot, Conversion& c, const std::string& path,
+             int depth) {
   const std::string& label = c.label;
   // The limits of a YAML file (yaml_reader.hpp), checked before any work on
   // the value: a value used in several places counts once per use, as an
@@ -101,7 +103,8 @@ void convert(const py::handle& value, const Slot* slot, Conversion& c, const std
   if (depth > kMaxYamlDepth)  // as for a file: a scalar at depth 65 too
     fail(label, path, "nested deeper than " + std::to_string(kMaxYamlDepth) + " levels");
   PyObject* o = value.ptr();
-  if (o == Py_None || PyBool_Check(o) || PyLong_Check(o) || PyFloat_Check(o) || PyUnicode_Check(o)) {
+  if (o == Py_None || PyBool_Check(o) || PyLong_Check(o) || PyFloat_Check(o) ||
+      PyUnicode_Check(o)) {
     if (!slot) return;
     if (o == Py_None) return place(*slot, YAML::Node(YAML::NodeType::Null));
     if (PyBool_Check(o)) return place(*slot, scalar(o == Py_True ? "true" : "false", true));
@@ -119,11 +122,14 @@ void convert(const py::handle& value, const Slot* slot, Conversion& c, const std
     for (const py::handle item : value.attr("items")()) {
       const py::tuple pair = py::reinterpret_borrow<py::tuple>(item);
       if (!PyUnicode_Check(pair[0].ptr()))
-        fail(label, path, "expected text keys, got the key " + io::one_line(py::repr(pair[0]).cast<std::string>(), 60) +
-                              " (a Python '" + type_name(pair[0]) + "')");
+        fail(label, path,
+             "expected text keys, got the key " +
+                 io::one_line(py::repr(pair[0]).cast<std::string>(), 60) + " (a Python '" +
+                 type_name(pair[0]) + "')");
       const std::string key = pair[0].cast<std::string>();
       const Slot item_slot{&map, &key};
-      convert(pair[1], slot ? &item_slot : nullptr, c, key_path(path, io::one_line(key, 60)), depth + 1);
+      convert(pair[1], slot ? &item_slot : nullptr, c, key_path(path, io::one_line(key, 60)),
+              depth + 1);
     }
     return;
   }
@@ -132,7 +138,8 @@ void convert(const py::handle& value, const Slot* slot, Conversion& c, const std
     if (slot) place(*slot, seq);
     const Slot item_slot{&seq, nullptr};
     std::size_t i = 0;
-    for (const py::handle item : value) convert(item, slot ? &item_slot : nullptr, c, index_path(path, i++), depth + 1);
+    for (const py::handle item : value)
+      convert(item, slot ? &item_slot : nullptr, c, index_path(path, i++), depth + 1);
     return;
   }
   // numpy arrays and scalars: through their Python equivalents (tolist()

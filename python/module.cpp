@@ -67,7 +67,8 @@ struct RunControl {
 static_assert(std::atomic<bool>::is_always_lock_free, "the SIGINT handler needs lock-free flags");
 
 std::atomic<RunControl*> g_interruptible{nullptr};
-static_assert(std::atomic<RunControl*>::is_always_lock_free, "the SIGINT handler needs a lock-free pointer");
+static_assert(std::atomic<RunControl*>::is_always_lock_free,
+              "the SIGINT handler needs a lock-free pointer");
 
 extern "C" void on_sigint(int) {
   if (RunControl* c = g_interruptible.load()) {
@@ -161,7 +162,8 @@ std::string describe(const py::handle& value) {
 
 bool is_path(const py::handle& value) {
   if (PyUnicode_Check(value.ptr())) return true;
-  static PyObject* path_like = py::object(py::module_::import("os").attr("PathLike")).release().ptr();
+  static PyObject* path_like =
+      py::object(py::module_::import("os").attr("PathLike")).release().ptr();
   return PyObject_IsInstance(value.ptr(), path_like) == 1;
 }
 
@@ -171,7 +173,8 @@ std::string path_text(const py::handle& value) {
 
 bool is_mapping(const py::handle& value) {
   if (PyDict_Check(value.ptr())) return true;
-  static PyObject* mapping = py::object(py::module_::import("collections.abc").attr("Mapping")).release().ptr();
+  static PyObject* mapping =
+      py::object(py::module_::import("collections.abc").attr("Mapping")).release().ptr();
   return PyObject_IsInstance(value.ptr(), mapping) == 1;
 }
 
@@ -187,14 +190,16 @@ std::optional<int> whole_number_argument(const py::handle& value, const std::str
   const bool integer = !PyBool_Check(value.ptr()) && PyIndex_Check(value.ptr());
   if (integer && py::reinterpret_borrow<py::object>(value) > py::int_(kMaxCountArgument))
     fail_argument(function, argument,
-                  "expected a whole number <= " + std::to_string(kMaxCountArgument) + " or None, got " + describe(value));
+                  "expected a whole number <= " + std::to_string(kMaxCountArgument) +
+                      " or None, got " + describe(value));
   fail_argument(function, argument, "expected a whole number >= 1 or None, got " + describe(value));
 }
 
 double positive_argument(const py::handle& value, const std::string& function,
                          const std::string& argument) {
   const std::optional<double> v = number_value(value);
-  if (!v && (PyFloat_Check(value.ptr()) || PyIndex_Check(value.ptr())) && !PyBool_Check(value.ptr()))
+  if (!v && (PyFloat_Check(value.ptr()) || PyIndex_Check(value.ptr())) &&
+      !PyBool_Check(value.ptr()))
     fail_argument(function, argument, "expected a finite number > 0, got " + describe(value));
   if (!v) fail_argument(function, argument, "expected a number > 0, got " + describe(value));
   if (!(std::isfinite(*v) && *v > 0.0))
@@ -209,7 +214,8 @@ py::array_t<double> to_array(const std::vector<double>& values) {
 }
 
 /// Writes `text` through a temporary file beside `path`, renamed into place (io/atomic_file.hpp).
-void write_file_atomically(const std::string& path, const std::string& text, const std::string& what) {
+void write_file_atomically(const std::string& path, const std::string& text,
+                           const std::string& what) {
   io::write_file_atomically(path, what, [&](std::ostream& out) { out << text; });
 }
 
@@ -238,15 +244,16 @@ Scenario scenario_argument(const py::handle& scenario, const std::optional<std::
     const YAML::Node root = to_yaml(scenario, kDictLabel);
     return parse_scenario(root, YamlReader(kDictLabel), controller);
   }
-  fail_argument(function, "scenario",
-                "expected a scenario file path, a preset name (" +
-                    [] {
-                      std::string names;
-                      for (const auto& p : scenario_presets())
-                        names += (names.empty() ? "" : ", ") + std::string(p.name);
-                      return names;
-                    }() +
-                    ") or a dict with the scenario keys, got " + describe(scenario));
+  fail_argument(
+      function, "scenario",
+      "expected a scenario file path, a preset name (" +
+          [] {
+            std::string names;
+            for (const auto& p : scenario_presets())
+              names += (names.empty() ? "" : ", ") + std::string(p.name);
+            return names;
+          }() +
+          ") or a dict with the scenario keys, got " + describe(scenario));
 }
 
 namespace {
@@ -289,11 +296,12 @@ py::dict trace_arrays(const SimulationResult& r) {
   return out;
 }
 
-py::dict simulate_py(const py::object& scenario_arg, const py::object& controller,
-                     bool trace, const py::object& trace_interval) {
+py::dict simulate_py(const py::object& scenario_arg, const py::object& controller, bool trace,
+                     const py::object& trace_interval) {
   const std::string function = "formtune.simulate";
   std::string source;
-  const Scenario scenario = scenario_argument(scenario_arg, controller_argument(controller), function, source);
+  const Scenario scenario =
+      scenario_argument(scenario_arg, controller_argument(controller), function, source);
   SimulateOptions options;
   options.record_trace = trace;
   options.trace_interval_s = positive_argument(trace_interval, function, "trace_interval");
@@ -314,7 +322,8 @@ py::dict simulate_py(const py::object& scenario_arg, const py::object& controlle
   out["source"] = source;
   out["status"] = status_name(result.status);
   out["message"] = result.message;
-  out["failure_time"] = result.ok() ? py::object(py::none()) : py::object(py::float_(result.failure_time_s));
+  out["failure_time"] =
+      result.ok() ? py::object(py::none()) : py::object(py::float_(result.failure_time_s));
   if (trace) out["trace"] = trace_arrays(result);
   return out;
 }
@@ -327,7 +336,8 @@ py::object yaml_to_python(const YAML::Node& node) {
   if (!node.IsDefined() || node.IsNull()) return py::none();
   if (node.IsMap()) {
     py::dict d;
-    for (const auto& entry : node) d[py::str(entry.first.as<std::string>())] = yaml_to_python(entry.second);
+    for (const auto& entry : node)
+      d[py::str(entry.first.as<std::string>())] = yaml_to_python(entry.second);
     return d;
   }
   if (node.IsSequence()) {
@@ -340,7 +350,8 @@ py::object yaml_to_python(const YAML::Node& node) {
   if (text == "false") return py::bool_(false);
   bool integral = !text.empty();
   for (std::size_t i = 0; i < text.size(); ++i)
-    integral = integral && (std::isdigit(static_cast<unsigned char>(text[i])) || (i == 0 && (text[i] == '-' || text[i] == '+')));
+    integral = integral && (std::isdigit(static_cast<unsigned char>(text[i])) ||
+                            (i == 0 && (text[i] == '-' || text[i] == '+')));
   if (integral && text.size() < 16 && text != "-" && text != "+") return py::int_(std::stoll(text));
   try {
     std::size_t used = 0;
@@ -354,7 +365,8 @@ py::object yaml_to_python(const YAML::Node& node) {
 py::object scenario_dict_py(const py::object& scenario) {
   const std::string function = "formtune.scenario_dict";
   if (!is_path(scenario))
-    fail_argument(function, "scenario", "expected a scenario file path or a preset name, got " + describe(scenario));
+    fail_argument(function, "scenario",
+                  "expected a scenario file path or a preset name, got " + describe(scenario));
   const std::string path = path_text(scenario);
   load_scenario(path);  // the same validation as simulate, so the dict is a valid scenario
   if (!std::filesystem::exists(path))
@@ -387,7 +399,8 @@ py::dict evaluation_record(const tuning::EvaluationRecord& rec) {
   d["ok"] = e.ok;
   d["failure"] = e.failure ? py::object(py::str(status_name(*e.failure))) : py::object(py::none());
   d["failure_message"] = e.ok ? py::object(py::none()) : py::object(py::str(e.failure_message));
-  d["best_cost"] = std::isfinite(rec.best_cost) ? py::object(py::float_(rec.best_cost)) : py::object(py::none());
+  d["best_cost"] =
+      std::isfinite(rec.best_cost) ? py::object(py::float_(rec.best_cost)) : py::object(py::none());
   d["max_evaluations"] = rec.max_evaluations;
   d["elapsed_s"] = rec.elapsed_s;
   d["steps"] = e.steps;
@@ -408,13 +421,16 @@ py::dict tune_py(const py::object& problem_arg, const py::object& threads,
     problem = parse_tuning(to_yaml(problem_arg, kDictLabel), YamlReader(kDictLabel), "");
   } else {
     fail_argument(function, "problem",
-                  "expected a tuning file path or a dict with the tuning-file keys, got " + describe(problem_arg));
+                  "expected a tuning file path or a dict with the tuning-file keys, got " +
+                      describe(problem_arg));
   }
-  if (const auto n = whole_number_argument(threads, function, "threads")) problem.optimizer.threads = *n;
+  if (const auto n = whole_number_argument(threads, function, "threads"))
+    problem.optimizer.threads = *n;
   if (const auto n = whole_number_argument(max_evaluations, function, "max_evaluations"))
     problem.optimizer.max_evaluations = *n;
   if (!callback.is_none() && !PyCallable_Check(callback.ptr()))
-    fail_argument(function, "callback", "expected a function of one record, or None, got " + describe(callback));
+    fail_argument(function, "callback",
+                  "expected a function of one record, or None, got " + describe(callback));
 
   RunControl control;
   tuning::TuneOptions options;
@@ -456,10 +472,10 @@ py::dict tune_py(const py::object& problem_arg, const py::object& threads,
   out["source"] = source;
   out["scenarios"] = labels;
   out["interrupted"] = interrupted;
-  out["stopped_by"] = !interrupted                       ? py::object(py::none())
-                      : control.signal_seen.load()    ? py::object(py::str("KeyboardInterrupt"))
-                      : stopped_by_callback              ? py::object(py::str("callback"))
-                                                         : py::object(py::none());
+  out["stopped_by"] = !interrupted                 ? py::object(py::none())
+                      : control.signal_seen.load() ? py::object(py::str("KeyboardInterrupt"))
+                      : stopped_by_callback        ? py::object(py::str("callback"))
+                                                   : py::object(py::none());
   out["untuned"] = untuned;
   return out;
 }
@@ -514,10 +530,11 @@ py::dict fit_series(const identification::FitQuality& q) {
   return out;
 }
 
-py::dict identify_py(const py::list& logs_arg, const py::list& validate_arg, const std::string& method,
-                     const std::string& loss, const py::object& loss_scale,
-                     const std::map<std::string, double>& fix, const py::object& segment,
-                     const py::object& max_iterations, const py::object& delay) {
+py::dict identify_py(const py::list& logs_arg, const py::list& validate_arg,
+                     const std::string& method, const std::string& loss,
+                     const py::object& loss_scale, const std::map<std::string, double>& fix,
+                     const py::object& segment, const py::object& max_iterations,
+                     const py::object& delay) {
   const std::string function = "formtune.identify";
   identification::IdentificationOptions options;
   if (method == "output-error")
@@ -525,36 +542,49 @@ py::dict identify_py(const py::list& logs_arg, const py::list& validate_arg, con
   else if (method == "equation-error")
     options.method = identification::Method::kEquationError;
   else
-    fail_argument(function, "method", "expected output-error or equation-error, got '" + method + "'");
-  if (loss == "none") options.loss = identification::Loss::kNone;
-  else if (loss == "huber") options.loss = identification::Loss::kHuber;
-  else if (loss == "cauchy") options.loss = identification::Loss::kCauchy;
-  else fail_argument(function, "loss", "expected None, 'none', 'huber' or 'cauchy', got '" + loss + "'");
-  if (!loss_scale.is_none()) options.loss_scale = positive_argument(loss_scale, function, "loss_scale");
-  if (!segment.is_none()) options.shooting_segment_s = positive_argument(segment, function, "segment");
-  if (const auto n = whole_number_argument(max_iterations, function, "max_iterations")) options.max_iterations = *n;
+    fail_argument(function, "method",
+                  "expected output-error or equation-error, got '" + method + "'");
+  if (loss == "none")
+    options.loss = identification::Loss::kNone;
+  else if (loss == "huber")
+    options.loss = identification::Loss::kHuber;
+  else if (loss == "cauchy")
+    options.loss = identification::Loss::kCauchy;
+  else
+    fail_argument(function, "loss",
+                  "expected None, 'none', 'huber' or 'cauchy', got '" + loss + "'");
+  if (!loss_scale.is_none())
+    options.loss_scale = positive_argument(loss_scale, function, "loss_scale");
+  if (!segment.is_none())
+    options.shooting_segment_s = positive_argument(segment, function, "segment");
+  if (const auto n = whole_number_argument(max_iterations, function, "max_iterations"))
+    options.max_iterations = *n;
   for (const auto& [name, value] : fix) {
     int index = -1;
     for (int i = 0; i < 6; ++i)
       if (name == kPhiNames[i]) index = i;
     if (index < 0) fail_argument(function, "fix." + name, "expected a parameter name phi1 .. phi6");
     if (!std::isfinite(value)) fail_argument(function, "fix." + name, "expected a finite number");
-    if (index < 2 && !(value > 0.0)) fail_argument(function, "fix." + name, "expected a number > 0 (" + name + " divides)");
+    if (index < 2 && !(value > 0.0))
+      fail_argument(function, "fix." + name, "expected a number > 0 (" + name + " divides)");
     options.fixed[static_cast<std::size_t>(index)] = value;
   }
   if (py::isinstance<py::str>(delay)) {
     if (delay.cast<std::string>() != "auto")
-      fail_argument(function, "delay", "expected None, 'auto' or a number of seconds, got " + describe(delay));
+      fail_argument(function, "delay",
+                    "expected None, 'auto' or a number of seconds, got " + describe(delay));
     if (options.method == identification::Method::kEquationError)
-      fail_argument(function, "delay", "'auto' is estimated by output error only (use method='output-error' "
-                                       "or give the dead time in seconds)");
+      fail_argument(function, "delay",
+                    "'auto' is estimated by output error only (use method='output-error' "
+                    "or give the dead time in seconds)");
     options.estimate_delay = true;
   } else if (!delay.is_none()) {
     const double v = number_value(delay).value_or(-1.0);
     if (!(std::isfinite(v) && v >= 0.0 && v <= options.max_delay_s))
-      fail_argument(function, "delay", "expected None, 'auto' or a number of seconds in [0, " +
-                                           py::repr(py::float_(options.max_delay_s)).cast<std::string>() +
-                                           "], got " + describe(delay));
+      fail_argument(function, "delay",
+                    "expected None, 'auto' or a number of seconds in [0, " +
+                        py::repr(py::float_(options.max_delay_s)).cast<std::string>() + "], got " +
+                        describe(delay));
     options.delay_s = v;
   }
   std::vector<IdentificationLog> logs, validation;
@@ -570,8 +600,10 @@ py::dict identify_py(const py::list& logs_arg, const py::list& validate_arg, con
   py::dict out = to_python(identification_json(report)).cast<py::dict>();
   out["robot_yaml"] = identified_robot_yaml(identified_robot_of(report));
   out["fit_series"] = fit_series(report.fit);
-  out["validation_series"] = report.validation ? py::object(fit_series(*report.validation)) : py::object(py::none());
-  out["stopped_by"] = control.signal_seen.load() ? py::object(py::str("KeyboardInterrupt")) : py::object(py::none());
+  out["validation_series"] =
+      report.validation ? py::object(fit_series(*report.validation)) : py::object(py::none());
+  out["stopped_by"] = control.signal_seen.load() ? py::object(py::str("KeyboardInterrupt"))
+                                                 : py::object(py::none());
   return out;
 }
 
@@ -591,7 +623,8 @@ py::dict log_dict(const IdentificationLog& log) {
 
 py::dict read_log_py(const std::string& path) { return log_dict(read_identification_log(path)); }
 
-void write_log_py(const std::string& path, const py::tuple& log, const std::vector<std::string>& comments) {
+void write_log_py(const std::string& path, const py::tuple& log,
+                  const std::vector<std::string>& comments) {
   std::ostringstream text;
   write_identification_log(text, log_argument(log), comments);
   write_file_atomically(path, text.str(), "identification log");
@@ -604,17 +637,20 @@ py::dict excite_py(const std::vector<double>& phi_values, const std::string& sig
   const std::optional<std::uint64_t> seed_value = whole_value(seed, 0, UINT64_MAX);
   if (!seed_value)
     fail_argument("formtune.excite", "seed",
-                  "expected a whole number in [0, " + std::to_string(UINT64_MAX) + "], got " + describe(seed));
+                  "expected a whole number in [0, " + std::to_string(UINT64_MAX) + "], got " +
+                      describe(seed));
   const bool is_replay = !replay.is_none();
-  o.signal = is_replay             ? identification::Signal::kReplay
-             : signal == "steps"   ? identification::Signal::kSteps
-             : signal == "chirp"   ? identification::Signal::kChirp
-             : signal == "prbs"    ? identification::Signal::kPrbs
-                                   : (fail_argument("formtune.excite", "signal",
-                                                    "expected 'steps', 'prbs' or 'chirp', got '" + signal + "'"),
-                                      identification::Signal::kPrbs);
+  o.signal = is_replay           ? identification::Signal::kReplay
+             : signal == "steps" ? identification::Signal::kSteps
+             : signal == "chirp" ? identification::Signal::kChirp
+             : signal == "prbs"
+                 ? identification::Signal::kPrbs
+                 : (fail_argument("formtune.excite", "signal",
+                                  "expected 'steps', 'prbs' or 'chirp', got '" + signal + "'"),
+                    identification::Signal::kPrbs);
   auto number = [&](const char* key, double fallback) {
-    return numbers.contains(key) && !numbers[key].is_none() ? numbers[key].cast<double>() : fallback;
+    return numbers.contains(key) && !numbers[key].is_none() ? numbers[key].cast<double>()
+                                                            : fallback;
   };
   o.duration_s = number("duration", is_replay ? 0.0 : 120.0);
   o.rate_hz = number("rate", o.rate_hz);
@@ -631,7 +667,8 @@ py::dict excite_py(const std::vector<double>& phi_values, const std::string& sig
   for (int i = 0; i < 6; ++i) phi[i] = phi_values.at(static_cast<std::size_t>(i));
   if (!(phi[0] > 0.0) || !(phi[1] > 0.0) || !phi.allFinite())
     fail_argument("formtune.excite", "phi", "expected 6 finite numbers with phi1 > 0 and phi2 > 0");
-  const CommandLog commands = is_replay ? read_command_log(path_text(replay)) : identification::make_commands(o);
+  const CommandLog commands =
+      is_replay ? read_command_log(path_text(replay)) : identification::make_commands(o);
   const IdentificationLog log = identification::excite(phi, commands, o);
   return log_dict(log);
 }
@@ -650,13 +687,19 @@ std::vector<double> scenario_phi_py(const py::object& scenario) {
 
 std::vector<double> phi_set_py(const std::string& name) {
   Phi phi;
-  if (name == "paper") phi = phi_sets::paper();
-  else if (name == "pioneer3dx-laser") phi = phi_sets::pioneer3dx_laser();
-  else if (name == "pioneer3dx") phi = phi_sets::pioneer3dx();
-  else if (name == "pioneer2-pc") phi = phi_sets::pioneer2_pc();
+  if (name == "paper")
+    phi = phi_sets::paper();
+  else if (name == "pioneer3dx-laser")
+    phi = phi_sets::pioneer3dx_laser();
+  else if (name == "pioneer3dx")
+    phi = phi_sets::pioneer3dx();
+  else if (name == "pioneer2-pc")
+    phi = phi_sets::pioneer2_pc();
   else
-    fail_argument("formtune.excite", "phi",
-                  "expected 6 numbers or one of paper, pioneer3dx-laser, pioneer3dx, pioneer2-pc, got '" + name + "'");
+    fail_argument(
+        "formtune.excite", "phi",
+        "expected 6 numbers or one of paper, pioneer3dx-laser, pioneer3dx, pioneer2-pc, got '" +
+            name + "'");
   return std::vector<double>(phi.data(), phi.data() + 6);
 }
 
@@ -668,9 +711,12 @@ PYBIND11_MODULE(_formtune, m) {
   m.doc() = "The compiled half of the formtune package: use `import formtune` (docs/python.md).";
   py::register_exception<formtune::InputError>(m, "InputError", PyExc_ValueError).attr("__doc__") =
       "Bad input (a ValueError): the message is one line \"file: key.path: expected ..., got ...\" "
-      "(\"<dict>\" for a dict argument, \"formtune.<function>: <argument>: ...\" for a bad argument).";
-  py::register_exception<formtune::RunFailure>(m, "RunFailure", PyExc_RuntimeError).attr("__doc__") =
-      "A run that failed in a way that is not a result's status (a RuntimeError), e.g. an output file "
+      "(\"<dict>\" for a dict argument, \"formtune.<function>: <argument>: ...\" for a bad "
+      "argument).";
+  py::register_exception<formtune::RunFailure>(m, "RunFailure", PyExc_RuntimeError)
+      .attr("__doc__") =
+      "A run that failed in a way that is not a result's status (a RuntimeError), e.g. an output "
+      "file "
       "that cannot be written; the message names the file.";
 
   m.def("simulate", &simulate_py, py::arg("scenario"), py::arg("controller") = py::none(),
@@ -699,8 +745,8 @@ PYBIND11_MODULE(_formtune, m) {
   m.def("identify", &identify_py, py::arg("logs"), py::arg("validate"), py::arg("method"),
         py::arg("loss"), py::arg("loss_scale"), py::arg("fix"), py::arg("segment"),
         py::arg("max_iterations"), py::arg("delay"));
-  m.def("excite", &excite_py, py::arg("phi"), py::arg("signal"), py::arg("replay"), py::arg("numbers"),
-        py::arg("seed"), py::arg("initial"));
+  m.def("excite", &excite_py, py::arg("phi"), py::arg("signal"), py::arg("replay"),
+        py::arg("numbers"), py::arg("seed"), py::arg("initial"));
   m.def("robot_phi", &robot_phi_py, py::arg("path"));
   m.def("read_log", &read_log_py, py::arg("path"));
   m.def("write_log", &write_log_py, py::arg("path"), py::arg("log"), py::arg("comments"));

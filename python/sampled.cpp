@@ -45,7 +45,9 @@ std::array<RobotState, 3> robots_argument(const py::handle& value, const char* w
   } catch (const py::error_already_set&) {
   }
   if (!a || a.ndim() != 2 || a.shape(0) != 3 || a.shape(1) != 5)
-    throw InputError(std::string(where) + ": robots: expected an array of shape (3, 5) (x, y, psi, u, w of robots 1, 2, 3)");
+    throw InputError(
+        std::string(where) +
+        ": robots: expected an array of shape (3, 5) (x, y, psi, u, w of robots 1, 2, 3)");
   std::array<RobotState, 3> robots;
   auto r = a.unchecked<2>();
   for (int i = 0; i < 3; ++i)
@@ -59,8 +61,7 @@ Vec6 six_argument(const py::handle& value, const std::string& where) {
     a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(value);
   } catch (const py::error_already_set&) {
   }
-  if (!a || a.ndim() != 1 || a.shape(0) != 6)
-    throw InputError(where + ": expected 6 numbers");
+  if (!a || a.ndim() != 1 || a.shape(0) != 6) throw InputError(where + ": expected 6 numbers");
   Vec6 v;
   for (int k = 0; k < 6; ++k) v(k) = a.at(k);
   return v;
@@ -69,7 +70,8 @@ Vec6 six_argument(const py::handle& value, const std::string& where) {
 /// A time argument [s]: a finite number (an int or a float, not a bool).
 double time_argument(const py::handle& value, const char* where) {
   const std::optional<double> v = number_value(value);
-  if (!v || !std::isfinite(*v)) throw InputError(std::string(where) + ": expected a finite number of seconds");
+  if (!v || !std::isfinite(*v))
+    throw InputError(std::string(where) + ": expected a finite number of seconds");
   return *v;
 }
 
@@ -85,13 +87,15 @@ py::dict reference_dict(const ReferenceSample& ref) {
 ReferenceSample reference_argument(const py::handle& value, const ReferenceSpec& spec, double t) {
   if (value.is_none()) return evaluate_reference(spec, t);
   if (!PyDict_Check(value.ptr()))
-    throw InputError("SampledController.step: reference: expected None (the scenario's reference) or a dict "
-                     "with q_d, qdot_d, qddot_d (6 numbers each)");
+    throw InputError(
+        "SampledController.step: reference: expected None (the scenario's reference) or a dict "
+        "with q_d, qdot_d, qddot_d (6 numbers each)");
   const py::dict d = py::reinterpret_borrow<py::dict>(value);
   ReferenceSample ref;
   for (const char* key : {"q_d", "qdot_d", "qddot_d"})
     if (!d.contains(key))
-      throw InputError(std::string("SampledController.step: reference.") + key + ": required key is missing");
+      throw InputError(std::string("SampledController.step: reference.") + key +
+                       ": required key is missing");
   ref.q_d = six_argument(d["q_d"], "SampledController.step: reference.q_d");
   ref.qdot_d = six_argument(d["qdot_d"], "SampledController.step: reference.qdot_d");
   ref.qddot_d = six_argument(d["qddot_d"], "SampledController.step: reference.qddot_d");
@@ -116,18 +120,20 @@ struct PyController {
 PyController make_controller(const py::object& scenario_arg, const py::object& sample_time,
                              const py::object& controller_name) {
   std::string source;
-  const Scenario s = scenario_argument(scenario_arg, controller_argument(controller_name), "formtune.SampledController",
-                                       source);
+  const Scenario s = scenario_argument(scenario_arg, controller_argument(controller_name),
+                                       "formtune.SampledController", source);
   double Ts = 0.0;
   if (!sample_time.is_none()) {
     const std::optional<double> v = number_value(sample_time);
-    if (!v) throw InputError("formtune.SampledController: sample_time: expected a finite number > 0");
+    if (!v)
+      throw InputError("formtune.SampledController: sample_time: expected a finite number > 0");
     Ts = *v;
   } else if (s.simulation.sample_time_s) {
     Ts = *s.simulation.sample_time_s;
   } else {
-    throw InputError("formtune.SampledController: sample_time: required (the scenario has no "
-                     "simulation.sample_time)");
+    throw InputError(
+        "formtune.SampledController: sample_time: required (the scenario has no "
+        "simulation.sample_time)");
   }
   if (!(std::isfinite(Ts) && Ts > 0.0))
     throw InputError("formtune.SampledController: sample_time: expected a finite number > 0");
@@ -171,13 +177,16 @@ sampled mode, to the bit.
 )doc")
       .def(py::init(&make_controller), py::arg("scenario"), py::arg("sample_time") = py::none(),
            py::arg("controller") = py::none())
-      .def("reset", [](PyController& c) { c.controller.reset(); },
-           "Back to before the first sample: z_F = z_V = 0, no previous U_c, status ok.")
+      .def(
+          "reset", [](PyController& c) { c.controller.reset(); },
+          "Back to before the first sample: z_F = z_V = 0, no previous U_c, status ok.")
       .def(
           "step",
-          [](PyController& c, const py::handle& t_arg, const py::handle& robots, const py::handle& reference) {
+          [](PyController& c, const py::handle& t_arg, const py::handle& robots,
+             const py::handle& reference) {
             const double t = time_argument(t_arg, "SampledController.step: t");
-            const std::array<RobotState, 3> states = robots_argument(robots, "SampledController.step");
+            const std::array<RobotState, 3> states =
+                robots_argument(robots, "SampledController.step");
             const ReferenceSample ref = reference_argument(reference, c.reference, t);
             return vector_array(c.controller.step(t, states, ref).U_ref);
           },
@@ -189,17 +198,28 @@ Returns U_ref, a float64 array (6,) = [u_ref1 w_ref1 u_ref2 w_ref2 u_ref3 w_ref3
 Check .ok after every step: a degenerate formation or a non-finite command
 returns zeros (stop) and latches until reset().
 )doc")
-      .def("reference", [](const PyController& c, const py::handle& t) {
-             return reference_dict(evaluate_reference(c.reference, time_argument(t, "SampledController.reference: t")));
-           },
-           py::arg("t"), "The scenario's reference at t: dict of q_d, qdot_d, qddot_d (arrays (6,)).")
-      .def_property_readonly("ok", [](const PyController& c) { return c.controller.ok(); },
-                             "False once a step failed (degenerate formation, non-finite command); latches until reset().")
-      .def_property_readonly("status", [](const PyController& c) { return controller_status_name(c.controller.status()); },
-                             "'ok', 'degenerate_formation' or 'non_finite'.")
-      .def_property_readonly("failure_reason", [](const PyController& c) { return c.controller.failure_reason(); },
-                             "'' when ok, else why the last step failed.")
-      .def_property_readonly("output", [](const PyController& c) {
+      .def(
+          "reference",
+          [](const PyController& c, const py::handle& t) {
+            return reference_dict(evaluate_reference(
+                c.reference, time_argument(t, "SampledController.reference: t")));
+          },
+          py::arg("t"),
+          "The scenario's reference at t: dict of q_d, qdot_d, qddot_d (arrays (6,)).")
+      .def_property_readonly(
+          "ok", [](const PyController& c) { return c.controller.ok(); },
+          "False once a step failed (degenerate formation, non-finite command); latches until "
+          "reset().")
+      .def_property_readonly(
+          "status",
+          [](const PyController& c) { return controller_status_name(c.controller.status()); },
+          "'ok', 'degenerate_formation' or 'non_finite'.")
+      .def_property_readonly(
+          "failure_reason", [](const PyController& c) { return c.controller.failure_reason(); },
+          "'' when ok, else why the last step failed.")
+      .def_property_readonly(
+          "output",
+          [](const PyController& c) {
             const ControlOutput& o = c.controller.output();
             py::dict d;
             d["q"] = vector_array(o.q);
@@ -208,15 +228,21 @@ returns zeros (stop) and latches until reset().
             d["Udot_c"] = vector_array(o.Udot_c);
             d["U_ref"] = vector_array(o.U_ref);
             return d;
-          }, "The last step's q, q_error (theta wrapped), U_c, Udot_c, U_ref (arrays (6,)).")
-      .def_property_readonly("z_F", [](const PyController& c) { return vector_array(c.controller.z_F()); },
-                             "The formation controller's internal state z_F (float64 array (6,)); zeros after reset().")
-      .def_property_readonly("z_V", [](const PyController& c) { return vector_array(c.controller.z_V()); },
-                             "The velocity controller's internal state z_V (float64 array (6,)); zeros after reset().")
-      .def_property_readonly("samples", [](const PyController& c) { return c.controller.samples(); },
-                             "Steps since construction or reset() (the next step's k).")
-      .def_property_readonly("sample_time", [](const PyController& c) { return c.controller.sample_time_s(); },
-                             "The sample period Ts [s].");
+          },
+          "The last step's q, q_error (theta wrapped), U_c, Udot_c, U_ref (arrays (6,)).")
+      .def_property_readonly(
+          "z_F", [](const PyController& c) { return vector_array(c.controller.z_F()); },
+          "The formation controller's internal state z_F (float64 array (6,)); zeros after "
+          "reset().")
+      .def_property_readonly(
+          "z_V", [](const PyController& c) { return vector_array(c.controller.z_V()); },
+          "The velocity controller's internal state z_V (float64 array (6,)); zeros after reset().")
+      .def_property_readonly(
+          "samples", [](const PyController& c) { return c.controller.samples(); },
+          "Steps since construction or reset() (the next step's k).")
+      .def_property_readonly(
+          "sample_time", [](const PyController& c) { return c.controller.sample_time_s(); },
+          "The sample period Ts [s].");
 
   py::class_<SampledPlant>(m, "SampledPlant", R"doc(
 The three simulated robots of a scenario as a plant stepped under a held
@@ -232,10 +258,12 @@ robots' sensors would measure.
 )doc")
       .def(py::init([](const py::object& scenario) {
              std::string source;
-             return SampledPlant(scenario_argument(scenario, std::nullopt, "formtune.SampledPlant", source));
+             return SampledPlant(
+                 scenario_argument(scenario, std::nullopt, "formtune.SampledPlant", source));
            }),
            py::arg("scenario"))
-      .def("reset", &SampledPlant::reset, "Back to t = 0, the initial states, zero metrics, status ok.")
+      .def("reset", &SampledPlant::reset,
+           "Back to t = 0, the initial states, zero metrics, status ok.")
       .def(
           "advance",
           [](SampledPlant& p, const py::handle& U_ref, const py::handle& t_to_arg) {
@@ -254,25 +282,40 @@ the status: 'ok', or the failure kind ('integrator_failure', 'non_finite',
 ...) with .message; after a failure the plant stays where it stopped until
 reset(). InputError if t_to <= .time.
 )doc")
-      .def_property_readonly("time", &SampledPlant::time_s, "The plant's time [s]: 0 after reset(), then the last advance()'s t_to.")
-      .def_property_readonly("state", [](const SampledPlant& p) { return robots_array(p.robots()); },
-                             "(3, 5) float64 array: x, y, psi, u, w of robots 1, 2, 3 at .time.")
-      .def_property_readonly("metrics", [](const SampledPlant& p) { return metrics_dict(p.metrics()); },
-                             "ise, iae, itae (dicts keyed d1 … theta) and effort over [0, .time].")
-      .def_property_readonly("phi", [](const SampledPlant& p) { return vector_array(p.plant_phi()); },
-                             "The plant's parameters now (disturbed after the disturbance time).")
-      .def_property_readonly("ok", &SampledPlant::ok, "status == 'ok': no advance() has failed since reset().")
-      .def_property_readonly("status", [](const SampledPlant& p) { return std::string(status_name(p.status())); },
-                             "'ok', or the failure kind ('integrator_failure', 'non_finite', ...) of the failed advance().")
-      .def_property_readonly("message", &SampledPlant::message, "'' when ok, else 't = <t> s: <reason>'.")
-      .def_property_readonly("failure_time", [](const SampledPlant& p) {
+      .def_property_readonly(
+          "time", &SampledPlant::time_s,
+          "The plant's time [s]: 0 after reset(), then the last advance()'s t_to.")
+      .def_property_readonly(
+          "state", [](const SampledPlant& p) { return robots_array(p.robots()); },
+          "(3, 5) float64 array: x, y, psi, u, w of robots 1, 2, 3 at .time.")
+      .def_property_readonly(
+          "metrics", [](const SampledPlant& p) { return metrics_dict(p.metrics()); },
+          "ise, iae, itae (dicts keyed d1 … theta) and effort over [0, .time].")
+      .def_property_readonly(
+          "phi", [](const SampledPlant& p) { return vector_array(p.plant_phi()); },
+          "The plant's parameters now (disturbed after the disturbance time).")
+      .def_property_readonly("ok", &SampledPlant::ok,
+                             "status == 'ok': no advance() has failed since reset().")
+      .def_property_readonly(
+          "status", [](const SampledPlant& p) { return std::string(status_name(p.status())); },
+          "'ok', or the failure kind ('integrator_failure', 'non_finite', ...) of the failed "
+          "advance().")
+      .def_property_readonly("message", &SampledPlant::message,
+                             "'' when ok, else 't = <t> s: <reason>'.")
+      .def_property_readonly(
+          "failure_time",
+          [](const SampledPlant& p) {
             return p.ok() ? py::object(py::none()) : py::object(py::float_(p.failure_time_s()));
-          }, "When the plant failed [s], or None when ok.")
-      .def_property_readonly("steps", &SampledPlant::steps, "Accepted integrator steps since reset(), summed over advance() calls.")
+          },
+          "When the plant failed [s], or None when ok.")
+      .def_property_readonly(
+          "steps", &SampledPlant::steps,
+          "Accepted integrator steps since reset(), summed over advance() calls.")
       .def_property_readonly("rhs_evaluations", &SampledPlant::rhs_evaluations,
                              "Right-hand-side evaluations since reset().")
       .def_property_readonly("restarts", &SampledPlant::restarts,
-                             "Integrator (re)starts since reset(): one per advance(), two when a disturbance time splits it.");
+                             "Integrator (re)starts since reset(): one per advance(), two when a "
+                             "disturbance time splits it.");
 }
 
 }  // namespace formtune::python

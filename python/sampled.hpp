@@ -14,7 +14,8 @@ namespace formtune::python {
 /// A scenario from a path, a preset name or a dict, validated as the program
 /// validates a file; `function` names the caller in argument messages and
 /// `source` receives the scenario's label.
-Scenario scenario_argument(const pybind11::handle& scenario, const std::optional<std::string>& controller,
+Scenario scenario_argument(const pybind11::handle& scenario,
+                           const std::optional<std::string>& controller,
                            const std::string& function, std::string& source);
 
 /// A `controller` argument: None, or a cascade name (anything else becomes

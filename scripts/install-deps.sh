@@ -11,6 +11,7 @@ packages=(
   openmpi-bin libopenmpi-dev   # optional: mpirun formtune tune (FORMTUNE_WITH_MPI, docs/cluster.md)
   python3-numpy python3-scipy  # the SciPy peer of benchmarks/peers/
   clang libfuzzer-14-dev       # the fuzz targets of tests/fuzz (scripts/fuzz.sh)
+  clang-format                 # scripts/check-format.sh (CI checks .clang-format)
   pybind11-dev python3-pybind11 python3-dev python3-venv   # the Python module formtune (docs/python.md)
   python3-pytest python3-matplotlib python3-setuptools python3-wheel python3-pip
 )

@@ -56,12 +56,14 @@ inline ProgramRun run_command(const std::string& command_line,
 }
 
 /// Runs `formtune ARGS` (ARGS already shell-quoted).
-inline ProgramRun run_formtune(const std::string& args, const std::filesystem::path& dir = default_run_dir()) {
+inline ProgramRun run_formtune(const std::string& args,
+                               const std::filesystem::path& dir = default_run_dir()) {
   return run_command(std::string("'") + FORMTUNE_PROGRAM + "' " + args, dir);
 }
 
 inline std::filesystem::path write_temp_file(const std::string& name, const std::string& text) {
-  const auto dir = std::filesystem::temp_directory_path() / ("formtune-files-" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("formtune-files-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const auto path = dir / name;
   std::ofstream(path) << text;

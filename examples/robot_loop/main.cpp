@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
     const long N = std::lround(T / Ts);  // duration is a whole number of samples (validated)
 
     SampledController controller(cascade_config(scenario), Ts);  // the robot side
-    SampledPlant plant(scenario);                                  // the robots, simulated
+    SampledPlant plant(scenario);                                // the robots, simulated
     for (long k = 0; k < N; ++k) {
       const double t_k = k * Ts;
       // Measure, compute, send: the robots' states at t_k and the reference there.

@@ -11,8 +11,8 @@
 namespace formtune::cli {
 
 struct Command {
-  CLI::App* app = nullptr;        ///< the subcommand
-  std::function<int()> run;       ///< runs it once parsed; returns the exit status
+  CLI::App* app = nullptr;   ///< the subcommand
+  std::function<int()> run;  ///< runs it once parsed; returns the exit status
 };
 
 using CommandList = std::vector<Command>;

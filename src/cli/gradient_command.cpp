@@ -27,7 +27,8 @@ nlohmann::json number_or_null(double v) {
 
 nlohmann::json named(const std::vector<std::string>& names, const Eigen::VectorXd& v) {
   nlohmann::json j = nlohmann::json::object();
-  for (std::size_t i = 0; i < names.size(); ++i) j[names[i]] = number_or_null(v(static_cast<Eigen::Index>(i)));
+  for (std::size_t i = 0; i < names.size(); ++i)
+    j[names[i]] = number_or_null(v(static_cast<Eigen::Index>(i)));
   return j;
 }
 
@@ -55,14 +56,15 @@ nlohmann::json report_json(const std::vector<tuning::GradientReport>& reports) {
 
 std::string cell(double v) { return std::isfinite(v) ? format_number(v) : "failed"; }
 
-void report_text(std::ostream& os, const std::string& file, const std::vector<tuning::GradientReport>& reports) {
+void report_text(std::ostream& os, const std::string& file,
+                 const std::vector<tuning::GradientReport>& reports) {
   os << "formtune gradient " << file
      << ": the cost and its gradient at the scenarios' own gains (natural units)\n";
   for (const auto& r : reports) {
     os << "\n" << r.controller << "  cost ";
     if (!r.ok()) {
-      os << (r.evaluation.ok ? format_number(r.evaluation.cost) : "failed") << "\n  failed: " << failure_text(r)
-         << "\n";
+      os << (r.evaluation.ok ? format_number(r.evaluation.cost) : "failed")
+         << "\n  failed: " << failure_text(r) << "\n";
       continue;
     }
     os << format_number(r.evaluation.cost) << "\n";
@@ -70,7 +72,8 @@ void report_text(std::ostream& os, const std::string& file, const std::vector<tu
       os << "  (uses none of the tuned gains)\n";
       continue;
     }
-    os << "  " << std::left << std::setw(14) << "value" << std::right << std::setw(14) << "gradient";
+    os << "  " << std::left << std::setw(14) << "value" << std::right << std::setw(14)
+       << "gradient";
     if (r.checked) os << std::setw(22) << "finite differences" << std::setw(14) << "rel. diff.";
     os << "\n";
     for (std::size_t i = 0; i < r.names.size(); ++i) {
@@ -78,7 +81,8 @@ void report_text(std::ostream& os, const std::string& file, const std::vector<tu
       os << "  " << std::left << std::setw(14) << r.names[i] << std::right << std::setw(14)
          << format_number(r.gradient.gradient(k));
       if (r.checked)
-        os << std::setw(22) << cell(r.difference_gradient(k)) << std::setw(14) << cell(r.relative_difference(k));
+        os << std::setw(22) << cell(r.difference_gradient(k)) << std::setw(14)
+           << cell(r.relative_difference(k));
       os << "\n";
     }
   }
@@ -94,36 +98,40 @@ void add_gradient_command(CLI::App& app, CommandList& commands) {
     int threads = 0;
   };
   auto opt = std::make_shared<Options>();
-  CLI::App* sub = app.add_subcommand(
-      "gradient",
-      "The tuning cost and its exact gradient at the scenarios' own gains, per cascade (sensitivities)");
+  CLI::App* sub = app.add_subcommand("gradient",
+                                     "The tuning cost and its exact gradient at the scenarios' own "
+                                     "gains, per cascade (sensitivities)");
   sub->add_option("TUNING", opt->tuning_file, "tuning file (YAML, see docs/tuning.md)")->required();
   sub->add_flag("--json", opt->json, "print one JSON object instead of a table");
-  sub->add_flag("--check", opt->check,
-                "also central finite differences at 1000x tighter tolerances, and the relative difference");
-  sub->add_option("--threads", opt->threads, "replace optimizer.threads")->check(CLI::PositiveNumber);
+  sub->add_flag(
+      "--check", opt->check,
+      "also central finite differences at 1000x tighter tolerances, and the relative difference");
+  sub->add_option("--threads", opt->threads, "replace optimizer.threads")
+      ->check(CLI::PositiveNumber);
 
   commands.push_back({sub, [opt]() -> int {
-    tuning::TuningProblem problem = load_tuning_file(opt->tuning_file);
-    if (opt->threads > 0) problem.optimizer.threads = opt->threads;
-    if (const std::string why = tuning::gradient_problem(problem); !why.empty())
-      throw InputError(opt->tuning_file + ": the cost has no gradient: " + why);
-    tuning::GradientCheckOptions options;
-    options.check = opt->check;
-    std::vector<tuning::GradientReport> reports;
-    for (const CascadeKind kind : problem.cascades) reports.push_back(tuning::gradient_report(problem, kind, options));
-    if (opt->json)
-      std::cout << report_json(reports).dump(2) << "\n";
-    else
-      report_text(std::cout, opt->tuning_file, reports);
-    std::cout.flush();
-    for (const auto& r : reports)
-      if (!r.ok()) {
-        std::cerr << "formtune: run failed: " << r.controller << ": " << failure_text(r) << "\n";
-        return 1;
-      }
-    return 0;
-  }});
+                        tuning::TuningProblem problem = load_tuning_file(opt->tuning_file);
+                        if (opt->threads > 0) problem.optimizer.threads = opt->threads;
+                        if (const std::string why = tuning::gradient_problem(problem); !why.empty())
+                          throw InputError(opt->tuning_file + ": the cost has no gradient: " + why);
+                        tuning::GradientCheckOptions options;
+                        options.check = opt->check;
+                        std::vector<tuning::GradientReport> reports;
+                        for (const CascadeKind kind : problem.cascades)
+                          reports.push_back(tuning::gradient_report(problem, kind, options));
+                        if (opt->json)
+                          std::cout << report_json(reports).dump(2) << "\n";
+                        else
+                          report_text(std::cout, opt->tuning_file, reports);
+                        std::cout.flush();
+                        for (const auto& r : reports)
+                          if (!r.ok()) {
+                            std::cerr << "formtune: run failed: " << r.controller << ": "
+                                      << failure_text(r) << "\n";
+                            return 1;
+                          }
+                        return 0;
+                      }});
 }
 
 }  // namespace formtune::cli

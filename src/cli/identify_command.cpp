@@ -76,8 +76,9 @@ std::string pct(const std::optional<double>& v) {
 }
 
 void write_fit_line(std::ostream& out, const char* label, const identification::FitQuality& q) {
-  out << label << " (" << q.files.size() << (q.files.size() == 1 ? " log, " : " logs, ") << q.samples
-      << " samples): u NRMSE " << pct(q.u.nrmse_pct) << ", w NRMSE " << pct(q.w.nrmse_pct) << "\n"
+  out << label << " (" << q.files.size() << (q.files.size() == 1 ? " log, " : " logs, ")
+      << q.samples << " samples): u NRMSE " << pct(q.u.nrmse_pct) << ", w NRMSE "
+      << pct(q.w.nrmse_pct) << "\n"
       << "    residual (simulated - measured): u rms " << fmt(q.u.rms, 3) << " m/s, mean "
       << fmt(q.u.mean, 2) << ", max |.| " << fmt(q.u.max_abs, 3) << ", " << q.u.outliers
       << " beyond 4 sigma; w rms " << fmt(q.w.rms, 3) << " rad/s, mean " << fmt(q.w.mean, 2)
@@ -105,28 +106,32 @@ void check_simulable(const IdentificationReport& r) {
       if (!ok || !r.phi.allFinite()) {
         std::string phi;
         for (int i = 0; i < 6; ++i) phi += (i ? ", " : "[") + fmt(r.phi[i], 4);
-        throw RunFailure("the estimate phi = " + phi + "] cannot be simulated on " + log.source +
-                         ": its simulated velocities are not finite (check the log's sampling and units)");
+        throw RunFailure(
+            "the estimate phi = " + phi + "] cannot be simulated on " + log.source +
+            ": its simulated velocities are not finite (check the log's sampling and units)");
       }
     }
 }
 
 /// Warnings on stderr (the result stands): sampling or time constants that
 /// suggest a log in other units than seconds, m/s and rad/s.
-void warn_if_implausible(const std::vector<IdentificationLog>& logs, const IdentificationReport& r) {
+void warn_if_implausible(const std::vector<IdentificationLog>& logs,
+                         const IdentificationReport& r) {
   for (const auto& log : logs) {
     if (log.t.size() < 2) continue;
     const double span = log.t.back() - log.t.front();
     const double step = span / static_cast<double>(log.t.size() - 1);
     if (step > 1.0 || span > 1e5)
-      std::cerr << "formtune identify: warning: " << log.source << ": mean sample step " << fmt(step, 3)
-                << " s over " << fmt(span, 3) << " s; is t in seconds (not milliseconds)?\n";
+      std::cerr << "formtune identify: warning: " << log.source << ": mean sample step "
+                << fmt(step, 3) << " s over " << fmt(span, 3)
+                << " s; is t in seconds (not milliseconds)?\n";
   }
   // phi1, phi2 are the velocity time constants [s] of docs/model.md §1.
   for (int i = 0; i < 2; ++i)
     if (r.phi[i] > 60.0 || r.phi[i] < 1e-4)
       std::cerr << "formtune identify: warning: " << kPhiNames[i] << " = " << fmt(r.phi[i], 4)
-                << " s is an implausible time constant for a wheeled robot; check the units of t, u and w\n";
+                << " s is an implausible time constant for a wheeled robot; check the units of t, "
+                   "u and w\n";
 }
 
 std::string pvalue(double p) {
@@ -137,9 +142,10 @@ std::string pvalue(double p) {
 
 void write_adequacy_line(std::ostream& out, const identification::FitQuality& q) {
   const auto& a = q.adequacy;
-  out << "    adequacy: residuals " << (a.white ? "white" : "NOT white") << " (Ljung-Box, " << a.lags
-      << " lags: u Q " << fmt(a.u.ljung_box_q, 4) << " p " << pvalue(a.u.p_value) << ", w Q "
-      << fmt(a.w.ljung_box_q, 4) << " p " << pvalue(a.w.p_value) << "; level " << a.alpha << ")";
+  out << "    adequacy: residuals " << (a.white ? "white" : "NOT white") << " (Ljung-Box, "
+      << a.lags << " lags: u Q " << fmt(a.u.ljung_box_q, 4) << " p " << pvalue(a.u.p_value)
+      << ", w Q " << fmt(a.w.ljung_box_q, 4) << " p " << pvalue(a.w.p_value) << "; level "
+      << a.alpha << ")";
   const identification::CrossCorrelation* worst = nullptr;
   for (const auto& c : a.cross)
     if (!worst || c.max_abs > worst->max_abs) worst = &c;
@@ -173,8 +179,8 @@ void write_report(std::ostream& out, const IdentificationReport& r) {
     if (r.fixed[i]) {
       out << "   fixed\n";
     } else if (r.std_error[i]) {
-      const bool weak = std::find(r.unidentifiable.begin(), r.unidentifiable.end(),
-                                  kPhiNames[i]) != r.unidentifiable.end();
+      const bool weak = std::find(r.unidentifiable.begin(), r.unidentifiable.end(), kPhiNames[i]) !=
+                        r.unidentifiable.end();
       out << std::setw(14) << fmt(*r.std_error[i], 3) << "   ";
       if (honest) {
         out << std::left << std::setw(34) << interval(*r.ci95[i]) << std::right
@@ -188,7 +194,8 @@ void write_report(std::ostream& out, const IdentificationReport& r) {
     }
   }
   if (r.delay_s) {
-    out << "  " << std::left << std::setw(8) << "delay_s" << std::right << std::setw(14) << fmt(*r.delay_s);
+    out << "  " << std::left << std::setw(8) << "delay_s" << std::right << std::setw(14)
+        << fmt(*r.delay_s);
     if (!r.delay_estimated)
       out << "   given\n";
     else if (r.delay_std_error && r.delay_ci95) {
@@ -199,8 +206,7 @@ void write_report(std::ostream& out, const IdentificationReport& r) {
       else
         out << interval(*r.delay_ci95);
       out << "  command dead time [s]\n";
-    }
-    else
+    } else
       out << "   (no interval)  command dead time [s]\n";
   }
   for (const auto& [name, why] : r.reasons) out << "  " << name << ": " << why << "\n";
@@ -274,11 +280,13 @@ std::pair<double, double> parse_range(const std::string& option, const std::stri
       used = 0;
     }
     if (used == 0 || used != v.size() || !std::isfinite(x))
-      throw InputError(option + ": expected A:B in seconds (either may be empty), got '" + text + "'");
+      throw InputError(option + ": expected A:B in seconds (either may be empty), got '" + text +
+                       "'");
     return x;
   };
   if (colon == std::string::npos)
-    throw InputError(option + ": expected A:B in seconds (either may be empty), got '" + text + "'");
+    throw InputError(option + ": expected A:B in seconds (either may be empty), got '" + text +
+                     "'");
   const double a = side(text.substr(0, colon), -std::numeric_limits<double>::infinity());
   const double b = side(text.substr(colon + 1), std::numeric_limits<double>::infinity());
   if (!(a < b)) throw InputError(option + ": expected A < B, got '" + text + "'");
@@ -341,20 +349,23 @@ std::string command_line(const IdentifyArgs& a) {
 void add_identify_command(CLI::App& app, CommandList& commands) {
   auto opt = std::make_shared<IdentifyArgs>();
   CLI::App* sub = app.add_subcommand(
-      "identify", "Identify the dynamic parameters phi (docs/model.md §1) from logs (docs/formats.md §4)");
+      "identify",
+      "Identify the dynamic parameters phi (docs/model.md §1) from logs (docs/formats.md §4)");
   sub->add_option("LOG", opt->logs, "log files, fitted together (one experiment each)")->required();
   sub->add_option("--validate", opt->validate, "logs to report the fit on, not fitted");
   sub->add_option("--out", opt->out, "write the identified-robot YAML file");
   sub->add_flag("--json", opt->json, "print one JSON object instead of tables");
-  sub->add_option("--report", opt->report,
-                  "write DIR/report.md with the parameter table, fit quality and figures (gnuplot)");
+  sub->add_option(
+      "--report", opt->report,
+      "write DIR/report.md with the parameter table, fit quality and figures (gnuplot)");
   sub->add_option("--method", opt->method, "output-error (default) or equation-error")
       ->check(CLI::IsMember({"output-error", "equation-error"}));
   sub->add_option("--fix", opt->fix, "hold a parameter, e.g. --fix phi3=0 (repeatable)");
   sub->add_option("--loss", opt->loss, "robust loss: none (default), huber, cauchy")
       ->check(CLI::IsMember({"none", "huber", "cauchy"}));
-  sub->add_option("--loss-scale", opt->loss_scale,
-                  "robust-loss scale in noise standard deviations (default huber 1.345, cauchy 2.385)")
+  sub->add_option(
+         "--loss-scale", opt->loss_scale,
+         "robust-loss scale in noise standard deviations (default huber 1.345, cauchy 2.385)")
       ->check(number_above(0.0));
   sub->add_option("--segment", opt->segment_s,
                   "output error: multiple-shooting segment length [s] (default 5)")
@@ -369,131 +380,142 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
                   "command dead time: auto (estimated with phi, output error) or SECONDS (held); "
                   "default none");
 
-  commands.push_back({sub, [opt]() -> int {
-    identification::IdentificationOptions options;
-    options.method = opt->method == "equation-error" ? identification::Method::kEquationError
-                                                     : identification::Method::kOutputError;
-    options.loss = opt->loss == "huber"    ? identification::Loss::kHuber
-                   : opt->loss == "cauchy" ? identification::Loss::kCauchy
-                                           : identification::Loss::kNone;
-    options.loss_scale = opt->loss_scale;
-    options.shooting_segment_s = opt->segment_s;
-    options.max_iterations = opt->max_iterations;
-    std::array<std::string, 6> fixed_by;  // the --fix that holds each parameter
-    for (const auto& f : opt->fix) {
-      const auto [index, value] = parse_fix(f);
-      if (!fixed_by[index].empty())
-        throw InputError("--fix " + f + ": " + kPhiNames[index] + " is already held by --fix " + fixed_by[index] +
-                         " (give each parameter once)");
-      fixed_by[index] = f;
-      options.fixed[index] = value;
-    }
-    if (opt->delay == "auto") {
-      if (options.method == identification::Method::kEquationError)
-        throw InputError("--delay auto: the dead time is estimated by output error only (drop "
-                         "--method equation-error or give --delay SECONDS)");
-      options.estimate_delay = true;
-    } else if (!opt->delay.empty()) {
-      std::size_t used = 0;
-      double v = -1.0;
-      try {
-        v = std::stod(opt->delay, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == 0 || used != opt->delay.size() || !std::isfinite(v) || v < 0.0 ||
-          v > options.max_delay_s)
-        throw InputError("--delay: expected auto or a number of seconds in [0, " +
-                         fmt(options.max_delay_s) + "], got '" + opt->delay + "'");
-      options.delay_s = v;
-    }
-    std::vector<IdentificationLog> logs, validation;
-    // A log with a segment column (log from-poses) is several experiments.
-    for (const auto& path : opt->logs)
-      for (auto& part : read_identification_logs(path)) logs.push_back(std::move(part));
-    for (const auto& path : opt->validate)
-      for (auto& part : read_identification_logs(path)) validation.push_back(std::move(part));
-    // No output may be one of the logs or the other output.
-    io::FileRoles files;
-    for (const auto& path : opt->logs) files.input(path, "log");
-    for (const auto& path : opt->validate) files.input(path, "validation log");
-    files.output(opt->out, "robot file");
-    if (!opt->report.empty()) {
-      files.output(opt->report, "report directory");
-      files.output(std::filesystem::path(opt->report) / "report.md", "report");
-    }
-    files.check();
-    auto cut = [](std::vector<IdentificationLog>& set, const std::string& option, const std::string& range) {
-      const auto [a, b] = parse_range(option, range);
-      std::vector<IdentificationLog> kept;
-      for (const auto& log : set)
-        if (auto part = slice_log(log, a, b, option + " " + range)) kept.push_back(std::move(*part));
-      if (kept.empty()) throw InputError(option + " " + range + ": no sample of the logs is in the range");
-      set = std::move(kept);
-    };
-    if (!opt->fit_range.empty()) cut(logs, "--fit-range", opt->fit_range);
-    if (!opt->validate_range.empty()) {
-      if (validation.empty()) throw InputError("--validate-range: no --validate log to cut");
-      cut(validation, "--validate-range", opt->validate_range);
-    }
-    // Every fit iteration integrates each interval with RK4 substeps of at
-    // most max_step_s: a huge gap would hang it. Refused up front.
-    for (const auto* set : {&logs, &validation})
-      for (const auto& log : *set) {
-        double substeps = 0.0;
-        for (std::size_t k = 0; k + 1 < log.t.size(); ++k) substeps += std::ceil((log.t[k + 1] - log.t[k]) / options.max_step_s);
-        if (substeps > kMaxLogSubsteps)
-          throw InputError(log.source + ": its " + fmt(log.t.back() - log.t.front(), 6) + " s need " + fmt(substeps, 3) +
-                           " integration substeps of at most " + fmt(options.max_step_s, 3) + " s, more than the limit of " +
-                           fmt(kMaxLogSubsteps, 3) + " per log (a gap or a time unit other than seconds?)");
-      }
+  commands.push_back(
+      {sub, [opt]() -> int {
+         identification::IdentificationOptions options;
+         options.method = opt->method == "equation-error" ? identification::Method::kEquationError
+                                                          : identification::Method::kOutputError;
+         options.loss = opt->loss == "huber"    ? identification::Loss::kHuber
+                        : opt->loss == "cauchy" ? identification::Loss::kCauchy
+                                                : identification::Loss::kNone;
+         options.loss_scale = opt->loss_scale;
+         options.shooting_segment_s = opt->segment_s;
+         options.max_iterations = opt->max_iterations;
+         std::array<std::string, 6> fixed_by;  // the --fix that holds each parameter
+         for (const auto& f : opt->fix) {
+           const auto [index, value] = parse_fix(f);
+           if (!fixed_by[index].empty())
+             throw InputError("--fix " + f + ": " + kPhiNames[index] +
+                              " is already held by --fix " + fixed_by[index] +
+                              " (give each parameter once)");
+           fixed_by[index] = f;
+           options.fixed[index] = value;
+         }
+         if (opt->delay == "auto") {
+           if (options.method == identification::Method::kEquationError)
+             throw InputError(
+                 "--delay auto: the dead time is estimated by output error only (drop "
+                 "--method equation-error or give --delay SECONDS)");
+           options.estimate_delay = true;
+         } else if (!opt->delay.empty()) {
+           std::size_t used = 0;
+           double v = -1.0;
+           try {
+             v = std::stod(opt->delay, &used);
+           } catch (const std::exception&) {
+             used = 0;
+           }
+           if (used == 0 || used != opt->delay.size() || !std::isfinite(v) || v < 0.0 ||
+               v > options.max_delay_s)
+             throw InputError("--delay: expected auto or a number of seconds in [0, " +
+                              fmt(options.max_delay_s) + "], got '" + opt->delay + "'");
+           options.delay_s = v;
+         }
+         std::vector<IdentificationLog> logs, validation;
+         // A log with a segment column (log from-poses) is several experiments.
+         for (const auto& path : opt->logs)
+           for (auto& part : read_identification_logs(path)) logs.push_back(std::move(part));
+         for (const auto& path : opt->validate)
+           for (auto& part : read_identification_logs(path)) validation.push_back(std::move(part));
+         // No output may be one of the logs or the other output.
+         io::FileRoles files;
+         for (const auto& path : opt->logs) files.input(path, "log");
+         for (const auto& path : opt->validate) files.input(path, "validation log");
+         files.output(opt->out, "robot file");
+         if (!opt->report.empty()) {
+           files.output(opt->report, "report directory");
+           files.output(std::filesystem::path(opt->report) / "report.md", "report");
+         }
+         files.check();
+         auto cut = [](std::vector<IdentificationLog>& set, const std::string& option,
+                       const std::string& range) {
+           const auto [a, b] = parse_range(option, range);
+           std::vector<IdentificationLog> kept;
+           for (const auto& log : set)
+             if (auto part = slice_log(log, a, b, option + " " + range))
+               kept.push_back(std::move(*part));
+           if (kept.empty())
+             throw InputError(option + " " + range + ": no sample of the logs is in the range");
+           set = std::move(kept);
+         };
+         if (!opt->fit_range.empty()) cut(logs, "--fit-range", opt->fit_range);
+         if (!opt->validate_range.empty()) {
+           if (validation.empty()) throw InputError("--validate-range: no --validate log to cut");
+           cut(validation, "--validate-range", opt->validate_range);
+         }
+         // Every fit iteration integrates each interval with RK4 substeps of at
+         // most max_step_s: a huge gap would hang it. Refused up front.
+         for (const auto* set : {&logs, &validation})
+           for (const auto& log : *set) {
+             double substeps = 0.0;
+             for (std::size_t k = 0; k + 1 < log.t.size(); ++k)
+               substeps += std::ceil((log.t[k + 1] - log.t[k]) / options.max_step_s);
+             if (substeps > kMaxLogSubsteps)
+               throw InputError(log.source + ": its " + fmt(log.t.back() - log.t.front(), 6) +
+                                " s need " + fmt(substeps, 3) +
+                                " integration substeps of at most " + fmt(options.max_step_s, 3) +
+                                " s, more than the limit of " + fmt(kMaxLogSubsteps, 3) +
+                                " per log (a gap or a time unit other than seconds?)");
+           }
 
-    // Progress for long fits, only on a terminal.
-    const bool tty = isatty(STDERR_FILENO) != 0;
-    bool progress_shown = false;
-    if (tty)
-      options.progress = [&progress_shown](const identification::Progress& p) {
-        if (p.elapsed_s < 1.0) return;
-        std::fprintf(stderr, "\rformtune identify: %s, iteration %d, cost %.6g (%.1f s)   ",
-                     p.stage.c_str(), p.iteration, p.cost, p.elapsed_s);
-        progress_shown = true;
-      };
-    options.stop = &g_stop_requested;
-    // Ceres reports through glog; the report says what matters, so keep stderr quiet.
-    FLAGS_minloglevel = google::GLOG_FATAL;
-    IdentificationReport report;
-    {
-      InterruptGuard guard;
-      report = identification::identify(logs, validation, options);
-    }
-    if (progress_shown) std::fprintf(stderr, "\r%80s\r", "");
-    if (report.interrupted)
-      std::cerr << "formtune identify: interrupted; reporting the best estimate so far\n";
-    check_simulable(report);
-    warn_if_implausible(logs, report);
+         // Progress for long fits, only on a terminal.
+         const bool tty = isatty(STDERR_FILENO) != 0;
+         bool progress_shown = false;
+         if (tty)
+           options.progress = [&progress_shown](const identification::Progress& p) {
+             if (p.elapsed_s < 1.0) return;
+             std::fprintf(stderr, "\rformtune identify: %s, iteration %d, cost %.6g (%.1f s)   ",
+                          p.stage.c_str(), p.iteration, p.cost, p.elapsed_s);
+             progress_shown = true;
+           };
+         options.stop = &g_stop_requested;
+         // Ceres reports through glog; the report says what matters, so keep stderr quiet.
+         FLAGS_minloglevel = google::GLOG_FATAL;
+         IdentificationReport report;
+         {
+           InterruptGuard guard;
+           report = identification::identify(logs, validation, options);
+         }
+         if (progress_shown) std::fprintf(stderr, "\r%80s\r", "");
+         if (report.interrupted)
+           std::cerr << "formtune identify: interrupted; reporting the best estimate so far\n";
+         check_simulable(report);
+         warn_if_implausible(logs, report);
 
-    // An interrupted fit is reported, but no robot file is written: it would
-    // read like a finished identification wherever it is used.
-    const std::string out = report.interrupted ? std::string() : opt->out;
-    if (report.interrupted && !opt->out.empty())
-      std::cerr << "formtune identify: " << opt->out << " not written: the fit was interrupted\n";
-    if (!out.empty()) write_identified_robot(out, identified_robot_of(report));
-    if (!opt->report.empty()) {
-      IdentificationReportOptions ro;
-      ro.command = command_line(*opt);
-      ro.robot_file = out;
-      write_identification_report(report, ro, opt->report);
-    }
-    if (opt->json) {
-      std::cout << identification_json(report, out).dump(2) << "\n";
-    } else {
-      write_report(std::cout, report);
-      if (!out.empty()) std::cout << "wrote " << out << "\n";
-      if (!opt->report.empty())
-        std::cout << "wrote " << (std::filesystem::path(opt->report) / "report.md").string() << "\n";
-    }
-    return report.interrupted ? 130 : 0;
-  }});
+         // An interrupted fit is reported, but no robot file is written: it would
+         // read like a finished identification wherever it is used.
+         const std::string out = report.interrupted ? std::string() : opt->out;
+         if (report.interrupted && !opt->out.empty())
+           std::cerr << "formtune identify: " << opt->out
+                     << " not written: the fit was interrupted\n";
+         if (!out.empty()) write_identified_robot(out, identified_robot_of(report));
+         if (!opt->report.empty()) {
+           IdentificationReportOptions ro;
+           ro.command = command_line(*opt);
+           ro.robot_file = out;
+           write_identification_report(report, ro, opt->report);
+         }
+         if (opt->json) {
+           std::cout << identification_json(report, out).dump(2) << "\n";
+         } else {
+           write_report(std::cout, report);
+           if (!out.empty()) std::cout << "wrote " << out << "\n";
+           if (!opt->report.empty())
+             std::cout << "wrote " << (std::filesystem::path(opt->report) / "report.md").string()
+                       << "\n";
+         }
+         return report.interrupted ? 130 : 0;
+       }});
 }
 
 }  // namespace formtune::cli

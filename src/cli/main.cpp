@@ -36,8 +36,8 @@ int main(int argc, char** argv) {
     known = known || (argc > 1 && command.app->get_name() == argv[1]);
   }
   if (argc > 1 && argv[1][0] != '-' && !known) {
-    std::cerr << "formtune: unknown command '" << io::one_line(argv[1], 60) << "' (expected one of: " << names
-              << "; see formtune --help)\n";
+    std::cerr << "formtune: unknown command '" << io::one_line(argv[1], 60)
+              << "' (expected one of: " << names << "; see formtune --help)\n";
     return 2;
   }
   try {

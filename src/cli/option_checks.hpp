@@ -44,7 +44,8 @@ inline CLI::Validator number_above(double bound) {
   return CLI::Validator(
       [bound, expected](std::string& text) -> std::string {
         double v = 0.0;
-        if (!detail::finite_number(text, v) || !(v > bound)) return expected + ", got '" + text + "'";
+        if (!detail::finite_number(text, v) || !(v > bound))
+          return expected + ", got '" + text + "'";
         return {};
       },
       "NUMBER > " + detail::bound_text(bound));
@@ -56,7 +57,8 @@ inline CLI::Validator number_at_least(double bound) {
   return CLI::Validator(
       [bound, expected](std::string& text) -> std::string {
         double v = 0.0;
-        if (!detail::finite_number(text, v) || !(v >= bound)) return expected + ", got '" + text + "'";
+        if (!detail::finite_number(text, v) || !(v >= bound))
+          return expected + ", got '" + text + "'";
         return {};
       },
       "NUMBER >= " + detail::bound_text(bound));
@@ -98,7 +100,8 @@ inline CLI::Validator whole_number_in(std::uint64_t low, std::uint64_t high) {
         if (ok && !too_big && v >= low) return {};
         const std::string got = ", got '" + text + "'";
         if (too_big || high != static_cast<std::uint64_t>(std::numeric_limits<int>::max()))
-          return "expected a whole number in [" + std::to_string(low) + ", " + std::to_string(high) + "]" + got;
+          return "expected a whole number in [" + std::to_string(low) + ", " +
+                 std::to_string(high) + "]" + got;
         return "expected a whole number >= " + std::to_string(low) + got;
       },
       "INT in [" + std::to_string(low) + ", " + std::to_string(high) + "]");
@@ -106,20 +109,24 @@ inline CLI::Validator whole_number_in(std::uint64_t low, std::uint64_t high) {
 
 /// A whole number >= low that fits an int.
 inline CLI::Validator whole_number_at_least(int low) {
-  return whole_number_in(static_cast<std::uint64_t>(low), static_cast<std::uint64_t>(std::numeric_limits<int>::max()));
+  return whole_number_in(static_cast<std::uint64_t>(low),
+                         static_cast<std::uint64_t>(std::numeric_limits<int>::max()));
 }
 
 /// A comma-separated list from each of an option's arguments: every item
 /// must be non-empty ("pd,,smc" is refused, not read as pd,smc).
-inline std::vector<std::string> split_list(const std::string& option, const std::vector<std::string>& arguments) {
+inline std::vector<std::string> split_list(const std::string& option,
+                                           const std::vector<std::string>& arguments) {
   std::vector<std::string> items;
   for (const std::string& argument : arguments) {
     std::size_t start = 0;
     for (;;) {
       const std::size_t comma = argument.find(',', start);
-      const std::string item = argument.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+      const std::string item =
+          argument.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
       if (item.empty())
-        throw InputError(option + ": expected a comma-separated list without empty items, got '" + argument + "'");
+        throw InputError(option + ": expected a comma-separated list without empty items, got '" +
+                         argument + "'");
       items.push_back(item);
       if (comma == std::string::npos) break;
       start = comma + 1;

@@ -28,51 +28,56 @@ void add_reproduce_command(CLI::App& app, CommandList& commands) {
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
       "reproduce", "Run all six cascades on paper-exp1 and paper-exp2 (the paper's Tables 1-2)");
-  sub->add_option("--out", opt->out_dir,
-                  "write a report to DIR: report.md, tables.md, results.json, figures/ (SVG, PNG), traces/");
+  sub->add_option(
+      "--out", opt->out_dir,
+      "write a report to DIR: report.md, tables.md, results.json, figures/ (SVG, PNG), traces/");
   sub->add_flag("--json", opt->json, "print one JSON object instead of tables");
 
-  commands.push_back({sub, [opt]() -> int {
-    std::vector<std::pair<std::string, Scenario>> experiments;
-    for (const auto& e : paper_experiments()) experiments.emplace_back(e.preset, load_scenario(e.preset));
-    SimulateOptions options;
-    options.record_trace = !opt->out_dir.empty();
-    const int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    // Ctrl-C stops every simulation at once (exit 130, nothing written).
-    g_reproduce_stop.store(false);
-    struct sigaction action {}, previous {};
-    action.sa_handler = on_reproduce_sigint;
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, &previous);
-    options.stop = &g_reproduce_stop;
-    std::vector<ExperimentRun> runs;
-    try {
-      runs = run_study(experiments, options, threads);
-    } catch (...) {
-      sigaction(SIGINT, &previous, nullptr);
-      throw;
-    }
-    sigaction(SIGINT, &previous, nullptr);
-    if (g_reproduce_stop.load()) {
-      std::cerr << "formtune: interrupted; nothing was written\n";
-      return 130;
-    }
+  commands.push_back(
+      {sub, [opt]() -> int {
+         std::vector<std::pair<std::string, Scenario>> experiments;
+         for (const auto& e : paper_experiments())
+           experiments.emplace_back(e.preset, load_scenario(e.preset));
+         SimulateOptions options;
+         options.record_trace = !opt->out_dir.empty();
+         const int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+         // Ctrl-C stops every simulation at once (exit 130, nothing written).
+         g_reproduce_stop.store(false);
+         struct sigaction action {
+         }, previous{};
+         action.sa_handler = on_reproduce_sigint;
+         sigemptyset(&action.sa_mask);
+         sigaction(SIGINT, &action, &previous);
+         options.stop = &g_reproduce_stop;
+         std::vector<ExperimentRun> runs;
+         try {
+           runs = run_study(experiments, options, threads);
+         } catch (...) {
+           sigaction(SIGINT, &previous, nullptr);
+           throw;
+         }
+         sigaction(SIGINT, &previous, nullptr);
+         if (g_reproduce_stop.load()) {
+           std::cerr << "formtune: interrupted; nothing was written\n";
+           return 130;
+         }
 
-    for (const auto& run : runs)
-      if (!run.result.ok())
-        throw RunFailure(run.experiment + " " + run.controller + ": " + run.result.message);
-    if (!opt->out_dir.empty()) write_reproduce_report(runs, opt->out_dir);
-    if (opt->json) {
-      std::cout << study_json(runs).dump(2) << "\n";
-    } else {
-      for (const auto& e : paper_experiments()) write_ise_table(std::cout, e, runs, false);
-      std::cout << setup_note();
-      if (!opt->out_dir.empty())
-        std::cout << "\nwrote " << opt->out_dir << "/report.md (tables, findings, figures), tables.md, "
-                  << "results.json, figures/ and traces/\n";
-    }
-    return 0;
-  }});
+         for (const auto& run : runs)
+           if (!run.result.ok())
+             throw RunFailure(run.experiment + " " + run.controller + ": " + run.result.message);
+         if (!opt->out_dir.empty()) write_reproduce_report(runs, opt->out_dir);
+         if (opt->json) {
+           std::cout << study_json(runs).dump(2) << "\n";
+         } else {
+           for (const auto& e : paper_experiments()) write_ise_table(std::cout, e, runs, false);
+           std::cout << setup_note();
+           if (!opt->out_dir.empty())
+             std::cout << "\nwrote " << opt->out_dir
+                       << "/report.md (tables, findings, figures), tables.md, "
+                       << "results.json, figures/ and traces/\n";
+         }
+         return 0;
+       }});
 }
 
 }  // namespace formtune::cli

@@ -48,153 +48,173 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
   sub->add_option("--controller-file", opt->controller_file,
                   "use the controller of this file (formtune tune --out) instead of the "
                   "scenario's, as controller: {from: FILE} would");
-  sub->add_flag("--json", opt->json, "print one JSON object instead of tables (also when the run fails)");
-  sub->add_option("--trace", opt->trace_path,
-                  "write the time series (t, q, q_d, robot states, U_c, U_ref) as CSV (one cascade)");
+  sub->add_flag("--json", opt->json,
+                "print one JSON object instead of tables (also when the run fails)");
+  sub->add_option(
+      "--trace", opt->trace_path,
+      "write the time series (t, q, q_d, robot states, U_c, U_ref) as CSV (one cascade)");
   CLI::Option* interval =
-      sub->add_option("--trace-interval", opt->trace_interval_s,
-                      "trace spacing in continuous mode [s] (default 0.1; sampled mode traces one row "
-                      "per sample and warns); at most " +
-                          std::to_string(static_cast<long>(kMaxTraceRows)) + " rows")
+      sub->add_option(
+             "--trace-interval", opt->trace_interval_s,
+             "trace spacing in continuous mode [s] (default 0.1; sampled mode traces one row "
+             "per sample and warns); at most " +
+                 std::to_string(static_cast<long>(kMaxTraceRows)) + " rows")
           ->check(number_above(0.0));
   sub->add_option("--report", opt->report_dir,
                   "write a report to DIR: report.md (ISE table), results.json, figures/ (errors, "
                   "centroid path, commands; SVG and PNG), traces/");
 
-  commands.push_back({sub, [opt, interval]() -> int {
-    if (!std::isfinite(opt->trace_interval_s) || !(opt->trace_interval_s > 0.0))
-      throw InputError("--trace-interval: expected a finite number > 0");
-    if (!opt->controllers.empty() && opt->controller_file)
-      throw InputError("--controller and --controller-file: give one (the file holds the cascade and its gains)");
-    std::vector<std::optional<std::string>> names;
-    for (const std::string& n : split_list("--controller", opt->controllers)) {
-      if (n == "all")
-        for (const auto c : kCascadeNames) names.emplace_back(std::string(c));
-      else
-        names.emplace_back(n);
-    }
-    if (names.empty()) names.emplace_back(std::nullopt);  // the scenario's own controller
-    std::vector<Scenario> scenarios;
-    const io::InputRecorder read;  // the scenario and the robot, controller files it names
-    for (const auto& n : names) {
-      ScenarioOverrides overrides;
-      overrides.controller_name = n;
-      overrides.controller_file = opt->controller_file;
-      scenarios.push_back(load_scenario(opt->scenario, overrides));
-    }
-    if (scenarios.size() > 1 && !opt->trace_path.empty())
-      throw InputError("--trace: writes the time series of one cascade; with several, use --report DIR "
-                       "(its traces/ holds one CSV per cascade)");
+  commands.push_back(
+      {sub, [opt, interval]() -> int {
+         if (!std::isfinite(opt->trace_interval_s) || !(opt->trace_interval_s > 0.0))
+           throw InputError("--trace-interval: expected a finite number > 0");
+         if (!opt->controllers.empty() && opt->controller_file)
+           throw InputError(
+               "--controller and --controller-file: give one (the file holds the cascade and its "
+               "gains)");
+         std::vector<std::optional<std::string>> names;
+         for (const std::string& n : split_list("--controller", opt->controllers)) {
+           if (n == "all")
+             for (const auto c : kCascadeNames) names.emplace_back(std::string(c));
+           else
+             names.emplace_back(n);
+         }
+         if (names.empty()) names.emplace_back(std::nullopt);  // the scenario's own controller
+         std::vector<Scenario> scenarios;
+         const io::InputRecorder read;  // the scenario and the robot, controller files it names
+         for (const auto& n : names) {
+           ScenarioOverrides overrides;
+           overrides.controller_name = n;
+           overrides.controller_file = opt->controller_file;
+           scenarios.push_back(load_scenario(opt->scenario, overrides));
+         }
+         if (scenarios.size() > 1 && !opt->trace_path.empty())
+           throw InputError(
+               "--trace: writes the time series of one cascade; with several, use --report DIR "
+               "(its traces/ holds one CSV per cascade)");
 
-    const Scenario& scenario = scenarios.front();
-    const bool sampled = scenario.simulation.sample_time_s.has_value();
-    SimulateOptions options;
-    options.record_trace = !opt->trace_path.empty() || !opt->report_dir.empty();
-    options.trace_interval_s = opt->trace_interval_s;
-    // Sampled mode has no trace spacing to choose: said, not silently ignored.
-    if (interval->count() > 0 && sampled)
-      std::cerr << "formtune: warning: --trace-interval is ignored in sampled mode: the trace has one row "
-                   "per sample (Ts = "
-                << format_number(*scenario.simulation.sample_time_s, 6) << " s) and one at the end\n";
-    else if (interval->count() > 0 && !options.record_trace)
-      std::cerr << "formtune: warning: --trace-interval has no effect without --trace or --report\n";
-    if (scenario.robot.unapplied_file_delay_s > 0.0)
-      std::cerr << "formtune: warning: robot.phi's robot file has a dead time of "
-                << format_number(scenario.robot.unapplied_file_delay_s, 6)
-                << " s; the continuous mode has none, so it is not applied (give "
-                   "simulation.sample_time to apply it)\n";
-    if (options.record_trace) {
-      if (const std::string why = trace_size_problem(scenario, options); !why.empty())
-        throw InputError("--trace-interval: " + why);
-    }
-    io::FileRoles files;
-    if (std::filesystem::exists(opt->scenario)) files.input(opt->scenario, "scenario file");  // not a preset
-    files.inputs(read.paths(), "input file (read for the scenario)");
-    files.output(opt->trace_path, "trace file");
-    if (!opt->report_dir.empty()) {
-      files.output(opt->report_dir, "report directory");
-      files.output(std::filesystem::path(opt->report_dir) / "report.md", "report");
-      files.output(std::filesystem::path(opt->report_dir) / "results.json", "report's results.json");
-    }
-    files.check();
-    // The temporary is created up front: a path that cannot be written is
-    // refused before the simulation, and a failed run replaces nothing.
-    std::unique_ptr<io::AtomicFile> trace_file;
-    if (!opt->trace_path.empty()) trace_file = std::make_unique<io::AtomicFile>(opt->trace_path, "trace file");
+         const Scenario& scenario = scenarios.front();
+         const bool sampled = scenario.simulation.sample_time_s.has_value();
+         SimulateOptions options;
+         options.record_trace = !opt->trace_path.empty() || !opt->report_dir.empty();
+         options.trace_interval_s = opt->trace_interval_s;
+         // Sampled mode has no trace spacing to choose: said, not silently ignored.
+         if (interval->count() > 0 && sampled)
+           std::cerr << "formtune: warning: --trace-interval is ignored in sampled mode: the trace "
+                        "has one row "
+                        "per sample (Ts = "
+                     << format_number(*scenario.simulation.sample_time_s, 6)
+                     << " s) and one at the end\n";
+         else if (interval->count() > 0 && !options.record_trace)
+           std::cerr
+               << "formtune: warning: --trace-interval has no effect without --trace or --report\n";
+         if (scenario.robot.unapplied_file_delay_s > 0.0)
+           std::cerr << "formtune: warning: robot.phi's robot file has a dead time of "
+                     << format_number(scenario.robot.unapplied_file_delay_s, 6)
+                     << " s; the continuous mode has none, so it is not applied (give "
+                        "simulation.sample_time to apply it)\n";
+         if (options.record_trace) {
+           if (const std::string why = trace_size_problem(scenario, options); !why.empty())
+             throw InputError("--trace-interval: " + why);
+         }
+         io::FileRoles files;
+         if (std::filesystem::exists(opt->scenario))
+           files.input(opt->scenario, "scenario file");  // not a preset
+         files.inputs(read.paths(), "input file (read for the scenario)");
+         files.output(opt->trace_path, "trace file");
+         if (!opt->report_dir.empty()) {
+           files.output(opt->report_dir, "report directory");
+           files.output(std::filesystem::path(opt->report_dir) / "report.md", "report");
+           files.output(std::filesystem::path(opt->report_dir) / "results.json",
+                        "report's results.json");
+         }
+         files.check();
+         // The temporary is created up front: a path that cannot be written is
+         // refused before the simulation, and a failed run replaces nothing.
+         std::unique_ptr<io::AtomicFile> trace_file;
+         if (!opt->trace_path.empty())
+           trace_file = std::make_unique<io::AtomicFile>(opt->trace_path, "trace file");
 
-    g_simulate_stop.store(false);
-    struct sigaction action {}, previous {};
-    action.sa_handler = on_simulate_sigint;
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, &previous);
-    options.stop = &g_simulate_stop;
-    std::vector<SimulationResult> results;
-    try {
-      for (const Scenario& s : scenarios) {
-        results.push_back(simulate(s, options));
-        if (results.back().status == SimulationStatus::kInterrupted) break;
-      }
-    } catch (...) {
-      sigaction(SIGINT, &previous, nullptr);
-      throw;
-    }
-    sigaction(SIGINT, &previous, nullptr);
-    if (results.back().status == SimulationStatus::kInterrupted) {
-      // --json still prints one object, as for a failed run (docs/formats.md §8).
-      if (opt->json) std::cout << simulation_failure_json(results.back()).dump(2) << "\n" << std::flush;
-      std::cerr << "formtune: interrupted at t = " << results.back().failure_time_s
-                << " s; nothing was written\n";
-      return 130;
-    }
-    // The trace of a failed run is written too (it shows how it failed); the
-    // exit status says that it failed.
-    if (trace_file) {
-      write_trace_csv(trace_file->stream(), results.front());
-      trace_file->commit();
-    }
-    const std::string label = scenario_label(opt->scenario);
-    if (!opt->report_dir.empty()) {
-      std::string command = "formtune simulate " + opt->scenario + " --report " + opt->report_dir;
-      if (!opt->controllers.empty()) {
-        const std::vector<std::string> listed = split_list("--controller", opt->controllers);
-        command += " --controller ";
-        for (std::size_t i = 0; i < listed.size(); ++i) command += (i ? "," : "") + listed[i];
-      }
-      if (interval->count() > 0 && !sampled) command += " --trace-interval " + format_number(opt->trace_interval_s, 6);
-      write_simulate_report(opt->scenario, scenario, results, opt->report_dir, command, opt->trace_interval_s);
-    }
+         g_simulate_stop.store(false);
+         struct sigaction action {
+         }, previous{};
+         action.sa_handler = on_simulate_sigint;
+         sigemptyset(&action.sa_mask);
+         sigaction(SIGINT, &action, &previous);
+         options.stop = &g_simulate_stop;
+         std::vector<SimulationResult> results;
+         try {
+           for (const Scenario& s : scenarios) {
+             results.push_back(simulate(s, options));
+             if (results.back().status == SimulationStatus::kInterrupted) break;
+           }
+         } catch (...) {
+           sigaction(SIGINT, &previous, nullptr);
+           throw;
+         }
+         sigaction(SIGINT, &previous, nullptr);
+         if (results.back().status == SimulationStatus::kInterrupted) {
+           // --json still prints one object, as for a failed run (docs/formats.md §8).
+           if (opt->json)
+             std::cout << simulation_failure_json(results.back()).dump(2) << "\n" << std::flush;
+           std::cerr << "formtune: interrupted at t = " << results.back().failure_time_s
+                     << " s; nothing was written\n";
+           return 130;
+         }
+         // The trace of a failed run is written too (it shows how it failed); the
+         // exit status says that it failed.
+         if (trace_file) {
+           write_trace_csv(trace_file->stream(), results.front());
+           trace_file->commit();
+         }
+         const std::string label = scenario_label(opt->scenario);
+         if (!opt->report_dir.empty()) {
+           std::string command =
+               "formtune simulate " + opt->scenario + " --report " + opt->report_dir;
+           if (!opt->controllers.empty()) {
+             const std::vector<std::string> listed = split_list("--controller", opt->controllers);
+             command += " --controller ";
+             for (std::size_t i = 0; i < listed.size(); ++i) command += (i ? "," : "") + listed[i];
+           }
+           if (interval->count() > 0 && !sampled)
+             command += " --trace-interval " + format_number(opt->trace_interval_s, 6);
+           write_simulate_report(opt->scenario, scenario, results, opt->report_dir, command,
+                                 opt->trace_interval_s);
+         }
 
-    const SimulationResult* failed = nullptr;
-    for (const auto& r : results)
-      if (!r.ok() && !failed) failed = &r;
-    if (results.size() == 1) {
-      const SimulationResult& result = results.front();
-      if (failed) {
-        if (opt->json) std::cout << simulation_failure_json(result).dump(2) << "\n" << std::flush;
-        throw RunFailure(result.controller + ": " + result.message);
-      }
-      if (opt->json)
-        std::cout << simulation_json(result).dump(2) << "\n";
-      else
-        write_simulation_table(std::cout, label, result);
-    } else if (opt->json) {
-      std::cout << simulate_report_json(label, results).dump(2) << "\n";
-    } else {
-      for (std::size_t i = 0; i < results.size(); ++i) {
-        if (i) std::cout << "\n";
-        if (results[i].ok())
-          write_simulation_table(std::cout, label, results[i]);
-        else
-          std::cout << "formtune simulate " << label << ": " << results[i].controller << " failed: "
-                    << results[i].message << "\n";
-      }
-    }
-    if (!opt->report_dir.empty() && !opt->json)
-      std::cout << "\nwrote " << opt->report_dir << "/report.md (ISE table, figures), results.json, figures/ "
-                << "and traces/\n";
-    if (failed) throw RunFailure(failed->controller + ": " + failed->message);
-    return 0;
-  }});
+         const SimulationResult* failed = nullptr;
+         for (const auto& r : results)
+           if (!r.ok() && !failed) failed = &r;
+         if (results.size() == 1) {
+           const SimulationResult& result = results.front();
+           if (failed) {
+             if (opt->json)
+               std::cout << simulation_failure_json(result).dump(2) << "\n" << std::flush;
+             throw RunFailure(result.controller + ": " + result.message);
+           }
+           if (opt->json)
+             std::cout << simulation_json(result).dump(2) << "\n";
+           else
+             write_simulation_table(std::cout, label, result);
+         } else if (opt->json) {
+           std::cout << simulate_report_json(label, results).dump(2) << "\n";
+         } else {
+           for (std::size_t i = 0; i < results.size(); ++i) {
+             if (i) std::cout << "\n";
+             if (results[i].ok())
+               write_simulation_table(std::cout, label, results[i]);
+             else
+               std::cout << "formtune simulate " << label << ": " << results[i].controller
+                         << " failed: " << results[i].message << "\n";
+           }
+         }
+         if (!opt->report_dir.empty() && !opt->json)
+           std::cout << "\nwrote " << opt->report_dir
+                     << "/report.md (ISE table, figures), results.json, figures/ "
+                     << "and traces/\n";
+         if (failed) throw RunFailure(failed->controller + ": " + failed->message);
+         return 0;
+       }});
 }
 
 }  // namespace formtune::cli

@@ -57,7 +57,8 @@ std::string duration_text(double s) {
 /// One progress line on stderr, rewritten in place (only on a terminal).
 class Progress {
  public:
-  explicit Progress(int n_cascades) : n_cascades_(n_cascades), enabled_(isatty(STDERR_FILENO) != 0) {}
+  explicit Progress(int n_cascades)
+      : n_cascades_(n_cascades), enabled_(isatty(STDERR_FILENO) != 0) {}
 
   void update(const tuning::EvaluationRecord& rec) {
     if (!enabled_) return;
@@ -74,7 +75,10 @@ class Progress {
     if (n_cascades_ > 1) os << " (" << rec.cascade_index + 1 << "/" << n_cascades_ << ")";
     os << "  stage " << rec.stage << " " << rec.algorithm << "  evaluation " << rec.index + 1 << "/"
        << rec.max_evaluations << "  best ";
-    if (std::isfinite(rec.best_cost)) os << rec.best_cost; else os << "-";
+    if (std::isfinite(rec.best_cost))
+      os << rec.best_cost;
+    else
+      os << "-";
     os << "  at most " << duration_text(left_s) << " left";
     std::cerr << os.str() << std::flush;
     dirty_ = true;
@@ -116,8 +120,8 @@ void write_winner(io::AtomicFile& out, const std::string& tuning_file,
   std::ostringstream comment;
   comment.precision(17);
   comment << "formtune controller file (docs/formats.md §6): " << winner->controller
-          << (winner->found ? ", tuned" : ", not improved (its initial gains)") << " by formtune tune "
-          << tuning_file << "\n"
+          << (winner->found ? ", tuned" : ", not improved (its initial gains)")
+          << " by formtune tune " << tuning_file << "\n"
           << (winner->interrupted ? "interrupted run, best so far: " : "") << "cost "
           << winner->final_cost() << " over " << problem.scenarios.size()
           << " scenario(s); a, phi_model, saturation and sample_time of " << first.label;
@@ -156,7 +160,8 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
   sub->add_option("--history", opt->history,
                   "history CSV, one row per evaluation (default: TUNING's directory, "
                   "<stem>.history.csv)");
-  sub->add_option("--threads", opt->threads, "replace optimizer.threads")->check(whole_number_at_least(1));
+  sub->add_option("--threads", opt->threads, "replace optimizer.threads")
+      ->check(whole_number_at_least(1));
   sub->add_option("--max-evaluations", opt->max_evaluations, "replace optimizer.max_evaluations")
       ->check(whole_number_at_least(1));
   sub->add_option("--report", opt->report,
@@ -170,120 +175,129 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
                   "write the winning cascade (best tuned cost) as a controller file that "
                   "scenarios, simulate --controller-file and the library load");
 
-  commands.push_back({sub, [opt]() -> int {
-    tuning::TuningProblem problem = load_tuning_file(opt->tuning_file);
-    for (const auto& ws : problem.scenarios)
-      if (ws.scenario.robot.unapplied_file_delay_s > 0.0)
-        std::cerr << "formtune: warning: " << ws.label << ": robot.phi's robot file has a dead time of "
-                  << ws.scenario.robot.unapplied_file_delay_s
-                  << " s; the continuous mode has none, so it is not applied\n";
-    if (opt->threads > 0) problem.optimizer.threads = opt->threads;
-    if (opt->max_evaluations > 0) problem.optimizer.max_evaluations = opt->max_evaluations;
-    // Under mpirun: rank 0 tunes, every rank simulates a share of each
-    // evaluation (tuning/gains/distributed.hpp, docs/cluster.md).
-    tuning::DistributedSession mpi;
-    if (mpi.rank() > 0) {
-      tuning::serve_evaluations(problem);
-      return 0;
-    }
+  commands.push_back(
+      {sub, [opt]() -> int {
+         tuning::TuningProblem problem = load_tuning_file(opt->tuning_file);
+         for (const auto& ws : problem.scenarios)
+           if (ws.scenario.robot.unapplied_file_delay_s > 0.0)
+             std::cerr << "formtune: warning: " << ws.label
+                       << ": robot.phi's robot file has a dead time of "
+                       << ws.scenario.robot.unapplied_file_delay_s
+                       << " s; the continuous mode has none, so it is not applied\n";
+         if (opt->threads > 0) problem.optimizer.threads = opt->threads;
+         if (opt->max_evaluations > 0) problem.optimizer.max_evaluations = opt->max_evaluations;
+         // Under mpirun: rank 0 tunes, every rank simulates a share of each
+         // evaluation (tuning/gains/distributed.hpp, docs/cluster.md).
+         tuning::DistributedSession mpi;
+         if (mpi.rank() > 0) {
+           tuning::serve_evaluations(problem);
+           return 0;
+         }
 
-    std::optional<tuning::ResumeHistory> resumed;  // --resume (docs/cluster.md)
-    if (!opt->resume.empty()) resumed = tuning::load_resume_history(opt->resume, problem);
-    const std::string history_path = !opt->history.empty()  ? opt->history
-                                     : !opt->resume.empty() ? opt->resume
-                                                            : default_history_path(opt->tuning_file);
-    // No output may be a file the tuning file read (its scenarios, their
-    // robot and controller files) or another output. Resumed in place, the
-    // history is both, by design.
-    io::FileRoles files;
-    files.input(opt->tuning_file, "tuning file");
-    files.inputs(problem.input_files, "input file (read for the tuning file)");
-    if (!opt->resume.empty() && !io::same_file(opt->resume, history_path)) files.input(opt->resume, "resumed history");
-    files.output(history_path, "history");
-    if (!opt->report.empty()) {
-      files.output(opt->report, "report directory");
-      files.output(std::filesystem::path(opt->report) / "report.md", "report");
-    }
-    files.output(opt->out, "controller file");
-    files.check();
-    // --out: refused now if it cannot be written, not after the tuning.
-    std::unique_ptr<io::AtomicFile> out_file;
-    if (!opt->out.empty()) out_file = std::make_unique<io::AtomicFile>(opt->out, "controller file");
-    // history.hpp: locked; the old file stays whole until a new row is complete.
-    tuning::HistoryLog history(history_path, tuning::tuning_history_format(problem),
-                               tuning::problem_fingerprint(problem));
-    std::vector<HistoryPoint> points;  // for --report
-    Progress progress(static_cast<int>(problem.cascades.size()));
+         std::optional<tuning::ResumeHistory> resumed;  // --resume (docs/cluster.md)
+         if (!opt->resume.empty()) resumed = tuning::load_resume_history(opt->resume, problem);
+         const std::string history_path = !opt->history.empty() ? opt->history
+                                          : !opt->resume.empty()
+                                              ? opt->resume
+                                              : default_history_path(opt->tuning_file);
+         // No output may be a file the tuning file read (its scenarios, their
+         // robot and controller files) or another output. Resumed in place, the
+         // history is both, by design.
+         io::FileRoles files;
+         files.input(opt->tuning_file, "tuning file");
+         files.inputs(problem.input_files, "input file (read for the tuning file)");
+         if (!opt->resume.empty() && !io::same_file(opt->resume, history_path))
+           files.input(opt->resume, "resumed history");
+         files.output(history_path, "history");
+         if (!opt->report.empty()) {
+           files.output(opt->report, "report directory");
+           files.output(std::filesystem::path(opt->report) / "report.md", "report");
+         }
+         files.output(opt->out, "controller file");
+         files.check();
+         // --out: refused now if it cannot be written, not after the tuning.
+         std::unique_ptr<io::AtomicFile> out_file;
+         if (!opt->out.empty())
+           out_file = std::make_unique<io::AtomicFile>(opt->out, "controller file");
+         // history.hpp: locked; the old file stays whole until a new row is complete.
+         tuning::HistoryLog history(history_path, tuning::tuning_history_format(problem),
+                                    tuning::problem_fingerprint(problem));
+         std::vector<HistoryPoint> points;  // for --report
+         Progress progress(static_cast<int>(problem.cascades.size()));
 
-    g_stop_requested.store(false);
-    struct sigaction action {};
-    struct sigaction previous {};
-    action.sa_handler = on_tune_sigint;
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, &previous);
+         g_stop_requested.store(false);
+         struct sigaction action {};
+         struct sigaction previous {};
+         action.sa_handler = on_tune_sigint;
+         sigemptyset(&action.sa_mask);
+         sigaction(SIGINT, &action, &previous);
 
-    tuning::TuneOptions options;
-    options.stop = &g_stop_requested;
-    options.resume = resumed ? &*resumed : nullptr;
-    options.on_evaluation = [&](const tuning::EvaluationRecord& rec) {
-      const std::string row = tuning::tuning_history_row(problem, rec);
-      if (rec.replayed)
-        history.append_replayed(row);
-      else
-        history.append(row);
-      points.push_back(history_point(rec));
-      progress.update(rec);
-    };
-    std::vector<tuning::TuningResult> results;
-    try {
-      results = tuning::tune(problem, options);
-      // Resumed into another file: it gets the replayed rows even when
-      // nothing new was evaluated; resumed in place, the old file stays.
-      history.finish(!opt->resume.empty() && !io::same_file(opt->resume, history_path));
-    } catch (...) {
-      progress.clear();
-      sigaction(SIGINT, &previous, nullptr);
-      throw;
-    }
-    progress.clear();
-    sigaction(SIGINT, &previous, nullptr);
-    // The history named in the outputs is the one on disk: a run that added
-    // nothing (interrupted at once) leaves the old one, or none.
-    const bool history_exists = history.published() || std::filesystem::exists(history_path);
-    const std::string shown_history = history_exists ? history_path : std::string();
+         tuning::TuneOptions options;
+         options.stop = &g_stop_requested;
+         options.resume = resumed ? &*resumed : nullptr;
+         options.on_evaluation = [&](const tuning::EvaluationRecord& rec) {
+           const std::string row = tuning::tuning_history_row(problem, rec);
+           if (rec.replayed)
+             history.append_replayed(row);
+           else
+             history.append(row);
+           points.push_back(history_point(rec));
+           progress.update(rec);
+         };
+         std::vector<tuning::TuningResult> results;
+         try {
+           results = tuning::tune(problem, options);
+           // Resumed into another file: it gets the replayed rows even when
+           // nothing new was evaluated; resumed in place, the old file stays.
+           history.finish(!opt->resume.empty() && !io::same_file(opt->resume, history_path));
+         } catch (...) {
+           progress.clear();
+           sigaction(SIGINT, &previous, nullptr);
+           throw;
+         }
+         progress.clear();
+         sigaction(SIGINT, &previous, nullptr);
+         // The history named in the outputs is the one on disk: a run that added
+         // nothing (interrupted at once) leaves the old one, or none.
+         const bool history_exists = history.published() || std::filesystem::exists(history_path);
+         const std::string shown_history = history_exists ? history_path : std::string();
 
-    if (opt->json)
-      std::cout << tuning_json(problem, results, shown_history).dump(2) << "\n";
-    else
-      write_tuning_report(std::cout, opt->tuning_file, problem, results, shown_history);
-    std::cout.flush();
-    if (!opt->report.empty())
-      write_tuning_report_directory(opt->report, opt->tuning_file, problem, results, points, shown_history);
+         if (opt->json)
+           std::cout << tuning_json(problem, results, shown_history).dump(2) << "\n";
+         else
+           write_tuning_report(std::cout, opt->tuning_file, problem, results, shown_history);
+         std::cout.flush();
+         if (!opt->report.empty())
+           write_tuning_report_directory(opt->report, opt->tuning_file, problem, results, points,
+                                         shown_history);
 
-    if (out_file) write_winner(*out_file, opt->tuning_file, problem, results);
+         if (out_file) write_winner(*out_file, opt->tuning_file, problem, results);
 
-    bool interrupted = false;
-    const tuning::TuningResult* failed = nullptr;
-    for (const auto& r : results) {
-      interrupted = interrupted || r.interrupted;
-      if (!failed && !r.found && !r.variables.empty() && !r.interrupted) failed = &r;
-    }
-    if (interrupted) {
-      std::cerr << "formtune: interrupted; the best gains so far are reported\n";
-      return 130;
-    }
-    if (failed) {
-      // The cascade, and why its first evaluation (the initial gains) failed.
-      const tuning::Evaluation& first = failed->initial;
-      std::string why = first.failure ? std::string(status_name(*first.failure)) + ": " + first.failure_message
-                                      : first.failure_message;
-      if (why.empty()) why = "no finite cost";
-      std::cerr << "formtune: run failed: " << failed->controller << ": every evaluation failed; the first (the "
-                << "initial gains): " << io::one_line(why, 240) << " (see " << history_path << ")\n";
-      return 1;
-    }
-    return 0;
-  }});
+         bool interrupted = false;
+         const tuning::TuningResult* failed = nullptr;
+         for (const auto& r : results) {
+           interrupted = interrupted || r.interrupted;
+           if (!failed && !r.found && !r.variables.empty() && !r.interrupted) failed = &r;
+         }
+         if (interrupted) {
+           std::cerr << "formtune: interrupted; the best gains so far are reported\n";
+           return 130;
+         }
+         if (failed) {
+           // The cascade, and why its first evaluation (the initial gains) failed.
+           const tuning::Evaluation& first = failed->initial;
+           std::string why = first.failure ? std::string(status_name(*first.failure)) + ": " +
+                                                 first.failure_message
+                                           : first.failure_message;
+           if (why.empty()) why = "no finite cost";
+           std::cerr << "formtune: run failed: " << failed->controller
+                     << ": every evaluation failed; the first (the "
+                     << "initial gains): " << io::one_line(why, 240) << " (see " << history_path
+                     << ")\n";
+           return 1;
+         }
+         return 0;
+       }});
 }
 
 }  // namespace formtune::cli

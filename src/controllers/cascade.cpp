@@ -92,7 +92,8 @@ CascadeController::CascadeController(const CascadeConfig& config) : config_(conf
   if (config.saturate && !(config.saturation.u_max > 0.0 && config.saturation.w_max > 0.0))
     throw InputError("robot.saturation: expected u_max > 0 and w_max > 0");
   if (config.anti_windup && !config.saturate)
-    throw InputError("controller.anti_windup: expected robot.saturation (without it no command saturates)");
+    throw InputError(
+        "controller.anti_windup: expected robot.saturation (without it no command saturates)");
   const Gains& g = config.gains;
   smc_ratio_ = g.lambda_iF.cwiseQuotient(g.lambda_pF);
   smc_gain_ = g.delta_c.cwiseQuotient(g.lambda_pF);
@@ -132,8 +133,8 @@ double CascadeController::switch_value(double s, double width) const {
   return switch_law(s, width);
 }
 
-Vec6 CascadeController::inner(const Vec6& U_c, const Vec6& Udot_c, const Vec6& U_r,
-                              const Vec6& z_V, Vec6* excess) const {
+Vec6 CascadeController::inner(const Vec6& U_c, const Vec6& Udot_c, const Vec6& U_r, const Vec6& z_V,
+                              Vec6* excess) const {
   return inner_law<double>(config_.gains, U_c, Udot_c, U_r, z_V, excess);
 }
 

@@ -77,7 +77,7 @@ struct GainsT {
 struct CascadeConfig {
   CascadeKind kind;
   Gains gains;
-  double a_m = 0.2;               ///< point-of-interest distance, > 0
+  double a_m = 0.2;                   ///< point-of-interest distance, > 0
   Phi phi_model = phi_sets::paper();  ///< the compensator's parameters (M^, eta^)
   bool saturate = false;
   Saturation saturation;
@@ -133,10 +133,12 @@ class CascadeController {
   /// for an integral the cascade does not read (z_F: PD outer law; z_V: no
   /// SMCV inner law), so that those runs stay as they are.
   bool holds_z_F(const Vec6& excess) const {
-    return config_.anti_windup && config_.kind.outer == OuterLaw::kSmc && (excess.array() != 0.0).any();
+    return config_.anti_windup && config_.kind.outer == OuterLaw::kSmc &&
+           (excess.array() != 0.0).any();
   }
   bool holds_z_V(const Vec6& excess, int k, double p_error) const {
-    return config_.anti_windup && config_.kind.inner == InnerLaw::kSmcv && excess(k) * p_error > 0.0;
+    return config_.anti_windup && config_.kind.inner == InnerLaw::kSmcv &&
+           excess(k) * p_error > 0.0;
   }
 
   /// sig(s) of the configured switching function, elementwise.
@@ -148,13 +150,17 @@ class CascadeController {
   /// integral(z_F_j, q~_j) with q~_j on the law's scalar.
   struct ConstantIntegral {
     template <typename Z, typename E>
-    Z operator()(const Z& z_F, const E& /*zdot_F*/) const { return z_F; }
+    Z operator()(const Z& z_F, const E& /*zdot_F*/) const {
+      return z_F;
+    }
   };
   /// z_F,k = z_F,k-1 + Ts e_k (sampled mode), from the e_k the law computes.
   struct SampledIntegral {
     double Ts;
     template <typename E>
-    E operator()(const E& z_previous, const E& e) const { return z_previous + Ts * e; }
+    E operator()(const E& z_previous, const E& e) const {
+      return z_previous + Ts * e;
+    }
   };
 
   /// The outer law on scalar T (double for the sampled mode, a one-direction
@@ -217,8 +223,8 @@ class CascadeController {
   }
 
   CascadeConfig config_;
-  Vec6 smc_ratio_;  ///< lambda_iF / lambda_pF
-  Vec6 smc_gain_;   ///< delta_c / lambda_pF
+  Vec6 smc_ratio_;   ///< lambda_iF / lambda_pF
+  Vec6 smc_gain_;    ///< delta_c / lambda_pF
   Vec2 smcv_ratio_;  ///< lambda_iV / lambda_pV
   Vec2 M_hat_;       ///< diag(phi1, phi2) of phi_model
 };
@@ -250,11 +256,12 @@ namespace detail {
 /// The geometric checks of docs/model.md §2 (the same tests, in the same order, as
 /// check_formation), on quantities the outer law computes anyway: d1, d2,
 /// the cross product cross(r2 - r1, r3 - r1) and r1 - centroid = (X, Y).
-inline FormationDegeneracy degeneracy_of(double ax, double ay, double bx, double by,
-                                         double d1, double d2, double cross, double X, double Y) {
+inline FormationDegeneracy degeneracy_of(double ax, double ay, double bx, double by, double d1,
+                                         double d2, double cross, double X, double Y) {
   constexpr double tol = 1e-6;
   const double ex = bx - ax, ey = by - ay;  // r3 - r2
-  if (d1 < tol || d2 < tol || ex * ex + ey * ey < tol * tol) return FormationDegeneracy::kCoincident;
+  if (d1 < tol || d2 < tol || ex * ex + ey * ey < tol * tol)
+    return FormationDegeneracy::kCoincident;
   if (std::abs(cross) < tol * (d1 * d2)) return FormationDegeneracy::kCollinear;
   if (X * X + Y * Y < tol * tol) return FormationDegeneracy::kLeaderAtCentroid;
   return FormationDegeneracy::kNone;
@@ -281,8 +288,8 @@ inline FormationDegeneracy degeneracy_of(double ax, double ay, double bx, double
 template <typename T, typename GainSet, typename ZF, typename Integral>
 bool CascadeController::outer_law(const GainSet& g, const Vec6T<T>& h, const ZF& z_F,
                                   const Vec6T<T>& q_d, const Vec6T<T>& qdot_d, Vec6T<T>& q,
-                                  Vec6T<T>& q_error, Vec6T<T>& y,
-                                  FormationDegeneracy& degeneracy, Integral integral) const {
+                                  Vec6T<T>& q_error, Vec6T<T>& y, FormationDegeneracy& degeneracy,
+                                  Integral integral) const {
   using std::abs;
   using std::atan2;
   using std::sqrt;
@@ -300,8 +307,8 @@ bool CascadeController::outer_law(const GainSet& g, const Vec6T<T>& h, const ZF&
   q_error = q_d - q;
   q_error(kTheta) = wrap_angle(q_error(kTheta));
   degeneracy = detail::degeneracy_of(scalar_value(ax), scalar_value(ay), scalar_value(bx),
-                             scalar_value(by), scalar_value(q(kD1)), scalar_value(q(kD2)),
-                             scalar_value(cross), scalar_value(X), scalar_value(Y));
+                                     scalar_value(by), scalar_value(q(kD1)), scalar_value(q(kD2)),
+                                     scalar_value(cross), scalar_value(X), scalar_value(Y));
   if (degeneracy != FormationDegeneracy::kNone) return false;
 
   // v of eq. (5) or (6)–(8).
@@ -312,7 +319,8 @@ bool CascadeController::outer_law(const GainSet& g, const Vec6T<T>& h, const ZF&
     for (int j = 0; j < 6; ++j) {
       const T z = integral(z_F(j), q_error(j));  // zdot_F = q~
       const T s = g.lambda_pF(j) * q_error(j) + g.lambda_iF(j) * z;
-      v(j) = qdot_d(j) + smc_ratio(g, j) * q_error(j) + smc_gain(g, j) * s / (abs(s) + g.boundary_F(j));
+      v(j) = qdot_d(j) + smc_ratio(g, j) * q_error(j) +
+             smc_gain(g, j) * s / (abs(s) + g.boundary_F(j));
     }
   }
 
@@ -320,9 +328,9 @@ bool CascadeController::outer_law(const GainSet& g, const Vec6T<T>& h, const ZF&
   const double sgn = scalar_value(cross) >= 0.0 ? 1.0 : -1.0;
   const T ka = v(kD1) / q(kD1), kb = v(kD2) / q(kD2);
   const T wbeta = sgn * v(kBeta);
-  const T a0x = ka * ax, a0y = ka * ay;                         // a' with phi_a' = 0
+  const T a0x = ka * ax, a0y = ka * ay;                            // a' with phi_a' = 0
   const T b0x = kb * bx - wbeta * by, b0y = kb * by + wbeta * bx;  // b' with phi_a' = 0
-  const T X0 = -(a0x + b0x) / 3.0, Y0 = -(a0y + b0y) / 3.0;      // (r1 - c)' then
+  const T X0 = -(a0x + b0x) / 3.0, Y0 = -(a0y + b0y) / 3.0;        // (r1 - c)' then
   const T T0 = (Y * X0 - X * Y0) / (X * X + Y * Y);
   const T wa = T0 - v(kTheta);  // phi_a'
   const T dax = a0x - wa * ay, day = a0y + wa * ax;
@@ -357,9 +365,9 @@ S CascadeController::switch_law(const S& s, const W& width) const {
 }
 
 template <typename S, typename GainSet>
-Vec6T<S> CascadeController::inner_law(const GainSet& g, const Vec6T<S>& U_c,
-                                      const Vec6T<S>& Udot_c, const Vec6T<S>& U_r,
-                                      const Vec6T<S>& z_V, Vec6* excess) const {
+Vec6T<S> CascadeController::inner_law(const GainSet& g, const Vec6T<S>& U_c, const Vec6T<S>& Udot_c,
+                                      const Vec6T<S>& U_r, const Vec6T<S>& z_V,
+                                      Vec6* excess) const {
   using std::tanh;
   const Phi& phi = config_.phi_model;
   Vec6T<S> U_ref;
@@ -395,7 +403,8 @@ Vec6T<S> CascadeController::inner_law(const GainSet& g, const Vec6T<S>& U_c,
       return x;
     };
     for (int i = 0; i < 3; ++i) {
-      const double unclamped_u = scalar_value(U_ref(2 * i)), unclamped_w = scalar_value(U_ref(2 * i + 1));
+      const double unclamped_u = scalar_value(U_ref(2 * i)),
+                   unclamped_w = scalar_value(U_ref(2 * i + 1));
       U_ref(2 * i) = clamp(U_ref(2 * i), config_.saturation.u_max);
       U_ref(2 * i + 1) = clamp(U_ref(2 * i + 1), config_.saturation.w_max);
       if (excess) {

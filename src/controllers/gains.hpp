@@ -30,8 +30,8 @@ struct CascadeKind {
 };
 
 /// The six names, in the order of the paper's tables, then smc-di.
-inline constexpr std::array<std::string_view, 6> kCascadeNames = {"pd",      "pd-di",    "pd-smcv",
-                                                                  "smc",     "smc-smcv", "smc-di"};
+inline constexpr std::array<std::string_view, 6> kCascadeNames = {"pd",  "pd-di",    "pd-smcv",
+                                                                  "smc", "smc-smcv", "smc-di"};
 
 std::optional<CascadeKind> parse_cascade_name(std::string_view name);
 std::string cascade_name(CascadeKind kind);
@@ -46,15 +46,15 @@ std::string_view switch_function_name(SwitchFunction f);
 /// robots (2). All must be > 0.
 struct Gains {
   Vec6 k1 = (Vec6() << 1, 1, 2, 5, 1, 1).finished();  ///< PD (5); the paper's "[11251]" + a sixth 1
-  Vec6 lambda_pF = Vec6::Ones();                     ///< SMC surface (8)
+  Vec6 lambda_pF = Vec6::Ones();                      ///< SMC surface (8)
   Vec6 lambda_iF = Vec6::Ones();
-  Vec6 delta_c = Vec6::Constant(0.6);                ///< SMC switching gain (7)
-  Vec6 boundary_F = Vec6::Constant(0.5);             ///< s / (|s| + boundary_F) in (7)
-  Vec2 QD = Vec2::Constant(7.0);                     ///< DI (11)
-  Vec2 lambda_pV = Vec2::Ones();                     ///< SMCV surface (13)
+  Vec6 delta_c = Vec6::Constant(0.6);     ///< SMC switching gain (7)
+  Vec6 boundary_F = Vec6::Constant(0.5);  ///< s / (|s| + boundary_F) in (7)
+  Vec2 QD = Vec2::Constant(7.0);          ///< DI (11)
+  Vec2 lambda_pV = Vec2::Ones();          ///< SMCV surface (13)
   Vec2 lambda_iV = Vec2::Ones();
-  Vec2 kV = Vec2::Constant(1.5);                     ///< SMCV switching gain (17)
-  Vec2 switch_width = Vec2::Constant(0.05);          ///< width of sig(s): our choice
+  Vec2 kV = Vec2::Constant(1.5);             ///< SMCV switching gain (17)
+  Vec2 switch_width = Vec2::Constant(0.05);  ///< width of sig(s): our choice
   SwitchFunction switch_function = SwitchFunction::kSigmoid;
 };
 

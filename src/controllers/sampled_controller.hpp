@@ -70,7 +70,8 @@ bool sampled_law_step(const CascadeController& cascade, const GainSet& g, double
   if (!hold_z_F) state.z_F += Ts * out.q_error;
   out.z_F_held = hold_z_F;
   if (out.degeneracy != FormationDegeneracy::kNone) return false;
-  out.Udot_c = state.samples == 0 ? Vec6T<S>(Vec6T<S>::Zero()) : Vec6T<S>((out.U_c - state.U_c_previous) / Ts);
+  out.Udot_c = state.samples == 0 ? Vec6T<S>(Vec6T<S>::Zero())
+                                  : Vec6T<S>((out.U_c - state.U_c_previous) / Ts);
   state.U_c_previous = out.U_c;
   if (!cascade.config().anti_windup) {
     state.z_V += Ts * (out.U_c - x.U);  // z_V,k = z_V,k-1 + Ts (U_c,k - U_r,k)

@@ -49,10 +49,13 @@ std::string error_text(int error_number) { return std::strerror(error_number); }
 /// the file.
 class AtomicFile::Buffer : public std::streambuf {
  public:
-  explicit Buffer(int fd) : fd_(fd), data_(1 << 16) { setp(data_.data(), data_.data() + data_.size()); }
+  explicit Buffer(int fd) : fd_(fd), data_(1 << 16) {
+    setp(data_.data(), data_.data() + data_.size());
+  }
   int error() const { return error_; }
   bool push() {
-    if (error_ == 0 && pptr() > pbase()) error_ = write_all(fd_, pbase(), static_cast<std::size_t>(pptr() - pbase()));
+    if (error_ == 0 && pptr() > pbase())
+      error_ = write_all(fd_, pbase(), static_cast<std::size_t>(pptr() - pbase()));
     setp(data_.data(), data_.data() + data_.size());
     return error_ == 0;
   }
@@ -83,12 +86,14 @@ AtomicFile::AtomicFile(std::filesystem::path target, std::string what)
   // final file's permissions as for any file the user creates.
   static std::atomic<unsigned> counter{0};
   for (int attempt = 0; attempt < 100 && fd_ < 0; ++attempt) {
-    temp_ = target_.string() + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+    temp_ =
+        target_.string() + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
     fd_ = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd_ < 0 && errno != EEXIST) break;
   }
   if (fd_ < 0)
-    throw InputError(target_.string() + ": cannot write the " + what_ + " (" + error_text(errno) + ")");
+    throw InputError(target_.string() + ": cannot write the " + what_ + " (" + error_text(errno) +
+                     ")");
   buffer_ = std::make_unique<Buffer>(fd_);
   stream_ = std::make_unique<std::ostream>(buffer_.get());
 }
@@ -105,15 +110,16 @@ void AtomicFile::fail(const std::string& during, int error_number) {
   fd_ = -1;
   if (!published_) ::unlink(temp_.c_str());
   temp_.clear();
-  throw RunFailure(target_.string() + ": cannot " + during + " the " + what_ + " (" +
-                   error_text(error_number) + ")" +
-                   (published_ ? "; its rows so far are kept" : "; the old file is left as it was"));
+  throw RunFailure(
+      target_.string() + ": cannot " + during + " the " + what_ + " (" + error_text(error_number) +
+      ")" + (published_ ? "; its rows so far are kept" : "; the old file is left as it was"));
 }
 
 void AtomicFile::flush() {
   if (fd_ < 0) throw RunFailure(target_.string() + ": the " + what_ + " is closed");
   stream_->flush();
-  if (!buffer_->push() || buffer_->error() != 0) fail("write", buffer_->error() ? buffer_->error() : EIO);
+  if (!buffer_->push() || buffer_->error() != 0)
+    fail("write", buffer_->error() ? buffer_->error() : EIO);
 }
 
 void AtomicFile::publish() {
@@ -134,14 +140,16 @@ void AtomicFile::commit() {
     fd_ = -1;
     if (!published_) ::unlink(temp_.c_str());
     temp_.clear();
-    throw RunFailure(target_.string() + ": cannot write the " + what_ + " (" + error_text(errno) + ")");
+    throw RunFailure(target_.string() + ": cannot write the " + what_ + " (" + error_text(errno) +
+                     ")");
   }
   if (!published_) {
     if (::rename(temp_.c_str(), target_.c_str()) != 0) {
       const int e = errno;
       ::unlink(temp_.c_str());
       temp_.clear();
-      throw RunFailure(target_.string() + ": cannot replace the " + what_ + " (" + error_text(e) + ")");
+      throw RunFailure(target_.string() + ": cannot replace the " + what_ + " (" + error_text(e) +
+                       ")");
     }
     published_ = true;
   }
@@ -176,12 +184,15 @@ FileLock::FileLock(const std::filesystem::path& target) : lock_path_(target.stri
       fd_ = -1;
       if (e == EWOULDBLOCK)
         throw InputError(target.string() + ": in use by another formtune process (lock " +
-                         lock_path_.string() + " is held); wait for it to end or choose another file");
-      throw InputError(target.string() + ": cannot lock " + lock_path_.string() + " (" + error_text(e) + ")");
+                         lock_path_.string() +
+                         " is held); wait for it to end or choose another file");
+      throw InputError(target.string() + ": cannot lock " + lock_path_.string() + " (" +
+                       error_text(e) + ")");
     }
-    struct stat held {}, named {};
-    if (::fstat(fd_, &held) == 0 && ::stat(lock_path_.c_str(), &named) == 0 && held.st_dev == named.st_dev &&
-        held.st_ino == named.st_ino)
+    struct stat held {
+    }, named{};
+    if (::fstat(fd_, &held) == 0 && ::stat(lock_path_.c_str(), &named) == 0 &&
+        held.st_dev == named.st_dev && held.st_ino == named.st_ino)
       return;
     ::close(fd_);
     fd_ = -1;
@@ -213,8 +224,8 @@ bool same_file(const std::filesystem::path& a, const std::filesystem::path& b) {
 void refuse_same_file(const std::filesystem::path& output, const std::string& output_what,
                       const std::filesystem::path& input, const std::string& input_what) {
   if (same_file(output, input))
-    throw InputError(output.string() + ": the " + output_what + " would overwrite the " + input_what + " " +
-                     input.string() + "; choose another path");
+    throw InputError(output.string() + ": the " + output_what + " would overwrite the " +
+                     input_what + " " + input.string() + "; choose another path");
 }
 
 void FileRoles::input(const std::filesystem::path& path, const std::string& what) {
@@ -279,10 +290,11 @@ std::string read_input_file(const std::filesystem::path& path, std::uintmax_t ma
     return std::string(buf);
   };
   if (!ec && size > max_bytes)
-    throw InputError(path.string() + ": " + mib(size) + ", larger than the limit of " + mib(max_bytes) +
-                     " for a " + what);
+    throw InputError(path.string() + ": " + mib(size) + ", larger than the limit of " +
+                     mib(max_bytes) + " for a " + what);
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw InputError(path.string() + ": cannot open the " + what + " (" + error_text(errno) + ")");
+  if (fd < 0)
+    throw InputError(path.string() + ": cannot open the " + what + " (" + error_text(errno) + ")");
   std::string text;
   char chunk[1 << 16];
   for (;;) {
@@ -297,7 +309,8 @@ std::string read_input_file(const std::filesystem::path& path, std::uintmax_t ma
     text.append(chunk, static_cast<std::size_t>(n));
     if (text.size() > max_bytes) {  // grew while being read
       ::close(fd);
-      throw InputError(path.string() + ": larger than the limit of " + mib(max_bytes) + " for a " + what);
+      throw InputError(path.string() + ": larger than the limit of " + mib(max_bytes) + " for a " +
+                       what);
     }
   }
   ::close(fd);

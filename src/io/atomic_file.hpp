@@ -137,8 +137,9 @@ class InputRecorder {
 };
 
 /// Input size limits (docs/formats.md §8), in bytes.
-inline constexpr std::uintmax_t kMaxYamlFileBytes = 4u << 20;     ///< scenario, tuning, sweep, robot, controller files
-inline constexpr std::uintmax_t kMaxCsvFileBytes = 256u << 20;    ///< identification logs
+inline constexpr std::uintmax_t kMaxYamlFileBytes =
+    4u << 20;  ///< scenario, tuning, sweep, robot, controller files
+inline constexpr std::uintmax_t kMaxCsvFileBytes = 256u << 20;      ///< identification logs
 inline constexpr std::uintmax_t kMaxHistoryFileBytes = 256u << 20;  ///< tuning and sweep histories
 
 /// The whole text of an input file. Throws InputError if it is missing, a

@@ -16,7 +16,8 @@ namespace {
 
 std::string where(const std::string& label, const YAML::Mark& mark) {
   if (mark.is_null()) return label;
-  return label + ": line " + std::to_string(mark.line + 1) + ", column " + std::to_string(mark.column + 1);
+  return label + ": line " + std::to_string(mark.line + 1) + ", column " +
+         std::to_string(mark.column + 1);
 }
 
 /// Mapping keys must be distinct scalars (yaml-cpp keeps duplicates and
@@ -35,7 +36,8 @@ void check_keys(const YAML::Node& node, KeyCheck& check, const std::string& path
     throw InputError(label + ": expands to more than " + std::to_string(kMaxYamlNodes) +
                      " nodes (YAML aliases count once per use)");
   if (depth > kMaxYamlDepth)
-    throw InputError(where(label, node.Mark()) + ": nested deeper than " + std::to_string(kMaxYamlDepth) + " levels");
+    throw InputError(where(label, node.Mark()) + ": nested deeper than " +
+                     std::to_string(kMaxYamlDepth) + " levels");
   if (node.IsSequence()) {
     std::size_t i = 0;
     for (const auto& item : node) check_keys(item, check, index_path(path, i++), depth + 1);
@@ -43,12 +45,13 @@ void check_keys(const YAML::Node& node, KeyCheck& check, const std::string& path
     std::set<std::string> seen;
     for (const auto& entry : node) {
       if (!entry.first.IsScalar())
-        throw InputError(where(label, entry.first.Mark()) + " (" + (path.empty() ? "(top level)" : path) +
-                         "): expected a text key, got " + describe_node(entry.first));
+        throw InputError(where(label, entry.first.Mark()) + " (" +
+                         (path.empty() ? "(top level)" : path) + "): expected a text key, got " +
+                         describe_node(entry.first));
       const std::string& key = entry.first.Scalar();
       if (!seen.insert(key).second)
-        throw InputError(label + ": " + key_path(path, io::one_line(key, 60)) + ": duplicate key (" +
-                         where("", entry.first.Mark()).substr(2) + ")");
+        throw InputError(label + ": " + key_path(path, io::one_line(key, 60)) +
+                         ": duplicate key (" + where("", entry.first.Mark()).substr(2) + ")");
       check_keys(entry.second, check, key_path(path, key), depth + 1);
     }
   }
@@ -66,10 +69,13 @@ class DocumentCounter : public YAML::EventHandler {
   void OnDocumentEnd() override {}
   void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
   void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
-  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
-  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
   void OnSequenceEnd() override {}
-  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
   void OnMapEnd() override {}
 };
 
@@ -92,8 +98,10 @@ YAML::Node parse_yaml(const std::string& text, const std::string& label) {
       // A second document that starts where the first did consumed nothing:
       // a token that begins no value (yaml-cpp's parser does not refuse it).
       if (counter.starts[1].pos == counter.starts[0].pos)
-        refuse(counter.starts[0], "not valid YAML (a token that starts no value, such as a lone ',')");
-      refuse(counter.starts[1], "a second YAML document (expected one document, without '---' separators)");
+        refuse(counter.starts[0],
+               "not valid YAML (a token that starts no value, such as a lone ',')");
+      refuse(counter.starts[1],
+             "a second YAML document (expected one document, without '---' separators)");
     }
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
@@ -127,7 +135,8 @@ std::string index_path(const std::string& parent, std::size_t index) {
 
 void YamlReader::fail(const std::string& path, const std::string& what) const {
   const std::string full = qualify(path);
-  throw InputError(label_ + ": " + (full.empty() ? std::string("(top level)") : full) + ": " + what);
+  throw InputError(label_ + ": " + (full.empty() ? std::string("(top level)") : full) + ": " +
+                   what);
 }
 
 void YamlReader::expect_map(const YAML::Node& node, const std::string& path,
@@ -166,7 +175,8 @@ bool YamlReader::try_number(const YAML::Node& node, double& value) const {
   // A number is a plain scalar (a quoted or !!str-tagged one is text), or
   // one tagged !!int or !!float.
   const std::string& tag = node.Tag();
-  if (tag != "?" && tag != "tag:yaml.org,2002:float" && tag != "tag:yaml.org,2002:int") return false;
+  if (tag != "?" && tag != "tag:yaml.org,2002:float" && tag != "tag:yaml.org,2002:int")
+    return false;
   const std::string& text = node.Scalar();
   // Decimal numbers only (yaml-cpp and strtod would read "0x10", " 5" or
   // "1e5x" loosely), and YAML's .inf/.nan (refused later as non-finite).
@@ -207,8 +217,8 @@ double YamlReader::non_negative(const YAML::Node& node, const std::string& path)
   return v;
 }
 
-long YamlReader::whole_number(const YAML::Node& node, const std::string& path,
-                              long min_value, long max_value) const {
+long YamlReader::whole_number(const YAML::Node& node, const std::string& path, long min_value,
+                              long max_value) const {
   const double v = number(node, path);
   if (v != std::floor(v) || v < static_cast<double>(min_value))
     fail(path, "expected a whole number >= " + std::to_string(min_value) + ", got " +
@@ -237,9 +247,10 @@ std::uint64_t YamlReader::unsigned_integer(const YAML::Node& node, const std::st
   }
   // 1e3, 5.0: exact only while a double holds every whole number.
   if (!std::isfinite(v) || v != std::floor(v) || v < 0.0 || v > 9007199254740992.0)
-    fail(path, expected + describe_node(node) + (std::isfinite(v) && v == std::floor(v) && v > 0.0
-                                                     ? " (beyond 2^53 write the digits, not an exponent)"
-                                                     : ""));
+    fail(path, expected + describe_node(node) +
+                   (std::isfinite(v) && v == std::floor(v) && v > 0.0
+                        ? " (beyond 2^53 write the digits, not an exponent)"
+                        : ""));
   return static_cast<std::uint64_t>(v);
 }
 

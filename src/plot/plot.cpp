@@ -103,9 +103,8 @@ std::string script_for(const Figure& fig, const std::filesystem::path& data,
   const int entry_px = static_cast<int>(longest + 7) * 9;
   const int per_row = std::max(1, std::min<int>(static_cast<int>(legend.titles.size()),
                                                 (fig.width_px - 40) / std::max(entry_px, 1)));
-  const int key_rows = legend.titles.empty()
-                           ? 0
-                           : static_cast<int>((legend.titles.size() + per_row - 1) / per_row);
+  const int key_rows =
+      legend.titles.empty() ? 0 : static_cast<int>((legend.titles.size() + per_row - 1) / per_row);
   const double key_px = shared_key && key_rows > 0 ? 18.0 * key_rows + 14.0 : 0.0;
   const double top = 1.0 - (title_px + key_px) / fig.height_px;
   const int columns = std::max(1, fig.columns);
@@ -126,12 +125,13 @@ std::string script_for(const Figure& fig, const std::filesystem::path& data,
     if (shared_key) {
       const double w = 1.0 / columns, h = top / rows;
       const int r = static_cast<int>(p) / columns, c = static_cast<int>(p) % columns;
-      gp << "set origin " << c * w << "," << top - (r + 1) * h << "\nset size " << w << "," << h << "\n";
+      gp << "set origin " << c * w << "," << top - (r + 1) * h << "\nset size " << w << "," << h
+         << "\n";
       if (p == 0)
         // Filled column by column, key_rows rows (a horizontal key would be
         // wrapped to the width of this one panel).
-        gp << "set key at screen 0.5," << 1.0 - title_px / fig.height_px << " center top vertical maxrows "
-           << key_rows << " " << key_style << "\n";
+        gp << "set key at screen 0.5," << 1.0 - title_px / fig.height_px
+           << " center top vertical maxrows " << key_rows << " " << key_style << "\n";
       else
         gp << "unset key\n";
     }
@@ -150,17 +150,19 @@ std::string script_for(const Figure& fig, const std::filesystem::path& data,
       if (x0 <= x1 && y0 <= y1) {
         const double half = 0.55 * std::max({x1 - x0, y1 - y0, 1e-9});
         const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
-        gp << "set xrange [" << cx - half << ":" << cx + half << "]\nset yrange [" << cy - half << ":"
-           << cy + half << "]\n";
+        gp << "set xrange [" << cx - half << ":" << cx + half << "]\nset yrange [" << cy - half
+           << ":" << cy + half << "]\n";
       }
     }
     // Log axes: tics as 0.001, 0.01, 1e-05 rather than gnuplot's 0.0000100.
-    gp << (panel.log_y ? "set logscale y\nset format y '%g'\n" : "unset logscale y\nset format y\n");
+    gp << (panel.log_y ? "set logscale y\nset format y '%g'\n"
+                       : "unset logscale y\nset format y\n");
     if (panel.y_from_zero && !panel.log_y) gp << "set yrange [0:*]\n";
     if (!panel.xtic_labels.empty()) {
       gp << "set xtics (";
       for (std::size_t i = 0; i < panel.xtic_labels.size(); ++i)
-        gp << (i ? ", " : "") << quoted(panel.xtic_labels[i].second) << " " << panel.xtic_labels[i].first;
+        gp << (i ? ", " : "") << quoted(panel.xtic_labels[i].second) << " "
+           << panel.xtic_labels[i].first;
       gp << ")\n";
     }
     if (panel.box_width > 0.0) gp << "set boxwidth " << panel.box_width << " absolute\n";
@@ -171,13 +173,14 @@ std::string script_for(const Figure& fig, const std::filesystem::path& data,
     };
     for (const PlotSeries& s : panel.series) {
       gp << (first ? "" : ", ") << quoted(data.string()) << " index " << block++ << " using "
-         << (s.labels.empty() ? "1:2" : "1:2:3") << " with " << with_clause(s, legend) << title_clause(s.title);
+         << (s.labels.empty() ? "1:2" : "1:2:3") << " with " << with_clause(s, legend)
+         << title_clause(s.title);
       first = false;
     }
     for (std::size_t m = 0; m < panel.vertical_markers.size(); ++m) {
       // A marker is a data series of its own so that it has a legend entry.
-      gp << (first ? "" : ", ") << quoted(data.string()) << " index " << block++ << " using 1:2 with "
-         << kMarkerStyle << title_clause(marker_title(panel));
+      gp << (first ? "" : ", ") << quoted(data.string()) << " index " << block++
+         << " using 1:2 with " << kMarkerStyle << title_clause(marker_title(panel));
       first = false;
     }
     if (shared_key && p == 0)
@@ -185,7 +188,8 @@ std::string script_for(const Figure& fig, const std::filesystem::path& data,
       // that the one legend holds them.
       for (std::size_t i = 0; i < legend.titles.size(); ++i)
         if (first_time(legend.titles[i])) {
-          gp << (first ? "" : ", ") << "NaN with " << legend.styles[i] << " title " << quoted(legend.titles[i]);
+          gp << (first ? "" : ", ") << "NaN with " << legend.styles[i] << " title "
+             << quoted(legend.titles[i]);
           first = false;
         }
     gp << "\n";
@@ -202,7 +206,8 @@ std::string script_for(const Figure& fig, const std::filesystem::path& data,
 }  // namespace
 
 const char* plot_color(int index) {
-  static const char* const kOkabeIto[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9"};
+  static const char* const kOkabeIto[] = {"#0072B2", "#D55E00", "#009E73",
+                                          "#CC79A7", "#E69F00", "#56B4E9"};
   const int n = static_cast<int>(std::size(kOkabeIto));
   return kOkabeIto[((index % n) + n) % n];
 }
@@ -215,7 +220,8 @@ void render_figure(const Figure& fig, const std::filesystem::path& stem) {
   // renamed into place only once gnuplot has succeeded.
   if (!gnuplot_available())
     throw RunFailure("gnuplot is not on the PATH: cannot draw " + stem.string() +
-                     ".svg (install gnuplot-nox; scripts/install-deps.sh installs it); no figure file was written");
+                     ".svg (install gnuplot-nox; scripts/install-deps.sh installs it); no figure "
+                     "file was written");
   const std::filesystem::path data = stem.string() + ".dat";
   io::AtomicFile data_file(data, "figure data");
   {
@@ -243,15 +249,17 @@ void render_figure(const Figure& fig, const std::filesystem::path& stem) {
         for (double v : s.y)
           if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
       if (!(lo <= hi)) lo = 0, hi = 1;
-      for (double x : panel.vertical_markers) out << "# marker\n" << x << " " << lo << "\n" << x << " " << hi << "\n\n\n";
+      for (double x : panel.vertical_markers)
+        out << "# marker\n" << x << " " << lo << "\n" << x << " " << hi << "\n\n\n";
     }
     data_file.flush();
   }
   const std::filesystem::path script = stem.string() + ".gp";
-  const std::string svg = stem.filename().string() + ".svg", png = stem.filename().string() + ".png";
+  const std::string svg = stem.filename().string() + ".svg",
+                    png = stem.filename().string() + ".png";
   io::AtomicFile script_file(script, "gnuplot script");
-  script_file.stream() << "# Generated by formtune: gnuplot " << script.filename().string() << " redraws "
-                       << stem.filename().string() << ".svg and .png\n"
+  script_file.stream() << "# Generated by formtune: gnuplot " << script.filename().string()
+                       << " redraws " << stem.filename().string() << ".svg and .png\n"
                        << script_for(fig, data.filename(), "svg dynamic", svg)
                        << script_for(fig, data.filename(), "pngcairo", png);
   script_file.flush();
@@ -260,8 +268,10 @@ void render_figure(const Figure& fig, const std::filesystem::path& stem) {
   const std::string tag = ".tmp-" + std::to_string(::getpid());
   const std::filesystem::path svg_tmp = dir / (svg + tag), png_tmp = dir / (png + tag);
   io::AtomicFile run_file(dir / (stem.filename().string() + ".run.gp"), "gnuplot script");
-  run_file.stream() << script_for(fig, data_file.temp_path().filename(), "svg dynamic", svg_tmp.filename())
-                    << script_for(fig, data_file.temp_path().filename(), "pngcairo", png_tmp.filename());
+  run_file.stream() << script_for(fig, data_file.temp_path().filename(), "svg dynamic",
+                                  svg_tmp.filename())
+                    << script_for(fig, data_file.temp_path().filename(), "pngcairo",
+                                  png_tmp.filename());
   run_file.flush();
   const std::filesystem::path log = stem.string() + ".gnuplot.log" + tag;
   const std::string command = "cd " + shell_quoted(dir.string()) + " && gnuplot " +
@@ -282,7 +292,8 @@ void render_figure(const Figure& fig, const std::filesystem::path& stem) {
     std::filesystem::remove(png_tmp, ec);
     throw RunFailure("gnuplot failed on " + script.string() +
                      (first_line.empty() ? "" : ": " + io::one_line(first_line, 200)) +
-                     " (is gnuplot-nox installed? is the disk full?); the old figure files are left as they were");
+                     " (is gnuplot-nox installed? is the disk full?); the old figure files are "
+                     "left as they were");
   }
   std::filesystem::remove(log, ec);
   run_file.discard();

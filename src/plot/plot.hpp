@@ -12,7 +12,7 @@
 namespace formtune {
 
 struct PlotSeries {
-  std::string title;            ///< legend text; empty: no legend entry
+  std::string title;  ///< legend text; empty: no legend entry
   std::vector<double> x;
   std::vector<double> y;
   std::string style = "lines";  ///< a gnuplot "with" clause: lines, points, linespoints…
@@ -41,7 +41,7 @@ struct PlotPanel {
   /// Named x tics at given positions (e.g. the bars of a bar chart); empty:
   /// gnuplot's numeric tics.
   std::vector<std::pair<double, std::string>> xtic_labels;
-  double box_width = 0.0;  ///< width of "boxes" in x units; 0: gnuplot's default
+  double box_width = 0.0;    ///< width of "boxes" in x units; 0: gnuplot's default
   bool y_from_zero = false;  ///< the y axis starts at 0 (bar charts: a bar's length is its value)
 };
 

@@ -22,9 +22,9 @@
 
 namespace formtune::detail {
 
-inline constexpr int kRobotStates = 15;                   // (x, y, psi, u, w) × 3
-inline constexpr int kLoopStates = kRobotStates + 12;     // + z_F (6) + z_V (6)
-inline constexpr int kQuadratures = 19;                   // ISE 6, IAE 6, ITAE 6, effort 1
+inline constexpr int kRobotStates = 15;                // (x, y, psi, u, w) × 3
+inline constexpr int kLoopStates = kRobotStates + 12;  // + z_F (6) + z_V (6)
+inline constexpr int kQuadratures = 19;                // ISE 6, IAE 6, ITAE 6, effort 1
 inline constexpr int kSampledStates = kRobotStates + kQuadratures;
 inline constexpr long kMaxStepsPerCall = 200000;  // a bound, so a chattering loop cannot hang
 
@@ -161,17 +161,18 @@ struct RhsFailure {
         }
     for (int j = 0; j < 6; ++j)
       if (!(std::abs(U_ref(j)) <= max_command_)) {
-        diverge(t, std::string(j % 2 == 0 ? "u_ref" : "w_ref") + std::to_string(j / 2 + 1), U_ref(j),
-                j % 2 == 0 ? "m/s" : "rad/s", "max_command", max_command_);
+        diverge(t, std::string(j % 2 == 0 ? "u_ref" : "w_ref") + std::to_string(j / 2 + 1),
+                U_ref(j), j % 2 == 0 ? "m/s" : "rad/s", "max_command", max_command_);
         return false;
       }
     return true;
   }
 
-  void diverge(double t, const std::string& what, double value, const char* unit, const char* bound, double limit) {
+  void diverge(double t, const std::string& what, double value, const char* unit, const char* bound,
+               double limit) {
     char buf[256];
-    std::snprintf(buf, sizeof buf, "|%s| = %.4g %s > simulation.divergence.%s = %.4g", what.c_str(), std::abs(value),
-                  unit, bound, limit);
+    std::snprintf(buf, sizeof buf, "|%s| = %.4g %s > simulation.divergence.%s = %.4g", what.c_str(),
+                  std::abs(value), unit, bound, limit);
     fail(SimulationStatus::kDiverged, t, buf);
   }
 
@@ -205,7 +206,8 @@ class SampledPlantRhs : public RhsFailure {
       h(2 * i) = y[5 * i];
       h(2 * i + 1) = y[5 * i + 1];
     }
-    metric_integrands<double>(t, formation_error<double>(reference_, t, h), held_U_ref_, ydot + kRobotStates);
+    metric_integrands<double>(t, formation_error<double>(reference_, t, h), held_U_ref_,
+                              ydot + kRobotStates);
     return finite_or_fail(t, ydot, kSampledStates, "state derivative");
   }
 

@@ -4,9 +4,8 @@
 
 namespace formtune {
 
-void step_continuous(const CascadeController& controller, const FormationState& x,
-                     const Vec6& z_F, const Vec6& z_V, const ReferenceSample& ref,
-                     ControlOutput& out) {
+void step_continuous(const CascadeController& controller, const FormationState& x, const Vec6& z_F,
+                     const Vec6& z_V, const ReferenceSample& ref, ControlOutput& out) {
   detail::step_continuous_t<double>(controller, controller.config().gains, x, z_F, z_V, ref, out);
 }
 

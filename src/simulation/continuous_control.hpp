@@ -15,8 +15,7 @@ namespace formtune {
 /// law with that Udot_c and the given z_V, and saturation. On a degenerate
 /// formation (docs/model.md §2.5) out.degeneracy says which and U_ref is not
 /// computed. Allocates nothing.
-void step_continuous(const CascadeController& controller, const FormationState& x,
-                     const Vec6& z_F, const Vec6& z_V, const ReferenceSample& ref,
-                     ControlOutput& out);
+void step_continuous(const CascadeController& controller, const FormationState& x, const Vec6& z_F,
+                     const Vec6& z_V, const ReferenceSample& ref, ControlOutput& out);
 
 }  // namespace formtune

@@ -87,7 +87,8 @@ ControllerFile load_controller_file(const std::string& path) {
       r.fail("anti_windup", "expected none or conditional, got '" + mode + "'");
     c.anti_windup = mode == "conditional";
     if (c.anti_windup && !c.saturate)
-      r.fail("anti_windup", "expected saturation too (without it no command saturates), got conditional");
+      r.fail("anti_windup",
+             "expected saturation too (without it no command saturates), got conditional");
   }
   const YAML::Node gains = r.required(root, "", "gains");
   parse_gains(gains, "gains", r, c.gains);

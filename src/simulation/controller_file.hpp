@@ -61,8 +61,8 @@ Phi read_robot_file_phi(const std::string& path, std::optional<double>* delay_s 
 /// relative to base_dir): the strict form of `robot.phi`, `robot.phi_model`
 /// and a controller file's `phi_model`. With `delay_s` non-null, the robot
 /// file's dead time (nullopt for 6 numbers or a file without delay_s).
-Phi read_phi_or_robot_file(const YamlReader& reader, const YAML::Node& node,
-                           const std::string& key, const std::filesystem::path& base_dir,
+Phi read_phi_or_robot_file(const YamlReader& reader, const YAML::Node& node, const std::string& key,
+                           const std::filesystem::path& base_dir,
                            std::optional<double>* delay_s = nullptr);
 
 /// `path` taken relative to the directory base_dir, unless it is absolute or

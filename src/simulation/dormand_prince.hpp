@@ -163,8 +163,7 @@ class DormandPrince {
       z[i] = y_[i] + h * (a51 * k1_[i] + a52 * k2_[i] + a53 * k3_[i] + a54 * k4_[i]);
     if (!rhs(t + (8.0 / 9.0) * h, z.data(), k5_.data())) return -1.0;
     for (int i = 0; i < N; ++i)
-      z[i] = y_[i] + h * (a61 * k1_[i] + a62 * k2_[i] + a63 * k3_[i] + a64 * k4_[i] +
-                          a65 * k5_[i]);
+      z[i] = y_[i] + h * (a61 * k1_[i] + a62 * k2_[i] + a63 * k3_[i] + a64 * k4_[i] + a65 * k5_[i]);
     if (!rhs(t + h, z.data(), k6_.data())) return -1.0;
     for (int i = 0; i < N; ++i)
       z[i] = y_[i] + h * (b1 * k1_[i] + b3 * k3_[i] + b4 * k4_[i] + b5 * k5_[i] + b6 * k6_[i]);
@@ -172,8 +171,8 @@ class DormandPrince {
     rhs_evals_ += 6;
     State& err = err_;
     for (int i = 0; i < N; ++i)
-      err[i] = h * (e1 * k1_[i] + e3 * k3_[i] + e4 * k4_[i] + e5 * k5_[i] + e6 * k6_[i] +
-                    e7 * k7_[i]);
+      err[i] =
+          h * (e1 * k1_[i] + e3 * k3_[i] + e4 * k4_[i] + e5 * k5_[i] + e6 * k6_[i] + e7 * k7_[i]);
     return wrms(err);
   }
 

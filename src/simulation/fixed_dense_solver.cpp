@@ -31,7 +31,8 @@ int initialize(SUNLinearSolver S) {
 }
 
 bool fits(SUNMatrix A) {
-  return SUNMatGetID(A) == SUNMATRIX_DENSE && SUNDenseMatrix_Rows(A) == N && SUNDenseMatrix_Columns(A) == N;
+  return SUNMatGetID(A) == SUNMATRIX_DENSE && SUNDenseMatrix_Rows(A) == N &&
+         SUNDenseMatrix_Columns(A) == N;
 }
 
 int setup(SUNLinearSolver S, SUNMatrix A) {

@@ -50,8 +50,10 @@ IdentifiedRobot read_identified_robot(const std::string& path) {
   const Reader r(path);
   const YAML::Node root = load_yaml_file(path);  // bounded, strict (duplicate keys, one document)
   if (!root.IsMap())
-    r.fail("", "expected an identified-robot file (a mapping with phi), got " + describe_node(root));
-  r.expect_map(root, "", {"phi", "std_error", "covariance", "unidentifiable", "fixed", "delay_s", "source"});
+    r.fail("",
+           "expected an identified-robot file (a mapping with phi), got " + describe_node(root));
+  r.expect_map(root, "",
+               {"phi", "std_error", "covariance", "unidentifiable", "fixed", "delay_s", "source"});
   IdentifiedRobot robot;
   const YAML::Node phi = r.required(root, "", "phi");
   robot.phi = r.numbers(phi, "phi", 6);
@@ -80,28 +82,31 @@ IdentifiedRobot read_identified_robot(const std::string& path) {
     for (int j = 0; j < i; ++j) {
       const double a = robot.covariance(i, j), b = robot.covariance(j, i);
       if (std::abs(a - b) > 1e-9 * std::max({1e-300, std::abs(a), std::abs(b)}))
-        r.fail("covariance", "expected a symmetric matrix, got entries [" + std::to_string(i) + "][" +
-                                 std::to_string(j) + "] and [" + std::to_string(j) + "][" +
+        r.fail("covariance", "expected a symmetric matrix, got entries [" + std::to_string(i) +
+                                 "][" + std::to_string(j) + "] and [" + std::to_string(j) + "][" +
                                  std::to_string(i) + "] that differ");
     }
   }
   if (root["delay_s"]) {
     robot.delay_s = r.number(root["delay_s"], "delay_s");
-    if (*robot.delay_s < 0.0) r.fail("delay_s", "expected a dead time >= 0 s, got " + describe_node(root["delay_s"]));
+    if (*robot.delay_s < 0.0)
+      r.fail("delay_s", "expected a dead time >= 0 s, got " + describe_node(root["delay_s"]));
   }
   robot.unidentifiable = r.names(root["unidentifiable"], "unidentifiable");
   robot.fixed = r.names(root["fixed"], "fixed");
   for (const auto* list : {&robot.unidentifiable, &robot.fixed})
     for (const auto& n : *list)
-      if (phi_index(n) < 0) r.fail(list == &robot.fixed ? "fixed" : "unidentifiable",
-                                   "expected names phi1 .. phi6, got '" + io::one_line(n, 60) + "'");
+      if (phi_index(n) < 0)
+        r.fail(list == &robot.fixed ? "fixed" : "unidentifiable",
+               "expected names phi1 .. phi6, got '" + io::one_line(n, 60) + "'");
   if (const YAML::Node src = root["source"]) {
     r.expect_map(src, "source", {"files", "method", "samples", "loss"});
     robot.files = r.names(src["files"], "source.files");
     for (const char* key : {"method", "loss"}) {
       const YAML::Node v = src[key];
       if (!v) continue;
-      (std::string(key) == "method" ? robot.method : robot.loss) = r.string(v, std::string("source.") + key);
+      (std::string(key) == "method" ? robot.method : robot.loss) =
+          r.string(v, std::string("source.") + key);
     }
     if (src["samples"]) {
       const double s = r.number(src["samples"], "source.samples");

@@ -41,8 +41,8 @@ struct IdentifiedRobot {
   /// Command dead time [s] (>= 0): the robot acts at t on the command sent at
   /// t - delay_s. None when the file has no delay_s (no dead time modelled).
   std::optional<double> delay_s;
-  std::vector<std::string> files;           ///< logs the fit used
-  std::string method;                       ///< "output-error" or "equation-error"
+  std::vector<std::string> files;  ///< logs the fit used
+  std::string method;              ///< "output-error" or "equation-error"
   std::string loss = "none";
   std::size_t samples = 0;
 };

@@ -21,15 +21,18 @@ std::optional<Vec6> paper_ise(const std::string& experiment, const std::string& 
       {"smc", {20.4928, 1.4243, 2.8142, 221.6967, 269.3052, 0.9635}},
       {"smc-smcv", {1.3112, 1.5882, 0.557, 275.4384, 335.2991, 0.271}},
   };
-  const auto* table = experiment == "paper-exp1" ? &table1 : experiment == "paper-exp2" ? &table2 : nullptr;
+  const auto* table = experiment == "paper-exp1"   ? &table1
+                      : experiment == "paper-exp2" ? &table2
+                                                   : nullptr;
   if (!table) return std::nullopt;
   const auto it = table->find(controller);
   if (it == table->end()) return std::nullopt;
   return Vec6(Eigen::Map<const Vec6>(it->second.data()));
 }
 
-std::vector<ExperimentRun> run_study(const std::vector<std::pair<std::string, Scenario>>& experiments,
-                                     const SimulateOptions& options, int threads) {
+std::vector<ExperimentRun> run_study(
+    const std::vector<std::pair<std::string, Scenario>>& experiments,
+    const SimulateOptions& options, int threads) {
   std::vector<ExperimentRun> runs;
   std::vector<Scenario> scenarios;
   runs.reserve(experiments.size() * kCascadeNames.size());

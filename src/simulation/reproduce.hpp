@@ -26,7 +26,8 @@ struct ExperimentRun {
 /// (already loaded, their controller replaced in turn), on `threads` threads.
 /// The order of the returned runs is experiments × kCascadeNames, whatever the
 /// thread count.
-std::vector<ExperimentRun> run_study(const std::vector<std::pair<std::string, Scenario>>& experiments,
-                                     const SimulateOptions& options, int threads);
+std::vector<ExperimentRun> run_study(
+    const std::vector<std::pair<std::string, Scenario>>& experiments,
+    const SimulateOptions& options, int threads);
 
 }  // namespace formtune

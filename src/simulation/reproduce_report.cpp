@@ -87,12 +87,14 @@ std::vector<Ranked> rank(const std::string& preset, const std::vector<Experiment
     int wins = 0;
     for (int k = 0; k < 6; ++k) {
       bool best = true;
-      for (const auto* other : rows) best = best && r->result.metrics.ise(k) <= other->result.metrics.ise(k);
+      for (const auto* other : rows)
+        best = best && r->result.metrics.ise(k) <= other->result.metrics.ise(k);
       wins += best;
     }
     ranked.push_back({r->controller, r->result.metrics.ise.sum(), wins});
   }
-  std::sort(ranked.begin(), ranked.end(), [](const Ranked& a, const Ranked& b) { return a.total_ise < b.total_ise; });
+  std::sort(ranked.begin(), ranked.end(),
+            [](const Ranked& a, const Ranked& b) { return a.total_ise < b.total_ise; });
   return ranked;
 }
 
@@ -120,8 +122,9 @@ std::string experiment_findings(const std::string& preset, const std::vector<Exp
     p << "The paper's conclusions under the disturbance: PD-SMCV best — "
       << (smcv == 1 ? "holds" : "does not hold") << " here (PD-SMCV ranks " << smcv << " of " << n
       << "); the cascades without dynamic compensation (PD, SMC) worst — "
-      << ((std::max(pd, smc) == n && std::min(pd, smc) == n - 1) ? "holds"
-          : (std::max(pd, smc) >= n - 1 ? "holds in part" : "does not hold"))
+      << ((std::max(pd, smc) == n && std::min(pd, smc) == n - 1)
+              ? "holds"
+              : (std::max(pd, smc) >= n - 1 ? "holds in part" : "does not hold"))
       << " (PD ranks " << pd << ", SMC " << smc << "). ";
     const ExperimentRun *calm = nullptr, *disturbed = nullptr;
     for (const auto& r : runs) {
@@ -129,8 +132,9 @@ std::string experiment_findings(const std::string& preset, const std::vector<Exp
       if (r.controller == "pd-smcv" && r.experiment == "paper-exp2") disturbed = &r;
     }
     if (calm && disturbed && calm->result.ok() && disturbed->result.ok())
-      p << "PD-SMCV's summed ISE over these 100 s is " << format_number(disturbed->result.metrics.ise.sum())
-        << ", against " << format_number(calm->result.metrics.ise.sum())
+      p << "PD-SMCV's summed ISE over these 100 s is "
+        << format_number(disturbed->result.metrics.ise.sum()) << ", against "
+        << format_number(calm->result.metrics.ise.sum())
         << " over paper-exp1's 50 s without the disturbance: almost nothing accrues after it, the "
            "sliding-mode inner loop absorbs a 15-fold change of the plant's parameters.";
   } else {
@@ -190,7 +194,8 @@ PlotPanel time_panel(const std::vector<ReportRun>& runs, const std::vector<doubl
 
 std::vector<ReportRun> report_runs(const std::vector<const ExperimentRun*>& rows) {
   std::vector<ReportRun> runs;
-  for (const auto* r : rows) runs.push_back({r->controller, cascade_color(r->controller), &r->result});
+  for (const auto* r : rows)
+    runs.push_back({r->controller, cascade_color(r->controller), &r->result});
   return runs;
 }
 
@@ -264,10 +269,10 @@ Figure command_figure(const std::string& label, const std::vector<ReportRun>& ru
   return fig;
 }
 
-namespace {
-}  // namespace
+namespace {}  // namespace
 
-void write_reproduce_report(const std::vector<ExperimentRun>& runs, const std::filesystem::path& dir) {
+void write_reproduce_report(const std::vector<ExperimentRun>& runs,
+                            const std::filesystem::path& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(dir / "figures", ec);
@@ -276,12 +281,14 @@ void write_reproduce_report(const std::vector<ExperimentRun>& runs, const std::f
 
   // Each file is replaced whole (io/atomic_file.hpp); report.md last.
   io::write_file_atomically(dir / "tables.md", "tables", [&](std::ostream& out) {
-    out << "# formtune reproduce: Camino et al. 2024, Tables 1 and 2\n\n" << ise_tables_markdown(runs);
+    out << "# formtune reproduce: Camino et al. 2024, Tables 1 and 2\n\n"
+        << ise_tables_markdown(runs);
   });
   io::write_file_atomically(dir / "results.json", "results",
                             [&](std::ostream& out) { out << study_json(runs).dump(2) << "\n"; });
   for (const auto& run : runs)
-    io::write_file_atomically(dir / "traces" / (run.experiment + "-" + run.controller + ".csv"), "trace file",
+    io::write_file_atomically(dir / "traces" / (run.experiment + "-" + run.controller + ".csv"),
+                              "trace file",
                               [&](std::ostream& out) { write_trace_csv(out, run.result); });
 
   io::AtomicFile report(dir / "report.md", "report");
@@ -301,9 +308,11 @@ void write_reproduce_report(const std::vector<ExperimentRun>& runs, const std::f
     const std::string stem = e.preset;
     const std::vector<ReportRun> curves = report_runs(rows);
     const std::vector<double> markers = disturbance_markers(e.preset);
-    render_figure(formation_error_figure(e.preset, curves, markers), dir / "figures" / (stem + "-errors"));
+    render_figure(formation_error_figure(e.preset, curves, markers),
+                  dir / "figures" / (stem + "-errors"));
     render_figure(centroid_path_figure(e.preset, curves), dir / "figures" / (stem + "-centroid"));
-    render_figure(command_figure(e.preset, curves, markers), dir / "figures" / (stem + "-commands"));
+    render_figure(command_figure(e.preset, curves, markers),
+                  dir / "figures" / (stem + "-commands"));
     md << "![Formation errors, " << e.preset << "](figures/" << stem << "-errors.svg)\n\n"
        << "![Centroid path, " << e.preset << "](figures/" << stem << "-centroid.svg)\n\n"
        << "![Commanded velocities, " << e.preset << "](figures/" << stem << "-commands.svg)\n\n";

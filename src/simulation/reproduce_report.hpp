@@ -65,6 +65,7 @@ Figure command_figure(const std::string& label, const std::vector<ReportRun>& ru
 /// Writes DIR/report.md, tables.md, results.json, the figures (SVG and PNG,
 /// with their gnuplot scripts and data) and traces/*.csv. The runs must have
 /// been simulated with a trace.
-void write_reproduce_report(const std::vector<ExperimentRun>& runs, const std::filesystem::path& dir);
+void write_reproduce_report(const std::vector<ExperimentRun>& runs,
+                            const std::filesystem::path& dir);
 
 }  // namespace formtune

@@ -34,7 +34,8 @@ nlohmann::json simulation_failure_json(const SimulationResult& r) {
   return {{"controller", r.controller},
           {"status", status_name(r.status)},
           {"mode", r.sampled ? "sampled" : "continuous"},
-          {"t", std::isfinite(r.failure_time_s) ? nlohmann::json(r.failure_time_s) : nlohmann::json(nullptr)},
+          {"t", std::isfinite(r.failure_time_s) ? nlohmann::json(r.failure_time_s)
+                                                : nlohmann::json(nullptr)},
           {"message", r.message},
           {"solver",
            {{"steps", r.steps}, {"rhs_evaluations", r.rhs_evaluations}, {"restarts", r.restarts}}}};

@@ -48,7 +48,8 @@ struct SampledPlant::Impl {
     // Commands in flight (robot.delay): about delay / Ts of them, so that
     // advancing sample by sample allocates nothing.
     if (s.robot.delay_s > 0.0 && s.simulation.sample_time_s)
-      in_flight.resize(static_cast<std::size_t>(std::ceil(s.robot.delay_s / *s.simulation.sample_time_s)) + 3);
+      in_flight.resize(
+          static_cast<std::size_t>(std::ceil(s.robot.delay_s / *s.simulation.sample_time_s)) + 3);
   }
 
   /// The held command U on [t, t_to], split at the disturbance (docs/model.md §5.3).
@@ -123,8 +124,8 @@ struct SampledPlant::Impl {
   /// One segment from the current time to t_to under the held command.
   bool integrate_to(double t_to) {
     rk.restart(t);
-    const Integrator::Status st =
-        rk.advance(t_to, [this](double tt, const double* y, double* ydot) { return rhs(tt, y, ydot); });
+    const Integrator::Status st = rk.advance(
+        t_to, [this](double tt, const double* y, double* ydot) { return rhs(tt, y, ydot); });
     if (st != Integrator::Status::kOk) {
       if (rhs.failure_status_ != SimulationStatus::kOk)
         fail(rhs.failure_status_, rhs.failure_time_, rhs.failure_reason_);
@@ -153,10 +154,10 @@ struct SampledPlant::Impl {
   PlantOptions options;
   Integrator rk;
   detail::SampledPlantRhs rhs;
-  std::optional<double> td;  ///< disturbance time still to come
+  std::optional<double> td;        ///< disturbance time still to come
   std::vector<Command> in_flight;  ///< ring buffer of delayed commands
   std::size_t head = 0, count = 0;
-  Vec6 applied = Vec6::Zero();     ///< the delayed command the plant holds
+  Vec6 applied = Vec6::Zero();  ///< the delayed command the plant holds
   double t = 0.0;
   SimulationStatus status = SimulationStatus::kOk;
   std::string message;

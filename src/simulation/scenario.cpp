@@ -56,8 +56,10 @@ std::string Scenario::validate() const {
            " s (a shorter run cannot be integrated), got " + shortest(s.duration_s);
   if (!finite_positive(s.rtol)) return "simulation.rtol: expected a number > 0";
   if (!finite_positive(s.atol)) return "simulation.atol: expected a number > 0";
-  if (!finite_positive(s.max_speed)) return "simulation.divergence.max_speed: expected a number > 0";
-  if (!finite_positive(s.max_command)) return "simulation.divergence.max_command: expected a number > 0";
+  if (!finite_positive(s.max_speed))
+    return "simulation.divergence.max_speed: expected a number > 0";
+  if (!finite_positive(s.max_command))
+    return "simulation.divergence.max_command: expected a number > 0";
   if (s.sample_time_s) {
     const double Ts = *s.sample_time_s;
     if (!finite_positive(Ts)) return "simulation.sample_time: expected a number > 0";
@@ -66,12 +68,13 @@ std::string Scenario::validate() const {
       std::ostringstream os;
       os.precision(6);
       os << "simulation.sample_time: " << s.duration_s / Ts << " samples in " << s.duration_s
-         << " s, more than the limit of " << kMaxSamples << " per run (a run that long would take hours)";
+         << " s, more than the limit of " << kMaxSamples
+         << " per run (a run that long would take hours)";
       return os.str();
     }
     if (n < 1.0 || std::abs(n * Ts - s.duration_s) > 1e-9 * s.duration_s) {
-      return "simulation.duration: expected a whole number of sample_time (" + shortest(Ts) + "), got " +
-             shortest(s.duration_s / Ts) + " samples";
+      return "simulation.duration: expected a whole number of sample_time (" + shortest(Ts) +
+             "), got " + shortest(s.duration_s / Ts) + " samples";
     }
   }
   if (disturbance) {
@@ -85,12 +88,15 @@ std::string Scenario::validate() const {
     if (!(disturbance->factor(0) > 0.0) || !(disturbance->factor(1) > 0.0))
       return "disturbance.factor: expected the factors of phi1 and phi2 > 0";
   }
-  if (!(std::isfinite(robot.delay_s) && robot.delay_s >= 0.0)) return "robot.delay: expected a number >= 0";
+  if (!(std::isfinite(robot.delay_s) && robot.delay_s >= 0.0))
+    return "robot.delay: expected a number >= 0";
   if (robot.delay_s > 0.0 && !s.sample_time_s)
-    return "robot.delay: a command dead time needs sampled mode; expected 0, or set simulation.sample_time";
+    return "robot.delay: a command dead time needs sampled mode; expected 0, or set "
+           "simulation.sample_time";
   if (auto g = validate_gains(controller.gains); !g.empty()) return "controller.gains." + g;
   if (controller.anti_windup && !robot.saturation)
-    return "controller.anti_windup: expected robot.saturation too (without it no command saturates, "
+    return "controller.anti_windup: expected robot.saturation too (without it no command "
+           "saturates, "
            "so there is nothing to hold)";
   if (controller.kind.inner == InnerLaw::kSmcv &&
       controller.gains.switch_function == SwitchFunction::kSign && !s.sample_time_s)

@@ -23,8 +23,8 @@ void parse_robot(const YamlReader& r, const YAML::Node& node, const std::filesys
   const std::string path = "robot";
   r.expect_map(node, path, {"a", "phi", "phi_model", "saturation", "delay"});
   robot.a_m = r.positive(r.required(node, path, "a"), "robot.a");
-  robot.phi =
-      read_phi_or_robot_file(r, r.required(node, path, "phi"), "robot.phi", base_dir, &file_delay_s);
+  robot.phi = read_phi_or_robot_file(r, r.required(node, path, "phi"), "robot.phi", base_dir,
+                                     &file_delay_s);
   robot.phi_model = node["phi_model"]
                         ? read_phi_or_robot_file(r, node["phi_model"], "robot.phi_model", base_dir)
                         : robot.phi;
@@ -107,8 +107,10 @@ void parse_simulation(const YamlReader& r, const YAML::Node& node, SimulationOpt
   if (node["atol"]) sim.atol = r.positive(node["atol"], "simulation.atol");
   if (const YAML::Node d = node["divergence"]) {
     r.expect_map(d, "simulation.divergence", {"max_speed", "max_command"});
-    if (d["max_speed"]) sim.max_speed = r.positive(d["max_speed"], "simulation.divergence.max_speed");
-    if (d["max_command"]) sim.max_command = r.positive(d["max_command"], "simulation.divergence.max_command");
+    if (d["max_speed"])
+      sim.max_speed = r.positive(d["max_speed"], "simulation.divergence.max_speed");
+    if (d["max_command"])
+      sim.max_command = r.positive(d["max_command"], "simulation.divergence.max_command");
   }
 }
 
@@ -151,9 +153,9 @@ void parse_gains(const YAML::Node& node, const std::string& path, const YamlRead
     const Eigen::VectorXd v = r.number_or_numbers(value, p, info.size);
     for (int i = 0; i < info.size; ++i)
       if (!(v(i) > 0.0))
-        r.fail(info.size > 1 && value.IsSequence() ? index_path(p, i) : p,
-               "expected a number > 0, got " +
-                   describe_node(value.IsSequence() ? value[i] : value));
+        r.fail(
+            info.size > 1 && value.IsSequence() ? index_path(p, i) : p,
+            "expected a number > 0, got " + describe_node(value.IsSequence() ? value[i] : value));
     const GainRef ref = gain_by_name(gains, info.name);
     for (int i = 0; i < info.size; ++i) ref.data[i] = v(i);
   }
@@ -199,8 +201,8 @@ void apply_controller_file(const YamlReader& r, const YAML::Node& root, const st
              s.robot.saturation->w_max != c.config.saturation.w_max) {
     r.fail("robot.saturation",
            "expected no saturation or the one of the controller file " + from + " (" +
-               (c.config.saturate ? "u_max " + number_text(c.config.saturation.u_max) +
-                                        ", w_max " + number_text(c.config.saturation.w_max)
+               (c.config.saturate ? "u_max " + number_text(c.config.saturation.u_max) + ", w_max " +
+                                        number_text(c.config.saturation.w_max)
                                   : std::string("none")) +
                "), got u_max " + number_text(s.robot.saturation->u_max) + ", w_max " +
                number_text(s.robot.saturation->w_max));
@@ -230,7 +232,8 @@ Scenario parse_scenario(const YAML::Node& root, const YamlReader& r,
 Scenario parse_scenario(const YAML::Node& root, const YamlReader& r,
                         const ScenarioOverrides& overrides, const std::filesystem::path& base_dir) {
   const std::optional<std::string>& controller_override = overrides.controller_name;
-  r.expect_map(root, "", {"robot", "reference", "initial", "simulation", "disturbance", "controller"});
+  r.expect_map(root, "",
+               {"robot", "reference", "initial", "simulation", "disturbance", "controller"});
   Scenario s;
   std::optional<double> file_delay_s;  // robot.phi's identified-robot file's delay_s
   const YAML::Node robot = r.required(root, "", "robot");
@@ -261,7 +264,8 @@ Scenario parse_scenario(const YAML::Node& root, const YamlReader& r,
           aw && aw.IsScalar() && (aw.Scalar() == "conditional") != s.controller.anti_windup)
         r.fail("controller.anti_windup",
                "expected no anti_windup or the one of the controller file " + path + " (" +
-                   (s.controller.anti_windup ? "conditional" : "none") + "), got '" + aw.Scalar() + "'");
+                   (s.controller.anti_windup ? "conditional" : "none") + "), got '" + aw.Scalar() +
+                   "'");
     } else {
       r.expect_map(controller, "controller", {"name", "gains", "from", "anti_windup"});
       const std::string name =
@@ -290,7 +294,8 @@ Scenario parse_scenario(const YAML::Node& root, const YamlReader& r,
     else
       s.robot.unapplied_file_delay_s = *file_delay_s;
   }
-  if (const std::string problem = s.validate(); !problem.empty()) throw InputError(r.label() + ": " + r.qualify(problem));
+  if (const std::string problem = s.validate(); !problem.empty())
+    throw InputError(r.label() + ": " + r.qualify(problem));
   return s;
 }
 
@@ -315,7 +320,8 @@ Scenario load_scenario(const std::string& path_or_preset, const ScenarioOverride
                             overrides, {});
     }
     std::string names;
-    for (const auto& p : scenario_presets()) names += (names.empty() ? "" : ", ") + std::string(p.name);
+    for (const auto& p : scenario_presets())
+      names += (names.empty() ? "" : ", ") + std::string(p.name);
     throw InputError(path_or_preset + ": no such file, and not a preset (presets: " + names + ")");
   }
   return parse_scenario(load_yaml_file(path_or_preset), YamlReader(path_or_preset), overrides,

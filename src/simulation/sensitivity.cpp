@@ -38,7 +38,8 @@ using Dual = ceres::Jet<double, kDirections>;
 
 /// The metrics that enter the tuning cost: ISE (6) and effort (1).
 constexpr int kCostQuadratures = 7;
-static_assert(kLoopStates == detail::kFixedDenseSize, "the Newton systems are the loop's 27 states");
+static_assert(kLoopStates == detail::kFixedDenseSize,
+              "the Newton systems are the loop's 27 states");
 
 /// The gains on Dual, with direction d = 1 on the components that parameter
 /// first + d moves.
@@ -145,7 +146,8 @@ struct SensitivityLoop {
         // The rates of simulator.cpp, held by anti-windup on the values (docs/model.md §1.4).
         ydot[kRobotStates + j] = out.z_F_held ? Dual(0.0) : out.q_error(j);
         ydot[kRobotStates + 6 + j] =
-            loop.controller_.holds_z_V(out.U_excess, j, scalar_value(p_error)) ? Dual(0.0) : p_error;
+            loop.controller_.holds_z_V(out.U_excess, j, scalar_value(p_error)) ? Dual(0.0)
+                                                                               : p_error;
       }
     }
     if (yQdot) {
@@ -174,7 +176,7 @@ struct SensitivityLoop {
 
 int f_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
   return static_cast<SensitivityLoop*>(user)->loop.continuous_rhs(t, N_VGetArrayPointer(y),
-                                                                 N_VGetArrayPointer(ydot))
+                                                                  N_VGetArrayPointer(ydot))
              ? 0
              : -1;
 }

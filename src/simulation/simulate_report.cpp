@@ -28,16 +28,18 @@ void write_atomically(const std::filesystem::path& path, const std::string& text
 std::string scenario_summary(const Scenario& s) {
   std::ostringstream os;
   os << (s.simulation.sample_time_s
-             ? "Sampled mode (Ts = " + format_number(*s.simulation.sample_time_s, 6) + " s, zero-order hold)"
+             ? "Sampled mode (Ts = " + format_number(*s.simulation.sample_time_s, 6) +
+                   " s, zero-order hold)"
              : std::string("Continuous mode"))
      << ", " << format_number(s.simulation.duration_s, 6) << " s, reference "
      << (s.reference.type == PathType::kCircle ? "circle" : "lemniscate") << " (radius "
-     << format_number(s.reference.radius_m, 6) << " m, rate " << format_number(s.reference.rate_rad_per_s, 6)
-     << " rad/s)";
+     << format_number(s.reference.radius_m, 6) << " m, rate "
+     << format_number(s.reference.rate_rad_per_s, 6) << " rad/s)";
   if (s.disturbance && s.disturbance->time_s < s.simulation.duration_s) {
     const Phi& f = s.disturbance->factor;
     const bool uniform = (f.array() == f(0)).all();
-    os << ", disturbance from t = " << format_number(s.disturbance->time_s, 6) << " s (plant phi × ";
+    os << ", disturbance from t = " << format_number(s.disturbance->time_s, 6)
+       << " s (plant phi × ";
     if (uniform) {
       os << format_number(f(0), 6);
     } else {
@@ -85,7 +87,8 @@ std::string simulate_report_table(const std::vector<SimulationResult>& runs) {
     md << "| " << r.controller << " | " << status_name(r.status) << " |";
     if (!r.ok()) {
       std::string message = r.message;  // a table cell: | would end it
-      for (std::size_t at = message.find('|'); at != std::string::npos; at = message.find('|', at + 2))
+      for (std::size_t at = message.find('|'); at != std::string::npos;
+           at = message.find('|', at + 2))
         message.replace(at, 1, "\\|");
       md << " " << message << " |";
       for (int k = 0; k < 8; ++k) md << " |";
@@ -94,8 +97,9 @@ std::string simulate_report_table(const std::vector<SimulationResult>& runs) {
     }
     for (int k = 0; k < 6; ++k) md << " " << format_number(r.metrics.ise(k)) << " |";
     const double settled = settled_time(r);
-    md << " " << format_number(r.metrics.ise.sum()) << " | " << format_number(r.metrics.effort) << " | "
-       << (std::isnan(settled) ? std::string("not settled") : format_number(settled, 6)) << " |\n";
+    md << " " << format_number(r.metrics.ise.sum()) << " | " << format_number(r.metrics.effort)
+       << " | " << (std::isnan(settled) ? std::string("not settled") : format_number(settled, 6))
+       << " |\n";
   }
   md << "\nsettled: from this time on every |q~_j| stays below " << format_number(kSettledError)
      << " (m for d1, d2, xc, yc; rad for beta, theta) on the trace rows.\n";
@@ -103,10 +107,12 @@ std::string simulate_report_table(const std::vector<SimulationResult>& runs) {
   for (const auto& r : runs)
     if (r.ok()) ok.push_back(&r);
   if (ok.size() > 1) {
-    std::stable_sort(ok.begin(), ok.end(), [](const SimulationResult* a, const SimulationResult* b) {
-      return a->metrics.ise.sum() < b->metrics.ise.sum();
-    });
-    md << "\nRanked by the sum of the six ISE (m² s and rad² s added as numbers, the tuning cost with "
+    std::stable_sort(ok.begin(), ok.end(),
+                     [](const SimulationResult* a, const SimulationResult* b) {
+                       return a->metrics.ise.sum() < b->metrics.ise.sum();
+                     });
+    md << "\nRanked by the sum of the six ISE (m² s and rad² s added as numbers, the tuning cost "
+          "with "
           "unit weights): ";
     for (std::size_t i = 0; i < ok.size(); ++i)
       md << (i ? ", " : "") << ok[i]->controller << " " << format_number(ok[i]->metrics.ise.sum());
@@ -115,7 +121,8 @@ std::string simulate_report_table(const std::vector<SimulationResult>& runs) {
   return md.str();
 }
 
-nlohmann::json simulate_report_json(const std::string& label, const std::vector<SimulationResult>& runs) {
+nlohmann::json simulate_report_json(const std::string& label,
+                                    const std::vector<SimulationResult>& runs) {
   nlohmann::json results = nlohmann::json::array();
   // A failed run has no metrics or final state to speak of (the run ended
   // early): its object is the failure one, status, time and message.
@@ -132,8 +139,9 @@ nlohmann::json simulate_report_json(const std::string& label, const std::vector<
 }
 
 void write_simulate_report(const std::string& label, const Scenario& scenario,
-                           const std::vector<SimulationResult>& runs, const std::filesystem::path& dir,
-                           const std::string& command, double trace_interval_s) {
+                           const std::vector<SimulationResult>& runs,
+                           const std::filesystem::path& dir, const std::string& command,
+                           double trace_interval_s) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(dir / "figures", ec);
@@ -147,20 +155,23 @@ void write_simulate_report(const std::string& label, const Scenario& scenario,
     write_trace_csv(csv, r);
     write_atomically(dir / "traces" / (r.controller + ".csv"), csv.str());
     if (!r.trace.empty())
-      curves.push_back({r.controller + (r.ok() ? "" : " (" + std::string(status_name(r.status)) + ")"),
-                        cascade_color(r.controller), &r});
+      curves.push_back(
+          {r.controller + (r.ok() ? "" : " (" + std::string(status_name(r.status)) + ")"),
+           cascade_color(r.controller), &r});
   }
 
   const bool sampled = scenario.simulation.sample_time_s.has_value();
   std::ostringstream md;
   md << "# Simulation report: " << label << "\n\n"
-     << "Generated by `" << command << "`. " << scenario_summary(scenario) << " Figures drawn by gnuplot from "
+     << "Generated by `" << command << "`. " << scenario_summary(scenario)
+     << " Figures drawn by gnuplot from "
      << "the traces in `traces/` ("
      << (sampled ? std::string("one row per sample")
                  : "one row every " + format_number(trace_interval_s, 6) + " s")
      << "); `results.json` holds "
      << "each run's `simulate --json` object.\n\n"
-     << "## ISE\n\n" << simulate_report_table(runs) << "\n";
+     << "## ISE\n\n"
+     << simulate_report_table(runs) << "\n";
   if (!curves.empty()) {
     std::vector<double> markers;
     if (scenario.disturbance && scenario.disturbance->time_s > 0.0 &&

@@ -20,7 +20,8 @@ namespace formtune {
 std::string simulate_report_table(const std::vector<SimulationResult>& runs);
 
 /// {"scenario": label, "results": [simulate --json object + "status" (+ "message")]}.
-nlohmann::json simulate_report_json(const std::string& label, const std::vector<SimulationResult>& runs);
+nlohmann::json simulate_report_json(const std::string& label,
+                                    const std::vector<SimulationResult>& runs);
 
 /// Writes DIR/report.md (what was run, the table, the figures), results.json,
 /// figures/{errors,centroid,commands}.{dat,gp,svg,png} and
@@ -30,7 +31,8 @@ nlohmann::json simulate_report_json(const std::string& label, const std::vector<
 /// and drawn up to where it stopped. Throws InputError if DIR cannot be
 /// written, RunFailure if gnuplot fails.
 void write_simulate_report(const std::string& label, const Scenario& scenario,
-                           const std::vector<SimulationResult>& runs, const std::filesystem::path& dir,
-                           const std::string& command, double trace_interval_s = 0.1);
+                           const std::vector<SimulationResult>& runs,
+                           const std::filesystem::path& dir, const std::string& command,
+                           double trace_interval_s = 0.1);
 
 }  // namespace formtune

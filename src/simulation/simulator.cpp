@@ -36,13 +36,13 @@ const char* status_name(SimulationStatus status) {
 namespace {
 
 using detail::ClosedLoop;
+using detail::failure_message;
 using detail::kLoopStates;
+using detail::kMaxStepsPerCall;
 using detail::kQuadratures;
 using detail::kRobotStates;
-using detail::kMaxStepsPerCall;
 using detail::time_prefix;
 using detail::too_much_work;
-using detail::failure_message;
 using detail::unpack_robots;
 
 /// RAII owner of one CVODES problem (context, vectors, memory, dense solver).
@@ -77,7 +77,8 @@ class Cvodes {
     A_ = SUNDenseMatrix(n_, n_, ctx_);
     // The 27-state loop's Newton systems: a fixed-size LU, bit for bit
     // SUNLinSol_Dense's (fixed_dense_solver.hpp).
-    LS_ = n_ == detail::kFixedDenseSize ? detail::make_fixed_dense_solver(ctx_) : SUNLinSol_Dense(y_, A_, ctx_);
+    LS_ = n_ == detail::kFixedDenseSize ? detail::make_fixed_dense_solver(ctx_)
+                                        : SUNLinSol_Dense(y_, A_, ctx_);
     check(CVodeSetLinearSolver(mem_, LS_, A_), "CVodeSetLinearSolver");
     // The metrics are quadratures: integrated by the same method and under
     // error control (docs/model.md §5), but outside the Newton system.
@@ -161,7 +162,6 @@ class Cvodes {
   long steps_ = 0, rhs_ = 0, restarts_ = 1;
 };
 
-
 /// CVODES adapters onto the array right-hand sides of ClosedLoop.
 int cvodes_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
   return static_cast<ClosedLoop*>(user)->continuous_rhs(t, N_VGetArrayPointer(y),
@@ -182,7 +182,8 @@ void record_cvode_failure(SimulationResult& result, const ClosedLoop& loop, cons
   if (loop.failure_status_ != SimulationStatus::kOk) {
     result.status = loop.failure_status_;
     result.failure_time_s = loop.failure_time_;
-    result.message = failure_message(loop.failure_status_, loop.failure_time_, loop.failure_reason_);
+    result.message =
+        failure_message(loop.failure_status_, loop.failure_time_, loop.failure_reason_);
     return;
   }
   result.status = SimulationStatus::kIntegratorFailure;
@@ -264,8 +265,7 @@ void simulate_continuous(const Scenario& s, const SimulateOptions& opt, Simulati
   // fixed-point iteration takes 45x more steps on paper-exp1).
   Cvodes cv(kLoopStates, CV_BDF);
   load_initial(s, cv.y());
-  cv.init(&cvodes_rhs, &cvodes_quad, &loop, s.simulation.rtol,
-          s.simulation.atol);
+  cv.init(&cvodes_rhs, &cvodes_quad, &loop, s.simulation.rtol, s.simulation.atol);
 
   const double T = s.simulation.duration_s;
   const std::optional<double> td = disturbance_switch_time(s);
@@ -312,11 +312,12 @@ void simulate_continuous(const Scenario& s, const SimulateOptions& opt, Simulati
         finish_stats();
         result.status = SimulationStatus::kIntegratorFailure;
         result.failure_time_s = cv.current_time();
-        result.message = time_prefix(result.failure_time_s) +
-                         (opt.max_steps > 0 && cv.steps() >= opt.max_steps
-                              ? too_much_work(opt.max_steps)
-                              : "integrator failure (too much work: " + std::to_string(kMaxStepsPerCall) +
-                                    " steps in one segment)");
+        result.message =
+            time_prefix(result.failure_time_s) +
+            (opt.max_steps > 0 && cv.steps() >= opt.max_steps
+                 ? too_much_work(opt.max_steps)
+                 : "integrator failure (too much work: " + std::to_string(kMaxStepsPerCall) +
+                       " steps in one segment)");
         return;
       }
       const double t_before = t;

@@ -57,18 +57,19 @@ const char* status_name(SimulationStatus status);
 /// solver statistics, and on failure when and why.
 struct SimulationResult {
   SimulationStatus status = SimulationStatus::kOk;
-  std::string message;         ///< empty when ok; else "t = …: reason"
+  std::string message;  ///< empty when ok; else "t = …: reason"
   double failure_time_s = 0.0;
 
-  std::string controller;      ///< cascade name
-  bool sampled = false;        ///< mode
+  std::string controller;  ///< cascade name
+  bool sampled = false;    ///< mode
   Metrics metrics;
   double final_time_s = 0.0;
   Vec6 final_q = Vec6::Zero();
-  std::array<RobotState, 3> final_robots = {RobotState::Zero(), RobotState::Zero(), RobotState::Zero()};
-  long steps = 0;              ///< integrator steps (CVODES or Dormand–Prince), summed over restarts
-  long rhs_evaluations = 0;    ///< right-hand side calls, incl. difference-quotient Jacobians
-  long restarts = 0;           ///< integrator (re)starts
+  std::array<RobotState, 3> final_robots = {RobotState::Zero(), RobotState::Zero(),
+                                            RobotState::Zero()};
+  long steps = 0;  ///< integrator steps (CVODES or Dormand–Prince), summed over restarts
+  long rhs_evaluations = 0;        ///< right-hand side calls, incl. difference-quotient Jacobians
+  long restarts = 0;               ///< integrator (re)starts
   std::vector<TraceSample> trace;  ///< filled when SimulateOptions::record_trace
 
   bool ok() const { return status == SimulationStatus::kOk; }

@@ -27,7 +27,8 @@ TEST(CliTest, SimulateJsonHasTheSpecKeys) {
   EXPECT_EQ(j["controller"], "pd");
   EXPECT_EQ(j["mode"], "continuous");
   for (const char* key : {"ise", "iae", "itae"})
-    for (const char* v : {"d1", "d2", "beta", "xc", "yc", "theta"}) EXPECT_TRUE(j[key][v].is_number()) << key << v;
+    for (const char* v : {"d1", "d2", "beta", "xc", "yc", "theta"})
+      EXPECT_TRUE(j[key][v].is_number()) << key << v;
   EXPECT_TRUE(j["effort"].is_number());
   EXPECT_DOUBLE_EQ(j["final"]["t"].get<double>(), 50.0);
   EXPECT_EQ(j["final"]["q"].size(), 6u);
@@ -39,7 +40,8 @@ TEST(CliTest, SimulateJsonHasTheSpecKeys) {
 
 TEST(CliTest, SimulateTableAndTrace) {
   const auto trace = write_temp_file("trace.csv", "");
-  const auto r = run_formtune("simulate paper-exp1 --trace '" + trace.string() + "' --trace-interval 1");
+  const auto r =
+      run_formtune("simulate paper-exp1 --trace '" + trace.string() + "' --trace-interval 1");
   ASSERT_EQ(r.exit_status, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("ISE"));
   EXPECT_THAT(r.out, HasSubstr("pd-smcv, continuous mode"));
@@ -61,11 +63,13 @@ TEST(CliTest, BadInputExitsTwoWithOneLine) {
   struct Case {
     std::string args, expected;
   };
-  const auto bad_gain = write_temp_file("bad-gain.yaml", preset_with("    kV: 1.5", "    kV: [1, 2, 3]"));
+  const auto bad_gain =
+      write_temp_file("bad-gain.yaml", preset_with("    kV: 1.5", "    kV: [1, 2, 3]"));
   const auto bad_yaml = write_temp_file("bad-syntax.yaml", "robot: [1, 2\n");
   const std::vector<Case> cases = {
       {"simulate '" + bad_gain.string() + "'",
-       bad_gain.string() + ": controller.gains.kV: expected a number or a list of 2 numbers, got a list of 3"},
+       bad_gain.string() +
+           ": controller.gains.kV: expected a number or a list of 2 numbers, got a list of 3"},
       {"simulate '" + bad_yaml.string() + "'", "not valid YAML"},
       {"simulate does-not-exist.yaml", "no such file, and not a preset"},
       {"simulate paper-exp1 --controller pid", "--controller: expected one of"},

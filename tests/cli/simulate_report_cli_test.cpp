@@ -21,12 +21,14 @@ using formtune::testing::run_formtune;
 using ::testing::HasSubstr;
 
 fs::path fresh_report_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("formtune-" + name + "-" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("formtune-" + name + "-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   return dir;
 }
 
-void expect_figure(const fs::path& dir, const std::string& stem, int series, const std::string& md) {
+void expect_figure(const fs::path& dir, const std::string& stem, int series,
+                   const std::string& md) {
   const std::string svg = read_bytes(dir / "figures" / (stem + ".svg"));
   EXPECT_THAT(svg, ::testing::StartsWith("<?xml")) << stem;
   EXPECT_EQ(formtune::testing::svg_series(svg), series) << stem;
@@ -38,7 +40,8 @@ void expect_figure(const fs::path& dir, const std::string& stem, int series, con
 
 TEST(SimulateReportTest, TheProgramWritesItAndSaysWhere) {
   const fs::path dir = fresh_report_dir("simulate-report-cli");
-  const auto r = run_formtune("simulate paper-exp1 --controller pd,smc-di --report '" + dir.string() + "'");
+  const auto r =
+      run_formtune("simulate paper-exp1 --controller pd,smc-di --report '" + dir.string() + "'");
   ASSERT_EQ(r.exit_status, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("formtune simulate paper-exp1 (preset): pd, continuous mode"));
   EXPECT_THAT(r.out, HasSubstr("formtune simulate paper-exp1 (preset): smc-di, continuous mode"));
@@ -78,17 +81,22 @@ TEST(SimulateReportTest, TraceOptionsSayWhatTheyDo) {
   // One CSV holds one cascade.
   const auto several = run_formtune("simulate paper-exp1 --controller pd,smc --trace /dev/null");
   EXPECT_EQ(several.exit_status, 2);
-  EXPECT_THAT(several.err, HasSubstr("--trace: writes the time series of one cascade; with several, use --report DIR"));
+  EXPECT_THAT(
+      several.err,
+      HasSubstr("--trace: writes the time series of one cascade; with several, use --report DIR"));
   // Sampled mode traces every sample: --trace-interval is ignored, and said so.
   std::string text = read_bytes(fs::path(FORMTUNE_SOURCE_DIR) / "models/presets/paper-exp1.yaml");
   ASSERT_NE(text.find("duration: 50"), std::string::npos);
   text.replace(text.find("duration: 50"), 12, "duration: 2\n  sample_time: 0.05");
   const fs::path sampled = formtune::testing::write_temp_file("sampled.yaml", text);
-  const fs::path trace = fs::temp_directory_path() / ("formtune-sampled-trace-" + std::to_string(::getpid()) + ".csv");
-  const auto s = run_formtune("simulate '" + sampled.string() + "' --trace '" + trace.string() + "' --trace-interval 0.5");
+  const fs::path trace =
+      fs::temp_directory_path() / ("formtune-sampled-trace-" + std::to_string(::getpid()) + ".csv");
+  const auto s = run_formtune("simulate '" + sampled.string() + "' --trace '" + trace.string() +
+                              "' --trace-interval 0.5");
   EXPECT_EQ(s.exit_status, 0) << s.err;
   EXPECT_EQ(s.err,
-            "formtune: warning: --trace-interval is ignored in sampled mode: the trace has one row per sample "
+            "formtune: warning: --trace-interval is ignored in sampled mode: the trace has one row "
+            "per sample "
             "(Ts = 0.05 s) and one at the end\n");
   // 40 samples and the end, after the header.
   const std::string csv = read_bytes(trace);
@@ -96,7 +104,8 @@ TEST(SimulateReportTest, TraceOptionsSayWhatTheyDo) {
   fs::remove(trace);
   const auto unused = run_formtune("simulate paper-exp1 --trace-interval 0.5");
   EXPECT_EQ(unused.exit_status, 0);
-  EXPECT_EQ(unused.err, "formtune: warning: --trace-interval has no effect without --trace or --report\n");
+  EXPECT_EQ(unused.err,
+            "formtune: warning: --trace-interval has no effect without --trace or --report\n");
 }
 
 }  // namespace

@@ -108,18 +108,24 @@ TEST(CascadeTest, InnerLawsMatchTheirClosedForms) {
   const Vec6 di = CascadeController(config).inner(U_c, Udot_c, U_r, z_V);
   // Robot 2, u channel: phi1 (udot_c + QD tanh(u_c - u)) - phi3 w² + phi4 u.
   const double u = U_r(2), w = U_r(3);
-  EXPECT_NEAR(di(2), p(0) * (Udot_c(2) + 7.0 * std::tanh(U_c(2) - u)) - p(2) * w * w + p(3) * u, 1e-15);
-  EXPECT_NEAR(di(3), p(1) * (Udot_c(3) + 7.0 * std::tanh(U_c(3) - w)) + p(4) * u * w + p(5) * w, 1e-15);
+  EXPECT_NEAR(di(2), p(0) * (Udot_c(2) + 7.0 * std::tanh(U_c(2) - u)) - p(2) * w * w + p(3) * u,
+              1e-15);
+  EXPECT_NEAR(di(3), p(1) * (Udot_c(3) + 7.0 * std::tanh(U_c(3) - w)) + p(4) * u * w + p(5) * w,
+              1e-15);
 
   config.kind = *parse_cascade_name("pd-smcv");
   const Vec6 smcv = CascadeController(config).inner(U_c, Udot_c, U_r, z_V);
   const double e = U_c(3) - w, sv = e + z_V(3);  // lambda_pV = lambda_iV = 1
-  EXPECT_NEAR(smcv(3), p(1) * (e + Udot_c(3)) + p(4) * u * w + p(5) * w + 1.0 / p(1) * 1.5 * sv / (std::abs(sv) + 0.05), 1e-15);
+  EXPECT_NEAR(smcv(3),
+              p(1) * (e + Udot_c(3)) + p(4) * u * w + p(5) * w +
+                  1.0 / p(1) * 1.5 * sv / (std::abs(sv) + 0.05),
+              1e-15);
 }
 
 TEST(CascadeTest, SwitchFunctionsHaveTheirShapes) {
   CascadeConfig config;
-  for (auto [name, at_width] : {std::pair{"sigmoid", 0.5}, {"tanh", std::tanh(1.0)}, {"sat", 1.0}, {"sign", 1.0}}) {
+  for (auto [name, at_width] :
+       {std::pair{"sigmoid", 0.5}, {"tanh", std::tanh(1.0)}, {"sat", 1.0}, {"sign", 1.0}}) {
     config.gains.switch_function = *parse_switch_function(name);
     const CascadeController c(config);
     EXPECT_NEAR(c.switch_value(0.05, 0.05), at_width, 1e-15) << name;
@@ -159,7 +165,8 @@ TEST(CascadeTest, SingularJacobianIsReportedNotNaN) {
   FormationState x;
   x.h << 0, 0, 1, 0, 2, 1e-9;  // nearly collinear
   ControlOutput out;
-  step_continuous(controller, x, Vec6::Zero(), Vec6::Zero(), evaluate_reference(ReferenceSpec{}, 0), out);
+  step_continuous(controller, x, Vec6::Zero(), Vec6::Zero(), evaluate_reference(ReferenceSpec{}, 0),
+                  out);
   EXPECT_EQ(out.degeneracy, FormationDegeneracy::kCollinear);
 }
 

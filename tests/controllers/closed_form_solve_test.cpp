@@ -127,11 +127,11 @@ TEST(ClosedFormSolveTest, DegenerateFormationsAreReportedNotNaN) {
   const ReferenceSample ref = evaluate_reference(ReferenceSpec{}, 0.0);
   // r1 at the centroid is the midpoint of r2 r3, so it is reported as collinear.
   const Vec6 cases[] = {
-      (Vec6() << 0, 0, 1, 1, 2, 2).finished(),       // collinear
-      (Vec6() << 0, 0, 0, 0, 2, 1).finished(),       // r1 = r2
-      (Vec6() << 0, 0, 1, 0, 1, 0).finished(),       // r2 = r3
-      (Vec6() << 0, 0, -1, -1, 1, 1).finished(),     // r1 at the centroid
-      (Vec6() << 0, 0, 1, 2e-7, 2, 4e-7).finished(), // nearly collinear
+      (Vec6() << 0, 0, 1, 1, 2, 2).finished(),        // collinear
+      (Vec6() << 0, 0, 0, 0, 2, 1).finished(),        // r1 = r2
+      (Vec6() << 0, 0, 1, 0, 1, 0).finished(),        // r2 = r3
+      (Vec6() << 0, 0, -1, -1, 1, 1).finished(),      // r1 at the centroid
+      (Vec6() << 0, 0, 1, 2e-7, 2, 4e-7).finished(),  // nearly collinear
   };
   for (const Vec6& h : cases) {
     FormationState x;

@@ -2,7 +2,6 @@
 // operator new in this binary is counted.
 #include <gtest/gtest.h>
 
-
 #include "formtune/controllers/cascade.hpp"
 #include "formtune/simulation/continuous_control.hpp"
 

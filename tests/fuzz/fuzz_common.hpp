@@ -21,8 +21,7 @@ inline std::string text_of(const std::uint8_t* data, std::size_t size) {
 
 /// Writes the input to a per-process file (readers that take a path).
 inline std::string file_of(const std::uint8_t* data, std::size_t size, const char* suffix) {
-  static const std::string path =
-      "/tmp/formtune-fuzz-" + std::to_string(::getpid()) + suffix;
+  static const std::string path = "/tmp/formtune-fuzz-" + std::to_string(::getpid()) + suffix;
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) std::abort();
   if (size > 0 && std::fwrite(data, 1, size, f) != size) std::abort();

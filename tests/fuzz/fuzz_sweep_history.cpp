@@ -7,9 +7,10 @@
 namespace {
 const formtune::tuning::SweepProblem& problem() {
   static const formtune::tuning::SweepProblem p = formtune::parse_sweep(
-      formtune::parse_yaml("scenario: paper-exp1\ncontrollers: [pd, pd-smcv]\n"
-                           "perturbation: {disturbance_factor: {from: 1, to: 3, points: 3, time: 1}}\n",
-                           "fuzz-problem.yaml"),
+      formtune::parse_yaml(
+          "scenario: paper-exp1\ncontrollers: [pd, pd-smcv]\n"
+          "perturbation: {disturbance_factor: {from: 1, to: 3, points: 3, time: 1}}\n",
+          "fuzz-problem.yaml"),
       formtune::YamlReader("fuzz-problem.yaml"), ".");
   return p;
 }
@@ -17,5 +18,6 @@ const formtune::tuning::SweepProblem& problem() {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string path = formtune::fuzz::file_of(data, size, "-sweep-history.csv");
-  return formtune::fuzz::run_reader([&] { (void)formtune::tuning::load_sweep_history(path, problem()); });
+  return formtune::fuzz::run_reader(
+      [&] { (void)formtune::tuning::load_sweep_history(path, problem()); });
 }

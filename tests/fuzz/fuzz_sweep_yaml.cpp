@@ -4,8 +4,9 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   return formtune::fuzz::run_reader([&] {
-    const auto p = formtune::parse_sweep(formtune::parse_yaml(formtune::fuzz::text_of(data, size), "fuzz.yaml"),
-                                         formtune::YamlReader("fuzz.yaml"), "/nonexistent");
+    const auto p = formtune::parse_sweep(
+        formtune::parse_yaml(formtune::fuzz::text_of(data, size), "fuzz.yaml"),
+        formtune::YamlReader("fuzz.yaml"), "/nonexistent");
     (void)p;
   });
 }

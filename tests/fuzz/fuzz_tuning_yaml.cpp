@@ -5,8 +5,9 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   return formtune::fuzz::run_reader([&] {
-    const auto p = formtune::parse_tuning(formtune::parse_yaml(formtune::fuzz::text_of(data, size), "fuzz.yaml"),
-                                          formtune::YamlReader("fuzz.yaml"), "/nonexistent");
+    const auto p = formtune::parse_tuning(
+        formtune::parse_yaml(formtune::fuzz::text_of(data, size), "fuzz.yaml"),
+        formtune::YamlReader("fuzz.yaml"), "/nonexistent");
     (void)p;
   });
 }

@@ -25,7 +25,8 @@ using ::testing::HasSubstr;
 using ::testing::Not;
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("formtune_io_" + name + "_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("formtune_io_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -138,10 +139,13 @@ TEST(FileLock, IsExclusiveAndReleased) {
 TEST(SameFile, OutputsThatAreInputsAreRefused) {
   const fs::path dir = fresh_dir("same");
   std::ofstream(dir / "t.yaml") << "x: 1\n";
-  EXPECT_THROW(io::refuse_same_file(dir / "t.yaml", "history", dir / "t.yaml", "tuning file"), InputError);
-  EXPECT_THROW(io::refuse_same_file(dir / "." / "t.yaml", "history", dir / "t.yaml", "tuning file"), InputError);
+  EXPECT_THROW(io::refuse_same_file(dir / "t.yaml", "history", dir / "t.yaml", "tuning file"),
+               InputError);
+  EXPECT_THROW(io::refuse_same_file(dir / "." / "t.yaml", "history", dir / "t.yaml", "tuning file"),
+               InputError);
   fs::create_symlink(dir / "t.yaml", dir / "link.yaml");
-  EXPECT_THROW(io::refuse_same_file(dir / "link.yaml", "history", dir / "t.yaml", "tuning file"), InputError);
+  EXPECT_THROW(io::refuse_same_file(dir / "link.yaml", "history", dir / "t.yaml", "tuning file"),
+               InputError);
   EXPECT_NO_THROW(io::refuse_same_file(dir / "h.csv", "history", dir / "t.yaml", "tuning file"));
 }
 
@@ -196,15 +200,23 @@ TEST(StrictYaml, RefusesWhatYamlCppReadsLoosely) {
   const std::vector<Case> cases = {
       {preset_with("  duration: 50", "  duration: 50\n  duration: 60"),
        "s.yaml: simulation.duration: duplicate key (line"},
-      {preset_with("  duration: 50", "  ? [a, b]\n  : 1\n  duration: 50"), "expected a text key, got a list of 2"},
+      {preset_with("  duration: 50", "  ? [a, b]\n  : 1\n  duration: 50"),
+       "expected a text key, got a list of 2"},
       {preset_with("  duration: 50", "  ~: 1\n  duration: 50"), "expected a text key, got null"},
-      {preset_with("  duration: 50", "  duration: ~"), "simulation.duration: expected a number, got null"},
-      {preset_with("  duration: 50", "  duration: 0x10"), "simulation.duration: expected a number, got '0x10'"},
-      {preset_with("  duration: 50", "  duration: \" 5\""), "simulation.duration: expected a number, got ' 5'"},
-      {preset_with("  duration: 50", "  duration: !!str 5"), "simulation.duration: expected a number, got '5'"},
-      {preset_with("  duration: 50", "  duration: '5'"), "simulation.duration: expected a number, got '5'"},
-      {preset_with("  duration: 50", "  duration: 1e999"), "simulation.duration: expected a finite number"},
-      {std::string(find_scenario_preset("paper-exp1")->yaml) + "---\nrobot: {}\n", "a second YAML document"},
+      {preset_with("  duration: 50", "  duration: ~"),
+       "simulation.duration: expected a number, got null"},
+      {preset_with("  duration: 50", "  duration: 0x10"),
+       "simulation.duration: expected a number, got '0x10'"},
+      {preset_with("  duration: 50", "  duration: \" 5\""),
+       "simulation.duration: expected a number, got ' 5'"},
+      {preset_with("  duration: 50", "  duration: !!str 5"),
+       "simulation.duration: expected a number, got '5'"},
+      {preset_with("  duration: 50", "  duration: '5'"),
+       "simulation.duration: expected a number, got '5'"},
+      {preset_with("  duration: 50", "  duration: 1e999"),
+       "simulation.duration: expected a finite number"},
+      {std::string(find_scenario_preset("paper-exp1")->yaml) + "---\nrobot: {}\n",
+       "a second YAML document"},
       {preset_with("  duration: 50", "  duration: " + std::string(100000, '7') + "x"),
        "simulation.duration: expected a number, got '777777"},
   };
@@ -231,7 +243,8 @@ std::string alias_bomb(int levels) {
   std::string text = "a0: &x0 [1, 2]\n";
   for (int i = 1; i <= levels; ++i) {
     const std::string prev = "*x" + std::to_string(i - 1);
-    text += "a" + std::to_string(i) + ": &x" + std::to_string(i) + " [" + prev + ", " + prev + "]\n";
+    text +=
+        "a" + std::to_string(i) + ": &x" + std::to_string(i) + " [" + prev + ", " + prev + "]\n";
   }
   return text;
 }
@@ -239,7 +252,8 @@ std::string alias_bomb(int levels) {
 TEST(StrictYaml, AnAliasBombIsRefusedBeforeItIsWalked) {
   const std::string bomb = alias_bomb(40);
   EXPECT_LT(bomb.size(), 1200u);
-  const std::string limit = "bomb.yaml: expands to more than " + std::to_string(kMaxYamlNodes) + " nodes (YAML aliases";
+  const std::string limit =
+      "bomb.yaml: expands to more than " + std::to_string(kMaxYamlNodes) + " nodes (YAML aliases";
   try {
     parse_yaml(bomb, "bomb.yaml");
     ADD_FAILURE() << "accepted";

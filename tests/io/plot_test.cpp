@@ -22,7 +22,8 @@ using ::testing::HasSubstr;
 /// How often `needle` occurs in `text`.
 int count(const std::string& text, const std::string& needle) {
   int n = 0;
-  for (std::size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) ++n;
+  for (std::size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1))
+    ++n;
   return n;
 }
 
@@ -54,7 +55,8 @@ TEST(PlotTest, OneLegendEntryPerTitleAndMarkerAcrossPanels) {
     panel.marker_label = "stage start";
     fig.panels.push_back(panel);
   }
-  const fs::path stem = fs::temp_directory_path() / ("formtune-plot-key-" + std::to_string(::getpid()));
+  const fs::path stem =
+      fs::temp_directory_path() / ("formtune-plot-key-" + std::to_string(::getpid()));
   render_figure(fig, stem);
   const std::string gp = svg_script(stem);
   EXPECT_EQ(count(gp, "title 'a'"), 1);
@@ -70,7 +72,8 @@ TEST(PlotTest, OneLegendEntryPerTitleAndMarkerAcrossPanels) {
   EXPECT_EQ(count(gp, "with lines lc rgb '" + std::string(plot_color(0)) + "'"), 3);
   EXPECT_EQ(count(gp, "with lines lc rgb '" + std::string(plot_color(1)) + "'"), 3);
   // Series: 2 + 2 + 3 curves, 6 markers and the empty legend series.
-  EXPECT_EQ(formtune::testing::svg_series(formtune::testing::read_bytes(stem.string() + ".svg")), 7 + 6 + 1);
+  EXPECT_EQ(formtune::testing::svg_series(formtune::testing::read_bytes(stem.string() + ".svg")),
+            7 + 6 + 1);
   for (const char* ext : {".dat", ".gp", ".svg", ".png"}) fs::remove(stem.string() + ext);
 }
 
@@ -100,7 +103,8 @@ TEST(PlotTest, BarChartsStartAtZeroAndLabelsAreDrawn) {
   values.labels = {"1.6", "1.7", "1.65"};
   panel.series = {bars, values};
   fig.panels.push_back(panel);
-  const fs::path stem = fs::temp_directory_path() / ("formtune-plot-bars-" + std::to_string(::getpid()));
+  const fs::path stem =
+      fs::temp_directory_path() / ("formtune-plot-bars-" + std::to_string(::getpid()));
   render_figure(fig, stem);
   const std::string gp = svg_script(stem);
   EXPECT_THAT(gp, HasSubstr("set yrange [0:*]"));

@@ -26,12 +26,14 @@ using formtune::testing::read_bytes;
 using ::testing::HasSubstr;
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("formtune-" + name + "-" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("formtune-" + name + "-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   return dir;
 }
 
-void expect_figure(const fs::path& dir, const std::string& stem, int series, const std::string& md) {
+void expect_figure(const fs::path& dir, const std::string& stem, int series,
+                   const std::string& md) {
   const std::string svg = read_bytes(dir / "figures" / (stem + ".svg"));
   EXPECT_THAT(svg, ::testing::StartsWith("<?xml")) << stem;
   EXPECT_EQ(formtune::testing::svg_series(svg), series) << stem;
@@ -42,14 +44,17 @@ void expect_figure(const fs::path& dir, const std::string& stem, int series, con
 }
 
 TEST(SimulateReportTest, SeveralCascadesOnTheDisturbedExperiment) {
-  ASSERT_TRUE(gnuplot_available()) << "gnuplot (gnuplot-nox) is needed: scripts/install-deps.sh installs it";
+  ASSERT_TRUE(gnuplot_available())
+      << "gnuplot (gnuplot-nox) is needed: scripts/install-deps.sh installs it";
   const fs::path dir = fresh_dir("simulate-report");
   const Scenario scenario = load_scenario("paper-exp2");
   SimulateOptions options;
   options.record_trace = true;
   std::vector<SimulationResult> runs;
-  for (const char* name : {"pd", "smc-smcv", "pd-smcv"}) runs.push_back(simulate(load_scenario("paper-exp2", name), options));
-  write_simulate_report("paper-exp2", scenario, runs, dir, "formtune simulate paper-exp2 --report DIR");
+  for (const char* name : {"pd", "smc-smcv", "pd-smcv"})
+    runs.push_back(simulate(load_scenario("paper-exp2", name), options));
+  write_simulate_report("paper-exp2", scenario, runs, dir,
+                        "formtune simulate paper-exp2 --report DIR");
 
   const std::string md = read_bytes(dir / "report.md");
   EXPECT_THAT(md, HasSubstr("# Simulation report: paper-exp2"));
@@ -70,7 +75,8 @@ TEST(SimulateReportTest, SeveralCascadesOnTheDisturbedExperiment) {
   expect_figure(dir, "errors", 6 * 4, md);
   expect_figure(dir, "centroid", 4, md);
   expect_figure(dir, "commands", 6 * 4, md);
-  for (const auto& r : runs) EXPECT_TRUE(fs::exists(dir / "traces" / (r.controller + ".csv"))) << r.controller;
+  for (const auto& r : runs)
+    EXPECT_TRUE(fs::exists(dir / "traces" / (r.controller + ".csv"))) << r.controller;
   const nlohmann::json json = nlohmann::json::parse(read_bytes(dir / "results.json"));
   EXPECT_EQ(json["scenario"], "paper-exp2");
   ASSERT_EQ(json["results"].size(), 3u);
@@ -78,7 +84,8 @@ TEST(SimulateReportTest, SeveralCascadesOnTheDisturbedExperiment) {
   EXPECT_EQ(json["results"][1]["status"], "ok");
   EXPECT_EQ(json["results"][1]["ise"]["xc"].get<double>(), runs[1].metrics.ise(kXc));
   // The cascades keep their colours of the reproduce report.
-  EXPECT_THAT(read_bytes(dir / "figures" / "errors.gp"), HasSubstr("lc rgb '" + cascade_color("smc-smcv") + "'"));
+  EXPECT_THAT(read_bytes(dir / "figures" / "errors.gp"),
+              HasSubstr("lc rgb '" + cascade_color("smc-smcv") + "'"));
   fs::remove_all(dir);
 }
 
@@ -97,7 +104,8 @@ TEST(SimulateReportTest, SettledIsWhenEveryErrorStaysBelowOneHundredth) {
     return r;
   };
   // Below 0.01 from t = 2 on (the dip at t = 1 does not count: it comes back).
-  EXPECT_THAT(simulate_report_table({run({0.5, 0.02, 0.005, 0.02, 0.001, 0.009})}), HasSubstr("| 2 |\n"));
+  EXPECT_THAT(simulate_report_table({run({0.5, 0.02, 0.005, 0.02, 0.001, 0.009})}),
+              HasSubstr("| 2 |\n"));
   EXPECT_THAT(simulate_report_table({run({0.5, 0.001, 0.02})}), HasSubstr("| not settled |\n"));
   EXPECT_THAT(simulate_report_table({run({0.001, 0.001})}), HasSubstr("| 0 |\n"));
 }

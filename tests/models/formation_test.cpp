@@ -80,7 +80,9 @@ TEST(FormationTest, JacobianOfMirroredTriangleUsesTheCrossSign) {
     Vec6 hp = h, hm = h;
     hp(c) += eps;
     hm(c) -= eps;
-    EXPECT_NEAR(J(kBeta, c), (formation_q<double>(hp)(kBeta) - formation_q<double>(hm)(kBeta)) / (2 * eps), 1e-7);
+    EXPECT_NEAR(J(kBeta, c),
+                (formation_q<double>(hp)(kBeta) - formation_q<double>(hm)(kBeta)) / (2 * eps),
+                1e-7);
   }
 }
 

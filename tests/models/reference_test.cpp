@@ -10,7 +10,8 @@ void expect_derivatives_match(const ReferenceSpec& ref) {
   const double eps = 1e-4;
   for (double t = 0.0; t < 700.0; t += 13.7) {
     const ReferenceSample r = evaluate_reference(ref, t);
-    const ReferenceSample p = evaluate_reference(ref, t + eps), m = evaluate_reference(ref, t - eps);
+    const ReferenceSample p = evaluate_reference(ref, t + eps),
+                          m = evaluate_reference(ref, t - eps);
     for (int k = 0; k < 6; ++k) {
       double dq = p.q_d(k) - m.q_d(k);
       if (k == kTheta) dq = wrap_angle(dq);

@@ -24,7 +24,8 @@ using testing::read_text;
 
 fs::path work_dir() {
   static const fs::path dir = [] {
-    const fs::path d = fs::temp_directory_path() / ("formtune-package-" + std::to_string(::getpid()));
+    const fs::path d =
+        fs::temp_directory_path() / ("formtune-package-" + std::to_string(::getpid()));
     fs::remove_all(d);
     fs::create_directories(d);
     return d;
@@ -67,8 +68,8 @@ fs::path build_consumer(const fs::path& source, const std::string& name) {
   std::string configure = std::string("'") + FORMTUNE_CMAKE_COMMAND + "' -S " + quoted(source) +
                           " -B " + quoted(build) + " -DCMAKE_BUILD_TYPE=Release" +
                           " -DCMAKE_PREFIX_PATH=" + quoted(prefix()) +
-                          " -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF" +
-                          " -DCMAKE_CXX_COMPILER='" + FORMTUNE_CXX_COMPILER + "'";
+                          " -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF" + " -DCMAKE_CXX_COMPILER='" +
+                          FORMTUNE_CXX_COMPILER + "'";
   if (std::string(FORMTUNE_CXX_LAUNCHER).size() > 0)
     configure += std::string(" -DCMAKE_CXX_COMPILER_LAUNCHER='") + FORMTUNE_CXX_LAUNCHER + "'";
   EXPECT_EQ(run(configure, log), 0) << read_text(log);
@@ -91,7 +92,8 @@ nlohmann::json run_json(const std::string& command, const std::string& name) {
 }
 
 void expect_relative(double got, double expected, const std::string& what) {
-  EXPECT_LE(std::abs(got - expected), 1e-9 * std::abs(expected)) << what << ": " << got << " vs " << expected;
+  EXPECT_LE(std::abs(got - expected), 1e-9 * std::abs(expected))
+      << what << ": " << got << " vs " << expected;
 }
 
 /// Sampled-mode scenarios: both presets at Ts = 0.1 (exp2 with its
@@ -102,19 +104,22 @@ std::vector<fs::path> sampled_scenarios() {
   const std::string source = FORMTUNE_SOURCE_DIR;
   std::vector<fs::path> files;
   auto edited = [&](const std::string& preset, const std::string& name, const std::string& from,
-                    const std::string& to, const std::string& from2 = {}, const std::string& to2 = {}) {
+                    const std::string& to, const std::string& from2 = {},
+                    const std::string& to2 = {}) {
     std::string text = read_text(source + "/models/presets/" + preset + ".yaml");
     text.replace(text.find(from), from.size(), to);
     if (!from2.empty()) text.replace(text.find(from2), from2.size(), to2);
     files.push_back(testing::write_temp_file(name, text));
   };
-  edited("paper-exp1", "exp1-sampled.yaml", "  duration: 50\n", "  duration: 50\n  sample_time: 0.1\n");
-  edited("paper-exp1", "exp1-delayed.yaml", "  duration: 50\n", "  duration: 50\n  sample_time: 0.1\n",
-         "  a: 0.2\n", "  a: 0.2\n  delay: 0.15\n  saturation: {u_max: 0.75, w_max: 1.745}\n");
-  files.back() = testing::write_temp_file(
-      "exp1-delayed.yaml", read_text(files.back()) + "  anti_windup: conditional\n");
-  edited("paper-exp2", "exp2-sampled.yaml", "  duration: 100\n", "  duration: 100\n  sample_time: 0.1\n",
-         "  time: 50\n", "  time: 50.05\n");
+  edited("paper-exp1", "exp1-sampled.yaml", "  duration: 50\n",
+         "  duration: 50\n  sample_time: 0.1\n");
+  edited("paper-exp1", "exp1-delayed.yaml", "  duration: 50\n",
+         "  duration: 50\n  sample_time: 0.1\n", "  a: 0.2\n",
+         "  a: 0.2\n  delay: 0.15\n  saturation: {u_max: 0.75, w_max: 1.745}\n");
+  files.back() = testing::write_temp_file("exp1-delayed.yaml",
+                                          read_text(files.back()) + "  anti_windup: conditional\n");
+  edited("paper-exp2", "exp2-sampled.yaml", "  duration: 100\n",
+         "  duration: 100\n  sample_time: 0.1\n", "  time: 50\n", "  time: 50.05\n");
   files.push_back(testing::write_temp_file("lemniscate-sampled.yaml", R"(robot:
   a: 0.25
   phi: [0.3037, 0.2768, -0.0004018, 0.9835, 0.003818, 1.0725]
@@ -145,7 +150,8 @@ class RemoveWorkDir : public ::testing::Environment {
 const auto* const remove_work_dir = ::testing::AddGlobalTestEnvironment(new RemoveWorkDir);
 
 TEST(InstalledPackageTest, RobotLoopBuiltAgainstThePrefixMatchesSimulate) {
-  const fs::path build = build_consumer(fs::path(FORMTUNE_SOURCE_DIR) / "examples/robot_loop", "robot_loop");
+  const fs::path build =
+      build_consumer(fs::path(FORMTUNE_SOURCE_DIR) / "examples/robot_loop", "robot_loop");
   const fs::path robot_loop = build / "robot_loop";
   ASSERT_TRUE(fs::exists(robot_loop));
   int compared = 0;
@@ -156,8 +162,8 @@ TEST(InstalledPackageTest, RobotLoopBuiltAgainstThePrefixMatchesSimulate) {
       const std::regex name_line("  name: [a-z-]+");
       text = std::regex_replace(text, name_line, std::string("  name: ") + cascade,
                                 std::regex_constants::format_first_only);
-      const fs::path file = testing::write_temp_file(
-          scenario.stem().string() + "-" + cascade + ".yaml", text);
+      const fs::path file =
+          testing::write_temp_file(scenario.stem().string() + "-" + cascade + ".yaml", text);
       const nlohmann::json loop = run_json(quoted(robot_loop) + " " + quoted(file), "loop");
       const nlohmann::json sim =
           run_json(quoted(FORMTUNE_PROGRAM) + " simulate " + quoted(file) + " --json", "simulate");
@@ -179,8 +185,8 @@ TEST(InstalledPackageTest, RobotLoopBuiltAgainstThePrefixMatchesSimulate) {
 }
 
 TEST(InstalledPackageTest, AControllersOnlyConsumerNeedsEigenAlone) {
-  const fs::path build =
-      build_consumer(fs::path(FORMTUNE_SOURCE_DIR) / "tests/package/controllers_only", "controllers_only");
+  const fs::path build = build_consumer(
+      fs::path(FORMTUNE_SOURCE_DIR) / "tests/package/controllers_only", "controllers_only");
   const fs::path dir = build / "CMakeFiles/controllers_only.dir";
   const std::string link = read_text(dir / "link.txt"), flags = read_text(dir / "flags.make");
   ASSERT_FALSE(link.empty());

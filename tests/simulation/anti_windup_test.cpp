@@ -19,8 +19,8 @@ namespace formtune {
 namespace {
 
 /// paper-exp1 (optionally shortened and sampled) with a command saturation.
-Scenario saturated(std::string_view cascade, Saturation limits, bool anti_windup, double duration_s = 50.0,
-                   double sample_time_s = 0.0) {
+Scenario saturated(std::string_view cascade, Saturation limits, bool anti_windup,
+                   double duration_s = 50.0, double sample_time_s = 0.0) {
   Scenario s = load_scenario("paper-exp1", std::string(cascade));
   s.simulation.duration_s = duration_s;
   if (sample_time_s > 0.0) s.simulation.sample_time_s = sample_time_s;
@@ -32,14 +32,16 @@ Scenario saturated(std::string_view cascade, Saturation limits, bool anti_windup
 /// The largest |z| of a run's trace.
 double largest(const SimulationResult& r, bool z_V) {
   double m = 0.0;
-  for (const TraceSample& row : r.trace) m = std::max(m, (z_V ? row.z_V : row.z_F).cwiseAbs().maxCoeff());
+  for (const TraceSample& row : r.trace)
+    m = std::max(m, (z_V ? row.z_V : row.z_F).cwiseAbs().maxCoeff());
   return m;
 }
 
 TEST(AntiWindup, NeedsASaturationAndAKnownMode) {
   Scenario s = load_scenario("paper-exp1", std::string("smc-smcv"));
   s.controller.anti_windup = true;
-  EXPECT_THAT(s.validate(), ::testing::HasSubstr("controller.anti_windup: expected robot.saturation too"));
+  EXPECT_THAT(s.validate(),
+              ::testing::HasSubstr("controller.anti_windup: expected robot.saturation too"));
   CascadeConfig c = cascade_config(s);
   EXPECT_THROW(CascadeController{c}, InputError);
 }
@@ -79,8 +81,8 @@ TEST(AntiWindup, TheContinuousStepHoldsZfAndDifferentiatesAlongTheHeldFlow) {
   Scenario free = s;
   free.controller.anti_windup = false;
   ControlOutput integrating;
-  step_continuous(CascadeController(cascade_config(free)), x, z_F, z_V, evaluate_reference(s.reference, t),
-                  integrating);
+  step_continuous(CascadeController(cascade_config(free)), x, z_F, z_V,
+                  evaluate_reference(s.reference, t), integrating);
   EXPECT_FALSE(integrating.z_F_held);
   EXPECT_GT((integrating.Udot_c - out.Udot_c).norm(), 1e-3);
 
@@ -92,7 +94,8 @@ TEST(AntiWindup, TheContinuousStepHoldsZfAndDifferentiatesAlongTheHeldFlow) {
     y[5 * i] = x.h(2 * i), y[5 * i + 1] = x.h(2 * i + 1), y[5 * i + 2] = x.psi(i);
     y[5 * i + 3] = x.U(2 * i), y[5 * i + 4] = x.U(2 * i + 1);
   }
-  for (int j = 0; j < 6; ++j) y[detail::kRobotStates + j] = z_F(j), y[detail::kRobotStates + 6 + j] = z_V(j);
+  for (int j = 0; j < 6; ++j)
+    y[detail::kRobotStates + j] = z_F(j), y[detail::kRobotStates + 6 + j] = z_V(j);
   ASSERT_TRUE(loop.continuous_rhs(t, y, ydot));
   int held = 0;
   for (int k = 0; k < 6; ++k) {
@@ -114,7 +117,8 @@ TEST(AntiWindup, TheSampledControllerSkipsTheStepsWhileTheHeldCommandIsClamped) 
   free_scenario.controller.anti_windup = false;
   SampledController free(cascade_config(free_scenario), Ts);
   const std::array<RobotState, 3> robots = s.initial;  // the preset's start, at rest
-  const ReferenceSample r0 = evaluate_reference(s.reference, 0.0), r1 = evaluate_reference(s.reference, Ts);
+  const ReferenceSample r0 = evaluate_reference(s.reference, 0.0),
+                        r1 = evaluate_reference(s.reference, Ts);
   // k = 0: nothing was held before, both integrate alike.
   const ControlOutput first = held.step(0.0, robots, r0);
   free.step(0.0, robots, r0);
@@ -129,7 +133,8 @@ TEST(AntiWindup, TheSampledControllerSkipsTheStepsWhileTheHeldCommandIsClamped) 
   EXPECT_EQ(held.z_F(), z_F0);
   for (int k = 0; k < 6; ++k) {
     const double p_error = second.U_c(k) - robots[k / 2](3 + k % 2);
-    EXPECT_EQ(held.z_V()(k), first.U_excess(k) * p_error > 0.0 ? z_V0(k) : z_V0(k) + Ts * p_error) << k;
+    EXPECT_EQ(held.z_V()(k), first.U_excess(k) * p_error > 0.0 ? z_V0(k) : z_V0(k) + Ts * p_error)
+        << k;
   }
   free.step(Ts, robots, r1);
   EXPECT_NE(free.z_F(), z_F0);
@@ -147,8 +152,10 @@ TEST_P(NonBindingSaturation, GivesBitIdenticalRunsWithAndWithoutAntiWindup) {
   for (double Ts : {0.0, 0.05}) {
     SimulateOptions options;
     options.record_trace = true;
-    const SimulationResult off = simulate(saturated(GetParam(), {100, 100}, false, 20.0, Ts), options);
-    const SimulationResult on = simulate(saturated(GetParam(), {100, 100}, true, 20.0, Ts), options);
+    const SimulationResult off =
+        simulate(saturated(GetParam(), {100, 100}, false, 20.0, Ts), options);
+    const SimulationResult on =
+        simulate(saturated(GetParam(), {100, 100}, true, 20.0, Ts), options);
     ASSERT_TRUE(off.ok() && on.ok()) << off.message << on.message;
     EXPECT_EQ(on.metrics.ise, off.metrics.ise) << Ts;
     EXPECT_EQ(on.metrics.iae, off.metrics.iae) << Ts;
@@ -188,8 +195,10 @@ TEST(AntiWindup, BindingSaturationKeepsTheIntegralsBoundedAndLowersTheIse) {
   for (double Ts : {0.0, 0.05}) {
     SimulateOptions options;
     options.record_trace = true;
-    const SimulationResult off = simulate(saturated("smc-smcv", {0.5, 1.0}, false, 50.0, Ts), options);
-    const SimulationResult on = simulate(saturated("smc-smcv", {0.5, 1.0}, true, 50.0, Ts), options);
+    const SimulationResult off =
+        simulate(saturated("smc-smcv", {0.5, 1.0}, false, 50.0, Ts), options);
+    const SimulationResult on =
+        simulate(saturated("smc-smcv", {0.5, 1.0}, true, 50.0, Ts), options);
     ASSERT_TRUE(off.ok() && on.ok()) << off.message << on.message;
     EXPECT_LT(largest(on, true), 0.1 * largest(off, true)) << "z_V, Ts = " << Ts;
     EXPECT_LT(largest(on, false), 0.1 * largest(off, false)) << "z_F, Ts = " << Ts;

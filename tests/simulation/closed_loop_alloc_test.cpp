@@ -5,7 +5,6 @@
 // run a sampled loop.
 #include <gtest/gtest.h>
 
-
 #include "formtune/simulation/scenario_yaml.hpp"
 #include "formtune/simulation/closed_loop.hpp"
 #include "formtune/simulation/sampled_plant.hpp"

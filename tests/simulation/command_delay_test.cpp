@@ -40,7 +40,8 @@ TEST(CommandDelay, WholeSamplesAreTheShiftedCommandRun) {
   const long N = 50;
   for (long k = 0; k < N; ++k) {
     const double t_k = k * 0.1;
-    pipe.push_back(controller.step(t_k, plant.robots(), evaluate_reference(undelayed.reference, t_k)).U_ref);
+    pipe.push_back(
+        controller.step(t_k, plant.robots(), evaluate_reference(undelayed.reference, t_k)).U_ref);
     ASSERT_EQ(plant.advance(pipe.front(), k == N - 1 ? 5.0 : (k + 1) * 0.1), SimulationStatus::kOk);
     pipe.pop_front();
   }
@@ -68,13 +69,16 @@ TEST(CommandDelay, ADelayInsideASampleSplitsTheIntervalAndVanishesContinuously) 
   s.robot.delay_s = 1e-6;
   const SimulationResult tiny = simulate(s);
   for (int j = 0; j < 6; ++j)
-    EXPECT_NEAR(tiny.metrics.ise[j], plain.metrics.ise[j], 1e-4 * std::abs(plain.metrics.ise[j]) + 1e-12) << j;
+    EXPECT_NEAR(tiny.metrics.ise[j], plain.metrics.ise[j],
+                1e-4 * std::abs(plain.metrics.ise[j]) + 1e-12)
+        << j;
 }
 
 TEST(CommandDelay, ContinuousModeAndNegativeDelaysAreRefused) {
   Scenario s = load_scenario("paper-exp1");
   s.robot.delay_s = 0.1;
-  EXPECT_THAT(s.validate(), ::testing::HasSubstr("robot.delay: a command dead time needs sampled mode"));
+  EXPECT_THAT(s.validate(),
+              ::testing::HasSubstr("robot.delay: a command dead time needs sampled mode"));
   EXPECT_THROW(simulate(s), InputError);
   s.simulation.sample_time_s = 0.1;
   EXPECT_EQ(s.validate(), "");

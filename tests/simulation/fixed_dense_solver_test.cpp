@@ -50,7 +50,8 @@ void expect_same_as_sundials(Sundials& s) {
   SUNMatCopy(s.A, s.B);
   ASSERT_EQ(SUNLinSolSetup(s.dense, s.A), SUNLS_SUCCESS);
   ASSERT_EQ(SUNLinSolSetup(s.fixed, s.B), SUNLS_SUCCESS);
-  EXPECT_EQ(std::memcmp(SUNDenseMatrix_Data(s.A), SUNDenseMatrix_Data(s.B), sizeof(double) * N * N), 0);
+  EXPECT_EQ(std::memcmp(SUNDenseMatrix_Data(s.A), SUNDenseMatrix_Data(s.B), sizeof(double) * N * N),
+            0);
   ASSERT_EQ(SUNLinSolSolve(s.dense, s.A, s.x, s.b, 0.0), SUNLS_SUCCESS);
   ASSERT_EQ(SUNLinSolSolve(s.fixed, s.B, s.y, s.b, 0.0), SUNLS_SUCCESS);
   EXPECT_EQ(std::memcmp(N_VGetArrayPointer(s.x), N_VGetArrayPointer(s.y), sizeof(double) * N), 0);
@@ -65,7 +66,8 @@ TEST(FixedDenseSolver, FactorsAndSolvesBitForBitAsSundials) {
     const double gamma = 0.01 * (trial + 1);
     double* a = SUNDenseMatrix_Data(s.A);
     for (int j = 0; j < N; ++j)
-      for (int i = 0; i < N; ++i) a[j * N + i] = (i == j ? 1.0 : 0.0) - gamma * (u(engine) > 0.3 ? u(engine) : 0.0);
+      for (int i = 0; i < N; ++i)
+        a[j * N + i] = (i == j ? 1.0 : 0.0) - gamma * (u(engine) > 0.3 ? u(engine) : 0.0);
     for (int i = 0; i < N; ++i) N_VGetArrayPointer(s.b)[i] = u(engine);
     expect_same_as_sundials(s);
   }
@@ -76,7 +78,8 @@ TEST(FixedDenseSolver, PivotsAsSundialsDoes) {
   // Largest entries below the diagonal: a row swap at every step.
   double* a = SUNDenseMatrix_Data(s.A);
   for (int j = 0; j < N; ++j)
-    for (int i = 0; i < N; ++i) a[j * N + i] = 1.0 / (1.0 + i + j) + (i == (j + 1) % N ? 10.0 : 0.0);
+    for (int i = 0; i < N; ++i)
+      a[j * N + i] = 1.0 / (1.0 + i + j) + (i == (j + 1) % N ? 10.0 : 0.0);
   for (int i = 0; i < N; ++i) N_VGetArrayPointer(s.b)[i] = i - 13.0;
   expect_same_as_sundials(s);
 }

@@ -31,12 +31,14 @@ void expect_trace_invariant(const Scenario& s, SimulateOptions options, const ch
     const SimulationResult traced = simulate(s, options);
     EXPECT_EQ(traced.status, plain.status);
     EXPECT_EQ(traced.message, plain.message);
-    EXPECT_EQ(std::bit_cast<std::uint64_t>(traced.failure_time_s), std::bit_cast<std::uint64_t>(plain.failure_time_s));
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(traced.failure_time_s),
+              std::bit_cast<std::uint64_t>(plain.failure_time_s));
     EXPECT_EQ(traced.steps, plain.steps);
     EXPECT_EQ(traced.rhs_evaluations, plain.rhs_evaluations);
     EXPECT_TRUE(same_bits(traced.metrics.ise, plain.metrics.ise)) << interval;
     EXPECT_TRUE(same_bits(traced.metrics.itae, plain.metrics.itae)) << interval;
-    EXPECT_EQ(std::bit_cast<std::uint64_t>(traced.metrics.effort), std::bit_cast<std::uint64_t>(plain.metrics.effort));
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(traced.metrics.effort),
+              std::bit_cast<std::uint64_t>(plain.metrics.effort));
     ASSERT_FALSE(traced.trace.empty());
     // The rows are on the grid (and end at the last time reached).
     EXPECT_EQ(traced.trace.front().t_s, 0.0);
@@ -77,7 +79,8 @@ TEST(TraceInvariance, TraceRowsInterpolateTheSolution) {
   s.simulation.duration_s = row.t_s;
   const SimulationResult shorter = simulate(s);
   for (int i = 0; i < 3; ++i)
-    for (int k = 0; k < 5; ++k) EXPECT_NEAR(row.robots[i](k), shorter.final_robots[i](k), 1e-5) << i << k;
+    for (int k = 0; k < 5; ++k)
+      EXPECT_NEAR(row.robots[i](k), shorter.final_robots[i](k), 1e-5) << i << k;
 }
 
 TEST(Divergence, ABlownUpClosedLoopIsAFailureNotASuccess) {
@@ -110,16 +113,19 @@ initial: [{x: 10.5, y: 1.5, psi: 1.57}, {x: 9.5, y: 0, psi: 1.57}, {x: 11.5, y: 
 controller: {name: pd}
 )");
   const Scenario s = parse_scenario(
-      parse_yaml(base + "simulation: {duration: 5, divergence: {max_speed: 7, max_command: 9}}\n", "d.yaml"),
+      parse_yaml(base + "simulation: {duration: 5, divergence: {max_speed: 7, max_command: 9}}\n",
+                 "d.yaml"),
       YamlReader("d.yaml"));
   EXPECT_EQ(s.simulation.max_speed, 7.0);
   EXPECT_EQ(s.simulation.max_command, 9.0);
   try {
-    parse_scenario(parse_yaml(base + "simulation: {duration: 5, divergence: {max_speed: 0}}\n", "d.yaml"),
-                   YamlReader("d.yaml"));
+    parse_scenario(
+        parse_yaml(base + "simulation: {duration: 5, divergence: {max_speed: 0}}\n", "d.yaml"),
+        YamlReader("d.yaml"));
     ADD_FAILURE();
   } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("d.yaml: simulation.divergence.max_speed: expected a number > 0"));
+    EXPECT_THAT(e.what(),
+                HasSubstr("d.yaml: simulation.divergence.max_speed: expected a number > 0"));
   }
 }
 

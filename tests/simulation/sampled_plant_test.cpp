@@ -82,7 +82,8 @@ TEST(SampledPlantTest2, AnIntervalSplitByTheCallerAgreesToTheTolerance) {
   EXPECT_EQ(twice.restarts(), once.restarts() + 1);
   for (int i = 0; i < 3; ++i)
     for (int k = 0; k < 5; ++k)
-      EXPECT_NEAR(twice.robots()[i](k), once.robots()[i](k), 1e-7 * (1 + std::abs(once.robots()[i](k))));
+      EXPECT_NEAR(twice.robots()[i](k), once.robots()[i](k),
+                  1e-7 * (1 + std::abs(once.robots()[i](k))));
   EXPECT_NEAR(twice.metrics().effort, once.metrics().effort, 1e-7 * once.metrics().effort);
   // The effort integral of a held command is |U_ref|^2 t exactly.
   EXPECT_NEAR(once.metrics().effort, U_ref.squaredNorm() * 1.0, 1e-12);

@@ -169,7 +169,9 @@ TEST(SensitivityProblem, RefusesTheNonSmoothSwitchesAndContinuousAntiWindup) {
   // pd reads no switching function: its cost is smooth whatever `switch` says.
   s.controller.kind = *parse_cascade_name("pd");
   EXPECT_EQ(sensitivity_problem(s), "");
-  Scenario aw = load_scenario(FORMTUNE_SOURCE_DIR "/scenarios/paper-exp1-saturated-anti-windup.yaml", std::string("smc-smcv"));
+  Scenario aw =
+      load_scenario(FORMTUNE_SOURCE_DIR "/scenarios/paper-exp1-saturated-anti-windup.yaml",
+                    std::string("smc-smcv"));
   EXPECT_THAT(sensitivity_problem(aw), ::testing::HasSubstr("controller.anti_windup"));
   aw.simulation.sample_time_s = 0.05;
   EXPECT_EQ(sensitivity_problem(aw), "");

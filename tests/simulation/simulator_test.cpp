@@ -141,7 +141,8 @@ TEST(SimulatorTest, DisturbanceAtOrAfterTheEndIsRefused) {
   Scenario exp2 = load_scenario("paper-exp2");
   for (double duration : {50.0, 40.0}) {  // disturbance at t = 50 = duration, then after it
     exp2.simulation.duration_s = duration;
-    EXPECT_THAT(exp2.validate(), ::testing::HasSubstr("disturbance.time: expected a time before the end"));
+    EXPECT_THAT(exp2.validate(),
+                ::testing::HasSubstr("disturbance.time: expected a time before the end"));
     EXPECT_THROW(simulate(exp2), InputError);
   }
 }

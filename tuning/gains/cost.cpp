@@ -19,9 +19,7 @@ namespace {
 
 /// A uniform in [0, 1) from the raw 64-bit engine output (portable, unlike
 /// std::uniform_real_distribution).
-double uniform(std::mt19937_64& engine) {
-  return static_cast<double>(engine() >> 11) * 0x1.0p-53;
-}
+double uniform(std::mt19937_64& engine) { return static_cast<double>(engine() >> 11) * 0x1.0p-53; }
 
 /// A standard normal by Box–Muller from two uniforms (the cosine branch).
 double standard_normal(std::mt19937_64& engine) {
@@ -37,7 +35,6 @@ int resolve_threads(int threads) {
 }
 
 }  // namespace
-
 
 std::vector<std::vector<Phi>> draw_plants(const TuningProblem& problem) {
   const std::size_t n_scenarios = problem.scenarios.size();
@@ -86,7 +83,9 @@ std::vector<std::vector<Phi>> draw_plants(const TuningProblem& problem) {
 }
 
 CostFunction::CostFunction(const TuningProblem& problem, CascadeKind kind)
-    : problem_(problem), kind_(kind), plants_(draw_plants(problem)),
+    : problem_(problem),
+      kind_(kind),
+      plants_(draw_plants(problem)),
       threads_(resolve_threads(problem.optimizer.threads)) {
   for (std::size_t s = 0; s < problem.scenarios.size(); ++s) {
     Scenario sc = problem.scenarios[s].scenario;
@@ -125,7 +124,8 @@ GradientEvaluation CostFunction::gradient(const GainSpace& space, const Eigen::V
   return gradient_at(space, gains, stop);
 }
 
-GradientEvaluation CostFunction::gradient_at(const GainSpace& space, const std::vector<Gains>& gains,
+GradientEvaluation CostFunction::gradient_at(const GainSpace& space,
+                                             const std::vector<Gains>& gains,
                                              const std::atomic<bool>* stop) const {
   if (const std::string why = gradient_problem(problem_); !why.empty())
     throw InputError("the cost has no gradient: " + why);
@@ -151,7 +151,8 @@ GradientEvaluation CostFunction::gradient_at(const GainSpace& space, const std::
     const MetricSensitivities m = simulate_sensitivities(sc, parameters, options);
     runs[j] = m.run;
     if (m.run.ok())
-      d_cost[j] = m.ise.transpose() * problem_.objective.weights + problem_.objective.effort * m.effort;
+      d_cost[j] =
+          m.ise.transpose() * problem_.objective.weights + problem_.objective.effort * m.effort;
   });
   // The reduction of evaluate_gains (mean over the samples, weighted sum
   // over the scenarios), in (scenario, sample) order.
@@ -252,8 +253,9 @@ Evaluation CostFunction::evaluate_gains(const std::vector<Gains>& gains,
     e.job_seconds += r.seconds;
     if (r.status == SimulationStatus::kOk && step_limit_ > 0 && r.steps > step_limit_) {
       r.status = SimulationStatus::kIntegratorFailure;
-      r.message = "too much work: " + std::to_string(r.steps) + " integrator steps, more than the limit " +
-                  std::to_string(step_limit_) + " (a chattering loop)";
+      r.message = "too much work: " + std::to_string(r.steps) +
+                  " integrator steps, more than the limit " + std::to_string(step_limit_) +
+                  " (a chattering loop)";
       r.failure_time_s = r.duration_s;
     }
     if (r.status == SimulationStatus::kInterrupted) {

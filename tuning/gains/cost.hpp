@@ -44,18 +44,18 @@ struct ScenarioCost {
 };
 
 struct Evaluation {
-  bool ok = true;             ///< every simulation succeeded with a finite cost
-  bool interrupted = false;   ///< the stop flag was raised: the value means nothing
-  double cost = 0.0;          ///< C(g), or the penalty P when !ok
+  bool ok = true;            ///< every simulation succeeded with a finite cost
+  bool interrupted = false;  ///< the stop flag was raised: the value means nothing
+  double cost = 0.0;         ///< C(g), or the penalty P when !ok
   /// The first failing simulation in (scenario, sample) order.
   std::optional<SimulationStatus> failure;
   std::string failure_message;  ///< "<scenario> [sample k]: <simulator's message>"
   int failed_simulations = 0;
   std::vector<ScenarioCost> scenarios;  ///< empty when !ok
-  long steps = 0;             ///< integrator steps, summed over the simulations
-  long max_job_steps = 0;     ///< the most steps one simulation took
-  double seconds = 0.0;       ///< wall time of the evaluation
-  double job_seconds = 0.0;   ///< wall time summed over the simulations
+  long steps = 0;                       ///< integrator steps, summed over the simulations
+  long max_job_steps = 0;               ///< the most steps one simulation took
+  double seconds = 0.0;                 ///< wall time of the evaluation
+  double job_seconds = 0.0;             ///< wall time summed over the simulations
 };
 
 /// Plants of the robust samples: plants[s][k] is the phi of sample k of
@@ -81,7 +81,7 @@ struct JobResult {
 
 /// The gradient of the cost of one gain vector (CostFunction::gradient).
 struct GradientEvaluation {
-  bool ok = false;            ///< every sensitivity run succeeded
+  bool ok = false;  ///< every sensitivity run succeeded
   bool interrupted = false;
   /// dC/dv per tuned value, in the values' natural units (the gains' own),
   /// in the GainSpace's order. For a shared value whose components differ
@@ -146,7 +146,7 @@ class CostFunction {
   };
   const TuningProblem& problem_;
   CascadeKind kind_;
-  std::vector<Scenario> scenarios_;         ///< with the cascade set
+  std::vector<Scenario> scenarios_;  ///< with the cascade set
   std::vector<std::vector<Phi>> plants_;
   std::vector<Job> jobs_;
   int threads_ = 1;

@@ -31,7 +31,8 @@ constexpr int kJobDoubles = 12;
 
 /// Whether an MPI launcher started this process with more than one rank.
 bool launched_with_ranks() {
-  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "SLURM_STEP_NUM_TASKS", "MPI_LOCALNRANKS"})
+  for (const char* v :
+       {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "SLURM_STEP_NUM_TASKS", "MPI_LOCALNRANKS"})
     if (const char* s = std::getenv(v); s && std::atoi(s) > 1) return true;
   return false;
 }
@@ -192,7 +193,8 @@ void send_evaluation(CascadeKind kind, long step_limit, const std::vector<Gains>
                              static_cast<double>(step_limit), static_cast<double>(gains.size())};
   for (const Gains& g : gains) pack_gains(g, msg);
   for (int r = 1; r < g_ranks; ++r)
-    check(MPI_Send(msg.data(), static_cast<int>(msg.size()), MPI_DOUBLE, r, kTagCommand, MPI_COMM_WORLD),
+    check(MPI_Send(msg.data(), static_cast<int>(msg.size()), MPI_DOUBLE, r, kTagCommand,
+                   MPI_COMM_WORLD),
           "MPI_Send");
 #else
   (void)kind;
@@ -261,8 +263,9 @@ void serve_evaluations(const TuningProblem& problem) {
     int count = 0;
     MPI_Get_count(&status, MPI_DOUBLE, &count);
     std::vector<double> msg(static_cast<std::size_t>(count));
-    check(MPI_Recv(msg.data(), count, MPI_DOUBLE, 0, kTagCommand, MPI_COMM_WORLD, MPI_STATUS_IGNORE),
-          "MPI_Recv");
+    check(
+        MPI_Recv(msg.data(), count, MPI_DOUBLE, 0, kTagCommand, MPI_COMM_WORLD, MPI_STATUS_IGNORE),
+        "MPI_Recv");
     if (msg.empty() || msg[0] == 0.0) return;
     CascadeKind kind;
     kind.outer = static_cast<OuterLaw>(static_cast<int>(msg[1]));
@@ -270,7 +273,8 @@ void serve_evaluations(const TuningProblem& problem) {
     const long step_limit = static_cast<long>(msg[3]);
     const int n_scenarios = static_cast<int>(msg[4]);
     std::vector<Gains> gains;
-    for (int s = 0; s < n_scenarios; ++s) gains.push_back(unpack_gains(msg.data() + 5 + s * kGainDoubles));
+    for (int s = 0; s < n_scenarios; ++s)
+      gains.push_back(unpack_gains(msg.data() + 5 + s * kGainDoubles));
     auto& cost = costs[{static_cast<int>(kind.outer), static_cast<int>(kind.inner)}];
     if (!cost) cost = std::make_unique<CostFunction>(problem, kind);
     cost->set_step_limit(step_limit);

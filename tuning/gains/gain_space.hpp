@@ -15,9 +15,9 @@ namespace formtune::tuning {
 
 /// One scalar the optimizer moves.
 struct SearchVariable {
-  std::string gain;       ///< e.g. "kV"
-  int component = -1;     ///< -1: every component of the gain (shared)
-  std::string column;     ///< "kV" (shared) or "kV_u"
+  std::string gain;    ///< e.g. "kV"
+  int component = -1;  ///< -1: every component of the gain (shared)
+  std::string column;  ///< "kV" (shared) or "kV_u"
   Scale scale = Scale::kLog;
   double lower = 0.0;
   double upper = 0.0;

@@ -46,10 +46,13 @@ GradientReport gradient_report(const TuningProblem& problem, CascadeKind kind,
   }
   const CostFunction tight_cost(tight, kind);
   const int n = space.dimension();
-  const Eigen::VectorXd values = space.values_of(problem.scenarios.front().scenario.controller.gains);
+  const Eigen::VectorXd values =
+      space.values_of(problem.scenarios.front().scenario.controller.gains);
   report.checked = true;
-  report.difference_gradient = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::quiet_NaN());
-  report.relative_difference = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::quiet_NaN());
+  report.difference_gradient =
+      Eigen::VectorXd::Constant(n, std::numeric_limits<double>::quiet_NaN());
+  report.relative_difference =
+      Eigen::VectorXd::Constant(n, std::numeric_limits<double>::quiet_NaN());
   for (int i = 0; i < n; ++i) {
     const SearchVariable& v = space.variables()[static_cast<std::size_t>(i)];
     const double h = options.relative_step * (values(i) != 0.0 ? std::abs(values(i)) : 1.0);

@@ -79,8 +79,10 @@ std::string HistoryFormat::fingerprint_prefix() const {
   return "# formtune " + kind + " history v1 fingerprint=";
 }
 
-HistoryText read_history(const std::string& path, const HistoryFormat& format, const std::string& fingerprint) {
-  const std::string text = io::read_input_file(path, io::kMaxHistoryFileBytes, "history file to resume from");
+HistoryText read_history(const std::string& path, const HistoryFormat& format,
+                         const std::string& fingerprint) {
+  const std::string text =
+      io::read_input_file(path, io::kMaxHistoryFileBytes, "history file to resume from");
   HistoryText h;
   h.path = path;
   // Complete lines only: a last line without its newline is torn.
@@ -96,26 +98,29 @@ HistoryText read_history(const std::string& path, const HistoryFormat& format, c
     start = nl + 1;
   }
   const std::string& header = format.header;
-  const std::string not_history = "not a formtune " + format.noun + " history (expected the header '" +
-                                  io::one_line(header, 200) + "')";
+  const std::string not_history = "not a formtune " + format.noun +
+                                  " history (expected the header '" + io::one_line(header, 200) +
+                                  "')";
   if (lines.empty()) {
     if (h.torn_last_line && header.rfind(text, 0) == 0) return h;  // killed while starting
     throw InputError(path + ": " + not_history);
   }
   if (lines[0] != header) {
     if (!format.family_prefix.empty() && lines[0].rfind(format.family_prefix, 0) == 0)
-      throw InputError(path + ":1: the history belongs to another " + format.noun + " problem (its columns are '" +
-                       io::one_line(lines[0], 120) + "', this problem's '" + io::one_line(header, 120) + "')");
+      throw InputError(path + ":1: the history belongs to another " + format.noun +
+                       " problem (its columns are '" + io::one_line(lines[0], 120) +
+                       "', this problem's '" + io::one_line(header, 120) + "')");
     throw InputError(path + ":1: " + not_history);
   }
   if (lines.size() < 2) return h;  // killed before the fingerprint was written
   const std::string prefix = format.fingerprint_prefix();
   if (lines[1].rfind(prefix, 0) != 0)
-    throw InputError(path + ":2: corrupt " + format.corrupt_label + ": expected the fingerprint line '" + prefix +
-                     "…'");
+    throw InputError(path + ":2: corrupt " + format.corrupt_label +
+                     ": expected the fingerprint line '" + prefix + "…'");
   if (lines[1] != prefix + fingerprint)
-    throw InputError(path + ":2: the history belongs to another " + format.noun + " problem (fingerprint " +
-                     io::one_line(lines[1].substr(prefix.size()), 40) + ", this problem's is " + fingerprint + ")");
+    throw InputError(path + ":2: the history belongs to another " + format.noun +
+                     " problem (fingerprint " + io::one_line(lines[1].substr(prefix.size()), 40) +
+                     ", this problem's is " + fingerprint + ")");
   for (std::size_t i = 2; i < lines.size(); ++i) {
     h.rows.push_back(std::move(lines[i]));
     h.lines.push_back(static_cast<int>(i) + 1);
@@ -125,11 +130,12 @@ HistoryText read_history(const std::string& path, const HistoryFormat& format, c
 
 InputError corrupt_history(const HistoryText& text, std::size_t row, const HistoryFormat& format,
                            const std::string& why) {
-  return InputError(text.path + ":" + std::to_string(text.lines.at(row)) + ": corrupt " + format.corrupt_label +
-                    ": " + io::one_line(why, 200));
+  return InputError(text.path + ":" + std::to_string(text.lines.at(row)) + ": corrupt " +
+                    format.corrupt_label + ": " + io::one_line(why, 200));
 }
 
-HistoryLog::HistoryLog(const std::string& path, const HistoryFormat& format, const std::string& fingerprint)
+HistoryLog::HistoryLog(const std::string& path, const HistoryFormat& format,
+                       const std::string& fingerprint)
     : path_(path), lock_(path), file_(path, format.noun + " history") {
   file_.stream() << format.header << "\n" << format.fingerprint_prefix() << fingerprint << "\n";
 }

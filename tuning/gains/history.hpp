@@ -53,11 +53,11 @@ std::string fnv1a_hex(std::string_view text);
 
 /// What a kind of history looks like.
 struct HistoryFormat {
-  std::string kind;                 ///< "tune" or "sweep": in the fingerprint line
-  std::string noun;                 ///< "tuning" or "sweep": in messages
-  std::string corrupt_label;        ///< "history" or "sweep history": "corrupt <label>: …"
-  std::string header;               ///< the exact first line
-  std::string family_prefix;        ///< a header of the same kind for another problem starts so
+  std::string kind;           ///< "tune" or "sweep": in the fingerprint line
+  std::string noun;           ///< "tuning" or "sweep": in messages
+  std::string corrupt_label;  ///< "history" or "sweep history": "corrupt <label>: …"
+  std::string header;         ///< the exact first line
+  std::string family_prefix;  ///< a header of the same kind for another problem starts so
   std::string fingerprint_prefix() const;  ///< "# formtune <kind> history v1 fingerprint="
 };
 
@@ -70,7 +70,8 @@ struct HistoryText {
 };
 
 /// Reads and checks a history (header, fingerprint). Throws InputError.
-HistoryText read_history(const std::string& path, const HistoryFormat& format, const std::string& fingerprint);
+HistoryText read_history(const std::string& path, const HistoryFormat& format,
+                         const std::string& fingerprint);
 
 /// "<path>:<line>: corrupt <kind> history: <why>".
 InputError corrupt_history(const HistoryText& text, std::size_t row, const HistoryFormat& format,

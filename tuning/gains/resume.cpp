@@ -54,10 +54,13 @@ std::string problem_fingerprint(const TuningProblem& p) {
   for (const auto& ws : p.scenarios) {
     const Scenario& s = ws.scenario;
     c << ws.label << ws.weight << s.robot.a_m << s.robot.phi << s.robot.phi_model;
-    if (s.robot.saturation) c << "saturated" << s.robot.saturation->u_max << s.robot.saturation->w_max;
-    if (s.controller.anti_windup) c << "anti_windup";  // absent when off: older histories still match
-    c << s.simulation.duration_s << (s.simulation.sample_time_s ? *s.simulation.sample_time_s : -1.0)
-      << s.simulation.rtol << s.simulation.atol;
+    if (s.robot.saturation)
+      c << "saturated" << s.robot.saturation->u_max << s.robot.saturation->w_max;
+    if (s.controller.anti_windup)
+      c << "anti_windup";  // absent when off: older histories still match
+    c << s.simulation.duration_s
+      << (s.simulation.sample_time_s ? *s.simulation.sample_time_s : -1.0) << s.simulation.rtol
+      << s.simulation.atol;
     if (s.disturbance) c << "disturbance" << s.disturbance->time_s << s.disturbance->factor;
     c << cascade_name(s.controller.kind);
     add_gains(c, s.controller.gains);
@@ -66,8 +69,10 @@ std::string problem_fingerprint(const TuningProblem& p) {
   for (CascadeKind k : p.cascades) c << cascade_name(k);
   c << "tune";
   for (const auto& g : p.tune)
-    c << g.name << static_cast<int>(g.per_component) << static_cast<int>(g.scale) << g.lower << g.upper;
-  c << "objective" << p.objective.weights << static_cast<int>(p.objective.aggregate) << p.objective.effort;
+    c << g.name << static_cast<int>(g.per_component) << static_cast<int>(g.scale) << g.lower
+      << g.upper;
+  c << "objective" << p.objective.weights << static_cast<int>(p.objective.aggregate)
+    << p.objective.effort;
   if (p.robust) {
     const RobustOptions& r = *p.robust;
     c << "robust" << r.samples << r.phi_spread << static_cast<int>(r.aggregate)
@@ -107,13 +112,15 @@ std::string tuning_history_row(const TuningProblem& problem, const EvaluationRec
       row << ',';
       if (rec.values.size() == 0 || !rec.variables) continue;
       for (std::size_t i = 0; i < rec.variables->size(); ++i)
-        if ((*rec.variables)[i].column == c) row << exact_number(rec.values(static_cast<Eigen::Index>(i)));
+        if ((*rec.variables)[i].column == c)
+          row << exact_number(rec.values(static_cast<Eigen::Index>(i)));
     }
   const Evaluation& e = *rec.evaluation;
-  row << ',' << exact_number(e.cost) << ',' << (e.ok ? 1 : 0) << ',' << e.steps << ',' << format_number(e.seconds, 3)
-      << ',';
+  row << ',' << exact_number(e.cost) << ',' << (e.ok ? 1 : 0) << ',' << e.steps << ','
+      << format_number(e.seconds, 3) << ',';
   // The simulator's message may hold commas: quoted.
-  if (!e.ok && e.failure) row << csv_field(std::string(status_name(*e.failure)) + ": " + e.failure_message, true);
+  if (!e.ok && e.failure)
+    row << csv_field(std::string(status_name(*e.failure)) + ": " + e.failure_message, true);
   return row.str();
 }
 
@@ -144,7 +151,8 @@ ResumeHistory load_resume_history(const std::string& path, const TuningProblem& 
     HistoryRow row;
     row.line = text.lines[i];
     row.controller = f[0];
-    if (!parse_integer_field(f[1], row.index) || !parse_integer_field(f[2], row.stage) || row.stage < 0)
+    if (!parse_integer_field(f[1], row.index) || !parse_integer_field(f[2], row.stage) ||
+        row.stage < 0)
       throw corrupt("evaluation and stage must be integers");
     row.algorithm = f[3];
     for (std::size_t k = 0; k < h.columns.size(); ++k) {
@@ -154,8 +162,10 @@ ResumeHistory load_resume_history(const std::string& path, const TuningProblem& 
         continue;
       }
       double x = 0.0;
-      if (!parse_number_field(v, x)) throw corrupt("column " + h.columns[k] + ": '" + v + "' is not a number");
-      if (!std::isfinite(x)) throw corrupt("column " + h.columns[k] + ": '" + v + "' is not a finite number");
+      if (!parse_number_field(v, x))
+        throw corrupt("column " + h.columns[k] + ": '" + v + "' is not a number");
+      if (!std::isfinite(x))
+        throw corrupt("column " + h.columns[k] + ": '" + v + "' is not a finite number");
       row.columns.emplace_back(x);
     }
     const std::size_t b = 4 + h.columns.size();
@@ -166,7 +176,8 @@ ResumeHistory load_resume_history(const std::string& path, const TuningProblem& 
     row.ok = f[b + 1] == "1";
     if (!parse_integer_field(f[b + 2], row.steps) || row.steps < 0)
       throw corrupt("steps must be an integer >= 0");
-    if (!parse_number_field(f[b + 3], row.seconds) || !std::isfinite(row.seconds)) row.seconds = 0.0;
+    if (!parse_number_field(f[b + 3], row.seconds) || !std::isfinite(row.seconds))
+      row.seconds = 0.0;
     const std::string& failure = f[b + 4];
     if (!failure.empty()) {
       const std::size_t colon = failure.find(": ");
@@ -185,8 +196,8 @@ ResumeHistory load_resume_history(const std::string& path, const TuningProblem& 
       throw corrupt("controller '" + row.controller + "' is not next among the problem's cascades");
     auto& rows = h.cascades[static_cast<std::size_t>(cascade)];
     if (row.index != static_cast<int>(rows.size()))
-      throw corrupt("evaluation " + std::to_string(row.index) + " where " + std::to_string(rows.size()) +
-                    " was expected");
+      throw corrupt("evaluation " + std::to_string(row.index) + " where " +
+                    std::to_string(rows.size()) + " was expected");
     rows.push_back(std::move(row));
     ++h.rows;
   }

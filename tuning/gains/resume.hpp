@@ -49,7 +49,7 @@ std::string problem_fingerprint(const TuningProblem& problem);
 
 /// One row of a history.
 struct HistoryRow {
-  int line = 0;                          ///< 1-based line in the file
+  int line = 0;  ///< 1-based line in the file
   std::string controller;
   int index = 0;
   int stage = 0;
@@ -68,10 +68,10 @@ struct HistoryRow {
 /// A parsed history: the rows of each cascade of the problem, in order.
 struct ResumeHistory {
   std::string path;
-  std::vector<std::string> columns;              ///< value column names
-  std::vector<std::vector<HistoryRow>> cascades; ///< per problem.cascades entry
-  int rows = 0;                                  ///< complete rows read
-  bool torn_last_line = false;                   ///< a partial last line was dropped
+  std::vector<std::string> columns;               ///< value column names
+  std::vector<std::vector<HistoryRow>> cascades;  ///< per problem.cascades entry
+  int rows = 0;                                   ///< complete rows read
+  bool torn_last_line = false;                    ///< a partial last line was dropped
 
   /// Row `index` of cascade `cascade` if the history has it.
   const HistoryRow* find(int cascade, int index) const;

@@ -99,8 +99,10 @@ SweepResult run_sweep(const SweepProblem& problem, const SweepOptions& options) 
       if (options.on_cell) options.on_cell(cell, done, n_cells);
     });
   for (const SweepCell& cell : result.cells) {
-    if (cell.status == SimulationStatus::kInterrupted) result.interrupted = true;
-    else if (cell.status != SimulationStatus::kOk) ++result.failed;
+    if (cell.status == SimulationStatus::kInterrupted)
+      result.interrupted = true;
+    else if (cell.status != SimulationStatus::kOk)
+      ++result.failed;
   }
   result.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return result;
@@ -112,11 +114,14 @@ std::string cell_row(const SweepCell& c) {
   std::ostringstream row;
   row << c.controller << ',' << c.point << ',' << status_name(c.status);
   for (int j = 0; j < 6; ++j) row << ',' << exact_number(c.metrics.ise(j));
-  row << ',' << exact_number(c.metrics.effort) << ',' << c.steps << ',' << csv_field(c.message, true);
+  row << ',' << exact_number(c.metrics.effort) << ',' << c.steps << ','
+      << csv_field(c.message, true);
   return row.str();
 }
 
-bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
+bool same_bits(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
 
 }  // namespace
 
@@ -149,7 +154,8 @@ std::string sweep_fingerprint(const SweepProblem& p) {
     add(s.robot.saturation->u_max);
     add(s.robot.saturation->w_max);
   }
-  if (s.controller.anti_windup) text += "anti_windup;";  // absent when off: older histories still match
+  if (s.controller.anti_windup)
+    text += "anti_windup;";  // absent when off: older histories still match
   add(s.simulation.duration_s);
   add(s.simulation.sample_time_s ? *s.simulation.sample_time_s : -1.0);
   add(s.simulation.rtol);
@@ -157,7 +163,8 @@ std::string sweep_fingerprint(const SweepProblem& p) {
   for (const auto& c : p.controllers) {
     text += c.label + ";" + cascade_name(c.kind) + ";";
     const Gains& g = c.gains;
-    for (const auto* v : {&g.k1, &g.lambda_pF, &g.lambda_iF, &g.delta_c, &g.boundary_F}) add_vec(*v);
+    for (const auto* v : {&g.k1, &g.lambda_pF, &g.lambda_iF, &g.delta_c, &g.boundary_F})
+      add_vec(*v);
     for (const auto* v : {&g.QD, &g.lambda_pV, &g.lambda_iV, &g.kV, &g.switch_width}) add_vec(*v);
     add(static_cast<double>(static_cast<int>(g.switch_function)));
   }
@@ -185,10 +192,11 @@ SweepHistory load_sweep_history(const std::string& path, const SweepProblem& pro
   std::vector<std::string> f;
   for (std::size_t i = 0; i < text.rows.size(); ++i) {
     auto corrupt = [&](const std::string& why) { return corrupt_history(text, i, format, why); };
-    if (!split_csv_line(text.rows[i], f) || f.size() != 12) throw corrupt("expected 12 comma-separated fields");
+    if (!split_csv_line(text.rows[i], f) || f.size() != 12)
+      throw corrupt("expected 12 comma-separated fields");
     SweepCell c;
-    if (!parse_integer_field(f[0], c.controller) || !parse_integer_field(f[1], c.point) || c.controller < 0 ||
-        c.controller >= n_controllers || c.point < 0 || c.point >= n_points)
+    if (!parse_integer_field(f[0], c.controller) || !parse_integer_field(f[1], c.point) ||
+        c.controller < 0 || c.controller >= n_controllers || c.point < 0 || c.point >= n_points)
       throw corrupt("controller and point must be indices of this sweep");
     bool known = false;
     for (SimulationStatus st : {SimulationStatus::kOk, SimulationStatus::kDegenerateFormation,
@@ -203,10 +211,12 @@ SweepHistory load_sweep_history(const std::string& path, const SweepProblem& pro
     for (int j = 0; j < 6; ++j) {
       const std::string& v = f[static_cast<std::size_t>(3 + j)];
       // A finished run has finite ISE >= 0 (a failed one keeps what it had).
-      if (!parse_number_field(v, c.metrics.ise(j)) || (ok && !(std::isfinite(c.metrics.ise(j)) && c.metrics.ise(j) >= 0.0)))
+      if (!parse_number_field(v, c.metrics.ise(j)) ||
+          (ok && !(std::isfinite(c.metrics.ise(j)) && c.metrics.ise(j) >= 0.0)))
         throw corrupt("ISE '" + v + "' is not " + (ok ? "a finite number >= 0" : "a number"));
     }
-    if (!parse_number_field(f[9], c.metrics.effort) || (ok && !(std::isfinite(c.metrics.effort) && c.metrics.effort >= 0.0)) ||
+    if (!parse_number_field(f[9], c.metrics.effort) ||
+        (ok && !(std::isfinite(c.metrics.effort) && c.metrics.effort >= 0.0)) ||
         !parse_integer_field(f[10], c.steps) || c.steps < 0)
       throw corrupt("effort and steps must be numbers >= 0");
     c.message = f[11];
@@ -230,11 +240,13 @@ void verify_sweep_history(const SweepProblem& problem, const SweepHistory& histo
   simulate_cell(problem, again, nullptr);
   bool same = again.status == recorded.status && again.steps == recorded.steps &&
               same_bits(again.metrics.effort, recorded.metrics.effort);
-  for (int j = 0; j < 6; ++j) same = same && same_bits(again.metrics.ise(j), recorded.metrics.ise(j));
+  for (int j = 0; j < 6; ++j)
+    same = same && same_bits(again.metrics.ise(j), recorded.metrics.ise(j));
   if (!same)
-    throw InputError(history.path + ":" + std::to_string(history.first_line) + ": simulation (controller " +
-                     std::to_string(recorded.controller) + ", point " + std::to_string(recorded.point) +
-                     ") re-simulates to other numbers than the history's: edited, or not this sweep's history");
+    throw InputError(
+        history.path + ":" + std::to_string(history.first_line) + ": simulation (controller " +
+        std::to_string(recorded.controller) + ", point " + std::to_string(recorded.point) +
+        ") re-simulates to other numbers than the history's: edited, or not this sweep's history");
 }
 
 }  // namespace formtune::tuning

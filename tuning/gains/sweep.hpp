@@ -26,7 +26,7 @@ namespace formtune::tuning {
 /// One cascade of the sweep, with its gains (the scenario's, then the
 /// sweep file's overrides).
 struct SweepController {
-  std::string label;          ///< the cascade name, "#2"… on repeats
+  std::string label;  ///< the cascade name, "#2"… on repeats
   CascadeKind kind;
   Gains gains;
 };
@@ -35,18 +35,18 @@ enum class SweepParameter { kDisturbanceFactor, kPhiSample };
 
 /// One plant perturbation.
 struct SweepPoint {
-  double value = 0.0;         ///< k, or the sample index
-  Phi phi = Phi::Zero();      ///< the plant
+  double value = 0.0;     ///< k, or the sample index
+  Phi phi = Phi::Zero();  ///< the plant
   std::optional<Disturbance> disturbance;
 };
 
 struct SweepProblem {
   std::string scenario_label;
   Scenario scenario;
-  std::vector<SweepController> controllers;   ///< at least one
+  std::vector<SweepController> controllers;  ///< at least one
   SweepParameter parameter = SweepParameter::kDisturbanceFactor;
-  std::vector<SweepPoint> points;             ///< at least one
-  int threads = 0;                            ///< 0: all hardware threads
+  std::vector<SweepPoint> points;  ///< at least one
+  int threads = 0;                 ///< 0: all hardware threads
   /// The files read to make it (the sweep file, its scenario and the files
   /// that reads); filled by load_sweep_file, for the program's check that
   /// no output overwrites one.
@@ -63,8 +63,8 @@ std::vector<double> linear_grid(double from, double to, int n);
 std::vector<Phi> spread_plants(const Phi& nominal, double spread, int samples, std::uint64_t seed);
 
 struct SweepCell {
-  int controller = 0;         ///< index into problem.controllers
-  int point = 0;              ///< index into problem.points
+  int controller = 0;  ///< index into problem.controllers
+  int point = 0;       ///< index into problem.points
   SimulationStatus status = SimulationStatus::kOk;
   std::string message;
   Metrics metrics;
@@ -109,7 +109,7 @@ struct SweepHistory {
   std::string path;
   std::vector<std::optional<SweepCell>> cells;  ///< controller-major, as SweepResult
   int rows = 0;
-  int first_cell = -1;   ///< the cell of the first row (verify_sweep_history)
+  int first_cell = -1;  ///< the cell of the first row (verify_sweep_history)
   int first_line = 0;
 };
 

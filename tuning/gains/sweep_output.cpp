@@ -58,12 +58,13 @@ nlohmann::json sweep_json(const tuning::SweepProblem& p, const tuning::SweepResu
     for (std::size_t k = 0; k < p.points.size(); ++k) {
       const tuning::SweepCell& cell = cell_of(p, r, c, k);
       const bool ok = cell.status == SimulationStatus::kOk;
-      rows.push_back({{"value", p.points[k].value},
-                      {"status", status_name(cell.status)},
-                      {"ise", ok ? per_variable_json(cell.metrics.ise) : nlohmann::json(nullptr)},
-                      {"ise_sum", ok ? nlohmann::json(cell.metrics.ise.sum()) : nlohmann::json(nullptr)},
-                      {"effort", ok ? nlohmann::json(cell.metrics.effort) : nlohmann::json(nullptr)},
-                      {"message", cell.message}});
+      rows.push_back(
+          {{"value", p.points[k].value},
+           {"status", status_name(cell.status)},
+           {"ise", ok ? per_variable_json(cell.metrics.ise) : nlohmann::json(nullptr)},
+           {"ise_sum", ok ? nlohmann::json(cell.metrics.ise.sum()) : nlohmann::json(nullptr)},
+           {"effort", ok ? nlohmann::json(cell.metrics.effort) : nlohmann::json(nullptr)},
+           {"message", cell.message}});
     }
     j["controllers"].push_back({{"controller", p.controllers[c].label}, {"rows", rows}});
   }
@@ -85,8 +86,9 @@ void write_sweep_table(std::ostream& out, const std::string& source, const tunin
     for (std::size_t c = 0; c < p.controllers.size(); ++c) {
       const tuning::SweepCell& cell = cell_of(p, r, c, k);
       out << std::setw(12)
-          << (cell.status == SimulationStatus::kOk ? format_number(cell.metrics.ise.sum())
-                                                   : std::string(status_name(cell.status)).substr(0, 11));
+          << (cell.status == SimulationStatus::kOk
+                  ? format_number(cell.metrics.ise.sum())
+                  : std::string(status_name(cell.status)).substr(0, 11));
     }
     out << "\n";
   }
@@ -96,19 +98,22 @@ Figure sweep_figure(const tuning::SweepProblem& p, const tuning::SweepResult& r)
   Figure f;
   f.title = "ISE over " + p.parameter_name() + " (" + p.scenario_label + ")";
   f.columns = 2;
-  const std::string xlabel =
-      p.parameter == tuning::SweepParameter::kDisturbanceFactor ? "disturbance factor k [-]" : "sample [-]";
+  const std::string xlabel = p.parameter == tuning::SweepParameter::kDisturbanceFactor
+                                 ? "disturbance factor k [-]"
+                                 : "sample [-]";
   // Each cascade in its colour of every report, unless two lines share a cascade.
   bool distinct_kinds = true;
   for (std::size_t a = 0; a < p.controllers.size(); ++a)
-    for (std::size_t b = 0; b < a; ++b) distinct_kinds = distinct_kinds && p.controllers[a].kind != p.controllers[b].kind;
+    for (std::size_t b = 0; b < a; ++b)
+      distinct_kinds = distinct_kinds && p.controllers[a].kind != p.controllers[b].kind;
   for (int panel = -1; panel < 6; ++panel) {
     PlotPanel pp;
     pp.title = panel < 0 ? "sum of the six ISE" : std::string("ISE ") + kVariables[panel];
     pp.xlabel = xlabel;
     // Lengths give m² s, angles rad² s; the sum adds both as numbers.
-    pp.ylabel = panel < 0 ? "ISE sum [m² s + rad² s]"
-                          : (panel == kBeta || panel == kTheta) ? "ISE [rad² s]" : "ISE [m² s]";
+    pp.ylabel = panel < 0                             ? "ISE sum [m² s + rad² s]"
+                : (panel == kBeta || panel == kTheta) ? "ISE [rad² s]"
+                                                      : "ISE [m² s]";
     pp.log_y = true;
     for (std::size_t c = 0; c < p.controllers.size(); ++c) {
       PlotSeries s;

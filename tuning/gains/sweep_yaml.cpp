@@ -33,8 +33,10 @@ Scenario read_scenario(const YamlReader& r, const YAML::Node& node,
 
 void parse_controllers(const YamlReader& r, const YAML::Node& node, SweepProblem& p) {
   if (!node.IsSequence() || node.size() == 0)
-    r.fail("controllers", "expected a list of one or more cascades (a name or {controller: NAME, "
-                          "gains: {...}}), got " + describe_node(node));
+    r.fail("controllers",
+           "expected a list of one or more cascades (a name or {controller: NAME, "
+           "gains: {...}}), got " +
+               describe_node(node));
   for (std::size_t i = 0; i < node.size(); ++i) {
     const std::string path = index_path("controllers", i);
     const YAML::Node item = node[i];
@@ -68,8 +70,7 @@ void parse_perturbation(const YamlReader& r, const YAML::Node& node, SweepProble
   r.expect_map(node, "perturbation", {"disturbance_factor", "phi_spread"});
   const bool k = static_cast<bool>(node["disturbance_factor"]);
   const bool s = static_cast<bool>(node["phi_spread"]);
-  if (k == s)
-    r.fail("perturbation", "expected exactly one of disturbance_factor or phi_spread");
+  if (k == s) r.fail("perturbation", "expected exactly one of disturbance_factor or phi_spread");
   if (k) {
     const std::string path = "perturbation.disturbance_factor";
     const YAML::Node d = node["disturbance_factor"];
@@ -78,7 +79,8 @@ void parse_perturbation(const YamlReader& r, const YAML::Node& node, SweepProble
     const double to = r.positive(r.required(d, path, "to"), key_path(path, "to"));
     const long n = r.whole_number(r.required(d, path, "points"), key_path(path, "points"), 1);
     if (n > tuning::kMaxPlantSamples)
-      r.fail(key_path(path, "points"), "expected at most " + std::to_string(tuning::kMaxPlantSamples) +
+      r.fail(key_path(path, "points"), "expected at most " +
+                                           std::to_string(tuning::kMaxPlantSamples) +
                                            " points, got " + std::to_string(n));
     double time = p.scenario.disturbance ? p.scenario.disturbance->time_s : 0.0;
     if (d["time"]) time = r.non_negative(d["time"], key_path(path, "time"));
@@ -102,12 +104,14 @@ void parse_perturbation(const YamlReader& r, const YAML::Node& node, SweepProble
     if (spread >= 1.0) r.fail(key_path(path, "spread"), "expected a number in [0, 1)");
     const long n = r.whole_number(r.required(d, path, "samples"), key_path(path, "samples"), 1);
     if (n > tuning::kMaxPlantSamples)
-      r.fail(key_path(path, "samples"), "expected at most " + std::to_string(tuning::kMaxPlantSamples) +
+      r.fail(key_path(path, "samples"), "expected at most " +
+                                            std::to_string(tuning::kMaxPlantSamples) +
                                             " samples, got " + std::to_string(n));
-    const std::uint64_t seed = d["seed"] ? r.unsigned_integer(d["seed"], key_path(path, "seed")) : 1;
+    const std::uint64_t seed =
+        d["seed"] ? r.unsigned_integer(d["seed"], key_path(path, "seed")) : 1;
     p.parameter = tuning::SweepParameter::kPhiSample;
-    const auto plants = tuning::spread_plants(p.scenario.robot.phi, spread, static_cast<int>(n),
-                                              seed);
+    const auto plants =
+        tuning::spread_plants(p.scenario.robot.phi, spread, static_cast<int>(n), seed);
     for (std::size_t i = 0; i < plants.size(); ++i) {
       tuning::SweepPoint pt;
       pt.value = static_cast<double>(i);
@@ -128,7 +132,8 @@ SweepProblem parse_sweep(const YAML::Node& root, const YamlReader& r,
   parse_controllers(r, r.required(root, "", "controllers"), p);
   parse_perturbation(r, r.required(root, "", "perturbation"), p);
   if (root["threads"])
-    p.threads = static_cast<int>(r.whole_number(root["threads"], "threads", 1, std::numeric_limits<int>::max()));
+    p.threads = static_cast<int>(
+        r.whole_number(root["threads"], "threads", 1, std::numeric_limits<int>::max()));
   return p;
 }
 

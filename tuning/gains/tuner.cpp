@@ -43,8 +43,13 @@ class Search {
  public:
   Search(const TuningProblem& problem, CascadeKind kind, int cascade_index,
          const TuneOptions& options, TuningResult& result)
-      : problem_(problem), options_(options), result_(result), space_(result.gains),
-        cost_(problem, kind), cascade_index_(cascade_index), start_(Clock::now()) {}
+      : problem_(problem),
+        options_(options),
+        result_(result),
+        space_(result.gains),
+        cost_(problem, kind),
+        cascade_index_(cascade_index),
+        start_(Clock::now()) {}
 
   void run() {
     const int n = space_.dimension();
@@ -56,8 +61,8 @@ class Search {
     bool representable = true;
     for (const auto& ws : problem_.scenarios) {
       const Gains& g = ws.scenario.controller.gains;
-      representable = representable && space_.represents(g) &&
-                      space_.values_of(g) == space_.values_of(first);
+      representable =
+          representable && space_.represents(g) && space_.values_of(g) == space_.values_of(first);
     }
     const Eigen::VectorXd v0 = space_.values_of(first);
     cost_.set_penalty_base(1e6);
@@ -97,8 +102,9 @@ class Search {
       // steps of the starting gains is a chattering loop: a failure.
       const double ratio = problem_.optimizer.max_steps_ratio;
       if (ratio > 0.0) {
-        const long limit = std::max(OptimizerOptions::kMinStepLimit,
-                                    static_cast<long>(ratio * static_cast<double>(e.max_job_steps)));
+        const long limit =
+            std::max(OptimizerOptions::kMinStepLimit,
+                     static_cast<long>(ratio * static_cast<double>(e.max_job_steps)));
         cost_.set_step_limit(limit);
       }
     }
@@ -152,7 +158,8 @@ class Search {
       for (std::size_t i = 0; i < space_.variables().size(); ++i) {
         const auto it = std::find(columns.begin(), columns.end(), space_.variables()[i].column);
         if (it != columns.end())
-          expected[static_cast<std::size_t>(it - columns.begin())] = values(static_cast<Eigen::Index>(i));
+          expected[static_cast<std::size_t>(it - columns.begin())] =
+              values(static_cast<Eigen::Index>(i));
       }
     bool same = row.controller == result_.controller && row.columns.size() == expected.size();
     for (std::size_t k = 0; same && k < expected.size(); ++k)
@@ -160,9 +167,10 @@ class Search {
              (!expected[k] || std::bit_cast<std::uint64_t>(*expected[k]) ==
                                   std::bit_cast<std::uint64_t>(*row.columns[k]));
     if (!same)
-      throw InputError(history_where(row) + ": evaluation " + std::to_string(row.index) + " of " +
-                       result_.controller +
-                       " holds other gains than the optimizer asks for: not this problem's history");
+      throw InputError(
+          history_where(row) + ": evaluation " + std::to_string(row.index) + " of " +
+          result_.controller +
+          " holds other gains than the optimizer asks for: not this problem's history");
   }
 
   /// Fills `e` from the history if it has the next evaluation.
@@ -232,7 +240,8 @@ class Search {
     }
     // NLopt's local methods evaluate their start point, the best so far: reuse it.
     if (s.result_.found && std::equal(x, x + n, s.best_unit_.data())) {
-      if (grad && !s.unit_gradient(s.result_.best_values, s.best_gradient_, grad, c)) return HUGE_VAL;
+      if (grad && !s.unit_gradient(s.result_.best_values, s.best_gradient_, grad, c))
+        return HUGE_VAL;
       return s.result_.best.cost;
     }
     const Eigen::VectorXd values = s.space_.values_of_unit(x);
@@ -306,7 +315,8 @@ class Search {
     nlopt_set_ftol_rel(opt, problem_.optimizer.ftol_rel);
     nlopt_set_initial_step1(opt, 0.1);
     if (needs_local_optimizer(algorithm) || needs_gradient_local_optimizer(algorithm)) {
-      local = nlopt_create(needs_gradient_local_optimizer(algorithm) ? NLOPT_LD_LBFGS : NLOPT_LN_BOBYQA, n);
+      local = nlopt_create(
+          needs_gradient_local_optimizer(algorithm) ? NLOPT_LD_LBFGS : NLOPT_LN_BOBYQA, n);
       nlopt_set_xtol_abs1(local, problem_.optimizer.xtol_abs);
       nlopt_set_ftol_rel(local, problem_.optimizer.ftol_rel);
       nlopt_set_local_optimizer(opt, local);
@@ -317,8 +327,10 @@ class Search {
     nlopt_set_min_objective(opt, &Search::objective, &context);
 
     std::vector<double> x(n);
-    const Eigen::VectorXd start = result_.found ? best_unit_ : space_.unit_of_values(space_.values_of(
-                                                                  problem_.scenarios.front().scenario.controller.gains));
+    const Eigen::VectorXd start =
+        result_.found ? best_unit_
+                      : space_.unit_of_values(
+                            space_.values_of(problem_.scenarios.front().scenario.controller.gains));
     for (unsigned i = 0; i < n; ++i) x[i] = start(i);
     double f = 0.0;
     const nlopt_result r = nlopt_optimize(opt, x.data(), &f);
@@ -346,8 +358,8 @@ class Search {
         // re-simulate it for the per-scenario ISE (deterministic: same bits).
         const Evaluation e = cost_.evaluate(space_, result_.best_values, nullptr);
         if (std::bit_cast<std::uint64_t>(e.cost) != std::bit_cast<std::uint64_t>(result_.best.cost))
-          throw InputError(options_.resume->path + ": the best evaluation of " + result_.controller +
-                           " re-simulates to cost " + std::to_string(e.cost) +
+          throw InputError(options_.resume->path + ": the best evaluation of " +
+                           result_.controller + " re-simulates to cost " + std::to_string(e.cost) +
                            ", the history says " + std::to_string(result_.best.cost) +
                            ": not this problem's history");
         result_.best = e;
@@ -427,7 +439,8 @@ TuningResult tune_cascade(const TuningProblem& problem, CascadeKind kind, int ca
   for (const std::string& a : problem.optimizer.algorithms)
     if (is_gradient_algorithm(a))
       if (const std::string why = gradient_problem(problem); !why.empty())
-        throw InputError("optimizer.algorithm: " + a + " needs the gradient of the cost, which is not defined here: " + why);
+        throw InputError("optimizer.algorithm: " + a +
+                         " needs the gradient of the cost, which is not defined here: " + why);
   TuningResult result;
   result.kind = kind;
   result.controller = cascade_name(kind);

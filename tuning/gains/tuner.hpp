@@ -25,26 +25,26 @@ namespace formtune::tuning {
 
 /// One NLopt stage of the chain.
 struct StageReport {
-  std::string algorithm;      ///< NLopt name, e.g. "LN_BOBYQA"
-  std::string status;         ///< NLopt result, lower case ("xtol_reached", "maxeval_reached", …)
-                              ///< or "interrupted"
-  int evaluations = 0;        ///< simulations of gain vectors in this stage
-  double best_cost = 0.0;     ///< best cost after the stage
+  std::string algorithm;   ///< NLopt name, e.g. "LN_BOBYQA"
+  std::string status;      ///< NLopt result, lower case ("xtol_reached", "maxeval_reached", …)
+                           ///< or "interrupted"
+  int evaluations = 0;     ///< simulations of gain vectors in this stage
+  double best_cost = 0.0;  ///< best cost after the stage
 };
 
 /// What the history file and the progress line see after every evaluation.
 struct EvaluationRecord {
   std::string controller;
-  int cascade_index = 0;      ///< 0-based position in problem.cascades
-  int index = 0;              ///< 0-based within the cascade
-  int stage = 0;              ///< 0: initial / start point; 1…: the chain's stages
-  std::string algorithm;      ///< "initial", "start" or the stage's NLopt name
+  int cascade_index = 0;  ///< 0-based position in problem.cascades
+  int index = 0;          ///< 0-based within the cascade
+  int stage = 0;          ///< 0: initial / start point; 1…: the chain's stages
+  std::string algorithm;  ///< "initial", "start" or the stage's NLopt name
   const std::vector<SearchVariable>* variables = nullptr;
-  Eigen::VectorXd values;     ///< the tuned values (empty if not representable)
+  Eigen::VectorXd values;  ///< the tuned values (empty if not representable)
   const Evaluation* evaluation = nullptr;
-  double best_cost = 0.0;     ///< best successful cost so far (NaN if none)
-  int max_evaluations = 0;    ///< the cascade's budget
-  double elapsed_s = 0.0;     ///< since the cascade started
+  double best_cost = 0.0;   ///< best successful cost so far (NaN if none)
+  int max_evaluations = 0;  ///< the cascade's budget
+  double elapsed_s = 0.0;   ///< since the cascade started
   /// The evaluation was already in the history being resumed (its cost
   /// comes from there, or was re-simulated and checked against it).
   bool replayed = false;
@@ -82,27 +82,27 @@ struct TuneOptions {
 struct TuningResult {
   CascadeKind kind;
   std::string controller;
-  std::vector<TunedGain> gains;            ///< tuned gains this cascade uses
+  std::vector<TunedGain> gains;  ///< tuned gains this cascade uses
   std::vector<SearchVariable> variables;
-  Evaluation initial;                      ///< the scenarios' own gains
-  bool found = false;                      ///< some point of the space succeeded
-  Eigen::VectorXd best_values;             ///< the tuned values (if found)
-  Evaluation best;                         ///< their evaluation (if found)
-  std::vector<Gains> best_gains;           ///< per scenario, the tuned values applied
-  std::vector<BoundContact> at_bound;      ///< tuned values on or near a bound (if found)
-  int evaluations = 0;                     ///< gain vectors simulated, initial included
+  Evaluation initial;                  ///< the scenarios' own gains
+  bool found = false;                  ///< some point of the space succeeded
+  Eigen::VectorXd best_values;         ///< the tuned values (if found)
+  Evaluation best;                     ///< their evaluation (if found)
+  std::vector<Gains> best_gains;       ///< per scenario, the tuned values applied
+  std::vector<BoundContact> at_bound;  ///< tuned values on or near a bound (if found)
+  int evaluations = 0;                 ///< gain vectors simulated, initial included
   /// Gradients computed for a gradient algorithm (LD_*): each one is the
   /// scenarios × samples sensitivity runs at an evaluated point.
   int gradient_evaluations = 0;
-  int failed_gradients = 0;                ///< of which a sensitivity run failed
-  int replayed_evaluations = 0;            ///< of which taken from a resumed history
+  int failed_gradients = 0;      ///< of which a sensitivity run failed
+  int replayed_evaluations = 0;  ///< of which taken from a resumed history
   int max_evaluations = 0;
   std::array<int, kFailureReasons.size()> failures{};  ///< failed evaluations by reason
   std::vector<StageReport> stages;
   bool interrupted = false;
   double seconds = 0.0;
-  double penalty_base = 0.0;               ///< P0 of cost.hpp
-  long step_limit = 0;                     ///< integrator steps per simulation (0: none)
+  double penalty_base = 0.0;  ///< P0 of cost.hpp
+  long step_limit = 0;        ///< integrator steps per simulation (0: none)
 
   int failed_evaluations() const;
   /// "ok", "interrupted", "failed" (no point succeeded) or "nothing to tune".

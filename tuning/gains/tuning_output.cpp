@@ -77,12 +77,14 @@ std::string gains_yaml_block(const TuningResult& r, int indent) {
     os << pad << g.name << ": ";
     std::vector<double> values;
     for (std::size_t i = 0; i < r.variables.size(); ++i)
-      if (r.variables[i].gain == g.name) values.push_back(r.best_values(static_cast<Eigen::Index>(i)));
+      if (r.variables[i].gain == g.name)
+        values.push_back(r.best_values(static_cast<Eigen::Index>(i)));
     if (!g.per_component) {
       os << round_trip_number(values.at(0));
     } else {
       os << "[";
-      for (std::size_t k = 0; k < values.size(); ++k) os << (k ? ", " : "") << round_trip_number(values[k]);
+      for (std::size_t k = 0; k < values.size(); ++k)
+        os << (k ? ", " : "") << round_trip_number(values[k]);
       os << "]";
     }
     os << "\n";
@@ -95,7 +97,8 @@ std::optional<PlantSpread> plant_spread(const tuning::TuningProblem& problem) {
   const std::vector<Phi> plants = tuning::draw_plants(problem).front();
   PlantSpread spread;
   spread.samples = static_cast<int>(plants.size());
-  spread.nominal = problem.robust->from ? problem.robust->from->mean : problem.scenarios.front().scenario.robot.phi;
+  spread.nominal = problem.robust->from ? problem.robust->from->mean
+                                        : problem.scenarios.front().scenario.robot.phi;
   spread.min = spread.max = plants.front();
   for (const Phi& phi : plants) {
     spread.min = spread.min.cwiseMin(phi);
@@ -110,18 +113,20 @@ namespace {
 std::string relative_text(double value, double nominal) {
   if (nominal == 0.0) return "-";
   std::ostringstream os;
-  os << std::showpos << std::fixed << std::setprecision(1) << 100.0 * (value - nominal) / std::abs(nominal)
-     << "%";
+  os << std::showpos << std::fixed << std::setprecision(1)
+     << 100.0 * (value - nominal) / std::abs(nominal) << "%";
   return os.str();
 }
 
 std::string plants_source(const tuning::TuningProblem& problem) {
   const tuning::RobustOptions& r = *problem.robust;
   if (r.from)
-    return "phi ~ Normal(phi, " + (r.inflate == 1.0 ? std::string() : format_number(r.inflate) + " x ") +
+    return "phi ~ Normal(phi, " +
+           (r.inflate == 1.0 ? std::string() : format_number(r.inflate) + " x ") +
            "covariance) of " + r.from->source;
-  return "phi_i x uniform [" + format_number(1.0 - r.phi_spread) + ", " + format_number(1.0 + r.phi_spread) +
-         "] (phi_spread " + format_number(r.phi_spread) + ") on " + problem.scenarios.front().label + "'s phi";
+  return "phi_i x uniform [" + format_number(1.0 - r.phi_spread) + ", " +
+         format_number(1.0 + r.phi_spread) + "] (phi_spread " + format_number(r.phi_spread) +
+         ") on " + problem.scenarios.front().label + "'s phi";
 }
 
 }  // namespace
@@ -130,8 +135,8 @@ std::string plant_spread_text(const tuning::TuningProblem& problem, bool markdow
   const std::optional<PlantSpread> spread = plant_spread(problem);
   if (!spread) return {};
   std::ostringstream os;
-  const std::string head = std::to_string(spread->samples) + " plant samples, " + plants_source(problem) +
-                           ", the same for every gain vector";
+  const std::string head = std::to_string(spread->samples) + " plant samples, " +
+                           plants_source(problem) + ", the same for every gain vector";
   if (markdown) {
     os << "Robust plants: " << head << ". The drawn parameters span:\n\n"
        << "| parameter | nominal | min drawn | max drawn | min vs nominal | max vs nominal |\n"
@@ -145,13 +150,15 @@ std::string plant_spread_text(const tuning::TuningProblem& problem, bool markdow
     return os.str();
   }
   os << "robust plants   " << head << "\n";
-  os << "                " << std::left << std::setw(8) << "" << std::right << std::setw(12) << "nominal"
-     << std::setw(12) << "min drawn" << std::setw(12) << "max drawn" << "  " << std::setw(22) << "vs nominal"
+  os << "                " << std::left << std::setw(8) << "" << std::right << std::setw(12)
+     << "nominal" << std::setw(12) << "min drawn" << std::setw(12) << "max drawn"
+     << "  " << std::setw(22) << "vs nominal"
      << "\n";
   for (int i = 0; i < 6; ++i)
-    os << "                " << std::left << std::setw(8) << kPhiNames[i] << std::right << std::setw(12)
-       << format_number(spread->nominal(i)) << std::setw(12) << format_number(spread->min(i)) << std::setw(12)
-       << format_number(spread->max(i)) << "  " << std::setw(22)
+    os << "                " << std::left << std::setw(8) << kPhiNames[i] << std::right
+       << std::setw(12) << format_number(spread->nominal(i)) << std::setw(12)
+       << format_number(spread->min(i)) << std::setw(12) << format_number(spread->max(i)) << "  "
+       << std::setw(22)
        << relative_text(spread->min(i), spread->nominal(i)) + " .. " +
               relative_text(spread->max(i), spread->nominal(i))
        << "\n";
@@ -170,8 +177,9 @@ nlohmann::json tuning_json(const tuning::TuningProblem& problem,
     if (r.found)
       for (const auto& g : r.gains) gains[g.name] = gain_value_json(r, g);
     j["gains"] = gains;
-    j["cost"] = {{"initial", r.initial.ok ? nlohmann::json(r.initial.cost) : nlohmann::json(nullptr)},
-                 {"final", r.found ? nlohmann::json(r.best.cost) : nlohmann::json(nullptr)}};
+    j["cost"] = {
+        {"initial", r.initial.ok ? nlohmann::json(r.initial.cost) : nlohmann::json(nullptr)},
+        {"final", r.found ? nlohmann::json(r.best.cost) : nlohmann::json(nullptr)}};
     nlohmann::json ise = nlohmann::json::object(), initial_ise = nlohmann::json::object();
     for (std::size_t s = 0; s < problem.scenarios.size(); ++s) {
       if (r.found) ise[problem.scenarios[s].label] = per_variable_json(r.best.scenarios[s].ise);
@@ -236,7 +244,8 @@ void write_tuning_report(std::ostream& out, const std::string& source,
     if (ws.weight != 1.0) label += " x" + format_number(ws.weight);
     if (label.size() > kMaxLabel) {
       std::size_t cut = kMaxLabel - 3;
-      while (cut > 0 && (static_cast<unsigned char>(label[cut]) & 0xC0) == 0x80) --cut;  // not inside a UTF-8 character
+      while (cut > 0 && (static_cast<unsigned char>(label[cut]) & 0xC0) == 0x80)
+        --cut;  // not inside a UTF-8 character
       label = label.substr(0, cut) + "...";
     }
     label_width = std::max(label_width, label.size() + 2);
@@ -247,25 +256,28 @@ void write_tuning_report(std::ostream& out, const std::string& source,
         << " tuned value" << (r.variables.size() == 1 ? "" : "s");
     if (!r.variables.empty()) {
       out << " (";
-      for (std::size_t i = 0; i < r.variables.size(); ++i) out << (i ? ", " : "") << r.variables[i].column;
+      for (std::size_t i = 0; i < r.variables.size(); ++i)
+        out << (i ? ", " : "") << r.variables[i].column;
       out << ")";
     }
-    out << ", " << problem.scenarios.size() << " scenario" << (problem.scenarios.size() == 1 ? "" : "s");
+    out << ", " << problem.scenarios.size() << " scenario"
+        << (problem.scenarios.size() == 1 ? "" : "s");
     if (problem.robust)
       out << " x " << problem.robust->samples << " plant samples ("
           << (problem.robust->aggregate == tuning::SampleAggregate::kMean ? "mean" : "max") << ")";
     out << " — " << r.status() << "\n\n";
 
     // Cost and ISE per scenario, initial and tuned.
-    out << std::left << std::setw(static_cast<int>(label_width)) << "scenario" << std::setw(9) << "gains"
-        << std::right << std::setw(12) << "cost";
+    out << std::left << std::setw(static_cast<int>(label_width)) << "scenario" << std::setw(9)
+        << "gains" << std::right << std::setw(12) << "cost";
     for (const char* n : kFormationNames) out << std::setw(12) << n;
     out << "\n";
     for (std::size_t s = 0; s < problem.scenarios.size(); ++s) {
       const std::string& label = labels[s];
-      auto row = [&](const std::string& first, const char* which, const tuning::Evaluation& e, bool ok) {
-        out << std::left << std::setw(static_cast<int>(label_width)) << first << std::setw(9) << which
-            << std::right;
+      auto row = [&](const std::string& first, const char* which, const tuning::Evaluation& e,
+                     bool ok) {
+        out << std::left << std::setw(static_cast<int>(label_width)) << first << std::setw(9)
+            << which << std::right;
         if (!ok) {
           out << std::setw(12) << (e.interrupted ? "interrupted" : "failed") << "\n";
           return;
@@ -311,7 +323,8 @@ void write_tuning_report(std::ostream& out, const std::string& source,
       bool first = true;
       for (std::size_t k = 0; k < tuning::kFailureReasons.size(); ++k)
         if (r.failures[k] > 0) {
-          out << (first ? "" : ", ") << status_name(tuning::kFailureReasons[k]) << " " << r.failures[k];
+          out << (first ? "" : ", ") << status_name(tuning::kFailureReasons[k]) << " "
+              << r.failures[k];
           first = false;
         }
       out << "; penalty P0 = " << format_number(r.penalty_base) << ")";
@@ -322,7 +335,8 @@ void write_tuning_report(std::ostream& out, const std::string& source,
       out << "at a bound      " << bound_contacts_text(r) << "\n                ("
           << bound_contacts_hint(r) << ")\n";
     if (r.found && !r.variables.empty()) {
-      out << "\ntuned gains (paste under controller.gains; the others keep the scenario's values):\n"
+      out << "\ntuned gains (paste under controller.gains; the others keep the scenario's "
+             "values):\n"
           << "  gains:\n"
           << gains_yaml_block(r, 4);
     } else if (!r.variables.empty() && r.interrupted) {
@@ -337,15 +351,16 @@ void write_tuning_report(std::ostream& out, const std::string& source,
     out << "ranking by tuned cost (" << aggregate_name(problem) << " over the scenarios)\n\n";
     out << std::left << std::setw(6) << "rank" << std::setw(12) << "controller" << std::right
         << std::setw(14) << "tuned cost" << std::setw(16) << "initial cost" << std::setw(10)
-        << "change" << "   status\n";
+        << "change"
+        << "   status\n";
     int rank = 0;
     for (const std::string& name : tuning::ranking(results)) {
       const TuningResult* r = nullptr;
       for (const auto& x : results)
         if (x.controller == name) r = &x;
       ++rank;
-      out << std::left << std::setw(6) << rank << std::setw(12) << name << std::right << std::setw(14)
-          << (r->found ? format_number(r->best.cost) : "failed") << std::setw(16)
+      out << std::left << std::setw(6) << rank << std::setw(12) << name << std::right
+          << std::setw(14) << (r->found ? format_number(r->best.cost) : "failed") << std::setw(16)
           << (r->initial.ok ? format_number(r->initial.cost) : "failed");
       std::string change = "-";
       if (r->found && r->initial.ok && r->initial.cost > 0.0) {
@@ -357,7 +372,8 @@ void write_tuning_report(std::ostream& out, const std::string& source,
       out << std::setw(10) << change << "   " << r->status() << "\n";
     }
     if (results.size() < problem.cascades.size())
-      out << "(interrupted: " << problem.cascades.size() - results.size() << " cascade(s) not tuned)\n";
+      out << "(interrupted: " << problem.cascades.size() - results.size()
+          << " cascade(s) not tuned)\n";
   }
 }
 

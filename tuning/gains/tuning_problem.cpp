@@ -72,7 +72,8 @@ std::string TuningProblem::validate() const {
   if (cascades.empty()) return "controller: expected at least one cascade";
   for (std::size_t i = 0; i < cascades.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
-      if (cascades[i] == cascades[j]) return "controller: " + cascade_name(cascades[i]) + " is listed twice";
+      if (cascades[i] == cascades[j])
+        return "controller: " + cascade_name(cascades[i]) + " is listed twice";
   if (tune.empty()) return "tune: expected at least one gain";
   for (const TunedGain& g : tune) {
     const std::string path = "tune." + g.name;
@@ -97,10 +98,12 @@ std::string TuningProblem::validate() const {
   if (objective.weights.sum() == 0.0 && objective.effort == 0.0)
     return "objective: every weight and the effort are 0, so every gain costs 0";
   if (robust) {
-    if (robust->samples < 1) return "robust.samples: expected a whole number >= 1, got " + std::to_string(robust->samples);
+    if (robust->samples < 1)
+      return "robust.samples: expected a whole number >= 1, got " + std::to_string(robust->samples);
     if (robust->samples > kMaxPlantSamples)
       return "robust.samples: expected at most " + std::to_string(kMaxPlantSamples) +
-             " samples (every evaluation simulates each one), got " + std::to_string(robust->samples);
+             " samples (every evaluation simulates each one), got " +
+             std::to_string(robust->samples);
     if (!robust->from && !(robust->phi_spread >= 0.0 && robust->phi_spread < 1.0))
       return "robust.phi_spread: expected a number in [0, 1)";
     if (robust->from && !(robust->from->mean(0) > 0.0 && robust->from->mean(1) > 0.0))
@@ -114,8 +117,10 @@ std::string TuningProblem::validate() const {
   for (const std::string& a : optimizer.algorithms)
     if (is_gradient_algorithm(a))
       if (const std::string why = gradient_problem(*this); !why.empty())
-        return "optimizer.algorithm: " + a + " needs the gradient of the cost, which is not defined here: " + why;
-  if (optimizer.max_evaluations < 0) return "optimizer.max_evaluations: expected a whole number >= 1";
+        return "optimizer.algorithm: " + a +
+               " needs the gradient of the cost, which is not defined here: " + why;
+  if (optimizer.max_evaluations < 0)
+    return "optimizer.max_evaluations: expected a whole number >= 1";
   if (optimizer.threads < 0) return "optimizer.threads: expected a whole number >= 1";
   return {};
 }

@@ -31,17 +31,17 @@ enum class Scale { kLog, kLinear };
 /// One gain to tune. Bounds hold one value (a shared gain) or one per
 /// component (per_component: 6 for the outer gains, 2 for the inner ones).
 struct TunedGain {
-  std::string name;             ///< one of kGainInfo
-  bool per_component = false;   ///< tune each component independently
+  std::string name;            ///< one of kGainInfo
+  bool per_component = false;  ///< tune each component independently
   Scale scale = Scale::kLog;
-  Eigen::VectorXd lower;        ///< > 0, size 1 or the gain's size
-  Eigen::VectorXd upper;        ///< > lower
+  Eigen::VectorXd lower;  ///< > 0, size 1 or the gain's size
+  Eigen::VectorXd upper;  ///< > lower
 };
 
 struct WeightedScenario {
-  std::string label;            ///< as written in the tuning file (preset name or path)
+  std::string label;  ///< as written in the tuning file (preset name or path)
   Scenario scenario;
-  double weight = 1.0;          ///< > 0
+  double weight = 1.0;  ///< > 0
 };
 
 enum class ScenarioAggregate { kSum, kMax };
@@ -50,14 +50,14 @@ enum class SampleAggregate { kMean, kMax };
 struct Objective {
   Vec6 weights = Vec6::Ones();  ///< w_j on ISE_j, >= 0, in the order of q
   ScenarioAggregate aggregate = ScenarioAggregate::kSum;
-  double effort = 0.0;          ///< weight on ∫|U_ref|² dt, >= 0
+  double effort = 0.0;  ///< weight on ∫|U_ref|² dt, >= 0
 };
 
 /// A normal distribution of phi (e.g. from `formtune identify`).
 struct PhiDistribution {
   Phi mean = Phi::Zero();
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
-  std::string source;           ///< file it came from, for reports
+  std::string source;  ///< file it came from, for reports
 };
 
 /// At most this many plant samples (robust.samples of a tuning file, the
@@ -68,7 +68,7 @@ inline constexpr int kMaxPlantSamples = 100000;
 /// Monte Carlo over the plant's parameters. Only the plant changes; each
 /// scenario's phi_model (the compensator's model) is kept.
 struct RobustOptions {
-  int samples = 16;             ///< >= 1
+  int samples = 16;  ///< >= 1
   /// Each plant phi_i times an independent factor uniform in [1-s, 1+s]; 0 <= s < 1.
   double phi_spread = 0.1;
   /// Instead of phi_spread: phi ~ Normal(mean, covariance), replacing each
@@ -90,13 +90,13 @@ struct OptimizerOptions {
   /// Over the whole chain, the initial evaluation included; 0 means the
   /// default, which grows with the number n of tuned values.
   int max_evaluations = 0;
-  int threads = 0;              ///< 0: all hardware threads
+  int threads = 0;  ///< 0: all hardware threads
   /// A simulation that needs more than max_steps_ratio × the integrator
   /// steps (at least kMinStepLimit) the starting gains needed is a chattering
   /// loop and counts as an integrator failure ("too much work"); 0: no limit.
   double max_steps_ratio = 10.0;
   static constexpr long kMinStepLimit = 5000;
-  double xtol_abs = 1e-6;       ///< on the normalized [0, 1] search variables
+  double xtol_abs = 1e-6;  ///< on the normalized [0, 1] search variables
   double ftol_rel = 1e-9;
 
   /// The default budget for n tuned values.
@@ -104,9 +104,9 @@ struct OptimizerOptions {
 };
 
 struct TuningProblem {
-  std::vector<WeightedScenario> scenarios;   ///< at least one
-  std::vector<CascadeKind> cascades;         ///< at least one, no repeats
-  std::vector<TunedGain> tune;               ///< at least one
+  std::vector<WeightedScenario> scenarios;  ///< at least one
+  std::vector<CascadeKind> cascades;        ///< at least one, no repeats
+  std::vector<TunedGain> tune;              ///< at least one
   Objective objective;
   std::optional<RobustOptions> robust;
   OptimizerOptions optimizer;

@@ -50,7 +50,8 @@ std::vector<std::string> csv_fields(const std::string& line) {
 
 std::string percent_change(double initial, double tuned) {
   std::ostringstream os;
-  os << std::showpos << std::fixed << std::setprecision(1) << 100.0 * (tuned / initial - 1.0) << " %";
+  os << std::showpos << std::fixed << std::setprecision(1) << 100.0 * (tuned / initial - 1.0)
+     << " %";
   return os.str();
 }
 
@@ -78,8 +79,9 @@ PlotPanel convergence_panel(const TuningResult& r, const std::vector<HistoryPoin
   std::vector<const HistoryPoint*> rows;
   for (const auto& h : history)
     if (h.controller == r.controller) rows.push_back(&h);
-  std::stable_sort(rows.begin(), rows.end(),
-                   [](const HistoryPoint* a, const HistoryPoint* b) { return a->evaluation < b->evaluation; });
+  std::stable_sort(rows.begin(), rows.end(), [](const HistoryPoint* a, const HistoryPoint* b) {
+    return a->evaluation < b->evaluation;
+  });
 
   PlotSeries evaluated;
   evaluated.title = "evaluations (ok)";
@@ -188,7 +190,8 @@ Figure ranking_figure(const std::vector<TuningResult>& results) {
       tuned.y.push_back(r->best.cost);
     }
   }
-  for (auto [bars, values] : {std::pair{&initial, &initial_values}, std::pair{&tuned, &tuned_values}}) {
+  for (auto [bars, values] :
+       {std::pair{&initial, &initial_values}, std::pair{&tuned, &tuned_values}}) {
     values->x = bars->x;
     values->y = bars->y;
     for (double y : bars->y) values->labels.push_back(format_number(y, 3));
@@ -201,15 +204,18 @@ Figure ranking_figure(const std::vector<TuningResult>& results) {
   return fig;
 }
 
-void markdown_result(std::ostream& md, const tuning::TuningProblem& problem, const TuningResult& r) {
+void markdown_result(std::ostream& md, const tuning::TuningProblem& problem,
+                     const TuningResult& r) {
   md << "## " << r.controller << " — " << r.status() << "\n\n";
   md << r.variables.size() << " tuned value" << (r.variables.size() == 1 ? "" : "s");
   if (!r.variables.empty()) {
     md << " (";
-    for (std::size_t i = 0; i < r.variables.size(); ++i) md << (i ? ", " : "") << "`" << r.variables[i].column << "`";
+    for (std::size_t i = 0; i < r.variables.size(); ++i)
+      md << (i ? ", " : "") << "`" << r.variables[i].column << "`";
     md << ")";
   }
-  md << ", " << problem.scenarios.size() << " scenario" << (problem.scenarios.size() == 1 ? "" : "s");
+  md << ", " << problem.scenarios.size() << " scenario"
+     << (problem.scenarios.size() == 1 ? "" : "s");
   if (problem.robust)
     md << " × " << problem.robust->samples << " plant samples ("
        << (problem.robust->aggregate == tuning::SampleAggregate::kMean ? "mean" : "max")
@@ -221,8 +227,10 @@ void markdown_result(std::ostream& md, const tuning::TuningProblem& problem, con
   md << "\n";
   for (std::size_t s = 0; s < problem.scenarios.size(); ++s) {
     std::string label = problem.scenarios[s].label;
-    if (problem.scenarios[s].weight != 1.0) label += " ×" + format_number(problem.scenarios[s].weight);
-    auto row = [&](const std::string& first, const char* which, const tuning::Evaluation& e, bool ok) {
+    if (problem.scenarios[s].weight != 1.0)
+      label += " ×" + format_number(problem.scenarios[s].weight);
+    auto row = [&](const std::string& first, const char* which, const tuning::Evaluation& e,
+                   bool ok) {
       md << "| " << first << " | " << which << " |";
       if (!ok || s >= e.scenarios.size()) {
         md << " failed |";
@@ -237,20 +245,23 @@ void markdown_result(std::ostream& md, const tuning::TuningProblem& problem, con
     row(label, "initial", r.initial, r.initial.ok);
     if (!r.variables.empty()) row("", "tuned", r.best, r.found);
   }
-  const std::string aggregate = problem.objective.aggregate == tuning::ScenarioAggregate::kSum ? "sum" : "max";
+  const std::string aggregate =
+      problem.objective.aggregate == tuning::ScenarioAggregate::kSum ? "sum" : "max";
   md << "\nTotal (" << aggregate << "): initial "
      << (r.initial.ok ? format_number(r.initial.cost) : std::string("failed"));
   if (r.found && !r.variables.empty()) {
     md << ", tuned " << format_number(r.best.cost);
-    if (r.initial.ok && r.initial.cost > 0.0) md << " (" << percent_change(r.initial.cost, r.best.cost) << ")";
+    if (r.initial.ok && r.initial.cost > 0.0)
+      md << " (" << percent_change(r.initial.cost, r.best.cost) << ")";
   }
   md << ".\n\n";
   if (!r.stages.empty()) {
-    md << "| stage | algorithm | NLopt status | evaluations | best cost |\n|---:|---|---|---:|---:|\n";
+    md << "| stage | algorithm | NLopt status | evaluations | best cost "
+          "|\n|---:|---|---|---:|---:|\n";
     for (std::size_t i = 0; i < r.stages.size(); ++i) {
       const auto& st = r.stages[i];
-      md << "| " << i + 1 << " | " << st.algorithm << " | " << st.status << " | " << st.evaluations << " | "
-         << (std::isfinite(st.best_cost) ? format_number(st.best_cost) : "-") << " |\n";
+      md << "| " << i + 1 << " | " << st.algorithm << " | " << st.status << " | " << st.evaluations
+         << " | " << (std::isfinite(st.best_cost) ? format_number(st.best_cost) : "-") << " |\n";
     }
     md << "\n";
   }
@@ -262,7 +273,8 @@ void markdown_result(std::ostream& md, const tuning::TuningProblem& problem, con
     bool first = true;
     for (std::size_t k = 0; k < tuning::kFailureReasons.size(); ++k)
       if (r.failures[k] > 0) {
-        md << (first ? "" : ", ") << status_name(tuning::kFailureReasons[k]) << " " << r.failures[k];
+        md << (first ? "" : ", ") << status_name(tuning::kFailureReasons[k]) << " "
+           << r.failures[k];
         first = false;
       }
     md << "; penalty P0 = " << format_number(r.penalty_base) << ")";
@@ -290,12 +302,13 @@ std::vector<HistoryPoint> read_tuning_history(const std::filesystem::path& csv) 
   auto column = [&](const char* name) -> std::size_t {
     const auto it = std::find(header.begin(), header.end(), name);
     if (it == header.end())
-      throw InputError(csv.string() + ": not a tuning history (no column '" + name + "' in its header)");
+      throw InputError(csv.string() + ": not a tuning history (no column '" + name +
+                       "' in its header)");
     return static_cast<std::size_t>(it - header.begin());
   };
   const std::size_t c_controller = column("controller"), c_evaluation = column("evaluation"),
-                    c_stage = column("stage"), c_algorithm = column("algorithm"), c_cost = column("cost"),
-                    c_ok = column("ok");
+                    c_stage = column("stage"), c_algorithm = column("algorithm"),
+                    c_cost = column("cost"), c_ok = column("ok");
   std::vector<HistoryPoint> points;
   int line_number = 1;
   while (std::getline(in, line)) {
@@ -314,7 +327,8 @@ std::vector<HistoryPoint> read_tuning_history(const std::filesystem::path& csv) 
     } catch (const std::exception&) {
       throw InputError(csv.string() + ":" + std::to_string(line_number) + ": not a history row");
     }
-    for (std::size_t c = c_algorithm + 1; c < c_cost; ++c) p.has_values = p.has_values || !f[c].empty();
+    for (std::size_t c = c_algorithm + 1; c < c_cost; ++c)
+      p.has_values = p.has_values || !f[c].empty();
     points.push_back(std::move(p));
   }
   return points;
@@ -352,11 +366,14 @@ void write_tuning_report_directory(const std::filesystem::path& dir, const std::
   std::ostream& md = report.stream();
   md << "# Gain tuning: " << source << "\n\n"
      << "Generated by `formtune tune " << source << " --report " << dir.string() << "`. "
-     << "Cost = the " << (problem.objective.aggregate == tuning::ScenarioAggregate::kSum ? "sum" : "max")
+     << "Cost = the "
+     << (problem.objective.aggregate == tuning::ScenarioAggregate::kSum ? "sum" : "max")
      << " over the scenarios of weight × (Σ_j w_j ISE_j";
-  if (problem.objective.effort > 0.0) md << " + " << format_number(problem.objective.effort) << " × effort";
+  if (problem.objective.effort > 0.0)
+    md << " + " << format_number(problem.objective.effort) << " × effort";
   md << ")";
-  if (problem.robust) md << ", each scenario's term over " << problem.robust->samples << " plant samples";
+  if (problem.robust)
+    md << ", each scenario's term over " << problem.robust->samples << " plant samples";
   md << "; \"initial\" is the scenarios' own gains. Every evaluation is in "
      << (history_path.empty() ? std::string("the history CSV") : "`" + history_path + "`")
      << "; `results.json` is the `--json` output. Figures by gnuplot (SVG and PNG, with their "
@@ -368,8 +385,9 @@ void write_tuning_report_directory(const std::filesystem::path& dir, const std::
   convergence.title = "Best cost against evaluations, " + source;
   std::size_t tuned_cascades = 0;
   for (const auto& r : results) {
-    const bool in_history = std::any_of(history.begin(), history.end(),
-                                        [&](const HistoryPoint& h) { return h.controller == r.controller; });
+    const bool in_history = std::any_of(history.begin(), history.end(), [&](const HistoryPoint& h) {
+      return h.controller == r.controller;
+    });
     if (!r.variables.empty() && in_history) {
       convergence.panels.push_back(convergence_panel(r, history));
       ++tuned_cascades;
@@ -377,7 +395,8 @@ void write_tuning_report_directory(const std::filesystem::path& dir, const std::
   }
   convergence.columns = tuned_cascades > 1 ? 2 : 1;
   convergence.width_px = tuned_cascades > 1 ? 1400 : 1100;
-  convergence.height_px = tuned_cascades > 2 ? 350 * static_cast<int>((tuned_cascades + 1) / 2) : 650;
+  convergence.height_px =
+      tuned_cascades > 2 ? 350 * static_cast<int>((tuned_cascades + 1) / 2) : 650;
   if (!convergence.panels.empty()) render_figure(convergence, dir / "figures" / "convergence");
 
   if (results.size() > 1) {
@@ -388,19 +407,23 @@ void write_tuning_report_directory(const std::filesystem::path& dir, const std::
       const TuningResult* r = nullptr;
       for (const auto& x : results)
         if (x.controller == name) r = &x;
-      md << "| " << ++rank << " | " << name << " | " << (r->found ? format_number(r->best.cost) : "failed")
-         << " | " << (r->initial.ok ? format_number(r->initial.cost) : "failed") << " | "
-         << (r->found && r->initial.ok && r->initial.cost > 0.0 ? percent_change(r->initial.cost, r->best.cost)
-                                                                : "-")
+      md << "| " << ++rank << " | " << name << " | "
+         << (r->found ? format_number(r->best.cost) : "failed") << " | "
+         << (r->initial.ok ? format_number(r->initial.cost) : "failed") << " | "
+         << (r->found && r->initial.ok && r->initial.cost > 0.0
+                 ? percent_change(r->initial.cost, r->best.cost)
+                 : "-")
          << " | " << r->status() << " |\n";
     }
     if (results.size() < problem.cascades.size())
-      md << "\n(interrupted: " << problem.cascades.size() - results.size() << " cascade(s) not tuned)\n";
+      md << "\n(interrupted: " << problem.cascades.size() - results.size()
+         << " cascade(s) not tuned)\n";
     render_figure(ranking_figure(results), dir / "figures" / "ranking");
     md << "\n![Ranking: initial and tuned cost per cascade](figures/ranking.svg)\n\n";
   }
   if (!convergence.panels.empty())
-    md << "## Convergence\n\nThe best cost so far against the evaluations, one line per NLopt stage "
+    md << "## Convergence\n\nThe best cost so far against the evaluations, one line per NLopt "
+          "stage "
           "(dashed: a stage starts), every successful evaluation as a dot (penalized ones are left "
           "out), and the cost with the scenarios' own gains.\n\n"
        << "![Convergence of the best cost](figures/convergence.svg)\n\n";
@@ -442,15 +465,17 @@ void write_tuning_report_directory(const std::filesystem::path& dir, const std::
                                   [&](std::ostream& csv) { write_trace_csv(csv, sims[i]); });
         if (sims[i].trace.empty()) continue;
         runs.push_back(&sims[i]);
-        shown.push_back(names[i] + (sims[i].ok() ? "" : " (" + std::string(status_name(sims[i].status)) + ")"));
+        shown.push_back(
+            names[i] + (sims[i].ok() ? "" : " (" + std::string(status_name(sims[i].status)) + ")"));
       }
       if (runs.empty()) continue;
-      render_figure(error_figure("Formation errors q~ = q_d - q, " + r.controller + " on " +
-                                     problem.scenarios[s].label + (problem.robust ? " (nominal plant)" : ""),
-                                 shown, runs, scenario),
-                    dir / "figures" / (stem + "-errors"));
-      md << "![Formation errors, " << r.controller << " on " << problem.scenarios[s].label << "](figures/"
-         << stem << "-errors.svg)\n\n";
+      render_figure(
+          error_figure("Formation errors q~ = q_d - q, " + r.controller + " on " +
+                           problem.scenarios[s].label + (problem.robust ? " (nominal plant)" : ""),
+                       shown, runs, scenario),
+          dir / "figures" / (stem + "-errors"));
+      md << "![Formation errors, " << r.controller << " on " << problem.scenarios[s].label
+         << "](figures/" << stem << "-errors.svg)\n\n";
     }
   }
   report.commit();

@@ -17,10 +17,10 @@ namespace formtune {
 /// One row of the history CSV, as far as the report needs it.
 struct HistoryPoint {
   std::string controller;
-  int evaluation = 0;       ///< 0-based within the cascade
-  int stage = 0;            ///< 0: initial / start; 1…: the chain's stages
-  std::string algorithm;    ///< "initial", "start" or the stage's NLopt name
-  double cost = 0.0;        ///< the cost, or the penalty when !ok
+  int evaluation = 0;     ///< 0-based within the cascade
+  int stage = 0;          ///< 0: initial / start; 1…: the chain's stages
+  std::string algorithm;  ///< "initial", "start" or the stage's NLopt name
+  double cost = 0.0;      ///< the cost, or the penalty when !ok
   bool ok = false;
   bool has_values = false;  ///< the row is a point of the search space
 };

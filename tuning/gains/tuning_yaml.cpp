@@ -108,8 +108,8 @@ void parse_controllers(const YamlReader& r, const YAML::Node& node, TuningProble
     return;
   }
   if (!node.IsSequence() || node.size() == 0)
-    r.fail("controller", "expected a cascade name, a list of them, or all, got " +
-                             describe_node(node));
+    r.fail("controller",
+           "expected a cascade name, a list of them, or all, got " + describe_node(node));
   for (std::size_t i = 0; i < node.size(); ++i) {
     const std::string path = index_path("controller", i);
     const CascadeKind kind = parse_cascade(r.string(node[i], path), path, r);
@@ -144,8 +144,7 @@ void parse_tune(const YamlReader& r, const YAML::Node& node, TuningProblem& p) {
       r.fail(path, "the switching function is a choice, not a number to tune (tunable: " +
                        list_of(gain_names) + ")");
     const int size = tuning::gain_size(name);
-    if (size == 0)
-      r.fail(path, "unknown gain (expected one of: " + list_of(gain_names) + ")");
+    if (size == 0) r.fail(path, "unknown gain (expected one of: " + list_of(gain_names) + ")");
     // With one cascade every gain must be one it uses; with several, one that
     // at least one of them uses (the others ignore it).
     const bool used = std::any_of(p.cascades.begin(), p.cascades.end(),
@@ -180,8 +179,10 @@ void parse_tune(const YamlReader& r, const YAML::Node& node, TuningProblem& p) {
     const bool has_lower = !spec.IsNull() && spec["lower"];
     const bool has_upper = !spec.IsNull() && spec["upper"];
     const int n = g.per_component ? size : 1;
-    if (has_lower) g.lower = read_bound(r, spec["lower"], key_path(path, "lower"), g.per_component, size);
-    if (has_upper) g.upper = read_bound(r, spec["upper"], key_path(path, "upper"), g.per_component, size);
+    if (has_lower)
+      g.lower = read_bound(r, spec["lower"], key_path(path, "lower"), g.per_component, size);
+    if (has_upper)
+      g.upper = read_bound(r, spec["upper"], key_path(path, "upper"), g.per_component, size);
     if (has_lower && g.lower.size() == 1) g.lower = Eigen::VectorXd::Constant(n, g.lower(0));
     if (has_upper && g.upper.size() == 1) g.upper = Eigen::VectorXd::Constant(n, g.upper(0));
 
@@ -194,11 +195,11 @@ void parse_tune(const YamlReader& r, const YAML::Node& node, TuningProblem& p) {
     for (int k = 0; k < n; ++k) {
       const std::string lp = key_path(path, "lower"), up = key_path(path, "upper");
       if (has_lower && !(g.lower(k) > 0.0))
-        r.fail(g.per_component && spec["lower"].IsSequence() ? index_path(lp, k) : lp,
-               g.scale == tuning::Scale::kLog
-                   ? "expected a number > 0 on a log scale, got " + number_text(g.lower(k))
-                   : "expected a number > 0 (every gain must be > 0), got " +
-                         number_text(g.lower(k)));
+        r.fail(
+            g.per_component && spec["lower"].IsSequence() ? index_path(lp, k) : lp,
+            g.scale == tuning::Scale::kLog
+                ? "expected a number > 0 on a log scale, got " + number_text(g.lower(k))
+                : "expected a number > 0 (every gain must be > 0), got " + number_text(g.lower(k)));
       if (has_lower && has_upper && !(g.upper(k) > g.lower(k)))
         r.fail(g.per_component && spec["upper"].IsSequence() ? index_path(up, k) : up,
                "expected a number > lower (" + number_text(g.lower(k)) + "), got " +
@@ -228,17 +229,22 @@ void parse_objective(const YamlReader& r, const YAML::Node& node, TuningProblem&
     r.expect_map(w, "objective.weights", names);
     for (int j = 0; j < 6; ++j)
       if (const YAML::Node v = w[kFormationNames[j]])
-        p.objective.weights(j) = r.non_negative(v, key_path("objective.weights", kFormationNames[j]));
+        p.objective.weights(j) =
+            r.non_negative(v, key_path("objective.weights", kFormationNames[j]));
   }
   if (const YAML::Node a = node["aggregate"]) {
     const std::string s = r.string(a, "objective.aggregate");
-    if (s == "sum") p.objective.aggregate = tuning::ScenarioAggregate::kSum;
-    else if (s == "max") p.objective.aggregate = tuning::ScenarioAggregate::kMax;
-    else r.fail("objective.aggregate", "expected sum or max, got '" + s + "'");
+    if (s == "sum")
+      p.objective.aggregate = tuning::ScenarioAggregate::kSum;
+    else if (s == "max")
+      p.objective.aggregate = tuning::ScenarioAggregate::kMax;
+    else
+      r.fail("objective.aggregate", "expected sum or max, got '" + s + "'");
   }
   if (node["effort"]) p.objective.effort = r.non_negative(node["effort"], "objective.effort");
   if (p.objective.weights.sum() == 0.0 && p.objective.effort == 0.0)
-    r.fail("objective", "expected some weight or the effort > 0 (all are 0, so every gain costs 0)");
+    r.fail("objective",
+           "expected some weight or the effort > 0 (all are 0, so every gain costs 0)");
 }
 
 void parse_robust(const YamlReader& r, const YAML::Node& node,
@@ -250,9 +256,10 @@ void parse_robust(const YamlReader& r, const YAML::Node& node,
       const long n = r.whole_number(node["samples"], "robust.samples", 1);
       // Refused before any plant is drawn: each sample is held and simulated per evaluation.
       if (n > tuning::kMaxPlantSamples)
-        r.fail("robust.samples", "expected at most " + std::to_string(tuning::kMaxPlantSamples) +
-                                     " samples (every evaluation simulates each one; README \"Limits\"), got " +
-                                     describe_node(node["samples"]));
+        r.fail("robust.samples",
+               "expected at most " + std::to_string(tuning::kMaxPlantSamples) +
+                   " samples (every evaluation simulates each one; README \"Limits\"), got " +
+                   describe_node(node["samples"]));
       robust.samples = static_cast<int>(n);
     }
     if (node["phi_spread"] && node["from"])
@@ -273,15 +280,19 @@ void parse_robust(const YamlReader& r, const YAML::Node& node,
     }
     if (const YAML::Node k = node["inflate"]) {
       if (!node["from"])
-        r.fail("robust.inflate", "expected only with from (it scales the identified covariance; "
-                                 "with phi_spread, widen phi_spread)");
+        r.fail("robust.inflate",
+               "expected only with from (it scales the identified covariance; "
+               "with phi_spread, widen phi_spread)");
       robust.inflate = r.positive(k, "robust.inflate");
     }
     if (const YAML::Node a = node["aggregate"]) {
       const std::string s = r.string(a, "robust.aggregate");
-      if (s == "mean") robust.aggregate = tuning::SampleAggregate::kMean;
-      else if (s == "max") robust.aggregate = tuning::SampleAggregate::kMax;
-      else r.fail("robust.aggregate", "expected mean or max, got '" + s + "'");
+      if (s == "mean")
+        robust.aggregate = tuning::SampleAggregate::kMean;
+      else if (s == "max")
+        robust.aggregate = tuning::SampleAggregate::kMax;
+      else
+        r.fail("robust.aggregate", "expected mean or max, got '" + s + "'");
     }
     if (node["seed"]) robust.seed = r.unsigned_integer(node["seed"], "robust.seed");
   }
@@ -295,23 +306,27 @@ void parse_optimizer(const YamlReader& r, const YAML::Node& node, TuningProblem&
     auto add = [&](const YAML::Node& n, const std::string& path) {
       const std::string name = r.string(n, path);
       if (const std::string why = tuning::check_algorithm(name); !why.empty())
-        r.fail(path, "expected a derivative-free NLopt algorithm (e.g. GN_DIRECT_L, GN_CRS2_LM, "
-                     "LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD, LN_COBYLA) or a local gradient-based one "
-                     "(e.g. LD_SLSQP, LD_MMA, LD_LBFGS), got '" + name + "': " + why);
+        r.fail(path,
+               "expected a derivative-free NLopt algorithm (e.g. GN_DIRECT_L, GN_CRS2_LM, "
+               "LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD, LN_COBYLA) or a local gradient-based one "
+               "(e.g. LD_SLSQP, LD_MMA, LD_LBFGS), got '" +
+                   name + "': " + why);
       p.optimizer.algorithms.push_back(name.rfind("NLOPT_", 0) == 0 ? name.substr(6) : name);
     };
     if (a.IsSequence()) {
-      if (a.size() == 0) r.fail("optimizer.algorithm", "expected one or more algorithm names, got a list of 0");
+      if (a.size() == 0)
+        r.fail("optimizer.algorithm", "expected one or more algorithm names, got a list of 0");
       for (std::size_t i = 0; i < a.size(); ++i) add(a[i], index_path("optimizer.algorithm", i));
     } else {
       add(a, "optimizer.algorithm");
     }
   }
   if (node["max_evaluations"])
-    p.optimizer.max_evaluations =
-        static_cast<int>(r.whole_number(node["max_evaluations"], "optimizer.max_evaluations", 1, kMaxInt));
+    p.optimizer.max_evaluations = static_cast<int>(
+        r.whole_number(node["max_evaluations"], "optimizer.max_evaluations", 1, kMaxInt));
   if (node["threads"])
-    p.optimizer.threads = static_cast<int>(r.whole_number(node["threads"], "optimizer.threads", 1, kMaxInt));
+    p.optimizer.threads =
+        static_cast<int>(r.whole_number(node["threads"], "optimizer.threads", 1, kMaxInt));
 }
 
 }  // namespace
@@ -319,8 +334,9 @@ void parse_optimizer(const YamlReader& r, const YAML::Node& node, TuningProblem&
 tuning::PhiDistribution load_phi_distribution(const std::string& path) {
   const IdentifiedRobot robot = read_identified_robot(path);  // the one reader of the format
   if (!robot.has_covariance)
-    throw InputError(path + ": covariance: required key is missing (robust tuning draws plants from "
-                            "it; a file of phi alone has no spread to draw: use phi_spread)");
+    throw InputError(path +
+                     ": covariance: required key is missing (robust tuning draws plants from "
+                     "it; a file of phi alone has no spread to draw: use phi_spread)");
   tuning::PhiDistribution d;
   d.source = path;
   d.mean = robot.phi;
@@ -338,7 +354,8 @@ tuning::TuningProblem parse_tuning(const YAML::Node& root, const YamlReader& r,
   if (const YAML::Node o = root["objective"]) parse_objective(r, o, p);
   if (root["robust"]) parse_robust(r, root["robust"], base_dir, p);
   if (const YAML::Node o = root["optimizer"]) parse_optimizer(r, o, p);
-  if (const std::string problem = p.validate(); !problem.empty()) throw InputError(r.label() + ": " + problem);
+  if (const std::string problem = p.validate(); !problem.empty())
+    throw InputError(r.label() + ": " + problem);
   return p;
 }
 

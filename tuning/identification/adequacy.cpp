@@ -25,14 +25,15 @@ std::vector<double> demeaned(const std::vector<double>& v) {
 }
 
 // sum over the logs of sum_i a_i b_{i-lag} (lags within each log only).
-double lagged_sum(const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b,
-                  int lag) {
+double lagged_sum(const std::vector<std::vector<double>>& a,
+                  const std::vector<std::vector<double>>& b, int lag) {
   double s = 0.0;
   for (std::size_t e = 0; e < a.size(); ++e) {
     const auto& x = a[e];
     const auto& y = b[e];
     const long n = static_cast<long>(x.size());
-    for (long i = std::max(0L, static_cast<long>(lag)); i < n && i - lag < n; ++i) s += x[i] * y[i - lag];
+    for (long i = std::max(0L, static_cast<long>(lag)); i < n && i - lag < n; ++i)
+      s += x[i] * y[i - lag];
   }
   return s;
 }
@@ -60,8 +61,9 @@ Whiteness whiteness(const std::vector<std::vector<double>>& e, std::size_t n, in
 // so S = n r^T P^-1 r is chi-square with 2L + 1 degrees of freedom whatever the
 // command's colour (a plain n sum r^2 would reject far too often for a slowly
 // varying command).
-CrossCorrelation cross(const std::vector<std::vector<double>>& e, const std::vector<std::vector<double>>& c,
-                       std::size_t n, int lags, double level, const char* residual, const char* command) {
+CrossCorrelation cross(const std::vector<std::vector<double>>& e,
+                       const std::vector<std::vector<double>>& c, std::size_t n, int lags,
+                       double level, const char* residual, const char* command) {
   CrossCorrelation x;
   x.residual = residual;
   x.command = command;
@@ -120,8 +122,8 @@ Adequacy adequacy_of(const std::vector<Series>& series, int lags, double alpha) 
   a.cross.push_back(cross(eu, cw, a.samples, a.lags, alpha / 4.0, "u", "w_ref"));
   a.cross.push_back(cross(ew, cu, a.samples, a.lags, alpha / 4.0, "w", "u_ref"));
   a.cross.push_back(cross(ew, cw, a.samples, a.lags, alpha / 4.0, "w", "w_ref"));
-  a.uncorrelated_with_commands =
-      std::all_of(a.cross.begin(), a.cross.end(), [](const CrossCorrelation& c) { return c.uncorrelated; });
+  a.uncorrelated_with_commands = std::all_of(
+      a.cross.begin(), a.cross.end(), [](const CrossCorrelation& c) { return c.uncorrelated; });
   return a;
 }
 
@@ -130,7 +132,8 @@ Adequacy adequacy_of(const std::vector<Series>& series, int lags, double alpha) 
 double chi_square_upper_tail(double x, double dof) {
   if (!(x > 0.0)) return 1.0;
   if (!std::isfinite(x)) return 0.0;
-  return boost::math::cdf(boost::math::complement(boost::math::chi_squared_distribution<double>(dof), x));
+  return boost::math::cdf(
+      boost::math::complement(boost::math::chi_squared_distribution<double>(dof), x));
 }
 
 Adequacy adequacy(const std::vector<double>& ru, const std::vector<double>& rw,

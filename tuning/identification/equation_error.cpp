@@ -13,7 +13,8 @@ namespace {
 // of command jumps and gaps. `commands`, if given, holds each log with its
 // commands delayed by the model's dead time (delay_commands); the velocities
 // are the prepared logs' own.
-RegressorRows regressor_rows(const std::vector<PreparedLog>& prepared, const IdentificationOptions& options,
+RegressorRows regressor_rows(const std::vector<PreparedLog>& prepared,
+                             const IdentificationOptions& options,
                              const std::vector<IdentificationLog>* commands) {
   RegressorRows rows;
   const double h = options.derivative.half_window_s;
@@ -132,7 +133,8 @@ std::unique_ptr<ceres::Problem> Identifier::equation_error_problem(const Weights
   add_phi_blocks(*problem);
   const std::size_t chunk = 2000;
   for (std::size_t a = 0; a < rows_.size(); a += chunk) {
-    auto* f = new EquationErrorChunk{&rows_, a, std::min(rows_.size(), a + chunk), wt, loss, scale_};
+    auto* f =
+        new EquationErrorChunk{&rows_, a, std::min(rows_.size(), a + chunk), wt, loss, scale_};
     problem->AddResidualBlock(
         new ceres::AutoDiffCostFunction<EquationErrorChunk, ceres::DYNAMIC, 1, 1, 1, 1, 1, 1>(
             f, f->residuals()),

@@ -45,14 +45,16 @@ void ExcitationOptions::validate() const {
   check(std::isfinite(noise_ar1) && noise_ar1 >= 0.0 && noise_ar1 < 1.0, "noise_ar1", noise_ar1,
         "must be in [0, 1)");
   check(std::isfinite(delay_s) && delay_s >= 0.0, "delay", delay_s, "must be >= 0");
-  check(std::isfinite(pose_noise_xy) && pose_noise_xy >= 0.0, "pose_noise_xy", pose_noise_xy, "must be >= 0");
+  check(std::isfinite(pose_noise_xy) && pose_noise_xy >= 0.0, "pose_noise_xy", pose_noise_xy,
+        "must be >= 0");
   check(std::isfinite(pose_noise_psi) && pose_noise_psi >= 0.0, "pose_noise_psi", pose_noise_psi,
         "must be >= 0");
   if (!replay) {
     check(duration_s * rate_hz <= 1e8, "duration*rate", duration_s * rate_hz,
           "must be at most 1e8 samples");
     // The PRBS clock ticks every hold/2: bounded like the samples.
-    check(duration_s / hold_s <= 1e8, "duration/hold", duration_s / hold_s, "must be at most 1e8 switching times");
+    check(duration_s / hold_s <= 1e8, "duration/hold", duration_s / hold_s,
+          "must be at most 1e8 switching times");
   }
 }
 
@@ -185,7 +187,8 @@ IdentificationLog excite(const Phi& phi, CommandLog commands, const ExcitationOp
     if (o.duration_s > 0.0) {
       n = 0;
       while (n < commands.size() && commands.t[n] <= o.duration_s + 1e-12) ++n;
-      if (n < 2) throw InputError(commands.source + ": fewer than two commands within the duration");
+      if (n < 2)
+        throw InputError(commands.source + ": fewer than two commands within the duration");
     }
   }
   IdentificationLog log;
@@ -232,15 +235,16 @@ IdentificationLog excite(const Phi& phi, CommandLog commands, const ExcitationOp
     if (k + 1 < n) {
       const double dt = log.t[k + 1] - log.t[k];
       if (o.delay_s == 0.0) {
-        state = rk4_piece(phi, state, log.u_ref[k], log.w_ref[k], dt, substep_count(dt, o.max_step_s),
-                          want_poses);
+        state = rk4_piece(phi, state, log.u_ref[k], log.w_ref[k], dt,
+                          substep_count(dt, o.max_step_s), want_poses);
       } else {
         // The delayed command changes at t_j + delay inside the interval (the
         // convention of identification.hpp's delay_commands).
         double start = 0.0;
         while (true) {
           const bool change = j + 1 < n && log.t[j + 1] + o.delay_s <= log.t[k + 1];
-          const double end = change ? std::max(start, std::min(dt, log.t[j + 1] + o.delay_s - log.t[k])) : dt;
+          const double end =
+              change ? std::max(start, std::min(dt, log.t[j + 1] + o.delay_s - log.t[k])) : dt;
           if (end > start)
             state = rk4_piece(phi, state, log.u_ref[j], log.w_ref[j], end - start,
                               substep_count(end - start, o.max_step_s), want_poses);

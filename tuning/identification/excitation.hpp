@@ -26,16 +26,16 @@ const char* signal_name(Signal s);
 
 struct ExcitationOptions {
   Signal signal = Signal::kPrbs;
-  double duration_s = 120.0;   ///< > 0; for replay, a limit (0 = the whole file)
-  double rate_hz = 50.0;       ///< log rate (> 0); replay logs at the file's times
-  double u_max = 0.5;          ///< u_ref spans [-0.2 u_max, u_max] [m/s] (> 0)
-  double w_max = 1.0;          ///< w_ref spans [-w_max, w_max] [rad/s] (> 0)
-  double hold_s = 1.0;         ///< steps: time per level; prbs: twice the clock [s]
-  double chirp_f0_hz = 0.02;   ///< chirp: start frequency (> 0)
-  double chirp_f1_hz = 1.0;    ///< chirp: end frequency (> 0)
-  double noise_u = 0.0;        ///< standard deviation of the u measurement noise [m/s]
-  double noise_w = 0.0;        ///< standard deviation of the w measurement noise [rad/s]
-  std::uint64_t seed = 1;      ///< same seed, same log (commands and noise)
+  double duration_s = 120.0;  ///< > 0; for replay, a limit (0 = the whole file)
+  double rate_hz = 50.0;      ///< log rate (> 0); replay logs at the file's times
+  double u_max = 0.5;         ///< u_ref spans [-0.2 u_max, u_max] [m/s] (> 0)
+  double w_max = 1.0;         ///< w_ref spans [-w_max, w_max] [rad/s] (> 0)
+  double hold_s = 1.0;        ///< steps: time per level; prbs: twice the clock [s]
+  double chirp_f0_hz = 0.02;  ///< chirp: start frequency (> 0)
+  double chirp_f1_hz = 1.0;   ///< chirp: end frequency (> 0)
+  double noise_u = 0.0;       ///< standard deviation of the u measurement noise [m/s]
+  double noise_w = 0.0;       ///< standard deviation of the w measurement noise [rad/s]
+  std::uint64_t seed = 1;     ///< same seed, same log (commands and noise)
   /// Measurement noise colour: each channel's noise is the AR(1) sequence
   /// n_k = rho n_k-1 + sqrt(1 - rho^2) sigma e_k (std sigma at every sample), in
   /// [0, 1); 0 = white.
@@ -46,7 +46,7 @@ struct ExcitationOptions {
   double pose_noise_xy = 0.0;
   double pose_noise_psi = 0.0;
   Velocity initial = Velocity::Zero();  ///< (u, w) at the first sample
-  double max_step_s = 1e-3;    ///< RK4 substep of the "true" robot (> 0)
+  double max_step_s = 1e-3;             ///< RK4 substep of the "true" robot (> 0)
 
   /// Throws InputError naming the option, its value and the rule it broke.
   void validate() const;

@@ -6,7 +6,8 @@
 
 namespace formtune::identification::detail {
 
-std::optional<SandwichCovariance> newey_west(ceres::Problem& problem, const std::vector<double*>& blocks,
+std::optional<SandwichCovariance> newey_west(ceres::Problem& problem,
+                                             const std::vector<double*>& blocks,
                                              const std::vector<std::size_t>& group_samples) {
   SandwichCovariance out;
   int p = 0;
@@ -36,7 +37,8 @@ std::optional<SandwichCovariance> newey_west(ceres::Problem& problem, const std:
     const std::size_t i = static_cast<std::size_t>(row / 2);
     for (int a = J.rows[row]; a < J.rows[row + 1]; ++a) {
       g(static_cast<Eigen::Index>(i), J.cols[a]) += J.values[a] * r[row];
-      for (int b = J.rows[row]; b < J.rows[row + 1]; ++b) A(J.cols[a], J.cols[b]) += J.values[a] * J.values[b];
+      for (int b = J.rows[row]; b < J.rows[row + 1]; ++b)
+        A(J.cols[a], J.cols[b]) += J.values[a] * J.values[b];
     }
   }
 
@@ -93,7 +95,8 @@ std::optional<SandwichCovariance> newey_west(ceres::Problem& problem, const std:
     start += s;
   }
   Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
-  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-14 * ldlt.vectorD().maxCoeff()))
+  if (ldlt.info() != Eigen::Success ||
+      !(ldlt.vectorD().minCoeff() > 1e-14 * ldlt.vectorD().maxCoeff()))
     return std::nullopt;
   const Eigen::MatrixXd Ainv = ldlt.solve(Eigen::MatrixXd::Identity(p, p));
   out.covariance = Ainv * omega * Ainv;

@@ -29,7 +29,8 @@ struct SandwichCovariance {
 // in (u, w) pairs per sample, samples in time order; `group_samples` holds the
 // number of samples of each independent group in row order (empty: one group).
 // None if the problem cannot be evaluated or A is singular.
-std::optional<SandwichCovariance> newey_west(ceres::Problem& problem, const std::vector<double*>& blocks,
+std::optional<SandwichCovariance> newey_west(ceres::Problem& problem,
+                                             const std::vector<double*>& blocks,
                                              const std::vector<std::size_t>& group_samples);
 
 }  // namespace formtune::identification::detail

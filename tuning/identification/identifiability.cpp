@@ -37,7 +37,8 @@ Information information(ceres::Problem& problem, double* phi, const std::array<b
                        std::ostringstream s;
                        for (int i = 0; i < 6; ++i) s << (i ? ", " : "") << phi[i];
                        return s.str();
-                     }() + "]");
+                     }() +
+                     "]");
   info.cost = cost;
   info.residuals = J.num_rows;
   info.parameters = J.num_cols;
@@ -74,7 +75,8 @@ Information information(ceres::Problem& problem, double* phi, const std::array<b
       X = ldlt.solve(Eigen::MatrixXd(B.transpose()));
     }
     if (ldlt.info() != Eigen::Success || !X.allFinite())
-      X = Eigen::MatrixXd(C).completeOrthogonalDecomposition().solve(Eigen::MatrixXd(B.transpose()));
+      X = Eigen::MatrixXd(C).completeOrthogonalDecomposition().solve(
+          Eigen::MatrixXd(B.transpose()));
     info.S = A - B * X;
   }
   info.S = 0.5 * (info.S + info.S.transpose());
@@ -82,13 +84,12 @@ Information information(ceres::Problem& problem, double* phi, const std::array<b
 }
 
 const char* excitation_hint(int i) {
-  static const char* hints[6] = {
-      "it needs changes of u (transients of the linear velocity)",
-      "it needs changes of w (transients of the angular velocity)",
-      "it needs turning (w != 0) while u varies",
-      "it needs driving (u != 0) at more than one speed or turn rate",
-      "it needs turning while driving (u w != 0)",
-      "it needs turning (w != 0)"};
+  static const char* hints[6] = {"it needs changes of u (transients of the linear velocity)",
+                                 "it needs changes of w (transients of the angular velocity)",
+                                 "it needs turning (w != 0) while u varies",
+                                 "it needs driving (u != 0) at more than one speed or turn rate",
+                                 "it needs turning while driving (u w != 0)",
+                                 "it needs turning (w != 0)"};
   return hints[i];
 }
 
@@ -112,8 +113,8 @@ std::optional<std::pair<int, std::string>> find_unidentifiable(const Information
   for (int i = 0; i < n; ++i)
     if (!(d(i) > 1e-14 * dmax) || dmax == 0.0) {
       const int p = info.index[i];
-      return std::make_pair(p, std::string("the fit does not depend on ") + kPhiNames[p] + ": " +
-                                   excitation_hint(p));
+      return std::make_pair(
+          p, std::string("the fit does not depend on ") + kPhiNames[p] + ": " + excitation_hint(p));
     }
   // A combination the data cannot see (numerical rank deficiency).
   const Eigen::VectorXd inv_sqrt = d.cwiseSqrt().cwiseInverse();
@@ -155,6 +156,5 @@ std::optional<std::pair<int, std::string>> find_unidentifiable(const Information
   }
   return std::nullopt;
 }
-
 
 }  // namespace formtune::identification::detail

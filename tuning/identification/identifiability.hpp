@@ -20,11 +20,11 @@ namespace formtune::identification::detail {
 // Information matrix of the free phi (nuisance states marginalized by a Schur
 // complement) from the Jacobian of the normalized residuals.
 struct Information {
-  Eigen::MatrixXd S;          // free phi × free phi
-  std::vector<int> index;     // free phi → parameter number 0..5
+  Eigen::MatrixXd S;       // free phi × free phi
+  std::vector<int> index;  // free phi → parameter number 0..5
   double cost = 0.0;
   int residuals = 0;
-  int parameters = 0;         // free phi + nuisance parameters
+  int parameters = 0;  // free phi + nuisance parameters
 };
 
 // `phi` points at the six phi blocks of `problem`; those marked `constant` are left out.

@@ -71,9 +71,9 @@ double default_loss_scale(Loss l);
 
 /// Progress of a running fit, for a caller that wants to show it.
 struct Progress {
-  std::string stage;     ///< "equation error", "multiple shooting", "single shooting"
+  std::string stage;  ///< "equation error", "multiple shooting", "single shooting"
   int iteration = 0;
-  double cost = 0.0;     ///< Ceres cost (half the sum of squared normalized residuals)
+  double cost = 0.0;  ///< Ceres cost (half the sum of squared normalized residuals)
   double elapsed_s = 0.0;
 };
 
@@ -102,9 +102,9 @@ struct IdentificationOptions {
   /// (output error only), starting from the best of a grid over [0, max_delay_s].
   std::optional<double> delay_s;
   bool estimate_delay = false;
-  double max_delay_s = 1.0;   ///< upper bound of the estimated dead time (> 0)
-  int max_iterations = 100;   ///< per Ceres solve (> 0)
-  int num_threads = 0;        ///< Ceres threads; 0 = hardware concurrency
+  double max_delay_s = 1.0;  ///< upper bound of the estimated dead time (> 0)
+  int max_iterations = 100;  ///< per Ceres solve (> 0)
+  int num_threads = 0;       ///< Ceres threads; 0 = hardware concurrency
   /// Level of the whiteness and command-correlation tests (in (0, 1)), and their lags L.
   double adequacy_alpha = 0.01;
   int adequacy_lags = 20;
@@ -130,7 +130,7 @@ struct ChannelFit {
   double rms = 0.0;                 ///< [m/s] or [rad/s]
   double mean = 0.0;
   double max_abs = 0.0;
-  std::size_t outliers = 0;         ///< residuals beyond 4 robust noise deviations
+  std::size_t outliers = 0;  ///< residuals beyond 4 robust noise deviations
 };
 
 /// Whiteness of one residual channel: its autocorrelation at lags 1..L against
@@ -141,7 +141,7 @@ struct Whiteness {
   std::size_t lags_outside_band = 0;
   double ljung_box_q = 0.0;
   double p_value = 1.0;
-  bool white = true;                    ///< p_value >= the channel's level
+  bool white = true;  ///< p_value >= the channel's level
 };
 
 /// Cross-correlation of a residual channel with a (mean-removed) command at
@@ -149,8 +149,8 @@ struct Whiteness {
 /// S = n sum r_l^2, chi-square with 2L + 1 degrees of freedom when the residual
 /// is white and independent of the command.
 struct CrossCorrelation {
-  std::string residual, command;        ///< "u"/"w", "u_ref"/"w_ref"
-  std::vector<double> values;           ///< lags -L..L
+  std::string residual, command;  ///< "u"/"w", "u_ref"/"w_ref"
+  std::vector<double> values;     ///< lags -L..L
   double max_abs = 0.0;
   int max_lag = 0;
   double statistic = 0.0;
@@ -163,8 +163,8 @@ struct CrossCorrelation {
 /// overall, Bonferroni-split over its channels (whiteness: 2, cross: 4).
 struct Adequacy {
   std::size_t samples = 0;
-  int lags = 0;              ///< L
-  double band = 0.0;         ///< 1.96 / sqrt(n)
+  int lags = 0;       ///< L
+  double band = 0.0;  ///< 1.96 / sqrt(n)
   double alpha = 0.01;
   Whiteness u, w;
   std::vector<CrossCorrelation> cross;  ///< (u, u_ref), (u, w_ref), (w, u_ref), (w, w_ref)
@@ -210,7 +210,7 @@ struct IdentificationReport {
   Loss loss = Loss::kNone;
   double loss_scale = 0.0;
   Phi phi = Phi::Zero();
-  Phi equation_error_phi = Phi::Zero();         ///< the first estimate
+  Phi equation_error_phi = Phi::Zero();  ///< the first estimate
   /// Command dead time [s] of the model: none when the fit had none; estimated
   /// (with std error and 95% interval, clipped at 0) or given (std error 0).
   std::optional<double> delay_s;
@@ -227,7 +227,7 @@ struct IdentificationReport {
   /// ones (std_error present, 95% half-width > max(|phi_i|, kPracticalScale)).
   std::vector<std::string> unidentifiable;
   std::vector<std::pair<std::string, std::string>> reasons;  ///< name → why
-  double residual_variance = 0.0;  ///< of the normalized residuals (≈ 1 when the model fits)
+  double residual_variance = 0.0;       ///< of the normalized residuals (≈ 1 when the model fits)
   double noise_u = 0.0, noise_w = 0.0;  ///< robust noise estimates [m/s], [rad/s]
   FitQuality fit;
   std::optional<FitQuality> validation;
@@ -235,8 +235,8 @@ struct IdentificationReport {
   /// covariance (Bartlett kernel, bandwidth by Andrews' AR(1) rule) of the same
   /// estimate. Shown beside the white-noise ones when the residuals are not white.
   struct Honest {
-    std::string method;        ///< "newey-west"
-    int bandwidth = 0;         ///< samples
+    std::string method;  ///< "newey-west"
+    int bandwidth = 0;   ///< samples
     std::array<std::optional<double>, 6> std_error{};
     std::array<std::optional<std::pair<double, double>>, 6> ci95{};
     std::optional<double> delay_std_error;
@@ -257,8 +257,8 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
 
 /// Simulated (u, w) at every sample of `log` from x0 under its held commands,
 /// delayed by delay_s (docs/formats.md §4), with RK4 substeps of at most max_step_s.
-std::vector<Velocity> simulate_log(const Phi& phi, const IdentificationLog& log,
-                                   const Velocity& x0, double max_step_s, double delay_s = 0.0);
+std::vector<Velocity> simulate_log(const Phi& phi, const IdentificationLog& log, const Velocity& x0,
+                                   double max_step_s, double delay_s = 0.0);
 
 /// The log with its commands delayed by delay_s >= 0: row k's command is the one
 /// of the last row j with t_j + delay_s <= t_k (the first row's before that).

@@ -105,8 +105,9 @@ CsvColumns read_csv_columns(const std::string& path, const std::vector<std::stri
     // A row longer than the header has cells no column names (a shifted or
     // merged row): refused, not read by position.
     if (cells.size() > header_cells)
-      throw InputError(path + ": line " + std::to_string(line_no) + ": expected " + std::to_string(header_cells) +
-                       " cells (as in the header), got " + std::to_string(cells.size()));
+      throw InputError(path + ": line " + std::to_string(line_no) + ": expected " +
+                       std::to_string(header_cells) + " cells (as in the header), got " +
+                       std::to_string(cells.size()));
     for (std::size_t r = 0; r < required.size(); ++r) {
       const std::size_t c = index[r];
       if (c >= cells.size())
@@ -129,8 +130,9 @@ CsvColumns read_csv_columns(const std::string& path, const std::vector<std::stri
         if (!out.lines.empty() && !(value > previous_t)) {
           std::ostringstream msg;
           msg.precision(17);
-          msg << where(path, line_no, c + 1, required[r]) << ": time must be strictly increasing, got "
-              << value << " after " << previous_t << " (line " << previous_line << ")";
+          msg << where(path, line_no, c + 1, required[r])
+              << ": time must be strictly increasing, got " << value << " after " << previous_t
+              << " (line " << previous_line << ")";
           throw InputError(msg.str());
         }
         previous_t = value;
@@ -140,12 +142,13 @@ CsvColumns read_csv_columns(const std::string& path, const std::vector<std::stri
     }
     out.lines.push_back(line_no);
   }
-  if (!have_header) throw InputError(path + ": line " + std::to_string(line_no + 1) +
-                                     ", column 1: no header row (the file has no data lines)");
+  if (!have_header)
+    throw InputError(path + ": line " + std::to_string(line_no + 1) +
+                     ", column 1: no header row (the file has no data lines)");
   if (out.lines.size() < min_rows)
-    throw InputError(path + ": line " + std::to_string(line_no + 1) + ", column 1: too few samples: " +
-                     std::to_string(out.lines.size()) + " rows, need at least " +
-                     std::to_string(min_rows));
+    throw InputError(path + ": line " + std::to_string(line_no + 1) +
+                     ", column 1: too few samples: " + std::to_string(out.lines.size()) +
+                     " rows, need at least " + std::to_string(min_rows));
   return out;
 }
 

@@ -15,12 +15,12 @@ namespace formtune {
 
 /// One robot run. All vectors have the same length (the number of samples).
 struct IdentificationLog {
-  std::string source;          ///< file name, for messages and reports
-  std::vector<double> t;       ///< sample times [s], strictly increasing
-  std::vector<double> u_ref;   ///< commanded linear velocity [m/s], held on [t_k, t_k+1)
-  std::vector<double> w_ref;   ///< commanded angular velocity [rad/s], held on [t_k, t_k+1)
-  std::vector<double> u;       ///< measured linear velocity at t_k [m/s]
-  std::vector<double> w;       ///< measured angular velocity at t_k [rad/s]
+  std::string source;         ///< file name, for messages and reports
+  std::vector<double> t;      ///< sample times [s], strictly increasing
+  std::vector<double> u_ref;  ///< commanded linear velocity [m/s], held on [t_k, t_k+1)
+  std::vector<double> w_ref;  ///< commanded angular velocity [rad/s], held on [t_k, t_k+1)
+  std::vector<double> u;      ///< measured linear velocity at t_k [m/s]
+  std::vector<double> w;      ///< measured angular velocity at t_k [rad/s]
 
   std::size_t size() const { return t.size(); }
 };

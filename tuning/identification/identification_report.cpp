@@ -28,29 +28,40 @@ nlohmann::json opt_number(const std::optional<double>& v) {
 }
 
 nlohmann::json channel_json(const ChannelFit& c) {
-  return {{"nrmse", opt_number(c.nrmse_pct)}, {"rms", c.rms}, {"mean", c.mean},
-          {"max_abs", c.max_abs}, {"outliers", c.outliers}};
+  return {{"nrmse", opt_number(c.nrmse_pct)},
+          {"rms", c.rms},
+          {"mean", c.mean},
+          {"max_abs", c.max_abs},
+          {"outliers", c.outliers}};
 }
 
 nlohmann::json whiteness_json(const identification::Whiteness& w) {
-  return {{"white", w.white}, {"ljung_box", {{"q", w.ljung_box_q}, {"p_value", w.p_value}}},
-          {"lags_outside_band", w.lags_outside_band}, {"autocorrelation", w.autocorrelation}};
+  return {{"white", w.white},
+          {"ljung_box", {{"q", w.ljung_box_q}, {"p_value", w.p_value}}},
+          {"lags_outside_band", w.lags_outside_band},
+          {"autocorrelation", w.autocorrelation}};
 }
 
 nlohmann::json adequacy_json(const identification::Adequacy& a) {
   nlohmann::json cross = nlohmann::json::array();
   for (const auto& c : a.cross)
-    cross.push_back({{"residual", c.residual}, {"command", c.command}, {"max_abs", c.max_abs},
-                     {"max_lag", c.max_lag}, {"statistic", c.statistic}, {"p_value", c.p_value},
-                     {"uncorrelated", c.uncorrelated}, {"values", c.values}});
+    cross.push_back({{"residual", c.residual},
+                     {"command", c.command},
+                     {"max_abs", c.max_abs},
+                     {"max_lag", c.max_lag},
+                     {"statistic", c.statistic},
+                     {"p_value", c.p_value},
+                     {"uncorrelated", c.uncorrelated},
+                     {"values", c.values}});
   return {{"white", a.white},
           {"uncorrelated_with_commands", a.uncorrelated_with_commands},
           {"alpha", a.alpha},
           {"lags", a.lags},
           {"band", a.band},
           {"samples", a.samples},
-          {"ljung_box", {{"u", {{"q", a.u.ljung_box_q}, {"p_value", a.u.p_value}, {"dof", a.lags}}},
-                         {"w", {{"q", a.w.ljung_box_q}, {"p_value", a.w.p_value}, {"dof", a.lags}}}}},
+          {"ljung_box",
+           {{"u", {{"q", a.u.ljung_box_q}, {"p_value", a.u.p_value}, {"dof", a.lags}}},
+            {"w", {{"q", a.w.ljung_box_q}, {"p_value", a.w.p_value}, {"dof", a.lags}}}}},
           {"u", whiteness_json(a.u)},
           {"w", whiteness_json(a.w)},
           {"cross_correlation", cross}};
@@ -59,8 +70,11 @@ nlohmann::json adequacy_json(const identification::Adequacy& a) {
 nlohmann::json fit_json(const FitQuality& q) {
   nlohmann::json logs = nlohmann::json::array();
   for (const auto& l : q.logs)
-    logs.push_back({{"file", l.source}, {"samples", l.t_s.size()}, {"u_nrmse", opt_number(l.u.nrmse_pct)},
-                    {"w_nrmse", opt_number(l.w.nrmse_pct)}, {"adequacy", adequacy_json(l.adequacy)}});
+    logs.push_back({{"file", l.source},
+                    {"samples", l.t_s.size()},
+                    {"u_nrmse", opt_number(l.u.nrmse_pct)},
+                    {"w_nrmse", opt_number(l.w.nrmse_pct)},
+                    {"adequacy", adequacy_json(l.adequacy)}});
   return {{"u_nrmse", opt_number(q.u.nrmse_pct)},
           {"w_nrmse", opt_number(q.w.nrmse_pct)},
           {"u", channel_json(q.u)},
@@ -129,27 +143,30 @@ nlohmann::json identification_json(const IdentificationReport& r, const std::str
   j["noise"] = {{"u", r.noise_u}, {"w", r.noise_w}};
   j["residual_variance"] = r.residual_variance;
   j["delay_s"] = opt_number(r.delay_s);
-  j["delay"] = r.delay_s ? nlohmann::json{{"estimated", r.delay_estimated},
-                                          {"std_error", opt_number(r.delay_std_error)},
-                                          {"ci95", r.delay_ci95 ? nlohmann::json({r.delay_ci95->first,
-                                                                                  r.delay_ci95->second})
-                                                                : nlohmann::json(nullptr)}}
-                         : nlohmann::json(nullptr);
+  j["delay"] = r.delay_s
+                   ? nlohmann::json{{"estimated", r.delay_estimated},
+                                    {"std_error", opt_number(r.delay_std_error)},
+                                    {"ci95", r.delay_ci95 ? nlohmann::json({r.delay_ci95->first,
+                                                                            r.delay_ci95->second})
+                                                          : nlohmann::json(nullptr)}}
+                   : nlohmann::json(nullptr);
   if (r.honest) {
     nlohmann::json se = nlohmann::json::array(), ci = nlohmann::json::array();
     for (int i = 0; i < 6; ++i) {
       se.push_back(opt_number(r.honest->std_error[i]));
-      ci.push_back(r.honest->ci95[i] ? nlohmann::json({r.honest->ci95[i]->first, r.honest->ci95[i]->second})
-                                     : nlohmann::json(nullptr));
+      ci.push_back(r.honest->ci95[i]
+                       ? nlohmann::json({r.honest->ci95[i]->first, r.honest->ci95[i]->second})
+                       : nlohmann::json(nullptr));
     }
-    j["honest"] = {{"method", r.honest->method},
-                   {"bandwidth", r.honest->bandwidth},
-                   {"std_error", se},
-                   {"ci95", ci},
-                   {"delay_std_error", opt_number(r.honest->delay_std_error)},
-                   {"delay_ci95", r.honest->delay_ci95 ? nlohmann::json({r.honest->delay_ci95->first,
-                                                                         r.honest->delay_ci95->second})
-                                                       : nlohmann::json(nullptr)}};
+    j["honest"] = {
+        {"method", r.honest->method},
+        {"bandwidth", r.honest->bandwidth},
+        {"std_error", se},
+        {"ci95", ci},
+        {"delay_std_error", opt_number(r.honest->delay_std_error)},
+        {"delay_ci95", r.honest->delay_ci95 ? nlohmann::json({r.honest->delay_ci95->first,
+                                                              r.honest->delay_ci95->second})
+                                            : nlohmann::json(nullptr)}};
   } else {
     j["honest"] = nullptr;
   }
@@ -158,9 +175,12 @@ nlohmann::json identification_json(const IdentificationReport& r, const std::str
       std::vector<double>(r.equation_error_phi.data(), r.equation_error_phi.data() + 6);
   nlohmann::json stages = nlohmann::json::array();
   for (const auto& s : r.stages)
-    stages.push_back({{"stage", s.name}, {"iterations", s.iterations},
-                      {"initial_cost", s.initial_cost}, {"final_cost", s.final_cost},
-                      {"termination", s.termination}, {"time_s", s.time_s}});
+    stages.push_back({{"stage", s.name},
+                      {"iterations", s.iterations},
+                      {"initial_cost", s.initial_cost},
+                      {"final_cost", s.final_cost},
+                      {"termination", s.termination},
+                      {"time_s", s.time_s}});
   j["solver"] = stages;
   j["interrupted"] = r.interrupted;
   j["out"] = out_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(out_path);
@@ -233,17 +253,19 @@ const char* kMeasuredStyle = "points pt 7 ps 0.3 lc rgb '#1f77b4'";
 const char* kSimulatedStyle = "lines lw 1.5 lc rgb '#d62728'";
 
 struct Channel {
-  const char* name;   ///< "u" / "w"
-  const char* what;   ///< "linear velocity" / "angular velocity"
-  const char* unit;   ///< "m/s" / "rad/s"
+  const char* name;  ///< "u" / "w"
+  const char* what;  ///< "linear velocity" / "angular velocity"
+  const char* unit;  ///< "m/s" / "rad/s"
 };
-constexpr Channel kChannels[2] = {{"u", "linear velocity", "m/s"}, {"w", "angular velocity", "rad/s"}};
+constexpr Channel kChannels[2] = {{"u", "linear velocity", "m/s"},
+                                  {"w", "angular velocity", "rad/s"}};
 
 Figure log_figure(const std::string& set_title, std::size_t index, const LogFit& log,
                   const IdentificationReportOptions& options) {
   Figure fig;
-  fig.title = "Measured and simulated velocities, " + set_title + " log " + std::to_string(index + 1) +
-              ": " + std::filesystem::path(log.source).filename().string();
+  fig.title = "Measured and simulated velocities, " + set_title + " log " +
+              std::to_string(index + 1) + ": " +
+              std::filesystem::path(log.source).filename().string();
   fig.height_px = 800;
   const auto idx = plot_indices(log.t_s.size(), options.max_plot_points);
   for (int c = 0; c < 2; ++c) {
@@ -253,8 +275,8 @@ Figure log_figure(const std::string& set_title, std::size_t index, const LogFit&
     panel.title = std::string(ch.what) + " " + ch.name + " (NRMSE " + pct(q.nrmse_pct) + ")";
     panel.xlabel = "t [s]";
     panel.ylabel = std::string(ch.name) + " [" + ch.unit + "]";
-    panel.series.push_back(series("measured", log.t_s, c == 0 ? log.u_measured : log.w_measured, idx,
-                                  kMeasuredStyle));
+    panel.series.push_back(
+        series("measured", log.t_s, c == 0 ? log.u_measured : log.w_measured, idx, kMeasuredStyle));
     panel.series.push_back(series("simulated", log.t_s, c == 0 ? log.u_simulated : log.w_simulated,
                                   idx, kSimulatedStyle));
     fig.panels.push_back(std::move(panel));
@@ -263,7 +285,8 @@ Figure log_figure(const std::string& set_title, std::size_t index, const LogFit&
 }
 
 /// Probability-density histogram of r over [lo, hi] (bin centres, densities).
-PlotSeries histogram(const std::vector<double>& r, double lo, double hi, int bins, std::string title) {
+PlotSeries histogram(const std::vector<double>& r, double lo, double hi, int bins,
+                     std::string title) {
   PlotSeries s;
   s.title = std::move(title);
   s.style = "boxes fs solid 0.5 lc rgb '#1f77b4'";
@@ -289,7 +312,8 @@ PlotSeries gaussian(double sigma, double lo, double hi) {
   for (int k = 0; k < n; ++k) {
     const double x = lo + (hi - lo) * k / (n - 1);
     s.x.push_back(x);
-    s.y.push_back(std::exp(-0.5 * x * x / (sigma * sigma)) / (sigma * std::sqrt(2.0 * std::numbers::pi)));
+    s.y.push_back(std::exp(-0.5 * x * x / (sigma * sigma)) /
+                  (sigma * std::sqrt(2.0 * std::numbers::pi)));
   }
   return s;
 }
@@ -297,8 +321,8 @@ PlotSeries gaussian(double sigma, double lo, double hi) {
 /// Residuals (simulated − measured) against time, one series per log, and their
 /// histograms over all logs of the set against the normal density with the
 /// noise estimate as standard deviation (what white measurement noise gives).
-Figure residual_figure(const std::string& set_title, const FitQuality& q, const IdentificationReport& r,
-                       const IdentificationReportOptions& options) {
+Figure residual_figure(const std::string& set_title, const FitQuality& q,
+                       const IdentificationReport& r, const IdentificationReportOptions& options) {
   Figure fig;
   fig.title = "Residuals (simulated - measured), " + set_title + " data";
   fig.columns = 2;
@@ -316,10 +340,9 @@ Figure residual_figure(const std::string& set_title, const FitQuality& q, const 
       const auto& meas = c == 0 ? log.u_measured : log.w_measured;
       std::vector<double> res(sim.size());
       for (std::size_t k = 0; k < sim.size(); ++k) res[k] = sim[k] - meas[k];
-      panel.series.push_back(series(std::to_string(e + 1) + ": " +
-                                        std::filesystem::path(log.source).filename().string(),
-                                    log.t_s, res, plot_indices(res.size(), options.max_plot_points),
-                                    "points pt 7 ps 0.25"));
+      panel.series.push_back(series(
+          std::to_string(e + 1) + ": " + std::filesystem::path(log.source).filename().string(),
+          log.t_s, res, plot_indices(res.size(), options.max_plot_points), "points pt 7 ps 0.25"));
     }
     fig.panels.push_back(std::move(panel));
   }
@@ -343,10 +366,13 @@ Figure residual_figure(const std::string& set_title, const FitQuality& q, const 
       lo -= half;
       hi += half;
     }
-    const auto outside = std::count_if(res.begin(), res.end(), [&](double v) { return v < lo || v > hi; });
+    const auto outside =
+        std::count_if(res.begin(), res.end(), [&](double v) { return v < lo || v > hi; });
     PlotPanel panel;
-    panel.title = std::string(ch.name) + " residual histogram (" + std::to_string(res.size()) + " samples" +
-                  (outside ? ", " + std::to_string(outside) + " beyond 8 sigma not shown" : std::string()) + ")";
+    panel.title =
+        std::string(ch.name) + " residual histogram (" + std::to_string(res.size()) + " samples" +
+        (outside ? ", " + std::to_string(outside) + " beyond 8 sigma not shown" : std::string()) +
+        ")";
     panel.xlabel = std::string(ch.name) + " residual [" + ch.unit + "]";
     panel.ylabel = std::string("density [1/(") + ch.unit + ")]";
     panel.series.push_back(histogram(res, lo, hi, options.histogram_bins, "residual density"));
@@ -359,17 +385,20 @@ Figure residual_figure(const std::string& set_title, const FitQuality& q, const 
 void write_fit_csv(const std::filesystem::path& path, const LogFit& log) {
   io::AtomicFile file(path, "fit table");
   std::ostream& out = file.stream();
-  out << "# " << log.source << ": measured and simulated velocities (residual = simulated - measured)\n"
+  out << "# " << log.source
+      << ": measured and simulated velocities (residual = simulated - measured)\n"
       << "t,u_ref,w_ref,u,w,u_sim,w_sim\n"
       << std::setprecision(10);
   for (std::size_t k = 0; k < log.t_s.size(); ++k)
-    out << log.t_s[k] << "," << log.u_ref[k] << "," << log.w_ref[k] << "," << log.u_measured[k] << ","
-        << log.w_measured[k] << "," << log.u_simulated[k] << "," << log.w_simulated[k] << "\n";
+    out << log.t_s[k] << "," << log.u_ref[k] << "," << log.w_ref[k] << "," << log.u_measured[k]
+        << "," << log.w_measured[k] << "," << log.u_simulated[k] << "," << log.w_simulated[k]
+        << "\n";
   file.commit();
 }
 
 void write_parameter_table(std::ostream& md, const IdentificationReport& r) {
-  md << "| parameter | unit | estimate | std error | 95% interval | equation-error start | status |\n"
+  md << "| parameter | unit | estimate | std error | 95% interval | equation-error start | status "
+        "|\n"
      << "|---|---|---:|---:|---|---:|---|\n";
   for (int i = 0; i < 6; ++i) {
     md << "| " << kPhiNames[i] << " | " << kPhiUnits[i] << " | " << num(r.phi[i]) << " | ";
@@ -378,8 +407,8 @@ void write_parameter_table(std::ostream& md, const IdentificationReport& r) {
       md << "– | – | ";
       status = "fixed (--fix)";
     } else if (r.std_error[i]) {
-      md << num(*r.std_error[i], 3) << " | [" << num(r.ci95[i]->first) << ", " << num(r.ci95[i]->second)
-         << "] | ";
+      md << num(*r.std_error[i], 3) << " | [" << num(r.ci95[i]->first) << ", "
+         << num(r.ci95[i]->second) << "] | ";
       if (flagged(r, i)) status = "**barely determined** (estimated, interval wide)";
     } else {
       md << "– | – | ";
@@ -394,7 +423,8 @@ void write_parameter_table(std::ostream& md, const IdentificationReport& r) {
        << num(identification::kPracticalScale) << ")).\n\n";
   } else {
     md << "Flagged unidentifiable: ";
-    for (std::size_t k = 0; k < r.unidentifiable.size(); ++k) md << (k ? ", " : "") << r.unidentifiable[k];
+    for (std::size_t k = 0; k < r.unidentifiable.size(); ++k)
+      md << (k ? ", " : "") << r.unidentifiable[k];
     md << ". Why:\n\n";
     for (const auto& [name, why] : r.reasons) md << "- " << name << ": " << why << "\n";
     md << "\n";
@@ -423,12 +453,12 @@ void write_correlation_table(std::ostream& md, const IdentificationReport& r) {
   md << "\n";
 }
 
-void write_fit_row(std::ostream& md, const std::string& set, const std::string& log, std::size_t samples,
-                   const ChannelFit& u, const ChannelFit& w) {
+void write_fit_row(std::ostream& md, const std::string& set, const std::string& log,
+                   std::size_t samples, const ChannelFit& u, const ChannelFit& w) {
   md << "| " << set << " | " << cell(log) << " | " << samples << " | " << pct(u.nrmse_pct) << " | "
-     << pct(w.nrmse_pct) << " | " << num(u.rms, 3) << " | " << num(u.mean, 2) << " | " << num(u.max_abs, 3)
-     << " | " << num(w.rms, 3) << " | " << num(w.mean, 2) << " | " << num(w.max_abs, 3) << " | "
-     << u.outliers << " / " << w.outliers << " |\n";
+     << pct(w.nrmse_pct) << " | " << num(u.rms, 3) << " | " << num(u.mean, 2) << " | "
+     << num(u.max_abs, 3) << " | " << num(w.rms, 3) << " | " << num(w.mean, 2) << " | "
+     << num(w.max_abs, 3) << " | " << u.outliers << " / " << w.outliers << " |\n";
 }
 
 void write_fit_table(std::ostream& md, const IdentificationReport& r) {
@@ -436,7 +466,8 @@ void write_fit_table(std::ostream& md, const IdentificationReport& r) {
         "| w rms [rad/s] | w mean [rad/s] | w max abs [rad/s] | beyond 4 sigma (u / w) |\n"
      << "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   auto rows = [&](const std::string& set, const FitQuality& q) {
-    for (const LogFit& log : q.logs) write_fit_row(md, set, log.source, log.t_s.size(), log.u, log.w);
+    for (const LogFit& log : q.logs)
+      write_fit_row(md, set, log.source, log.t_s.size(), log.u, log.w);
     if (q.logs.size() > 1) write_fit_row(md, set, "**all " + set + " logs**", q.samples, q.u, q.w);
   };
   rows("fitting", r.fit);
@@ -452,7 +483,8 @@ namespace {
 /// commands (pooled over the set's logs) against the 95% band of white noise.
 Figure adequacy_figure(const std::string& set_title, const identification::Adequacy& a) {
   Figure fig;
-  fig.title = "Model adequacy, " + set_title + " data: correlations of the residuals (95% band of white noise)";
+  fig.title = "Model adequacy, " + set_title +
+              " data: correlations of the residuals (95% band of white noise)";
   fig.height_px = 800;
   auto band = [&](double lo, double hi) {
     PlotSeries plus, minus;
@@ -512,7 +544,8 @@ Figure adequacy_figure(const std::string& set_title, const identification::Adequ
 }
 
 void write_adequacy_table(std::ostream& md, const IdentificationReport& r) {
-  md << "| data | log | samples | white | Ljung-Box u: Q (p) | Ljung-Box w: Q (p) | lags outside band (u / w) "
+  md << "| data | log | samples | white | Ljung-Box u: Q (p) | Ljung-Box w: Q (p) | lags outside "
+        "band (u / w) "
         "| uncorrelated with commands | largest cross-correlation |\n"
      << "|---|---|---:|---|---:|---:|---:|---|---|\n";
   auto rows = [&](const char* set, const FitQuality& q) {
@@ -520,13 +553,14 @@ void write_adequacy_table(std::ostream& md, const IdentificationReport& r) {
       const identification::CrossCorrelation* worst = nullptr;
       for (const auto& c : a.cross)
         if (!worst || c.max_abs > worst->max_abs) worst = &c;
-      md << "| " << set << " | " << cell(name) << " | " << a.samples << " | " << (a.white ? "yes" : "**no**")
-         << " | " << num(a.u.ljung_box_q, 4) << " (" << num(a.u.p_value, 2) << ") | " << num(a.w.ljung_box_q, 4)
-         << " (" << num(a.w.p_value, 2) << ") | " << a.u.lags_outside_band << " / " << a.w.lags_outside_band
-         << " of " << a.lags << " | " << (a.uncorrelated_with_commands ? "yes" : "**no**") << " | ";
+      md << "| " << set << " | " << cell(name) << " | " << a.samples << " | "
+         << (a.white ? "yes" : "**no**") << " | " << num(a.u.ljung_box_q, 4) << " ("
+         << num(a.u.p_value, 2) << ") | " << num(a.w.ljung_box_q, 4) << " (" << num(a.w.p_value, 2)
+         << ") | " << a.u.lags_outside_band << " / " << a.w.lags_outside_band << " of " << a.lags
+         << " | " << (a.uncorrelated_with_commands ? "yes" : "**no**") << " | ";
       if (worst)
-        md << num(worst->max_abs, 2) << " (" << worst->residual << " x " << worst->command << ", lag "
-           << worst->max_lag << ")";
+        md << num(worst->max_abs, 2) << " (" << worst->residual << " x " << worst->command
+           << ", lag " << worst->max_lag << ")";
       md << " |\n";
     };
     for (const auto& l : q.logs) row(l.source, l.adequacy);
@@ -554,7 +588,8 @@ std::vector<std::string> identification_figure_stems(const IdentificationReport&
   return stems;
 }
 
-void write_identification_report(const IdentificationReport& r, const IdentificationReportOptions& options,
+void write_identification_report(const IdentificationReport& r,
+                                 const IdentificationReportOptions& options,
                                  const std::filesystem::path& dir) {
   namespace fs = std::filesystem;
   if (options.max_plot_points == 0)
@@ -578,19 +613,24 @@ void write_identification_report(const IdentificationReport& r, const Identifica
   md << "# Identification report\n\n";
   if (!options.command.empty()) md << "Generated by `" << options.command << "`.\n\n";
   if (r.interrupted)
-    md << "**Interrupted**: the fit was stopped before it converged; this is the best estimate so far.\n\n";
-  md << "Method " << identification::method_name(r.method) << ", loss " << identification::loss_name(r.loss);
-  if (r.loss != identification::Loss::kNone) md << " (scale " << num(r.loss_scale, 4) << " noise deviations)";
-  md << "; " << r.fit.files.size() << (r.fit.files.size() == 1 ? " fitting log, " : " fitting logs, ")
-     << r.samples << " samples";
+    md << "**Interrupted**: the fit was stopped before it converged; this is the best estimate so "
+          "far.\n\n";
+  md << "Method " << identification::method_name(r.method) << ", loss "
+     << identification::loss_name(r.loss);
+  if (r.loss != identification::Loss::kNone)
+    md << " (scale " << num(r.loss_scale, 4) << " noise deviations)";
+  md << "; " << r.fit.files.size()
+     << (r.fit.files.size() == 1 ? " fitting log, " : " fitting logs, ") << r.samples << " samples";
   if (r.validation)
     md << "; " << r.validation->files.size()
        << (r.validation->files.size() == 1 ? " validation log, " : " validation logs, ")
        << r.validation->samples << " samples";
   md << ". Measurement noise estimated from the data: u " << num(r.noise_u, 3) << " m/s, w "
      << num(r.noise_w, 3) << " rad/s; variance of the noise-normalized residuals "
-     << num(r.residual_variance, 4) << " (about 1 when the model explains everything but the noise).";
-  if (!options.robot_file.empty()) md << " The identified-robot file is `" << options.robot_file << "`.";
+     << num(r.residual_variance, 4)
+     << " (about 1 when the model explains everything but the noise).";
+  if (!options.robot_file.empty())
+    md << " The identified-robot file is `" << options.robot_file << "`.";
   md << " Model (docs/model.md §1): `udot = (phi3 w^2 - phi4 u + u_ref) / phi1`, "
         "`wdot = (-phi5 u w - phi6 w + w_ref) / phi2`.\n\n";
 
@@ -604,12 +644,13 @@ void write_identification_report(const IdentificationReport& r, const Identifica
     if (!r.delay_estimated)
       md << " (given, held).\n\n";
     else if (r.delay_std_error && r.delay_ci95)
-      md << ", std error " << num(*r.delay_std_error, 3) << " s, 95% interval [" << num(r.delay_ci95->first, 4)
-         << ", " << num(r.delay_ci95->second, 4) << "] s (white noise)"
-         << (r.honest && r.honest->delay_ci95 ? ", [" + num(r.honest->delay_ci95->first, 4) + ", " +
-                                                    num(r.honest->delay_ci95->second, 4) + "] s (" +
-                                                    r.honest->method + ")"
-                                              : std::string())
+      md << ", std error " << num(*r.delay_std_error, 3) << " s, 95% interval ["
+         << num(r.delay_ci95->first, 4) << ", " << num(r.delay_ci95->second, 4)
+         << "] s (white noise)"
+         << (r.honest && r.honest->delay_ci95
+                 ? ", [" + num(r.honest->delay_ci95->first, 4) + ", " +
+                       num(r.honest->delay_ci95->second, 4) + "] s (" + r.honest->method + ")"
+                 : std::string())
          << ".\n\n";
     else
       md << ".\n\n";
@@ -620,18 +661,24 @@ void write_identification_report(const IdentificationReport& r, const Identifica
       md << "The residuals of the fit pass the whiteness test, so the intervals above hold; the "
             "sandwich ones below agree with them up to their own noise.\n\n";
     else
-      md << "**The residuals of the fit are not white** (Model adequacy below): the intervals above "
-            "assume white noise and are too narrow. These allow for the residuals' correlation: the "
-         << r.honest->method << " heteroscedasticity-and-autocorrelation-consistent sandwich covariance "
-         << "(Bartlett kernel, bandwidth " << r.honest->bandwidth << " samples by Andrews' AR(1) rule).\n\n";
+      md << "**The residuals of the fit are not white** (Model adequacy below): the intervals "
+            "above "
+            "assume white noise and are too narrow. These allow for the residuals' correlation: "
+            "the "
+         << r.honest->method
+         << " heteroscedasticity-and-autocorrelation-consistent sandwich covariance "
+         << "(Bartlett kernel, bandwidth " << r.honest->bandwidth
+         << " samples by Andrews' AR(1) rule).\n\n";
     md << "| parameter | estimate | 95% interval (white noise) | 95% interval (" << r.honest->method
        << ") | width ratio |\n|---|---:|---|---|---:|\n";
     for (int i = 0; i < 6; ++i) {
       if (!r.ci95[i] || !r.honest->ci95[i] || r.fixed[i]) continue;
-      const double ww = r.ci95[i]->second - r.ci95[i]->first, hw = r.honest->ci95[i]->second - r.honest->ci95[i]->first;
-      md << "| " << kPhiNames[i] << " | " << num(r.phi[i]) << " | [" << num(r.ci95[i]->first) << ", "
-         << num(r.ci95[i]->second) << "] | [" << num(r.honest->ci95[i]->first) << ", "
-         << num(r.honest->ci95[i]->second) << "] | " << (ww > 0.0 ? num(hw / ww, 3) : std::string("–")) << " |\n";
+      const double ww = r.ci95[i]->second - r.ci95[i]->first,
+                   hw = r.honest->ci95[i]->second - r.honest->ci95[i]->first;
+      md << "| " << kPhiNames[i] << " | " << num(r.phi[i]) << " | [" << num(r.ci95[i]->first)
+         << ", " << num(r.ci95[i]->second) << "] | [" << num(r.honest->ci95[i]->first) << ", "
+         << num(r.honest->ci95[i]->second) << "] | "
+         << (ww > 0.0 ? num(hw / ww, 3) : std::string("–")) << " |\n";
     }
     md << "\n";
   }
@@ -642,13 +689,16 @@ void write_identification_report(const IdentificationReport& r, const Identifica
      << "Residual = simulated − measured, per sample; NRMSE = 100 · rms(residual) / std(measured). "
         "The simulation is the fit's own (RK4 over each log interval under the held commands, the "
         "code Ceres differentiates), from each log's fitted initial state; validation logs are not "
-        "fitted — only their initial (u, w) is, with phi held. With white noise the NRMSE cannot go "
+        "fitted — only their initial (u, w) is, with phi held. With white noise the NRMSE cannot "
+        "go "
         "below 100 · noise / std(measured).\n\n";
   write_fit_table(md, r);
   md << "## Model adequacy\n\n"
      << "Whiteness of the residuals (autocorrelation at lags 1.." << r.fit.adequacy.lags
-     << " against the 95% band ±1.96/√n, and the Ljung–Box portmanteau, chi-square with as many degrees "
-        "of freedom as lags) and their cross-correlation with the commands (Ljung's test, chi-square with "
+     << " against the 95% band ±1.96/√n, and the Ljung–Box portmanteau, chi-square with as many "
+        "degrees "
+        "of freedom as lags) and their cross-correlation with the commands (Ljung's test, "
+        "chi-square with "
      << 2 * r.fit.adequacy.lags + 1 << " degrees of freedom). Each verdict is a test at level "
      << r.fit.adequacy.alpha
      << ", Bonferroni-split over its channels. Residuals that are not white mean the model (or the "
@@ -663,7 +713,8 @@ void write_identification_report(const IdentificationReport& r, const Identifica
       const std::string& stem = stems[next++];
       render_figure(log_figure(set, e, q.logs[e], options), dir / "figures" / stem);
       write_fit_csv(dir / "fits" / (stem + ".csv"), q.logs[e]);
-      md << "![Measured and simulated u, w: " << cell(q.logs[e].source) << "](figures/" << stem << ".svg)\n\n";
+      md << "![Measured and simulated u, w: " << cell(q.logs[e].source) << "](figures/" << stem
+         << ".svg)\n\n";
     }
     const std::string& stem = stems[next++];
     render_figure(residual_figure(set, q, r, options), dir / "figures" / stem);
@@ -691,7 +742,8 @@ void write_identification_report(const IdentificationReport& r, const Identifica
      << "|---|---:|---:|---:|---:|---|\n";
   for (const auto& s : r.stages)
     md << "| " << s.name << " | " << s.iterations << " | " << num(s.initial_cost, 6) << " | "
-       << num(s.final_cost, 6) << " | " << num(s.time_s, 2) << " | " << cell(s.termination) << " |\n";
+       << num(s.final_cost, 6) << " | " << num(s.time_s, 2) << " | " << cell(s.termination)
+       << " |\n";
   md << "\n`identification.json` holds all of the above (the `identify --json` object).\n";
   report.commit();
 }

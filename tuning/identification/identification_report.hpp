@@ -46,7 +46,8 @@ struct IdentificationReportOptions {
 /// validation log "validation-K-NAME" and "validation-residuals" (if any).
 /// NAME is the log's file name without directory and extension, with
 /// characters other than letters, digits, '-', '_' and '.' replaced by '_'.
-std::vector<std::string> identification_figure_stems(const identification::IdentificationReport& report);
+std::vector<std::string> identification_figure_stems(
+    const identification::IdentificationReport& report);
 
 /// Writes DIR/report.md, DIR/identification.json (identification_json),
 /// DIR/fits/STEM.csv (t, u_ref, w_ref, u, w, u_sim, w_sim per log, every

@@ -9,8 +9,9 @@ namespace formtune {
 std::string identified_robot_yaml(const IdentifiedRobot& robot) {
   YAML::Emitter out;
   out.SetDoublePrecision(17);
-  out << YAML::Comment("formtune identify: dynamic parameters phi of docs/model.md §1 (phi1, phi2 [s]; phi3 "
-                       "[s m/rad^2]; phi4, phi6 [-]; phi5 [s/m]) with standard errors and covariance")
+  out << YAML::Comment(
+             "formtune identify: dynamic parameters phi of docs/model.md §1 (phi1, phi2 [s]; phi3 "
+             "[s m/rad^2]; phi4, phi6 [-]; phi5 [s/m]) with standard errors and covariance")
       << YAML::Newline;
   out << YAML::BeginMap;
   out << YAML::Key << "phi" << YAML::Value << YAML::Flow << YAML::BeginSeq;

@@ -9,7 +9,8 @@ namespace {
 
 class Monitor : public ceres::IterationCallback {
  public:
-  Monitor(const IdentificationOptions& o, std::string stage, Clock::time_point start, bool& interrupted)
+  Monitor(const IdentificationOptions& o, std::string stage, Clock::time_point start,
+          bool& interrupted)
       : options_(o), stage_(std::move(stage)), start_(start), interrupted_(interrupted) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
     if (options_.progress)
@@ -31,7 +32,8 @@ class Monitor : public ceres::IterationCallback {
 
 }  // namespace
 
-Identifier::Identifier(const std::vector<IdentificationLog>& logs, const IdentificationOptions& options)
+Identifier::Identifier(const std::vector<IdentificationLog>& logs,
+                       const IdentificationOptions& options)
     : options_(options), start_(Clock::now()) {
   threads_ = options.num_threads > 0 ? options.num_threads
                                      : std::max(1u, std::thread::hardware_concurrency());
@@ -41,7 +43,8 @@ Identifier::Identifier(const std::vector<IdentificationLog>& logs, const Identif
     p.smooth(options.derivative);
     prepared_.push_back(std::move(p));
   }
-  for (int i = 0; i < 6; ++i) phi_[i] = options.fixed[i] ? *options.fixed[i] : options.initial_guess[i];
+  for (int i = 0; i < 6; ++i)
+    phi_[i] = options.fixed[i] ? *options.fixed[i] : options.initial_guess[i];
   delay_model_ = options.delay_s.has_value() || options.estimate_delay;
   delay_free_ = options.estimate_delay;
   delay_ = options.delay_s.value_or(0.0);

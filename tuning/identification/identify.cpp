@@ -150,16 +150,14 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
                                                   : id.equation_error_problem();
   };
   std::unique_ptr<ceres::Problem> problem = build();
-  if (options.method == Method::kOutputError)
-    id.solve(*problem, "single shooting", /*dense=*/true);
+  if (options.method == Method::kOutputError) id.solve(*problem, "single shooting", /*dense=*/true);
   if (options.method == Method::kEquationError && id.equation_error_rows() == 0)
     throw InputError("identify: no sample has neighbours within the derivative window (" +
                      std::to_string(options.derivative.half_window_s) +
                      " s): the equation-error method needs denser logs");
-  const Information info = screen(problem, build,
-                                  options.method == Method::kOutputError ? "single shooting"
-                                                                         : "equation error",
-                                  true, /*practical=*/false);
+  const Information info = screen(
+      problem, build, options.method == Method::kOutputError ? "single shooting" : "equation error",
+      true, /*practical=*/false);
   report.phi = id.phi();
   report.residual_variance = s2;
   if (id.delay_model()) {
@@ -205,8 +203,9 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
       for (std::size_t b = 0; b < free.size(); ++b) report.covariance(free[a], free[b]) = cov(a, b);
   }
   if (report.delay_s && report.delay_std_error)
-    report.delay_ci95 = std::make_pair(std::max(0.0, *report.delay_s - 1.96 * *report.delay_std_error),
-                                       *report.delay_s + 1.96 * *report.delay_std_error);
+    report.delay_ci95 =
+        std::make_pair(std::max(0.0, *report.delay_s - 1.96 * *report.delay_std_error),
+                       *report.delay_s + 1.96 * *report.delay_std_error);
   for (int i = 0; i < 6; ++i) {
     if (report.fixed[i]) {
       report.std_error[i] = 0.0;
@@ -227,7 +226,8 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
     std::vector<double*> all;
     problem->GetParameterBlocks(&all);
     for (double* b : all)
-      if (!problem->IsParameterBlockConstant(b) && std::find(blocks.begin(), blocks.end(), b) == blocks.end())
+      if (!problem->IsParameterBlockConstant(b) &&
+          std::find(blocks.begin(), blocks.end(), b) == blocks.end())
         blocks.push_back(b);
     std::vector<std::size_t> groups;
     if (options.method == Method::kOutputError)
@@ -252,7 +252,8 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
           const int c = nw->offsets[free.size()];
           const double se = std::sqrt(std::max(nw->covariance(c, c), 0.0));
           h.delay_std_error = se;
-          h.delay_ci95 = std::make_pair(std::max(0.0, id.delay() - 1.96 * se), id.delay() + 1.96 * se);
+          h.delay_ci95 =
+              std::make_pair(std::max(0.0, id.delay() - 1.96 * se), id.delay() + 1.96 * se);
         }
         report.honest = h;
       }
@@ -273,7 +274,8 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
       if (constant[i] || constant[j]) continue;
       const double den = std::sqrt(report.covariance(i, i) * report.covariance(j, j));
       if (den > 0.0 && std::isfinite(den))
-        report.correlation[i][j] = i == j ? 1.0 : std::clamp(report.covariance(i, j) / den, -1.0, 1.0);
+        report.correlation[i][j] =
+            i == j ? 1.0 : std::clamp(report.covariance(i, j) / den, -1.0, 1.0);
     }
 
   // Fit quality by simulation on the fitting logs (initial states fitted) and on

@@ -38,29 +38,38 @@ void IdentificationOptions::validate() const {
     throw InputError(msg.str());
   };
   for (int i = 0; i < 6; ++i) {
-    if (fixed[i] && !std::isfinite(*fixed[i])) fail(std::string("fix ") + kPhiNames[i], *fixed[i], "must be finite");
-    if (fixed[i] && i < 2 && !(*fixed[i] > 0.0)) fail(std::string("fix ") + kPhiNames[i], *fixed[i], "must be > 0");
+    if (fixed[i] && !std::isfinite(*fixed[i]))
+      fail(std::string("fix ") + kPhiNames[i], *fixed[i], "must be finite");
+    if (fixed[i] && i < 2 && !(*fixed[i] > 0.0))
+      fail(std::string("fix ") + kPhiNames[i], *fixed[i], "must be > 0");
     if (!std::isfinite(initial_guess[i])) fail("initial_guess", initial_guess[i], "must be finite");
   }
   if (!(initial_guess[0] > 0.0) || !(initial_guess[1] > 0.0))
     fail("initial_guess phi1/phi2", std::min(initial_guess[0], initial_guess[1]), "must be > 0");
-  if (!(loss_scale >= 0.0) || !std::isfinite(loss_scale)) fail("loss_scale", loss_scale, "must be >= 0 (0 = default)");
+  if (!(loss_scale >= 0.0) || !std::isfinite(loss_scale))
+    fail("loss_scale", loss_scale, "must be >= 0 (0 = default)");
   if (!(shooting_segment_s > 0.0)) fail("shooting_segment_s", shooting_segment_s, "must be > 0");
   if (!(continuity_weight > 0.0)) fail("continuity_weight", continuity_weight, "must be > 0");
   if (!(max_step_s > 0.0)) fail("max_step_s", max_step_s, "must be > 0");
-  if (derivative.degree < 1 || derivative.degree > 5) fail("derivative.degree", derivative.degree, "must be in 1..5");
-  if (!(derivative.half_window_s > 0.0)) fail("derivative.half_window_s", derivative.half_window_s, "must be > 0");
-  if (!(max_delay_s > 0.0) || !std::isfinite(max_delay_s)) fail("max_delay_s", max_delay_s, "must be > 0");
+  if (derivative.degree < 1 || derivative.degree > 5)
+    fail("derivative.degree", derivative.degree, "must be in 1..5");
+  if (!(derivative.half_window_s > 0.0))
+    fail("derivative.half_window_s", derivative.half_window_s, "must be > 0");
+  if (!(max_delay_s > 0.0) || !std::isfinite(max_delay_s))
+    fail("max_delay_s", max_delay_s, "must be > 0");
   if (delay_s && !(*delay_s >= 0.0 && *delay_s <= max_delay_s))
     fail("delay_s", *delay_s, "must be in [0, max_delay_s]");
-  if (delay_s && estimate_delay) fail("delay_s", *delay_s, "cannot be given when the delay is estimated");
+  if (delay_s && estimate_delay)
+    fail("delay_s", *delay_s, "cannot be given when the delay is estimated");
   if (estimate_delay && method == Method::kEquationError)
     fail("estimate_delay", 1, "needs the output-error method");
-  if (!(adequacy_alpha > 0.0 && adequacy_alpha < 1.0)) fail("adequacy_alpha", adequacy_alpha, "must be in (0, 1)");
+  if (!(adequacy_alpha > 0.0 && adequacy_alpha < 1.0))
+    fail("adequacy_alpha", adequacy_alpha, "must be in (0, 1)");
   if (adequacy_lags < 1) fail("adequacy_lags", adequacy_lags, "must be >= 1");
   if (max_iterations <= 0) fail("max_iterations", max_iterations, "must be > 0");
   if (num_threads < 0) fail("num_threads", num_threads, "must be >= 0");
-  if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0)) fail("rank_tolerance", rank_tolerance, "must be in (0, 1)");
+  if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0))
+    fail("rank_tolerance", rank_tolerance, "must be in (0, 1)");
 }
 
 }  // namespace formtune::identification

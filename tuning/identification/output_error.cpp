@@ -27,7 +27,11 @@ std::unique_ptr<ceres::Problem> Identifier::multiple_shooting_problem() {
   ceres::Problem& problem = *problem_ptr;
   add_phi_blocks(problem);
   if (delay_model_) add_delay_block(problem);
-  struct Seg { const PreparedLog* p; std::size_t a, b; double* s; };
+  struct Seg {
+    const PreparedLog* p;
+    std::size_t a, b;
+    double* s;
+  };
   std::vector<Seg> segs;
   const bool fresh = segment_states_.empty();
   for (const auto& p : prepared_) {
@@ -55,22 +59,23 @@ std::unique_ptr<ceres::Problem> Identifier::multiple_shooting_problem() {
       if (!last) blocks.push_back(segs[i + 1].s);
       blocks.push_back(&delay_);
       if (!last) {
-        auto* f = new DelayedShootingSegment{g.p, g.a, g.b, wt, options_.loss, scale_,
-                                             options_.continuity_weight};
+        auto* f = new DelayedShootingSegment{
+            g.p, g.a, g.b, wt, options_.loss, scale_, options_.continuity_weight};
         problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<DelayedShootingSegment, ceres::DYNAMIC, 1, 1, 1, 1, 1, 1,
-                                            2, 2, 1>(f, f->residuals()),
+            new ceres::AutoDiffCostFunction<DelayedShootingSegment, ceres::DYNAMIC, 1, 1, 1, 1, 1,
+                                            1, 2, 2, 1>(f, f->residuals()),
             nullptr, blocks);
       } else {
         auto* f = new DelayedFinalSegment{g.p, g.a, g.b, wt, options_.loss, scale_};
         problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<DelayedFinalSegment, ceres::DYNAMIC, 1, 1, 1, 1, 1, 1, 2, 1>(
-                f, f->residuals()),
+            new ceres::AutoDiffCostFunction<DelayedFinalSegment, ceres::DYNAMIC, 1, 1, 1, 1, 1, 1,
+                                            2, 1>(f, f->residuals()),
             nullptr, blocks);
       }
     } else if (!last) {
       blocks.push_back(segs[i + 1].s);
-      auto* f = new ShootingSegment{g.p, g.a, g.b, wt, options_.loss, scale_, options_.continuity_weight};
+      auto* f =
+          new ShootingSegment{g.p, g.a, g.b, wt, options_.loss, scale_, options_.continuity_weight};
       problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<ShootingSegment, ceres::DYNAMIC, 1, 1, 1, 1, 1, 1, 2, 2>(
               f, f->residuals()),
@@ -116,7 +121,8 @@ void Identifier::reestimate_noise() {
 }
 
 std::unique_ptr<ceres::Problem> Identifier::single_shooting_problem(
-    std::vector<std::array<double, 2>>& x0, const std::vector<PreparedLog>& logs, bool phi_constant) {
+    std::vector<std::array<double, 2>>& x0, const std::vector<PreparedLog>& logs,
+    bool phi_constant) {
   auto problem = std::make_unique<ceres::Problem>(problem_options());
   add_phi_blocks(*problem);
   if (delay_model_) add_delay_block(*problem, phi_constant);
@@ -126,10 +132,11 @@ std::unique_ptr<ceres::Problem> Identifier::single_shooting_problem(
     blocks.push_back(x0[e].data());
     if (delay_model_) {
       blocks.push_back(&delay_);
-      auto* f = new DelayedFinalSegment{&logs[e], 0, logs[e].log->size() - 1, wt, options_.loss, scale_};
+      auto* f =
+          new DelayedFinalSegment{&logs[e], 0, logs[e].log->size() - 1, wt, options_.loss, scale_};
       problem->AddResidualBlock(
-          new ceres::AutoDiffCostFunction<DelayedFinalSegment, ceres::DYNAMIC, 1, 1, 1, 1, 1, 1, 2, 1>(
-              f, f->residuals()),
+          new ceres::AutoDiffCostFunction<DelayedFinalSegment, ceres::DYNAMIC, 1, 1, 1, 1, 1, 1, 2,
+                                          1>(f, f->residuals()),
           nullptr, blocks);
       continue;
     }

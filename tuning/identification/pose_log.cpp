@@ -61,7 +61,8 @@ PoseLog read_pose_log(const std::string& path) {
   return p;
 }
 
-void write_pose_log(std::ostream& out, const PoseLog& poses, const std::vector<std::string>& comments) {
+void write_pose_log(std::ostream& out, const PoseLog& poses,
+                    const std::vector<std::string>& comments) {
   for (const auto& c : comments) out << "# " << c << "\n";
   out << "t,x,y,psi\n";
   for (std::size_t k = 0; k < poses.size(); ++k) {
@@ -84,7 +85,8 @@ FromPosesResult log_from_poses(const PoseLog& poses, const CommandLog& commands,
   if (!(o.rate_hz >= 0.0) || !std::isfinite(o.rate_hz)) fail("--rate must be > 0");
   if (!(o.half_window_s >= 0.0) || !std::isfinite(o.half_window_s)) fail("--window must be > 0");
   if (!(o.max_gap_s >= 0.0) || !std::isfinite(o.max_gap_s)) fail("--gap must be > 0");
-  if (o.degree < 1 || o.degree > 5) fail("--degree must be in 1..5, got " + std::to_string(o.degree));
+  if (o.degree < 1 || o.degree > 5)
+    fail("--degree must be in 1..5, got " + std::to_string(o.degree));
   if (!std::isfinite(o.offset_a)) fail("--offset must be finite");
 
   FromPosesResult r;
@@ -104,7 +106,8 @@ FromPosesResult log_from_poses(const PoseLog& poses, const CommandLog& commands,
   std::vector<double> psi = poses.psi;
   for (std::size_t k = 1; k < psi.size(); ++k) {
     const double step = poses.psi[k] - poses.psi[k - 1];
-    psi[k] = psi[k - 1] + step - 2.0 * std::numbers::pi * std::round(step / (2.0 * std::numbers::pi));
+    psi[k] =
+        psi[k - 1] + step - 2.0 * std::numbers::pi * std::round(step / (2.0 * std::numbers::pi));
   }
   // Segments of poses between gaps.
   std::vector<std::pair<std::size_t, std::size_t>> spans;  // [a, b)
@@ -125,8 +128,9 @@ FromPosesResult log_from_poses(const PoseLog& poses, const CommandLog& commands,
   }
   if (rows > kMaxFromPosesRows) {
     std::ostringstream m;
-    m << "--rate " << r.rate_hz << " Hz: the log would have " << rows << " rows, more than the limit of "
-      << kMaxFromPosesRows << " (about 100 bytes each; identify reads logs up to 256 MiB)";
+    m << "--rate " << r.rate_hz << " Hz: the log would have " << rows
+      << " rows, more than the limit of " << kMaxFromPosesRows
+      << " (about 100 bytes each; identify reads logs up to 256 MiB)";
     fail(m.str());
   }
   const identification::SavitzkyGolayOptions sg{o.degree, r.half_window_s};
@@ -150,9 +154,12 @@ FromPosesResult log_from_poses(const PoseLog& poses, const CommandLog& commands,
       continue;
     }
     const std::vector<double> ts(poses.t.begin() + s, poses.t.begin() + e);
-    const auto fx = identification::savitzky_golay_at(ts, {poses.x.begin() + s, poses.x.begin() + e}, grid, sg);
-    const auto fy = identification::savitzky_golay_at(ts, {poses.y.begin() + s, poses.y.begin() + e}, grid, sg);
-    const auto fp = identification::savitzky_golay_at(ts, {psi.begin() + s, psi.begin() + e}, grid, sg);
+    const auto fx =
+        identification::savitzky_golay_at(ts, {poses.x.begin() + s, poses.x.begin() + e}, grid, sg);
+    const auto fy =
+        identification::savitzky_golay_at(ts, {poses.y.begin() + s, poses.y.begin() + e}, grid, sg);
+    const auto fp =
+        identification::savitzky_golay_at(ts, {psi.begin() + s, psi.begin() + e}, grid, sg);
     IdentificationLog log;
     log.source = poses.source + "#" + std::to_string(r.segments.size() + 1);
     std::size_t j = 0;
@@ -162,7 +169,8 @@ FromPosesResult log_from_poses(const PoseLog& poses, const CommandLog& commands,
       const double u = xd * c + yd * sn;
       const double lateral = -xd * sn + yd * c - o.offset_a * w;
       // A command logged at the sample's time (up to rounding) acts from it on.
-      while (j + 1 < commands.size() && commands.t[j + 1] <= grid[k] + 1e-9 * std::max(1.0, std::abs(grid[k])))
+      while (j + 1 < commands.size() &&
+             commands.t[j + 1] <= grid[k] + 1e-9 * std::max(1.0, std::abs(grid[k])))
         ++j;
       log.t.push_back(grid[k]);
       log.u_ref.push_back(commands.u_ref[j]);
@@ -207,7 +215,8 @@ void write_segmented_log(std::ostream& out, const std::vector<IdentificationLog>
 
 std::vector<IdentificationLog> read_identification_logs(const std::string& path) {
   if (!header_has(path, "segment")) return {read_identification_log(path)};
-  CsvColumns table = read_csv_columns(path, {"t", "u_ref", "w_ref", "u", "w", "segment"}, kMinLogSamples);
+  CsvColumns table =
+      read_csv_columns(path, {"t", "u_ref", "w_ref", "u", "w", "segment"}, kMinLogSamples);
   std::vector<IdentificationLog> out;
   const auto& seg = table.columns[5];
   for (std::size_t k = 0; k < seg.size(); ++k) {
@@ -230,7 +239,8 @@ std::vector<IdentificationLog> read_identification_logs(const std::string& path)
   }
   for (const auto& log : out)
     if (log.size() < kMinLogSamples)
-      throw InputError(log.source + ": too few samples in the segment: " + std::to_string(log.size()) +
+      throw InputError(log.source +
+                       ": too few samples in the segment: " + std::to_string(log.size()) +
                        ", need at least " + std::to_string(kMinLogSamples));
   return out;
 }

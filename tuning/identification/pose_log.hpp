@@ -42,7 +42,8 @@ PoseLog read_pose_log(const std::string& path);
 
 /// Writes a pose log: the comment lines, the header t,x,y,psi, one row per pose
 /// (round-trip exact numbers).
-void write_pose_log(std::ostream& out, const PoseLog& poses, const std::vector<std::string>& comments = {});
+void write_pose_log(std::ostream& out, const PoseLog& poses,
+                    const std::vector<std::string>& comments = {});
 
 /// At most this many rows in the log log_from_poses makes (README "Limits"):
 /// at about 100 bytes a row, the file identify can still read (256 MiB).
@@ -52,17 +53,18 @@ struct FromPosesOptions {
   double rate_hz = 0.0;        ///< output rate; 0 = the poses' median rate
   double half_window_s = 0.0;  ///< smoothing half window; 0 = max(0.1 s, 3 median pose intervals)
   int degree = 4;              ///< local polynomial degree (1..5)
-  double max_gap_s = 0.0;      ///< longest pose interval inside a segment; 0 = max(0.2 s, 10 median intervals)
-  double offset_a = 0.0;       ///< the pose point's distance ahead of the wheel axle [m]
+  double max_gap_s =
+      0.0;  ///< longest pose interval inside a segment; 0 = max(0.2 s, 10 median intervals)
+  double offset_a = 0.0;  ///< the pose point's distance ahead of the wheel axle [m]
 };
 
 struct FromPosesResult {
-  std::vector<IdentificationLog> segments;  ///< each a separate experiment
+  std::vector<IdentificationLog> segments;                     ///< each a separate experiment
   double rate_hz = 0.0, half_window_s = 0.0, max_gap_s = 0.0;  ///< as used
-  std::size_t gaps = 0;                      ///< pose intervals longer than max_gap_s
-  std::size_t dropped_segments = 0;          ///< too short for a log (< kMinLogSamples samples)
-  double u_rms = 0.0;                        ///< rms of u over all samples [m/s]
-  double lateral_rms = 0.0;                  ///< rms of the lateral velocity [m/s]
+  std::size_t gaps = 0;              ///< pose intervals longer than max_gap_s
+  std::size_t dropped_segments = 0;  ///< too short for a log (< kMinLogSamples samples)
+  double u_rms = 0.0;                ///< rms of u over all samples [m/s]
+  double lateral_rms = 0.0;          ///< rms of the lateral velocity [m/s]
   double lateral_max_abs = 0.0;
 };
 

@@ -20,10 +20,10 @@ namespace formtune::identification::detail {
 // One log as the fit sees it; the log itself is not copied and must outlive it.
 struct PreparedLog {
   const IdentificationLog* log = nullptr;
-  std::vector<double> dt;      // t_{k+1} - t_k
-  std::vector<int> substeps;   // RK4 substeps of each interval (size_substeps)
-  double max_step_s = 0.01;    // the longest RK4 substep (size_substeps)
-  SmoothedSignal u_s, w_s;     // Savitzky–Golay fits of the measured velocities (smooth)
+  std::vector<double> dt;     // t_{k+1} - t_k
+  std::vector<int> substeps;  // RK4 substeps of each interval (size_substeps)
+  double max_step_s = 0.01;   // the longest RK4 substep (size_substeps)
+  SmoothedSignal u_s, w_s;    // Savitzky–Golay fits of the measured velocities (smooth)
 
   explicit PreparedLog(const IdentificationLog& l) : log(&l), dt(l.size() - 1) {
     for (std::size_t k = 0; k + 1 < l.size(); ++k) dt[k] = l.t[k + 1] - l.t[k];
@@ -134,7 +134,8 @@ double value_of(const T& x) {
 
 // The row whose command acts at the start of interval a under dead time d_s.
 inline std::size_t delayed_command_row(const std::vector<double>& t, std::size_t a, double d_s) {
-  std::size_t j = static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), t[a] - d_s) - t.begin());
+  std::size_t j =
+      static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), t[a] - d_s) - t.begin());
   j = j > 0 ? j - 1 : 0;
   while (j > 0 && !(t[j] + d_s < t[a])) --j;
   while (j + 1 < t.size() && t[j + 1] + d_s < t[a]) ++j;
@@ -144,8 +145,8 @@ inline std::size_t delayed_command_row(const std::vector<double>& t, std::size_t
 // Advances x over interval k under the delayed commands; j is the acting row
 // (delayed_command_row at the interval's start) and is moved on.
 template <typename T>
-VelocityT<T> delayed_interval(const PreparedLog& p, std::size_t k, const PhiT<T>& phi, VelocityT<T> x,
-                              const T& d, std::size_t& j) {
+VelocityT<T> delayed_interval(const PreparedLog& p, std::size_t k, const PhiT<T>& phi,
+                              VelocityT<T> x, const T& d, std::size_t& j) {
   const IdentificationLog& log = *p.log;
   const double dv = value_of(d);
   T start(0.0);
@@ -163,9 +164,9 @@ VelocityT<T> delayed_interval(const PreparedLog& p, std::size_t k, const PhiT<T>
 
 // run_segment under a command dead time d.
 template <typename T>
-VelocityT<T> run_segment_delayed(const PreparedLog& p, std::size_t a, std::size_t b, const PhiT<T>& phi,
-                                 VelocityT<T> x, const T& d, const Weights& wt, Loss loss, double c,
-                                 T* r) {
+VelocityT<T> run_segment_delayed(const PreparedLog& p, std::size_t a, std::size_t b,
+                                 const PhiT<T>& phi, VelocityT<T> x, const T& d, const Weights& wt,
+                                 Loss loss, double c, T* r) {
   const IdentificationLog& log = *p.log;
   std::size_t j = delayed_command_row(log.t, a, value_of(d));
   for (std::size_t k = a; k < b; ++k) {
@@ -239,8 +240,10 @@ struct EquationErrorChunk {
                   T* r) const {
     const RegressorRows& x = *rows;
     for (std::size_t k = a; k < b; ++k, r += 2) {
-      r[0] = robustify<T>((p0[0] * x.ud[k] - p2[0] * x.w2[k] + p3[0] * x.u[k] - x.ur[k]) * wt.u, loss, c);
-      r[1] = robustify<T>((p1[0] * x.wd[k] + p4[0] * x.uw[k] + p5[0] * x.w[k] - x.wr[k]) * wt.w, loss, c);
+      r[0] = robustify<T>((p0[0] * x.ud[k] - p2[0] * x.w2[k] + p3[0] * x.u[k] - x.ur[k]) * wt.u,
+                          loss, c);
+      r[1] = robustify<T>((p1[0] * x.wd[k] + p4[0] * x.uw[k] + p5[0] * x.w[k] - x.wr[k]) * wt.w,
+                          loss, c);
     }
     return true;
   }

@@ -10,8 +10,9 @@ namespace formtune::identification {
 SmoothedSignal savitzky_golay(const std::vector<double>& t, const std::vector<double>& y,
                               const SavitzkyGolayOptions& options) {
   const int degree = options.degree;
-  if (degree < 1) throw std::invalid_argument("savitzky_golay: degree must be >= 1, got " +
-                                              std::to_string(degree));
+  if (degree < 1)
+    throw std::invalid_argument("savitzky_golay: degree must be >= 1, got " +
+                                std::to_string(degree));
   if (!(options.half_window_s > 0.0))
     throw std::invalid_argument("savitzky_golay: half_window_s must be > 0");
   const std::size_t n = t.size();
@@ -70,10 +71,12 @@ SmoothedSignal savitzky_golay(const std::vector<double>& t, const std::vector<do
 }
 
 SmoothedSignal savitzky_golay_at(const std::vector<double>& t, const std::vector<double>& y,
-                                 const std::vector<double>& at, const SavitzkyGolayOptions& options) {
+                                 const std::vector<double>& at,
+                                 const SavitzkyGolayOptions& options) {
   const int degree = options.degree;
-  if (degree < 1) throw std::invalid_argument("savitzky_golay: degree must be >= 1, got " +
-                                              std::to_string(degree));
+  if (degree < 1)
+    throw std::invalid_argument("savitzky_golay: degree must be >= 1, got " +
+                                std::to_string(degree));
   if (!(options.half_window_s > 0.0))
     throw std::invalid_argument("savitzky_golay: half_window_s must be > 0");
   const std::size_t n = t.size();

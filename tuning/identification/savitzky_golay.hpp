@@ -11,8 +11,8 @@
 namespace formtune::identification {
 
 struct SavitzkyGolayOptions {
-  int degree = 2;               ///< polynomial degree (>= 1)
-  double half_window_s = 0.1;   ///< half width of the time window [s] (> 0)
+  int degree = 2;              ///< polynomial degree (>= 1)
+  double half_window_s = 0.1;  ///< half width of the time window [s] (> 0)
 };
 
 /// Smoothed values and first derivatives of y(t), both with the size of t.
@@ -30,6 +30,7 @@ SmoothedSignal savitzky_golay(const std::vector<double>& t, const std::vector<do
 /// the samples' span): at each at_i, the samples with |t - at_i| <= half_window_s
 /// (widened to the nearest degree + 2 where sparse). Same rules and errors.
 SmoothedSignal savitzky_golay_at(const std::vector<double>& t, const std::vector<double>& y,
-                                 const std::vector<double>& at, const SavitzkyGolayOptions& options = {});
+                                 const std::vector<double>& at,
+                                 const SavitzkyGolayOptions& options = {});
 
 }  // namespace formtune::identification

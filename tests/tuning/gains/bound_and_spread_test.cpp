@@ -33,8 +33,10 @@ TuningProblem load(const std::string& name, const std::string& tuning_yaml,
 }
 
 TEST(BoundContacts, NearMeansWithinOneThousandthOfAFaceOfTheUnitBox) {
-  TunedGain k1{"k1", false, Scale::kLog, Eigen::VectorXd::Constant(1, 0.1), Eigen::VectorXd::Constant(1, 10.0)};
-  TunedGain kV{"kV", true, Scale::kLinear, Eigen::VectorXd::Constant(2, 1.0), Eigen::VectorXd::Constant(2, 2.0)};
+  TunedGain k1{"k1", false, Scale::kLog, Eigen::VectorXd::Constant(1, 0.1),
+               Eigen::VectorXd::Constant(1, 10.0)};
+  TunedGain kV{"kV", true, Scale::kLinear, Eigen::VectorXd::Constant(2, 1.0),
+               Eigen::VectorXd::Constant(2, 2.0)};
   const GainSpace space({k1, kV});
   ASSERT_EQ(space.dimension(), 3);
   auto contacts_at = [&](double t0, double t1, double t2) {
@@ -61,9 +63,10 @@ TEST(BoundContacts, NearMeansWithinOneThousandthOfAFaceOfTheUnitBox) {
 TEST(BoundContacts, AnOptimumOutsideTheBoxIsFlaggedInTheTableTheJsonAndTheHint) {
   // ISE_xc = 0.25 (1 - exp(-2 k1 T)) / (2 k1) falls as k1 grows: with k1 in
   // [0.2, 2] the best point is the upper bound.
-  const TuningProblem p = load("at_bound", "scenarios: [s.yaml]\ncontroller: pd\n"
-                                           "tune: {k1: {lower: 0.2, upper: 2}}\n"
-                                           "optimizer: {max_evaluations: 60, threads: 1}\n",
+  const TuningProblem p = load("at_bound",
+                               "scenarios: [s.yaml]\ncontroller: pd\n"
+                               "tune: {k1: {lower: 0.2, upper: 2}}\n"
+                               "optimizer: {max_evaluations: 60, threads: 1}\n",
                                {{"s.yaml", analytic_scenario_yaml(3.0)}});
   const std::vector<TuningResult> results = tune(p);
   ASSERT_EQ(results.size(), 1u);
@@ -79,18 +82,22 @@ TEST(BoundContacts, AnOptimumOutsideTheBoxIsFlaggedInTheTableTheJsonAndTheHint) 
   EXPECT_EQ(json["results"][0]["at_bound"], nlohmann::json::array({"k1"}));
   std::ostringstream table;
   write_tuning_report(table, "tuning.yaml", p, results, "");
-  EXPECT_THAT(table.str(), HasSubstr("at a bound      k1 = " + format_number(r.best_values(0)) + " (upper 2)"));
-  EXPECT_THAT(table.str(), HasSubstr("the optimum may lie outside the box: widen tune.k1.upper, then tune again"));
+  EXPECT_THAT(table.str(),
+              HasSubstr("at a bound      k1 = " + format_number(r.best_values(0)) + " (upper 2)"));
+  EXPECT_THAT(
+      table.str(),
+      HasSubstr("the optimum may lie outside the box: widen tune.k1.upper, then tune again"));
 }
 
 TEST(BoundContacts, AnInteriorOptimumIsNotFlagged) {
   // With an effort weight the cost is about 0.125 / k1 + 0.01 E(k1), and the
   // effort E grows like 5.5 k1 (simulated: E = 4.6, 16, 55 at k1 = 1, 3, 10),
   // so the minimum is near k1 = 1.5, well inside [0.2, 200] on the log scale.
-  const TuningProblem p = load("interior", "scenarios: [s.yaml]\ncontroller: pd\n"
-                                           "tune: {k1: {lower: 0.2, upper: 200}}\n"
-                                           "objective: {effort: 0.01}\n"
-                                           "optimizer: {max_evaluations: 60, threads: 1}\n",
+  const TuningProblem p = load("interior",
+                               "scenarios: [s.yaml]\ncontroller: pd\n"
+                               "tune: {k1: {lower: 0.2, upper: 200}}\n"
+                               "objective: {effort: 0.01}\n"
+                               "optimizer: {max_evaluations: 60, threads: 1}\n",
                                {{"s.yaml", analytic_scenario_yaml(3.0)}});
   const std::vector<TuningResult> results = tune(p);
   ASSERT_TRUE(results[0].found);
@@ -121,7 +128,8 @@ TuningProblem inflated(const std::string& name, double inflate, int samples) {
   yaml << "scenarios: [a.yaml]\ncontroller: pd\ntune: {k1: {}}\n"
        << "robust: {samples: " << samples << ", from: robot.yaml, seed: 5"
        << (inflate == 1.0 ? std::string() : ", inflate: " + std::to_string(inflate)) << "}\n";
-  return load(name, yaml.str(), {{"a.yaml", short_paper_yaml(2.0, "pd")}, {"robot.yaml", kRobotFile}});
+  return load(name, yaml.str(),
+              {{"a.yaml", short_paper_yaml(2.0, "pd")}, {"robot.yaml", kRobotFile}});
 }
 
 TEST(RobustInflate, ScalesTheDeviationsBySqrtKOnTheSameNormals) {
@@ -167,8 +175,9 @@ TEST(RobustInflate, TheSampleCovarianceIsKTimesTheFileCovariance) {
 TEST(RobustInflate, IsAFactorGreaterThanZero) {
   for (const char* bad : {"0", "-1", ".inf", "nine"}) {
     try {
-      load("inflate_bad", std::string("scenarios: [a.yaml]\ncontroller: pd\ntune: {k1: {}}\n") +
-                              "robust: {from: robot.yaml, inflate: " + bad + "}\n",
+      load("inflate_bad",
+           std::string("scenarios: [a.yaml]\ncontroller: pd\ntune: {k1: {}}\n") +
+               "robust: {from: robot.yaml, inflate: " + bad + "}\n",
            {{"a.yaml", short_paper_yaml(2.0, "pd")}, {"robot.yaml", kRobotFile}});
       ADD_FAILURE() << "inflate " << bad << " was accepted";
     } catch (const InputError& e) {
@@ -206,8 +215,9 @@ TEST(RobustInflate, TheOutputSaysHowSpreadTheDrawnPlantsAre) {
   EXPECT_THAT(text, HasSubstr(format_number(spread->min(0))));
   EXPECT_THAT(text, HasSubstr(format_number(spread->max(1))));
   // Without robust there is nothing to say.
-  const TuningProblem plain = load("no_robust", "scenarios: [a.yaml]\ncontroller: pd\ntune: {k1: {}}\n",
-                                   {{"a.yaml", short_paper_yaml(2.0, "pd")}});
+  const TuningProblem plain =
+      load("no_robust", "scenarios: [a.yaml]\ncontroller: pd\ntune: {k1: {}}\n",
+           {{"a.yaml", short_paper_yaml(2.0, "pd")}});
   EXPECT_FALSE(plant_spread(plain));
   EXPECT_FALSE(tuning_json(plain, results, "").contains("plants"));
 }

@@ -29,7 +29,8 @@ std::filesystem::path setup(const std::string& name, const std::string& tuning) 
   // a chattering discrete loop's cost is rough, and no difference quotient
   // agrees with its (exact, huge) derivative.
   std::string b = short_paper_yaml(4.0, "pd-smcv", 0.05);
-  b.replace(b.find("controller: {name: pd-smcv}"), 27, "controller: {name: pd-smcv, gains: {switch_width: 0.5}}");
+  b.replace(b.find("controller: {name: pd-smcv}"), 27,
+            "controller: {name: pd-smcv, gains: {switch_width: 0.5}}");
   write_file(dir / "b.yaml", b);
   write_file(dir / "t.yaml", tuning);
   return dir;
@@ -97,20 +98,23 @@ TEST_P(GradientRefusal, IsExitTwoWithOneLineSayingWhy) {
 INSTANTIATE_TEST_SUITE_P(
     Messages, GradientRefusal,
     ::testing::Values(
-        Refused{"max", "optimizer: {threads: 2}", "objective: {aggregate: max}\noptimizer: {threads: 2}",
+        Refused{"max", "optimizer: {threads: 2}",
+                "objective: {aggregate: max}\noptimizer: {threads: 2}",
                 "t.yaml: the cost has no gradient: objective.aggregate: max is not differentiable"},
         Refused{"robust_max", "optimizer: {threads: 2}",
                 "robust: {samples: 2, aggregate: max}\noptimizer: {threads: 2}",
                 "robust.aggregate: max is not differentiable"},
         Refused{"gradient_chain_on_max", "optimizer: {threads: 2}",
-                "objective: {aggregate: max}\noptimizer: {threads: 2, algorithm: [GN_DIRECT_L, LD_MMA]}",
+                "objective: {aggregate: max}\noptimizer: {threads: 2, algorithm: [GN_DIRECT_L, "
+                "LD_MMA]}",
                 "optimizer.algorithm: LD_MMA needs the gradient of the cost"}),
     [](const ::testing::TestParamInfo<Refused>& info) { return std::string(info.param.name); });
 
 TEST(GradientCli, RefusesTheSatSwitchAndTuneRefusesAGradientChainOnIt) {
   const auto dir = setup("gradient_sat", kTuning);
   std::string a = short_paper_yaml(5.0, "pd-smcv");
-  a.replace(a.find("controller: {name: pd-smcv}"), 27, "controller: {name: pd-smcv, gains: {switch: sat}}");
+  a.replace(a.find("controller: {name: pd-smcv}"), 27,
+            "controller: {name: pd-smcv, gains: {switch: sat}}");
   write_file(dir / "a.yaml", a);
   const ProgramRun r = run(dir, "gradient '" + (dir / "t.yaml").string() + "'");
   EXPECT_EQ(r.exit_status, 2) << r.err;
@@ -119,7 +123,8 @@ TEST(GradientCli, RefusesTheSatSwitchAndTuneRefusesAGradientChainOnIt) {
   std::string t = kTuning;
   t.replace(t.find("optimizer: {threads: 2}"), 23, "optimizer: {threads: 2, algorithm: LD_SLSQP}");
   write_file(dir / "t.yaml", t);
-  const ProgramRun tune = run(dir, "tune '" + (dir / "t.yaml").string() + "' --history '" + (dir / "h.csv").string() + "'");
+  const ProgramRun tune = run(
+      dir, "tune '" + (dir / "t.yaml").string() + "' --history '" + (dir / "h.csv").string() + "'");
   EXPECT_EQ(tune.exit_status, 2) << tune.err;
   EXPECT_THAT(tune.err, HasSubstr("optimizer.algorithm: LD_SLSQP needs the gradient of the cost"));
   EXPECT_EQ(std::count(tune.err.begin(), tune.err.end(), '\n'), 1) << tune.err;
@@ -128,9 +133,11 @@ TEST(GradientCli, RefusesTheSatSwitchAndTuneRefusesAGradientChainOnIt) {
 TEST(GradientCli, TuneRunsAGradientChainAndCountsTheGradients) {
   std::string t = kTuning;
   t.replace(t.find("controller: [pd-smcv, pd]"), 25, "controller: pd-smcv");
-  t.replace(t.find("optimizer: {threads: 2}"), 23, "optimizer: {threads: 2, algorithm: [LD_SLSQP], max_evaluations: 40}");
+  t.replace(t.find("optimizer: {threads: 2}"), 23,
+            "optimizer: {threads: 2, algorithm: [LD_SLSQP], max_evaluations: 40}");
   const auto dir = setup("gradient_tune", t);
-  const ProgramRun r = run(dir, "tune '" + (dir / "t.yaml").string() + "' --json --history '" + (dir / "h.csv").string() + "'");
+  const ProgramRun r = run(dir, "tune '" + (dir / "t.yaml").string() + "' --json --history '" +
+                                    (dir / "h.csv").string() + "'");
   ASSERT_EQ(r.exit_status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   const auto& res = j["results"][0];
@@ -139,8 +146,9 @@ TEST(GradientCli, TuneRunsAGradientChainAndCountsTheGradients) {
   EXPECT_LT(res["cost"]["final"].get<double>(), res["cost"]["initial"].get<double>());
   // Resumed from its history: every evaluation replays (the gradients are
   // computed again, deterministically), so the same path and the same result.
-  const ProgramRun resumed = run(dir, "tune '" + (dir / "t.yaml").string() + "' --json --resume '" +
-                                          (dir / "h.csv").string() + "' --history '" + (dir / "h2.csv").string() + "'");
+  const ProgramRun resumed =
+      run(dir, "tune '" + (dir / "t.yaml").string() + "' --json --resume '" +
+                   (dir / "h.csv").string() + "' --history '" + (dir / "h2.csv").string() + "'");
   ASSERT_EQ(resumed.exit_status, 0) << resumed.err;
   const auto again = nlohmann::json::parse(resumed.out)["results"][0];
   EXPECT_EQ(again["cost"], res["cost"]);

@@ -50,7 +50,8 @@ std::string scenario(bool sampled) {
   s = replaced(s, "controller: {name: pd}", "controller: {name: pd, gains: {switch_width: 0.5}}");
   if (sampled)
     s = replaced(s, "-0.0004, 0.9865]}", "-0.0004, 0.9865], saturation: {u_max: 1.5, w_max: 3}}");
-  s += sampled ? "disturbance: {time: 3.025, factor: 1.5}\n" : "disturbance: {time: 3, factor: 1.5}\n";
+  s += sampled ? "disturbance: {time: 3.025, factor: 1.5}\n"
+               : "disturbance: {time: 3, factor: 1.5}\n";
   return s;
 }
 
@@ -80,7 +81,8 @@ TEST(TuningGradient, MatchesCentralDifferencesForAllSixCascades) {
   options.check = true;
   for (const CascadeKind kind : problem.cascades) {
     const GradientReport r = gradient_report(problem, kind, options);
-    ASSERT_TRUE(r.ok()) << r.controller << ": " << r.evaluation.failure_message << r.gradient.failure_message;
+    ASSERT_TRUE(r.ok()) << r.controller << ": " << r.evaluation.failure_message
+                        << r.gradient.failure_message;
     ASSERT_TRUE(r.checked);
     ASSERT_FALSE(r.names.empty());
     // Relative 1e-4 per entry (the reasoning of
@@ -129,7 +131,8 @@ TEST(TuningGradient, NonDifferentiableCostsAreRefusedWithTheReason) {
   p.scenarios[1].scenario.controller.gains.switch_function = SwitchFunction::kSign;
   EXPECT_THAT(gradient_problem(p), ::testing::HasSubstr("controller.gains.switch: sign"));
   p.optimizer.algorithms = {"GN_DIRECT_L", "LD_SLSQP"};
-  EXPECT_THAT(p.validate(), ::testing::HasSubstr("optimizer.algorithm: LD_SLSQP needs the gradient"));
+  EXPECT_THAT(p.validate(),
+              ::testing::HasSubstr("optimizer.algorithm: LD_SLSQP needs the gradient"));
   EXPECT_THROW(tune_cascade(p, p.cascades[2], 2), InputError);
   // A derivative-free chain does not need it.
   p.optimizer.algorithms = {"GN_DIRECT_L", "LN_BOBYQA"};
@@ -139,10 +142,11 @@ TEST(TuningGradient, NonDifferentiableCostsAreRefusedWithTheReason) {
 TEST(GradientChain, FindsTheBoundOptimumOfTheAnalyticPdLoop) {
   // q~_xc' = -k1 q~_xc (test_scenarios.hpp): ISE = 0.25 (1 - exp(-2 k1 T)) / (2 k1)
   // falls with k1, so the optimum is the upper bound, k1 = 5.
-  const TuningProblem p = load("gradient_analytic",
-                               "scenarios: [a.yaml]\ncontroller: pd\ntune: {k1: {lower: 0.1, upper: 5}}\n"
-                               "optimizer: {algorithm: LD_LBFGS, threads: 1}\n",
-                               {{"a.yaml", analytic_scenario_yaml(10.0)}});
+  const TuningProblem p =
+      load("gradient_analytic",
+           "scenarios: [a.yaml]\ncontroller: pd\ntune: {k1: {lower: 0.1, upper: 5}}\n"
+           "optimizer: {algorithm: LD_LBFGS, threads: 1}\n",
+           {{"a.yaml", analytic_scenario_yaml(10.0)}});
   const TuningResult r = tune_cascade(p, p.cascades[0], 0);
   ASSERT_TRUE(r.found);
   EXPECT_EQ(r.best_values(0), 5.0);
@@ -162,9 +166,10 @@ TEST(GradientChain, ReachesTheDerivativeFreeOptimumInFarFewerEvaluations) {
       "optimizer: {algorithm: ALGORITHMS, max_evaluations: 400, threads: 2}\n";
   const std::string scenario_text = short_paper_yaml(10.0, "pd-di");
   const TuningProblem free_problem =
-      load("chain_free", replaced(base, "ALGORITHMS", "[GN_DIRECT_L, LN_BOBYQA]"), {{"s.yaml", scenario_text}});
-  const TuningProblem gradient_problem =
-      load("chain_gradient", replaced(base, "ALGORITHMS", "[LD_SLSQP]"), {{"s.yaml", scenario_text}});
+      load("chain_free", replaced(base, "ALGORITHMS", "[GN_DIRECT_L, LN_BOBYQA]"),
+           {{"s.yaml", scenario_text}});
+  const TuningProblem gradient_problem = load(
+      "chain_gradient", replaced(base, "ALGORITHMS", "[LD_SLSQP]"), {{"s.yaml", scenario_text}});
   const TuningResult free = tune_cascade(free_problem, free_problem.cascades[0], 0);
   const TuningResult grad = tune_cascade(gradient_problem, gradient_problem.cascades[0], 0);
   ASSERT_TRUE(free.found && grad.found);

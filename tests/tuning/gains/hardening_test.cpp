@@ -33,9 +33,10 @@ std::string q(const fs::path& p) {
 std::string program() { return std::string("'") + FORMTUNE_PROGRAM + "'"; }
 
 /// Runs `formtune ARGS` in the background and sends `signal` after `delay_s`.
-ProgramRun run_and_signal(const fs::path& dir, const std::string& args, const char* signal, double delay_s) {
-  return run_command(program() + " " + args + " & p=$!; sleep " + std::to_string(delay_s) + "; kill -" + signal +
-                         " $p; wait $p",
+ProgramRun run_and_signal(const fs::path& dir, const std::string& args, const char* signal,
+                          double delay_s) {
+  return run_command(program() + " " + args + " & p=$!; sleep " + std::to_string(delay_s) +
+                         "; kill -" + signal + " $p; wait $p",
                      dir);
 }
 
@@ -43,7 +44,8 @@ ProgramRun run_and_signal(const fs::path& dir, const std::string& args, const ch
 std::vector<std::string> temporaries(const fs::path& dir) {
   std::vector<std::string> out;
   for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().filename().string().find(".tmp-") != std::string::npos) out.push_back(e.path().filename());
+    if (e.path().filename().string().find(".tmp-") != std::string::npos)
+      out.push_back(e.path().filename());
   return out;
 }
 
@@ -51,7 +53,8 @@ std::vector<std::string> temporaries(const fs::path& dir) {
 std::string slow_tuning(int evaluations) {
   return "scenarios: [s.yaml]\ncontroller: pd-smcv\ntune: {k1: {lower: 0.1, upper: 20}}\n"
          "robust: {samples: 200, phi_spread: 0.2, seed: 1}\n"
-         "optimizer: {max_evaluations: " + std::to_string(evaluations) + ", threads: 2}\n";
+         "optimizer: {max_evaluations: " +
+         std::to_string(evaluations) + ", threads: 2}\n";
 }
 
 TEST(Interrupted, CtrlCInTheFirstEvaluationReportsAndExits130) {
@@ -59,8 +62,8 @@ TEST(Interrupted, CtrlCInTheFirstEvaluationReportsAndExits130) {
   write_file(dir / "s.yaml", short_paper_yaml(3.0, "pd-smcv"));
   write_file(dir / "t.yaml", slow_tuning(5));
   for (const char* json : {"", " --json"}) {
-    const ProgramRun r = run_and_signal(dir, "tune " + q(dir / "t.yaml") + json + " --history " + q(dir / "h.csv"),
-                                        "INT", 0.5);
+    const ProgramRun r = run_and_signal(
+        dir, "tune " + q(dir / "t.yaml") + json + " --history " + q(dir / "h.csv"), "INT", 0.5);
     ASSERT_EQ(r.exit_status, 130) << json << r.err;  // 139 was the crash
     if (*json) {
       const auto j = nlohmann::json::parse(r.out);
@@ -78,7 +81,8 @@ TEST(Interrupted, AResumeStoppedBeforeANewRowLeavesTheHistoryByteForByte) {
   const auto dir = test_dir("harden_resume");
   write_file(dir / "s.yaml", short_paper_yaml(3.0, "pd-smcv"));
   write_file(dir / "t.yaml", slow_tuning(3));
-  ASSERT_EQ(run(dir, "tune " + q(dir / "t.yaml") + " --history " + q(dir / "full.csv")).exit_status, 0);
+  ASSERT_EQ(run(dir, "tune " + q(dir / "t.yaml") + " --history " + q(dir / "full.csv")).exit_status,
+            0);
   const std::string full = read(dir / "full.csv");
   // Header, fingerprint and two rows: the resume re-simulates evaluation 0
   // (seconds), during which it is stopped.
@@ -87,7 +91,8 @@ TEST(Interrupted, AResumeStoppedBeforeANewRowLeavesTheHistoryByteForByte) {
   const std::string part = full.substr(0, cut);
   for (const char* signal : {"INT", "KILL"}) {
     write_file(dir / "h.csv", part);
-    const ProgramRun r = run_and_signal(dir, "tune " + q(dir / "t.yaml") + " --resume " + q(dir / "h.csv"), signal, 0.5);
+    const ProgramRun r = run_and_signal(
+        dir, "tune " + q(dir / "t.yaml") + " --resume " + q(dir / "h.csv"), signal, 0.5);
     EXPECT_EQ(r.exit_status, std::string(signal) == "INT" ? 130 : 128 + 9) << r.err;
     EXPECT_EQ(read(dir / "h.csv"), part) << signal << ": the old history must be whole";
   }
@@ -95,17 +100,18 @@ TEST(Interrupted, AResumeStoppedBeforeANewRowLeavesTheHistoryByteForByte) {
   const ProgramRun again = run(dir, "tune " + q(dir / "t.yaml") + " --resume " + q(dir / "h.csv"));
   EXPECT_EQ(again.exit_status, 0) << again.err;
   const std::string resumed = read(dir / "h.csv");
-  EXPECT_EQ(std::count(resumed.begin(), resumed.end(), '\n'), std::count(full.begin(), full.end(), '\n'));
+  EXPECT_EQ(std::count(resumed.begin(), resumed.end(), '\n'),
+            std::count(full.begin(), full.end(), '\n'));
 }
 
 TEST(Lock, ASecondProcessOnTheSameHistoryIsRefused) {
   const auto dir = test_dir("harden_lock");
   write_file(dir / "s.yaml", short_paper_yaml(3.0, "pd-smcv"));
   write_file(dir / "t.yaml", slow_tuning(5));
-  const ProgramRun r = run_command(program() + " tune " + q(dir / "t.yaml") + " --history " + q(dir / "h.csv") +
-                                       " >/dev/null 2>&1 & p=$!; sleep 0.5; " + program() + " tune " +
-                                       q(dir / "t.yaml") + " --history " + q(dir / "h.csv") +
-                                       "; s=$?; kill -INT $p; wait $p; exit $s",
+  const ProgramRun r = run_command(program() + " tune " + q(dir / "t.yaml") + " --history " +
+                                       q(dir / "h.csv") + " >/dev/null 2>&1 & p=$!; sleep 0.5; " +
+                                       program() + " tune " + q(dir / "t.yaml") + " --history " +
+                                       q(dir / "h.csv") + "; s=$?; kill -INT $p; wait $p; exit $s",
                                    dir);
   EXPECT_EQ(r.exit_status, 2);
   EXPECT_THAT(r.err, HasSubstr("h.csv: in use by another formtune process"));
@@ -115,7 +121,8 @@ TEST(Lock, ASecondProcessOnTheSameHistoryIsRefused) {
 TEST(Outputs, AHistoryThatIsTheTuningFileIsRefused) {
   const auto dir = test_dir("harden_same");
   write_file(dir / "s.yaml", short_paper_yaml(1.0, "pd"));
-  write_file(dir / "t.yaml", "scenarios: [s.yaml]\ncontroller: pd\ntune: {k1: {lower: 0.1, upper: 20}}\n");
+  write_file(dir / "t.yaml",
+             "scenarios: [s.yaml]\ncontroller: pd\ntune: {k1: {lower: 0.1, upper: 20}}\n");
   const std::string before = read(dir / "t.yaml");
   const ProgramRun r = run(dir, "tune " + q(dir / "t.yaml") + " --history " + q(dir / "t.yaml"));
   EXPECT_EQ(r.exit_status, 2);
@@ -148,8 +155,10 @@ TEST(Replay, EditedSweepRowsAreRefused) {
   const auto dir = test_dir("harden_sweep");
   write_file(dir / "s.yaml", short_paper_yaml(2.0, "pd"));
   write_file(dir / "w.yaml",
-             "scenario: s.yaml\ncontrollers: [pd]\nperturbation: {disturbance_factor: {from: 1, to: 3, points: 3, time: 1}}\n");
-  ASSERT_EQ(run(dir, "sweep " + q(dir / "w.yaml") + " --history " + q(dir / "h.csv")).exit_status, 0);
+             "scenario: s.yaml\ncontrollers: [pd]\nperturbation: {disturbance_factor: {from: 1, "
+             "to: 3, points: 3, time: 1}}\n");
+  ASSERT_EQ(run(dir, "sweep " + q(dir / "w.yaml") + " --history " + q(dir / "h.csv")).exit_status,
+            0);
   const auto lines = lines_of(read(dir / "h.csv"));
   ASSERT_EQ(lines.size(), 5u);
   struct Case {
@@ -168,10 +177,14 @@ TEST(Replay, EditedSweepRowsAreRefused) {
   for (std::string f; std::getline(in, f, ',');) first.push_back(f);
   const double ise = std::stod(first.at(3));
   const std::vector<Case> cases = {
-      {"nan_cell", edited(3, 6, "nan"), ":4: corrupt sweep history: ISE 'nan' is not a finite number >= 0"},
-      {"negative_cell", edited(4, 5, "-1"), ":5: corrupt sweep history: ISE '-1' is not a finite number >= 0"},
-      {"changed_first", edited(2, 3, formtune::round_trip_number(ise * 1.5)), ":3: simulation (controller 0, point"},
-      {"failed_with_empty_message", edited(3, 2, "non_finite"), ":4: corrupt sweep history: the status and the message disagree"},
+      {"nan_cell", edited(3, 6, "nan"),
+       ":4: corrupt sweep history: ISE 'nan' is not a finite number >= 0"},
+      {"negative_cell", edited(4, 5, "-1"),
+       ":5: corrupt sweep history: ISE '-1' is not a finite number >= 0"},
+      {"changed_first", edited(2, 3, formtune::round_trip_number(ise * 1.5)),
+       ":3: simulation (controller 0, point"},
+      {"failed_with_empty_message", edited(3, 2, "non_finite"),
+       ":4: corrupt sweep history: the status and the message disagree"},
   };
   for (const Case& c : cases) {
     const fs::path h = dir / (c.name + ".csv");
@@ -186,15 +199,18 @@ TEST(Replay, EditedSweepRowsAreRefused) {
 TEST(Replay, ATuneRowWithANonFiniteCostIsRefused) {
   const auto dir = test_dir("harden_tune_nan");
   write_file(dir / "s.yaml", short_paper_yaml(1.0, "pd"));
-  write_file(dir / "t.yaml", "scenarios: [s.yaml]\ncontroller: pd\ntune: {k1: {lower: 0.1, upper: 20}}\n"
-                             "optimizer: {max_evaluations: 6}\n");
-  ASSERT_EQ(run(dir, "tune " + q(dir / "t.yaml") + " --history " + q(dir / "h.csv")).exit_status, 0);
+  write_file(dir / "t.yaml",
+             "scenarios: [s.yaml]\ncontroller: pd\ntune: {k1: {lower: 0.1, upper: 20}}\n"
+             "optimizer: {max_evaluations: 6}\n");
+  ASSERT_EQ(run(dir, "tune " + q(dir / "t.yaml") + " --history " + q(dir / "h.csv")).exit_status,
+            0);
   auto lines = lines_of(read(dir / "h.csv"));
   lines[4] = with_field(lines[4], 5, "nan");  // controller,evaluation,stage,algorithm,k1,cost
   write_file(dir / "bad.csv", joined(lines));
   const ProgramRun r = run(dir, "tune " + q(dir / "t.yaml") + " --resume " + q(dir / "bad.csv"));
   EXPECT_EQ(r.exit_status, 2) << r.err;
-  EXPECT_THAT(r.err, HasSubstr("bad.csv:5: corrupt history: cost: 'nan' is not a finite number >= 0"));
+  EXPECT_THAT(r.err,
+              HasSubstr("bad.csv:5: corrupt history: cost: 'nan' is not a finite number >= 0"));
 }
 
 }  // namespace

@@ -46,8 +46,9 @@ std::vector<std::string> rows(const std::string& text) {
     // before the wall time.
     std::size_t failure = line.find(",\"");
     if (failure == std::string::npos) failure = line.rfind(',');
-    const std::size_t seconds =
-        failure == std::string::npos || failure == 0 ? std::string::npos : line.rfind(',', failure - 1);
+    const std::size_t seconds = failure == std::string::npos || failure == 0
+                                    ? std::string::npos
+                                    : line.rfind(',', failure - 1);
     out.push_back(seconds == std::string::npos ? line : line.substr(0, seconds));
   }
   return out;
@@ -56,8 +57,8 @@ std::vector<std::string> rows(const std::string& text) {
 std::string mpirun(int ranks) {
   // As root and with more ranks than cores, Open MPI needs these flags; the
   // timeout makes sure a broken run cannot hang the suite.
-  return "timeout 300 '" + std::string(FORMTUNE_MPIEXEC) + "' --allow-run-as-root --oversubscribe -n " +
-         std::to_string(ranks) + " ";
+  return "timeout 300 '" + std::string(FORMTUNE_MPIEXEC) +
+         "' --allow-run-as-root --oversubscribe -n " + std::to_string(ranks) + " ";
 }
 #endif
 
@@ -68,13 +69,17 @@ TEST(Mpi, TwoRanksGiveTheSingleProcessResultBitForBit) {
   const auto dir = test_dir("mpi_two_ranks");
   write_file(dir / "a.yaml", short_paper_yaml(3.0, "pd-smcv"));
   write_file(dir / "b.yaml", short_paper_yaml(2.0, "pd-smcv"));
-  write_file(dir / "t.yaml",
-             "scenarios: [a.yaml, {scenario: b.yaml, weight: 2}]\ncontroller: [pd, pd-smcv]\n"
-             "tune: {k1: {lower: 0.1, upper: 20}, kV: {lower: 0.05, upper: 10, per_component: true}}\n"
-             "robust: {samples: 3, phi_spread: 0.2, seed: 5}\n"
-             "optimizer: {max_evaluations: 25, threads: 2}\n");
-  const std::string program = std::string("'") + FORMTUNE_PROGRAM + "' tune '" + (dir / "t.yaml").string() + "' --json";
-  ASSERT_EQ(shell(program + " --history '" + (dir / "1.csv").string() + "' > '" + (dir / "1.json").string() + "'"), 0);
+  write_file(
+      dir / "t.yaml",
+      "scenarios: [a.yaml, {scenario: b.yaml, weight: 2}]\ncontroller: [pd, pd-smcv]\n"
+      "tune: {k1: {lower: 0.1, upper: 20}, kV: {lower: 0.05, upper: 10, per_component: true}}\n"
+      "robust: {samples: 3, phi_spread: 0.2, seed: 5}\n"
+      "optimizer: {max_evaluations: 25, threads: 2}\n");
+  const std::string program =
+      std::string("'") + FORMTUNE_PROGRAM + "' tune '" + (dir / "t.yaml").string() + "' --json";
+  ASSERT_EQ(shell(program + " --history '" + (dir / "1.csv").string() + "' > '" +
+                  (dir / "1.json").string() + "'"),
+            0);
   ASSERT_EQ(shell(mpirun(2) + program + " --history '" + (dir / "2.csv").string() + "' > '" +
                   (dir / "2.json").string() + "' 2> '" + (dir / "2.err").string() + "'"),
             0)
@@ -106,13 +111,15 @@ TEST(Mpi, SweepOnTwoRanksIsTheSingleProcessTable) {
   write_file(dir / "w.yaml",
              "scenario: s.yaml\ncontrollers: [pd, pd-smcv, smc-di]\n"
              "perturbation: {phi_spread: {spread: 0.3, samples: 5, seed: 2}}\nthreads: 1\n");
-  const std::string program = std::string("'") + FORMTUNE_PROGRAM + "' sweep '" + (dir / "w.yaml").string() + "'";
-  ASSERT_EQ(shell(program + " --csv '" + (dir / "1.csv").string() + "' --history '" + (dir / "h1.csv").string() +
-                  "' > /dev/null"),
+  const std::string program =
+      std::string("'") + FORMTUNE_PROGRAM + "' sweep '" + (dir / "w.yaml").string() + "'";
+  ASSERT_EQ(shell(program + " --csv '" + (dir / "1.csv").string() + "' --history '" +
+                  (dir / "h1.csv").string() + "' > /dev/null"),
             0);
-  ASSERT_EQ(shell(mpirun(2) + program + " --csv '" + (dir / "2.csv").string() + "' --history '" +
-                  (dir / "h2.csv").string() + "' > /dev/null 2> '" + (dir / "2.err").string() + "'"),
-            0)
+  ASSERT_EQ(
+      shell(mpirun(2) + program + " --csv '" + (dir / "2.csv").string() + "' --history '" +
+            (dir / "h2.csv").string() + "' > /dev/null 2> '" + (dir / "2.err").string() + "'"),
+      0)
       << read(dir / "2.err");
   EXPECT_EQ(read(dir / "2.csv"), read(dir / "1.csv"));
   // Resume a cut history on 2 ranks: the same table.
@@ -120,9 +127,10 @@ TEST(Mpi, SweepOnTwoRanksIsTheSingleProcessTable) {
   std::size_t cut = 0;
   for (int i = 0; i < 8; ++i) cut = history.find('\n', cut) + 1;
   write_file(dir / "cut.csv", history.substr(0, cut + 7));
-  ASSERT_EQ(shell(mpirun(2) + program + " --csv '" + (dir / "3.csv").string() + "' --resume '" +
-                  (dir / "cut.csv").string() + "' > /dev/null 2> '" + (dir / "3.err").string() + "'"),
-            0)
+  ASSERT_EQ(
+      shell(mpirun(2) + program + " --csv '" + (dir / "3.csv").string() + "' --resume '" +
+            (dir / "cut.csv").string() + "' > /dev/null 2> '" + (dir / "3.err").string() + "'"),
+      0)
       << read(dir / "3.err");
   EXPECT_EQ(read(dir / "3.csv"), read(dir / "1.csv"));
 #endif

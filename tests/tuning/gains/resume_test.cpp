@@ -20,11 +20,11 @@
 
 namespace {
 
+using formtune::testing::ProgramRun;
 using formtune::testing::short_paper_yaml;
 using formtune::testing::test_dir;
 using formtune::testing::write_file;
 using ::testing::HasSubstr;
-using formtune::testing::ProgramRun;
 constexpr auto read = &formtune::testing::read_text_file;
 constexpr auto run = &formtune::testing::run_program;
 namespace fs = std::filesystem;
@@ -78,13 +78,15 @@ class Resume : public ::testing::Test {
   }
   static std::string tuning_yaml(int budget) {
     return "scenarios: [a.yaml, {scenario: b.yaml, weight: 2}]\ncontroller: [pd, pd-smcv]\n"
-           "tune: {k1: {lower: 0.1, upper: 20}, kV: {lower: 0.05, upper: 10, per_component: true}}\n"
+           "tune: {k1: {lower: 0.1, upper: 20}, kV: {lower: 0.05, upper: 10, per_component: "
+           "true}}\n"
            "robust: {samples: 2, phi_spread: 0.2, seed: 3}\n"
-           "optimizer: {max_evaluations: " + std::to_string(budget) + ", threads: 2}\n";
+           "optimizer: {max_evaluations: " +
+           std::to_string(budget) + ", threads: 2}\n";
   }
   ProgramRun resume(const fs::path& history, const std::string& extra = "") {
-    return run(dir_, "tune '" + (dir_ / "t.yaml").string() + "' --json --resume '" + history.string() +
-                         "'" + extra);
+    return run(dir_, "tune '" + (dir_ / "t.yaml").string() + "' --json --resume '" +
+                         history.string() + "'" + extra);
   }
   fs::path dir_;
   ProgramRun full_;
@@ -182,7 +184,9 @@ TEST_F(Resume, ForeignHistoryIsRefused) {
   // The same gains, another budget: another optimizer path.
   write_file(dir_ / "t2.yaml", tuning_yaml(20));
   ASSERT_EQ(run(dir_, "tune '" + (dir_ / "t2.yaml").string() + "' --history '" +
-                          (dir_ / "other.csv").string() + "'").exit_status, 0);
+                          (dir_ / "other.csv").string() + "'")
+                .exit_status,
+            0);
   const ProgramRun r = resume(dir_ / "other.csv");
   EXPECT_EQ(r.exit_status, 2);
   EXPECT_THAT(r.err, HasSubstr("other.csv:2: the history belongs to another tuning problem"));
@@ -190,10 +194,13 @@ TEST_F(Resume, ForeignHistoryIsRefused) {
   EXPECT_TRUE(r.out.empty());
 
   // Other tuned gains: other columns.
-  write_file(dir_ / "t3.yaml", "scenarios: [a.yaml]\ncontroller: pd\ntune: {k1: {}}\n"
-                               "optimizer: {max_evaluations: 3}\n");
+  write_file(dir_ / "t3.yaml",
+             "scenarios: [a.yaml]\ncontroller: pd\ntune: {k1: {}}\n"
+             "optimizer: {max_evaluations: 3}\n");
   ASSERT_EQ(run(dir_, "tune '" + (dir_ / "t3.yaml").string() + "' --history '" +
-                          (dir_ / "k1.csv").string() + "'").exit_status, 0);
+                          (dir_ / "k1.csv").string() + "'")
+                .exit_status,
+            0);
   const ProgramRun r3 = resume(dir_ / "k1.csv");
   EXPECT_EQ(r3.exit_status, 2);
   EXPECT_THAT(r3.err, HasSubstr("k1.csv:1: the history belongs to another tuning problem"));
@@ -227,7 +234,8 @@ TEST_F(Resume, CorruptHistoryIsRefused) {
       {"garbage_row", with_line(4, "pd,2,1,GN_DIRECT_L,oops"), ":5: corrupt history: expected 12"},
       {"bad_number", with_line(4, "pd,2,1,GN_DIRECT_L,x,1,1,1,1,1,1,"),
        ":5: corrupt history: column k1: 'x' is not a number"},
-      {"out_of_order", with_line(4, lines[5]), ":5: corrupt history: evaluation 3 where 2 was expected"},
+      {"out_of_order", with_line(4, lines[5]),
+       ":5: corrupt history: evaluation 3 where 2 was expected"},
       {"changed_cost", with_line(2, replace_field(lines[2], 7, "0.5")),
        ":3: evaluation 0 of pd re-simulates to cost"},
       {"changed_gain", with_line(5, replace_field(lines[5], 4, "0.5")),

@@ -17,11 +17,11 @@
 
 namespace {
 
+using formtune::testing::ProgramRun;
 using formtune::testing::short_paper_yaml;
 using formtune::testing::test_dir;
 using formtune::testing::write_file;
 using ::testing::HasSubstr;
-using formtune::testing::ProgramRun;
 constexpr auto read = &formtune::testing::read_text_file;
 constexpr auto run = &formtune::testing::run_program;
 namespace fs = std::filesystem;
@@ -38,10 +38,12 @@ TEST(SweepCli, TableIsTheIndependentSimulationsForAnyThreadCount) {
   write_file(dir / "s.yaml", short_paper_yaml(3.0, "pd"));
   write_file(dir / "w.yaml", kSweep);
   const std::string file = (dir / "w.yaml").string();
-  const ProgramRun one = run(dir, "sweep '" + file + "' --threads 1 --csv '" + (dir / "1.csv").string() + "'");
+  const ProgramRun one =
+      run(dir, "sweep '" + file + "' --threads 1 --csv '" + (dir / "1.csv").string() + "'");
   ASSERT_EQ(one.exit_status, 0) << one.err;
   EXPECT_THAT(one.out, HasSubstr("3 cascade(s) × 5 plant(s)"));
-  const ProgramRun two = run(dir, "sweep '" + file + "' --threads 2 --json --csv '" + (dir / "2.csv").string() + "'");
+  const ProgramRun two =
+      run(dir, "sweep '" + file + "' --threads 2 --json --csv '" + (dir / "2.csv").string() + "'");
   ASSERT_EQ(two.exit_status, 0) << two.err;
   EXPECT_EQ(read(dir / "1.csv"), read(dir / "2.csv"));
   const nlohmann::json j = nlohmann::json::parse(two.out);
@@ -74,8 +76,10 @@ TEST(SweepCli, ResumedFromACutHistoryGivesTheSameTable) {
   write_file(dir / "s.yaml", short_paper_yaml(3.0, "pd"));
   write_file(dir / "w.yaml", kSweep);
   const std::string file = (dir / "w.yaml").string();
-  ASSERT_EQ(run(dir, "sweep '" + file + "' --csv '" + (dir / "full.csv").string() + "' --history '" +
-                         (dir / "h.csv").string() + "'").exit_status, 0);
+  ASSERT_EQ(run(dir, "sweep '" + file + "' --csv '" + (dir / "full.csv").string() +
+                         "' --history '" + (dir / "h.csv").string() + "'")
+                .exit_status,
+            0);
   const std::string history = read(dir / "h.csv");
   // Header, fingerprint, 6 rows and half of the 7th.
   std::size_t cut = 0;
@@ -89,13 +93,16 @@ TEST(SweepCli, ResumedFromACutHistoryGivesTheSameTable) {
   EXPECT_EQ(std::count(resumed_history.begin(), resumed_history.end(), '\n'), 2 + 15);
 
   // Another sweep's history is refused.
-  write_file(dir / "w2.yaml", std::string(kSweep).replace(std::string(kSweep).find("points: 5"), 9, "points: 4"));
+  write_file(dir / "w2.yaml",
+             std::string(kSweep).replace(std::string(kSweep).find("points: 5"), 9, "points: 4"));
   const ProgramRun foreign = run(dir, "sweep '" + (dir / "w2.yaml").string() + "' --resume '" +
                                           (dir / "h.csv").string() + "'");
   EXPECT_EQ(foreign.exit_status, 2);
   EXPECT_THAT(foreign.err, HasSubstr("h.csv:2: the history belongs to another sweep"));
-  write_file(dir / "bad.csv", history.substr(0, history.find('\n', history.find('\n') + 1) + 1) + "0,0,ok,x\n");
-  const ProgramRun corrupt = run(dir, "sweep '" + file + "' --resume '" + (dir / "bad.csv").string() + "'");
+  write_file(dir / "bad.csv",
+             history.substr(0, history.find('\n', history.find('\n') + 1) + 1) + "0,0,ok,x\n");
+  const ProgramRun corrupt =
+      run(dir, "sweep '" + file + "' --resume '" + (dir / "bad.csv").string() + "'");
   EXPECT_EQ(corrupt.exit_status, 2);
   EXPECT_THAT(corrupt.err, HasSubstr("bad.csv:3: corrupt sweep history"));
 }
@@ -139,26 +146,34 @@ TEST_P(BadSweepFile, IsRefusedWithFileAndKey) {
 INSTANTIATE_TEST_SUITE_P(
     Messages, BadSweepFile,
     ::testing::Values(
-        BadSweep{"unknown_key", SW_OK "perturbation: {phi_spread: {spread: 0.1, samples: 2}}\nthread: 2\n",
+        BadSweep{"unknown_key",
+                 SW_OK "perturbation: {phi_spread: {spread: 0.1, samples: 2}}\nthread: 2\n",
                  "thread: unknown key"},
         BadSweep{"no_perturbation", SW_OK, "perturbation: required key is missing"},
-        BadSweep{"both", SW_OK "perturbation: {phi_spread: {spread: 0.1, samples: 2}, "
-                               "disturbance_factor: {from: 1, to: 2, points: 2}}\n",
+        BadSweep{"both",
+                 SW_OK "perturbation: {phi_spread: {spread: 0.1, samples: 2}, "
+                       "disturbance_factor: {from: 1, to: 2, points: 2}}\n",
                  "perturbation: expected exactly one of disturbance_factor or phi_spread"},
-        BadSweep{"bad_controller", "scenario: s.yaml\ncontrollers: [pid]\n"
-                                   "perturbation: {phi_spread: {spread: 0.1, samples: 2}}\n",
+        BadSweep{"bad_controller",
+                 "scenario: s.yaml\ncontrollers: [pid]\n"
+                 "perturbation: {phi_spread: {spread: 0.1, samples: 2}}\n",
                  "controllers[0]: expected one of pd"},
-        BadSweep{"bad_gain", "scenario: s.yaml\ncontrollers: [{controller: pd, gains: {k1: -1}}]\n"
-                             "perturbation: {phi_spread: {spread: 0.1, samples: 2}}\n",
+        BadSweep{"bad_gain",
+                 "scenario: s.yaml\ncontrollers: [{controller: pd, gains: {k1: -1}}]\n"
+                 "perturbation: {phi_spread: {spread: 0.1, samples: 2}}\n",
                  "controllers[0].gains.k1"},
-        BadSweep{"bad_points", SW_OK "perturbation: {disturbance_factor: {from: 1, to: 2, points: 0}}\n",
+        BadSweep{"bad_points",
+                 SW_OK "perturbation: {disturbance_factor: {from: 1, to: 2, points: 0}}\n",
                  "perturbation.disturbance_factor.points: expected a whole number >= 1"},
-        BadSweep{"late_time", SW_OK "perturbation: {disturbance_factor: {from: 1, to: 2, points: 2, time: 5}}\n",
-                 "perturbation.disturbance_factor.time: expected a disturbance time before the end"},
+        BadSweep{
+            "late_time",
+            SW_OK "perturbation: {disturbance_factor: {from: 1, to: 2, points: 2, time: 5}}\n",
+            "perturbation.disturbance_factor.time: expected a disturbance time before the end"},
         BadSweep{"bad_spread", SW_OK "perturbation: {phi_spread: {spread: 1.5, samples: 2}}\n",
                  "perturbation.phi_spread.spread: expected a number in [0, 1)"},
-        BadSweep{"missing_scenario", "scenario: nope.yaml\ncontrollers: [pd]\n"
-                                     "perturbation: {phi_spread: {spread: 0.1, samples: 2}}\n",
+        BadSweep{"missing_scenario",
+                 "scenario: nope.yaml\ncontrollers: [pd]\n"
+                 "perturbation: {phi_spread: {spread: 0.1, samples: 2}}\n",
                  "scenario: expected a scenario file"}),
     [](const auto& info) { return std::string(info.param.name); });
 

@@ -14,11 +14,11 @@
 
 namespace {
 
+using formtune::testing::ProgramRun;
 using formtune::testing::short_paper_yaml;
 using formtune::testing::test_dir;
 using formtune::testing::write_file;
 using ::testing::HasSubstr;
-using formtune::testing::ProgramRun;
 constexpr auto read = &formtune::testing::read_text_file;
 constexpr auto run = &formtune::testing::run_program;
 
@@ -48,7 +48,8 @@ INSTANTIATE_TEST_SUITE_P(
     Messages, BadTuningFile,
     ::testing::Values(
         BadFile{"unknown_key", TUNE_OK "tune: {k1: {}}\nobjectiv: {}\n", "objectiv: unknown key"},
-        BadFile{"no_scenarios", "controller: pd\ntune: {k1: {}}\n", "scenarios: required key is missing"},
+        BadFile{"no_scenarios", "controller: pd\ntune: {k1: {}}\n",
+                "scenarios: required key is missing"},
         BadFile{"no_tune", TUNE_OK, "tune: required key is missing"},
         BadFile{"missing_scenario", "scenarios: [nope.yaml]\ncontroller: pd\ntune: {k1: {}}\n",
                 "scenarios[0]: expected a scenario file"},
@@ -66,12 +67,17 @@ INSTANTIATE_TEST_SUITE_P(
                 "tune.k1.scale: expected log or linear, got 'decibel'"},
         BadFile{"bound_length", TUNE_OK "tune: {kV: {lower: [1, 2, 3], per_component: true}}\n",
                 "tune.kV.lower: expected a list of 2 numbers, got a list of 3"},
-        BadFile{"unknown_algorithm", TUNE_OK "tune: {k1: {}}\noptimizer: {algorithm: [GN_DIRECT_L, LN_FOO]}\n",
+        BadFile{"unknown_algorithm",
+                TUNE_OK "tune: {k1: {}}\noptimizer: {algorithm: [GN_DIRECT_L, LN_FOO]}\n",
                 "optimizer.algorithm[1]: expected a derivative-free NLopt algorithm"},
-        BadFile{"global_gradient_algorithm", TUNE_OK "tune: {k1: {}}\noptimizer: {algorithm: GD_STOGO}\n",
+        BadFile{"global_gradient_algorithm",
+                TUNE_OK "tune: {k1: {}}\noptimizer: {algorithm: GD_STOGO}\n",
                 "a global gradient-based algorithm"},
-        BadFile{"gradient_of_a_max", TUNE_OK "tune: {k1: {}}\nobjective: {aggregate: max}\noptimizer: {algorithm: LD_SLSQP}\n",
-                "optimizer.algorithm: LD_SLSQP needs the gradient of the cost, which is not defined here: "
+        BadFile{"gradient_of_a_max",
+                TUNE_OK
+                "tune: {k1: {}}\nobjective: {aggregate: max}\noptimizer: {algorithm: LD_SLSQP}\n",
+                "optimizer.algorithm: LD_SLSQP needs the gradient of the cost, which is not "
+                "defined here: "
                 "objective.aggregate: max"},
         BadFile{"bad_budget", TUNE_OK "tune: {k1: {}}\noptimizer: {max_evaluations: 0}\n",
                 "optimizer.max_evaluations: expected a whole number >= 1"},
@@ -81,7 +87,8 @@ INSTANTIATE_TEST_SUITE_P(
                 "robust.phi_spread: expected a number in [0, 1)"},
         BadFile{"both_robust", TUNE_OK "tune: {k1: {}}\nrobust: {phi_spread: 0.1, from: r.yaml}\n",
                 "robust.from: expected either phi_spread or from"},
-        BadFile{"inflate_no_from", TUNE_OK "tune: {k1: {}}\nrobust: {phi_spread: 0.1, inflate: 9}\n",
+        BadFile{"inflate_no_from",
+                TUNE_OK "tune: {k1: {}}\nrobust: {phi_spread: 0.1, inflate: 9}\n",
                 "robust.inflate: expected only with from"},
         BadFile{"bad_aggregate", TUNE_OK "tune: {k1: {}}\nobjective: {aggregate: mean}\n",
                 "objective.aggregate: expected sum or max, got 'mean'"},
@@ -89,7 +96,8 @@ INSTANTIATE_TEST_SUITE_P(
                 "objective.weights.xc: expected a number >= 0"},
         BadFile{"bad_weight_key", TUNE_OK "tune: {k1: {}}\nobjective: {weights: {x: 1}}\n",
                 "objective.weights.x: unknown key"},
-        BadFile{"zero_weight", "scenarios: [{scenario: s.yaml, weight: 0}]\ncontroller: pd\ntune: {k1: {}}\n",
+        BadFile{"zero_weight",
+                "scenarios: [{scenario: s.yaml, weight: 0}]\ncontroller: pd\ntune: {k1: {}}\n",
                 "scenarios[0].weight: expected a number > 0"}),
     [](const auto& info) { return std::string(info.param.name); });
 
@@ -97,12 +105,13 @@ TEST(TuneCli, JsonReportsGainsWhoseResimulatedCostIsTheFinalCost) {
   const auto dir = test_dir("cli_json");
   write_file(dir / "a.yaml", short_paper_yaml(4.0, "pd-smcv"));
   write_file(dir / "b.yaml", short_paper_yaml(3.0, "pd-smcv"));
-  write_file(dir / "t.yaml",
-             "scenarios: [a.yaml, {scenario: b.yaml, weight: 2}]\ncontroller: pd-smcv\n"
-             "tune: {k1: {lower: 0.1, upper: 20}, kV: {lower: 0.05, upper: 10, per_component: true}}\n"
-             "optimizer: {max_evaluations: 25, threads: 2}\n");
+  write_file(
+      dir / "t.yaml",
+      "scenarios: [a.yaml, {scenario: b.yaml, weight: 2}]\ncontroller: pd-smcv\n"
+      "tune: {k1: {lower: 0.1, upper: 20}, kV: {lower: 0.05, upper: 10, per_component: true}}\n"
+      "optimizer: {max_evaluations: 25, threads: 2}\n");
   const ProgramRun r = run(dir, "tune '" + (dir / "t.yaml").string() + "' --json --history '" +
-                             (dir / "h.csv").string() + "'");
+                                    (dir / "h.csv").string() + "'");
   ASSERT_EQ(r.exit_status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["results"].size(), 1u);
@@ -126,7 +135,8 @@ TEST(TuneCli, JsonReportsGainsWhoseResimulatedCostIsTheFinalCost) {
                  "controller:\n  name: pd-smcv\n  gains: {k1: " + res["gains"]["k1"].dump() +
                      ", kV: " + res["gains"]["kV"].dump() + "}\n");
     write_file(dir / (std::string("tuned_") + file), text);
-    const ProgramRun s = run(dir, "simulate '" + (dir / (std::string("tuned_") + file)).string() + "' --json");
+    const ProgramRun s =
+        run(dir, "simulate '" + (dir / (std::string("tuned_") + file)).string() + "' --json");
     ASSERT_EQ(s.exit_status, 0) << s.err;
     const auto sj = nlohmann::json::parse(s.out);
     double sum = 0.0;
@@ -141,7 +151,8 @@ TEST(TuneCli, JsonReportsGainsWhoseResimulatedCostIsTheFinalCost) {
   // The history: a header and one row per evaluation.
   const std::string history = read(dir / "h.csv");
   EXPECT_THAT(history, HasSubstr("controller,evaluation,stage,algorithm,k1,kV_u,kV_w,cost,ok"));
-  EXPECT_EQ(std::count(history.begin(), history.end(), '\n'), 2 + res["evaluations"].get<int>());  // + the fingerprint
+  EXPECT_EQ(std::count(history.begin(), history.end(), '\n'),
+            2 + res["evaluations"].get<int>());  // + the fingerprint
 }
 
 TEST(TuneCli, TableReportHasStagesGainsBlockAndRanking) {

@@ -23,7 +23,9 @@ using formtune::testing::test_dir;
 using formtune::testing::write_file;
 using ::testing::HasSubstr;
 
-int run(const fs::path& dir, const std::string& args) { return formtune::testing::run_program(dir, args).exit_status; }
+int run(const fs::path& dir, const std::string& args) {
+  return formtune::testing::run_program(dir, args).exit_status;
+}
 
 void expect_figure(const fs::path& stem, int series, const std::string& md) {
   SCOPED_TRACE(stem.string());
@@ -43,17 +45,21 @@ TEST(TuningReportTest, TwoCascadesTwoScenariosWriteEveryFigure) {
   if (!formtune::gnuplot_available()) GTEST_SKIP() << "gnuplot is not installed";
   const auto dir = test_dir("report");
   write_file(dir / "calm.yaml", short_paper_yaml(2.0, "pd-smcv"));
-  write_file(dir / "hit.yaml", short_paper_yaml(2.0, "pd-smcv") + "disturbance: {time: 1, factor: 3}\n");
+  write_file(dir / "hit.yaml",
+             short_paper_yaml(2.0, "pd-smcv") + "disturbance: {time: 1, factor: 3}\n");
   write_file(dir / "t.yaml",
              "scenarios: [calm.yaml, {scenario: hit.yaml, weight: 2}]\n"
              "controller: [pd, pd-smcv]\n"
              "tune: {k1: {lower: 0.5, upper: 10}}\n"
              "optimizer: {algorithm: [GN_DIRECT_L, LN_BOBYQA], max_evaluations: 12, threads: 2}\n");
   const fs::path out = dir / "report";
-  ASSERT_EQ(run(dir, "tune '" + (dir / "t.yaml").string() + "' --json --report '" + out.string() + "'"), 0)
+  ASSERT_EQ(
+      run(dir, "tune '" + (dir / "t.yaml").string() + "' --json --report '" + out.string() + "'"),
+      0)
       << formtune::testing::read_bytes(dir / "err.txt");
   const auto json = nlohmann::json::parse(formtune::testing::read_bytes(dir / "out.txt"));
-  EXPECT_EQ(nlohmann::json::parse(formtune::testing::read_bytes(out / "results.json"))["ranking"], json["ranking"]);
+  EXPECT_EQ(nlohmann::json::parse(formtune::testing::read_bytes(out / "results.json"))["ranking"],
+            json["ranking"]);
 
   const std::string md = formtune::testing::read_bytes(out / "report.md");
   EXPECT_THAT(md, HasSubstr("## Ranking"));
@@ -81,7 +87,8 @@ TEST(TuningReportTest, TwoCascadesTwoScenariosWriteEveryFigure) {
   // Ranking: initial and tuned cost per cascade (bars), and their values (labels).
   expect_figure(out / "figures" / "ranking", 4, md);
   // Bars from zero: a bar's length is its cost.
-  EXPECT_THAT(formtune::testing::read_bytes(out / "figures" / "ranking.gp"), ::testing::HasSubstr("set yrange [0:*]"));
+  EXPECT_THAT(formtune::testing::read_bytes(out / "figures" / "ranking.gp"),
+              ::testing::HasSubstr("set yrange [0:*]"));
   fs::remove_all(dir);
 }
 
@@ -102,7 +109,8 @@ TEST(TuningReportTest, OneCascadeHasNoRanking) {
   expect_figure(out / "figures" / "convergence", 4, md);  // evaluated, initial, 1 stage + marker
   expect_figure(out / "figures" / "pd-smcv-s_yaml-errors", 12, md);
   // The terminal report still goes to stdout.
-  EXPECT_THAT(formtune::testing::read_bytes(dir / "out.txt"), HasSubstr("tuned gains (paste under controller.gains"));
+  EXPECT_THAT(formtune::testing::read_bytes(dir / "out.txt"),
+              HasSubstr("tuned gains (paste under controller.gains"));
   fs::remove_all(dir);
 }
 
@@ -112,7 +120,8 @@ TEST(TuningReportTest, ReadsTheHistoryCsvByItsHeader) {
              "controller,evaluation,stage,algorithm,k1,kV_u,kV_w,cost,ok,steps,seconds,failure\n"
              "pd-smcv,0,0,initial,,,,0.84,1,100,0.01,\n"
              "pd-smcv,1,0,start,1.5,2,2,0.5,1,100,0.01,\n"
-             "pd-smcv,2,1,GN_DIRECT_L,20,2,2,628,0,9000,0.5,\"integrator_failure: paper-exp2: too much work, \"\"N\"\" steps\"\n"
+             "pd-smcv,2,1,GN_DIRECT_L,20,2,2,628,0,9000,0.5,\"integrator_failure: paper-exp2: too "
+             "much work, \"\"N\"\" steps\"\n"
              "pd-smcv,3,1,GN_DIRECT_L,3,2,");  // cut short by a killed run
   const auto h = formtune::read_tuning_history(dir / "h.csv");
   ASSERT_EQ(h.size(), 3u);

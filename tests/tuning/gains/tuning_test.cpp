@@ -41,10 +41,11 @@ TEST(TuningCost, KnownGainVectorCostsTheWeightedSumOfSimulatedIse) {
   const auto dir = test_dir("cost");
   write_file(dir / "a.yaml", short_paper_yaml(5.0, "pd-smcv"));
   write_file(dir / "b.yaml", short_paper_yaml(8.0, "pd-smcv"));
-  write_file(dir / "tuning.yaml",
-             "scenarios: [{scenario: a.yaml}, {scenario: b.yaml, weight: 2}]\n"
-             "controller: pd-smcv\n"
-             "tune: {k1: {lower: 0.1, upper: 20}, kV: {lower: 0.05, upper: 10, per_component: true}}\n");
+  write_file(
+      dir / "tuning.yaml",
+      "scenarios: [{scenario: a.yaml}, {scenario: b.yaml, weight: 2}]\n"
+      "controller: pd-smcv\n"
+      "tune: {k1: {lower: 0.1, upper: 20}, kV: {lower: 0.05, upper: 10, per_component: true}}\n");
   const TuningProblem p = load_tuning_file((dir / "tuning.yaml").string());
   const CascadeKind kind = p.cascades.at(0);
   const GainSpace space(gains_used_by(p, kind));
@@ -107,11 +108,12 @@ TEST(TuningSearch, FindsTheAnalyticOptimumOfOneGain) {
 TEST(TuningSearch, PerComponentGainsReachEveryBound) {
   // Each component of q~ decays at its own k1_j; only xc has an error, so only
   // k1_xc matters, and it ends at its upper bound.
-  const TuningProblem p = load("per_component",
-                               "scenarios: [s.yaml]\ncontroller: pd\n"
-                               "tune: {k1: {lower: 0.5, upper: [2, 2, 2, 3, 2, 2], per_component: true}}\n"
-                               "optimizer: {algorithm: LN_BOBYQA, max_evaluations: 80, threads: 2}\n",
-                               {{"s.yaml", analytic_scenario_yaml(6.0)}});
+  const TuningProblem p =
+      load("per_component",
+           "scenarios: [s.yaml]\ncontroller: pd\n"
+           "tune: {k1: {lower: 0.5, upper: [2, 2, 2, 3, 2, 2], per_component: true}}\n"
+           "optimizer: {algorithm: LN_BOBYQA, max_evaluations: 80, threads: 2}\n",
+           {{"s.yaml", analytic_scenario_yaml(6.0)}});
   const TuningResult r = tune_cascade(p, p.cascades[0], 0);
   ASSERT_TRUE(r.found);
   EXPECT_NEAR(r.best_values(3), 3.0, 1e-4);
@@ -121,11 +123,12 @@ TEST(TuningSearch, PerComponentGainsReachEveryBound) {
 TEST(TuningFailures, FailedSimulationsArePenalizedAndCounted) {
   // Sampled PD with Ts = 0.5 s: with large k1 the robots are thrown about
   // and the integrator gives up between samples.
-  const TuningProblem p = load("failures",
-                               "scenarios: [s.yaml]\ncontroller: pd\n"
-                               "tune: {k1: {lower: 0.1, upper: 1000}}\n"
-                               "optimizer: {algorithm: [GN_DIRECT_L, LN_BOBYQA], max_evaluations: 40, threads: 2}\n",
-                               {{"s.yaml", analytic_scenario_yaml(20.0, 0.4, 0.5)}});
+  const TuningProblem p =
+      load("failures",
+           "scenarios: [s.yaml]\ncontroller: pd\n"
+           "tune: {k1: {lower: 0.1, upper: 1000}}\n"
+           "optimizer: {algorithm: [GN_DIRECT_L, LN_BOBYQA], max_evaluations: 40, threads: 2}\n",
+           {{"s.yaml", analytic_scenario_yaml(20.0, 0.4, 0.5)}});
   const CascadeKind kind = p.cascades[0];
   CostFunction cost(p, kind);
   cost.set_penalty_base(7.0);
@@ -135,7 +138,7 @@ TEST(TuningFailures, FailedSimulationsArePenalizedAndCounted) {
   ASSERT_TRUE(bad.failure.has_value());
   EXPECT_NE(*bad.failure, SimulationStatus::kOk);
   EXPECT_EQ(bad.failed_simulations, 1);
-  EXPECT_GE(bad.cost, 7.0);   // P = P0 (1 + lost fraction)
+  EXPECT_GE(bad.cost, 7.0);  // P = P0 (1 + lost fraction)
   EXPECT_LE(bad.cost, 14.0);
   EXPECT_THAT(bad.failure_message, ::testing::HasSubstr("s.yaml"));
 
@@ -161,7 +164,8 @@ TEST(TuningFailures, FailedSimulationsArePenalizedAndCounted) {
 TEST(TuningThreads, ResultsDoNotDependOnTheThreadCount) {
   const std::string tuning =
       "scenarios: [a.yaml, {scenario: b.yaml, weight: 0.5}]\ncontroller: [pd-smcv, smc]\n"
-      "tune: {k1: {lower: 0.1, upper: 20}, kV: {lower: 0.05, upper: 10}, delta_c: {lower: 0.1, upper: 3}}\n"
+      "tune: {k1: {lower: 0.1, upper: 20}, kV: {lower: 0.05, upper: 10}, delta_c: {lower: 0.1, "
+      "upper: 3}}\n"
       "robust: {samples: 3, phi_spread: 0.3, seed: 7}\n"
       "optimizer: {algorithm: [GN_CRS2_LM, LN_SBPLX], max_evaluations: 14, threads: THREADS}\n";
   std::vector<std::vector<double>> histories;
@@ -169,12 +173,14 @@ TEST(TuningThreads, ResultsDoNotDependOnTheThreadCount) {
   for (const char* threads : {"1", "2", "5"}) {
     std::string text = tuning;
     text.replace(text.find("THREADS"), 7, threads);
-    const TuningProblem p = load(std::string("threads") + threads, text,
-                                 {{"a.yaml", short_paper_yaml(3.0, "pd")},
-                                  {"b.yaml", short_paper_yaml(4.0, "pd")}});
+    const TuningProblem p =
+        load(std::string("threads") + threads, text,
+             {{"a.yaml", short_paper_yaml(3.0, "pd")}, {"b.yaml", short_paper_yaml(4.0, "pd")}});
     std::vector<double> history;
     TuneOptions options;
-    options.on_evaluation = [&](const EvaluationRecord& rec) { history.push_back(rec.evaluation->cost); };
+    options.on_evaluation = [&](const EvaluationRecord& rec) {
+      history.push_back(rec.evaluation->cost);
+    };
     results.push_back(tune(p, options));
     histories.push_back(history);
   }
@@ -190,11 +196,11 @@ TEST(TuningThreads, ResultsDoNotDependOnTheThreadCount) {
 }
 
 TEST(TuningRobust, PlantSamplesAreCommonRandomNumbersFromTheSeed) {
-  const TuningProblem p = load("robust",
-                               "scenarios: [a.yaml, b.yaml]\ncontroller: pd\n"
-                               "tune: {k1: {}}\nrobust: {samples: 4, phi_spread: 0.2, seed: 11}\n",
-                               {{"a.yaml", short_paper_yaml(2.0, "pd")},
-                                {"b.yaml", short_paper_yaml(2.0, "pd")}});
+  const TuningProblem p =
+      load("robust",
+           "scenarios: [a.yaml, b.yaml]\ncontroller: pd\n"
+           "tune: {k1: {}}\nrobust: {samples: 4, phi_spread: 0.2, seed: 11}\n",
+           {{"a.yaml", short_paper_yaml(2.0, "pd")}, {"b.yaml", short_paper_yaml(2.0, "pd")}});
   const auto plants = draw_plants(p);
   ASSERT_EQ(plants.size(), 2u);
   ASSERT_EQ(plants[0].size(), 4u);
@@ -225,25 +231,39 @@ TEST(TuningFile, InlineScenarioPathsStartBesideTheTuningFile) {
     indented += "      " + scenario.substr(at, end - at + 1);
     at = end + 1;
   }
-  const TuningProblem p = load("inline_from",
-                               "scenarios:\n  - scenario:\n" + indented + "controller: pd\ntune: {k1: {}}\n",
-                               {{"robot.yaml", "phi: [0.3, 0.25, -0.01, 1.0, 0.001, 1.05]\n"}});
+  const TuningProblem p = load(
+      "inline_from", "scenarios:\n  - scenario:\n" + indented + "controller: pd\ntune: {k1: {}}\n",
+      {{"robot.yaml", "phi: [0.3, 0.25, -0.01, 1.0, 0.001, 1.05]\n"}});
   ASSERT_EQ(p.scenarios.size(), 1u);
   EXPECT_EQ(p.scenarios[0].scenario.robot.phi(0), 0.3);
   EXPECT_EQ(p.scenarios[0].scenario.robot.phi(5), 1.05);
 }
 
+TEST(TuningRobust, FromARobotFileWithoutCovarianceIsRefused) {
+  try {
+    load("robust_no_cov",
+         "scenarios: [a.yaml]\ncontroller: pd\ntune: {k1: {}}\nrobust: {samples: 5, from: "
+         "robot.yaml}\n",
+         {{"a.yaml", short_paper_yaml(2.0, "pd")},
+          {"robot.yaml", "phi: [0.3, 0.25, -0.01, 1.0, 0.001, 1.05]\n"}});
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("robot.yaml: covariance: required key is missing"));
+  }
+}
+
 TEST(TuningRobust, FromAnIdentifiedRobotFile) {
   // A covariance that only spreads phi4: every sample keeps the other five.
-  const TuningProblem p = load("robust_from",
-                               "scenarios: [a.yaml]\ncontroller: pd\ntune: {k1: {}}\n"
-                               "robust: {samples: 5, from: robot.yaml, seed: 3}\n",
-                               {{"a.yaml", short_paper_yaml(2.0, "pd")},
-                                {"robot.yaml",
-                                 "phi: [0.3, 0.25, -0.01, 1.0, 0.001, 1.05]\n"
-                                 "std_error: [null, null, null, 0.05, null, null]\n"
-                                 "covariance: [[0,0,0,0,0,0],[0,0,0,0,0,0],[0,0,0,0,0,0],\n"
-                                 "             [0,0,0,0.0025,0,0],[0,0,0,0,0,0],[0,0,0,0,0,0]]\n"}});
+  const TuningProblem p =
+      load("robust_from",
+           "scenarios: [a.yaml]\ncontroller: pd\ntune: {k1: {}}\n"
+           "robust: {samples: 5, from: robot.yaml, seed: 3}\n",
+           {{"a.yaml", short_paper_yaml(2.0, "pd")},
+            {"robot.yaml",
+             "phi: [0.3, 0.25, -0.01, 1.0, 0.001, 1.05]\n"
+             "std_error: [null, null, null, 0.05, null, null]\n"
+             "covariance: [[0,0,0,0,0,0],[0,0,0,0,0,0],[0,0,0,0,0,0],\n"
+             "             [0,0,0,0.0025,0,0],[0,0,0,0,0,0],[0,0,0,0,0,0]]\n"}});
   const auto plants = draw_plants(p);
   ASSERT_EQ(plants[0].size(), 5u);
   bool spread = false;
@@ -296,7 +316,8 @@ TEST(TuningSearch, ACascadeWithoutTunedGainsKeepsItsGains) {
 }
 
 TEST(TuningSpace, LogAndLinearMapsRoundTrip) {
-  TunedGain k1{"k1", false, Scale::kLog, Eigen::VectorXd::Constant(1, 0.1), Eigen::VectorXd::Constant(1, 10.0)};
+  TunedGain k1{"k1", false, Scale::kLog, Eigen::VectorXd::Constant(1, 0.1),
+               Eigen::VectorXd::Constant(1, 10.0)};
   TunedGain kv{"kV", true, Scale::kLinear, Eigen::Vector2d(1, 2), Eigen::Vector2d(3, 6)};
   const GainSpace space({k1, kv});
   ASSERT_EQ(space.dimension(), 3);

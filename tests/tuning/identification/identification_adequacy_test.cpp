@@ -61,7 +61,8 @@ TEST(Adequacy, CorrectModelsWithWhiteNoiseAreWhiteColouredNoiseAndWrongModelsAre
   // P(X >= 3) = 0.008, so at most 2 are called not white.
   int rejected = 0;
   for (std::uint64_t seed = 1; seed <= 40; ++seed) {
-    const IdentificationReport r = identify({model_log(phi_sets::pioneer3dx(), seed, 30.0, 0.0)}, {}, {});
+    const IdentificationReport r =
+        identify({model_log(phi_sets::pioneer3dx(), seed, 30.0, 0.0)}, {}, {});
     rejected += !r.fit.adequacy.white;
     ASSERT_EQ(r.fit.logs.size(), 1u);
     EXPECT_EQ(r.fit.logs[0].adequacy.white, r.fit.adequacy.white);  // one log: the same test
@@ -70,7 +71,8 @@ TEST(Adequacy, CorrectModelsWithWhiteNoiseAreWhiteColouredNoiseAndWrongModelsAre
   // AR(1) noise with coefficient 0.9: lag-1 autocorrelation 0.9, far outside
   // the band 1.96/sqrt(1501) = 0.05.
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-    const IdentificationReport r = identify({model_log(phi_sets::pioneer3dx(), seed, 30.0, 0.9)}, {}, {});
+    const IdentificationReport r =
+        identify({model_log(phi_sets::pioneer3dx(), seed, 30.0, 0.9)}, {}, {});
     EXPECT_FALSE(r.fit.adequacy.white);
     EXPECT_GT(r.fit.adequacy.u.autocorrelation[0], 0.8);
     ASSERT_TRUE(r.honest.has_value());
@@ -78,7 +80,8 @@ TEST(Adequacy, CorrectModelsWithWhiteNoiseAreWhiteColouredNoiseAndWrongModelsAre
   // A wrong model (phi1 held at half its value) leaves structure in the residuals.
   IdentificationOptions wrong;
   wrong.fixed[0] = 0.5 * phi_sets::pioneer3dx()[0];
-  const IdentificationReport r = identify({model_log(phi_sets::pioneer3dx(), 7, 30.0, 0.0)}, {}, wrong);
+  const IdentificationReport r =
+      identify({model_log(phi_sets::pioneer3dx(), 7, 30.0, 0.0)}, {}, wrong);
   EXPECT_FALSE(r.fit.adequacy.white);
   EXPECT_FALSE(r.fit.adequacy.uncorrelated_with_commands);
 }
@@ -102,14 +105,15 @@ TEST(Adequacy, HonestIntervalsCoverTheTruthOnColouredNoise) {
     EXPECT_GT(r.honest->bandwidth, 1);
     for (int i : {0, 1, 3, 5}) {
       ++pairs;
-      honest_covered += r.honest->ci95[i]->first <= truth[i] && truth[i] <= r.honest->ci95[i]->second;
+      honest_covered +=
+          r.honest->ci95[i]->first <= truth[i] && truth[i] <= r.honest->ci95[i]->second;
       white_covered += r.ci95[i]->first <= truth[i] && truth[i] <= r.ci95[i]->second;
     }
   }
   EXPECT_GE(honest_covered, 54) << honest_covered << " of " << pairs;
   EXPECT_LE(white_covered, 45) << white_covered << " of " << pairs;
-  std::printf("coverage on AR(1) 0.9 noise: newey-west %d/%d, white-noise %d/%d\n", honest_covered, pairs,
-              white_covered, pairs);
+  std::printf("coverage on AR(1) 0.9 noise: newey-west %d/%d, white-noise %d/%d\n", honest_covered,
+              pairs, white_covered, pairs);
 }
 
 TEST(Adequacy, HonestIntervalsAgreeWithTheWhiteOnesOnWhiteNoise) {

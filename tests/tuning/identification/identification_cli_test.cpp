@@ -51,15 +51,22 @@ ProgramRun run(const std::string& args) {
 }
 
 TEST(ExciteCli, SameSeedSameFileToStdoutOrAFile) {
-  const ProgramRun a = run("excite --phi pioneer3dx --duration 10 --noise-u 0.01 --noise-w 0.01 --seed 4");
-  const ProgramRun b = run("excite --phi pioneer3dx --duration 10 --noise-u 0.01 --noise-w 0.01 --seed 4");
-  const ProgramRun c = run("excite --phi pioneer3dx --duration 10 --noise-u 0.01 --noise-w 0.01 --seed 5");
+  const ProgramRun a =
+      run("excite --phi pioneer3dx --duration 10 --noise-u 0.01 --noise-w 0.01 --seed 4");
+  const ProgramRun b =
+      run("excite --phi pioneer3dx --duration 10 --noise-u 0.01 --noise-w 0.01 --seed 4");
+  const ProgramRun c =
+      run("excite --phi pioneer3dx --duration 10 --noise-u 0.01 --noise-w 0.01 --seed 5");
   ASSERT_EQ(a.status, 0) << a.err;
   EXPECT_EQ(a.out, b.out);
   EXPECT_NE(a.out, c.out);
   EXPECT_THAT(a.out, HasSubstr("\nt,u_ref,w_ref,u,w\n"));
   const std::string path = temp("excite.csv");
-  ASSERT_EQ(run("excite --phi pioneer3dx --duration 10 --noise-u 0.01 --noise-w 0.01 --seed 4 --out " + path).status, 0);
+  ASSERT_EQ(
+      run("excite --phi pioneer3dx --duration 10 --noise-u 0.01 --noise-w 0.01 --seed 4 --out " +
+          path)
+          .status,
+      0);
   EXPECT_EQ(slurp(path), a.out);
   std::remove(path.c_str());
 }
@@ -80,8 +87,16 @@ TEST(ExciteCli, RefusesBadPhi) {
 
 TEST(IdentifyCli, ExciteIdentifyJsonAndRobotFile) {
   const std::string log = temp("fit.csv"), val = temp("val.csv"), robot = temp("robot.yaml");
-  ASSERT_EQ(run("excite --phi 0.3,0.25,-0.01,0.95,0.02,1.05 --noise-u 0.01 --noise-w 0.01 --seed 9 --out " + log).status, 0);
-  ASSERT_EQ(run("excite --phi 0.3,0.25,-0.01,0.95,0.02,1.05 --signal chirp --duration 60 --noise-u 0.01 --noise-w 0.01 --seed 10 --out " + val).status, 0);
+  ASSERT_EQ(run("excite --phi 0.3,0.25,-0.01,0.95,0.02,1.05 --noise-u 0.01 --noise-w 0.01 --seed 9 "
+                "--out " +
+                log)
+                .status,
+            0);
+  ASSERT_EQ(run("excite --phi 0.3,0.25,-0.01,0.95,0.02,1.05 --signal chirp --duration 60 --noise-u "
+                "0.01 --noise-w 0.01 --seed 10 --out " +
+                val)
+                .status,
+            0);
   const ProgramRun r = run("identify " + log + " --validate " + val + " --json --out " + robot);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
@@ -115,7 +130,9 @@ TEST(IdentifyCli, ExciteIdentifyJsonAndRobotFile) {
 
 TEST(IdentifyCli, UnexcitedLogNamesTheUnidentifiableParametersAndPrintsNoNaN) {
   const std::string log = temp("straight.csv");
-  ASSERT_EQ(run("excite --signal steps --hold 1000 --noise-u 0.01 --noise-w 0.01 --out " + log).status, 0);
+  ASSERT_EQ(
+      run("excite --signal steps --hold 1000 --noise-u 0.01 --noise-w 0.01 --out " + log).status,
+      0);
   const ProgramRun r = run("identify " + log + " --json");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_THAT(r.out, ::testing::Not(HasSubstr("NaN")));
@@ -134,8 +151,9 @@ TEST(IdentifyCli, UnexcitedLogNamesTheUnidentifiableParametersAndPrintsNoNaN) {
 
 TEST(IdentifyCli, ReplaysTheMrclamCommandsAndIdentifiesFromThem) {
   const std::string log = temp("mrclam.csv");
-  const ProgramRun e = run("excite --replay " + std::string(FORMTUNE_DATA_DIR) +
-                    "/mrclam-robot1-commands.csv --duration 200 --noise-u 0.01 --noise-w 0.01 --out " + log);
+  const ProgramRun e =
+      run("excite --replay " + std::string(FORMTUNE_DATA_DIR) +
+          "/mrclam-robot1-commands.csv --duration 200 --noise-u 0.01 --noise-w 0.01 --out " + log);
   ASSERT_EQ(e.status, 0) << e.err;
   const ProgramRun r = run("identify " + log + " --json");
   ASSERT_EQ(r.status, 0) << r.err;
@@ -158,9 +176,12 @@ TEST(IdentifyCli, RefusesEveryBadLogCategoryWithExitTwo) {
        "(in any order, others ignored), got 4 columns: t, u_ref, u, w"},
       {"text.csv", header + "0,0.1,0.2,0.05,0.1\n0.02,0.1,0.2,fast,0.1\n" + good,
        "line 3, column 4 (u): expected a number, got 'fast'"},
-      {"nan.csv", header + "0,0.1,0.2,0.05,nan\n" + good, "line 2, column 5 (w): expected a finite number"},
-      {"time.csv", header + "1,0.1,0.2,0.05,0.1\n" + good, "line 3, column 1 (t): time must be strictly increasing"},
-      {"few.csv", header + "0,0,0,0,0\n1,0,0,0,0\n", "line 4, column 1: too few samples: 2 rows, need at least 10"},
+      {"nan.csv", header + "0,0.1,0.2,0.05,nan\n" + good,
+       "line 2, column 5 (w): expected a finite number"},
+      {"time.csv", header + "1,0.1,0.2,0.05,0.1\n" + good,
+       "line 3, column 1 (t): time must be strictly increasing"},
+      {"few.csv", header + "0,0,0,0,0\n1,0,0,0,0\n",
+       "line 4, column 1: too few samples: 2 rows, need at least 10"},
   };
   for (const auto& c : cases) {
     const std::string path = temp(c.name);
@@ -184,13 +205,19 @@ TEST(IdentifyCli, RefusesEveryBadLogCategoryWithExitTwo) {
 TEST(IdentifyCli, ReportWritesMarkdownFiguresAndTheJson) {
   const std::string log = temp("rep-fit.csv"), val = temp("rep-val.csv"), dir = temp("report");
   std::filesystem::remove_all(dir);
-  ASSERT_EQ(run("excite --duration 15 --noise-u 0.01 --noise-w 0.01 --seed 21 --out " + log).status, 0);
-  ASSERT_EQ(run("excite --signal chirp --duration 10 --noise-u 0.01 --noise-w 0.01 --seed 22 --out " + val).status, 0);
+  ASSERT_EQ(run("excite --duration 15 --noise-u 0.01 --noise-w 0.01 --seed 21 --out " + log).status,
+            0);
+  ASSERT_EQ(
+      run("excite --signal chirp --duration 10 --noise-u 0.01 --noise-w 0.01 --seed 22 --out " +
+          val)
+          .status,
+      0);
   const ProgramRun r = run("identify " + log + " --validate " + val + " --report " + dir);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("wrote " + dir + "/report.md"));
   const std::string md = slurp(dir + "/report.md");
-  EXPECT_THAT(md, HasSubstr("Generated by `formtune identify " + log + " --validate " + val + " --report " + dir + "`"));
+  EXPECT_THAT(md, HasSubstr("Generated by `formtune identify " + log + " --validate " + val +
+                            " --report " + dir + "`"));
   const std::string stem = std::filesystem::path(log).stem().string();
   for (const std::string& fig : {"fit-1-" + stem, std::string("fit-residuals"),
                                  "validation-1-" + std::filesystem::path(val).stem().string(),
@@ -202,7 +229,8 @@ TEST(IdentifyCli, ReportWritesMarkdownFiguresAndTheJson) {
   // --json prints the object the report keeps.
   const ProgramRun j = run("identify " + log + " --validate " + val + " --json --report " + dir);
   ASSERT_EQ(j.status, 0) << j.err;
-  EXPECT_EQ(nlohmann::json::parse(j.out), nlohmann::json::parse(slurp(dir + "/identification.json")));
+  EXPECT_EQ(nlohmann::json::parse(j.out),
+            nlohmann::json::parse(slurp(dir + "/identification.json")));
   // A report directory that cannot be made: exit 2, named.
   const ProgramRun bad = run("identify " + log + " --report " + log + "/sub");
   EXPECT_EQ(bad.status, 2);
@@ -221,9 +249,12 @@ TEST(LogFromPosesCli, ModelPosesThroughFromPosesAndDelayAutoRecoverPhiAndTheDela
   // through `log from-poses` and `identify --delay auto`.
   const std::string log = temp("vel.csv"), poses = temp("poses.csv"), made = temp("from-poses.csv"),
                     robot = temp("robot-delay.yaml");
-  ASSERT_EQ(run("excite --phi pioneer3dx-laser --delay 0.15 --seed 12 --noise-u 0.01 --noise-w 0.01 "
-                "--poses-out " + poses + " --pose-noise-xy 0.001 --pose-noise-psi 0.002 --out " + log).status,
-            0);
+  ASSERT_EQ(
+      run("excite --phi pioneer3dx-laser --delay 0.15 --seed 12 --noise-u 0.01 --noise-w 0.01 "
+          "--poses-out " +
+          poses + " --pose-noise-xy 0.001 --pose-noise-psi 0.002 --out " + log)
+          .status,
+      0);
   const ProgramRun f = run("log from-poses " + poses + " --commands " + log + " --out " + made);
   ASSERT_EQ(f.status, 0) << f.err;
   EXPECT_THAT(f.out, HasSubstr("1 segment"));
@@ -251,7 +282,8 @@ TEST(LogFromPosesCli, ModelPosesThroughFromPosesAndDelayAutoRecoverPhiAndTheDela
 
 TEST(IdentifyCli, WhiteNoiseLogsAreWhiteAndRangesSplitOneLogIntoFitAndValidation) {
   const std::string log = temp("white.csv");
-  ASSERT_EQ(run("excite --phi paper --noise-u 0.01 --noise-w 0.01 --seed 3 --out " + log).status, 0);
+  ASSERT_EQ(run("excite --phi paper --noise-u 0.01 --noise-w 0.01 --seed 3 --out " + log).status,
+            0);
   const ProgramRun r = run("identify " + log + " --validate " + log +
                            " --fit-range 0:80 --validate-range 80: --json");
   ASSERT_EQ(r.status, 0) << r.err;

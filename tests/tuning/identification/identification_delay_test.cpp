@@ -33,7 +33,8 @@ TEST(Delay, DelayedSimulationEqualsTheShiftedCommandsOnAUniformLog) {
   double worst_shift = 0.0, worst_truth = 0.0;
   for (std::size_t k = 0; k < log.size(); ++k) {
     worst_shift = std::max(worst_shift, (direct[k] - shifted[k]).cwiseAbs().maxCoeff());
-    worst_truth = std::max({worst_truth, std::abs(direct[k](0) - log.u[k]), std::abs(direct[k](1) - log.w[k])});
+    worst_truth = std::max(
+        {worst_truth, std::abs(direct[k](0) - log.u[k]), std::abs(direct[k](1) - log.w[k])});
   }
   EXPECT_LT(worst_shift, 1e-12);
   EXPECT_LT(worst_truth, 1e-10);  // both RK4 at 1 ms substeps: the integration error
@@ -60,7 +61,8 @@ TEST(Delay, EstimatedWithPhiWithinAFractionOfASample) {
     ASSERT_TRUE(r.delay_ci95.has_value());
     EXPECT_LE(r.delay_ci95->first, *r.delay_s);
     EXPECT_GE(r.delay_ci95->second, *r.delay_s);
-    for (int i : {0, 1, 3, 5}) EXPECT_NEAR(r.phi[i], truth[i], 0.01 * std::abs(truth[i])) << d << " phi" << i + 1;
+    for (int i : {0, 1, 3, 5})
+      EXPECT_NEAR(r.phi[i], truth[i], 0.01 * std::abs(truth[i])) << d << " phi" << i + 1;
   }
 }
 
@@ -68,7 +70,8 @@ TEST(Delay, ZeroDelayIsNotMistakenForAPositiveOne) {
   IdentificationOptions o;
   o.estimate_delay = true;
   for (std::uint64_t seed : {21u, 22u}) {
-    const IdentificationReport r = identify({delayed_log(phi_sets::paper(), 0.01, seed, 0.0)}, {}, o);
+    const IdentificationReport r =
+        identify({delayed_log(phi_sets::paper(), 0.01, seed, 0.0)}, {}, o);
     ASSERT_TRUE(r.delay_s.has_value());
     EXPECT_GE(*r.delay_s, 0.0);
     EXPECT_LT(*r.delay_s, 0.002) << seed;  // a tenth of a sample
@@ -82,7 +85,8 @@ TEST(Delay, AGivenDelayIsHeldAndWithoutOneTheFitIsUnchanged) {
   const IdentificationReport r = identify({log}, {}, held);
   EXPECT_EQ(*r.delay_s, 0.1);
   EXPECT_FALSE(r.delay_estimated);
-  for (int i : {0, 1, 3, 5}) EXPECT_NEAR(r.phi[i], phi_sets::paper()[i], 0.01 * phi_sets::paper()[i]);
+  for (int i : {0, 1, 3, 5})
+    EXPECT_NEAR(r.phi[i], phi_sets::paper()[i], 0.01 * phi_sets::paper()[i]);
   // No delay option: no dead time in the model nor in the report.
   const IdentificationReport plain = identify({log}, {}, IdentificationOptions{});
   EXPECT_FALSE(plain.delay_s.has_value());

@@ -44,11 +44,13 @@ std::string rows(int n, double dt = 0.02) {
 using LogReader = TempFiles;
 
 TEST_F(LogReader, ReadsColumnsInAnyOrderWithCommentsAndExtraColumns) {
-  const auto path = write("ok.csv", "# a comment\nw,extra,t,u,u_ref,w_ref\n# another\n\n"
-                                    "0.5,x,0.0,0.25,1,2\n" + std::string() +
-                                    "0.6,y,0.1,0.35,1,2\n0.6,y,0.2,0.35,1,2\n0.6,y,0.3,0.35,1,2\n"
-                                    "0.6,y,0.4,0.35,1,2\n0.6,y,0.5,0.35,1,2\n0.6,y,0.6,0.35,1,2\n"
-                                    "0.6,y,0.7,0.35,1,2\n0.6,y,0.8,0.35,1,2\n0.7,y,0.9,0.45,1,3\r\n");
+  const auto path = write("ok.csv",
+                          "# a comment\nw,extra,t,u,u_ref,w_ref\n# another\n\n"
+                          "0.5,x,0.0,0.25,1,2\n" +
+                              std::string() +
+                              "0.6,y,0.1,0.35,1,2\n0.6,y,0.2,0.35,1,2\n0.6,y,0.3,0.35,1,2\n"
+                              "0.6,y,0.4,0.35,1,2\n0.6,y,0.5,0.35,1,2\n0.6,y,0.6,0.35,1,2\n"
+                              "0.6,y,0.7,0.35,1,2\n0.6,y,0.8,0.35,1,2\n0.7,y,0.9,0.45,1,3\r\n");
   const IdentificationLog log = read_identification_log(path);
   ASSERT_EQ(log.size(), 10u);
   EXPECT_EQ(log.t[1], 0.1);
@@ -65,17 +67,28 @@ TEST_F(LogReader, RefusesEveryBadLogCategoryNamingFileLineAndColumn) {
   };
   const std::vector<Case> cases = {
       {"missing-column.csv", "t,u_ref,u,w\n" + rows(12), {"line 1", "missing column 'w_ref'"}},
-      {"non-numeric.csv", header + rows(3) + "0.06,0.1,abc,0.05,0.1\n" + rows(8),
+      {"non-numeric.csv",
+       header + rows(3) + "0.06,0.1,abc,0.05,0.1\n" + rows(8),
        {"line 5, column 3 (w_ref)", "expected a number, got 'abc'"}},
-      {"empty-cell.csv", header + rows(3) + "0.06,0.1,0.2,,0.1\n", {"line 5, column 4 (u)", "expected a number"}},
-      {"non-finite.csv", header + rows(2) + "0.04,0.1,0.2,nan,0.1\n" + rows(9),
+      {"empty-cell.csv",
+       header + rows(3) + "0.06,0.1,0.2,,0.1\n",
+       {"line 5, column 4 (u)", "expected a number"}},
+      {"non-finite.csv",
+       header + rows(2) + "0.04,0.1,0.2,nan,0.1\n" + rows(9),
        {"line 4, column 4 (u)", "finite"}},
-      {"infinite.csv", header + rows(2) + "0.04,0.1,0.2,0.1,inf\n", {"line 4, column 5 (w)", "finite"}},
-      {"non-increasing.csv", header + "0,0,0,0,0\n0.02,0,0,0,0\n0.02,0,0,0,0\n" + rows(10),
+      {"infinite.csv",
+       header + rows(2) + "0.04,0.1,0.2,0.1,inf\n",
+       {"line 4, column 5 (w)", "finite"}},
+      {"non-increasing.csv",
+       header + "0,0,0,0,0\n0.02,0,0,0,0\n0.02,0,0,0,0\n" + rows(10),
        {"line 4, column 1 (t)", "strictly increasing"}},
-      {"decreasing.csv", header + "0,0,0,0,0\n0.5,0,0,0,0\n0.1,0,0,0,0\n", {"line 4, column 1 (t)", "strictly increasing"}},
+      {"decreasing.csv",
+       header + "0,0,0,0,0\n0.5,0,0,0,0\n0.1,0,0,0,0\n",
+       {"line 4, column 1 (t)", "strictly increasing"}},
       {"too-few.csv", header + rows(4), {"too few samples", "4 rows", "at least 10"}},
-      {"short-row.csv", header + rows(2) + "0.04,0.1,0.2\n", {"line 4, column 4 (u)", "missing cell"}},
+      {"short-row.csv",
+       header + rows(2) + "0.04,0.1,0.2\n",
+       {"line 4, column 4 (u)", "missing cell"}},
       {"duplicate.csv", "t,u_ref,w_ref,u,w,u\n" + rows(12), {"line 1, column 6", "appears twice"}},
       {"empty.csv", "# only a comment\n", {"no header row"}},
   };
@@ -114,7 +127,8 @@ TEST_F(LogReader, WriteThenReadIsExact) {
 }
 
 TEST_F(LogReader, CommandFilesNeedOnlyTimeAndCommands) {
-  const CommandLog c = read_command_log(std::string(FORMTUNE_DATA_DIR) + "/mrclam-robot1-commands.csv");
+  const CommandLog c =
+      read_command_log(std::string(FORMTUNE_DATA_DIR) + "/mrclam-robot1-commands.csv");
   EXPECT_GT(c.size(), 30000u);
   EXPECT_EQ(c.t.front(), 0.0);
 }
@@ -126,7 +140,8 @@ TEST_F(RobotFile, RoundTripsWithUndeterminedEntries) {
   r.phi << 0.4072, 0.2937, -0.0287, 0.9979, -0.0004, 0.9865;
   r.std_error = {0.001, 0.002, std::nullopt, 0.1 / 3.0, std::nullopt, 0.0};
   for (int i = 0; i < 6; ++i)
-    for (int j = 0; j < 6; ++j) r.covariance(i, j) = (i == 2 || j == 2 || i == 4 || j == 4) ? 0.0 : 1e-6 / (1 + i + j);
+    for (int j = 0; j < 6; ++j)
+      r.covariance(i, j) = (i == 2 || j == 2 || i == 4 || j == 4) ? 0.0 : 1e-6 / (1 + i + j);
   r.unidentifiable = {"phi3", "phi5"};
   r.fixed = {"phi6"};
   r.files = {"a.csv", "b.csv"};
@@ -144,22 +159,40 @@ TEST_F(RobotFile, RoundTripsWithUndeterminedEntries) {
   EXPECT_EQ(back.samples, 12002u);
 }
 
+TEST_F(RobotFile, PhiAloneIsARobotWithoutUncertainty) {
+  // A file written by hand with the parameters only: every reader of the
+  // format (scenarios, excite --robot) takes it; robust tuning needs the covariance.
+  const auto path =
+      write("phi-only.yaml", "phi: [0.3, 0.25, -0.01, 1.0, 0.001, 1.05]\ndelay_s: 0.1\n");
+  const IdentifiedRobot r = read_identified_robot(path);
+  EXPECT_EQ(r.phi(0), 0.3);
+  EXPECT_FALSE(r.has_covariance);
+  EXPECT_FALSE(r.std_error[0].has_value());
+  EXPECT_EQ(r.delay_s, 0.1);
+}
+
 TEST_F(RobotFile, RefusesBadFilesNamingTheKey) {
-  const std::string cov = "covariance: [[0,0,0,0,0,0],[0,0,0,0,0,0],[0,0,0,0,0,0],[0,0,0,0,0,0],[0,0,0,0,0,0],[0,0,0,0,0,0]]\n";
+  const std::string cov =
+      "covariance: "
+      "[[0,0,0,0,0,0],[0,0,0,0,0,0],[0,0,0,0,0,0],[0,0,0,0,0,0],[0,0,0,0,0,0],[0,0,0,0,0,0]]\n";
   const std::string se = "std_error: [0, 0, 0, 0, 0, 0]\n";
   struct Case {
     std::string text, expect;
   };
   const std::vector<Case> cases = {
-      {se + cov, "phi: missing"},
+      {se + cov, "phi: required key is missing"},
       {"phi: [1, 2, 3]\n" + se + cov, "phi: expected a list of 6 numbers, got a list of 3"},
-      {"phi: [-1, 1, 0, 1, 0, 1]\n" + se + cov, "phi[0]: phi1 must be > 0"},
+      {"phi: [-1, 1, 0, 1, 0, 1]\n" + se + cov, "phi: expected phi1 > 0, got '-1'"},
       {"phi: [1, 1, x, 1, 0, 1]\n" + se + cov, "phi[2]: expected a number"},
-      {"phi: [1, 1, 0, 1, 0, 1]\n" + cov, "std_error: missing"},
-      {"phi: [1, 1, 0, 1, 0, 1]\nstd_error: [0, 0, -1, 0, 0, 0]\n" + cov, "std_error[2]: must be >= 0"},
-      {"phi: [1, 1, 0, 1, 0, 1]\n" + se + "covariance: [[1]]\n", "covariance: expected a list of 6"},
+      {"phi: [1, 1, 0, 1, 0, 1]\nstd_error: [0, 0]\n" + cov,
+       "std_error: expected a list of 6 numbers"},
+      {"phi: [1, 1, 0, 1, 0, 1]\nstd_error: [0, 0, -1, 0, 0, 0]\n" + cov,
+       "std_error[2]: expected a standard error >= 0 or null, got '-1'"},
+      {"phi: [1, 1, 0, 1, 0, 1]\n" + se + "covariance: [[1]]\n",
+       "covariance: expected 6 lists of 6 numbers, got a list of 1"},
       {"phi: [1, 1, 0, 1, 0, 1]\n" + se + cov + "colour: red\n", "colour: unknown key"},
-      {"phi: [1, 1, 0, 1, 0, 1]\n" + se + cov + "unidentifiable: [phi9]\n", "expected names phi1 .. phi6"},
+      {"phi: [1, 1, 0, 1, 0, 1]\n" + se + cov + "unidentifiable: [phi9]\n",
+       "expected names phi1 .. phi6"},
       {"phi: [1, 1\n", "not valid YAML"},
   };
   int n = 0;

@@ -21,7 +21,7 @@ struct ModelRun {
 };
 
 ModelRun model_run(const Phi& phi, double pose_noise_xy, double pose_noise_psi, std::uint64_t seed,
-              double delay_s = 0.0) {
+                   double delay_s = 0.0) {
   ExcitationOptions o;
   o.seed = seed;
   o.delay_s = delay_s;
@@ -32,7 +32,9 @@ ModelRun model_run(const Phi& phi, double pose_noise_xy, double pose_noise_psi, 
   return r;
 }
 
-CommandLog commands_of(const IdentificationLog& log) { return {log.source, log.t, log.u_ref, log.w_ref}; }
+CommandLog commands_of(const IdentificationLog& log) {
+  return {log.source, log.t, log.u_ref, log.w_ref};
+}
 
 TEST(FromPoses, NoiseFreePosesGiveTheVelocitiesToTheSmoothingError) {
   const ModelRun run = model_run(phi_sets::pioneer3dx(), 0.0, 0.0, 3);
@@ -67,7 +69,8 @@ TEST(FromPoses, NoiseFreePosesGiveTheVelocitiesToTheSmoothingError) {
   // The axle midpoint has no lateral velocity: what is left is smoothing error,
   // a hundredth of that of u.
   EXPECT_LT(r.lateral_rms, 1e-4);
-  std::printf("smoothing error: u rms %.3g max %.3g m/s, w rms %.3g max %.3g rad/s\n", su, mu, sw, mw);
+  std::printf("smoothing error: u rms %.3g max %.3g m/s, w rms %.3g max %.3g rad/s\n", su, mu, sw,
+              mw);
 }
 
 TEST(FromPoses, WrappedHeadingGivesTheSameLog) {
@@ -110,7 +113,8 @@ TEST(FromPoses, GapsCutSegmentsThatIdentifyFitsAsExperimentsAndPhiWithinOnePerce
   IdentificationOptions o;
   o.estimate_delay = true;
   const IdentificationReport id = identify(r.segments, {}, o);
-  for (int i : {0, 1, 3, 5}) EXPECT_NEAR(id.phi[i], truth[i], 0.01 * std::abs(truth[i])) << "phi" << i + 1;
+  for (int i : {0, 1, 3, 5})
+    EXPECT_NEAR(id.phi[i], truth[i], 0.01 * std::abs(truth[i])) << "phi" << i + 1;
   EXPECT_NEAR(*id.delay_s, 0.1, 0.005);
 }
 

@@ -23,14 +23,15 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using testing::make_log;
 using ::testing::Not;
 using ::testing::StartsWith;
-using testing::make_log;
 
 const Phi kPaper = (Phi() << 0.4072, 0.2937, -0.0287, 0.9979, -0.0004, 0.9865).finished();
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("formtune-idreport-" + std::to_string(::getpid()) + "-" + name);
+  const fs::path dir =
+      fs::temp_directory_path() / ("formtune-idreport-" + std::to_string(::getpid()) + "-" + name);
   fs::remove_all(dir);
   return dir;
 }
@@ -47,10 +48,12 @@ void expect_figure(const fs::path& dir, const std::string& stem, int series) {
 }
 
 TEST(IdentificationReportTest, WritesTablesAndEveryFigureForFittingAndValidationLogs) {
-  ASSERT_TRUE(gnuplot_available()) << "gnuplot (gnuplot-nox) is needed: scripts/install-deps.sh installs it";
+  ASSERT_TRUE(gnuplot_available())
+      << "gnuplot (gnuplot-nox) is needed: scripts/install-deps.sh installs it";
   const std::vector<IdentificationLog> logs = {make_log(kPaper, 0.01, 3, Signal::kPrbs, 20.0),
                                                make_log(kPaper, 0.01, 4, Signal::kChirp, 20.0)};
-  const std::vector<IdentificationLog> validation = {make_log(kPaper, 0.01, 5, Signal::kSteps, 15.0)};
+  const std::vector<IdentificationLog> validation = {
+      make_log(kPaper, 0.01, 5, Signal::kSteps, 15.0)};
   const IdentificationReport report = identify(logs, validation, IdentificationOptions{});
   ASSERT_EQ(report.fit.logs.size(), 2u);
   ASSERT_TRUE(report.validation);
@@ -58,7 +61,8 @@ TEST(IdentificationReportTest, WritesTablesAndEveryFigureForFittingAndValidation
 
   const fs::path dir = temp_dir("full");
   IdentificationReportOptions options;
-  options.command = "formtune identify synthetic-3.csv synthetic-4.csv --validate synthetic-5.csv --report DIR";
+  options.command =
+      "formtune identify synthetic-3.csv synthetic-4.csv --validate synthetic-5.csv --report DIR";
   options.robot_file = "robot.yaml";
   options.max_plot_points = 400;  // 20 s at 50 Hz: every third sample drawn
   write_identification_report(report, options, dir);
@@ -67,7 +71,8 @@ TEST(IdentificationReportTest, WritesTablesAndEveryFigureForFittingAndValidation
   EXPECT_THAT(md, StartsWith("# Identification report"));
   EXPECT_THAT(md, HasSubstr(options.command));
   EXPECT_THAT(md, HasSubstr("| parameter | unit | estimate | std error | 95% interval |"));
-  for (int i = 0; i < 6; ++i) EXPECT_THAT(md, HasSubstr("| " + std::string(kPhiNames[i]) + " | ")) << i;
+  for (int i = 0; i < 6; ++i)
+    EXPECT_THAT(md, HasSubstr("| " + std::string(kPhiNames[i]) + " | ")) << i;
   EXPECT_THAT(md, HasSubstr("The data determine every free parameter"));
   EXPECT_THAT(md, HasSubstr("| validation | synthetic-5.csv | 751 |"));
   EXPECT_THAT(md, HasSubstr("**all fitting logs**"));
@@ -81,8 +86,9 @@ TEST(IdentificationReportTest, WritesTablesAndEveryFigureForFittingAndValidation
   // the residual density and the two noise densities (+3), and the four
   // residual-by-command cross-correlations of the adequacy figure (+4).
   const std::vector<std::pair<std::string, int>> figures = {
-      {"fit-1-synthetic-3", 4}, {"fit-2-synthetic-4", 4}, {"fit-residuals", 2 * 2 + 4 + 3},
-      {"fit-adequacy", 4 + 6 + 4}, {"validation-1-synthetic-5", 4}, {"validation-residuals", 2 * 1 + 4 + 3},
+      {"fit-1-synthetic-3", 4},          {"fit-2-synthetic-4", 4},
+      {"fit-residuals", 2 * 2 + 4 + 3},  {"fit-adequacy", 4 + 6 + 4},
+      {"validation-1-synthetic-5", 4},   {"validation-residuals", 2 * 1 + 4 + 3},
       {"validation-adequacy", 4 + 6 + 4}};
   std::vector<std::string> stems;
   for (const auto& [stem, series] : figures) {
@@ -96,13 +102,15 @@ TEST(IdentificationReportTest, WritesTablesAndEveryFigureForFittingAndValidation
   const std::string csv = formtune::testing::read_bytes(dir / "fits" / "fit-1-synthetic-3.csv");
   EXPECT_THAT(csv, HasSubstr("\nt,u_ref,w_ref,u,w,u_sim,w_sim\n"));
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 2 + static_cast<long>(logs[0].size()));
-  EXPECT_EQ(nlohmann::json::parse(formtune::testing::read_bytes(dir / "identification.json")), identification_json(report, "robot.yaml"));
+  EXPECT_EQ(nlohmann::json::parse(formtune::testing::read_bytes(dir / "identification.json")),
+            identification_json(report, "robot.yaml"));
   fs::remove_all(dir);
 }
 
 TEST(IdentificationReportTest, SimulatedSeriesAreTheFitsOwn) {
   const std::vector<IdentificationLog> logs = {make_log(kPaper, 0.01, 6, Signal::kPrbs, 20.0)};
-  const std::vector<IdentificationLog> validation = {make_log(kPaper, 0.01, 7, Signal::kChirp, 20.0)};
+  const std::vector<IdentificationLog> validation = {
+      make_log(kPaper, 0.01, 7, Signal::kChirp, 20.0)};
   const IdentificationReport report = identify(logs, validation, IdentificationOptions{});
   for (const FitQuality* q : {&report.fit, &*report.validation}) {
     ASSERT_EQ(q->logs.size(), 1u);
@@ -152,10 +160,12 @@ TEST(IdentificationReportTest, FlagsUnidentifiableParametersAndSaysWhenNoValidat
   const std::string md = formtune::testing::read_bytes(dir / "report.md");
   EXPECT_THAT(md, HasSubstr("Flagged unidentifiable: "));
   EXPECT_THAT(md, HasSubstr("**unidentifiable** (held at its start value)"));
-  for (const auto& [name, why] : report.reasons) EXPECT_THAT(md, HasSubstr("- " + name + ": " + why));
+  for (const auto& [name, why] : report.reasons)
+    EXPECT_THAT(md, HasSubstr("- " + name + ": " + why));
   EXPECT_THAT(md, HasSubstr("No validation logs"));
   EXPECT_THAT(md, Not(HasSubstr("nan")));
-  EXPECT_EQ(identification_figure_stems(report), (std::vector<std::string>{"fit-1-straight_run", "fit-residuals", "fit-adequacy"}));
+  EXPECT_EQ(identification_figure_stems(report),
+            (std::vector<std::string>{"fit-1-straight_run", "fit-residuals", "fit-adequacy"}));
   expect_figure(dir, "fit-1-straight_run", 4);
   expect_figure(dir, "fit-residuals", 2 + 4 + 3);  // + the legend's empty series, as above
   EXPECT_FALSE(fs::exists(dir / "figures" / "validation-residuals.svg"));

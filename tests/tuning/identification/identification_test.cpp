@@ -146,7 +146,8 @@ TEST(Identify, RecoversPhiExactlyFromNoiseFreeLogs) {
     const IdentificationReport r = identify({log}, {}, {});
     EXPECT_TRUE(r.unidentifiable.empty()) << name;
     for (int i = 0; i < 6; ++i)
-      EXPECT_NEAR(r.phi[i], phi[i], 1e-6 * std::max(1.0, std::abs(phi[i]))) << name << " " << kPhiNames[i];
+      EXPECT_NEAR(r.phi[i], phi[i], 1e-6 * std::max(1.0, std::abs(phi[i])))
+          << name << " " << kPhiNames[i];
     ASSERT_TRUE(r.fit.u.nrmse_pct.has_value());
     EXPECT_LT(*r.fit.u.nrmse_pct, 1e-3);
   }
@@ -157,7 +158,8 @@ TEST(Identify, EquationErrorIsAGoodFirstEstimateOnNoiseFreeLogs) {
   o.method = Method::kEquationError;
   for (const auto& [name, phi] : all_sets()) {
     const IdentificationReport r = identify({make_log(phi, 0.0, 12, Signal::kPrbs, 60.0)}, {}, o);
-    for (int i : {0, 1, 3, 5}) EXPECT_LT(rel(r.phi[i], phi[i]), 0.03) << name << " " << kPhiNames[i];
+    for (int i : {0, 1, 3, 5})
+      EXPECT_LT(rel(r.phi[i], phi[i]), 0.03) << name << " " << kPhiNames[i];
   }
 }
 
@@ -185,8 +187,8 @@ TEST(Identify, RecoversPhiFromNoisyLogsAndTheIntervalsCoverTheTruth) {
 }
 
 TEST(Identify, HandlesTheIrregularMrclamCommands) {
-  CommandLog commands = read_command_log(std::string(FORMTUNE_DATA_DIR) +
-                                         "/mrclam-robot1-commands.csv");
+  CommandLog commands =
+      read_command_log(std::string(FORMTUNE_DATA_DIR) + "/mrclam-robot1-commands.csv");
   ExcitationOptions o;
   o.signal = Signal::kReplay;
   o.duration_s = 300.0;
@@ -223,7 +225,8 @@ TEST(Identify, RobustLossRejectsOutliersThatSpoilLeastSquares) {
     IdentificationOptions o;
     o.loss = loss;
     const IdentificationReport r = identify({log}, {}, o);
-    for (int i : {0, 1, 3, 5}) EXPECT_LT(rel(r.phi[i], phi[i]), 0.03) << loss_name(loss) << " " << kPhiNames[i];
+    for (int i : {0, 1, 3, 5})
+      EXPECT_LT(rel(r.phi[i], phi[i]), 0.03) << loss_name(loss) << " " << kPhiNames[i];
     EXPECT_GT(r.fit.u.outliers, 100u);
   }
 }
@@ -277,7 +280,8 @@ TEST(Identify, AStopRequestStillReportsAFiniteEstimate) {
   std::atomic<bool> stop{true};
   IdentificationOptions o;
   o.stop = &stop;
-  const IdentificationReport r = identify({make_log(phi_sets::paper(), 0.01, 41, Signal::kPrbs, 30.0)}, {}, o);
+  const IdentificationReport r =
+      identify({make_log(phi_sets::paper(), 0.01, 41, Signal::kPrbs, 30.0)}, {}, o);
   EXPECT_TRUE(r.interrupted);
   EXPECT_TRUE(r.phi.allFinite());
 }
