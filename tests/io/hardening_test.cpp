@@ -242,9 +242,11 @@ TEST(StrictYaml, DeepNestingIsRefusedNotACrash) {
 std::string alias_bomb(int levels) {
   std::string text = "a0: &x0 [1, 2]\n";
   for (int i = 1; i <= levels; ++i) {
-    const std::string prev = "*x" + std::to_string(i - 1);
-    text +=
-        "a" + std::to_string(i) + ": &x" + std::to_string(i) + " [" + prev + ", " + prev + "]\n";
+    // (Appended piecewise: GCC 12 warns falsely on "literal" + std::string&&, -Wrestrict.)
+    std::string prev = "*x";
+    prev += std::to_string(i - 1);
+    text += 'a';
+    text += std::to_string(i) + ": &x" + std::to_string(i) + " [" + prev + ", " + prev + "]\n";
   }
   return text;
 }
