@@ -2,6 +2,9 @@
 // gnuplot SVG holds (a report figure "holds the expected number of series").
 #pragma once
 
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -28,6 +31,19 @@ inline int svg_series(const std::string& svg) {
     ids.insert(svg.substr(from, svg.find('"', from) - from));
   }
   return static_cast<int>(ids.size());
+}
+
+/// A report's figure DIR/figures/STEM.{svg,png}: an SVG with `series`
+/// series, a real PNG, and the report's markdown `md` linking it.
+inline void expect_figure(const std::filesystem::path& dir, const std::string& stem, int series,
+                          const std::string& md) {
+  const std::string svg = read_bytes(dir / "figures" / (stem + ".svg"));
+  EXPECT_THAT(svg, ::testing::StartsWith("<?xml")) << stem;
+  EXPECT_EQ(svg_series(svg), series) << stem;
+  const std::string png = read_bytes(dir / "figures" / (stem + ".png"));
+  ASSERT_GT(png.size(), 1000u) << stem;
+  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << stem;
+  EXPECT_THAT(md, ::testing::HasSubstr("figures/" + stem + ".svg"));
 }
 
 }  // namespace formtune::testing

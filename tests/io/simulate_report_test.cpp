@@ -22,6 +22,7 @@ namespace formtune {
 namespace {
 
 namespace fs = std::filesystem;
+using formtune::testing::expect_figure;
 using formtune::testing::read_bytes;
 using ::testing::HasSubstr;
 
@@ -30,17 +31,6 @@ fs::path fresh_dir(const std::string& name) {
       fs::temp_directory_path() / ("formtune-" + name + "-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   return dir;
-}
-
-void expect_figure(const fs::path& dir, const std::string& stem, int series,
-                   const std::string& md) {
-  const std::string svg = read_bytes(dir / "figures" / (stem + ".svg"));
-  EXPECT_THAT(svg, ::testing::StartsWith("<?xml")) << stem;
-  EXPECT_EQ(formtune::testing::svg_series(svg), series) << stem;
-  const std::string png = read_bytes(dir / "figures" / (stem + ".png"));
-  ASSERT_GT(png.size(), 1000u) << stem;
-  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << stem;
-  EXPECT_THAT(md, HasSubstr("figures/" + stem + ".svg"));
 }
 
 TEST(SimulateReportTest, SeveralCascadesOnTheDisturbedExperiment) {

@@ -98,13 +98,18 @@ CostFunction::CostFunction(const TuningProblem& problem, CascadeKind kind)
 
 Evaluation CostFunction::evaluate(const GainSpace& space, const Eigen::VectorXd& values,
                                   const std::atomic<bool>* stop) const {
+  return evaluate_gains(gains_at(space, values), stop);
+}
+
+std::vector<Gains> CostFunction::gains_at(const GainSpace& space,
+                                          const Eigen::VectorXd& values) const {
   std::vector<Gains> gains;
   for (const Scenario& sc : scenarios_) {
     Gains g = sc.controller.gains;
     space.apply(values, g);
     gains.push_back(g);
   }
-  return evaluate_gains(gains, stop);
+  return gains;
 }
 
 std::vector<Gains> CostFunction::scenario_gains() const {
@@ -115,13 +120,7 @@ std::vector<Gains> CostFunction::scenario_gains() const {
 
 GradientEvaluation CostFunction::gradient(const GainSpace& space, const Eigen::VectorXd& values,
                                           const std::atomic<bool>* stop) const {
-  std::vector<Gains> gains;
-  for (const Scenario& sc : scenarios_) {
-    Gains g = sc.controller.gains;
-    space.apply(values, g);
-    gains.push_back(g);
-  }
-  return gradient_at(space, gains, stop);
+  return gradient_at(space, gains_at(space, values), stop);
 }
 
 GradientEvaluation CostFunction::gradient_at(const GainSpace& space,

@@ -121,6 +121,8 @@ class CostFunction {
                                  const std::atomic<bool>* stop = nullptr) const;
   /// The scenarios with their own gains and this cascade.
   std::vector<Gains> scenario_gains() const;
+  /// Each scenario's own gains with the tuned values of `values` applied.
+  std::vector<Gains> gains_at(const GainSpace& space, const Eigen::VectorXd& values) const;
 
   void set_penalty_base(double p0) { penalty_base_ = p0; }
   /// Integrator steps above which a simulation counts as an integrator
