@@ -369,7 +369,7 @@ py::object scenario_dict_py(const py::object& scenario) {
                   "expected a scenario file path or a preset name, got " + describe(scenario));
   const std::string path = path_text(scenario);
   load_scenario(path);  // the same validation as simulate, so the dict is a valid scenario
-  if (!std::filesystem::exists(path))
+  if (!io::path_exists(path))
     if (const PresetText* preset = find_scenario_preset(path))
       return yaml_to_python(parse_yaml(std::string(preset->yaml), scenario_label(path)));
   return yaml_to_python(load_yaml_file(path));

@@ -118,7 +118,7 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
              throw InputError("--trace-interval: " + why);
          }
          io::FileRoles files;
-         if (std::filesystem::exists(opt->scenario))
+         if (io::path_exists(opt->scenario))
            files.input(opt->scenario, "scenario file");  // not a preset
          files.inputs(read.paths(), "input file (read for the scenario)");
          files.output(opt->trace_path, "trace file");

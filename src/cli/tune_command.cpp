@@ -259,7 +259,7 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
          sigaction(SIGINT, &previous, nullptr);
          // The history named in the outputs is the one on disk: a run that added
          // nothing (interrupted at once) leaves the old one, or none.
-         const bool history_exists = history.published() || std::filesystem::exists(history_path);
+         const bool history_exists = history.published() || io::path_exists(history_path);
          const std::string shown_history = history_exists ? history_path : std::string();
 
          if (opt->json)

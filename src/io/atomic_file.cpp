@@ -206,6 +206,16 @@ FileLock::~FileLock() {
   ::close(fd_);
 }
 
+bool path_exists(const std::filesystem::path& path) noexcept {
+  std::error_code ec;
+  return std::filesystem::exists(path, ec) && !ec;
+}
+
+bool is_regular_file_at(const std::filesystem::path& path) noexcept {
+  std::error_code ec;
+  return std::filesystem::is_regular_file(path, ec) && !ec;
+}
+
 bool same_file(const std::filesystem::path& a, const std::filesystem::path& b) {
   // Absolute first: weakly_canonical leaves a relative path none of whose
   // parts exists as it is, so "x.csv" and "./x.csv" would differ.

@@ -85,6 +85,13 @@ class FileLock {
   int fd_ = -1;
 };
 
+/// Whether something exists at `path`, and whether it is a regular file.
+/// Never throw: a path the system refuses (too long, a component that is a
+/// file, no permission) is reported as absent, so that the reader that
+/// opens it next says what is wrong with one line (docs/formats.md §8).
+bool path_exists(const std::filesystem::path& path) noexcept;
+bool is_regular_file_at(const std::filesystem::path& path) noexcept;
+
 /// Whether two paths name one file (same path after resolving "." and "..",
 /// or the same existing file through links).
 bool same_file(const std::filesystem::path& a, const std::filesystem::path& b);

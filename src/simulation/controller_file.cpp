@@ -52,7 +52,7 @@ Phi read_phi_or_robot_file(const YamlReader& r, const YAML::Node& node, const st
     r.expect_map(node, key, {"from"});
     const std::string from = r.string(r.required(node, key, "from"), key_path(key, "from"));
     const std::string path = path_beside(from, base_dir);
-    if (!std::filesystem::is_regular_file(path))
+    if (!io::is_regular_file_at(path))
       r.fail(key_path(key, "from"),
              "expected an identified-robot file, got '" + from + "': no such file");
     return read_robot_file_phi(path, delay_s);

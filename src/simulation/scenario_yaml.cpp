@@ -5,6 +5,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "formtune/io/atomic_file.hpp"
 #include "formtune/models/presets.hpp"
 #include "formtune/simulation/controller_file.hpp"
 
@@ -257,7 +258,7 @@ Scenario parse_scenario(const YAML::Node& root, const YamlReader& r,
       r.expect_map(controller, "controller", {"from", "anti_windup"});
       const std::string from = r.string(controller["from"], "controller.from");
       const std::string path = path_beside(from, base_dir);
-      if (!std::filesystem::is_regular_file(path))
+      if (!io::is_regular_file_at(path))
         r.fail("controller.from", "expected a controller file, got '" + from + "': no such file");
       apply_controller_file(r, root, path, s);
       if (const YAML::Node aw = controller["anti_windup"];
@@ -299,8 +300,22 @@ Scenario parse_scenario(const YAML::Node& root, const YamlReader& r,
   return s;
 }
 
+std::string resolve_scenario_reference(const YamlReader& reader, const std::string& name,
+                                       const std::filesystem::path& base_dir,
+                                       const std::string& key) {
+  const std::filesystem::path relative = base_dir / name;
+  if (std::filesystem::path(name).is_relative() && io::path_exists(relative))
+    return relative.string();
+  if (io::path_exists(name) || find_scenario_preset(name)) return name;
+  std::string presets;
+  for (const auto& p : scenario_presets())
+    presets += (presets.empty() ? "" : ", ") + std::string(p.name);
+  reader.fail(key, "expected a scenario file (relative to this file) or a preset (" + presets +
+                       "), got '" + name + "': no such file");
+}
+
 std::string scenario_label(const std::string& path_or_preset) {
-  if (!std::filesystem::exists(path_or_preset) && find_scenario_preset(path_or_preset))
+  if (!io::path_exists(path_or_preset) && find_scenario_preset(path_or_preset))
     return path_or_preset + " (preset)";
   return path_or_preset;
 }
@@ -313,7 +328,7 @@ Scenario load_scenario(const std::string& path_or_preset,
 }
 
 Scenario load_scenario(const std::string& path_or_preset, const ScenarioOverrides& overrides) {
-  if (!std::filesystem::exists(path_or_preset)) {
+  if (!io::path_exists(path_or_preset)) {
     if (const PresetText* preset = find_scenario_preset(path_or_preset)) {
       const std::string label = scenario_label(path_or_preset);
       return parse_scenario(parse_yaml(std::string(preset->yaml), label), YamlReader(label),

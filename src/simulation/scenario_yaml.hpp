@@ -45,6 +45,14 @@ void parse_gains(const YAML::Node& node, const std::string& path, const YamlRead
 CascadeKind parse_cascade(const std::string& name, const std::string& path,
                           const YamlReader& reader);
 
+/// Where a scenario that a tuning or sweep file names is read from: `name`
+/// relative to `base_dir` when such a file exists, else `name` itself (a
+/// path from the working directory, or a preset). Neither: an InputError at
+/// `key` listing the presets (docs/formats.md §2, §3).
+std::string resolve_scenario_reference(const YamlReader& reader, const std::string& name,
+                                       const std::filesystem::path& base_dir,
+                                       const std::string& key);
+
 /// The label used in messages for a scenario source ("paper-exp1 (preset)" or the path).
 std::string scenario_label(const std::string& path_or_preset);
 

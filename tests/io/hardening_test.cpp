@@ -167,6 +167,32 @@ TEST(InputFiles, AreBoundedAndMustBeRegularFiles) {
   EXPECT_EQ(io::read_input_file(dir / "big.yaml", 2000, "YAML file").size(), 2000u);
 }
 
+// A name the file system refuses outright (a component longer than NAME_MAX,
+// ENAMETOOLONG) made std::filesystem::exists throw filesystem_error out of
+// the tuning and sweep readers (found by fuzz_sweep_yaml): such a path is
+// absent, and the reader says so in one line.
+TEST(InputFiles, APathTheSystemRefusesIsAbsentNotAnException) {
+  const std::string too_long(300, 'B');
+  EXPECT_FALSE(io::path_exists(too_long));
+  EXPECT_FALSE(io::is_regular_file_at(fs::path(too_long) / "x.yaml"));
+  EXPECT_TRUE(io::path_exists(fs::temp_directory_path()));
+  try {
+    load_scenario(too_long);
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("no such file, and not a preset"));
+  }
+  try {
+    resolve_scenario_reference(YamlReader("t.yaml"), too_long, fresh_dir("long_name"),
+                               "scenarios[0]");
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("t.yaml: scenarios[0]: expected a scenario file"));
+  }
+  EXPECT_EQ(resolve_scenario_reference(YamlReader("t.yaml"), "paper-exp1", {}, "scenario"),
+            "paper-exp1");
+}
+
 TEST(Messages, AreOneBoundedLineWithoutControlBytes) {
   const std::string huge(5'000'000, 'a');
   EXPECT_LE(io::one_line(huge).size(), 410u);

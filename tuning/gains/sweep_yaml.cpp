@@ -17,17 +17,7 @@ Scenario read_scenario(const YamlReader& r, const YAML::Node& node,
                        const std::filesystem::path& base_dir, std::string& label) {
   const std::string name = r.string(node, "scenario");
   label = name;
-  const std::filesystem::path relative = base_dir / name;
-  std::string source = name;
-  if (std::filesystem::path(name).is_relative() && std::filesystem::exists(relative)) {
-    source = relative.string();
-  } else if (!std::filesystem::exists(name) && !find_scenario_preset(name)) {
-    std::string presets;
-    for (const auto& pr : scenario_presets())
-      presets += (presets.empty() ? "" : ", ") + std::string(pr.name);
-    r.fail("scenario", "expected a scenario file (relative to this file) or a preset (" + presets +
-                           "), got '" + name + "': no such file");
-  }
+  const std::string source = resolve_scenario_reference(r, name, base_dir, "scenario");
   return load_scenario(source);
 }
 

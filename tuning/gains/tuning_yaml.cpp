@@ -73,18 +73,8 @@ void parse_scenarios(const YamlReader& r, const YAML::Node& node,
                        describe_node(item));
     }
     ws.label = item.IsMap() && item["name"] ? r.string(item["name"], key_path(path, "name")) : name;
-    const std::filesystem::path relative = base_dir / name;
-    std::string source = name;
-    if (std::filesystem::path(name).is_relative() && std::filesystem::exists(relative))
-      source = relative.string();
-    else if (!std::filesystem::exists(name) && !find_scenario_preset(name)) {
-      std::string presets;
-      for (const auto& pr : scenario_presets())
-        presets += (presets.empty() ? "" : ", ") + std::string(pr.name);
-      r.fail(item.IsMap() ? key_path(path, "scenario") : path,
-             "expected a scenario file (relative to this file) or a preset (" + presets +
-                 "), got '" + name + "': no such file");
-    }
+    const std::string source = resolve_scenario_reference(
+        r, name, base_dir, item.IsMap() ? key_path(path, "scenario") : path);
     ws.scenario = load_scenario(source);
     p.scenarios.push_back(std::move(ws));
   }
@@ -273,7 +263,7 @@ void parse_robust(const YamlReader& r, const YAML::Node& node,
       const std::string name = r.string(f, "robust.from");
       std::filesystem::path file = name;
       if (file.is_relative()) file = base_dir / file;
-      if (!std::filesystem::exists(file))
+      if (!io::path_exists(file))
         r.fail("robust.from", "expected an identified-robot file (relative to this file), got '" +
                                   name + "': no such file");
       robust.from = load_phi_distribution(file.string());
