@@ -37,6 +37,7 @@ add_library(formtune_simulation
   simulation/continuous_control.cpp
   simulation/sensitivity.cpp
   simulation/fixed_dense_solver.cpp
+  simulation/fixed_size_ops.cpp
   simulation/sampled_plant.cpp
   simulation/reproduce.cpp
   simulation/scenario_yaml.cpp

@@ -16,6 +16,7 @@
 #include "formtune/models/errors.hpp"
 #include "formtune/simulation/closed_loop.hpp"
 #include "formtune/simulation/fixed_dense_solver.hpp"
+#include "formtune/simulation/fixed_size_ops.hpp"
 #include "formtune/simulation/continuous_control_ad.ipp"
 #include "formtune/simulation/dormand_prince.hpp"
 
@@ -237,6 +238,9 @@ class SensitivityCvodes {
     yQ_ = N_VNew_Serial(kCostQuadratures, ctx_);
     mem_ = CVodeCreate(CV_BDF, ctx_);
     if (!y_ || !yQ_ || !mem_) throw RunFailure("CVODES: out of memory");
+    // As in simulator.cpp: the fixed-size operations, inherited by the
+    // sensitivity vectors cloned from y (fixed_size_ops.hpp).
+    detail::use_fixed_size_vector_ops(y_);
     N_VConst(0.0, y_);
     N_VConst(0.0, yQ_);
     yS_ = N_VCloneVectorArray(ns_, y_);
@@ -266,6 +270,8 @@ class SensitivityCvodes {
     check(CVodeSetUserData(mem_, user), "CVodeSetUserData");
     check(CVodeSetErrHandlerFn(mem_, &SensitivityCvodes::silence, this), "CVodeSetErrHandlerFn");
     A_ = SUNDenseMatrix(kLoopStates, kLoopStates, ctx_);
+    if (!A_) throw RunFailure("CVODES: out of memory");
+    detail::use_fixed_size_matrix_ops(A_);
     LS_ = detail::make_fixed_dense_solver(ctx_);  // bit for bit SUNLinSol_Dense, fixed size
     check(CVodeSetLinearSolver(mem_, LS_, A_), "CVodeSetLinearSolver");
     // The cost's integrals as quadratures under error control, as in simulator.cpp.

@@ -16,6 +16,7 @@
 #include "formtune/models/errors.hpp"
 #include "formtune/simulation/closed_loop.hpp"
 #include "formtune/simulation/fixed_dense_solver.hpp"
+#include "formtune/simulation/fixed_size_ops.hpp"
 #include "formtune/simulation/sampled_plant.hpp"
 #include "formtune/controllers/sampled_controller.hpp"
 
@@ -54,6 +55,10 @@ class Cvodes {
     yQ_ = N_VNew_Serial(kQuadratures, ctx_);
     mem_ = CVodeCreate(lmm, ctx_);
     if (!y_ || !yQ_ || !mem_) throw RunFailure("CVODES: out of memory");
+    // Fixed-size operations, bit for bit the serial ones (fixed_size_ops.hpp);
+    // CVODES clones its work vectors from these two and so inherits them.
+    detail::use_fixed_size_vector_ops(y_);
+    detail::use_fixed_size_vector_ops(yQ_);
     N_VConst(0.0, y_);
     N_VConst(0.0, yQ_);
   }
@@ -75,6 +80,8 @@ class Cvodes {
     check(CVodeSetMaxNumSteps(mem_, kMaxStepsPerCall), "CVodeSetMaxNumSteps");
     check(CVodeSetErrHandlerFn(mem_, &Cvodes::silence, this), "CVodeSetErrHandlerFn");
     A_ = SUNDenseMatrix(n_, n_, ctx_);
+    if (!A_) throw RunFailure("CVODES: out of memory");
+    detail::use_fixed_size_matrix_ops(A_);  // and the saved Jacobian, its clone
     // The 27-state loop's Newton systems: a fixed-size LU, bit for bit
     // SUNLinSol_Dense's (fixed_dense_solver.hpp).
     LS_ = n_ == detail::kFixedDenseSize ? detail::make_fixed_dense_solver(ctx_)
@@ -100,9 +107,13 @@ class Cvodes {
   /// the steps are those of one CV_NORMAL call to t_stop, whatever the
   /// caller reads in between (trace rows interpolate, they do not stop the
   /// integrator). Returns the CVODE flag; t_reached is the step's end.
+  /// yQ() is brought up to date at t_stop only: a restart and the final
+  /// metrics read it there, nothing reads it between (fetching it at every
+  /// step was 1.5 % of an episode).
   int step(double t_stop, double& t_reached) {
     const int flag = CVode(mem_, t_stop, y_, &t_reached, CV_ONE_STEP);
-    if (flag >= 0) CVodeGetQuad(mem_, &t_reached, yQ_);
+    if (flag == CV_TSTOP_RETURN || (flag >= 0 && t_reached >= t_stop))
+      CVodeGetQuad(mem_, &t_reached, yQ_);
     return flag;
   }
   void set_stop_time(double t_stop) { check(CVodeSetStopTime(mem_, t_stop), "CVodeSetStopTime"); }

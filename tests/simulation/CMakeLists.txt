@@ -9,3 +9,6 @@ formtune_add_test(sensitivity_test SOURCES sensitivity_test.cpp LIBS formtune::s
 formtune_add_test(fixed_dense_solver_test SOURCES fixed_dense_solver_test.cpp
   LIBS formtune::simulation SUNDIALS::sunlinsoldense_shared SUNDIALS::sunmatrixdense_shared
     SUNDIALS::nvecserial_shared)
+# The fixed-size vector and matrix operations against SUNDIALS' serial and dense ones.
+formtune_add_test(fixed_size_ops_test SOURCES fixed_size_ops_test.cpp
+  LIBS formtune::simulation SUNDIALS::sunmatrixdense_shared SUNDIALS::nvecserial_shared)
