@@ -114,8 +114,7 @@ TEST_P(FixedSizeVectorOps, GiveTheBitsOfTheSerialOperations) {
     EXPECT_TRUE(same_bits(N_VWrmsNorm(x.stock, y.stock), N_VWrmsNorm(x.fixed, y.fixed)));
     EXPECT_TRUE(same_bits(N_VMaxNorm(x.stock), N_VMaxNorm(x.fixed)));
     EXPECT_TRUE(same_bits(N_VMin(x.stock), N_VMin(x.fixed)));
-    EXPECT_TRUE(
-        same_bits(N_VWSqrSumLocal(x.stock, y.stock), N_VWSqrSumLocal(x.fixed, y.fixed)));
+    EXPECT_TRUE(same_bits(N_VWSqrSumLocal(x.stock, y.stock), N_VWSqrSumLocal(x.fixed, y.fixed)));
   }
   EXPECT_EQ(checked, 20 * 7 * 7 * 3);
 }
@@ -148,8 +147,7 @@ TEST(FixedSizeMatrixOps, GiveTheBitsOfTheDenseOperationsAndClonesInheritThem) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-1e3, 1e3);
   auto same = [&](SUNMatrix a, SUNMatrix b) {
-    return std::memcmp(SUNDenseMatrix_Data(a), SUNDenseMatrix_Data(b), sizeof(double) * n * n) ==
-           0;
+    return std::memcmp(SUNDenseMatrix_Data(a), SUNDenseMatrix_Data(b), sizeof(double) * n * n) == 0;
   };
   for (const double gamma : {-0.1, -3.7e-4, 1.0, 0.0}) {
     for (int k = 0; k < n * n; ++k)
