@@ -9,8 +9,9 @@ the wall time. docs/tuning.md, "Gradient chains", quotes its output.
     FORMTUNE_PROGRAM=build/formtune python3 scripts/gradient_chains.py \
         tuning/pd-smcv-paper.yaml tuning/all-cascades-paper.yaml tuning/chains/*.yaml
 
-CHAINS='[GN_DIRECT_L, LD_LBFGS];[LD_MMA]@100' replaces the chains measured
-(";" between chains, "@N" a max_evaluations).
+CHAINS='[GN_DIRECT_L, LD_LBFGS];[LD_MMA]@100;[GN_DIRECT_L, LD_SLSQP]@100*3' replaces
+the chains measured (";" between chains, "@N" a max_evaluations, "*K" an
+optimizer.multistart).
 """
 import json
 import os
@@ -22,35 +23,45 @@ import time
 
 PROGRAM = os.environ.get("FORMTUNE_PROGRAM", "build/formtune")
 CHAINS = [
-    ("[GN_DIRECT_L, LN_BOBYQA]", None),  # the default, its default budget
-    ("[LD_SLSQP]", None),
-    ("[LD_MMA]", None),
-    ("[LD_LBFGS]", None),
-    ("[GN_DIRECT_L, LD_SLSQP]", 60),  # a short global look, then the gradient
+    ("[GN_DIRECT_L, LN_BOBYQA]", None, None),  # the default, its default budget
+    ("[LD_SLSQP]", None, None),
+    ("[LD_MMA]", None, None),
+    ("[LD_LBFGS]", None, None),
+    ("[GN_DIRECT_L, LD_SLSQP]", 60, None),  # a short global look, then the gradient
+    ("[GN_DIRECT_L, LD_SLSQP]", 100, 3),  # ... then the gradient from the 3 best distinct points
 ]
 
 
+def parse_chain(spec):
+    """'[A, B]@100*3' -> ('[A, B]', 100, 3)."""
+    m = re.fullmatch(r"\s*(\[[^\]]*\]|[A-Z_]+)\s*(?:@(\d+))?\s*(?:\*(\d+))?\s*", spec)
+    if not m:
+        sys.exit("CHAINS: expected '[ALGORITHM, ...]@BUDGET*MULTISTART', got %r" % spec)
+    return m.group(1), int(m.group(2)) if m.group(2) else None, int(m.group(3)) if m.group(3) else None
+
+
 if os.environ.get("CHAINS"):
-    # e.g. CHAINS='[GN_DIRECT_L, LD_LBFGS];[LD_MMA]@100': chains separated by ";", "@N" a budget.
-    CHAINS = [(c.split("@")[0].strip(), int(c.split("@")[1]) if "@" in c else None)
-              for c in os.environ["CHAINS"].split(";")]
+    CHAINS = [parse_chain(c) for c in os.environ["CHAINS"].split(";")]
 
 
-def with_chain(text, chain, budget):
-    """The tuning file with optimizer.algorithm (and max_evaluations) replaced."""
-    lines = [l for l in text.splitlines() if not re.match(r"\s+(algorithm|max_evaluations):", l)]
+def with_chain(text, chain, budget, multistart):
+    """The tuning file with optimizer.algorithm (max_evaluations, multistart) replaced."""
+    lines = [l for l in text.splitlines()
+             if not re.match(r"\s+(algorithm|max_evaluations|multistart):", l)]
+    settings = ["  algorithm: " + chain]
+    if budget:
+        settings.append("  max_evaluations: %d" % budget)
+    if multistart:
+        settings.append("  multistart: %d" % multistart)
     out, placed = [], False
     for line in lines:
         out.append(line)
         if re.match(r"optimizer:\s*$", line):
-            out.append("  algorithm: " + chain)
-            if budget:
-                out.append("  max_evaluations: %d" % budget)
+            out.extend(settings)
             placed = True
     if not placed:
-        out.append("optimizer:\n  algorithm: " + chain)
-        if budget:
-            out.append("  max_evaluations: %d" % budget)
+        out.append("optimizer:")
+        out.extend(settings)
     return "\n".join(out) + "\n"
 
 
@@ -59,11 +70,11 @@ def main(paths):
     print("|---|---|---|---:|---:|---:|---:|")
     for path in paths:
         text = open(path).read()
-        for chain, budget in CHAINS:
+        for chain, budget, multistart in CHAINS:
             with tempfile.TemporaryDirectory() as tmp:
                 tuning = os.path.join(os.path.dirname(os.path.abspath(path)), ".chain-" + os.path.basename(path))
                 with open(tuning, "w") as f:
-                    f.write(with_chain(text, chain, budget))
+                    f.write(with_chain(text, chain, budget, multistart))
                 try:
                     start = time.time()
                     run = subprocess.run([PROGRAM, "tune", tuning, "--json", "--history", os.path.join(tmp, "h.csv")],
@@ -75,8 +86,9 @@ def main(paths):
                 print("| %s | | %s | failed: %s | | | |" % (path, chain, run.stderr.strip()))
                 continue
             for r in json.loads(run.stdout)["results"]:
-                print("| %s | %s | `%s`%s | %d | %d | %.10g | %.1f s |" % (
+                print("| %s | %s | `%s`%s%s | %d | %d | %.10g | %.1f s |" % (
                     os.path.basename(path), r["controller"], chain, " (%d)" % budget if budget else "",
+                    ", multistart %d" % multistart if multistart else "",
                     r["evaluations"], r.get("gradient_evaluations", 0), r["cost"]["final"], seconds))
             sys.stdout.flush()
 

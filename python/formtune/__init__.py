@@ -178,10 +178,14 @@ def simulate(scenario: Union[PathLike, Mapping], controller: Optional[str] = Non
 
 
 class StageReport:
-    """One NLopt stage of a tuning: algorithm, status, evaluations, best_cost (None if none)."""
+    """One NLopt stage of a tuning: algorithm, stage (its 1-based place in the chain),
+    start (0, or k for the k-th start of a multistart stage), status, evaluations,
+    best_cost (None if none)."""
 
     def __init__(self, data: dict):
         self.algorithm: str = data["algorithm"]
+        self.stage: int = data["stage"]
+        self.start: int = data["start"]
         self.status: str = data["status"]
         self.evaluations: int = data["evaluations"]
         self.best_cost: Optional[float] = data["best_cost"]

@@ -64,6 +64,7 @@ def test_dict_and_path_equal_program(program, tmp_path):
     assert r.variables == ["k1"] and from_dict["smc-di"].variables == ["delta_c", "QD_u", "QD_w"]
     assert isinstance(from_dict["smc-di"].gains["QD"], list)
     assert [s.algorithm for s in r.stages] == ["GN_DIRECT_L", "LN_BOBYQA"]
+    assert [(s.stage, s.start) for s in r.stages] == [(1, 0), (2, 0)]
     assert from_dict.best.controller == from_dict.ranking[0]
 
 

@@ -39,6 +39,12 @@ bool needs_local_optimizer(nlopt_algorithm a) {
          a == NLOPT_LN_AUGLAG || a == NLOPT_LN_AUGLAG_EQ;
 }
 
+/// A local algorithm (LN_*, LD_*): one that a multistart runs from several points.
+bool is_local(const std::string& name) {
+  const std::string bare = strip_prefix(name);
+  return bare.rfind("LN_", 0) == 0 || bare.rfind("LD_", 0) == 0;
+}
+
 class Search {
  public:
   Search(const TuningProblem& problem, CascadeKind kind, int cascade_index,
@@ -75,13 +81,28 @@ class Search {
     }
 
     const auto& chain = problem_.optimizer.algorithms;
-    for (std::size_t s = 0; s < chain.size(); ++s) {
+    for (std::size_t s = 0; s < chain.size() && !result_.interrupted; ++s) {
       const int remaining = result_.max_evaluations - result_.evaluations;
       const int stages_left = static_cast<int>(chain.size() - s);
       const int budget = s + 1 == chain.size() ? remaining : remaining / stages_left;
-      StageReport stage = run_stage(chain[s], static_cast<int>(s) + 1, budget);
-      result_.stages.push_back(stage);
-      if (result_.interrupted) break;
+      const int stage_index = static_cast<int>(s) + 1;
+      const int multistart = problem_.optimizer.multistart;
+      if (multistart <= 1 || s == 0 || !is_local(chain[s])) {
+        result_.stages.push_back(run_stage(chain[s], stage_index, budget, nullptr));
+        continue;
+      }
+      // Multistart: the starts are fixed before the stage runs (the points
+      // the earlier stages evaluated), so they do not depend on the order
+      // the starts run in; each start gets an equal share of what is left.
+      const std::vector<Start> starts = distinct_best_points(multistart);
+      const int stage_end = result_.evaluations + budget;
+      for (std::size_t k = 0; k < starts.size() && !result_.interrupted; ++k) {
+        const int left = stage_end - result_.evaluations;
+        const int share = left / static_cast<int>(starts.size() - k);
+        StageReport report = run_stage(chain[s], stage_index, share, &starts[k]);
+        report.start = static_cast<int>(k) + 1;
+        result_.stages.push_back(report);
+      }
     }
     finish();
   }
@@ -189,7 +210,33 @@ class Search {
     return true;
   }
 
+  /// A point a multistart stage may start from: an evaluated, successful one.
+  struct Start {
+    Eigen::VectorXd values;  ///< the tuned values
+    Eigen::VectorXd unit;    ///< the same point on the unit box
+    double cost = 0.0;
+  };
+
+  /// The starts of a multistart stage (multistart_starts) among the
+  /// successful points evaluated so far.
+  std::vector<Start> distinct_best_points(int count) const {
+    std::vector<Eigen::VectorXd> units;
+    std::vector<double> costs;
+    for (const Start& s : evaluated_) {
+      units.push_back(s.unit);
+      costs.push_back(s.cost);
+    }
+    std::vector<Start> starts;
+    for (const std::size_t i :
+         multistart_starts(units, costs, count, OptimizerOptions::kMultistartSeparation))
+      starts.push_back(evaluated_[i]);
+    return starts;
+  }
+
   void consider(const Eigen::VectorXd& values, const Evaluation& e) {
+    // Bounded by the evaluation budget (max_evaluations), like the history.
+    if (e.ok && problem_.optimizer.multistart > 1 && values.size() == space_.dimension())
+      evaluated_.push_back({values, space_.unit_of_values(values), e.cost});
     if (e.ok && (!result_.found || e.cost < result_.best.cost)) {
       result_.found = true;
       result_.best = e;
@@ -228,6 +275,10 @@ class Search {
     int stage;
     std::string algorithm;
     int evaluations = 0;
+    /// A multistart start other than the best point (else null): NLopt's
+    /// first evaluation there reuses its known cost, as for the best point.
+    const Start* start = nullptr;
+    Eigen::VectorXd start_gradient;  ///< dC/dv at the start, once computed
   };
 
   static double objective(unsigned n, const double* x, double* grad, void* data) {
@@ -243,6 +294,11 @@ class Search {
       if (grad && !s.unit_gradient(s.result_.best_values, s.best_gradient_, grad, c))
         return HUGE_VAL;
       return s.result_.best.cost;
+    }
+    // The same for a multistart start: an evaluated point, not simulated again.
+    if (c.start && std::equal(x, x + n, c.start->unit.data())) {
+      if (grad && !s.unit_gradient(c.start->values, c.start_gradient, grad, c)) return HUGE_VAL;
+      return c.start->cost;
     }
     const Eigen::VectorXd values = s.space_.values_of_unit(x);
     Evaluation e;
@@ -294,9 +350,11 @@ class Search {
     return true;
   }
 
-  StageReport run_stage(const std::string& name, int stage_index, int budget) {
+  /// Runs one stage of the chain from `from` (null: the best point so far).
+  StageReport run_stage(const std::string& name, int stage_index, int budget, const Start* from) {
     StageReport report;
     report.algorithm = strip_prefix(name);
+    report.stage = stage_index;
     const nlopt_algorithm algorithm = nlopt_algorithm_from_string(report.algorithm.c_str());
     const unsigned n = static_cast<unsigned>(space_.dimension());
     if (budget <= 0) {
@@ -323,14 +381,16 @@ class Search {
     }
     // Stochastic algorithms (CRS, ISRES, ESCH, MLSL): reproducible runs.
     nlopt_srand(static_cast<unsigned long>(stage_index));
-    StageContext context{this, opt, stage_index, report.algorithm};
+    StageContext context{this, opt, stage_index, report.algorithm, 0, nullptr, {}};
+    if (from && !(result_.found && from->unit == best_unit_)) context.start = from;
     nlopt_set_min_objective(opt, &Search::objective, &context);
 
     std::vector<double> x(n);
-    const Eigen::VectorXd start =
-        result_.found ? best_unit_
-                      : space_.unit_of_values(
-                            space_.values_of(problem_.scenarios.front().scenario.controller.gains));
+    const Eigen::VectorXd start = from ? from->unit
+                                  : result_.found
+                                      ? best_unit_
+                                      : space_.unit_of_values(space_.values_of(
+                                            problem_.scenarios.front().scenario.controller.gains));
     for (unsigned i = 0; i < n; ++i) x[i] = start(i);
     double f = 0.0;
     const nlopt_result r = nlopt_optimize(opt, x.data(), &f);
@@ -387,6 +447,7 @@ class Search {
   Clock::time_point start_;
   Eigen::VectorXd best_unit_;
   Eigen::VectorXd best_gradient_;  ///< dC/dv at the best point, if computed
+  std::vector<Start> evaluated_;   ///< successful points, kept for multistart only
 };
 
 }  // namespace
@@ -401,6 +462,28 @@ std::vector<BoundContact> bound_contacts(const GainSpace& space, const Eigen::Ve
     if (low || high) contacts.push_back({v.column, high, values(i), high ? v.upper : v.lower});
   }
   return contacts;
+}
+
+std::vector<std::size_t> multistart_starts(const std::vector<Eigen::VectorXd>& unit_points,
+                                           const std::vector<double>& costs, int count,
+                                           double separation) {
+  std::vector<std::size_t> order(costs.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return costs[a] < costs[b]; });
+  std::vector<std::size_t> starts;
+  for (const std::size_t i : order) {
+    if (static_cast<int>(starts.size()) >= count) break;
+    bool distinct = true;
+    for (const std::size_t j : starts)
+      distinct = distinct && (unit_points[i] - unit_points[j]).cwiseAbs().maxCoeff() >= separation;
+    if (distinct) starts.push_back(i);
+  }
+  return starts;
+}
+
+std::string stage_label(const StageReport& stage) {
+  return std::to_string(stage.stage) + (stage.start > 0 ? "." + std::to_string(stage.start) : "");
 }
 
 int TuningResult::failed_evaluations() const {

@@ -6,8 +6,9 @@
 // search space cannot represent them exactly (a shared gain whose components
 // differ, or a value outside the bounds), evaluation 1 is the starting point
 // the search space makes of them (values_of). Each stage of the chain starts
-// from the best point so far. The reported point is the best evaluated one
-// (never an extrapolation), so its cost re-simulates exactly.
+// from the best point so far (a local stage with optimizer.multistart = K
+// from each of the K best distinct points so far, one after the other). The reported point is the
+// best evaluated one (never an extrapolation), so its cost re-simulates exactly.
 #pragma once
 
 #include <array>
@@ -25,12 +26,29 @@ namespace formtune::tuning {
 
 /// One NLopt stage of the chain.
 struct StageReport {
-  std::string algorithm;   ///< NLopt name, e.g. "LN_BOBYQA"
+  std::string algorithm;  ///< NLopt name, e.g. "LN_BOBYQA"
+  int stage = 0;          ///< 1-based place in the chain
+  /// 0: the stage ran once; k >= 1: its k-th start (optimizer.multistart),
+  /// from the k-th best distinct point evaluated before the stage.
+  int start = 0;
   std::string status;      ///< NLopt result, lower case ("xtol_reached", "maxeval_reached", …)
                            ///< or "interrupted"
   int evaluations = 0;     ///< simulations of gain vectors in this stage
   double best_cost = 0.0;  ///< best cost after the stage
 };
+
+/// The starts of a multistart stage: of the points (on the unit box) with
+/// these costs, the indices of the `count` best, best first (ties: the lower
+/// index, i.e. the earlier evaluation), each at least `separation` from
+/// every start before it in some coordinate (max norm); fewer if fewer are
+/// that distinct. The first is always the best point.
+std::vector<std::size_t> multistart_starts(const std::vector<Eigen::VectorXd>& unit_points,
+                                           const std::vector<double>& costs, int count,
+                                           double separation);
+
+/// How reports name a stage: "2", or "2.3" for the third start of a
+/// multistart stage 2.
+std::string stage_label(const StageReport& stage);
 
 /// What the history file and the progress line see after every evaluation.
 struct EvaluationRecord {

@@ -201,11 +201,15 @@ nlohmann::json tuning_json(const tuning::TuningProblem& problem,
     for (const auto& c : r.at_bound) at_bound.push_back(c.column);
     j["at_bound"] = at_bound;
     nlohmann::json stages = nlohmann::json::array();
-    for (const auto& st : r.stages)
+    for (const auto& st : r.stages) {
+      // A multistart stage is one entry per start (start 1, 2, …; else 0).
       stages.push_back({{"algorithm", st.algorithm},
+                        {"stage", st.stage},
+                        {"start", st.start},
                         {"status", st.status},
                         {"evaluations", st.evaluations},
                         {"best_cost", number_or_null(st.best_cost)}});
+    }
     j["stages"] = stages;
     j["seconds"] = r.seconds;
     j["history"] = history_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(history_path);
@@ -306,11 +310,11 @@ void write_tuning_report(std::ostream& out, const std::string& source,
 
     if (!r.stages.empty()) {
       out << "\nstage  algorithm        NLopt status        evaluations   best cost\n";
-      for (std::size_t i = 0; i < r.stages.size(); ++i) {
-        const auto& st = r.stages[i];
-        out << std::left << std::setw(7) << i + 1 << std::setw(17) << st.algorithm << std::setw(20)
-            << st.status << std::right << std::setw(11) << st.evaluations << std::setw(12)
-            << (std::isfinite(st.best_cost) ? format_number(st.best_cost) : "-") << "\n";
+      for (const auto& st : r.stages) {
+        out << std::left << std::setw(7) << tuning::stage_label(st) << std::setw(17) << st.algorithm
+            << std::setw(20) << st.status << std::right << std::setw(11) << st.evaluations
+            << std::setw(12) << (std::isfinite(st.best_cost) ? format_number(st.best_cost) : "-")
+            << "\n";
       }
     }
     out << "\nevaluations     " << r.evaluations << " of " << r.max_evaluations << " in "

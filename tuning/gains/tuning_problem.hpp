@@ -96,6 +96,15 @@ struct OptimizerOptions {
   /// loop and counts as an integrator failure ("too much work"); 0: no limit.
   double max_steps_ratio = 10.0;
   static constexpr long kMinStepLimit = 5000;
+  /// Multistart: a local stage (LN_*, LD_*) that follows another stage runs
+  /// from each of the `multistart` best distinct points evaluated so far
+  /// (kMultistartSeparation apart), with the stage's budget shared among
+  /// them; 1 (default): from the best point only.
+  int multistart = 1;
+  static constexpr int kMaxMultistart = 100;
+  /// Two starts differ by at least this in some tuned value on the unit box
+  /// (a tenth of its interval; of its decades on a log scale).
+  static constexpr double kMultistartSeparation = 0.1;
   double xtol_abs = 1e-6;  ///< on the normalized [0, 1] search variables
   double ftol_rel = 1e-9;
 

@@ -258,10 +258,10 @@ void markdown_result(std::ostream& md, const tuning::TuningProblem& problem,
   if (!r.stages.empty()) {
     md << "| stage | algorithm | NLopt status | evaluations | best cost "
           "|\n|---:|---|---|---:|---:|\n";
-    for (std::size_t i = 0; i < r.stages.size(); ++i) {
-      const auto& st = r.stages[i];
-      md << "| " << i + 1 << " | " << st.algorithm << " | " << st.status << " | " << st.evaluations
-         << " | " << (std::isfinite(st.best_cost) ? format_number(st.best_cost) : "-") << " |\n";
+    for (const auto& st : r.stages) {
+      md << "| " << tuning::stage_label(st) << " | " << st.algorithm << " | " << st.status << " | "
+         << st.evaluations << " | "
+         << (std::isfinite(st.best_cost) ? format_number(st.best_cost) : "-") << " |\n";
     }
     md << "\n";
   }

@@ -290,7 +290,7 @@ void parse_robust(const YamlReader& r, const YAML::Node& node,
 }
 
 void parse_optimizer(const YamlReader& r, const YAML::Node& node, TuningProblem& p) {
-  r.expect_map(node, "optimizer", {"algorithm", "max_evaluations", "threads"});
+  r.expect_map(node, "optimizer", {"algorithm", "max_evaluations", "threads", "multistart"});
   if (const YAML::Node a = node["algorithm"]) {
     p.optimizer.algorithms.clear();
     auto add = [&](const YAML::Node& n, const std::string& path) {
@@ -317,6 +317,9 @@ void parse_optimizer(const YamlReader& r, const YAML::Node& node, TuningProblem&
   if (node["threads"])
     p.optimizer.threads =
         static_cast<int>(r.whole_number(node["threads"], "optimizer.threads", 1, kMaxInt));
+  if (node["multistart"])
+    p.optimizer.multistart = static_cast<int>(r.whole_number(
+        node["multistart"], "optimizer.multistart", 1, tuning::OptimizerOptions::kMaxMultistart));
 }
 
 }  // namespace

@@ -192,5 +192,58 @@ TEST(GradientChain, ReachesTheDerivativeFreeOptimumInFarFewerEvaluations) {
   EXPECT_EQ(cost.evaluate(space, grad.best_values).cost, grad.best.cost);
 }
 
+TEST(Multistart, StartsAreTheBestDistinctPointsBestFirst) {
+  // Costs 5 4 3 2 1 0.5 at points 0..5. From the best, point 5: point 4 is
+  // 0.05 away (too close), point 3 0.2 (a start), point 2 0.1 - 1e-9 (too
+  // close, though 0.1 + 1e-9 from point 3), point 1 and point 0 far from all.
+  auto point = [](double x, double y) { return (Eigen::VectorXd(2) << x, y).finished(); };
+  const std::vector<Eigen::VectorXd> units = {point(0.9, 0.9),        point(0.0, 0.0),
+                                              point(0.7 - 1e-9, 0.5), point(0.8, 0.5),
+                                              point(0.55, 0.5),       point(0.6, 0.5)};
+  const std::vector<double> costs = {5, 4, 3, 2, 1, 0.5};
+  EXPECT_EQ(multistart_starts(units, costs, 1, 0.1), (std::vector<std::size_t>{5}));
+  EXPECT_EQ(multistart_starts(units, costs, 3, 0.1), (std::vector<std::size_t>{5, 3, 1}));
+  EXPECT_EQ(multistart_starts(units, costs, 10, 0.1), (std::vector<std::size_t>{5, 3, 1, 0}));
+  // No separation: the plain ranking; equal costs keep the earlier point first.
+  EXPECT_EQ(multistart_starts(units, {1, 1, 1, 0, 2, 2}, 4, 0.0),
+            (std::vector<std::size_t>{3, 0, 1, 2}));
+  EXPECT_TRUE(multistart_starts({}, {}, 3, 0.1).empty());
+}
+
+TEST(Multistart, FindsTheBasinThatASingleGradientStartMisses) {
+  // pd with k1 per component on both paper experiments (the 6-value problem
+  // of docs/tuning.md, "Gradient chains"): from DIRECT's best point LD_SLSQP
+  // stops in a basin 8 % above the best known cost; started also from the
+  // next best distinct points DIRECT found, one start reaches it.
+  const std::string base =
+      "scenarios: [paper-exp1, paper-exp2]\ncontroller: pd\n"
+      "tune: {k1: {lower: 0.1, upper: 20, per_component: true}}\n"
+      "optimizer: {algorithm: [GN_DIRECT_L, LD_SLSQP], max_evaluations: 100, "
+      "multistart: STARTS, threads: 2}\n";
+  const TuningProblem single = load("multistart_1", replaced(base, "STARTS", "1"), {});
+  const TuningProblem multi = load("multistart_3", replaced(base, "STARTS", "3"), {});
+  const TuningResult one = tune_cascade(single, single.cascades[0], 0);
+  const TuningResult three = tune_cascade(multi, multi.cascades[0], 0);
+  ASSERT_TRUE(one.found && three.found);
+  // Measured: 0.5814 against 0.5383 (the derivative-free default's 0.53832
+  // after 500 evaluations).
+  EXPECT_LT(three.best.cost, 0.95 * one.best.cost);
+  EXPECT_LE(three.evaluations, 100);
+  // One report per start of stage 2, numbered; stage 1 (DIRECT) ran once.
+  ASSERT_EQ(three.stages.size(), 4u);
+  EXPECT_EQ(three.stages[0].start, 0);
+  for (int k = 1; k <= 3; ++k) {
+    EXPECT_EQ(three.stages[k].stage, 2);
+    EXPECT_EQ(three.stages[k].start, k);
+    EXPECT_EQ(three.stages[k].algorithm, "LD_SLSQP");
+  }
+  EXPECT_EQ(stage_label(three.stages[3]), "2.3");
+  // The first start is the single start's: the same run until the budget splits.
+  EXPECT_EQ(one.stages[0].best_cost, three.stages[0].best_cost);
+  // The reported point re-simulates to its cost exactly.
+  const CostFunction cost(multi, multi.cascades[0]);
+  EXPECT_EQ(cost.evaluate(GainSpace(three.gains), three.best_values).cost, three.best.cost);
+}
+
 }  // namespace
 }  // namespace formtune::tuning

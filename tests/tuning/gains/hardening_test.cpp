@@ -49,10 +49,14 @@ std::vector<std::string> temporaries(const fs::path& dir) {
   return out;
 }
 
-/// Each evaluation simulates 3 s of paper-exp1 on 200 plants: seconds of work.
+/// Each evaluation simulates 3 s of paper-exp1 on 1000 plants: about 1.2 s
+/// on two threads of a 2-core machine (measured), so that a signal sent
+/// 0.5 s after the start lands inside the first evaluation even on a
+/// machine twice as fast (200 plants stopped being enough when the
+/// continuous engine got 2.4x faster).
 std::string slow_tuning(int evaluations) {
   return "scenarios: [s.yaml]\ncontroller: pd-smcv\ntune: {k1: {lower: 0.1, upper: 20}}\n"
-         "robust: {samples: 200, phi_spread: 0.2, seed: 1}\n"
+         "robust: {samples: 1000, phi_spread: 0.2, seed: 1}\n"
          "optimizer: {max_evaluations: " +
          std::to_string(evaluations) + ", threads: 2}\n";
 }
