@@ -185,16 +185,19 @@ BENCHMARK(BM_ClosedLoopQuadratures);
 BENCHMARK(BM_ClosedLoopRhsSampled);
 
 // One episode of each cascade on both presets, continuous (default
-// tolerances) and sampled at Ts = 0.1. The headline is
-// exp1/pd_smcv (continuous < 10 ms, sampled < 5 ms).
-#define FORMTUNE_EPISODES(NAME, CASCADE)                                                \
-  BENCHMARK_CAPTURE(BM_Episode, exp1 / NAME / continuous, "paper-exp1", CASCADE, 0.0)   \
-      ->Unit(benchmark::kMillisecond);                                                  \
-  BENCHMARK_CAPTURE(BM_Episode, exp1 / NAME / sampled_0 .1, "paper-exp1", CASCADE, 0.1) \
-      ->Unit(benchmark::kMillisecond);                                                  \
-  BENCHMARK_CAPTURE(BM_Episode, exp2 / NAME / continuous, "paper-exp2", CASCADE, 0.0)   \
-      ->Unit(benchmark::kMillisecond);                                                  \
-  BENCHMARK_CAPTURE(BM_Episode, exp2 / NAME / sampled_0 .1, "paper-exp2", CASCADE, 0.1) \
+// tolerances) and sampled at Ts = 0.1; exp1/pd_smcv is the headline
+// (reports/benchmarks/README.md).
+// The names are stringized macro arguments ("exp1/pd/continuous"): the
+// formatter would space the slashes into them.
+// clang-format off
+#define FORMTUNE_EPISODES(NAME, CASCADE)                                              \
+  BENCHMARK_CAPTURE(BM_Episode, exp1/NAME/continuous, "paper-exp1", CASCADE, 0.0)     \
+      ->Unit(benchmark::kMillisecond);                                                \
+  BENCHMARK_CAPTURE(BM_Episode, exp1/NAME/sampled_0.1, "paper-exp1", CASCADE, 0.1)    \
+      ->Unit(benchmark::kMillisecond);                                                \
+  BENCHMARK_CAPTURE(BM_Episode, exp2/NAME/continuous, "paper-exp2", CASCADE, 0.0)     \
+      ->Unit(benchmark::kMillisecond);                                                \
+  BENCHMARK_CAPTURE(BM_Episode, exp2/NAME/sampled_0.1, "paper-exp2", CASCADE, 0.1)    \
       ->Unit(benchmark::kMillisecond)
 FORMTUNE_EPISODES(pd, "pd");
 FORMTUNE_EPISODES(pd_di, "pd-di");
@@ -202,3 +205,4 @@ FORMTUNE_EPISODES(pd_smcv, "pd-smcv");
 FORMTUNE_EPISODES(smc, "smc");
 FORMTUNE_EPISODES(smc_smcv, "smc-smcv");
 FORMTUNE_EPISODES(smc_di, "smc-di");
+// clang-format on

@@ -35,11 +35,15 @@ void BM_EpisodeGradient(benchmark::State& state, double Ts, bool per_component) 
 
 using formtune::BM_EpisodeGradient;
 
-BENCHMARK_CAPTURE(BM_EpisodeGradient, exp1 / pd_smcv / continuous / 3, 0.0, false)
+// The names are stringized macro arguments ("exp1/pd/continuous"): the
+// formatter would space the slashes into them.
+// clang-format off
+BENCHMARK_CAPTURE(BM_EpisodeGradient, exp1/pd_smcv/continuous/3, 0.0, false)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_EpisodeGradient, exp1 / pd_smcv / continuous / 8, 0.0, true)
+BENCHMARK_CAPTURE(BM_EpisodeGradient, exp1/pd_smcv/continuous/8, 0.0, true)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_EpisodeGradient, exp1 / pd_smcv / sampled_0 .1 / 3, 0.1, false)
+BENCHMARK_CAPTURE(BM_EpisodeGradient, exp1/pd_smcv/sampled_0.1/3, 0.1, false)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_EpisodeGradient, exp1 / pd_smcv / sampled_0 .1 / 8, 0.1, true)
+BENCHMARK_CAPTURE(BM_EpisodeGradient, exp1/pd_smcv/sampled_0.1/8, 0.1, true)
     ->Unit(benchmark::kMillisecond);
+// clang-format on

@@ -83,13 +83,15 @@ void BM_SampledEpisodeOdeintDopri5(benchmark::State& state, const char* preset,
 
 }  // namespace
 
-BENCHMARK_CAPTURE(BM_SampledEpisodeOdeintDopri5, exp1 / pd / sampled_0 .1, "paper-exp1", "pd")
+// The names are stringized macro arguments ("exp1/pd/continuous"): the
+// formatter would space the slashes into them.
+// clang-format off
+BENCHMARK_CAPTURE(BM_SampledEpisodeOdeintDopri5, exp1/pd/sampled_0.1, "paper-exp1", "pd")
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_SampledEpisodeOdeintDopri5, exp1 / pd_smcv / sampled_0 .1, "paper-exp1",
-                  "pd-smcv")
+BENCHMARK_CAPTURE(BM_SampledEpisodeOdeintDopri5, exp1/pd_smcv/sampled_0.1, "paper-exp1", "pd-smcv")
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_SampledEpisodeOdeintDopri5, exp1 / smc_di / sampled_0 .1, "paper-exp1",
-                  "smc-di")
+BENCHMARK_CAPTURE(BM_SampledEpisodeOdeintDopri5, exp1/smc_di/sampled_0.1, "paper-exp1", "smc-di")
     ->Unit(benchmark::kMillisecond);
+// clang-format on
 
 }  // namespace formtune
