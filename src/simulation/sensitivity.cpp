@@ -3,7 +3,6 @@
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <algorithm>
@@ -15,8 +14,7 @@
 #include "formtune/controllers/sampled_controller.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/simulation/closed_loop.hpp"
-#include "formtune/simulation/fixed_dense_solver.hpp"
-#include "formtune/simulation/fixed_size_ops.hpp"
+#include "formtune/simulation/cvodes_problem.hpp"
 #include "formtune/simulation/continuous_control_ad.ipp"
 #include "formtune/simulation/dormand_prince.hpp"
 
@@ -229,22 +227,13 @@ int f_quad_sens(int Ns, sunrealtype t, N_Vector y, N_Vector* yS, N_Vector /*yQdo
   return 0;
 }
 
-/// RAII owner of the CVODES problem with sensitivities.
-class SensitivityCvodes {
+/// The loop's CVODES problem (cvodes_problem.hpp, as in simulator.cpp) with
+/// forward sensitivities of the state and the cost quadratures.
+class SensitivityCvodes : public detail::CvodesProblem {
  public:
-  SensitivityCvodes(int n_sens) : ns_(n_sens) {
-    check(SUNContext_Create(nullptr, &ctx_), "SUNContext_Create");
-    y_ = N_VNew_Serial(kLoopStates, ctx_);
-    yQ_ = N_VNew_Serial(kCostQuadratures, ctx_);
-    mem_ = CVodeCreate(CV_BDF, ctx_);
-    if (!y_ || !yQ_ || !mem_) throw RunFailure("CVODES: out of memory");
-    // As in simulator.cpp: the fixed-size operations, inherited by the
-    // sensitivity vectors cloned from y (fixed_size_ops.hpp).
-    detail::use_fixed_size_vector_ops(y_);
-    N_VConst(0.0, y_);
-    N_VConst(0.0, yQ_);
-    yS_ = N_VCloneVectorArray(ns_, y_);
-    yQS_ = N_VCloneVectorArray(ns_, yQ_);
+  explicit SensitivityCvodes(int n_sens) : CvodesProblem(kCostQuadratures), ns_(n_sens) {
+    yS_ = N_VCloneVectorArray(ns_, y_vector());
+    yQS_ = N_VCloneVectorArray(ns_, yQ_vector());
     if (!yS_ || !yQS_) throw RunFailure("CVODES: out of memory");
     for (int i = 0; i < ns_; ++i) {
       N_VConst(0.0, yS_[i]);  // the initial state does not depend on the gains
@@ -252,115 +241,58 @@ class SensitivityCvodes {
     }
   }
   ~SensitivityCvodes() {
-    if (mem_) CVodeFree(&mem_);
-    if (LS_) SUNLinSolFree(LS_);
-    if (A_) SUNMatDestroy(A_);
+    // The initial and read-back arrays only: CVODES works on its own clones.
     if (yQS_) N_VDestroyVectorArray(yQS_, ns_);
     if (yS_) N_VDestroyVectorArray(yS_, ns_);
-    if (yQ_) N_VDestroy(yQ_);
-    if (y_) N_VDestroy(y_);
-    if (ctx_) SUNContext_Free(&ctx_);
   }
   SensitivityCvodes(const SensitivityCvodes&) = delete;
   SensitivityCvodes& operator=(const SensitivityCvodes&) = delete;
 
   void init(void* user, double rtol, double atol, std::vector<double> pbar) {
-    check(CVodeInit(mem_, &f_rhs, 0.0, y_), "CVodeInit");
-    check(CVodeSStolerances(mem_, rtol, atol), "CVodeSStolerances");
-    check(CVodeSetUserData(mem_, user), "CVodeSetUserData");
-    check(CVodeSetErrHandlerFn(mem_, &SensitivityCvodes::silence, this), "CVodeSetErrHandlerFn");
-    A_ = SUNDenseMatrix(kLoopStates, kLoopStates, ctx_);
-    if (!A_) throw RunFailure("CVODES: out of memory");
-    detail::use_fixed_size_matrix_ops(A_);
-    LS_ = detail::make_fixed_dense_solver(ctx_);  // bit for bit SUNLinSol_Dense, fixed size
-    check(CVodeSetLinearSolver(mem_, LS_, A_), "CVodeSetLinearSolver");
-    // The cost's integrals as quadratures under error control, as in simulator.cpp.
-    check(CVodeQuadInit(mem_, &f_quad, yQ_), "CVodeQuadInit");
-    check(CVodeQuadSStolerances(mem_, rtol, atol), "CVodeQuadSStolerances");
-    check(CVodeSetQuadErrCon(mem_, SUNTRUE), "CVodeSetQuadErrCon");
+    CvodesProblem::init(&f_rhs, &f_quad, user, rtol, atol);
+    void* mem = memory();
     // Forward sensitivities with the AD right-hand side, staggered (the
     // state's Newton iteration converges first, then the sensitivities'
     // linear corrector reuses its matrix), error control on the
     // sensitivities too, with the tolerances CVODES estimates from the
     // state's scaled by the parameters' magnitudes pbar.
-    check(CVodeSensInit(mem_, ns_, CV_STAGGERED, &f_sens, yS_), "CVodeSensInit");
-    check(CVodeSetSensParams(mem_, nullptr, pbar.data(), nullptr), "CVodeSetSensParams");
-    check(CVodeSensEEtolerances(mem_), "CVodeSensEEtolerances");
-    check(CVodeSetSensErrCon(mem_, SUNTRUE), "CVodeSetSensErrCon");
-    check(CVodeQuadSensInit(mem_, &f_quad_sens, yQS_), "CVodeQuadSensInit");
-    check(CVodeQuadSensEEtolerances(mem_), "CVodeQuadSensEEtolerances");
-    check(CVodeSetQuadSensErrCon(mem_, SUNTRUE), "CVodeSetQuadSensErrCon");
+    check(CVodeSensInit(mem, ns_, CV_STAGGERED, &f_sens, yS_), "CVodeSensInit");
+    check(CVodeSetSensParams(mem, nullptr, pbar.data(), nullptr), "CVodeSetSensParams");
+    check(CVodeSensEEtolerances(mem), "CVodeSensEEtolerances");
+    check(CVodeSetSensErrCon(mem, SUNTRUE), "CVodeSetSensErrCon");
+    check(CVodeQuadSensInit(mem, &f_quad_sens, yQS_), "CVodeQuadSensInit");
+    check(CVodeQuadSensEEtolerances(mem), "CVodeQuadSensEEtolerances");
+    check(CVodeSetQuadSensErrCon(mem, SUNTRUE), "CVodeSetQuadSensErrCon");
   }
 
   /// Integrates to t_stop exactly (stop time) in at most max_steps steps.
   int advance(double t_stop, long max_steps, double& t_reached) {
-    check(CVodeSetStopTime(mem_, t_stop), "CVodeSetStopTime");
-    check(CVodeSetMaxNumSteps(mem_, max_steps), "CVodeSetMaxNumSteps");
-    const int flag = CVode(mem_, t_stop, y_, &t_reached, CV_NORMAL);
+    set_stop_time(t_stop);
+    set_max_steps(max_steps);
+    const int flag = CVode(memory(), t_stop, y_vector(), &t_reached, CV_NORMAL);
     if (flag >= 0) {
       sunrealtype t = 0.0;
-      check(CVodeGetQuad(mem_, &t, yQ_), "CVodeGetQuad");
-      check(CVodeGetSens(mem_, &t, yS_), "CVodeGetSens");
-      check(CVodeGetQuadSens(mem_, &t, yQS_), "CVodeGetQuadSens");
+      check(CVodeGetQuad(memory(), &t, yQ_vector()), "CVodeGetQuad");
+      check(CVodeGetSens(memory(), &t, yS_), "CVodeGetSens");
+      check(CVodeGetQuadSens(memory(), &t, yQS_), "CVodeGetQuadSens");
     }
     return flag;
   }
 
   /// Restart at t with the current state, quadratures and sensitivities.
   void restart(double t) {
-    accumulate();
-    check(CVodeReInit(mem_, t, y_), "CVodeReInit");
-    check(CVodeQuadReInit(mem_, yQ_), "CVodeQuadReInit");
-    check(CVodeSensReInit(mem_, CV_STAGGERED, yS_), "CVodeSensReInit");
-    check(CVodeQuadSensReInit(mem_, yQS_), "CVodeQuadSensReInit");
-    ++restarts_;
+    CvodesProblem::restart(t);
+    check(CVodeSensReInit(memory(), CV_STAGGERED, yS_), "CVodeSensReInit");
+    check(CVodeQuadSensReInit(memory(), yQS_), "CVodeQuadSensReInit");
   }
 
-  void accumulate() {
-    long nst = 0, nfe = 0;
-    CVodeGetNumSteps(mem_, &nst);
-    CVodeGetNumRhsEvals(mem_, &nfe);
-    steps_ += nst;
-    rhs_ += nfe;
-  }
-  long segment_steps() const {
-    long nst = 0;
-    CVodeGetNumSteps(mem_, &nst);
-    return nst;
-  }
-  double current_time() const {
-    sunrealtype t = 0.0;
-    CVodeGetCurrentTime(mem_, &t);
-    return t;
-  }
-
-  double* y() { return N_VGetArrayPointer(y_); }
-  const double* yQ() const { return N_VGetArrayPointer(yQ_); }
   const double* yS(int i) const { return N_VGetArrayPointer(yS_[i]); }
   const double* yQS(int i) const { return N_VGetArrayPointer(yQS_[i]); }
-  const std::string& last_error() const { return last_error_; }
-  long steps() const { return steps_; }
-  long rhs_evaluations() const { return rhs_; }
-  long restarts() const { return restarts_; }
 
  private:
-  static void check(int flag, const char* what) {
-    if (flag < 0) throw RunFailure(std::string("CVODES setup failed in ") + what);
-  }
-  static void silence(int, const char*, const char* function, char* msg, void* self) {
-    static_cast<SensitivityCvodes*>(self)->last_error_ = std::string(function) + ": " + msg;
-  }
-
   int ns_;
-  SUNContext ctx_ = nullptr;
-  N_Vector y_ = nullptr, yQ_ = nullptr;
   N_Vector* yS_ = nullptr;
   N_Vector* yQS_ = nullptr;
-  void* mem_ = nullptr;
-  SUNMatrix A_ = nullptr;
-  SUNLinearSolver LS_ = nullptr;
-  std::string last_error_;
-  long steps_ = 0, rhs_ = 0, restarts_ = 1;
 };
 
 /// The magnitude of each parameter (CVODES scales the sensitivities'
@@ -403,7 +335,7 @@ void sensitivities_continuous(const Scenario& s, const std::vector<GainParameter
     double t = 0.0;
     const int flag = allowed > 0 ? cv.advance(t_end, allowed, t) : CV_TOO_MUCH_WORK;
     if (flag < 0) {
-      cv.accumulate();
+      cv.accumulate_stats();
       r.steps = cv.steps();
       if (sl.loop.failure_status_ != SimulationStatus::kOk) {
         fail(r, sl.loop.failure_status_, sl.loop.failure_time_, sl.loop.failure_reason_);
@@ -428,7 +360,7 @@ void sensitivities_continuous(const Scenario& s, const std::vector<GainParameter
       cv.restart(t_end);
     }
   }
-  cv.accumulate();
+  cv.accumulate_stats();
   r.steps = cv.steps();
   r.rhs_evaluations = cv.rhs_evaluations();
   r.restarts = cv.restarts();

@@ -3,8 +3,6 @@
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
 
 #include <algorithm>
 #include <array>
@@ -15,8 +13,7 @@
 
 #include "formtune/models/errors.hpp"
 #include "formtune/simulation/closed_loop.hpp"
-#include "formtune/simulation/fixed_dense_solver.hpp"
-#include "formtune/simulation/fixed_size_ops.hpp"
+#include "formtune/simulation/cvodes_problem.hpp"
 #include "formtune/simulation/sampled_plant.hpp"
 #include "formtune/controllers/sampled_controller.hpp"
 
@@ -46,62 +43,11 @@ using detail::time_prefix;
 using detail::too_much_work;
 using detail::unpack_robots;
 
-/// RAII owner of one CVODES problem (context, vectors, memory, dense solver).
-class Cvodes {
+/// The simulator's CVODES problem (cvodes_problem.hpp): the shared owner,
+/// stepped one internal step at a time, with its dense output.
+class Cvodes : public detail::CvodesProblem {
  public:
-  Cvodes(int n_states, int lmm) : n_(n_states) {
-    check(SUNContext_Create(nullptr, &ctx_), "SUNContext_Create");
-    y_ = N_VNew_Serial(n_states, ctx_);
-    yQ_ = N_VNew_Serial(kQuadratures, ctx_);
-    mem_ = CVodeCreate(lmm, ctx_);
-    if (!y_ || !yQ_ || !mem_) throw RunFailure("CVODES: out of memory");
-    // Fixed-size operations, bit for bit the serial ones (fixed_size_ops.hpp);
-    // CVODES clones its work vectors from these two and so inherits them.
-    detail::use_fixed_size_vector_ops(y_);
-    detail::use_fixed_size_vector_ops(yQ_);
-    N_VConst(0.0, y_);
-    N_VConst(0.0, yQ_);
-  }
-  ~Cvodes() {
-    if (mem_) CVodeFree(&mem_);
-    if (LS_) SUNLinSolFree(LS_);
-    if (A_) SUNMatDestroy(A_);
-    if (yQ_) N_VDestroy(yQ_);
-    if (y_) N_VDestroy(y_);
-    if (ctx_) SUNContext_Free(&ctx_);
-  }
-  Cvodes(const Cvodes&) = delete;
-  Cvodes& operator=(const Cvodes&) = delete;
-
-  void init(CVRhsFn f, CVQuadRhsFn fQ, void* user, double rtol, double atol) {
-    check(CVodeInit(mem_, f, 0.0, y_), "CVodeInit");
-    check(CVodeSStolerances(mem_, rtol, atol), "CVodeSStolerances");
-    check(CVodeSetUserData(mem_, user), "CVodeSetUserData");
-    check(CVodeSetMaxNumSteps(mem_, kMaxStepsPerCall), "CVodeSetMaxNumSteps");
-    check(CVodeSetErrHandlerFn(mem_, &Cvodes::silence, this), "CVodeSetErrHandlerFn");
-    A_ = SUNDenseMatrix(n_, n_, ctx_);
-    if (!A_) throw RunFailure("CVODES: out of memory");
-    detail::use_fixed_size_matrix_ops(A_);  // and the saved Jacobian, its clone
-    // The 27-state loop's Newton systems: a fixed-size LU, bit for bit
-    // SUNLinSol_Dense's (fixed_dense_solver.hpp).
-    LS_ = n_ == detail::kFixedDenseSize ? detail::make_fixed_dense_solver(ctx_)
-                                        : SUNLinSol_Dense(y_, A_, ctx_);
-    check(CVodeSetLinearSolver(mem_, LS_, A_), "CVodeSetLinearSolver");
-    // The metrics are quadratures: integrated by the same method and under
-    // error control (docs/model.md §5), but outside the Newton system.
-    check(CVodeQuadInit(mem_, fQ, yQ_), "CVodeQuadInit");
-    check(CVodeQuadSStolerances(mem_, rtol, atol), "CVodeQuadSStolerances");
-    check(CVodeSetQuadErrCon(mem_, SUNTRUE), "CVodeSetQuadErrCon");
-  }
-
-  /// Restart at t from the current y and yQ (after a jump of the inputs),
-  /// keeping the statistics of the finished segment.
-  void restart(double t) {
-    accumulate_stats();
-    check(CVodeReInit(mem_, t, y_), "CVodeReInit");
-    check(CVodeQuadReInit(mem_, yQ_), "CVodeQuadReInit");
-    ++restarts_;
-  }
+  Cvodes() : CvodesProblem(kQuadratures) {}
 
   /// Takes one internal step toward t_stop, never past it (CV_ONE_STEP):
   /// the steps are those of one CV_NORMAL call to t_stop, whatever the
@@ -111,66 +57,18 @@ class Cvodes {
   /// metrics read it there, nothing reads it between (fetching it at every
   /// step was 1.5 % of an episode).
   int step(double t_stop, double& t_reached) {
-    const int flag = CVode(mem_, t_stop, y_, &t_reached, CV_ONE_STEP);
+    const int flag = CVode(memory(), t_stop, y_vector(), &t_reached, CV_ONE_STEP);
     if (flag == CV_TSTOP_RETURN || (flag >= 0 && t_reached >= t_stop))
-      CVodeGetQuad(mem_, &t_reached, yQ_);
+      CVodeGetQuad(memory(), &t_reached, yQ_vector());
     return flag;
-  }
-  void set_stop_time(double t_stop) { check(CVodeSetStopTime(mem_, t_stop), "CVodeSetStopTime"); }
-  /// Steps taken since the last (re)start.
-  long segment_steps() const {
-    long nst = 0;
-    CVodeGetNumSteps(mem_, &nst);
-    return nst;
   }
   /// The solution at t inside the last step (CVODES's dense output).
   void interpolate(double t, double* y_out) {
-    N_Vector v = N_VMake_Serial(n_, y_out, ctx_);
-    const int flag = CVodeGetDky(mem_, t, 0, v);
+    N_Vector v = N_VMake_Serial(kLoopStates, y_out, context());
+    const int flag = CVodeGetDky(memory(), t, 0, v);
     N_VDestroy(v);
     check(flag, "CVodeGetDky");
   }
-
-  double* y() { return N_VGetArrayPointer(y_); }
-  double* yQ() { return N_VGetArrayPointer(yQ_); }
-  double current_time() const {
-    sunrealtype t = 0.0;
-    CVodeGetCurrentTime(mem_, &t);
-    return t;
-  }
-  const std::string& last_error() const { return last_error_; }
-
-  void accumulate_stats() {
-    long nst = 0, nfe = 0, nfeLS = 0;
-    CVodeGetNumSteps(mem_, &nst);
-    CVodeGetNumRhsEvals(mem_, &nfe);
-    if (LS_) CVodeGetNumLinRhsEvals(mem_, &nfeLS);
-    steps_ += nst;
-    rhs_ += nfe + nfeLS;
-  }
-  long steps() const { return steps_; }
-  long rhs_evaluations() const { return rhs_; }
-  long restarts() const { return restarts_; }
-
- private:
-  static void check(int flag, const char* what) {
-    if (flag < 0) throw RunFailure(std::string("CVODES setup failed in ") + what);
-  }
-  // CVODES reports errors through this handler; keep the text for the
-  // result's message instead of printing (a library never prints).
-  static void silence(int, const char*, const char* function, char* msg, void* self) {
-    static_cast<Cvodes*>(self)->last_error_ = std::string(function) + ": " + msg;
-  }
-
-  int n_;
-  SUNContext ctx_ = nullptr;
-  N_Vector y_ = nullptr;
-  N_Vector yQ_ = nullptr;
-  void* mem_ = nullptr;
-  SUNMatrix A_ = nullptr;
-  SUNLinearSolver LS_ = nullptr;
-  std::string last_error_;
-  long steps_ = 0, rhs_ = 0, restarts_ = 1;
 };
 
 /// CVODES adapters onto the array right-hand sides of ClosedLoop.
@@ -272,9 +170,7 @@ void simulate_continuous(const Scenario& s, const SimulateOptions& opt, Simulati
   ClosedLoop loop(s);
   loop.phi_plant_ = initial_plant_phi(s);
   loop.stop_ = opt.stop;
-  // BDF with a dense Newton solver: the loop is stiff (measured: Adams with
-  // fixed-point iteration takes 45x more steps on paper-exp1).
-  Cvodes cv(kLoopStates, CV_BDF);
+  Cvodes cv;
   load_initial(s, cv.y());
   cv.init(&cvodes_rhs, &cvodes_quad, &loop, s.simulation.rtol, s.simulation.atol);
 
