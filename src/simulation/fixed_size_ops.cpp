@@ -38,27 +38,27 @@ struct VectorOps {
       for (int i = 0; i < N; ++i) zd[i] = yd[i] - xd[i];
       return;
     }
-    if (a == 1.0) {  // b x... : (b y) + x
+    if (a == 1.0) {  // SUNDIALS' VLin1(b, y, x)
       for (int i = 0; i < N; ++i) zd[i] = (b * yd[i]) + xd[i];
       return;
     }
-    if (b == 1.0) {
+    if (b == 1.0) {  // VLin1(a, x, y)
       for (int i = 0; i < N; ++i) zd[i] = (a * xd[i]) + yd[i];
       return;
     }
-    if (a == -1.0) {
+    if (a == -1.0) {  // VLin2(b, y, x)
       for (int i = 0; i < N; ++i) zd[i] = (b * yd[i]) - xd[i];
       return;
     }
-    if (b == -1.0) {
+    if (b == -1.0) {  // VLin2(a, x, y)
       for (int i = 0; i < N; ++i) zd[i] = (a * xd[i]) - yd[i];
       return;
     }
-    if (a == b) {
+    if (a == b) {  // VScaleSum: a (x + y), not a x + a y
       for (int i = 0; i < N; ++i) zd[i] = a * (xd[i] + yd[i]);
       return;
     }
-    if (a == -b) {
+    if (a == -b) {  // VScaleDiff
       for (int i = 0; i < N; ++i) zd[i] = a * (xd[i] - yd[i]);
       return;
     }

@@ -4,7 +4,6 @@
 #include <limits>
 
 #include "formtune/io/atomic_file.hpp"
-#include "formtune/models/presets.hpp"
 #include "formtune/tuning/gains/tuning_problem.hpp"
 
 namespace formtune {

@@ -9,7 +9,6 @@
 #include "formtune/simulation/identified_robot_file.hpp"
 #include "formtune/simulation/scenario_yaml.hpp"
 #include "formtune/io/atomic_file.hpp"
-#include "formtune/models/presets.hpp"
 #include "formtune/tuning/gains/tuner.hpp"
 
 namespace formtune {

@@ -127,6 +127,39 @@ TEST_F(Resume, TruncatedAtEveryKindOfPointGivesTheUninterruptedResult) {
   }
 }
 
+TEST(ResumeMultistart, AHistoryCutInsideTheStartsResumesToTheUninterruptedResult) {
+  // The starts of a multistart stage are chosen from the evaluated points,
+  // replayed ones included: a resume must choose the same ones.
+  const fs::path dir = test_dir("resume_multistart");
+  write_file(dir / "a.yaml", short_paper_yaml(3.0, "pd-smcv"));
+  write_file(dir / "t.yaml",
+             "scenarios: [a.yaml]\ncontroller: pd-smcv\n"
+             "tune: {k1: {lower: 0.1, upper: 20}, kV: {lower: 0.05, upper: 10}}\n"
+             "optimizer: {algorithm: [GN_DIRECT_L, LD_SLSQP], max_evaluations: 40, "
+             "multistart: 3, threads: 2}\n");
+  const std::string tune = "tune '" + (dir / "t.yaml").string() + "' --json ";
+  const ProgramRun full = run(dir, tune + "--history '" + (dir / "full.csv").string() + "'");
+  ASSERT_EQ(full.exit_status, 0) << full.err;
+  const auto j = nlohmann::json::parse(full.out);
+  ASSERT_EQ(j["results"][0]["stages"].size(), 4u) << full.out;  // DIRECT, then 3 starts
+  const auto lines = lines_of(read(dir / "full.csv"));
+  // Cut in DIRECT's stage, and inside the second and third starts' rows.
+  std::vector<std::size_t> stage2;
+  for (std::size_t i = 2; i < lines.size(); ++i)
+    if (lines[i].find(",LD_SLSQP,") != std::string::npos) stage2.push_back(i);
+  ASSERT_GE(stage2.size(), 4u);
+  for (const std::size_t keep : {stage2.front() - 3, stage2[stage2.size() / 2], stage2.back()}) {
+    std::string text;
+    for (std::size_t i = 0; i < keep; ++i) text += lines[i] + "\n";
+    const fs::path h = dir / ("cut" + std::to_string(keep) + ".csv");
+    write_file(h, text);
+    const ProgramRun r = run(dir, tune + "--resume '" + h.string() + "'");
+    ASSERT_EQ(r.exit_status, 0) << keep << r.err;
+    EXPECT_EQ(comparable(r.out), comparable(full.out)) << "cut after line " << keep;
+    EXPECT_EQ(rows_without_seconds(read(h)), rows_without_seconds(read(dir / "full.csv"))) << keep;
+  }
+}
+
 TEST_F(Resume, ResumingACompleteHistorySimulatesOnlyTheChecks) {
   const fs::path h = dir_ / "copy.csv";
   write_file(h, full_history_);
