@@ -7,6 +7,7 @@ add_library(formtune_identification
   identifier.cpp
   equation_error.cpp
   output_error.cpp
+  segment_cost.cpp
   identifiability.cpp
   fit_quality.cpp
   adequacy.cpp

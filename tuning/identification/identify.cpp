@@ -166,11 +166,21 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
     if (!id.delay_free()) report.delay_std_error = 0.0;
   }
 
-  // Covariance of the free, identifiable parameters from Ceres.
+  // Covariance of the free, identifiable parameters: the inverse of the
+  // information matrix with the nuisance states marginalized (the Schur
+  // complement S of the screening, at this estimate), which is the phi block of
+  // (J^T J)^-1. S has passed the rank test, so its LDLT is the one the
+  // practical screening inverts too. With a free dead time, Ceres' covariance of
+  // the whole problem also gives the dead time's variance (S marginalizes it).
   std::vector<int> free;
   for (int i = 0; i < 6; ++i)
     if (!constant[i]) free.push_back(i);
-  if (!free.empty()) {
+  if (!free.empty() && !id.delay_free()) {
+    const Eigen::MatrixXd cov =
+        info.S.ldlt().solve(Eigen::MatrixXd::Identity(info.S.rows(), info.S.cols())) * s2;
+    for (std::size_t a = 0; a < free.size(); ++a)
+      for (std::size_t b = 0; b < free.size(); ++b) report.covariance(free[a], free[b]) = cov(a, b);
+  } else if (!free.empty()) {
     ceres::Covariance::Options co;
     co.algorithm_type = ceres::DENSE_SVD;
     co.num_threads = 1;

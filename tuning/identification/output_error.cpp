@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "formtune/tuning/identification/identifier.hpp"
+#include "formtune/tuning/identification/segment_cost.hpp"
 
 namespace formtune::identification::detail {
 
@@ -72,20 +73,11 @@ std::unique_ptr<ceres::Problem> Identifier::multiple_shooting_problem() {
                                             2, 1>(f, f->residuals()),
             nullptr, blocks);
       }
-    } else if (!last) {
-      blocks.push_back(segs[i + 1].s);
-      auto* f =
-          new ShootingSegment{g.p, g.a, g.b, wt, options_.loss, scale_, options_.continuity_weight};
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<ShootingSegment, ceres::DYNAMIC, 1, 1, 1, 1, 1, 1, 2, 2>(
-              f, f->residuals()),
-          nullptr, blocks);
     } else {
-      auto* f = new FinalSegment{g.p, g.a, g.b, wt, options_.loss, scale_};
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<FinalSegment, ceres::DYNAMIC, 1, 1, 1, 1, 1, 1, 2>(
-              f, f->residuals()),
-          nullptr, blocks);
+      if (!last) blocks.push_back(segs[i + 1].s);
+      problem.AddResidualBlock(new SegmentCost(*g.p, g.a, g.b, wt, options_.loss, scale_,
+                                               last ? 0.0 : options_.continuity_weight),
+                               nullptr, blocks);
     }
   }
   first_segment_.clear();
@@ -140,10 +132,8 @@ std::unique_ptr<ceres::Problem> Identifier::single_shooting_problem(
           nullptr, blocks);
       continue;
     }
-    auto* f = new FinalSegment{&logs[e], 0, logs[e].log->size() - 1, wt, options_.loss, scale_};
     problem->AddResidualBlock(
-        new ceres::AutoDiffCostFunction<FinalSegment, ceres::DYNAMIC, 1, 1, 1, 1, 1, 1, 2>(
-            f, f->residuals()),
+        new SegmentCost(logs[e], 0, logs[e].log->size() - 1, wt, options_.loss, scale_, 0.0),
         nullptr, blocks);
   }
   if (phi_constant)

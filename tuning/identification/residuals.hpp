@@ -1,7 +1,8 @@
 // The residuals the identification fits (internal to formtune::identification):
 // a prepared log (intervals, RK4 substeps, smoothed velocities), the output-error
-// segment functors that simulate the velocity dynamics of docs/model.md §1 under
-// the held commands, and the equation-error regressor rows.
+// segment functors under a command dead time that simulate the velocity dynamics
+// of docs/model.md §1 under the held commands (without a dead time:
+// segment_cost.hpp), and the equation-error regressor rows.
 #pragma once
 
 #include <algorithm>
@@ -45,22 +46,6 @@ struct Weights {
   double u = 1.0, w = 1.0;  // 1 / noise standard deviation per channel
 };
 
-// Simulates samples [a, b] of a log from x0, writing measured-minus-simulated
-// residuals for samples a .. b-1 (normalized, robustified) and returning the state
-// at sample b.
-template <typename T>
-VelocityT<T> run_segment(const PreparedLog& p, std::size_t a, std::size_t b, const PhiT<T>& phi,
-                         VelocityT<T> x, const Weights& wt, Loss loss, double c, T* r) {
-  const IdentificationLog& log = *p.log;
-  for (std::size_t k = a; k < b; ++k) {
-    r[0] = robustify<T>((x(0) - log.u[k]) * wt.u, loss, c);
-    r[1] = robustify<T>((x(1) - log.w[k]) * wt.w, loss, c);
-    r += 2;
-    x = rk4_interval<T, T>(phi, x, log.u_ref[k], log.w_ref[k], p.dt[k], p.substeps[k]);
-  }
-  return x;
-}
-
 template <typename T>
 PhiT<T> gather(const T* p0, const T* p1, const T* p2, const T* p3, const T* p4, const T* p5) {
   PhiT<T> phi;
@@ -75,47 +60,6 @@ bool all_finite(const T* r, std::size_t n) {
     if (!isfinite(r[i])) return false;
   return true;
 }
-
-// Samples [a, b] with b the first sample of the next segment: measurement
-// residuals on a .. b-1 and a weighted continuity residual x(t_b) - s_next.
-struct ShootingSegment {
-  const PreparedLog* p;
-  std::size_t a, b;
-  Weights wt;
-  Loss loss;
-  double c, continuity;
-  template <typename T>
-  bool operator()(const T* p0, const T* p1, const T* p2, const T* p3, const T* p4, const T* p5,
-                  const T* s, const T* next, T* r) const {
-    const PhiT<T> phi = gather(p0, p1, p2, p3, p4, p5);
-    const VelocityT<T> x = run_segment<T>(*p, a, b, phi, VelocityT<T>(s[0], s[1]), wt, loss, c, r);
-    T* rc = r + 2 * (b - a);
-    rc[0] = (x(0) - next[0]) * (wt.u * continuity);
-    rc[1] = (x(1) - next[1]) * (wt.w * continuity);
-    return all_finite(r, 2 * (b - a) + 2);
-  }
-  int residuals() const { return static_cast<int>(2 * (b - a) + 2); }
-};
-
-// Samples [a, b] ending the log: measurement residuals on all of them.
-struct FinalSegment {
-  const PreparedLog* p;
-  std::size_t a, b;
-  Weights wt;
-  Loss loss;
-  double c;
-  template <typename T>
-  bool operator()(const T* p0, const T* p1, const T* p2, const T* p3, const T* p4, const T* p5,
-                  const T* s, T* r) const {
-    const PhiT<T> phi = gather(p0, p1, p2, p3, p4, p5);
-    const VelocityT<T> x = run_segment<T>(*p, a, b, phi, VelocityT<T>(s[0], s[1]), wt, loss, c, r);
-    T* rl = r + 2 * (b - a);
-    rl[0] = robustify<T>((x(0) - p->log->u[b]) * wt.u, loss, c);
-    rl[1] = robustify<T>((x(1) - p->log->w[b]) * wt.w, loss, c);
-    return all_finite(r, 2 * (b - a) + 2);
-  }
-  int residuals() const { return static_cast<int>(2 * (b - a) + 2); }
-};
 
 // ---------------------------------------------------------------------------
 // Command dead time d: the robot acts at time s on the command logged at s - d,
@@ -162,7 +106,9 @@ VelocityT<T> delayed_interval(const PreparedLog& p, std::size_t k, const PhiT<T>
   }
 }
 
-// run_segment under a command dead time d.
+// Simulates samples [a, b] of a log from x0 under a command dead time d, writing
+// measured-minus-simulated residuals for samples a .. b-1 (normalized,
+// robustified) and returning the state at sample b.
 template <typename T>
 VelocityT<T> run_segment_delayed(const PreparedLog& p, std::size_t a, std::size_t b,
                                  const PhiT<T>& phi, VelocityT<T> x, const T& d, const Weights& wt,

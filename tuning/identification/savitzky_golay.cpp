@@ -6,6 +6,9 @@
 #include <string>
 
 namespace formtune::identification {
+namespace {
+constexpr int kMaxCoefficients = 8;  // degree <= 7
+}  // namespace
 
 SmoothedSignal savitzky_golay(const std::vector<double>& t, const std::vector<double>& y,
                               const SavitzkyGolayOptions& options) {
@@ -21,11 +24,22 @@ SmoothedSignal savitzky_golay(const std::vector<double>& t, const std::vector<do
   if (n < static_cast<std::size_t>(degree) + 1)
     throw std::invalid_argument("savitzky_golay: need at least degree + 1 samples");
 
+  if (degree + 1 > kMaxCoefficients)
+    throw std::invalid_argument(
+        "savitzky_golay: degree must be <= " + std::to_string(kMaxCoefficients - 1) + ", got " +
+        std::to_string(degree));
+
   SmoothedSignal out;
   out.value.resize(n);
   out.derivative.resize(n);
   Eigen::MatrixXd A;
   Eigen::VectorXd b;
+  using Small =
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxCoefficients, kMaxCoefficients>;
+  using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxCoefficients, 1>;
+  Small normal;
+  SmallVector rhs, c;
+  Eigen::LDLT<Small> ldlt(degree + 1);
   std::size_t lo = 0, hi = 0;  // window [lo, hi)
   for (std::size_t k = 0; k < n; ++k) {
     while (t[k] - t[lo] > options.half_window_s) ++lo;
@@ -55,15 +69,17 @@ SmoothedSignal savitzky_golay(const std::vector<double>& t, const std::vector<do
       b(i) = y[a + i];
     }
     // Normal equations of the (scaled, small) Vandermonde system; QR only if
-    // they are not positive definite.
-    const Eigen::MatrixXd AtA = A.transpose() * A;
-    const Eigen::LDLT<Eigen::MatrixXd> ldlt(AtA);
-    Eigen::VectorXd c;
+    // they are not positive definite. Sized at most kMaxCoefficients so that
+    // the per-sample fit allocates nothing (it runs for every sample of a log).
+    normal.noalias() = A.transpose() * A;
+    ldlt.compute(normal);
     if (ldlt.info() == Eigen::Success && ldlt.isPositive() &&
-        ldlt.vectorD().minCoeff() > 1e-10 * ldlt.vectorD().maxCoeff())
-      c = ldlt.solve(A.transpose() * b);
-    else
+        ldlt.vectorD().minCoeff() > 1e-10 * ldlt.vectorD().maxCoeff()) {
+      rhs.noalias() = A.transpose() * b;
+      c = ldlt.solve(rhs);
+    } else {
       c = A.colPivHouseholderQr().solve(b);
+    }
     out.value[k] = c(0);
     out.derivative[k] = c(1) / scale;
   }

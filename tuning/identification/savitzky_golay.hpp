@@ -22,7 +22,8 @@ struct SmoothedSignal {
 };
 
 /// Fits every sample's local polynomial. t strictly increasing, y.size() == t.size()
-/// >= degree + 1. Throws std::invalid_argument on sizes or options out of range.
+/// >= degree + 1, degree in 1..7. Throws std::invalid_argument on sizes or options
+/// out of range.
 SmoothedSignal savitzky_golay(const std::vector<double>& t, const std::vector<double>& y,
                               const SavitzkyGolayOptions& options = {});
 

@@ -20,3 +20,6 @@ formtune_add_test(identification_adequacy_test
 formtune_add_test(identification_poses_test
   SOURCES identification_poses_test.cpp
   LIBS formtune::identification)
+formtune_add_test(segment_cost_test
+  SOURCES segment_cost_test.cpp
+  LIBS formtune::identification)

@@ -51,6 +51,9 @@ TEST(SavitzkyGolay, ExactOnAQuadraticOnAnIrregularGridWithAGap) {
 TEST(SavitzkyGolay, RefusesBadOptions) {
   EXPECT_THROW(savitzky_golay({0, 1, 2}, {0, 1, 2}, {0, 0.1}), std::invalid_argument);
   EXPECT_THROW(savitzky_golay({0, 1, 2}, {0, 1}, {2, 0.1}), std::invalid_argument);
+  EXPECT_THROW(
+      savitzky_golay({0, 1, 2, 3, 4, 5, 6, 7, 8, 9}, {0, 1, 2, 3, 4, 5, 6, 7, 8, 9}, {8, 10.0}),
+      std::invalid_argument);  // degree above 7
 }
 
 // ---------------------------------------------------------------------------
