@@ -38,13 +38,57 @@ double lagged_sum(const std::vector<std::vector<double>>& a,
   return s;
 }
 
+// lagged_sum for the lags first .. first + count - 1, into out. Each lag's sum
+// is added in lagged_sum's order (logs in turn, i ascending), so the values are
+// lagged_sum's bit for bit; four lags share one pass over their common range,
+// four independent chains of additions instead of one (a sum over a long log
+// is bound by the latency of its additions).
+void lagged_sums(const std::vector<std::vector<double>>& a,
+                 const std::vector<std::vector<double>>& b, int first, int count, double* out) {
+  int j = 0;
+  for (; j + 4 <= count; j += 4) {
+    double s[4] = {0.0, 0.0, 0.0, 0.0};
+    const long l0 = first + j;
+    for (std::size_t e = 0; e < a.size(); ++e) {
+      const double* x = a[e].data();
+      const double* y = b[e].data();
+      const long n = static_cast<long>(a[e].size());
+      // Lag l covers i in [max(0, l), min(n, n + l)).
+      auto lo = [&](long l) { return std::max(0L, l); };
+      auto hi = [&](long l) { return std::min(n, n + l); };
+      const long common_lo = lo(l0 + 3), common_hi = hi(l0);
+      if (common_lo >= common_hi) {
+        for (int k = 0; k < 4; ++k)
+          for (long i = lo(l0 + k); i < hi(l0 + k); ++i) s[k] += x[i] * y[i - (l0 + k)];
+        continue;
+      }
+      for (int k = 0; k < 4; ++k)
+        for (long i = lo(l0 + k); i < common_lo; ++i) s[k] += x[i] * y[i - (l0 + k)];
+      for (long i = common_lo; i < common_hi; ++i) {
+        const double xi = x[i];
+        const double* yi = y + i - l0;  // yi[-k] = y[i - (l0 + k)]
+        s[0] += xi * yi[0];
+        s[1] += xi * yi[-1];
+        s[2] += xi * yi[-2];
+        s[3] += xi * yi[-3];
+      }
+      for (int k = 0; k < 4; ++k)
+        for (long i = common_hi; i < hi(l0 + k); ++i) s[k] += x[i] * y[i - (l0 + k)];
+    }
+    for (int k = 0; k < 4; ++k) out[j + k] = s[k];
+  }
+  for (; j < count; ++j) out[j] = lagged_sum(a, b, first + j);
+}
+
 Whiteness whiteness(const std::vector<std::vector<double>>& e, std::size_t n, int lags, double band,
                     double level) {
   Whiteness w;
   const double c0 = lagged_sum(e, e, 0);
   const double dn = static_cast<double>(n);
+  std::vector<double> sums(static_cast<std::size_t>(lags));
+  lagged_sums(e, e, 1, lags, sums.data());
   for (int k = 1; k <= lags; ++k) {
-    const double r = c0 > 0.0 ? lagged_sum(e, e, k) / c0 : 0.0;
+    const double r = c0 > 0.0 ? sums[k - 1] / c0 : 0.0;
     w.autocorrelation.push_back(r);
     if (std::abs(r) > band) ++w.lags_outside_band;
     w.ljung_box_q += r * r / (dn - k);
@@ -61,19 +105,30 @@ Whiteness whiteness(const std::vector<std::vector<double>>& e, std::size_t n, in
 // so S = n r^T P^-1 r is chi-square with 2L + 1 degrees of freedom whatever the
 // command's colour (a plain n sum r^2 would reject far too often for a slowly
 // varying command).
+// A command's sums c_i c_{i-k} for k = 0 .. 2 lags (its autocorrelations, shared
+// by the residual channels it is tested against).
+std::vector<double> command_sums(const std::vector<std::vector<double>>& c, int lags) {
+  std::vector<double> sums(static_cast<std::size_t>(2 * lags + 1));
+  lagged_sums(c, c, 0, 2 * lags + 1, sums.data());
+  return sums;
+}
+
 CrossCorrelation cross(const std::vector<std::vector<double>>& e,
-                       const std::vector<std::vector<double>>& c, std::size_t n, int lags,
-                       double level, const char* residual, const char* command) {
+                       const std::vector<std::vector<double>>& c, const std::vector<double>& c_sums,
+                       std::size_t n, int lags, double level, const char* residual,
+                       const char* command) {
   CrossCorrelation x;
   x.residual = residual;
   x.command = command;
-  const double ee = lagged_sum(e, e, 0), cc = lagged_sum(c, c, 0);
+  const double ee = lagged_sum(e, e, 0), cc = c_sums[0];
   const double den = std::sqrt(ee * cc);
   const int m = 2 * lags + 1;
   Eigen::VectorXd r(m);
+  std::vector<double> sums(static_cast<std::size_t>(m));
+  lagged_sums(e, c, -lags, m, sums.data());
   for (int l = -lags; l <= lags; ++l) {
     // lag l > 0: e_i against c_{i-l}, the command l samples earlier.
-    const double v = den > 0.0 ? lagged_sum(e, c, l) / den : 0.0;
+    const double v = den > 0.0 ? sums[l + lags] / den : 0.0;
     r(l + lags) = v;
     x.values.push_back(v);
     if (std::abs(v) > x.max_abs) {
@@ -84,7 +139,7 @@ CrossCorrelation cross(const std::vector<std::vector<double>>& e,
   if (!(den > 0.0)) return x;  // a constant command: nothing to correlate with
   Eigen::MatrixXd P(m, m);
   std::vector<double> rho(m);
-  for (int k = 0; k < m; ++k) rho[k] = lagged_sum(c, c, k) / cc;
+  for (int k = 0; k < m; ++k) rho[k] = c_sums[k] / cc;
   for (int a = 0; a < m; ++a)
     for (int b = 0; b < m; ++b) P(a, b) = rho[std::abs(a - b)];
   // A ridge keeps a slowly varying command's nearly singular P invertible; it
@@ -118,10 +173,11 @@ Adequacy adequacy_of(const std::vector<Series>& series, int lags, double alpha) 
   a.u = whiteness(eu, a.samples, a.lags, a.band, alpha / 2.0);
   a.w = whiteness(ew, a.samples, a.lags, a.band, alpha / 2.0);
   a.white = a.u.white && a.w.white;
-  a.cross.push_back(cross(eu, cu, a.samples, a.lags, alpha / 4.0, "u", "u_ref"));
-  a.cross.push_back(cross(eu, cw, a.samples, a.lags, alpha / 4.0, "u", "w_ref"));
-  a.cross.push_back(cross(ew, cu, a.samples, a.lags, alpha / 4.0, "w", "u_ref"));
-  a.cross.push_back(cross(ew, cw, a.samples, a.lags, alpha / 4.0, "w", "w_ref"));
+  const std::vector<double> su = command_sums(cu, a.lags), sw = command_sums(cw, a.lags);
+  a.cross.push_back(cross(eu, cu, su, a.samples, a.lags, alpha / 4.0, "u", "u_ref"));
+  a.cross.push_back(cross(eu, cw, sw, a.samples, a.lags, alpha / 4.0, "u", "w_ref"));
+  a.cross.push_back(cross(ew, cu, su, a.samples, a.lags, alpha / 4.0, "w", "u_ref"));
+  a.cross.push_back(cross(ew, cw, sw, a.samples, a.lags, alpha / 4.0, "w", "w_ref"));
   a.uncorrelated_with_commands = std::all_of(
       a.cross.begin(), a.cross.end(), [](const CrossCorrelation& c) { return c.uncorrelated; });
   return a;

@@ -67,7 +67,10 @@ FitQuality fit_quality(const Identifier& id, const Phi& phi, const std::vector<P
   q.w = channel_fit(rw, yw, id.noise_w());
   std::vector<const LogFit*> all;
   for (const auto& l : q.logs) all.push_back(&l);
-  q.adequacy = adequacy(all, id.options().adequacy_lags, id.options().adequacy_alpha);
+  // One log: the pooled test is that log's (the same residuals and commands).
+  q.adequacy = q.logs.size() == 1
+                   ? q.logs.front().adequacy
+                   : adequacy(all, id.options().adequacy_lags, id.options().adequacy_alpha);
   return q;
 }
 
