@@ -6,23 +6,20 @@
 
 namespace formtune::identification::detail {
 
-std::optional<SandwichCovariance> newey_west(ceres::Problem& problem,
-                                             const std::vector<double*>& blocks,
+std::optional<SandwichCovariance> newey_west(const ceres::CRSMatrix& J,
+                                             const std::vector<double>& r,
+                                             const std::vector<int>& block_sizes,
                                              const std::vector<std::size_t>& group_samples) {
   SandwichCovariance out;
   int p = 0;
-  for (double* b : blocks) {
+  for (int size : block_sizes) {
     out.offsets.push_back(p);
-    p += problem.ParameterBlockSize(b);
+    p += size;
   }
-  if (p == 0) return std::nullopt;
-  ceres::Problem::EvaluateOptions eo;
-  eo.parameter_blocks = blocks;
-  eo.apply_loss_function = true;
-  double cost = 0.0;
-  std::vector<double> r;
-  ceres::CRSMatrix J;
-  if (!problem.Evaluate(eo, &cost, &r, nullptr, &J) || !std::isfinite(cost)) return std::nullopt;
+  if (p == 0 || p != J.num_cols) return std::nullopt;
+  if (r.size() != static_cast<std::size_t>(J.num_rows) ||
+      !std::all_of(r.begin(), r.end(), [](double v) { return std::isfinite(v); }))
+    return std::nullopt;
   if (J.num_rows % 2 != 0 || J.num_rows < 4) return std::nullopt;
   const std::size_t n = static_cast<std::size_t>(J.num_rows / 2);
   std::vector<std::size_t> groups = group_samples;

@@ -24,13 +24,15 @@ struct SandwichCovariance {
   int bandwidth = 0;           // B [samples]
 };
 
-// `blocks`: the free parameter blocks of `problem` to differentiate by (all the
-// free ones, so that the nuisance blocks are accounted for). Residual rows come
-// in (u, w) pairs per sample, samples in time order; `group_samples` holds the
+// From the Jacobian J of the residuals r at the estimate, with respect to all
+// the free parameter blocks (so that the nuisance blocks are accounted for),
+// whose sizes are `block_sizes` in J's column order. Residual rows come in
+// (u, w) pairs per sample, samples in time order; `group_samples` holds the
 // number of samples of each independent group in row order (empty: one group).
-// None if the problem cannot be evaluated or A is singular.
-std::optional<SandwichCovariance> newey_west(ceres::Problem& problem,
-                                             const std::vector<double*>& blocks,
+// None if the residuals are not finite or A is singular.
+std::optional<SandwichCovariance> newey_west(const ceres::CRSMatrix& J,
+                                             const std::vector<double>& r,
+                                             const std::vector<int>& block_sizes,
                                              const std::vector<std::size_t>& group_samples);
 
 }  // namespace formtune::identification::detail

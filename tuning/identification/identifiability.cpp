@@ -29,9 +29,9 @@ Information information(ceres::Problem& problem, double* phi, const std::array<b
   ceres::Problem::EvaluateOptions eo;
   eo.parameter_blocks = blocks;
   eo.apply_loss_function = true;
-  ceres::CRSMatrix J;
+  ceres::CRSMatrix& J = info.jacobian;
   double cost = 0.0;
-  if (!problem.Evaluate(eo, &cost, nullptr, nullptr, &J) || !std::isfinite(cost))
+  if (!problem.Evaluate(eo, &cost, &info.residual_values, nullptr, &J) || !std::isfinite(cost))
     throw RunFailure("identify: the model's simulation is not finite at the estimate phi = [" +
                      [&] {
                        std::ostringstream s;
@@ -40,6 +40,8 @@ Information information(ceres::Problem& problem, double* phi, const std::array<b
                      }() +
                      "]");
   info.cost = cost;
+  info.blocks = blocks;
+  for (double* b : blocks) info.block_sizes.push_back(problem.ParameterBlockSize(b));
   info.residuals = J.num_rows;
   info.parameters = J.num_cols;
   // J^T J in blocks: A (phi × phi) and B (phi × nuisance) dense, C (nuisance ×

@@ -25,6 +25,13 @@ struct Information {
   double cost = 0.0;
   int residuals = 0;
   int parameters = 0;  // free phi + nuisance parameters
+  // What it was computed from, for the sandwich covariance at the same point:
+  // the blocks differentiated by (the free phi, then every other free block in
+  // the problem's order), their sizes, the residuals and the Jacobian.
+  std::vector<double*> blocks;
+  std::vector<int> block_sizes;
+  std::vector<double> residual_values;
+  ceres::CRSMatrix jacobian;
 };
 
 // `phi` points at the six phi blocks of `problem`; those marked `constant` are left out.

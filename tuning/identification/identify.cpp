@@ -229,21 +229,16 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
   }
   // Honest intervals: the sandwich covariance of the same estimate, valid for
   // coloured residuals (honest_covariance.hpp).
+  // From the screening's Jacobian at this estimate (its columns: the free phi
+  // in order, then the other free blocks, the dead time among them).
   {
-    std::vector<double*> blocks;
-    for (int i : free) blocks.push_back(&id.phi_data()[i]);
-    if (id.delay_free()) blocks.push_back(&id.delay());
-    std::vector<double*> all;
-    problem->GetParameterBlocks(&all);
-    for (double* b : all)
-      if (!problem->IsParameterBlockConstant(b) &&
-          std::find(blocks.begin(), blocks.end(), b) == blocks.end())
-        blocks.push_back(b);
     std::vector<std::size_t> groups;
     if (options.method == Method::kOutputError)
       for (const auto& log : logs) groups.push_back(log.size());
+    const auto delay_block = std::find(info.blocks.begin(), info.blocks.end(), &id.delay());
     if (!free.empty() || id.delay_free())
-      if (const auto nw = newey_west(*problem, blocks, groups)) {
+      if (const auto nw =
+              newey_west(info.jacobian, info.residual_values, info.block_sizes, groups)) {
         IdentificationReport::Honest h;
         h.method = "newey-west";
         h.bandwidth = nw->bandwidth;
@@ -258,8 +253,8 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
             h.std_error[i] = 0.0;
             h.ci95[i] = std::make_pair(report.phi[i], report.phi[i]);
           }
-        if (id.delay_free()) {
-          const int c = nw->offsets[free.size()];
+        if (id.delay_free() && delay_block != info.blocks.end()) {
+          const int c = nw->offsets[delay_block - info.blocks.begin()];
           const double se = std::sqrt(std::max(nw->covariance(c, c), 0.0));
           h.delay_std_error = se;
           h.delay_ci95 =
