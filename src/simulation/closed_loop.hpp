@@ -7,7 +7,7 @@
 //   continuous: y[27] = robots (x, y, psi, u, w) × 3, z_F (6), z_V (6);
 //               the 19 metric integrands are a separate quadrature right-hand side.
 //   sampled:    y[34] = robots (15), then the 19 metric integrals as states
-//               (ISE 6, IAE 6, ITAE 6, effort 1), under the held command.
+//               (ISE 6, ∫ q~ 6, ∫ t q~ 6, effort 1), under the held command.
 #pragma once
 
 #include <atomic>
@@ -24,7 +24,8 @@ namespace formtune::detail {
 
 inline constexpr int kRobotStates = 15;                // (x, y, psi, u, w) × 3
 inline constexpr int kLoopStates = kRobotStates + 12;  // + z_F (6) + z_V (6)
-inline constexpr int kQuadratures = 19;                // ISE 6, IAE 6, ITAE 6, effort 1
+// ISE 6, ∫ q~ 6, ∫ t q~ 6 (IAE and ITAE come from these: absolute_integrals.hpp), effort 1.
+inline constexpr int kQuadratures = 19;
 inline constexpr int kSampledStates = kRobotStates + kQuadratures;
 inline constexpr long kMaxStepsPerCall = 200000;  // a bound, so a chattering loop cannot hang
 
@@ -72,15 +73,16 @@ inline void plant_derivative(const Phi& phi, double a_m, const double* y, const 
   }
 }
 
-/// The metric integrands of docs/model.md §6 at time t (on double, or on the
-/// gradient's Jets).
+/// The integrands of the metric integrals of docs/model.md §6 at time t (on
+/// double, or on the gradient's Jets): q~_j^2 (ISE), then the smooth signed
+/// q~_j and t q~_j whose integrals give IAE and ITAE step by step
+/// (absolute_integrals.hpp), then |U_ref|^2 (effort).
 template <typename S>
 void metric_integrands(double t, const Vec6T<S>& q_error, const Vec6T<S>& U_ref, S* yQdot) {
-  using std::abs;
   for (int j = 0; j < 6; ++j) {
     yQdot[j] = q_error(j) * q_error(j);
-    yQdot[6 + j] = abs(q_error(j));
-    yQdot[12 + j] = t * abs(q_error(j));
+    yQdot[6 + j] = q_error(j);
+    yQdot[12 + j] = t * q_error(j);
   }
   if constexpr (std::is_same_v<S, double>) {
     yQdot[18] = U_ref.squaredNorm();

@@ -69,6 +69,12 @@ class DormandPrince {
   /// Integrates to t_stop exactly with rhs(t, y, ydot) -> bool.
   template <typename Rhs>
   Status advance(double t_stop, Rhs&& rhs) {
+    return advance(t_stop, rhs, [](double, const State&, const State&) {});
+  }
+  /// The same, calling on_step(t, y, ydot) after each accepted step with the
+  /// step's end, the state there and its derivative (the FSAL stage).
+  template <typename Rhs, typename OnStep>
+  Status advance(double t_stop, Rhs&& rhs, OnStep&& on_step) {
     if (!fsal_valid_) {
       if (!rhs(t_, y_.data(), k1_.data())) return Status::kRhsFailed;
       ++rhs_evals_;
@@ -111,6 +117,7 @@ class DormandPrince {
         y_ = y_new_;
         k1_ = k7_;  // FSAL
         ++steps_;
+        on_step(t_, y_, k1_);
         h_ = h_next;
         last_rejected = false;
       } else {

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "formtune/models/errors.hpp"
+#include "formtune/simulation/absolute_integrals.hpp"
 #include "formtune/simulation/closed_loop.hpp"
 #include "formtune/simulation/dormand_prince.hpp"
 
@@ -113,6 +114,10 @@ struct SampledPlant::Impl {
     for (int i = 0; i < 3; ++i)
       for (int k = 0; k < 5; ++k) rk.y()[5 * i + k] = scenario.initial[i](k);
     td = pending_disturbance(scenario);
+    const double* y = rk.y().data();
+    const Vec6 e0 =
+        detail::formation_error<double>(scenario.reference, 0.0, detail::unpack_robots(y).h);
+    absolute.start(0.0, e0.data(), y + kE, y + kF);
   }
 
   void fail(SimulationStatus s, double t, const std::string& reason) {
@@ -125,7 +130,11 @@ struct SampledPlant::Impl {
   bool integrate_to(double t_to) {
     rk.restart(t);
     const Integrator::Status st = rk.advance(
-        t_to, [this](double tt, const double* y, double* ydot) { return rhs(tt, y, ydot); });
+        t_to, [this](double tt, const double* y, double* ydot) { return rhs(tt, y, ydot); },
+        [this](double tt, const Integrator::State& y, const Integrator::State& ydot) {
+          // ydot's signed-integral rows are q~ at the step's end.
+          absolute.step(tt, ydot.data() + kE, y.data() + kE, y.data() + kF);
+        });
     if (st != Integrator::Status::kOk) {
       if (rhs.failure_status_ != SimulationStatus::kOk)
         fail(rhs.failure_status_, rhs.failure_time_, rhs.failure_reason_);
@@ -152,10 +161,13 @@ struct SampledPlant::Impl {
 
   Scenario scenario;
   PlantOptions options;
+  // Where ∫ q~ and ∫ t q~ sit in the state (closed_loop.hpp).
+  static constexpr int kE = detail::kRobotStates + 6, kF = detail::kRobotStates + 12;
   Integrator rk;
   detail::SampledPlantRhs rhs;
-  std::optional<double> td;        ///< disturbance time still to come
-  std::vector<Command> in_flight;  ///< ring buffer of delayed commands
+  detail::AbsoluteIntegrals absolute;  ///< IAE and ITAE, step by step
+  std::optional<double> td;            ///< disturbance time still to come
+  std::vector<Command> in_flight;      ///< ring buffer of delayed commands
   std::size_t head = 0, count = 0;
   Vec6 applied = Vec6::Zero();  ///< the delayed command the plant holds
   double t = 0.0;
@@ -207,11 +219,9 @@ std::array<RobotState, 3> SampledPlant::robots() const {
 Metrics SampledPlant::metrics() const {
   const double* yQ = impl_->rk.y().data() + detail::kRobotStates;
   Metrics m;
-  for (int j = 0; j < 6; ++j) {
-    m.ise(j) = yQ[j];
-    m.iae(j) = yQ[6 + j];
-    m.itae(j) = yQ[12 + j];
-  }
+  for (int j = 0; j < 6; ++j) m.ise(j) = yQ[j];
+  m.iae = impl_->absolute.iae();
+  m.itae = impl_->absolute.itae();
   m.effort = yQ[18];
   return m;
 }

@@ -13,6 +13,7 @@
 
 #include "formtune/controllers/sampled_controller.hpp"
 #include "formtune/models/errors.hpp"
+#include "formtune/simulation/absolute_integrals.hpp"
 #include "formtune/simulation/closed_loop.hpp"
 #include "formtune/simulation/cvodes_problem.hpp"
 #include "formtune/simulation/continuous_control_ad.ipp"
@@ -423,10 +424,32 @@ void sampled_pass(const Scenario& s, const std::vector<GainParameter>& params, i
       }
     return true;
   };
+  // IAE and ITAE on the values, as SampledPlant accumulates them.
+  constexpr int kE = kRobotStates + 6, kF = kRobotStates + 12;
+  detail::AbsoluteIntegrals absolute;
+  {
+    Vec6 h0;
+    for (int i = 0; i < 3; ++i) {
+      h0(2 * i) = s.initial[i](0);
+      h0(2 * i + 1) = s.initial[i](1);
+    }
+    const Vec6 e0 = detail::formation_error<double>(s.reference, 0.0, h0);
+    const double zero[6] = {};
+    absolute.start(0.0, e0.data(), zero, zero);
+  }
+  auto on_step = [&](double tt, const DualIntegrator::State& y, const DualIntegrator::State& ydot) {
+    double e[6], E[6], F[6];
+    for (int j = 0; j < 6; ++j) {
+      e[j] = ydot[kE + j].a;
+      E[j] = y[kE + j].a;
+      F[j] = y[kF + j].a;
+    }
+    absolute.step(tt, e, E, F);
+  };
   double t = 0.0;
   auto integrate_to = [&](double t_to) {
     rk.restart(t);
-    const auto st = rk.advance(t_to, rhs);
+    const auto st = rk.advance(t_to, rhs, on_step);
     if (st != DualIntegrator::Status::kOk) {
       if (watch.failure_status_ != SimulationStatus::kOk)
         fail(r, watch.failure_status_, watch.failure_time_, watch.failure_reason_);
@@ -481,11 +504,9 @@ void sampled_pass(const Scenario& s, const std::vector<GainParameter>& params, i
   r.restarts = rk.restarts();
   r.final_time_s = T;
   const int P = static_cast<int>(params.size());
-  for (int j = 0; j < 6; ++j) {
-    r.metrics.ise(j) = rk.y()[kRobotStates + j].a;
-    r.metrics.iae(j) = rk.y()[kRobotStates + 6 + j].a;
-    r.metrics.itae(j) = rk.y()[kRobotStates + 12 + j].a;
-  }
+  for (int j = 0; j < 6; ++j) r.metrics.ise(j) = rk.y()[kRobotStates + j].a;
+  r.metrics.iae = absolute.iae();
+  r.metrics.itae = absolute.itae();
   r.metrics.effort = rk.y()[kRobotStates + 18].a;
   for (int d = 0; d < kDirections && first + d < P; ++d) {
     for (int j = 0; j < 6; ++j) m.ise(j, first + d) = rk.y()[kRobotStates + j].v(d);

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "formtune/models/errors.hpp"
+#include "formtune/simulation/absolute_integrals.hpp"
 #include "formtune/simulation/closed_loop.hpp"
 #include "formtune/simulation/cvodes_problem.hpp"
 #include "formtune/simulation/sampled_plant.hpp"
@@ -52,14 +53,12 @@ class Cvodes : public detail::CvodesProblem {
   /// Takes one internal step toward t_stop, never past it (CV_ONE_STEP):
   /// the steps are those of one CV_NORMAL call to t_stop, whatever the
   /// caller reads in between (trace rows interpolate, they do not stop the
-  /// integrator). Returns the CVODE flag; t_reached is the step's end.
-  /// yQ() is brought up to date at t_stop only: a restart and the final
-  /// metrics read it there, nothing reads it between (fetching it at every
-  /// step was 1.5 % of an episode).
+  /// integrator). Returns the CVODE flag; t_reached is the step's end, and
+  /// y() and yQ() hold the solution there (IAE and ITAE are accumulated
+  /// from the quadratures at every step).
   int step(double t_stop, double& t_reached) {
     const int flag = CVode(memory(), t_stop, y_vector(), &t_reached, CV_ONE_STEP);
-    if (flag == CV_TSTOP_RETURN || (flag >= 0 && t_reached >= t_stop))
-      CVodeGetQuad(memory(), &t_reached, yQ_vector());
+    if (flag >= 0) CVodeGetQuad(memory(), &t_reached, yQ_vector());
     return flag;
   }
   /// The solution at t inside the last step (CVODES's dense output).
@@ -104,18 +103,22 @@ void record_cvode_failure(SimulationResult& result, const ClosedLoop& loop, cons
   std::free(name);
 }
 
-void fill_final(SimulationResult& result, const double* y, const double* yQ, double t) {
+void fill_final(SimulationResult& result, const double* y, const double* yQ,
+                const detail::AbsoluteIntegrals& absolute, double t) {
   const FormationState x = unpack_robots(y);
   result.final_time_s = t;
   result.final_q = formation_q<double>(x.h);
   for (int i = 0; i < 3; ++i)
     for (int k = 0; k < 5; ++k) result.final_robots[i](k) = y[5 * i + k];
-  for (int j = 0; j < 6; ++j) {
-    result.metrics.ise(j) = yQ[j];
-    result.metrics.iae(j) = yQ[6 + j];
-    result.metrics.itae(j) = yQ[12 + j];
-  }
+  result.metrics.ise = Eigen::Map<const Vec6>(yQ);
+  result.metrics.iae = absolute.iae();
+  result.metrics.itae = absolute.itae();
   result.metrics.effort = yQ[18];
+}
+
+/// q~ at (t, y) of the continuous loop's state (docs/model.md §2.6).
+Vec6 formation_error_at(const Scenario& s, double t, const double* y) {
+  return detail::formation_error<double>(s.reference, t, unpack_robots(y).h);
 }
 
 TraceSample trace_sample(double t, const std::array<RobotState, 3>& robots,
@@ -200,6 +203,11 @@ void simulate_continuous(const Scenario& s, const SimulateOptions& opt, Simulati
     result.steps = cv.steps();
     result.rhs_evaluations = cv.rhs_evaluations();
   };
+  detail::AbsoluteIntegrals absolute;
+  {
+    const Vec6 e0 = formation_error_at(s, 0.0, cv.y());
+    absolute.start(0.0, e0.data(), cv.yQ() + 6, cv.yQ() + 12);
+  }
   double t = 0.0;
   for (const double t_end : segment_ends) {
     cv.set_stop_time(t_end);
@@ -235,6 +243,10 @@ void simulate_continuous(const Scenario& s, const SimulateOptions& opt, Simulati
         return;
       }
       if (flag == CV_TSTOP_RETURN) t = t_end;
+      {
+        const Vec6 e = formation_error_at(s, t, cv.y());
+        absolute.step(t, e.data(), cv.yQ() + 6, cv.yQ() + 12);
+      }
       while (opt.record_trace) {
         const double t_row = static_cast<double>(next_trace) * dt_trace;
         if (t_row > t + 1e-9 * dt_trace || t_row > T) break;
@@ -259,7 +271,7 @@ void simulate_continuous(const Scenario& s, const SimulateOptions& opt, Simulati
   if (opt.record_trace && result.trace.back().t_s < T - 1e-9 * dt_trace) record(T, cv.y());
   finish_stats();
   result.restarts = cv.restarts();
-  fill_final(result, cv.y(), cv.yQ(), T);
+  fill_final(result, cv.y(), cv.yQ(), absolute, T);
 }
 
 // docs/model.md §5.2: controller step at t_k, plant advance to t_k+1 under

@@ -3,6 +3,8 @@ formtune_add_test(simulation_test SOURCES simulator_test.cpp sampled_plant_test.
 # Its own binary: it replaces the global operator new to count allocations.
 formtune_add_test(closed_loop_alloc_test SOURCES closed_loop_alloc_test.cpp LIBS formtune::simulation)
 formtune_add_test(dormand_prince_test SOURCES dormand_prince_test.cpp LIBS formtune::simulation)
+# IAE and ITAE from the signed integrals against closed forms.
+formtune_add_test(absolute_integrals_test SOURCES absolute_integrals_test.cpp LIBS formtune::simulation)
 # The exact derivatives of the metrics against finite differences.
 formtune_add_test(sensitivity_test SOURCES sensitivity_test.cpp LIBS formtune::simulation)
 # The fixed-size LU of the continuous mode against SUNDIALS' dense solver.

@@ -50,7 +50,9 @@ TEST_P(CascadeContractTest, DrivesTheFormationErrorDownFromThePresetStart) {
 }
 
 TEST_P(CascadeContractTest, IseAgreesWithARunAtThousandfoldTighterTolerances) {
-  // docs/model.md §5: at the defaults every ISE agrees with a 1000× tighter run to 1e-5.
+  // docs/model.md §5: at the defaults every ISE agrees with a 1000× tighter run
+  // to 1e-5; so do IAE and ITAE (accumulated from the signed integrals,
+  // docs/model.md §6; measured within 3e-6) and the effort.
   for (const char* preset : {"paper-exp1", "paper-exp2"}) {
     Scenario s = load_scenario(preset, std::string(GetParam()));
     const SimulationResult nominal = simulate(s);
@@ -59,6 +61,9 @@ TEST_P(CascadeContractTest, IseAgreesWithARunAtThousandfoldTighterTolerances) {
     const SimulationResult tight = simulate(s);
     ASSERT_TRUE(nominal.ok() && tight.ok());
     EXPECT_LT(max_relative_difference(nominal.metrics.ise, tight.metrics.ise), 1e-5) << preset;
+    EXPECT_LT(max_relative_difference(nominal.metrics.iae, tight.metrics.iae), 1e-5) << preset;
+    EXPECT_LT(max_relative_difference(nominal.metrics.itae, tight.metrics.itae), 1e-5) << preset;
+    EXPECT_NEAR(nominal.metrics.effort, tight.metrics.effort, 1e-5 * tight.metrics.effort);
   }
 }
 
@@ -72,6 +77,8 @@ TEST_P(CascadeContractTest, SampledIseAgreesWithTighterTolerancesToo) {
   const SimulationResult tight = simulate(s);
   ASSERT_TRUE(nominal.ok() && tight.ok()) << nominal.message;
   EXPECT_LT(max_relative_difference(nominal.metrics.ise, tight.metrics.ise), 1e-5);
+  EXPECT_LT(max_relative_difference(nominal.metrics.iae, tight.metrics.iae), 1e-5);
+  EXPECT_LT(max_relative_difference(nominal.metrics.itae, tight.metrics.itae), 1e-5);
 }
 
 TEST_P(CascadeContractTest, RunsAreBitwiseReproducible) {
