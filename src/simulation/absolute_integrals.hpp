@@ -40,7 +40,8 @@ class AbsoluteIntegrals {
     }
   }
 
-  /// One accepted step to t1, with q~ and the signed integrals at t1.
+  /// One accepted step to t1, with q~ and the signed integrals at t1 (a step
+  /// of length 0 only restarts from there: a fresh start at t = 0 is one).
   void step(double t1, const double* q_error, const double* E, const double* F) {
     const double h = t1 - t0_;
     if (h > 0.0)

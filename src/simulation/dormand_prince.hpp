@@ -72,13 +72,15 @@ class DormandPrince {
     return advance(t_stop, rhs, [](double, const State&, const State&) {});
   }
   /// The same, calling on_step(t, y, ydot) after each accepted step with the
-  /// step's end, the state there and its derivative (the FSAL stage).
+  /// step's end, the state there and its derivative (the FSAL stage), and
+  /// at the start of a segment with its first derivative (a step of length 0).
   template <typename Rhs, typename OnStep>
   Status advance(double t_stop, Rhs&& rhs, OnStep&& on_step) {
     if (!fsal_valid_) {
       if (!rhs(t_, y_.data(), k1_.data())) return Status::kRhsFailed;
       ++rhs_evals_;
       fsal_valid_ = true;
+      on_step(t_, y_, k1_);
     }
     if (!(h_ > 0.0)) h_ = initial_step(t_stop);
     long taken = 0;

@@ -426,17 +426,7 @@ void sampled_pass(const Scenario& s, const std::vector<GainParameter>& params, i
   };
   // IAE and ITAE on the values, as SampledPlant accumulates them.
   constexpr int kE = kRobotStates + 6, kF = kRobotStates + 12;
-  detail::AbsoluteIntegrals absolute;
-  {
-    Vec6 h0;
-    for (int i = 0; i < 3; ++i) {
-      h0(2 * i) = s.initial[i](0);
-      h0(2 * i + 1) = s.initial[i](1);
-    }
-    const Vec6 e0 = detail::formation_error<double>(s.reference, 0.0, h0);
-    const double zero[6] = {};
-    absolute.start(0.0, e0.data(), zero, zero);
-  }
+  detail::AbsoluteIntegrals absolute;  // started by the first segment's zero-length step
   auto on_step = [&](double tt, const DualIntegrator::State& y, const DualIntegrator::State& ydot) {
     double e[6], E[6], F[6];
     for (int j = 0; j < 6; ++j) {
