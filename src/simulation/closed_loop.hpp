@@ -26,6 +26,9 @@ inline constexpr int kRobotStates = 15;                // (x, y, psi, u, w) × 3
 inline constexpr int kLoopStates = kRobotStates + 12;  // + z_F (6) + z_V (6)
 // ISE 6, ∫ q~ 6, ∫ t q~ 6 (IAE and ITAE come from these: absolute_integrals.hpp), effort 1.
 inline constexpr int kQuadratures = 19;
+// Where each group starts among the 19.
+inline constexpr int kSignedErrorIntegrals = 6, kTimedSignedErrorIntegrals = 12,
+                     kEffortIntegral = 18;
 inline constexpr int kSampledStates = kRobotStates + kQuadratures;
 inline constexpr long kMaxStepsPerCall = 200000;  // a bound, so a chattering loop cannot hang
 
@@ -81,15 +84,15 @@ template <typename S>
 void metric_integrands(double t, const Vec6T<S>& q_error, const Vec6T<S>& U_ref, S* yQdot) {
   for (int j = 0; j < 6; ++j) {
     yQdot[j] = q_error(j) * q_error(j);
-    yQdot[6 + j] = q_error(j);
-    yQdot[12 + j] = t * q_error(j);
+    yQdot[kSignedErrorIntegrals + j] = q_error(j);
+    yQdot[kTimedSignedErrorIntegrals + j] = t * q_error(j);
   }
   if constexpr (std::is_same_v<S, double>) {
-    yQdot[18] = U_ref.squaredNorm();
+    yQdot[kEffortIntegral] = U_ref.squaredNorm();
   } else {
     S sum = U_ref(0) * U_ref(0);
     for (int k = 1; k < 6; ++k) sum += U_ref(k) * U_ref(k);
-    yQdot[18] = sum;
+    yQdot[kEffortIntegral] = sum;
   }
 }
 

@@ -114,10 +114,8 @@ struct SampledPlant::Impl {
     for (int i = 0; i < 3; ++i)
       for (int k = 0; k < 5; ++k) rk.y()[5 * i + k] = scenario.initial[i](k);
     td = pending_disturbance(scenario);
-    const double* y = rk.y().data();
-    const Vec6 e0 =
-        detail::formation_error<double>(scenario.reference, 0.0, detail::unpack_robots(y).h);
-    absolute.start(0.0, e0.data(), y + kE, y + kF);
+    // IAE and ITAE start from the first segment's first derivative (q~ at
+    // t = 0), which the integrator reports as a step of length 0.
   }
 
   void fail(SimulationStatus s, double t, const std::string& reason) {
@@ -132,7 +130,7 @@ struct SampledPlant::Impl {
     const Integrator::Status st = rk.advance(
         t_to, [this](double tt, const double* y, double* ydot) { return rhs(tt, y, ydot); },
         [this](double tt, const Integrator::State& y, const Integrator::State& ydot) {
-          // ydot's signed-integral rows are q~ at the step's end.
+          // ydot's signed-integral rows are q~ at the step's end (or start).
           absolute.step(tt, ydot.data() + kE, y.data() + kE, y.data() + kF);
         });
     if (st != Integrator::Status::kOk) {
@@ -162,7 +160,8 @@ struct SampledPlant::Impl {
   Scenario scenario;
   PlantOptions options;
   // Where ∫ q~ and ∫ t q~ sit in the state (closed_loop.hpp).
-  static constexpr int kE = detail::kRobotStates + 6, kF = detail::kRobotStates + 12;
+  static constexpr int kE = detail::kRobotStates + detail::kSignedErrorIntegrals,
+                       kF = detail::kRobotStates + detail::kTimedSignedErrorIntegrals;
   Integrator rk;
   detail::SampledPlantRhs rhs;
   detail::AbsoluteIntegrals absolute;  ///< IAE and ITAE, step by step
@@ -222,7 +221,7 @@ Metrics SampledPlant::metrics() const {
   for (int j = 0; j < 6; ++j) m.ise(j) = yQ[j];
   m.iae = impl_->absolute.iae();
   m.itae = impl_->absolute.itae();
-  m.effort = yQ[18];
+  m.effort = yQ[detail::kEffortIntegral];
   return m;
 }
 

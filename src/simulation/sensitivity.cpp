@@ -425,7 +425,8 @@ void sampled_pass(const Scenario& s, const std::vector<GainParameter>& params, i
     return true;
   };
   // IAE and ITAE on the values, as SampledPlant accumulates them.
-  constexpr int kE = kRobotStates + 6, kF = kRobotStates + 12;
+  constexpr int kE = kRobotStates + detail::kSignedErrorIntegrals,
+                kF = kRobotStates + detail::kTimedSignedErrorIntegrals;
   detail::AbsoluteIntegrals absolute;  // started by the first segment's zero-length step
   auto on_step = [&](double tt, const DualIntegrator::State& y, const DualIntegrator::State& ydot) {
     double e[6], E[6], F[6];
@@ -497,10 +498,10 @@ void sampled_pass(const Scenario& s, const std::vector<GainParameter>& params, i
   for (int j = 0; j < 6; ++j) r.metrics.ise(j) = rk.y()[kRobotStates + j].a;
   r.metrics.iae = absolute.iae();
   r.metrics.itae = absolute.itae();
-  r.metrics.effort = rk.y()[kRobotStates + 18].a;
+  r.metrics.effort = rk.y()[kRobotStates + detail::kEffortIntegral].a;
   for (int d = 0; d < kDirections && first + d < P; ++d) {
     for (int j = 0; j < 6; ++j) m.ise(j, first + d) = rk.y()[kRobotStates + j].v(d);
-    m.effort(first + d) = rk.y()[kRobotStates + 18].v(d);
+    m.effort(first + d) = rk.y()[kRobotStates + detail::kEffortIntegral].v(d);
   }
 }
 

@@ -113,7 +113,7 @@ void fill_final(SimulationResult& result, const double* y, const double* yQ,
   result.metrics.ise = Eigen::Map<const Vec6>(yQ);
   result.metrics.iae = absolute.iae();
   result.metrics.itae = absolute.itae();
-  result.metrics.effort = yQ[18];
+  result.metrics.effort = yQ[detail::kEffortIntegral];
 }
 
 /// q~ at (t, y) of the continuous loop's state (docs/model.md §2.6).
@@ -206,7 +206,8 @@ void simulate_continuous(const Scenario& s, const SimulateOptions& opt, Simulati
   detail::AbsoluteIntegrals absolute;
   {
     const Vec6 e0 = formation_error_at(s, 0.0, cv.y());
-    absolute.start(0.0, e0.data(), cv.yQ() + 6, cv.yQ() + 12);
+    absolute.start(0.0, e0.data(), cv.yQ() + detail::kSignedErrorIntegrals,
+                   cv.yQ() + detail::kTimedSignedErrorIntegrals);
   }
   double t = 0.0;
   for (const double t_end : segment_ends) {
@@ -245,7 +246,8 @@ void simulate_continuous(const Scenario& s, const SimulateOptions& opt, Simulati
       if (flag == CV_TSTOP_RETURN) t = t_end;
       {
         const Vec6 e = formation_error_at(s, t, cv.y());
-        absolute.step(t, e.data(), cv.yQ() + 6, cv.yQ() + 12);
+        absolute.step(t, e.data(), cv.yQ() + detail::kSignedErrorIntegrals,
+                      cv.yQ() + detail::kTimedSignedErrorIntegrals);
       }
       while (opt.record_trace) {
         const double t_row = static_cast<double>(next_trace) * dt_trace;

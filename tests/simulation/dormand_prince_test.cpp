@@ -160,5 +160,34 @@ TEST(DormandPrince, BoundsTheStepsOfOneCall) {
   EXPECT_LE(rk.steps(), 100);
 }
 
+TEST(DormandPrince, OnStepSeesEachStartAndEveryAcceptedStep) {
+  // IAE and ITAE are accumulated from these calls (absolute_integrals.hpp):
+  // each segment's start with its fresh first derivative (a step of length
+  // 0), then every accepted step's end with the FSAL derivative there.
+  Dp2 rk(1e-8, 1e-10, 10000);
+  rk.y() = {1.0, 0.5};
+  long calls = 0, starts = 0;
+  double last_t = -1.0;
+  auto on_step = [&](double t, const Dp2::State& y, const Dp2::State& ydot) {
+    ++calls;
+    if (t == last_t) ++starts;
+    EXPECT_GE(t, last_t);
+    double f[2];
+    spiral(t, y.data(), f);
+    EXPECT_EQ(ydot[0], f[0]);  // the derivative at (t, y) itself
+    EXPECT_EQ(ydot[1], f[1]);
+    last_t = t;
+  };
+  double t = 0.0;
+  for (double t_next : {0.5, 1.0, 2.5}) {
+    rk.restart(t);
+    ASSERT_EQ(rk.advance(t_next, spiral, on_step), Dp2::Status::kOk);
+    EXPECT_EQ(last_t, t_next);  // the last call is at the stop time
+    t = t_next;
+  }
+  EXPECT_EQ(calls, rk.steps() + rk.restarts());
+  EXPECT_EQ(starts, 2);  // the restarts at 0.5 and 1.0 repeat the last step's end
+}
+
 }  // namespace
 }  // namespace formtune::detail
