@@ -7,9 +7,27 @@
 add_library(formtune_controllers
   controllers/cascade.cpp
   controllers/sampled_controller.cpp
+  controllers/vector_math.cpp
 )
 add_library(formtune::controllers ALIAS formtune_controllers)
 target_link_libraries(formtune_controllers PUBLIC formtune::models)
+# glibc's vector math library (libmvec, glibc >= 2.35 on x86-64) for the
+# control step's sin, cos and tanh (controllers/vector_math.hpp); without it
+# the scalar std:: functions.
+include(CheckCXXSourceCompiles)
+set(CMAKE_REQUIRED_LIBRARIES mvec)
+check_cxx_source_compiles([=[
+#include <immintrin.h>
+extern "C" __m128d _ZGVbN2v_tanh(__m128d);
+extern "C" __attribute__((target("avx2"))) __m256d _ZGVdN4v_tanh(__m256d);
+__attribute__((target("avx2"))) __m256d four(__m256d x) { return _ZGVdN4v_tanh(x); }
+int main() { return _mm_cvtsd_f64(_ZGVbN2v_tanh(_mm_set1_pd(0.5))) > 0.0 ? 0 : 1; }
+]=] FORMTUNE_HAVE_LIBMVEC)
+unset(CMAKE_REQUIRED_LIBRARIES)
+if(FORMTUNE_HAVE_LIBMVEC)
+  target_compile_definitions(formtune_controllers PRIVATE FORMTUNE_HAVE_LIBMVEC)
+  target_link_libraries(formtune_controllers PUBLIC mvec)
+endif()
 
 # The strict YAML reader shared by every file format, atomic output files,
 # locks and bounded input reading.

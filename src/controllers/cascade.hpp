@@ -18,6 +18,7 @@
 #include <type_traits>
 
 #include "formtune/controllers/gains.hpp"
+#include "formtune/controllers/vector_math.hpp"
 #include "formtune/models/formation.hpp"
 #include "formtune/models/reference.hpp"
 #include "formtune/models/robot.hpp"
@@ -53,6 +54,10 @@ struct ControlOutputT {
   Vec6T<S> U_c = Vec6T<S>::Zero();      ///< outer-law command
   Vec6T<S> Udot_c = Vec6T<S>::Zero();   ///< its time derivative (AD in continuous mode)
   Vec6T<S> U_ref = Vec6T<S>::Zero();    ///< command sent to the robots (after saturation)
+  /// hdot = J_R(psi) U_r, the points' velocities at the evaluated state
+  /// (continuous mode only, where the outer law's derivative needs them; the
+  /// simulator takes the plant's kinematics from them). Zero otherwise.
+  Vec6T<S> h_dot = Vec6T<S>::Zero();
   /// The inner law's command minus U_ref: what saturation cut off (> 0 above
   /// the limit, < 0 below it, 0 where the command was not clamped).
   Vec6 U_excess = Vec6::Zero();
@@ -368,8 +373,25 @@ template <typename S, typename GainSet>
 Vec6T<S> CascadeController::inner_law(const GainSet& g, const Vec6T<S>& U_c, const Vec6T<S>& Udot_c,
                                       const Vec6T<S>& U_r, const Vec6T<S>& z_V,
                                       Vec6* excess) const {
-  using std::tanh;
   const Phi& phi = config_.phi_model;
+  // The direct-inverse law's tanh(p~) of all six commands in one call
+  // (tanh_each, vectorized); a dual number's part is (1 - tanh^2) p~', as
+  // Ceres's tanh, so the gradient's pass keeps the simulator's values.
+  Vec6T<S> tanh_p_error;
+  if (config_.kind.inner == InnerLaw::kDi) {
+    Vec6 p_error_values;
+    for (int k = 0; k < 6; ++k) p_error_values(k) = scalar_value(U_c(k)) - scalar_value(U_r(k));
+    const Vec6 t = tanh_each(p_error_values);
+    for (int k = 0; k < 6; ++k) {
+      if constexpr (std::is_same_v<S, double>) {
+        tanh_p_error(k) = t(k);
+      } else {
+        static_assert(std::is_same_v<decltype(S::a), double>, "a Jet over double");
+        tanh_p_error(k) = (1.0 - t(k) * t(k)) * (U_c(k) - U_r(k));
+        tanh_p_error(k).a = t(k);
+      }
+    }
+  }
   Vec6T<S> U_ref;
   for (int i = 0; i < 3; ++i) {
     const int ku = 2 * i, kw = 2 * i + 1;
@@ -386,7 +408,7 @@ Vec6T<S> CascadeController::inner_law(const GainSet& g, const Vec6T<S>& U_c, con
       const int k = 2 * i + c;
       const S p_err = U_c(k) - U_r(k);
       if (config_.kind.inner == InnerLaw::kDi) {
-        U_ref(k) = M_hat_(c) * (Udot_c(k) + g.QD(c) * tanh(p_err)) + eta[c];
+        U_ref(k) = M_hat_(c) * (Udot_c(k) + g.QD(c) * tanh_p_error(k)) + eta[c];
       } else {
         const S s = g.lambda_pV(c) * p_err + g.lambda_iV(c) * z_V(k);
         U_ref(k) = M_hat_(c) * (smcv_ratio(g, c) * p_err + Udot_c(k)) + eta[c] +

@@ -66,13 +66,34 @@ inline FormationState unpack_robots(const double* y) {
 }
 
 /// The plant derivative of the three robots under the commands U_ref: the
-/// templated model of models/robot.hpp (docs/model.md §1), on the state arrays.
-inline void plant_derivative(const Phi& phi, double a_m, const double* y, const Vec6& U_ref,
-                             double* ydot) {
+/// templated model of models/robot.hpp (docs/model.md §1), on the state
+/// arrays, on double or the gradient's Jets.
+template <typename S>
+void plant_derivative(const Phi& phi, double a_m, const S* y, const Vec6T<S>& U_ref, S* ydot) {
   for (int i = 0; i < 3; ++i) {
-    const RobotState d = robot_derivative<double>(phi, a_m, Eigen::Map<const RobotState>(y + 5 * i),
-                                                  U_ref(2 * i), U_ref(2 * i + 1));
-    Eigen::Map<RobotState>(ydot + 5 * i) = d;
+    const RobotStateT<S> d = robot_derivative<S>(
+        phi, a_m, Eigen::Map<const RobotStateT<S>>(y + 5 * i), U_ref(2 * i), U_ref(2 * i + 1));
+    Eigen::Map<RobotStateT<S>>(ydot + 5 * i) = d;
+  }
+}
+
+/// The same derivative in continuous mode, where the control step at this
+/// state has already computed the points' velocities hdot = J_R(psi) U
+/// (ControlOutput::h_dot, the kinematics of paper eq. (1)): psidot = w and
+/// the velocity dynamics under U_ref. Saves the three headings' sin and cos
+/// a second time.
+template <typename S>
+void plant_derivative_after_step(const Phi& phi, const S* y, const ControlOutputT<S>& step,
+                                 S* ydot) {
+  for (int i = 0; i < 3; ++i) {
+    const S* r = y + 5 * i;
+    const VelocityT<S> d =
+        velocity_dynamics<S, double>(phi, r[3], r[4], step.U_ref(2 * i), step.U_ref(2 * i + 1));
+    ydot[5 * i] = step.h_dot(2 * i);
+    ydot[5 * i + 1] = step.h_dot(2 * i + 1);
+    ydot[5 * i + 2] = r[4];
+    ydot[5 * i + 3] = d(0);
+    ydot[5 * i + 4] = d(1);
   }
 }
 
@@ -205,7 +226,7 @@ class SampledPlantRhs : public RhsFailure {
   bool operator()(double t, const double* y, double* ydot) {
     if (stopped(t)) return false;
     if (!bounded(t, y, held_U_ref_)) return false;
-    plant_derivative(phi_plant_, a_m_, y, held_U_ref_, ydot);
+    plant_derivative<double>(phi_plant_, a_m_, y, held_U_ref_, ydot);
     Vec6 h;
     for (int i = 0; i < 3; ++i) {
       h(2 * i) = y[5 * i];
@@ -238,7 +259,7 @@ class ClosedLoop : public RhsFailure {
     ControlOutput& out = scratch_;
     if (!control_continuous(t, y, out)) return false;
     if (!bounded(t, y, out.U_ref)) return false;
-    plant_derivative(phi_plant_, scenario_.robot.a_m, y, out.U_ref, ydot);
+    plant_derivative_after_step(phi_plant_, y, out, ydot);
     for (int j = 0; j < 6; ++j) {
       const double p_error = out.U_c(j) - y[5 * (j / 2) + 3 + j % 2];
       // zdot_F = q~, zdot_V = U_c - U_r, unless anti-windup holds them (docs/model.md §1.4).

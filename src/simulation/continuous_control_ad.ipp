@@ -9,6 +9,7 @@
 #include <cmath>
 #include <type_traits>
 
+#include "formtune/controllers/vector_math.hpp"
 #include "formtune/simulation/continuous_control.hpp"
 #include "formtune/simulation/nested_jet.ipp"
 
@@ -42,15 +43,27 @@ template <typename S, typename GainSet>
 void cascade_pass(const CascadeController& controller, const GainSet& g,
                   const FormationStateT<S>& x, const Vec6T<S>& z_F, const Vec6T<S>& z_V,
                   const ReferenceSample& ref, bool z_F_held, ControlOutputT<S>& out) {
-  using std::cos;
-  using std::sin;
   using TJ = ceres::Jet<S, 1>;
   const double a_m = controller.config().a_m;
-  // One sin/cos per heading, shared by hdot = J_R U and by J_R^-1 below.
+  // One sin/cos per heading, shared by hdot = J_R U and by J_R^-1 below; the
+  // three in one vector call (sin_cos_each). A dual number's parts are
+  // cos' = -sin psi', sin' = cos psi', as Ceres's, so the gradient's pass
+  // keeps the simulator's values.
+  Eigen::Vector3d psi_values, sin_values, cos_values;
+  for (int i = 0; i < 3; ++i) psi_values(i) = scalar_value(x.psi(i));
+  sin_cos_each(psi_values, sin_values, cos_values);
   S c[3], s[3];
   for (int i = 0; i < 3; ++i) {
-    c[i] = cos(x.psi(i));
-    s[i] = sin(x.psi(i));
+    if constexpr (std::is_same_v<S, double>) {
+      c[i] = cos_values(i);
+      s[i] = sin_values(i);
+    } else {
+      static_assert(std::is_same_v<decltype(S::a), double>, "a Jet over double");
+      c[i] = -sin_values(i) * x.psi(i);
+      c[i].a = cos_values(i);
+      s[i] = cos_values(i) * x.psi(i);
+      s[i].a = sin_values(i);
+    }
   }
   // Seed every input of the outer law with its time derivative along the flow:
   // hdot = J_R U_r, the reference's qdot_d and qddot_d (zdot_F = q~ is seeded
@@ -63,6 +76,8 @@ void cascade_pass(const CascadeController& controller, const GainSet& g,
     h_j(2 * i).v(0) = c[i] * u - a_m * s[i] * w;
     h_j(2 * i + 1) = TJ(x.h(2 * i + 1), 0);
     h_j(2 * i + 1).v(0) = s[i] * u + a_m * c[i] * w;
+    out.h_dot(2 * i) = h_j(2 * i).v(0);
+    out.h_dot(2 * i + 1) = h_j(2 * i + 1).v(0);
   }
   for (int k = 0; k < 6; ++k) {
     qd_j(k) = TJ(S(ref.q_d(k)), 0);

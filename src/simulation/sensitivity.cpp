@@ -84,17 +84,6 @@ FormationStateT<S> unpack(const S* y) {
   return x;
 }
 
-/// The plant derivative of the three robots (docs/model.md §1) on S.
-template <typename S>
-void plant_derivative_t(const Phi& phi, double a_m, const S* y, const Vec6T<S>& U_ref, S* ydot) {
-  for (int i = 0; i < 3; ++i) {
-    RobotStateT<S> r;
-    for (int k = 0; k < 5; ++k) r(k) = y[5 * i + k];
-    const RobotStateT<S> d = robot_derivative<S>(phi, a_m, r, U_ref(2 * i), U_ref(2 * i + 1));
-    for (int k = 0; k < 5; ++k) ydot[5 * i + k] = d(k);
-  }
-}
-
 std::optional<double> disturbance_inside(const Scenario& s) {
   if (!s.disturbance) return std::nullopt;
   const double td = s.disturbance->time_s;
@@ -140,7 +129,7 @@ struct SensitivityLoop {
                               evaluate_reference(loop.scenario_.reference, t), out);
     if (out.degeneracy != FormationDegeneracy::kNone) return false;
     if (ydot) {
-      plant_derivative_t(loop.phi_plant_, loop.scenario_.robot.a_m, y, out.U_ref, ydot);
+      detail::plant_derivative_after_step(loop.phi_plant_, y, out, ydot);
       for (int j = 0; j < 6; ++j) {
         const Dual p_error = out.U_c(j) - x.U(j);
         // The rates of simulator.cpp, held by anti-windup on the values (docs/model.md §1.4).
@@ -409,7 +398,7 @@ void sampled_pass(const Scenario& s, const std::vector<GainParameter>& params, i
     Vec6 Uv;
     for (int k = 0; k < 6; ++k) Uv(k) = held(k).a;
     if (!watch.bounded(t, yv.data(), Uv)) return false;
-    plant_derivative_t(phi, s.robot.a_m, y, held, ydot);
+    detail::plant_derivative<Dual>(phi, s.robot.a_m, y, held, ydot);
     Vec6T<Dual> h;
     for (int i = 0; i < 3; ++i) {
       h(2 * i) = y[5 * i];

@@ -6,3 +6,4 @@ formtune_add_test(controllers_test SOURCES cascade_test.cpp sampled_controller_t
 formtune_add_test(control_step_alloc_test SOURCES control_step_alloc_test.cpp LIBS formtune::simulation)
 formtune_add_test(closed_form_solve_test SOURCES closed_form_solve_test.cpp
   LIBS formtune::simulation Ceres::ceres)
+formtune_add_test(vector_math_test SOURCES vector_math_test.cpp LIBS formtune::controllers Ceres::ceres)

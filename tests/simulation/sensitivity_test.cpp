@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -81,7 +82,14 @@ Scenario moved(Scenario s, const GainParameter& p, double dv) {
 /// Checks the derivatives of sum(ISE) and sum(ISE) + 0.01 effort against
 /// central differences of simulate() at 1000x tighter tolerances
 /// (docs/model.md §8: the metrics then carry ~1e-11 relative error) with a
-/// relative step of 1e-4, to `relative` of the difference.
+/// relative step of 1e-4, to `relative` of the difference, or, for an entry
+/// that hardly moves the cost, to 1e-6 C / v (C the cost, v the gain): the
+/// differences' rounding is ~1e-11 C / (1e-4 v) = 1e-7 C / v, which for an
+/// entry whose elasticity v dC/dv is below 1e-3 is more than 1e-4 of it
+/// (measured: lambda_iF[0] of smc-smcv, elasticity ~5e-4, gives differences
+/// 1.4e-5, 1.4e-4 and 2.8e-3 from the derivative at relative steps 1e-3,
+/// 1e-4 and 1e-5, while the derivative moves by 1.6e-7 when its own
+/// tolerances are tightened 1000x).
 void expect_matches_differences(const Scenario& s, double relative) {
   const std::vector<GainParameter> params = parameters_for(s.controller.kind);
   const MetricSensitivities m = simulate_sensitivities(s, params);
@@ -101,9 +109,12 @@ void expect_matches_differences(const Scenario& s, double relative) {
     const double ad_ise = m.ise.col(static_cast<Eigen::Index>(i)).sum();
     const double ad_effort = m.effort(static_cast<Eigen::Index>(i));
     const std::string what = params[i].gain + "[" + std::to_string(params[i].component) + "]";
-    EXPECT_NEAR(ad_ise, fd_ise, relative * std::abs(fd_ise) + 1e-9) << what;
+    const double v_i = std::abs(v[std::max(params[i].component, 0)]);
+    const double ise = 0.5 * (plus.metrics.ise.sum() + minus.metrics.ise.sum());
+    const double cost = ise + w_effort * 0.5 * (plus.metrics.effort + minus.metrics.effort);
+    EXPECT_NEAR(ad_ise, fd_ise, std::max(relative * std::abs(fd_ise), 1e-6 * ise / v_i)) << what;
     EXPECT_NEAR(ad_ise + w_effort * ad_effort, fd_ise + w_effort * fd_effort,
-                relative * std::abs(fd_ise + w_effort * fd_effort) + 1e-9)
+                std::max(relative * std::abs(fd_ise + w_effort * fd_effort), 1e-6 * cost / v_i))
         << what;
   }
 }
