@@ -31,16 +31,25 @@ template <typename T>
 using VelocityT = Eigen::Matrix<T, 2, 1>;
 using Velocity = VelocityT<double>;
 
+/// Kinematics, paper eq. (1): derivative of (x, y, psi) from (u, w), with
+/// cos psi and sin psi given (a caller that has them for several robots at
+/// once: the simulator's vectorized sin/cos).
+template <typename T>
+Eigen::Matrix<T, 3, 1> unicycle_kinematics_given(const T& cos_psi, const T& sin_psi, const T& u,
+                                                 const T& w, double a_m) {
+  Eigen::Matrix<T, 3, 1> d;
+  d(0) = u * cos_psi - a_m * w * sin_psi;
+  d(1) = u * sin_psi + a_m * w * cos_psi;
+  d(2) = w;
+  return d;
+}
+
 /// Kinematics, paper eq. (1): derivative of (x, y, psi) from (u, w).
 template <typename T>
 Eigen::Matrix<T, 3, 1> unicycle_kinematics(const T& psi_rad, const T& u, const T& w, double a_m) {
   using std::cos;
   using std::sin;
-  Eigen::Matrix<T, 3, 1> d;
-  d(0) = u * cos(psi_rad) - a_m * w * sin(psi_rad);
-  d(1) = u * sin(psi_rad) + a_m * w * cos(psi_rad);
-  d(2) = w;
-  return d;
+  return unicycle_kinematics_given<T>(cos(psi_rad), sin(psi_rad), u, w, a_m);
 }
 
 /// Velocity dynamics of docs/model.md §1 (Martins / De La Cruz & Carelli, the paper's

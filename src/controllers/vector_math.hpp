@@ -17,6 +17,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <type_traits>
 
 namespace formtune {
 
@@ -25,6 +26,34 @@ Eigen::Matrix<double, 6, 1> tanh_each(const Eigen::Matrix<double, 6, 1>& x);
 
 /// sin and cos of each component.
 void sin_cos_each(const Eigen::Vector3d& x, Eigen::Vector3d& sin_x, Eigen::Vector3d& cos_x);
+
+/// sin_cos_each on a scalar S: double, or a ceres::Jet over double, whose
+/// values come from sin_cos_each and whose parts are Ceres's (sin' = cos x',
+/// cos' = -sin x'), so that a dual-number pass keeps the double values.
+template <typename S>
+void sin_cos_each(const S (&x)[3], S (&sin_x)[3], S (&cos_x)[3]) {
+  Eigen::Vector3d values, s, c;
+  for (int i = 0; i < 3; ++i) {
+    if constexpr (std::is_same_v<S, double>) {
+      values(i) = x[i];
+    } else {
+      static_assert(std::is_same_v<decltype(S::a), double>, "a Jet over double");
+      values(i) = x[i].a;
+    }
+  }
+  sin_cos_each(values, s, c);
+  for (int i = 0; i < 3; ++i) {
+    if constexpr (std::is_same_v<S, double>) {
+      sin_x[i] = s(i);
+      cos_x[i] = c(i);
+    } else {
+      sin_x[i] = c(i) * x[i];
+      sin_x[i].a = s(i);
+      cos_x[i] = -s(i) * x[i];
+      cos_x[i].a = c(i);
+    }
+  }
+}
 
 /// Which implementation this process uses: "libmvec-avx2", "libmvec-sse" or
 /// "std" (scalar).

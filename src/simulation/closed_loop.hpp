@@ -17,6 +17,7 @@
 #include <string>
 #include <type_traits>
 
+#include "formtune/controllers/vector_math.hpp"
 #include "formtune/simulation/continuous_control.hpp"
 #include "formtune/simulation/simulator.hpp"
 
@@ -67,13 +68,21 @@ inline FormationState unpack_robots(const double* y) {
 
 /// The plant derivative of the three robots under the commands U_ref: the
 /// templated model of models/robot.hpp (docs/model.md §1), on the state
-/// arrays, on double or the gradient's Jets.
+/// arrays, on double or the gradient's Jets; the three headings' sin and cos
+/// in one vector call (controllers/vector_math.hpp).
 template <typename S>
 void plant_derivative(const Phi& phi, double a_m, const S* y, const Vec6T<S>& U_ref, S* ydot) {
+  const S psi[3] = {y[2], y[7], y[12]};
+  S s[3], c[3];
+  sin_cos_each(psi, s, c);
   for (int i = 0; i < 3; ++i) {
-    const RobotStateT<S> d = robot_derivative<S>(
-        phi, a_m, Eigen::Map<const RobotStateT<S>>(y + 5 * i), U_ref(2 * i), U_ref(2 * i + 1));
-    Eigen::Map<RobotStateT<S>>(ydot + 5 * i) = d;
+    const S* r = y + 5 * i;
+    const Eigen::Matrix<S, 3, 1> k = unicycle_kinematics_given<S>(c[i], s[i], r[3], r[4], a_m);
+    const VelocityT<S> d =
+        velocity_dynamics<S, double>(phi, r[3], r[4], U_ref(2 * i), U_ref(2 * i + 1));
+    for (int j = 0; j < 3; ++j) ydot[5 * i + j] = k(j);
+    ydot[5 * i + 3] = d(0);
+    ydot[5 * i + 4] = d(1);
   }
 }
 

@@ -49,22 +49,9 @@ void cascade_pass(const CascadeController& controller, const GainSet& g,
   // three in one vector call (sin_cos_each). A dual number's parts are
   // cos' = -sin psi', sin' = cos psi', as Ceres's, so the gradient's pass
   // keeps the simulator's values.
-  Eigen::Vector3d psi_values, sin_values, cos_values;
-  for (int i = 0; i < 3; ++i) psi_values(i) = scalar_value(x.psi(i));
-  sin_cos_each(psi_values, sin_values, cos_values);
+  const S psi[3] = {x.psi(0), x.psi(1), x.psi(2)};
   S c[3], s[3];
-  for (int i = 0; i < 3; ++i) {
-    if constexpr (std::is_same_v<S, double>) {
-      c[i] = cos_values(i);
-      s[i] = sin_values(i);
-    } else {
-      static_assert(std::is_same_v<decltype(S::a), double>, "a Jet over double");
-      c[i] = -sin_values(i) * x.psi(i);
-      c[i].a = cos_values(i);
-      s[i] = cos_values(i) * x.psi(i);
-      s[i].a = sin_values(i);
-    }
-  }
+  sin_cos_each(psi, s, c);
   // Seed every input of the outer law with its time derivative along the flow:
   // hdot = J_R U_r, the reference's qdot_d and qddot_d (zdot_F = q~ is seeded
   // inside the outer law, once q~ is known).
