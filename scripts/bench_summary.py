@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Prints, per benchmark of a formtune_bench JSON (reports/benchmarks/latest.json
 as scripts/bench.sh writes it: every repetition kept), the minimum and the
-median CPU time of its repetitions as a Markdown table. On this project's VM,
+median CPU time of its repetitions as a Markdown table, by name. On this project's VM,
 whose speed changes by up to 2.4x within a run, the minimum is the figure
 that tracks the code; the median shows the run's noise beside it.
 
@@ -32,7 +32,7 @@ def main():
         sys.exit("%s: no repetitions match %r (written by scripts/bench.sh?)" % (sys.argv[1], pattern.pattern))
     print("| benchmark | minimum | median | repetitions |")
     print("|---|---:|---:|---:|")
-    for name, times in runs.items():
+    for name, times in sorted(runs.items()):
         unit = units[name]
         print("| `%s` | %.4g %s | %.4g %s | %d |" % (name, min(times), unit, statistics.median(times), unit, len(times)))
 
