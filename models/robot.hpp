@@ -31,25 +31,17 @@ template <typename T>
 using VelocityT = Eigen::Matrix<T, 2, 1>;
 using Velocity = VelocityT<double>;
 
-/// Kinematics, paper eq. (1): derivative of (x, y, psi) from (u, w), with
-/// cos psi and sin psi given (a caller that has them for several robots at
-/// once: the simulator's vectorized sin/cos).
+/// Kinematics, paper eq. (1): derivative of (x, y, psi) from (u, w), given
+/// cos psi and sin psi (the simulator computes those for the three robots in
+/// one vector call, formtune/controllers/vector_math.hpp).
 template <typename T>
-Eigen::Matrix<T, 3, 1> unicycle_kinematics_given(const T& cos_psi, const T& sin_psi, const T& u,
-                                                 const T& w, double a_m) {
+Eigen::Matrix<T, 3, 1> unicycle_kinematics(const T& cos_psi, const T& sin_psi, const T& u,
+                                           const T& w, double a_m) {
   Eigen::Matrix<T, 3, 1> d;
   d(0) = u * cos_psi - a_m * w * sin_psi;
   d(1) = u * sin_psi + a_m * w * cos_psi;
   d(2) = w;
   return d;
-}
-
-/// Kinematics, paper eq. (1): derivative of (x, y, psi) from (u, w).
-template <typename T>
-Eigen::Matrix<T, 3, 1> unicycle_kinematics(const T& psi_rad, const T& u, const T& w, double a_m) {
-  using std::cos;
-  using std::sin;
-  return unicycle_kinematics_given<T>(cos(psi_rad), sin(psi_rad), u, w, a_m);
 }
 
 /// Velocity dynamics of docs/model.md §1 (Martins / De La Cruz & Carelli, the paper's
@@ -78,17 +70,6 @@ VelocityT<T> inertia_diagonal(const PhiT<T>& phi) {
 template <typename T>
 VelocityT<T> eta_term(const PhiT<T>& phi, const T& u, const T& w) {
   return VelocityT<T>(-phi(2) * w * w + phi(3) * u, phi(4) * u * w + phi(5) * w);
-}
-
-/// Full derivative of one robot's state (x, y, psi, u, w) under commanded
-/// velocities (u_ref, w_ref).
-template <typename T>
-RobotStateT<T> robot_derivative(const PhiT<double>& phi, double a_m, const RobotStateT<T>& s,
-                                const T& u_ref, const T& w_ref) {
-  RobotStateT<T> d;
-  d.template head<3>() = unicycle_kinematics<T>(s(2), s(3), s(4), a_m);
-  d.template tail<2>() = velocity_dynamics<T, double>(phi, s(3), s(4), u_ref, w_ref);
-  return d;
 }
 
 /// Named parameter sets of docs/model.md §1.

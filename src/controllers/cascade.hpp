@@ -374,24 +374,9 @@ Vec6T<S> CascadeController::inner_law(const GainSet& g, const Vec6T<S>& U_c, con
                                       const Vec6T<S>& U_r, const Vec6T<S>& z_V,
                                       Vec6* excess) const {
   const Phi& phi = config_.phi_model;
-  // The direct-inverse law's tanh(p~) of all six commands in one call
-  // (tanh_each, vectorized); a dual number's part is (1 - tanh^2) p~', as
-  // Ceres's tanh, so the gradient's pass keeps the simulator's values.
+  // The direct-inverse law's tanh(p~) of all six commands in one vector call.
   Vec6T<S> tanh_p_error;
-  if (config_.kind.inner == InnerLaw::kDi) {
-    Vec6 p_error_values;
-    for (int k = 0; k < 6; ++k) p_error_values(k) = scalar_value(U_c(k)) - scalar_value(U_r(k));
-    const Vec6 t = tanh_each(p_error_values);
-    for (int k = 0; k < 6; ++k) {
-      if constexpr (std::is_same_v<S, double>) {
-        tanh_p_error(k) = t(k);
-      } else {
-        static_assert(std::is_same_v<decltype(S::a), double>, "a Jet over double");
-        tanh_p_error(k) = (1.0 - t(k) * t(k)) * (U_c(k) - U_r(k));
-        tanh_p_error(k).a = t(k);
-      }
-    }
-  }
+  if (config_.kind.inner == InnerLaw::kDi) tanh_p_error = tanh_each<S>(U_c - U_r);
   Vec6T<S> U_ref;
   for (int i = 0; i < 3; ++i) {
     const int ku = 2 * i, kw = 2 * i + 1;

@@ -27,16 +27,11 @@ namespace {
 // of several narrow stores cannot be forwarded from the store buffer (it
 // waits for them to retire, which cost as much as the vector call saved).
 // Padding lanes are 0, so every component goes through the same kernel.
-struct Implementation {
-  void (*tanh6)(const double*, double*);
-  void (*sin_cos3)(const double*, double*, double*);
-  const char* name;
-};
 
-[[maybe_unused]] void tanh_scalar(const double* x, double* y) {
+void tanh_scalar(const double* x, double* y) {
   for (int k = 0; k < 6; ++k) y[k] = std::tanh(x[k]);
 }
-[[maybe_unused]] void sin_cos_scalar(const double* x, double* s, double* c) {
+void sin_cos_scalar(const double* x, double* s, double* c) {
   for (int k = 0; k < 3; ++k) {
     s[k] = std::sin(x[k]);
     c[k] = std::cos(x[k]);
@@ -76,35 +71,51 @@ __attribute__((target("avx2"))) void sin_cos_avx2(const double* x, double* s, do
 }
 #endif
 
-Implementation choose() {
+using detail::VectorMathKernel;
+
+/// The kernels this CPU can run, best first, and how many.
+struct Kernels {
+  VectorMathKernel list[3];
+  std::size_t count = 0;
+};
+
+Kernels available() {
+  Kernels k;
 #if defined(FORMTUNE_HAVE_LIBMVEC)
   __builtin_cpu_init();  // may run before the constructors that would do it
-  if (__builtin_cpu_supports("avx2")) return {&tanh_avx2, &sin_cos_avx2, "libmvec-avx2"};
-  return {&tanh_sse, &sin_cos_sse, "libmvec-sse"};
-#else
-  return {&tanh_scalar, &sin_cos_scalar, "std"};
+  if (__builtin_cpu_supports("avx2"))
+    k.list[k.count++] = {&tanh_avx2, &sin_cos_avx2, "libmvec-avx2"};
+  k.list[k.count++] = {&tanh_sse, &sin_cos_sse, "libmvec-sse"};
 #endif
+  k.list[k.count++] = {&tanh_scalar, &sin_cos_scalar, "std"};
+  return k;
 }
 
-// Chosen on first use (not at static initialization, whose order across
+// Found on first use (not at static initialization, whose order across
 // translation units is unspecified).
-const Implementation& implementation() {
-  static const Implementation chosen = choose();
-  return chosen;
+const Kernels& kernels() {
+  static const Kernels found = available();
+  return found;
 }
+
+const VectorMathKernel& chosen() { return kernels().list[0]; }
 
 }  // namespace
 
 Eigen::Matrix<double, 6, 1> tanh_each(const Eigen::Matrix<double, 6, 1>& x) {
   Eigen::Matrix<double, 6, 1> y;
-  implementation().tanh6(x.data(), y.data());
+  chosen().tanh6(x.data(), y.data());
   return y;
 }
 
 void sin_cos_each(const Eigen::Vector3d& x, Eigen::Vector3d& sin_x, Eigen::Vector3d& cos_x) {
-  implementation().sin_cos3(x.data(), sin_x.data(), cos_x.data());
+  chosen().sin_cos3(x.data(), sin_x.data(), cos_x.data());
 }
 
-const char* vector_math_implementation() { return implementation().name; }
+const char* vector_math_implementation() { return chosen().name; }
+
+std::span<const detail::VectorMathKernel> detail::vector_math_kernels() {
+  return {kernels().list, kernels().count};
+}
 
 }  // namespace formtune

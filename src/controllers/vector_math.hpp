@@ -17,6 +17,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <span>
 #include <type_traits>
 
 namespace formtune {
@@ -27,9 +28,31 @@ Eigen::Matrix<double, 6, 1> tanh_each(const Eigen::Matrix<double, 6, 1>& x);
 /// sin and cos of each component.
 void sin_cos_each(const Eigen::Vector3d& x, Eigen::Vector3d& sin_x, Eigen::Vector3d& cos_x);
 
-/// sin_cos_each on a scalar S: double, or a ceres::Jet over double, whose
-/// values come from sin_cos_each and whose parts are Ceres's (sin' = cos x',
-/// cos' = -sin x'), so that a dual-number pass keeps the double values.
+// The same on a scalar S: double, or a ceres::Jet over double, whose values
+// come from the vector calls above and whose parts follow Ceres's own rules
+// (tanh' = (1 - tanh^2) x', sin' = cos x', cos' = -sin x'), so that a
+// dual-number pass (the gradient's) keeps the simulator's values bit for bit.
+
+/// tanh_each on S.
+template <typename S>
+Eigen::Matrix<S, 6, 1> tanh_each(const Eigen::Matrix<S, 6, 1>& x) {
+  if constexpr (std::is_same_v<S, double>) {
+    return tanh_each(Eigen::Matrix<double, 6, 1>(x));
+  } else {
+    static_assert(std::is_same_v<decltype(S::a), double>, "a Jet over double");
+    Eigen::Matrix<double, 6, 1> values;
+    for (int k = 0; k < 6; ++k) values(k) = x(k).a;
+    const Eigen::Matrix<double, 6, 1> t = tanh_each(values);
+    Eigen::Matrix<S, 6, 1> y;
+    for (int k = 0; k < 6; ++k) {
+      y(k) = (1.0 - t(k) * t(k)) * x(k);
+      y(k).a = t(k);
+    }
+    return y;
+  }
+}
+
+/// sin_cos_each on S.
 template <typename S>
 void sin_cos_each(const S (&x)[3], S (&sin_x)[3], S (&cos_x)[3]) {
   Eigen::Vector3d values, s, c;
@@ -58,5 +81,18 @@ void sin_cos_each(const S (&x)[3], S (&sin_x)[3], S (&cos_x)[3]) {
 /// Which implementation this process uses: "libmvec-avx2", "libmvec-sse" or
 /// "std" (scalar).
 const char* vector_math_implementation();
+
+namespace detail {
+/// One implementation of the two vector functions (6 tanh; 3 sin and cos).
+struct VectorMathKernel {
+  void (*tanh6)(const double* x, double* y);
+  void (*sin_cos3)(const double* x, double* sin_x, double* cos_x);
+  const char* name;
+};
+/// Every kernel this build can run on this CPU, the one the functions above
+/// use first: the tests hold each of them (a CPU without AVX2 gets the SSE
+/// kernels, one without libmvec the scalar ones) to the same contract.
+std::span<const VectorMathKernel> vector_math_kernels();
+}  // namespace detail
 
 }  // namespace formtune

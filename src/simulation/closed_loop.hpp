@@ -77,7 +77,7 @@ void plant_derivative(const Phi& phi, double a_m, const S* y, const Vec6T<S>& U_
   sin_cos_each(psi, s, c);
   for (int i = 0; i < 3; ++i) {
     const S* r = y + 5 * i;
-    const Eigen::Matrix<S, 3, 1> k = unicycle_kinematics_given<S>(c[i], s[i], r[3], r[4], a_m);
+    const Eigen::Matrix<S, 3, 1> k = unicycle_kinematics<S>(c[i], s[i], r[3], r[4], a_m);
     const VelocityT<S> d =
         velocity_dynamics<S, double>(phi, r[3], r[4], U_ref(2 * i), U_ref(2 * i + 1));
     for (int j = 0; j < 3; ++j) ydot[5 * i + j] = k(j);

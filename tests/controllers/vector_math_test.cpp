@@ -38,65 +38,141 @@ std::vector<double> spread(int count, int exponent_max) {
 // function is off by far more.
 constexpr double kMaxUlps = 4.0;
 
-TEST(VectorMath, TanhEachIsWithinFourUlpsEverywhere) {
+using detail::VectorMathKernel;
+
+Vec6 tanh_with(const VectorMathKernel& kernel, const Vec6& x) {
+  Vec6 y;
+  kernel.tanh6(x.data(), y.data());
+  return y;
+}
+
+void sin_cos_with(const VectorMathKernel& kernel, const Eigen::Vector3d& x, Eigen::Vector3d& s,
+                  Eigen::Vector3d& c) {
+  kernel.sin_cos3(x.data(), s.data(), c.data());
+}
+
+TEST(VectorMath, TheFunctionsUseTheFirstKernelAndTheScalarOneIsAlwaysThere) {
+  const auto kernels = detail::vector_math_kernels();
+  ASSERT_FALSE(kernels.empty());
+  EXPECT_STREQ(kernels.front().name, vector_math_implementation());
+  EXPECT_STREQ(kernels.back().name, "std");
+  Vec6 x;
+  x << 0.3, -1.2, 2.5, 1e-9, -7.0, 0.0;
+  EXPECT_EQ(tanh_each(x), tanh_with(kernels.front(), x));
+  Eigen::Vector3d s, c, s0, c0;
+  sin_cos_each(x.head<3>(), s, c);
+  sin_cos_with(kernels.front(), x.head<3>(), s0, c0);
+  EXPECT_EQ(s, s0);
+  EXPECT_EQ(c, c0);
+}
+
+// Every kernel this CPU can run (AVX2, SSE, scalar) meets the same contract:
+// a CPU without AVX2 runs the SSE kernels, one without libmvec the scalar.
+class EveryKernel : public ::testing::TestWithParam<std::size_t> {
+ protected:
+  const VectorMathKernel& kernel() const { return detail::vector_math_kernels()[GetParam()]; }
+};
+
+TEST_P(EveryKernel, TanhIsWithinFourUlpsEverywhere) {
   const std::vector<double> v = spread(60000, 6);
   double worst = 0.0;
   for (std::size_t n = 0; n + 6 <= v.size(); n += 6) {
     const Vec6 x = Eigen::Map<const Vec6>(v.data() + n);
-    const Vec6 t = tanh_each(x);
+    const Vec6 t = tanh_with(kernel(), x);
     for (int k = 0; k < 6; ++k) worst = std::max(worst, ulps(t(k), std::tanh((long double)x(k))));
   }
-  EXPECT_LE(worst, kMaxUlps) << vector_math_implementation();
+  EXPECT_LE(worst, kMaxUlps) << kernel().name;
 }
 
-TEST(VectorMath, TanhEachKeepsTheLimitsAndTheSign) {
+TEST_P(EveryKernel, TanhKeepsTheLimitsAndTheSign) {
   const double inf = std::numeric_limits<double>::infinity();
   Vec6 x;
   x << 0.0, -0.0, 40.0, -40.0, inf, -inf;
-  const Vec6 t = tanh_each(x);
+  const Vec6 t = tanh_with(kernel(), x);
   EXPECT_EQ(t(0), 0.0);
   EXPECT_TRUE(std::signbit(t(1)));
   EXPECT_EQ(t(2), 1.0);
   EXPECT_EQ(t(3), -1.0);
   EXPECT_EQ(t(4), 1.0);
   EXPECT_EQ(t(5), -1.0);
-  x(0) = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_TRUE(std::isnan(tanh_each(x)(0)));
+  for (int k = 0; k < 6; ++k) {
+    Vec6 with_nan = x;
+    with_nan(k) = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_TRUE(std::isnan(tanh_with(kernel(), with_nan)(k))) << k;
+  }
 }
 
-TEST(VectorMath, SinCosEachIsWithinFourUlpsForHeadings) {
+TEST_P(EveryKernel, SinCosIsWithinFourUlpsForHeadings) {
   // Headings are not wrapped: a long run turns them by hundreds of radians.
   const std::vector<double> v = spread(30000, 10);
   double worst = 0.0;
   for (std::size_t n = 0; n + 3 <= v.size(); n += 3) {
     const Eigen::Vector3d x(v[n], v[n + 1], v[n + 2]);
     Eigen::Vector3d s, c;
-    sin_cos_each(x, s, c);
+    sin_cos_with(kernel(), x, s, c);
     for (int k = 0; k < 3; ++k) {
       worst = std::max(worst, ulps(s(k), std::sin((long double)x(k))));
       worst = std::max(worst, ulps(c(k), std::cos((long double)x(k))));
     }
   }
-  EXPECT_LE(worst, kMaxUlps) << vector_math_implementation();
+  EXPECT_LE(worst, kMaxUlps) << kernel().name;
 }
 
-TEST(VectorMath, EveryComponentGoesThroughTheSameKernel) {
+TEST_P(EveryKernel, EveryComponentGoesThroughTheSameKernel) {
   // The same value gives the same bits in any position, so robots with the
   // same state get the same command.
   const std::vector<double> v = spread(600, 3);
   for (std::size_t n = 0; n + 6 <= v.size(); n += 6) {
-    Vec6 x = Eigen::Map<const Vec6>(v.data() + n);
-    const Vec6 t = tanh_each(x);
-    Vec6 reversed = x.reverse();
-    EXPECT_EQ(tanh_each(reversed), t.reverse().eval());
+    const Vec6 x = Eigen::Map<const Vec6>(v.data() + n);
+    const Vec6 t = tanh_with(kernel(), x);
+    EXPECT_EQ(tanh_with(kernel(), x.reverse()), t.reverse().eval());
     Eigen::Vector3d s, c, s_rotated, c_rotated;
-    sin_cos_each(x.head<3>(), s, c);
-    sin_cos_each(Eigen::Vector3d(x(1), x(2), x(0)), s_rotated, c_rotated);
+    sin_cos_with(kernel(), x.head<3>(), s, c);
+    sin_cos_with(kernel(), Eigen::Vector3d(x(1), x(2), x(0)), s_rotated, c_rotated);
     EXPECT_EQ(s_rotated, Eigen::Vector3d(s(1), s(2), s(0)));
     EXPECT_EQ(c_rotated, Eigen::Vector3d(c(1), c(2), c(0)));
   }
-  const std::string name = vector_math_implementation();
-  EXPECT_TRUE(name == "libmvec-avx2" || name == "libmvec-sse" || name == "std") << name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Kernels, EveryKernel,
+                         ::testing::Range<std::size_t>(0, detail::vector_math_kernels().size()),
+                         [](const ::testing::TestParamInfo<std::size_t>& info) {
+                           std::string name = detail::vector_math_kernels()[info.param].name;
+                           for (char& ch : name)
+                             if (ch == '-') ch = '_';
+                           return name;
+                         });
+
+TEST(VectorMath, OnDualNumbersTheValuesAreTheDoubleOnesAndThePartsCeres) {
+  using J = ceres::Jet<double, 2>;
+  const double psi[3] = {0.4, 2.9, -13.0};
+  J psi_j[3], s_j[3], c_j[3];
+  for (int i = 0; i < 3; ++i) {
+    psi_j[i] = J(psi[i]);
+    psi_j[i].v << 1.0 + i, -0.5 * i;
+  }
+  double s[3], c[3];
+  sin_cos_each(psi, s, c);
+  sin_cos_each(psi_j, s_j, c_j);
+  Vec6T<J> x;
+  for (int k = 0; k < 6; ++k) {
+    x(k) = J(0.7 * k - 2.0);
+    x(k).v << 0.3 * k, 1.0;
+  }
+  const Vec6T<J> t_j = tanh_each<J>(x);
+  const Vec6 t = tanh_each(Vec6(x.unaryExpr([](const J& e) { return e.a; })));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(s_j[i].a, s[i]);
+    EXPECT_EQ(c_j[i].a, c[i]);
+    for (int d = 0; d < 2; ++d) {
+      EXPECT_NEAR(s_j[i].v(d), ceres::sin(psi_j[i]).v(d), 1e-15) << i;
+      EXPECT_NEAR(c_j[i].v(d), ceres::cos(psi_j[i]).v(d), 1e-15) << i;
+    }
+  }
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_EQ(t_j(k).a, t(k));
+    for (int d = 0; d < 2; ++d) EXPECT_NEAR(t_j(k).v(d), ceres::tanh(x(k)).v(d), 1e-15) << k;
+  }
 }
 
 TEST(VectorMath, TheDirectInverseLawOnDualNumbersKeepsItsValues) {
