@@ -1,6 +1,7 @@
 #include "formtune/controllers/cascade.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <sstream>
 
 #include "formtune/models/errors.hpp"
@@ -43,43 +44,39 @@ std::string_view switch_function_name(SwitchFunction f) {
 }
 
 GainRef gain_by_name(Gains& g, std::string_view name) {
-  if (name == "k1") return {g.k1.data(), 6};
-  if (name == "lambda_pF") return {g.lambda_pF.data(), 6};
-  if (name == "lambda_iF") return {g.lambda_iF.data(), 6};
-  if (name == "delta_c") return {g.delta_c.data(), 6};
-  if (name == "boundary_F") return {g.boundary_F.data(), 6};
-  if (name == "QD") return {g.QD.data(), 2};
-  if (name == "lambda_pV") return {g.lambda_pV.data(), 2};
-  if (name == "lambda_iV") return {g.lambda_iV.data(), 2};
-  if (name == "kV") return {g.kV.data(), 2};
-  if (name == "switch_width") return {g.switch_width.data(), 2};
-  return {};
+  GainRef ref;
+  for_each_gain(g, [&](const GainInfo& info, auto& member) {
+    if (info.name == name) ref = {member.data(), info.size};
+  });
+  return ref;
 }
 
 bool cascade_uses_gain(CascadeKind kind, std::string_view name) {
-  if (name == "k1") return kind.outer == OuterLaw::kPd;
-  if (name == "lambda_pF" || name == "lambda_iF" || name == "delta_c" || name == "boundary_F")
-    return kind.outer == OuterLaw::kSmc;
-  if (name == "QD") return kind.inner == InnerLaw::kDi;
-  if (name == "lambda_pV" || name == "lambda_iV" || name == "kV" || name == "switch_width")
-    return kind.inner == InnerLaw::kSmcv;
+  const GainInfo* info = gain_info(name);
+  if (!info) return false;
+  switch (info->used_by) {
+    case GainUser::kPdOuter: return kind.outer == OuterLaw::kPd;
+    case GainUser::kSmcOuter: return kind.outer == OuterLaw::kSmc;
+    case GainUser::kDiInner: return kind.inner == InnerLaw::kDi;
+    case GainUser::kSmcvInner: return kind.inner == InnerLaw::kSmcv;
+  }
   return false;
 }
 
 std::string validate_gains(const Gains& gains) {
-  Gains copy = gains;
-  for (const auto& info : kGainInfo) {
-    const GainRef ref = gain_by_name(copy, info.name);
-    for (int i = 0; i < ref.size; ++i) {
-      if (!std::isfinite(ref.data[i]) || ref.data[i] <= 0.0) {
+  std::string problem;
+  for_each_gain(gains, [&](const GainInfo& info, const auto& member) {
+    assert(member.size() == info.size);  // the field list's sizes match the members
+    for (int i = 0; i < info.size && problem.empty(); ++i) {
+      if (!std::isfinite(member(i)) || member(i) <= 0.0) {
         std::ostringstream os;
-        os << info.name << ": expected every value > 0, got " << ref.data[i];
-        if (ref.size > 1) os << " at index " << i;
-        return os.str();
+        os << info.name << ": expected every value > 0, got " << member(i);
+        if (info.size > 1) os << " at index " << i;
+        problem = os.str();
       }
     }
-  }
-  return {};
+  });
+  return problem;
 }
 
 CascadeController::CascadeController(const CascadeConfig& config) : config_(config) {

@@ -68,17 +68,6 @@ struct ControlOutputT {
 };
 using ControlOutput = ControlOutputT<double>;
 
-/// The numeric gains of docs/model.md §4.6 on a scalar G, member for member
-/// as in Gains: the laws below are templates on "something with the members
-/// of Gains", so the simulator runs them on Gains (double) and the exact
-/// gradient of the tuning cost on GainsT<ceres::Jet> seeded with the
-/// directions of the tuned values (formtune/simulation/sensitivity.hpp).
-template <typename G>
-struct GainsT {
-  Vec6T<G> k1, lambda_pF, lambda_iF, delta_c, boundary_F;
-  Eigen::Matrix<G, 2, 1> QD, lambda_pV, lambda_iV, kV, switch_width;
-};
-
 struct CascadeConfig {
   CascadeKind kind;
   Gains gains;

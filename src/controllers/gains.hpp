@@ -1,5 +1,5 @@
 // Cascade names and gains (docs/model.md §4). Every gain has the paper's value
-// (Section 4) as its in-class default.
+// (Section 4) as its in-class default; for_each_gain is the one list of them.
 #pragma once
 
 #include <Eigen/Core>
@@ -41,38 +41,93 @@ enum class SwitchFunction { kSigmoid, kTanh, kSat, kSign };
 std::optional<SwitchFunction> parse_switch_function(std::string_view name);
 std::string_view switch_function_name(SwitchFunction f);
 
-/// All gains of all cascades; a cascade reads the ones it uses. Vectors are
-/// per component of q (6) or per velocity channel (u, w) shared by the three
-/// robots (2). All must be > 0.
-struct Gains {
-  Vec6 k1 = (Vec6() << 1, 1, 2, 5, 1, 1).finished();  ///< PD (5); the paper's "[11251]" + a sixth 1
-  Vec6 lambda_pF = Vec6::Ones();                      ///< SMC surface (8)
-  Vec6 lambda_iF = Vec6::Ones();
-  Vec6 delta_c = Vec6::Constant(0.6);     ///< SMC switching gain (7)
-  Vec6 boundary_F = Vec6::Constant(0.5);  ///< s / (|s| + boundary_F) in (7)
-  Vec2 QD = Vec2::Constant(7.0);          ///< DI (11)
-  Vec2 lambda_pV = Vec2::Ones();          ///< SMCV surface (13)
-  Vec2 lambda_iV = Vec2::Ones();
-  Vec2 kV = Vec2::Constant(1.5);             ///< SMCV switching gain (17)
-  Vec2 switch_width = Vec2::Constant(0.05);  ///< width of sig(s): our choice
+/// The one list of the numeric gains (docs/model.md §4.6) on a scalar S:
+/// double for the simulator and the robot (Gains), a ceres::Jet seeded with
+/// the directions of the tuned values for the exact gradient of the tuning
+/// cost (formtune/simulation/sensitivity.hpp). The laws are templates on the
+/// gain set, so both run the same code. Every gain has the paper's value
+/// (Section 4) as its in-class default. Vectors are per component of q (6) or
+/// per velocity channel (u, w) shared by the robots (2). All must be > 0.
+///
+/// The field list is written once, in for_each_gain below: names, sizes,
+/// which cascade reads which gain, lookups by name, validation, seeding, the
+/// readers, writers and fingerprints all walk it.
+template <typename S>
+struct GainsT {
+  using Vec6S = Vec6T<S>;
+  using Vec2S = Eigen::Matrix<S, 2, 1>;
+  Vec6S k1 = (Vec6() << 1, 1, 2, 5, 1, 1)
+                 .finished()
+                 .cast<S>();                  ///< PD (5); the paper's "[11251]" + a sixth 1
+  Vec6S lambda_pF = Vec6S::Constant(S(1.0));  ///< SMC surface (8)
+  Vec6S lambda_iF = Vec6S::Constant(S(1.0));
+  Vec6S delta_c = Vec6S::Constant(S(0.6));     ///< SMC switching gain (7)
+  Vec6S boundary_F = Vec6S::Constant(S(0.5));  ///< s / (|s| + boundary_F) in (7)
+  Vec2S QD = Vec2S::Constant(S(7.0));          ///< DI (11)
+  Vec2S lambda_pV = Vec2S::Constant(S(1.0));   ///< SMCV surface (13)
+  Vec2S lambda_iV = Vec2S::Constant(S(1.0));
+  Vec2S kV = Vec2S::Constant(S(1.5));             ///< SMCV switching gain (17)
+  Vec2S switch_width = Vec2S::Constant(S(0.05));  ///< width of sig(s): our choice
   SwitchFunction switch_function = SwitchFunction::kSigmoid;
 };
+using Gains = GainsT<double>;
 
-/// Names of the numeric gains and how many values each holds (6 outer, 2 inner).
+/// Which part of a cascade reads a gain.
+enum class GainUser { kPdOuter, kSmcOuter, kDiInner, kSmcvInner };
+
+/// A numeric gain's name, how many values it holds (6 outer, 2 inner) and
+/// which law reads it.
 struct GainInfo {
   std::string_view name;
   int size;
+  GainUser used_by;
 };
-inline constexpr std::array<GainInfo, 10> kGainInfo = {{{"k1", 6},
-                                                        {"lambda_pF", 6},
-                                                        {"lambda_iF", 6},
-                                                        {"delta_c", 6},
-                                                        {"boundary_F", 6},
-                                                        {"QD", 2},
-                                                        {"lambda_pV", 2},
-                                                        {"lambda_iV", 2},
-                                                        {"kV", 2},
-                                                        {"switch_width", 2}}};
+
+/// Calls visit(info, member) for every numeric gain of `gains` (a GainsT<S>,
+/// const or not), in the order of docs/model.md §4.6: the one field list.
+template <typename GainSet, typename Visitor>
+constexpr void for_each_gain(GainSet& gains, Visitor&& visit) {
+  visit(GainInfo{"k1", 6, GainUser::kPdOuter}, gains.k1);
+  visit(GainInfo{"lambda_pF", 6, GainUser::kSmcOuter}, gains.lambda_pF);
+  visit(GainInfo{"lambda_iF", 6, GainUser::kSmcOuter}, gains.lambda_iF);
+  visit(GainInfo{"delta_c", 6, GainUser::kSmcOuter}, gains.delta_c);
+  visit(GainInfo{"boundary_F", 6, GainUser::kSmcOuter}, gains.boundary_F);
+  visit(GainInfo{"QD", 2, GainUser::kDiInner}, gains.QD);
+  visit(GainInfo{"lambda_pV", 2, GainUser::kSmcvInner}, gains.lambda_pV);
+  visit(GainInfo{"lambda_iV", 2, GainUser::kSmcvInner}, gains.lambda_iV);
+  visit(GainInfo{"kV", 2, GainUser::kSmcvInner}, gains.kV);
+  visit(GainInfo{"switch_width", 2, GainUser::kSmcvInner}, gains.switch_width);
+}
+
+namespace detail {
+/// The field list's members without values, for the compile-time table
+/// below (Eigen's vectors are not constexpr; for_each_gain only names them).
+struct GainShapes {
+  int k1, lambda_pF, lambda_iF, delta_c, boundary_F, QD, lambda_pV, lambda_iV, kV, switch_width;
+};
+constexpr int count_gains() {
+  GainShapes shapes{};
+  int n = 0;
+  for_each_gain(shapes, [&](const GainInfo&, const auto&) { ++n; });
+  return n;
+}
+}  // namespace detail
+
+/// Every numeric gain's GainInfo, in for_each_gain's order (derived from it).
+inline constexpr auto kGainInfo = [] {
+  std::array<GainInfo, detail::count_gains()> table{};
+  detail::GainShapes shapes{};
+  int i = 0;
+  for_each_gain(shapes, [&](const GainInfo& info, const auto&) { table[i++] = info; });
+  return table;
+}();
+
+/// The GainInfo of the numeric gain `name`, or nullptr if there is none.
+constexpr const GainInfo* gain_info(std::string_view name) {
+  for (const GainInfo& info : kGainInfo)
+    if (info.name == name) return &info;
+  return nullptr;
+}
 
 /// Mutable access to a numeric gain by name (nullptr data if unknown), so
 /// file loaders and the tuner share one table of names.

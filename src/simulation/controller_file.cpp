@@ -116,11 +116,9 @@ std::string controller_file_yaml(const ControllerFile& file, const std::string& 
         << ", w_max: " << number_text(c.saturation.w_max) << "}\n";
   out << "anti_windup: " << (c.anti_windup ? "conditional" : "none") << "\n";
   out << "gains:\n";
-  Gains g = c.gains;
-  for (const auto& info : kGainInfo) {
-    const GainRef ref = gain_by_name(g, info.name);
-    out << "  " << info.name << ": " << list_text(ref.data, ref.size) << "\n";
-  }
+  for_each_gain(c.gains, [&](const GainInfo& info, const auto& member) {
+    out << "  " << info.name << ": " << list_text(member.data(), info.size) << "\n";
+  });
   out << "  switch: " << switch_function_name(c.gains.switch_function) << "\n";
   return out.str();
 }

@@ -147,9 +147,9 @@ void parse_gains(const YAML::Node& node, const std::string& path, const YamlRead
   for (const auto& info : kGainInfo) allowed.emplace_back(info.name);
   allowed.emplace_back("switch");
   r.expect_map(node, path, allowed);
-  for (const auto& info : kGainInfo) {
+  for_each_gain(gains, [&](const GainInfo& info, auto& member) {
     const YAML::Node value = node[std::string(info.name)];
-    if (!value) continue;
+    if (!value) return;
     const std::string p = key_path(path, std::string(info.name));
     const Eigen::VectorXd v = r.number_or_numbers(value, p, info.size);
     for (int i = 0; i < info.size; ++i)
@@ -157,9 +157,8 @@ void parse_gains(const YAML::Node& node, const std::string& path, const YamlRead
         r.fail(
             info.size > 1 && value.IsSequence() ? index_path(p, i) : p,
             "expected a number > 0, got " + describe_node(value.IsSequence() ? value[i] : value));
-    const GainRef ref = gain_by_name(gains, info.name);
-    for (int i = 0; i < info.size; ++i) ref.data[i] = v(i);
-  }
+    for (int i = 0; i < info.size; ++i) member(i) = v(i);
+  });
   if (const YAML::Node sw = node["switch"]) {
     const std::string name = r.string(sw, key_path(path, "switch"));
     const auto f = parse_switch_function(name);

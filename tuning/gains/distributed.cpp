@@ -26,7 +26,11 @@ int g_rank = 0;
 constexpr int kTagCommand = 71;
 constexpr int kTagResults = 72;
 constexpr int kTagMessages = 73;
-constexpr int kGainDoubles = 5 * 6 + 5 * 2 + 1;
+constexpr int kGainDoubles = [] {
+  int n = 1;  // the switching function
+  for (const GainInfo& info : kGainInfo) n += info.size;
+  return n;
+}();
 constexpr int kJobDoubles = 12;
 
 /// Whether an MPI launcher started this process with more than one rank.
@@ -38,19 +42,17 @@ bool launched_with_ranks() {
 }
 
 void pack_gains(const Gains& g, std::vector<double>& out) {
-  for (const Vec6* v : {&g.k1, &g.lambda_pF, &g.lambda_iF, &g.delta_c, &g.boundary_F})
-    for (int i = 0; i < 6; ++i) out.push_back((*v)(i));
-  for (const Vec2* v : {&g.QD, &g.lambda_pV, &g.lambda_iV, &g.kV, &g.switch_width})
-    for (int i = 0; i < 2; ++i) out.push_back((*v)(i));
+  for_each_gain(g, [&](const GainInfo&, const auto& member) {
+    for (int i = 0; i < member.size(); ++i) out.push_back(member(i));
+  });
   out.push_back(static_cast<double>(static_cast<int>(g.switch_function)));
 }
 
 Gains unpack_gains(const double* d) {
   Gains g;
-  for (Vec6* v : {&g.k1, &g.lambda_pF, &g.lambda_iF, &g.delta_c, &g.boundary_F})
-    for (int i = 0; i < 6; ++i) (*v)(i) = *d++;
-  for (Vec2* v : {&g.QD, &g.lambda_pV, &g.lambda_iV, &g.kV, &g.switch_width})
-    for (int i = 0; i < 2; ++i) (*v)(i) = *d++;
+  for_each_gain(g, [&](const GainInfo&, auto& member) {
+    for (int i = 0; i < member.size(); ++i) member(i) = *d++;
+  });
   g.switch_function = static_cast<SwitchFunction>(static_cast<int>(*d));
   return g;
 }

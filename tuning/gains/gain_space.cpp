@@ -106,13 +106,12 @@ void GainSpace::apply(const Eigen::VectorXd& values, Gains& gains) const {
 bool GainSpace::represents(const Gains& gains) const {
   Gains copy = gains;
   apply(values_of(gains), copy);
-  for (const auto& info : kGainInfo) {
-    const double* a = gain_by_name(gains, info.name);
-    const double* b = gain_by_name(static_cast<const Gains&>(copy), info.name);
-    for (int k = 0; k < info.size; ++k)
-      if (a[k] != b[k]) return false;
-  }
-  return true;
+  bool same = true;
+  for_each_gain(copy, [&](const GainInfo& info, const auto& member) {
+    const double* original = gain_by_name(gains, info.name);
+    for (int k = 0; k < info.size; ++k) same = same && member(k) == original[k];
+  });
+  return same;
 }
 
 }  // namespace formtune::tuning

@@ -42,8 +42,8 @@ class Canon {
 };
 
 void add_gains(Canon& c, const Gains& g) {
-  c << g.k1 << g.lambda_pF << g.lambda_iF << g.delta_c << g.boundary_F << g.QD << g.lambda_pV
-    << g.lambda_iV << g.kV << g.switch_width << static_cast<int>(g.switch_function);
+  for_each_gain(g, [&](const GainInfo&, const auto& member) { c << member; });
+  c << static_cast<int>(g.switch_function);
 }
 
 }  // namespace

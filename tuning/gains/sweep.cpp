@@ -163,9 +163,7 @@ std::string sweep_fingerprint(const SweepProblem& p) {
   for (const auto& c : p.controllers) {
     text += c.label + ";" + cascade_name(c.kind) + ";";
     const Gains& g = c.gains;
-    for (const auto* v : {&g.k1, &g.lambda_pF, &g.lambda_iF, &g.delta_c, &g.boundary_F})
-      add_vec(*v);
-    for (const auto* v : {&g.QD, &g.lambda_pV, &g.lambda_iV, &g.kV, &g.switch_width}) add_vec(*v);
+    for_each_gain(g, [&](const GainInfo&, const auto& member) { add_vec(member); });
     add(static_cast<double>(static_cast<int>(g.switch_function)));
   }
   text += p.parameter_name() + ";";

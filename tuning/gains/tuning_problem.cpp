@@ -11,9 +11,8 @@ namespace formtune::tuning {
 int OptimizerOptions::default_max_evaluations(int n) { return 150 + 75 * n; }
 
 int gain_size(std::string_view name) {
-  for (const auto& info : kGainInfo)
-    if (info.name == name) return info.size;
-  return 0;
+  const GainInfo* info = gain_info(name);
+  return info ? info->size : 0;
 }
 
 std::vector<std::string> value_names(const TunedGain& gain) {
