@@ -8,12 +8,15 @@
 # --json over every tuning file, tune --json over three tuning files (a fixed
 # evaluation budget), identify --json over the real log (both methods). Each
 # run's stdout, stderr and exit status are kept: a refusal must not change either.
-# Wall-clock times (keys "time_s" and "seconds") are dropped from the JSON.
+# Wall-clock times (keys "time_s" and "seconds") and tune's history path (a
+# temporary file) are dropped from the JSON.
 set -uo pipefail
 program="$(realpath "$1")"
 out="$2"
 cd "$(dirname "$0")/.."
 mkdir -p "$out"
+histories="$(mktemp -d)"  # tune's histories: not results, and not beside the tuning files
+trap 'rm -rf "$histories"' EXIT
 run() {
   local name="$1"
   shift
@@ -28,7 +31,8 @@ except ValueError:
     sys.exit(0)  # a refusal: no JSON to normalise
 def strip(node):
     if isinstance(node, dict):
-        return {k: strip(v) for k, v in node.items() if k not in ("time_s", "seconds")}
+        return {k: strip(v) for k, v in node.items()
+                if k not in ("time_s", "seconds") and not (k == "history" and isinstance(v, str))}
     if isinstance(node, list):
         return [strip(v) for v in node]
     return node
@@ -46,7 +50,8 @@ for tuning in tuning/*.yaml tuning/chains/*.yaml; do
 done
 for tuning in tuning/pd-smcv-paper.yaml tuning/pd-smcv-identified.yaml \
   tuning/chains/pd-per-component.yaml; do
-  run "tune-$(basename "$tuning" .yaml)" tune "$tuning" --json --max-evaluations 60
+  name="tune-$(basename "$tuning" .yaml)"
+  run "$name" tune "$tuning" --json --max-evaluations 60 --history "$histories/$name.csv"
 done
 run identify-output-error identify data/mrclam-real-fit.csv --json
 run identify-equation-error identify data/mrclam-real-fit.csv --method equation-error --json

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cmath>
+#include <memory>
 #include <utility>
 
 #include "formtune/models/errors.hpp"
@@ -20,28 +21,30 @@ struct Content {
   sunindextype last_flag = 0;
 };
 
-Content& content(SUNLinearSolver S) { return *static_cast<Content*>(S->content); }
+Content& content(SUNLinearSolver S) noexcept { return *static_cast<Content*>(S->content); }
 
-SUNLinearSolver_Type get_type(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
-SUNLinearSolver_ID get_id(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
+// The solver's operations, which SUNDIALS calls: none can throw (noexcept
+// says so, and would end the program rather than unwind through CVODES).
+SUNLinearSolver_Type get_type(SUNLinearSolver) noexcept { return SUNLINEARSOLVER_DIRECT; }
+SUNLinearSolver_ID get_id(SUNLinearSolver) noexcept { return SUNLINEARSOLVER_CUSTOM; }
 
-int initialize(SUNLinearSolver S) {
+int initialize(SUNLinearSolver S) noexcept {
   content(S).last_flag = 0;
   return SUNLS_SUCCESS;
 }
 
-bool fits(SUNMatrix A) {
+bool fits(SUNMatrix A) noexcept {
   return SUNMatGetID(A) == SUNMATRIX_DENSE && SUNDenseMatrix_Rows(A) == N &&
          SUNDenseMatrix_Columns(A) == N;
 }
 
-int setup(SUNLinearSolver S, SUNMatrix A) {
+int setup(SUNLinearSolver S, SUNMatrix A) noexcept {
   if (!fits(A)) return content(S).last_flag = SUNLS_ILL_INPUT;
   content(S).last_flag = fixed_lu_factor(SUNDenseMatrix_Data(A), content(S).pivots.data());
   return content(S).last_flag > 0 ? SUNLS_LUFACT_FAIL : SUNLS_SUCCESS;
 }
 
-int solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, sunrealtype /*tol*/) {
+int solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, sunrealtype /*tol*/) noexcept {
   if (!fits(A) || N_VGetLength(x) != N) return content(S).last_flag = SUNLS_ILL_INPUT;
   N_VScale(1.0, b, x);
   fixed_lu_solve(SUNDenseMatrix_Data(A), content(S).pivots.data(), N_VGetArrayPointer(x));
@@ -49,15 +52,15 @@ int solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, sunrealtype /*
   return SUNLS_SUCCESS;
 }
 
-sunindextype last_flag(SUNLinearSolver S) { return content(S).last_flag; }
+sunindextype last_flag(SUNLinearSolver S) noexcept { return content(S).last_flag; }
 
-int space(SUNLinearSolver, long* lenrw, long* leniw) {
+int space(SUNLinearSolver, long* lenrw, long* leniw) noexcept {
   *lenrw = 0;
   *leniw = N + 1;
   return SUNLS_SUCCESS;
 }
 
-int free_solver(SUNLinearSolver S) {
+int free_solver(SUNLinearSolver S) noexcept {
   if (!S) return SUNLS_SUCCESS;
   delete static_cast<Content*>(S->content);
   S->content = nullptr;
@@ -105,6 +108,8 @@ void fixed_lu_solve(const double* a, const sunindextype* p, double* b) {
 }
 
 SUNLinearSolver make_fixed_dense_solver(SUNContext context) {
+  // The content first: if its allocation throws, there is no solver to leak.
+  auto owned = std::make_unique<Content>();
   SUNLinearSolver S = SUNLinSolNewEmpty(context);
   if (!S) throw RunFailure("CVODES: out of memory");
   S->ops->gettype = get_type;
@@ -115,7 +120,7 @@ SUNLinearSolver make_fixed_dense_solver(SUNContext context) {
   S->ops->lastflag = last_flag;
   S->ops->space = space;
   S->ops->free = free_solver;
-  S->content = new Content();
+  S->content = owned.release();
   return S;
 }
 

@@ -14,13 +14,15 @@ namespace {
 
 // ---------------------------------------------------------------------------
 // Vectors: each operation is SUNDIALS 6's N_V*_Serial with NV_LENGTH_S
-// replaced by N (same expressions, same special cases, same order).
+// replaced by N (same expressions, same special cases, same order). SUNDIALS
+// calls every operation here: none can throw (noexcept says so, and would
+// end the program rather than unwind through CVODES).
 
-inline double* data(N_Vector v) { return NV_DATA_S(v); }
+inline double* data(N_Vector v) noexcept { return NV_DATA_S(v); }
 
 template <int N>
 struct VectorOps {
-  static void linear_sum(double a, N_Vector x, double b, N_Vector y, N_Vector z) {
+  static void linear_sum(double a, N_Vector x, double b, N_Vector y, N_Vector z) noexcept {
     const double* xd = data(x);
     const double* yd = data(y);
     double* zd = data(z);
@@ -66,7 +68,7 @@ struct VectorOps {
   }
 
   /// y <- a x + y (SUNDIALS' Vaxpy_Serial).
-  static void axpy(double a, const double* xd, double* yd) {
+  static void axpy(double a, const double* xd, double* yd) noexcept {
     if (a == 1.0) {
       for (int i = 0; i < N; ++i) yd[i] += xd[i];
     } else if (a == -1.0) {
@@ -76,23 +78,23 @@ struct VectorOps {
     }
   }
 
-  static void constant(double c, N_Vector z) {
+  static void constant(double c, N_Vector z) noexcept {
     double* zd = data(z);
     for (int i = 0; i < N; ++i) zd[i] = c;
   }
-  static void prod(N_Vector x, N_Vector y, N_Vector z) {
+  static void prod(N_Vector x, N_Vector y, N_Vector z) noexcept {
     const double* xd = data(x);
     const double* yd = data(y);
     double* zd = data(z);
     for (int i = 0; i < N; ++i) zd[i] = xd[i] * yd[i];
   }
-  static void div(N_Vector x, N_Vector y, N_Vector z) {
+  static void div(N_Vector x, N_Vector y, N_Vector z) noexcept {
     const double* xd = data(x);
     const double* yd = data(y);
     double* zd = data(z);
     for (int i = 0; i < N; ++i) zd[i] = xd[i] / yd[i];
   }
-  static void scale(double c, N_Vector x, N_Vector z) {
+  static void scale(double c, N_Vector x, N_Vector z) noexcept {
     const double* xd = data(x);
     double* zd = data(z);
     if (z == x) {
@@ -105,22 +107,22 @@ struct VectorOps {
       for (int i = 0; i < N; ++i) zd[i] = c * xd[i];
     }
   }
-  static void abs(N_Vector x, N_Vector z) {
+  static void abs(N_Vector x, N_Vector z) noexcept {
     const double* xd = data(x);
     double* zd = data(z);
     for (int i = 0; i < N; ++i) zd[i] = std::fabs(xd[i]);
   }
-  static void inv(N_Vector x, N_Vector z) {
+  static void inv(N_Vector x, N_Vector z) noexcept {
     const double* xd = data(x);
     double* zd = data(z);
     for (int i = 0; i < N; ++i) zd[i] = 1.0 / xd[i];
   }
-  static void add_const(N_Vector x, double b, N_Vector z) {
+  static void add_const(N_Vector x, double b, N_Vector z) noexcept {
     const double* xd = data(x);
     double* zd = data(z);
     for (int i = 0; i < N; ++i) zd[i] = xd[i] + b;
   }
-  static double max_norm(N_Vector x) {
+  static double max_norm(N_Vector x) noexcept {
     const double* xd = data(x);
     double max = 0.0;
     for (int i = 0; i < N; ++i)
@@ -129,7 +131,7 @@ struct VectorOps {
   }
   /// The sum of (x_i w_i)² in index order: the norm CVODES's error test
   /// and Newton convergence test take (bit for bit the serial one).
-  static double weighted_square_sum(N_Vector x, N_Vector w) {
+  static double weighted_square_sum(N_Vector x, N_Vector w) noexcept {
     const double* xd = data(x);
     const double* wd = data(w);
     double sum = 0.0;
@@ -139,17 +141,17 @@ struct VectorOps {
     }
     return sum;
   }
-  static double wrms_norm(N_Vector x, N_Vector w) {
+  static double wrms_norm(N_Vector x, N_Vector w) noexcept {
     return std::sqrt(weighted_square_sum(x, w) / N);
   }
-  static double min(N_Vector x) {
+  static double min(N_Vector x) noexcept {
     const double* xd = data(x);
     double m = xd[0];
     for (int i = 1; i < N; ++i)
       if (xd[i] < m) m = xd[i];
     return m;
   }
-  static void compare(double c, N_Vector x, N_Vector z) {
+  static void compare(double c, N_Vector x, N_Vector z) noexcept {
     const double* xd = data(x);
     double* zd = data(z);
     for (int i = 0; i < N; ++i) zd[i] = std::fabs(xd[i]) >= c ? 1.0 : 0.0;
@@ -182,17 +184,17 @@ struct VectorOps {
 
 constexpr int kM = kFixedDenseSize;
 
-bool fits(SUNMatrix A) {
+bool fits(SUNMatrix A) noexcept {
   return SUNMatGetID(A) == SUNMATRIX_DENSE && SM_ROWS_D(A) == kM && SM_COLUMNS_D(A) == kM;
 }
 
-int matrix_zero(SUNMatrix A) {
+int matrix_zero(SUNMatrix A) noexcept {
   double* a = SM_DATA_D(A);
   for (int k = 0; k < kM * kM; ++k) a[k] = 0.0;
   return SUNMAT_SUCCESS;
 }
 
-int matrix_copy(SUNMatrix A, SUNMatrix B) {
+int matrix_copy(SUNMatrix A, SUNMatrix B) noexcept {
   if (!fits(B)) return SUNMAT_ILL_INPUT;
   const double* a = SM_DATA_D(A);
   double* b = SM_DATA_D(B);
@@ -201,14 +203,14 @@ int matrix_copy(SUNMatrix A, SUNMatrix B) {
 }
 
 /// A <- c A + I: every entry scaled, then 1 added on the diagonal.
-int matrix_scale_add_identity(double c, SUNMatrix A) {
+int matrix_scale_add_identity(double c, SUNMatrix A) noexcept {
   double* a = SM_DATA_D(A);
   for (int k = 0; k < kM * kM; ++k) a[k] *= c;
   for (int j = 0; j < kM; ++j) a[j * kM + j] += 1.0;
   return SUNMAT_SUCCESS;
 }
 
-SUNMatrix matrix_clone(SUNMatrix A) {
+SUNMatrix matrix_clone(SUNMatrix A) noexcept {
   SUNMatrix B = SUNDenseMatrix(kM, kM, A->sunctx);
   if (B) use_fixed_size_matrix_ops(B);
   return B;

@@ -46,26 +46,17 @@ static_assert(kLoopStates == detail::kFixedDenseSize,
 GainsT<Dual> seeded_gains(const Gains& gains, const std::vector<GainParameter>& parameters,
                           int first) {
   GainsT<Dual> g;
-  auto seed = [&](std::string_view name, auto& dst) {
-    const double* v = gain_by_name(gains, name);
+  for_each_gain(g, [&](const GainInfo& info, auto& dst) {
+    const double* v = gain_by_name(gains, info.name);
     for (int k = 0; k < dst.size(); ++k) dst(k) = Dual(v[k]);
     for (int d = 0; d < kDirections; ++d) {
       const int p = first + d;
-      if (p >= static_cast<int>(parameters.size()) || parameters[p].gain != name) continue;
+      if (p >= static_cast<int>(parameters.size()) || parameters[p].gain != info.name) continue;
       for (int k = 0; k < dst.size(); ++k)
         if (parameters[p].component < 0 || parameters[p].component == k) dst(k).v(d) = 1.0;
     }
-  };
-  seed("k1", g.k1);
-  seed("lambda_pF", g.lambda_pF);
-  seed("lambda_iF", g.lambda_iF);
-  seed("delta_c", g.delta_c);
-  seed("boundary_F", g.boundary_F);
-  seed("QD", g.QD);
-  seed("lambda_pV", g.lambda_pV);
-  seed("lambda_iV", g.lambda_iV);
-  seed("kV", g.kV);
-  seed("switch_width", g.switch_width);
+  });
+  g.switch_function = gains.switch_function;
   return g;
 }
 
@@ -163,77 +154,78 @@ struct SensitivityLoop {
   std::vector<GainsT<Dual>> gains;  ///< one per pass
 };
 
+// The CVODES callbacks: an exception waits in the problem's guard
+// (cvodes_problem.hpp) and is rethrown once CVode has returned.
 int f_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
-  return static_cast<SensitivityLoop*>(user)->loop.continuous_rhs(t, N_VGetArrayPointer(y),
-                                                                  N_VGetArrayPointer(ydot))
-             ? 0
-             : -1;
+  return detail::cvodes_callback<SensitivityLoop>(user, [&](SensitivityLoop& s) {
+    return s.loop.continuous_rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot)) ? 0 : -1;
+  });
 }
 
 int f_quad(sunrealtype t, N_Vector y, N_Vector yQdot, void* user) {
-  auto& s = *static_cast<SensitivityLoop*>(user);
-  ControlOutput out;
-  if (!s.loop.control_continuous(t, N_VGetArrayPointer(y), out)) return -1;
-  double* q = N_VGetArrayPointer(yQdot);
-  for (int j = 0; j < 6; ++j) q[j] = out.q_error(j) * out.q_error(j);
-  q[6] = out.U_ref.squaredNorm();
-  return s.loop.finite_or_fail(t, q, kCostQuadratures, "metric integrand") ? 0 : -1;
+  return detail::cvodes_callback<SensitivityLoop>(user, [&](SensitivityLoop& s) {
+    ControlOutput out;
+    if (!s.loop.control_continuous(t, N_VGetArrayPointer(y), out)) return -1;
+    double* q = N_VGetArrayPointer(yQdot);
+    for (int j = 0; j < 6; ++j) q[j] = out.q_error(j) * out.q_error(j);
+    q[6] = out.U_ref.squaredNorm();
+    return s.loop.finite_or_fail(t, q, kCostQuadratures, "metric integrand") ? 0 : -1;
+  });
 }
 
 int f_sens(int Ns, sunrealtype t, N_Vector y, N_Vector /*ydot*/, N_Vector* yS, N_Vector* ySdot,
            void* user, N_Vector, N_Vector) {
-  auto& s = *static_cast<SensitivityLoop*>(user);
-  const double* yv = N_VGetArrayPointer(y);
-  std::array<Dual, kLoopStates> yd, dd;
-  for (int c = 0; c * kDirections < Ns; ++c) {
-    const int first = c * kDirections;
-    s.seed(yv, yS, first, kLoopStates, yd.data());
-    if (!s.rhs(t, yd.data(), s.gains[c], dd.data(), nullptr)) return -1;
-    for (int d = 0; d < kDirections && first + d < Ns; ++d) {
-      double* out = N_VGetArrayPointer(ySdot[first + d]);
-      for (int k = 0; k < kLoopStates; ++k) out[k] = dd[k].v(d);
-      for (int k = 0; k < kLoopStates; ++k)
-        if (!std::isfinite(out[k])) return -1;
+  return detail::cvodes_callback<SensitivityLoop>(user, [&](SensitivityLoop& s) {
+    const double* yv = N_VGetArrayPointer(y);
+    std::array<Dual, kLoopStates> yd, dd;
+    for (int c = 0; c * kDirections < Ns; ++c) {
+      const int first = c * kDirections;
+      s.seed(yv, yS, first, kLoopStates, yd.data());
+      if (!s.rhs(t, yd.data(), s.gains[c], dd.data(), nullptr)) return -1;
+      for (int d = 0; d < kDirections && first + d < Ns; ++d) {
+        double* out = N_VGetArrayPointer(ySdot[first + d]);
+        for (int k = 0; k < kLoopStates; ++k) out[k] = dd[k].v(d);
+        for (int k = 0; k < kLoopStates; ++k)
+          if (!std::isfinite(out[k])) return -1;
+      }
     }
-  }
-  return 0;
+    return 0;
+  });
 }
 
 int f_quad_sens(int Ns, sunrealtype t, N_Vector y, N_Vector* yS, N_Vector /*yQdot*/,
                 N_Vector* yQSdot, void* user, N_Vector, N_Vector) {
-  auto& s = *static_cast<SensitivityLoop*>(user);
-  const double* yv = N_VGetArrayPointer(y);
-  std::array<Dual, kLoopStates> yd;
-  std::array<Dual, kCostQuadratures> qd;
-  for (int c = 0; c * kDirections < Ns; ++c) {
-    const int first = c * kDirections;
-    s.seed(yv, yS, first, kLoopStates, yd.data());
-    if (!s.rhs(t, yd.data(), s.gains[c], nullptr, qd.data())) return -1;
-    for (int d = 0; d < kDirections && first + d < Ns; ++d) {
-      double* out = N_VGetArrayPointer(yQSdot[first + d]);
-      for (int k = 0; k < kCostQuadratures; ++k) out[k] = qd[k].v(d);
+  return detail::cvodes_callback<SensitivityLoop>(user, [&](SensitivityLoop& s) {
+    const double* yv = N_VGetArrayPointer(y);
+    std::array<Dual, kLoopStates> yd;
+    std::array<Dual, kCostQuadratures> qd;
+    for (int c = 0; c * kDirections < Ns; ++c) {
+      const int first = c * kDirections;
+      s.seed(yv, yS, first, kLoopStates, yd.data());
+      if (!s.rhs(t, yd.data(), s.gains[c], nullptr, qd.data())) return -1;
+      for (int d = 0; d < kDirections && first + d < Ns; ++d) {
+        double* out = N_VGetArrayPointer(yQSdot[first + d]);
+        for (int k = 0; k < kCostQuadratures; ++k) out[k] = qd[k].v(d);
+      }
     }
-  }
-  return 0;
+    return 0;
+  });
 }
 
 /// The loop's CVODES problem (cvodes_problem.hpp, as in simulator.cpp) with
 /// forward sensitivities of the state and the cost quadratures.
 class SensitivityCvodes : public detail::CvodesProblem {
  public:
-  explicit SensitivityCvodes(int n_sens) : CvodesProblem(kCostQuadratures), ns_(n_sens) {
-    yS_ = N_VCloneVectorArray(ns_, y_vector());
-    yQS_ = N_VCloneVectorArray(ns_, yQ_vector());
-    if (!yS_ || !yQS_) throw RunFailure("CVODES: out of memory");
+  explicit SensitivityCvodes(int n_sens)
+      : CvodesProblem(kCostQuadratures),
+        ns_(n_sens),
+        yS_(N_VCloneVectorArray(ns_, y_vector()), ns_),
+        yQS_(N_VCloneVectorArray(ns_, yQ_vector()), ns_) {
+    if (!yS_.v || !yQS_.v) throw RunFailure("CVODES: out of memory");
     for (int i = 0; i < ns_; ++i) {
-      N_VConst(0.0, yS_[i]);  // the initial state does not depend on the gains
-      N_VConst(0.0, yQS_[i]);
+      N_VConst(0.0, yS_.v[i]);  // the initial state does not depend on the gains
+      N_VConst(0.0, yQS_.v[i]);
     }
-  }
-  ~SensitivityCvodes() {
-    // The initial and read-back arrays only: CVODES works on its own clones.
-    if (yQS_) N_VDestroyVectorArray(yQS_, ns_);
-    if (yS_) N_VDestroyVectorArray(yS_, ns_);
   }
   SensitivityCvodes(const SensitivityCvodes&) = delete;
   SensitivityCvodes& operator=(const SensitivityCvodes&) = delete;
@@ -246,11 +238,11 @@ class SensitivityCvodes : public detail::CvodesProblem {
     // linear corrector reuses its matrix), error control on the
     // sensitivities too, with the tolerances CVODES estimates from the
     // state's scaled by the parameters' magnitudes pbar.
-    check(CVodeSensInit(mem, ns_, CV_STAGGERED, &f_sens, yS_), "CVodeSensInit");
+    check(CVodeSensInit(mem, ns_, CV_STAGGERED, &f_sens, yS_.v), "CVodeSensInit");
     check(CVodeSetSensParams(mem, nullptr, pbar.data(), nullptr), "CVodeSetSensParams");
     check(CVodeSensEEtolerances(mem), "CVodeSensEEtolerances");
     check(CVodeSetSensErrCon(mem, SUNTRUE), "CVodeSetSensErrCon");
-    check(CVodeQuadSensInit(mem, &f_quad_sens, yQS_), "CVodeQuadSensInit");
+    check(CVodeQuadSensInit(mem, &f_quad_sens, yQS_.v), "CVodeQuadSensInit");
     check(CVodeQuadSensEEtolerances(mem), "CVodeQuadSensEEtolerances");
     check(CVodeSetQuadSensErrCon(mem, SUNTRUE), "CVodeSetQuadSensErrCon");
   }
@@ -259,12 +251,12 @@ class SensitivityCvodes : public detail::CvodesProblem {
   int advance(double t_stop, long max_steps, double& t_reached) {
     set_stop_time(t_stop);
     set_max_steps(max_steps);
-    const int flag = CVode(memory(), t_stop, y_vector(), &t_reached, CV_NORMAL);
+    const int flag = solve(t_stop, t_reached, CV_NORMAL);
     if (flag >= 0) {
       sunrealtype t = 0.0;
       check(CVodeGetQuad(memory(), &t, yQ_vector()), "CVodeGetQuad");
-      check(CVodeGetSens(memory(), &t, yS_), "CVodeGetSens");
-      check(CVodeGetQuadSens(memory(), &t, yQS_), "CVodeGetQuadSens");
+      check(CVodeGetSens(memory(), &t, yS_.v), "CVodeGetSens");
+      check(CVodeGetQuadSens(memory(), &t, yQS_.v), "CVodeGetQuadSens");
     }
     return flag;
   }
@@ -272,17 +264,30 @@ class SensitivityCvodes : public detail::CvodesProblem {
   /// Restart at t with the current state, quadratures and sensitivities.
   void restart(double t) {
     CvodesProblem::restart(t);
-    check(CVodeSensReInit(memory(), CV_STAGGERED, yS_), "CVodeSensReInit");
-    check(CVodeQuadSensReInit(memory(), yQS_), "CVodeQuadSensReInit");
+    check(CVodeSensReInit(memory(), CV_STAGGERED, yS_.v), "CVodeSensReInit");
+    check(CVodeQuadSensReInit(memory(), yQS_.v), "CVodeQuadSensReInit");
   }
 
-  const double* yS(int i) const { return N_VGetArrayPointer(yS_[i]); }
-  const double* yQS(int i) const { return N_VGetArrayPointer(yQS_[i]); }
+  const double* yS(int i) const { return N_VGetArrayPointer(yS_.v[i]); }
+  const double* yQS(int i) const { return N_VGetArrayPointer(yQS_.v[i]); }
 
  private:
+  /// An array of N_Vectors owned from its allocation on, so that a throw in
+  /// the constructor frees the arrays made before it. The initial and
+  /// read-back arrays only: CVODES works on its own clones.
+  struct VectorArray {
+    VectorArray(N_Vector* vectors, int count) : v(vectors), n(count) {}
+    ~VectorArray() {
+      if (v) N_VDestroyVectorArray(v, n);
+    }
+    VectorArray(const VectorArray&) = delete;
+    VectorArray& operator=(const VectorArray&) = delete;
+    N_Vector* v;
+    int n;
+  };
   int ns_;
-  N_Vector* yS_ = nullptr;
-  N_Vector* yQS_ = nullptr;
+  VectorArray yS_;
+  VectorArray yQS_;
 };
 
 /// The magnitude of each parameter (CVODES scales the sensitivities'
@@ -291,9 +296,7 @@ std::vector<double> parameter_scales(const Gains& gains, const std::vector<GainP
   std::vector<double> pbar;
   for (const GainParameter& p : params) {
     const double* v = gain_by_name(gains, p.gain);
-    int size = 0;
-    for (const auto& info : kGainInfo)
-      if (info.name == p.gain) size = info.size;
+    const int size = gain_info(p.gain)->size;  // validated by the caller
     double scale = 0.0;
     for (int k = 0; k < size; ++k)
       if (p.component < 0 || p.component == k) scale = std::max(scale, std::abs(v[k]));
@@ -522,11 +525,13 @@ MetricSensitivities simulate_sensitivities(const Scenario& scenario,
   if (const std::string problem = scenario.validate(); !problem.empty()) throw InputError(problem);
   if (const std::string problem = sensitivity_problem(scenario); !problem.empty())
     throw InputError(problem);
+  // CVODES has no sensitivity system of size 0 (its clone would fail as "out
+  // of memory"): say what is wrong instead.
+  if (parameters.empty()) throw InputError("gradient: expected at least one gain to differentiate");
   for (const GainParameter& p : parameters) {
-    int size = 0;
-    for (const auto& info : kGainInfo)
-      if (info.name == p.gain) size = info.size;
-    if (size == 0) throw InputError("gradient: '" + p.gain + "' is not a numeric gain");
+    const GainInfo* info = gain_info(p.gain);
+    if (!info) throw InputError("gradient: '" + p.gain + "' is not a numeric gain");
+    const int size = info->size;
     if (p.component < -1 || p.component >= size)
       throw InputError("gradient: " + p.gain + " has no component " + std::to_string(p.component));
   }

@@ -57,7 +57,7 @@ class Cvodes : public detail::CvodesProblem {
   /// y() and yQ() hold the solution there (IAE and ITAE are accumulated
   /// from the quadratures at every step).
   int step(double t_stop, double& t_reached) {
-    const int flag = CVode(memory(), t_stop, y_vector(), &t_reached, CV_ONE_STEP);
+    const int flag = solve(t_stop, t_reached, CV_ONE_STEP);
     if (flag >= 0) CVodeGetQuad(memory(), &t_reached, yQ_vector());
     return flag;
   }
@@ -70,18 +70,17 @@ class Cvodes : public detail::CvodesProblem {
   }
 };
 
-/// CVODES adapters onto the array right-hand sides of ClosedLoop.
+/// CVODES adapters onto the array right-hand sides of ClosedLoop (an
+/// exception waits in the problem's guard: cvodes_problem.hpp).
 int cvodes_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
-  return static_cast<ClosedLoop*>(user)->continuous_rhs(t, N_VGetArrayPointer(y),
-                                                        N_VGetArrayPointer(ydot))
-             ? 0
-             : -1;
+  return detail::cvodes_callback<ClosedLoop>(user, [&](ClosedLoop& loop) {
+    return loop.continuous_rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot)) ? 0 : -1;
+  });
 }
 int cvodes_quad(sunrealtype t, N_Vector y, N_Vector yQdot, void* user) {
-  return static_cast<ClosedLoop*>(user)->quadrature_rhs(t, N_VGetArrayPointer(y),
-                                                        N_VGetArrayPointer(yQdot))
-             ? 0
-             : -1;
+  return detail::cvodes_callback<ClosedLoop>(user, [&](ClosedLoop& loop) {
+    return loop.quadrature_rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yQdot)) ? 0 : -1;
+  });
 }
 
 /// Fills the result's message from a failed CVODE call.

@@ -14,3 +14,13 @@ formtune_add_test(fixed_dense_solver_test SOURCES fixed_dense_solver_test.cpp
 # The fixed-size vector and matrix operations against SUNDIALS' serial and dense ones.
 formtune_add_test(fixed_size_ops_test SOURCES fixed_size_ops_test.cpp
   LIBS formtune::simulation SUNDIALS::sunmatrixdense_shared SUNDIALS::nvecserial_shared)
+# Exceptions in CVODES callbacks reach the caller after CVode returns, and a
+# half-built CVODES problem frees what it had (simulation/c_boundary.hpp).
+# Its own binary: it replaces operator new to fail allocations, and wraps
+# SUNDIALS functions at link time to see an exception cross CVode, to fail
+# CVodeCreate and to count what is alive.
+formtune_add_test(cvodes_boundary_test SOURCES cvodes_boundary_test.cpp
+  LIBS formtune::simulation SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared)
+target_link_options(cvodes_boundary_test PRIVATE
+  "LINKER:--wrap=CVode,--wrap=CVodeCreate,--wrap=SUNContext_Create,--wrap=SUNContext_Free"
+  "LINKER:--wrap=N_VNew_Serial,--wrap=N_VDestroy,--wrap=SUNLinSolNewEmpty,--wrap=SUNLinSolFreeEmpty")

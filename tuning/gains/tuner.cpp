@@ -8,9 +8,12 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numeric>
+#include <type_traits>
 
 #include "formtune/models/errors.hpp"
+#include "formtune/simulation/c_boundary.hpp"
 
 namespace formtune::tuning {
 
@@ -44,6 +47,12 @@ bool is_local(const std::string& name) {
   const std::string bare = strip_prefix(name);
   return bare.rfind("LN_", 0) == 0 || bare.rfind("LD_", 0) == 0;
 }
+
+/// An NLopt optimizer, destroyed with it however run_stage leaves.
+struct NloptDestroy {
+  void operator()(nlopt_opt o) const noexcept { nlopt_destroy(o); }
+};
+using NloptHandle = std::unique_ptr<std::remove_pointer_t<nlopt_opt>, NloptDestroy>;
 
 class Search {
  public:
@@ -279,10 +288,25 @@ class Search {
     /// first evaluation there reuses its known cost, as for the best point.
     const Start* start = nullptr;
     Eigen::VectorXd start_gradient;  ///< dC/dv at the start, once computed
+    /// What the objective threw (a resumed history that does not match, an
+    /// on_evaluation callback's error), rethrown once nlopt_optimize returns.
+    detail::CallbackGuard guard;
   };
 
+  /// NLopt's objective: NLopt is C, so an exception stops the optimizer
+  /// (nlopt_force_stop) and waits in the stage's guard instead of unwinding
+  /// through it. After one, every call returns at once: nothing is
+  /// evaluated or recorded after the error, as when it propagated.
   static double objective(unsigned n, const double* x, double* grad, void* data) {
     auto& c = *static_cast<StageContext*>(data);
+    const double cost = c.guard.failed()
+                            ? HUGE_VAL
+                            : c.guard.guarded([&] { return evaluate(n, x, grad, c); }, HUGE_VAL);
+    if (c.guard.failed()) nlopt_force_stop(c.opt);
+    return cost;
+  }
+
+  static double evaluate(unsigned n, const double* x, double* grad, StageContext& c) {
     Search& s = *c.search;
     if (s.options_.stop && s.options_.stop->load()) {
       s.result_.interrupted = true;
@@ -362,28 +386,36 @@ class Search {
       report.best_cost = result_.found ? result_.best.cost : result_.initial.cost;
       return report;
     }
-    nlopt_opt opt = nlopt_create(algorithm, n);
+    const NloptHandle opt(nlopt_create(algorithm, n));
     if (!opt) throw RunFailure("NLopt cannot create the algorithm " + name);
-    nlopt_opt local = nullptr;
+    NloptHandle local;
     const std::vector<double> lower(n, 0.0), upper(n, 1.0);
-    nlopt_set_lower_bounds(opt, lower.data());
-    nlopt_set_upper_bounds(opt, upper.data());
-    nlopt_set_maxeval(opt, budget);
-    nlopt_set_xtol_abs1(opt, problem_.optimizer.xtol_abs);
-    nlopt_set_ftol_rel(opt, problem_.optimizer.ftol_rel);
-    nlopt_set_initial_step1(opt, 0.1);
+    // NLopt's setters fail only on invalid arguments or out of memory: say
+    // which one, instead of optimizing with a setting silently missing.
+    auto set = [&](nlopt_result r, const char* what) {
+      if (r < 0)
+        throw RunFailure("NLopt " + name + ": " + what + " failed (" + nlopt_result_to_string(r) +
+                         ")");
+    };
+    set(nlopt_set_lower_bounds(opt.get(), lower.data()), "set_lower_bounds");
+    set(nlopt_set_upper_bounds(opt.get(), upper.data()), "set_upper_bounds");
+    set(nlopt_set_maxeval(opt.get(), budget), "set_maxeval");
+    set(nlopt_set_xtol_abs1(opt.get(), problem_.optimizer.xtol_abs), "set_xtol_abs1");
+    set(nlopt_set_ftol_rel(opt.get(), problem_.optimizer.ftol_rel), "set_ftol_rel");
+    set(nlopt_set_initial_step1(opt.get(), 0.1), "set_initial_step1");
     if (needs_local_optimizer(algorithm) || needs_gradient_local_optimizer(algorithm)) {
-      local = nlopt_create(
-          needs_gradient_local_optimizer(algorithm) ? NLOPT_LD_LBFGS : NLOPT_LN_BOBYQA, n);
-      nlopt_set_xtol_abs1(local, problem_.optimizer.xtol_abs);
-      nlopt_set_ftol_rel(local, problem_.optimizer.ftol_rel);
-      nlopt_set_local_optimizer(opt, local);
+      local.reset(nlopt_create(
+          needs_gradient_local_optimizer(algorithm) ? NLOPT_LD_LBFGS : NLOPT_LN_BOBYQA, n));
+      if (!local) throw RunFailure("NLopt cannot create the local optimizer of " + name);
+      set(nlopt_set_xtol_abs1(local.get(), problem_.optimizer.xtol_abs), "local set_xtol_abs1");
+      set(nlopt_set_ftol_rel(local.get(), problem_.optimizer.ftol_rel), "local set_ftol_rel");
+      set(nlopt_set_local_optimizer(opt.get(), local.get()), "set_local_optimizer");
     }
     // Stochastic algorithms (CRS, ISRES, ESCH, MLSL): reproducible runs.
     nlopt_srand(static_cast<unsigned long>(stage_index));
-    StageContext context{this, opt, stage_index, report.algorithm, 0, nullptr, {}};
+    StageContext context{this, opt.get(), stage_index, report.algorithm, 0, nullptr, {}, {}};
     if (from && !(result_.found && from->unit == best_unit_)) context.start = from;
-    nlopt_set_min_objective(opt, &Search::objective, &context);
+    set(nlopt_set_min_objective(opt.get(), &Search::objective, &context), "set_min_objective");
 
     std::vector<double> x(n);
     const Eigen::VectorXd start = from ? from->unit
@@ -393,9 +425,8 @@ class Search {
                                             problem_.scenarios.front().scenario.controller.gains));
     for (unsigned i = 0; i < n; ++i) x[i] = start(i);
     double f = 0.0;
-    const nlopt_result r = nlopt_optimize(opt, x.data(), &f);
-    if (local) nlopt_destroy(local);
-    nlopt_destroy(opt);
+    const nlopt_result r = nlopt_optimize(opt.get(), x.data(), &f);
+    context.guard.rethrow();
 
     report.evaluations = context.evaluations;
     if (result_.interrupted)
