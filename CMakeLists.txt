@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(formtune VERSION 0.2.0 DESCRIPTION "Gain tuning, identification and profiling for cascaded formation controllers" LANGUAGES CXX)
+project(formtune VERSION 0.3.0 DESCRIPTION "Gain tuning, identification and profiling for cascaded formation controllers" LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -53,7 +53,7 @@ set(FORMTUNE_PROGRAM_DIR ${CMAKE_BINARY_DIR})
 set(FORMTUNE_BUILD_INCLUDE_DIR ${CMAKE_BINARY_DIR}/include)
 file(MAKE_DIRECTORY ${FORMTUNE_BUILD_INCLUDE_DIR}/formtune)
 foreach(layer_dir IN ITEMS models:models controllers:src/controllers simulation:src/simulation
-        io:src/io plot:src/plot tuning:tuning)
+        formats:src/formats reports:src/reports tuning:tuning)
   string(REPLACE ":" ";" layer_dir ${layer_dir})
   list(GET layer_dir 0 layer)
   list(GET layer_dir 1 dir)
@@ -64,10 +64,33 @@ configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in ${FORMTUNE_BUILD_INCLU
 include(GNUInstallDirs)
 set(FORMTUNE_INCLUDES $<BUILD_INTERFACE:${FORMTUNE_BUILD_INCLUDE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
+# docs/architecture.md: the numeric layers, then the file formats and the
+# reports above them, then the program (and the Python module, below).
 add_subdirectory(models)
 add_subdirectory(src)
 add_subdirectory(tuning)
+add_subdirectory(src/formats)
+add_subdirectory(src/reports)
 add_subdirectory(src/cli)
+
+# docs/architecture.md: the numeric layers link no file format, report or
+# figure code, on their interface or privately (scripts/check_layers.py, the
+# `layers` test, checks their includes).
+foreach(numeric IN ITEMS formtune_models formtune_controllers formtune_simulation formtune_tuning
+        formtune_identification)
+  if(NOT TARGET ${numeric})
+    continue()
+  endif()
+  foreach(property IN ITEMS LINK_LIBRARIES INTERFACE_LINK_LIBRARIES)
+    get_target_property(linked ${numeric} ${property})
+    foreach(library IN LISTS linked)
+      if(library MATCHES "yaml-cpp|nlohmann_json|formtune(::|_)(formats|reports|presets|tuning_formats|identification_formats)")
+        message(FATAL_ERROR "${numeric} links ${library}: numeric layers link no file format "
+          "or report (docs/architecture.md)")
+      endif()
+    endforeach()
+  endforeach()
+endforeach()
 
 # cmake --install: program, libraries, headers, formtuneConfig.cmake (cmake/FormtuneInstall.cmake).
 include(cmake/FormtuneInstall.cmake)

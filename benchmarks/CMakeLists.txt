@@ -2,9 +2,9 @@
 file(GLOB FORMTUNE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
 add_executable(formtune_bench ${FORMTUNE_BENCH_SOURCES})
 target_include_directories(formtune_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(formtune_bench PRIVATE formtune::simulation benchmark::benchmark benchmark::benchmark_main
-  $<TARGET_NAME_IF_EXISTS:formtune_tuning>
-  $<TARGET_NAME_IF_EXISTS:formtune_identification>
+target_link_libraries(formtune_bench PRIVATE formtune::formats benchmark::benchmark benchmark::benchmark_main
+  $<TARGET_NAME_IF_EXISTS:formtune_tuning_formats>
+  $<TARGET_NAME_IF_EXISTS:formtune_identification_formats>
   # linear_solver_bench.cpp: SUNDIALS' dense solver beside the fixed-size one.
   SUNDIALS::sunlinsoldense_shared SUNDIALS::sunmatrixdense_shared SUNDIALS::nvecserial_shared)
 target_compile_definitions(formtune_bench PRIVATE FORMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -4,8 +4,8 @@
 #include <benchmark/benchmark.h>
 
 #include "formtune/controllers/sampled_controller.hpp"
-#include "formtune/simulation/scenario_yaml.hpp"
-#include "formtune/simulation/closed_loop.hpp"
+#include "formtune/formats/scenario_yaml.hpp"
+#include "formtune/simulation/detail/closed_loop.hpp"
 #include "formtune/simulation/simulator.hpp"
 
 namespace {

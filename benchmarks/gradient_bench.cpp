@@ -5,7 +5,7 @@
 // continuous and sampled at Ts = 0.1. Compare with Episode/exp1/pd_smcv/*.
 #include <benchmark/benchmark.h>
 
-#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/formats/scenario_yaml.hpp"
 #include "formtune/simulation/sensitivity.hpp"
 
 namespace formtune {

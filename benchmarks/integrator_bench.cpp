@@ -1,5 +1,5 @@
 // Why the sampled mode keeps its own Dormand–Prince 5(4)
-// (src/simulation/dormand_prince.hpp): the same sampled episodes with Boost.Odeint's
+// (src/simulation/detail/dormand_prince.hpp): the same sampled episodes with Boost.Odeint's
 // runge_kutta_dopri5 (Debian's libboost-dev, header-only) as the plant integrator,
 // beside `simulate` (BM_Episode in core_bench.cpp runs the same scenarios).
 //
@@ -16,8 +16,8 @@
 #include <string>
 
 #include "formtune/controllers/sampled_controller.hpp"
-#include "formtune/simulation/closed_loop.hpp"
-#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/simulation/detail/closed_loop.hpp"
+#include "formtune/formats/scenario_yaml.hpp"
 #include "formtune/simulation/simulator.hpp"
 
 namespace formtune {

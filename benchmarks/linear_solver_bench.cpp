@@ -1,6 +1,6 @@
 // The continuous mode's Newton systems, 27 x 27: SUNDIALS' dense solver
 // (SUNLinSol_Dense) against the fixed-size LU that replaced it
-// (simulation/fixed_dense_solver.hpp), same matrix, same results to the bit.
+// (simulation/detail/fixed_dense_solver.hpp), same matrix, same results to the bit.
 // Setup is CVODES's factorization of I - gamma J (every few steps, at most
 // every 20 by default), Solve one Newton iteration's solve (one or more per
 // step).
@@ -12,7 +12,7 @@
 
 #include <random>
 
-#include "formtune/simulation/fixed_dense_solver.hpp"
+#include "formtune/simulation/detail/fixed_dense_solver.hpp"
 
 namespace {
 

@@ -3,7 +3,7 @@
 // paper-exp1 at 1 and 2 threads (the scenarios × samples run in parallel).
 #include <benchmark/benchmark.h>
 
-#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/formats/scenario_yaml.hpp"
 #include "formtune/tuning/gains/cost.hpp"
 #include "formtune/tuning/gains/tuner.hpp"
 

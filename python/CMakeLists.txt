@@ -48,9 +48,11 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/src/controllers/sampled_controller.hpp AND
   target_compile_definitions(_formtune PRIVATE FORMTUNE_PYTHON_SAMPLED)
 endif()
 target_include_directories(_formtune PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(_formtune PRIVATE formtune::simulation formtune::presets
-  $<TARGET_NAME_IF_EXISTS:formtune_tuning>
-  $<TARGET_NAME_IF_EXISTS:formtune_identification>)
+# The file formats (the module reads and writes the program's files) over the
+# numeric layers; no reports.
+target_link_libraries(_formtune PRIVATE formtune::formats formtune::presets
+  $<TARGET_NAME_IF_EXISTS:formtune_tuning_formats>
+  $<TARGET_NAME_IF_EXISTS:formtune_identification_formats>)
 target_compile_definitions(_formtune PRIVATE
   $<$<TARGET_EXISTS:formtune_tuning>:FORMTUNE_PYTHON_TUNING>
   $<$<TARGET_EXISTS:formtune_identification>:FORMTUNE_PYTHON_IDENTIFICATION>)

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <vector>
 
-#include "formtune/io/atomic_file.hpp"
-#include "formtune/io/yaml_reader.hpp"
+#include "formtune/formats/atomic_file.hpp"
+#include "formtune/formats/yaml_reader.hpp"
 #include "formtune/models/errors.hpp"
 
 namespace py = pybind11;

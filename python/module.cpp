@@ -28,24 +28,24 @@
 
 #include "convert.hpp"
 #include "sampled.hpp"
-#include "formtune/io/atomic_file.hpp"
-#include "formtune/io/yaml_reader.hpp"
+#include "formtune/formats/atomic_file.hpp"
+#include "formtune/formats/yaml_reader.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/models/presets.hpp"
-#include "formtune/simulation/result_output.hpp"
-#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/formats/result_output.hpp"
+#include "formtune/formats/scenario_yaml.hpp"
 #include "formtune/simulation/simulator.hpp"
 #ifdef FORMTUNE_PYTHON_TUNING
 #include "formtune/tuning/gains/tuner.hpp"
-#include "formtune/tuning/gains/tuning_output.hpp"
-#include "formtune/tuning/gains/tuning_yaml.hpp"
+#include "formtune/formats/tuning_json.hpp"
+#include "formtune/formats/tuning_yaml.hpp"
 #endif
 #ifdef FORMTUNE_PYTHON_IDENTIFICATION
 #include "formtune/tuning/identification/excitation.hpp"
 #include "formtune/tuning/identification/identification.hpp"
-#include "formtune/tuning/identification/identification_log.hpp"
-#include "formtune/tuning/identification/identification_report.hpp"
-#include "formtune/tuning/identification/identified_robot.hpp"
+#include "formtune/formats/identification_log.hpp"
+#include "formtune/formats/identification_json.hpp"
+#include "formtune/formats/identified_robot.hpp"
 #endif
 
 namespace py = pybind11;

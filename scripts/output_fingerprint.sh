@@ -5,8 +5,8 @@
 #   scripts/output_fingerprint.sh build/formtune after/  # the new one
 #   diff -r before after
 # simulate --json over every preset and scenario and all six cascades, gradient
-# --json over every tuning file, tune --json over three tuning files (a fixed
-# evaluation budget), identify --json over the real log (both methods). Each
+# --json over every tuning file, tune --json and the controller file of --out
+# over three tuning files (a fixed evaluation budget), identify --json over the real log (both methods). Each
 # run's stdout, stderr and exit status are kept: a refusal must not change either.
 # Wall-clock times (keys "time_s" and "seconds") and tune's history path (a
 # temporary file) are dropped from the JSON.
@@ -51,7 +51,8 @@ done
 for tuning in tuning/pd-smcv-paper.yaml tuning/pd-smcv-identified.yaml \
   tuning/chains/pd-per-component.yaml; do
   name="tune-$(basename "$tuning" .yaml)"
-  run "$name" tune "$tuning" --json --max-evaluations 60 --history "$histories/$name.csv"
+  run "$name" tune "$tuning" --json --max-evaluations 60 --history "$histories/$name.csv" \
+    --out "$out/$name-controller.yaml"
 done
 run identify-output-error identify data/mrclam-real-fit.csv --json
 run identify-equation-error identify data/mrclam-real-fit.csv --method equation-error --json

@@ -1,6 +1,7 @@
-# models ← controllers ← simulation ← tuning; io and plot are file and figure
-# infrastructure that knows nothing of the simulation. Libraries never print
-# or exit: the program (src/cli) does the I/O.
+# The numeric layers of docs/architecture.md: models ← controllers ←
+# simulation (← tuning, in tuning/). No file format, report or figure here
+# (src/formats, src/reports); libraries never print or exit: the program
+# (src/cli) and the Python module do the I/O.
 
 # The cascade laws and the sampled controller: models and Eigen only, so that
 # a robot's own code can link it (formtune::controllers).
@@ -29,26 +30,8 @@ if(FORMTUNE_HAVE_LIBMVEC)
   target_link_libraries(formtune_controllers PUBLIC mvec)
 endif()
 
-# The strict YAML reader shared by every file format, atomic output files,
-# locks and bounded input reading.
-add_library(formtune_io
-  io/yaml_reader.cpp
-  io/atomic_file.cpp
-)
-add_library(formtune::io ALIAS formtune_io)
-target_include_directories(formtune_io PUBLIC ${FORMTUNE_INCLUDES})
-target_link_libraries(formtune_io PUBLIC yaml-cpp Eigen3::Eigen)
-
-# gnuplot figures (data, script, SVG, PNG): no simulation code.
-add_library(formtune_plot
-  plot/plot.cpp
-)
-add_library(formtune::plot ALIAS formtune_plot)
-target_include_directories(formtune_plot PUBLIC ${FORMTUNE_INCLUDES})
-target_link_libraries(formtune_plot PUBLIC formtune::io)  # atomic writes
-
-# The closed loop (CVODES continuous mode, the sampled loop), scenarios and
-# their YAML format, result writers and the paper report.
+# The closed loop (CVODES continuous mode, the sampled loop), scenarios as
+# data, the exact gradient's sensitivities and the paper study's runs.
 add_library(formtune_simulation
   simulation/scenario.cpp
   simulation/simulator.cpp
@@ -58,18 +41,11 @@ add_library(formtune_simulation
   simulation/fixed_size_ops.cpp
   simulation/sampled_plant.cpp
   simulation/reproduce.cpp
-  simulation/scenario_yaml.cpp
-  simulation/controller_file.cpp
-  simulation/identified_robot_file.cpp
-  simulation/result_output.cpp
-  simulation/reproduce_report.cpp
-  simulation/simulate_report.cpp
 )
 add_library(formtune::simulation ALIAS formtune_simulation)
 target_link_libraries(formtune_simulation
-  PUBLIC formtune::controllers formtune::io formtune::plot nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE formtune::presets
-    SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
+  PUBLIC formtune::controllers Threads::Threads
+  PRIVATE SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
     SUNDIALS::sunlinsoldense_shared)
 # The continuous mode's AD uses ceres::Jet, a header-only template: Ceres's
 # headers, not its library, so that consumers of formtune::simulation do not

@@ -18,7 +18,8 @@ endfunction()
 add_subdirectory(models)
 add_subdirectory(controllers)
 add_subdirectory(simulation)
-add_subdirectory(io)
+add_subdirectory(formats)
+add_subdirectory(reports)
 add_subdirectory(cli)
 add_subdirectory(package)
 foreach(part IN ITEMS gains identification)
@@ -28,6 +29,13 @@ foreach(part IN ITEMS gains identification)
 endforeach()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/CMakeLists.txt AND FORMTUNE_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+
+# The layering of docs/architecture.md: which folder may include which.
+find_program(FORMTUNE_LAYERS_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(FORMTUNE_LAYERS_PYTHON)
+  add_test(NAME layers COMMAND ${FORMTUNE_LAYERS_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py
+    ${PROJECT_SOURCE_DIR})
 endif()
 
 # Every example block of README.md and docs/*.md is what the program prints now

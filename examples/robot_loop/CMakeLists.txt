@@ -10,7 +10,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 # The controller for the robot side, the scenario reader and the simulated
 # plant for this co-simulation.
-find_package(formtune 0.2 REQUIRED COMPONENTS controllers simulation)
+find_package(formtune 0.3 REQUIRED COMPONENTS controllers simulation formats)
 
 add_executable(robot_loop main.cpp)
-target_link_libraries(robot_loop PRIVATE formtune::controllers formtune::simulation)
+target_link_libraries(robot_loop PRIVATE formtune::controllers formtune::formats)

@@ -12,7 +12,7 @@
 #include "formtune/models/errors.hpp"
 #include "formtune/models/reference.hpp"
 #include "formtune/simulation/sampled_plant.hpp"
-#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/formats/scenario_yaml.hpp"
 
 int main(int argc, char** argv) {
   using namespace formtune;

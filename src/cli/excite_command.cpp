@@ -11,13 +11,13 @@
 
 #include "cli/command.hpp"
 #include "cli/option_checks.hpp"
-#include "formtune/io/atomic_file.hpp"
-#include "formtune/tuning/identification/identification_log.hpp"
-#include "formtune/tuning/identification/identified_robot.hpp"
-#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/formats/atomic_file.hpp"
+#include "formtune/formats/identification_log.hpp"
+#include "formtune/formats/identified_robot.hpp"
+#include "formtune/formats/scenario_yaml.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/tuning/identification/excitation.hpp"
-#include "formtune/tuning/identification/identification_log.hpp"
+#include "formtune/formats/pose_log_file.hpp"
 
 namespace formtune::cli {
 namespace {

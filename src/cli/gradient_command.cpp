@@ -13,9 +13,9 @@
 
 #include "cli/command.hpp"
 #include "formtune/models/errors.hpp"
-#include "formtune/simulation/result_output.hpp"
+#include "formtune/formats/result_output.hpp"
 #include "formtune/tuning/gains/gradient.hpp"
-#include "formtune/tuning/gains/tuning_yaml.hpp"
+#include "formtune/formats/tuning_yaml.hpp"
 
 namespace formtune::cli {
 

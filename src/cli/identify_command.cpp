@@ -11,7 +11,6 @@
 #include <array>
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <filesystem>
 #include <cstdio>
 #include <cmath>
@@ -23,12 +22,14 @@
 #include <sstream>
 
 #include "cli/command.hpp"
+#include "cli/interrupt.hpp"
 #include "cli/option_checks.hpp"
-#include "formtune/io/atomic_file.hpp"
-#include "formtune/tuning/identification/identification_log.hpp"
-#include "formtune/tuning/identification/pose_log.hpp"
-#include "formtune/tuning/identification/identification_report.hpp"
-#include "formtune/tuning/identification/identified_robot.hpp"
+#include "formtune/formats/atomic_file.hpp"
+#include "formtune/formats/identification_log.hpp"
+#include "formtune/formats/pose_log_file.hpp"
+#include "formtune/formats/identification_json.hpp"
+#include "formtune/reports/identification_report.hpp"
+#include "formtune/formats/identified_robot.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/tuning/identification/identification.hpp"
 
@@ -36,31 +37,6 @@ namespace formtune::cli {
 namespace {
 
 using identification::IdentificationReport;
-
-std::atomic<bool> g_stop_requested{false};
-static_assert(std::atomic<bool>::is_always_lock_free, "the SIGINT handler needs a lock-free flag");
-
-extern "C" void on_sigint(int) { g_stop_requested.store(true); }
-
-// Installs the SIGINT handler for the fit's lifetime; a second Ctrl-C kills
-// (SA_RESETHAND restores the default action after the first).
-class InterruptGuard {
- public:
-  InterruptGuard() {
-    g_stop_requested.store(false);
-    struct sigaction sa {};
-    sa.sa_handler = on_sigint;
-    sigemptyset(&sa.sa_mask);
-    sa.sa_flags = SA_RESETHAND;
-    sigaction(SIGINT, &sa, &previous_);
-  }
-  ~InterruptGuard() { sigaction(SIGINT, &previous_, nullptr); }
-  InterruptGuard(const InterruptGuard&) = delete;
-  InterruptGuard& operator=(const InterruptGuard&) = delete;
-
- private:
-  struct sigaction previous_ {};
-};
 
 std::string fmt(double v, int precision = 6) {
   std::ostringstream s;
@@ -478,12 +454,12 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
                           p.stage.c_str(), p.iteration, p.cost, p.elapsed_s);
              progress_shown = true;
            };
-         options.stop = &g_stop_requested;
+         options.stop = &interrupt_flag();
          // Ceres reports through glog; the report says what matters, so keep stderr quiet.
          FLAGS_minloglevel = google::GLOG_FATAL;
          IdentificationReport report;
          {
-           InterruptGuard guard;
+           const InterruptGuard interrupt;
            report = identification::identify(logs, validation, options);
          }
          if (progress_shown) std::fprintf(stderr, "\r%80s\r", "");

@@ -10,9 +10,10 @@
 
 #include "cli/command.hpp"
 #include "cli/option_checks.hpp"
-#include "formtune/io/atomic_file.hpp"
+#include "formtune/formats/atomic_file.hpp"
 #include "formtune/models/errors.hpp"
-#include "formtune/tuning/identification/identification_log.hpp"
+#include "formtune/formats/identification_log.hpp"
+#include "formtune/formats/pose_log_file.hpp"
 #include "formtune/tuning/identification/pose_log.hpp"
 
 namespace formtune::cli {

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "cli/command.hpp"
-#include "formtune/io/atomic_file.hpp"
+#include "formtune/formats/atomic_file.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/version.hpp"
 

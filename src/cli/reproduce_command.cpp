@@ -1,24 +1,17 @@
 // formtune reproduce [--out DIR] [--json]: the paper's Tables 1 and 2, and
 // with --out a report with figures (src/io/reproduce_report.hpp).
 #include <atomic>
-#include <csignal>
 #include <iostream>
 #include <memory>
 #include <thread>
 
 #include "cli/command.hpp"
-#include "formtune/simulation/reproduce_report.hpp"
-#include "formtune/simulation/scenario_yaml.hpp"
+#include "cli/interrupt.hpp"
+#include "formtune/formats/result_output.hpp"
+#include "formtune/reports/reproduce_report.hpp"
+#include "formtune/formats/scenario_yaml.hpp"
 
 namespace formtune::cli {
-
-namespace {
-std::atomic<bool> g_reproduce_stop{false};
-void on_reproduce_sigint(int) {
-  g_reproduce_stop.store(true);
-  std::signal(SIGINT, SIG_DFL);
-}
-}  // namespace
 
 void add_reproduce_command(CLI::App& app, CommandList& commands) {
   struct Options {
@@ -42,22 +35,13 @@ void add_reproduce_command(CLI::App& app, CommandList& commands) {
          options.record_trace = !opt->out_dir.empty();
          const int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
          // Ctrl-C stops every simulation at once (exit 130, nothing written).
-         g_reproduce_stop.store(false);
-         struct sigaction action {
-         }, previous{};
-         action.sa_handler = on_reproduce_sigint;
-         sigemptyset(&action.sa_mask);
-         sigaction(SIGINT, &action, &previous);
-         options.stop = &g_reproduce_stop;
+         options.stop = &interrupt_flag();
          std::vector<ExperimentRun> runs;
-         try {
+         {
+           const InterruptGuard interrupt;
            runs = run_study(experiments, options, threads);
-         } catch (...) {
-           sigaction(SIGINT, &previous, nullptr);
-           throw;
          }
-         sigaction(SIGINT, &previous, nullptr);
-         if (g_reproduce_stop.load()) {
+         if (interrupt_flag().load()) {
            std::cerr << "formtune: interrupted; nothing was written\n";
            return 130;
          }

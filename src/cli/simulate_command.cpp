@@ -5,28 +5,21 @@
 // the object of an interrupted run on stdout).
 #include <atomic>
 #include <cmath>
-#include <csignal>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 
 #include "cli/command.hpp"
+#include "cli/interrupt.hpp"
 #include "cli/option_checks.hpp"
-#include "formtune/io/atomic_file.hpp"
+#include "formtune/formats/atomic_file.hpp"
 #include "formtune/models/errors.hpp"
-#include "formtune/simulation/result_output.hpp"
-#include "formtune/simulation/scenario_yaml.hpp"
-#include "formtune/simulation/simulate_report.hpp"
+#include "formtune/formats/result_output.hpp"
+#include "formtune/reports/simulation_table.hpp"
+#include "formtune/formats/scenario_yaml.hpp"
+#include "formtune/reports/simulate_report.hpp"
 
 namespace formtune::cli {
-
-namespace {
-std::atomic<bool> g_simulate_stop{false};
-void on_simulate_sigint(int) {
-  g_simulate_stop.store(true);
-  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the program
-}
-}  // namespace
 
 void add_simulate_command(CLI::App& app, CommandList& commands) {
   struct Options {
@@ -135,24 +128,15 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
          if (!opt->trace_path.empty())
            trace_file = std::make_unique<io::AtomicFile>(opt->trace_path, "trace file");
 
-         g_simulate_stop.store(false);
-         struct sigaction action {
-         }, previous{};
-         action.sa_handler = on_simulate_sigint;
-         sigemptyset(&action.sa_mask);
-         sigaction(SIGINT, &action, &previous);
-         options.stop = &g_simulate_stop;
+         options.stop = &interrupt_flag();
          std::vector<SimulationResult> results;
-         try {
+         {
+           const InterruptGuard interrupt;
            for (const Scenario& s : scenarios) {
              results.push_back(simulate(s, options));
              if (results.back().status == SimulationStatus::kInterrupted) break;
            }
-         } catch (...) {
-           sigaction(SIGINT, &previous, nullptr);
-           throw;
          }
-         sigaction(SIGINT, &previous, nullptr);
          if (results.back().status == SimulationStatus::kInterrupted) {
            // --json still prints one object, as for a failed run (docs/formats.md §8).
            if (opt->json)

@@ -10,31 +10,25 @@
 // once (exit 130) and keeps what was done in the history. Under mpirun the
 // cells are spread over the ranks; rank 0 writes every output.
 #include <atomic>
-#include <csignal>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
 
 #include "cli/command.hpp"
+#include "cli/interrupt.hpp"
 #include "cli/option_checks.hpp"
-#include "formtune/tuning/gains/sweep_output.hpp"
-#include "formtune/tuning/gains/sweep_yaml.hpp"
-#include "formtune/io/atomic_file.hpp"
+#include "formtune/formats/sweep_history.hpp"
+#include "formtune/formats/sweep_output.hpp"
+#include "formtune/formats/sweep_yaml.hpp"
+#include "formtune/reports/sweep_report.hpp"
+#include "formtune/formats/atomic_file.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/tuning/gains/distributed.hpp"
-#include "formtune/tuning/gains/resume.hpp"
 
 namespace formtune::cli {
 
 namespace {
-
-std::atomic<bool> g_sweep_stop{false};
-
-void on_sweep_sigint(int) {
-  g_sweep_stop.store(true);
-  std::signal(SIGINT, SIG_DFL);
-}
 
 std::string beside(const std::string& file, const std::string& suffix) {
   const std::filesystem::path p(file);
@@ -110,29 +104,20 @@ void add_sweep_command(CLI::App& app, CommandList& commands) {
            for (const auto& c : resumed->cells)
              if (c) history.append_replayed(tuning::sweep_history_row(*c));
 
-         g_sweep_stop.store(false);
-         struct sigaction action {};
-         struct sigaction previous {};
-         action.sa_handler = on_sweep_sigint;
-         sigemptyset(&action.sa_mask);
-         sigaction(SIGINT, &action, &previous);
          tuning::SweepOptions options;
-         options.stop = &g_sweep_stop;
+         options.stop = &interrupt_flag();
          options.known = resumed ? &resumed->cells : nullptr;
          options.on_cell = [&](const tuning::SweepCell& cell, int, int) {
            history.append(tuning::sweep_history_row(cell));
          };
          tuning::SweepResult result;
-         try {
+         {
+           const InterruptGuard interrupt;
            result = tuning::run_sweep(problem, options);
            // Resumed into another file: it gets the replayed rows even when
            // nothing new was evaluated; resumed in place, the old file stays.
            history.finish(!opt->resume.empty() && !io::same_file(opt->resume, history_path));
-         } catch (...) {
-           sigaction(SIGINT, &previous, nullptr);
-           throw;
          }
-         sigaction(SIGINT, &previous, nullptr);
          if (result.interrupted) {
            std::cerr << "formtune: interrupted; the finished simulations are in " << history_path
                      << " (--resume " << history_path << " continues)\n";

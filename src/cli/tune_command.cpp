@@ -8,7 +8,6 @@
 
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -18,12 +17,14 @@
 #include <sstream>
 
 #include "cli/command.hpp"
+#include "cli/interrupt.hpp"
 #include "cli/option_checks.hpp"
-#include "formtune/simulation/controller_file.hpp"
-#include "formtune/tuning/gains/tuning_output.hpp"
-#include "formtune/tuning/gains/tuning_report.hpp"
-#include "formtune/tuning/gains/tuning_yaml.hpp"
-#include "formtune/io/atomic_file.hpp"
+#include "formtune/formats/controller_file.hpp"
+#include "formtune/formats/tuning_history.hpp"
+#include "formtune/formats/tuning_json.hpp"
+#include "formtune/formats/tuning_yaml.hpp"
+#include "formtune/reports/tuning_report.hpp"
+#include "formtune/formats/atomic_file.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/tuning/gains/distributed.hpp"
 #include "formtune/tuning/gains/tuner.hpp"
@@ -31,13 +32,6 @@
 namespace formtune::cli {
 
 namespace {
-
-std::atomic<bool> g_stop_requested{false};
-
-void on_tune_sigint(int) {
-  g_stop_requested.store(true);
-  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the program
-}
 
 /// The default history file: next to the tuning file, "<stem>.history.csv".
 std::string default_history_path(const std::string& tuning_path) {
@@ -225,15 +219,8 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
          std::vector<HistoryPoint> points;  // for --report
          Progress progress(static_cast<int>(problem.cascades.size()));
 
-         g_stop_requested.store(false);
-         struct sigaction action {};
-         struct sigaction previous {};
-         action.sa_handler = on_tune_sigint;
-         sigemptyset(&action.sa_mask);
-         sigaction(SIGINT, &action, &previous);
-
          tuning::TuneOptions options;
-         options.stop = &g_stop_requested;
+         options.stop = &interrupt_flag();
          options.resume = resumed ? &*resumed : nullptr;
          options.on_evaluation = [&](const tuning::EvaluationRecord& rec) {
            const std::string row = tuning::tuning_history_row(problem, rec);
@@ -246,17 +233,16 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
          };
          std::vector<tuning::TuningResult> results;
          try {
+           const InterruptGuard interrupt;
            results = tuning::tune(problem, options);
            // Resumed into another file: it gets the replayed rows even when
            // nothing new was evaluated; resumed in place, the old file stays.
            history.finish(!opt->resume.empty() && !io::same_file(opt->resume, history_path));
          } catch (...) {
            progress.clear();
-           sigaction(SIGINT, &previous, nullptr);
            throw;
          }
          progress.clear();
-         sigaction(SIGINT, &previous, nullptr);
          // The history named in the outputs is the one on disk: a run that added
          // nothing (interrupted at once) leaves the old one, or none.
          const bool history_exists = history.published() || io::path_exists(history_path);

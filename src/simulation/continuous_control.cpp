@@ -1,6 +1,6 @@
 #include "formtune/simulation/continuous_control.hpp"
 
-#include "formtune/simulation/continuous_control_ad.ipp"
+#include "formtune/simulation/detail/continuous_control_ad.ipp"
 
 namespace formtune {
 

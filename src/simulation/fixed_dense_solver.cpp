@@ -1,4 +1,4 @@
-#include "formtune/simulation/fixed_dense_solver.hpp"
+#include "formtune/simulation/detail/fixed_dense_solver.hpp"
 
 #include <nvector/nvector_serial.h>
 #include <sunmatrix/sunmatrix_dense.h>

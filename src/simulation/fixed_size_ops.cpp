@@ -1,12 +1,12 @@
-#include "formtune/simulation/fixed_size_ops.hpp"
+#include "formtune/simulation/detail/fixed_size_ops.hpp"
 
 #include <nvector/nvector_serial.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <cmath>
 
-#include "formtune/simulation/closed_loop.hpp"
-#include "formtune/simulation/fixed_dense_solver.hpp"
+#include "formtune/simulation/detail/closed_loop.hpp"
+#include "formtune/simulation/detail/fixed_dense_solver.hpp"
 
 namespace formtune::detail {
 

@@ -1,6 +1,6 @@
 #include "formtune/simulation/reproduce.hpp"
 
-#include "formtune/simulation/parallel_for.hpp"
+#include "formtune/simulation/detail/parallel_for.hpp"
 
 namespace formtune {
 

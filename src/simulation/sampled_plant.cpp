@@ -5,9 +5,9 @@
 #include <vector>
 
 #include "formtune/models/errors.hpp"
-#include "formtune/simulation/absolute_integrals.hpp"
-#include "formtune/simulation/closed_loop.hpp"
-#include "formtune/simulation/dormand_prince.hpp"
+#include "formtune/simulation/detail/absolute_integrals.hpp"
+#include "formtune/simulation/detail/closed_loop.hpp"
+#include "formtune/simulation/detail/dormand_prince.hpp"
 
 namespace formtune {
 

@@ -1,3 +1,4 @@
+#include "formtune/models/number_text.hpp"
 #include "formtune/simulation/scenario.hpp"
 
 #include <charconv>
@@ -8,13 +9,6 @@ namespace formtune {
 
 namespace {
 bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
-
-/// The shortest text that reads back as v (0.3, not 0.29999999999999999).
-std::string shortest(double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
 
 std::string phi_problem(const Phi& phi) {
   if (!phi.allFinite()) return "expected 6 finite numbers";
@@ -52,8 +46,8 @@ std::string Scenario::validate() const {
   const SimulationOptions& s = simulation;
   if (!finite_positive(s.duration_s)) return "simulation.duration: expected a number > 0";
   if (s.duration_s < kMinDuration)
-    return "simulation.duration: expected at least " + shortest(kMinDuration) +
-           " s (a shorter run cannot be integrated), got " + shortest(s.duration_s);
+    return "simulation.duration: expected at least " + number_text(kMinDuration) +
+           " s (a shorter run cannot be integrated), got " + number_text(s.duration_s);
   if (!finite_positive(s.rtol)) return "simulation.rtol: expected a number > 0";
   if (!finite_positive(s.atol)) return "simulation.atol: expected a number > 0";
   if (!finite_positive(s.max_speed))
@@ -73,8 +67,8 @@ std::string Scenario::validate() const {
       return os.str();
     }
     if (n < 1.0 || std::abs(n * Ts - s.duration_s) > 1e-9 * s.duration_s) {
-      return "simulation.duration: expected a whole number of sample_time (" + shortest(Ts) +
-             "), got " + shortest(s.duration_s / Ts) + " samples";
+      return "simulation.duration: expected a whole number of sample_time (" + number_text(Ts) +
+             "), got " + number_text(s.duration_s / Ts) + " samples";
     }
   }
   if (disturbance) {
@@ -82,7 +76,7 @@ std::string Scenario::validate() const {
       return "disturbance.time: expected a number >= 0";
     if (!(disturbance->time_s < s.duration_s)) {
       return "disturbance.time: expected a time before the end of the run (simulation.duration = " +
-             shortest(s.duration_s) + " s), got " + shortest(disturbance->time_s);
+             number_text(s.duration_s) + " s), got " + number_text(disturbance->time_s);
     }
     if (!disturbance->factor.allFinite()) return "disturbance.factor: expected finite numbers";
     if (!(disturbance->factor(0) > 0.0) || !(disturbance->factor(1) > 0.0))

@@ -13,11 +13,11 @@
 
 #include "formtune/controllers/sampled_controller.hpp"
 #include "formtune/models/errors.hpp"
-#include "formtune/simulation/absolute_integrals.hpp"
-#include "formtune/simulation/closed_loop.hpp"
-#include "formtune/simulation/cvodes_problem.hpp"
-#include "formtune/simulation/continuous_control_ad.ipp"
-#include "formtune/simulation/dormand_prince.hpp"
+#include "formtune/simulation/detail/absolute_integrals.hpp"
+#include "formtune/simulation/detail/closed_loop.hpp"
+#include "formtune/simulation/detail/cvodes_problem.hpp"
+#include "formtune/simulation/detail/continuous_control_ad.ipp"
+#include "formtune/simulation/detail/dormand_prince.hpp"
 
 namespace formtune {
 

@@ -12,9 +12,9 @@
 #include <sstream>
 
 #include "formtune/models/errors.hpp"
-#include "formtune/simulation/absolute_integrals.hpp"
-#include "formtune/simulation/closed_loop.hpp"
-#include "formtune/simulation/cvodes_problem.hpp"
+#include "formtune/simulation/detail/absolute_integrals.hpp"
+#include "formtune/simulation/detail/closed_loop.hpp"
+#include "formtune/simulation/detail/cvodes_problem.hpp"
 #include "formtune/simulation/sampled_plant.hpp"
 #include "formtune/controllers/sampled_controller.hpp"
 

@@ -7,7 +7,7 @@
 // Sampled mode: the controller runs at t_k = k Ts with a zero-order hold and
 // an explicit Dormand–Prince 5(4) integrates the 15 plant states and the 19
 // metric integrals (as states, under the same error control) between
-// samples, restarting at every t_k (simulation/dormand_prince.hpp).
+// samples, restarting at every t_k (simulation/detail/dormand_prince.hpp).
 // The disturbance time is always a restart point (no step across it).
 #pragma once
 

@@ -1,1 +1,1 @@
-formtune_add_test(cli_test SOURCES cli_test.cpp hardening_cli_test.cpp simulate_report_cli_test.cpp LIBS formtune::simulation nlohmann_json::nlohmann_json)
+formtune_add_test(cli_test SOURCES cli_test.cpp hardening_cli_test.cpp simulate_report_cli_test.cpp LIBS formtune::reports formtune::presets)

@@ -1,7 +1,7 @@
 // libFuzzer target: the identification log and command log readers
 // (docs/formats.md §4).
 #include "fuzz_common.hpp"
-#include "formtune/tuning/identification/identification_log.hpp"
+#include "formtune/formats/identification_log.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string path = formtune::fuzz::file_of(data, size, "-log.csv");

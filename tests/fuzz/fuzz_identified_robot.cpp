@@ -1,6 +1,6 @@
 // libFuzzer target: the identified-robot file reader (docs/formats.md §5).
 #include "fuzz_common.hpp"
-#include "formtune/tuning/identification/identified_robot.hpp"
+#include "formtune/formats/identified_robot.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string path = formtune::fuzz::file_of(data, size, "-robot.yaml");

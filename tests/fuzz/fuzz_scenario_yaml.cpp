@@ -1,6 +1,6 @@
 // libFuzzer target: the scenario reader (docs/formats.md §1).
 #include "fuzz_common.hpp"
-#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/formats/scenario_yaml.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   return formtune::fuzz::run_reader([&] {

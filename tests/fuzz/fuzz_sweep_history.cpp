@@ -1,8 +1,8 @@
 // libFuzzer target: the sweep history reader of --resume (docs/formats.md
 // §7) against a fixed sweep (2 controllers x 3 points).
 #include "fuzz_common.hpp"
-#include "formtune/tuning/gains/sweep.hpp"
-#include "formtune/tuning/gains/sweep_yaml.hpp"
+#include "formtune/formats/sweep_history.hpp"
+#include "formtune/formats/sweep_yaml.hpp"
 
 namespace {
 const formtune::tuning::SweepProblem& problem() {

@@ -1,6 +1,6 @@
 // libFuzzer target: the sweep-file reader (docs/formats.md §3).
 #include "fuzz_common.hpp"
-#include "formtune/tuning/gains/sweep_yaml.hpp"
+#include "formtune/formats/sweep_yaml.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   return formtune::fuzz::run_reader([&] {

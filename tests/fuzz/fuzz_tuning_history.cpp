@@ -2,8 +2,8 @@
 // §7) against a fixed two-cascade problem. The seeds start with its header
 // and fingerprint so that the fuzzer reaches the rows.
 #include "fuzz_common.hpp"
-#include "formtune/tuning/gains/resume.hpp"
-#include "formtune/tuning/gains/tuning_yaml.hpp"
+#include "formtune/formats/tuning_history.hpp"
+#include "formtune/formats/tuning_yaml.hpp"
 
 namespace {
 const formtune::tuning::TuningProblem& problem() {

@@ -8,8 +8,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_helpers.hpp"
-#include "formtune/simulation/controller_file.hpp"
-#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/formats/controller_file.hpp"
+#include "formtune/formats/scenario_yaml.hpp"
 
 namespace formtune {
 namespace {

@@ -2,7 +2,7 @@
 // forms: exact where q~ is quadratic in time within every step (the Hermite
 // model is then exact), to the interpolation order for a sine, for steps with
 // no, one and two zeros.
-#include "formtune/simulation/absolute_integrals.hpp"
+#include "formtune/simulation/detail/absolute_integrals.hpp"
 
 #include <gtest/gtest.h>
 

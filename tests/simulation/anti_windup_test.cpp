@@ -10,9 +10,9 @@
 
 #include "formtune/controllers/sampled_controller.hpp"
 #include "formtune/models/errors.hpp"
-#include "formtune/simulation/closed_loop.hpp"
+#include "formtune/simulation/detail/closed_loop.hpp"
 #include "formtune/simulation/continuous_control.hpp"
-#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/formats/scenario_yaml.hpp"
 #include "formtune/simulation/simulator.hpp"
 
 namespace formtune {

@@ -5,8 +5,8 @@
 // run a sampled loop.
 #include <gtest/gtest.h>
 
-#include "formtune/simulation/scenario_yaml.hpp"
-#include "formtune/simulation/closed_loop.hpp"
+#include "formtune/formats/scenario_yaml.hpp"
+#include "formtune/simulation/detail/closed_loop.hpp"
 #include "formtune/simulation/sampled_plant.hpp"
 #include "formtune/controllers/sampled_controller.hpp"
 

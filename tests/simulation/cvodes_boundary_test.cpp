@@ -17,9 +17,9 @@
 #include <string>
 
 #include "formtune/models/errors.hpp"
-#include "formtune/simulation/cvodes_problem.hpp"
-#include "formtune/simulation/fixed_dense_solver.hpp"
-#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/simulation/detail/cvodes_problem.hpp"
+#include "formtune/simulation/detail/fixed_dense_solver.hpp"
+#include "formtune/formats/scenario_yaml.hpp"
 #include "formtune/simulation/sensitivity.hpp"
 #include "formtune/simulation/simulator.hpp"
 

@@ -1,9 +1,9 @@
-// The sampled mode's Dormand–Prince 5(4) (src/simulation/dormand_prince.hpp)
+// The sampled mode's Dormand–Prince 5(4) (src/simulation/detail/dormand_prince.hpp)
 // on problems with known answers, the suite every integrator passes: order of
 // the local error, global error under the tolerance, tolerance
 // proportionality, stop times hit exactly, restarts across jumps of the
 // right-hand side, and the failure statuses.
-#include "formtune/simulation/dormand_prince.hpp"
+#include "formtune/simulation/detail/dormand_prince.hpp"
 
 #include <gtest/gtest.h>
 

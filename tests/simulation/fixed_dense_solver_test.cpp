@@ -1,5 +1,5 @@
 // The fixed-size LU behind the continuous mode's Newton systems
-// (simulation/fixed_dense_solver.hpp) against SUNDIALS' own dense solver:
+// (simulation/detail/fixed_dense_solver.hpp) against SUNDIALS' own dense solver:
 // the same factors, pivots and solutions to the bit, on random matrices of
 // the Newton systems' shape I - gamma J and on one that needs row swaps at
 // every step; a singular matrix is reported as SUNDIALS reports it.
@@ -12,7 +12,7 @@
 #include <cstring>
 #include <random>
 
-#include "formtune/simulation/fixed_dense_solver.hpp"
+#include "formtune/simulation/detail/fixed_dense_solver.hpp"
 
 namespace formtune::detail {
 namespace {

@@ -1,5 +1,5 @@
 // The fixed-size vector and matrix operations of the continuous mode
-// (simulation/fixed_size_ops.hpp) against SUNDIALS' serial and dense ones:
+// (simulation/detail/fixed_size_ops.hpp) against SUNDIALS' serial and dense ones:
 // every operation, every special case of N_VLinearSum (a, b in {1, -1, equal,
 // opposite, other}, outputs aliasing inputs), on random data with zeros,
 // negatives and widely spread magnitudes, must give the same bits; clones
@@ -14,8 +14,8 @@
 #include <random>
 #include <vector>
 
-#include "formtune/simulation/closed_loop.hpp"
-#include "formtune/simulation/fixed_size_ops.hpp"
+#include "formtune/simulation/detail/closed_loop.hpp"
+#include "formtune/simulation/detail/fixed_size_ops.hpp"
 
 namespace formtune::detail {
 namespace {

@@ -8,7 +8,7 @@
 #include <bit>
 #include <cstdint>
 
-#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/formats/scenario_yaml.hpp"
 #include "formtune/simulation/simulator.hpp"
 
 namespace formtune {

@@ -9,7 +9,7 @@
 #include "formtune/controllers/sampled_controller.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/simulation/sampled_plant.hpp"
-#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/formats/scenario_yaml.hpp"
 #include "formtune/simulation/simulator.hpp"
 
 namespace formtune {

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "formtune/models/errors.hpp"
-#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/formats/scenario_yaml.hpp"
 #include "formtune/simulation/sensitivity.hpp"
 #include "formtune/simulation/simulator.hpp"
 

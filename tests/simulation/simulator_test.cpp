@@ -7,7 +7,7 @@
 
 #include <cmath>
 
-#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/formats/scenario_yaml.hpp"
 #include "formtune/simulation/simulator.hpp"
 
 namespace formtune {

@@ -1,5 +1,6 @@
-# formtune_tuning: automated gain tuning with NLopt, sweeps, and their file
-# formats (tuning and sweep files, histories) and reports.
+# formtune_tuning: automated gain tuning with NLopt, exact gradients, sweeps
+# and MPI: numeric only (the tuning and sweep files and histories are
+# src/formats', the reports src/reports').
 # The top level's find_package(NLopt) loads either NLopt config (C or C++);
 # the tuner uses the C API, which both libraries export.
 if(TARGET NLopt::nlopt)
@@ -12,20 +13,14 @@ add_library(formtune_tuning
   gain_space.cpp
   cost.cpp
   tuner.cpp
-  history.cpp
   resume.cpp
   sweep.cpp
   distributed.cpp
-  tuning_yaml.cpp
-  tuning_output.cpp
-  sweep_yaml.cpp
-  sweep_output.cpp
-  tuning_report.cpp
   gradient.cpp
 )
 add_library(formtune::tuning ALIAS formtune_tuning)
 target_link_libraries(formtune_tuning PUBLIC formtune::simulation
-  PRIVATE formtune::plot ${FORMTUNE_NLOPT_TARGET} Threads::Threads)
+  PRIVATE ${FORMTUNE_NLOPT_TARGET} Threads::Threads)
 
 # MPI (docs/cluster.md): an optional build feature, on by default
 # when an MPI implementation is found (Debian: openmpi-bin libopenmpi-dev).

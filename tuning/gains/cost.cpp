@@ -9,7 +9,7 @@
 #include <thread>
 
 #include "formtune/models/errors.hpp"
-#include "formtune/simulation/parallel_for.hpp"
+#include "formtune/simulation/detail/parallel_for.hpp"
 #include "formtune/simulation/sensitivity.hpp"
 #include "formtune/tuning/gains/distributed.hpp"
 
@@ -325,3 +325,22 @@ Evaluation CostFunction::evaluate_gains(const std::vector<Gains>& gains,
 }
 
 }  // namespace formtune::tuning
+
+namespace formtune {
+
+std::optional<PlantSpread> plant_spread(const tuning::TuningProblem& problem) {
+  if (!problem.robust || problem.scenarios.empty()) return std::nullopt;
+  const std::vector<Phi> plants = tuning::draw_plants(problem).front();
+  PlantSpread spread;
+  spread.samples = static_cast<int>(plants.size());
+  spread.nominal = problem.robust->from ? problem.robust->from->mean
+                                        : problem.scenarios.front().scenario.robot.phi;
+  spread.min = spread.max = plants.front();
+  for (const Phi& phi : plants) {
+    spread.min = spread.min.cwiseMin(phi);
+    spread.max = spread.max.cwiseMax(phi);
+  }
+  return spread;
+}
+
+}  // namespace formtune

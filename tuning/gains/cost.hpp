@@ -157,3 +157,20 @@ class CostFunction {
 };
 
 }  // namespace formtune::tuning
+
+namespace formtune {
+
+/// How spread the robust plants are: per parameter the nominal value (the
+/// `from` file's phi, or the first scenario's), and the least and the
+/// greatest value drawn over the samples (of the first scenario: with
+/// phi_spread every scenario gets the same factors).
+struct PlantSpread {
+  int samples = 0;
+  Phi nominal = Phi::Zero();
+  Phi min = Phi::Zero();
+  Phi max = Phi::Zero();
+};
+/// Empty without `robust`.
+std::optional<PlantSpread> plant_spread(const tuning::TuningProblem& problem);
+
+}  // namespace formtune

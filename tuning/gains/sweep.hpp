@@ -19,7 +19,6 @@
 #include <vector>
 
 #include "formtune/simulation/simulator.hpp"
-#include "formtune/tuning/gains/history.hpp"
 
 namespace formtune::tuning {
 
@@ -91,37 +90,5 @@ SweepResult run_sweep(const SweepProblem& problem, const SweepOptions& options =
 
 /// Simulates one cell (its controller and point set) into `cell`.
 void simulate_cell(const SweepProblem& problem, SweepCell& cell, const std::atomic<bool>* stop);
-
-/// 16 hex digits of a 64-bit FNV-1a hash of the sweep (scenario settings,
-/// controllers and gains, every point's plant and disturbance), as in
-/// resume.hpp; the thread count is left out.
-std::string sweep_fingerprint(const SweepProblem& problem);
-
-/// The sweep history (history.hpp): header
-/// `controller,point,status,d1,d2,beta,xc,yc,theta,effort,steps,message`,
-/// the fingerprint line, then one row per finished simulation in completion
-/// order (indices into the problem, numbers exact, the message quoted).
-HistoryFormat sweep_history_format();
-std::string sweep_history_row(const SweepCell& cell);
-
-/// A sweep history read back for --resume: the finished cells.
-struct SweepHistory {
-  std::string path;
-  std::vector<std::optional<SweepCell>> cells;  ///< controller-major, as SweepResult
-  int rows = 0;
-  int first_cell = -1;  ///< the cell of the first row (verify_sweep_history)
-  int first_line = 0;
-};
-
-/// Throws InputError (one line: file[:line]: what) if the file is unreadable,
-/// belongs to another sweep (fingerprint) or is corrupt — including an ok row
-/// whose ISE or effort is not a finite number >= 0, or whose message is not
-/// empty; a torn last line is dropped.
-SweepHistory load_sweep_history(const std::string& path, const SweepProblem& problem);
-
-/// Re-simulates the history's first row and throws InputError unless its
-/// status, steps, ISE and effort are the recorded ones to the bit (as
-/// `tune --resume` re-simulates evaluation 0).
-void verify_sweep_history(const SweepProblem& problem, const SweepHistory& history);
 
 }  // namespace formtune::tuning

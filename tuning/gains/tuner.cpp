@@ -13,7 +13,7 @@
 #include <type_traits>
 
 #include "formtune/models/errors.hpp"
-#include "formtune/simulation/c_boundary.hpp"
+#include "formtune/simulation/detail/c_boundary.hpp"
 
 namespace formtune::tuning {
 

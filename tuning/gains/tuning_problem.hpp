@@ -1,6 +1,6 @@
 // A gain-tuning problem: which scenarios, which cascades, which gains
 // with which bounds, the cost, the optional Monte Carlo over the plant, and
-// the optimizer chain. Built by the tuning-file loader (io/tuning_yaml.hpp) or
+// the optimizer chain. Built by the tuning-file loader (formats/tuning_yaml.hpp) or
 // directly in code; every field has an in-class default except the scenarios,
 // the cascades and the tuned gains.
 //

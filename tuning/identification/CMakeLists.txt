@@ -1,6 +1,6 @@
 # Identification of the dynamic parameters phi (docs/model.md §1) from logs
-# with Ceres, synthetic logs for it, the log and identified-robot file formats
-# and the `identify --report` writer (figures through formtune::plot).
+# with Ceres, synthetic logs for it and logs from poses: numeric only (the log
+# and identified-robot files are src/formats', the report src/reports').
 add_library(formtune_identification
   options.cpp
   robust_statistics.cpp
@@ -16,12 +16,6 @@ add_library(formtune_identification
   identify.cpp
   excitation.cpp
   savitzky_golay.cpp
-  identification_log.cpp
-  identified_robot.cpp
-  identification_report.cpp
 )
 add_library(formtune::identification ALIAS formtune_identification)
-# formtune::simulation: the identified-robot file's struct and its one reader
-# (scenarios read the file too); the rest of identification uses the models.
-target_link_libraries(formtune_identification PUBLIC formtune::models formtune::simulation Ceres::ceres
-  nlohmann_json::nlohmann_json PRIVATE formtune::io formtune::plot)
+target_link_libraries(formtune_identification PUBLIC formtune::models Ceres::ceres)

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "formtune/tuning/identification/identification_log.hpp"
+#include "formtune/tuning/identification/log.hpp"
 #include "formtune/tuning/identification/pose_log.hpp"
 #include "formtune/models/robot.hpp"
 

@@ -53,7 +53,7 @@
 #include <utility>
 #include <vector>
 
-#include "formtune/tuning/identification/identification_log.hpp"
+#include "formtune/tuning/identification/log.hpp"
 #include "formtune/models/robot.hpp"
 #include "formtune/tuning/identification/savitzky_golay.hpp"
 

@@ -1,11 +1,8 @@
 #include "formtune/tuning/identification/pose_log.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
-#include <fstream>
 #include <numbers>
-#include <ostream>
 #include <sstream>
 
 #include "formtune/models/errors.hpp"
@@ -21,61 +18,7 @@ double median_interval(const std::vector<double>& t) {
   return dt[dt.size() / 2];
 }
 
-void put_number(std::ostream& out, double v) {
-  char buffer[64];
-  const auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof buffer, v);
-  out.write(buffer, ptr - buffer);
-}
-
-// Whether the header row (the first line that is not blank or a comment) names `column`.
-bool header_has(const std::string& path, const std::string& column) {
-  std::ifstream in(path);
-  std::string line;
-  bool first = true;
-  while (std::getline(in, line)) {
-    if (first && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // UTF-8 BOM
-    first = false;
-    const auto start = line.find_first_not_of(" \t\r");
-    if (start == std::string::npos || line[start] == '#') continue;
-    std::stringstream cells(line);
-    std::string cell;
-    while (std::getline(cells, cell, ',')) {
-      const auto b = cell.find_first_not_of(" \t\r"), e = cell.find_last_not_of(" \t\r");
-      if (b != std::string::npos && cell.substr(b, e - b + 1) == column) return true;
-    }
-    return false;
-  }
-  return false;
-}
-
 }  // namespace
-
-PoseLog read_pose_log(const std::string& path) {
-  CsvColumns table = read_csv_columns(path, {"t", "x", "y", "psi"}, kMinLogSamples);
-  PoseLog p;
-  p.source = path;
-  p.t = std::move(table.columns[0]);
-  p.x = std::move(table.columns[1]);
-  p.y = std::move(table.columns[2]);
-  p.psi = std::move(table.columns[3]);
-  return p;
-}
-
-void write_pose_log(std::ostream& out, const PoseLog& poses,
-                    const std::vector<std::string>& comments) {
-  for (const auto& c : comments) out << "# " << c << "\n";
-  out << "t,x,y,psi\n";
-  for (std::size_t k = 0; k < poses.size(); ++k) {
-    put_number(out, poses.t[k]);
-    out << ',';
-    put_number(out, poses.x[k]);
-    out << ',';
-    put_number(out, poses.y[k]);
-    out << ',';
-    put_number(out, poses.psi[k]);
-    out << '\n';
-  }
-}
 
 FromPosesResult log_from_poses(const PoseLog& poses, const CommandLog& commands,
                                const FromPosesOptions& o) {
@@ -190,59 +133,6 @@ FromPosesResult log_from_poses(const PoseLog& poses, const CommandLog& commands,
   r.u_rms = std::sqrt(u2 / static_cast<double>(count));
   r.lateral_rms = std::sqrt(v2 / static_cast<double>(count));
   return r;
-}
-
-void write_segmented_log(std::ostream& out, const std::vector<IdentificationLog>& segments,
-                         const std::vector<std::string>& comments) {
-  for (const auto& c : comments) out << "# " << c << "\n";
-  out << "t,u_ref,w_ref,u,w,segment\n";
-  for (std::size_t s = 0; s < segments.size(); ++s) {
-    const IdentificationLog& log = segments[s];
-    for (std::size_t k = 0; k < log.size(); ++k) {
-      put_number(out, log.t[k]);
-      out << ',';
-      put_number(out, log.u_ref[k]);
-      out << ',';
-      put_number(out, log.w_ref[k]);
-      out << ',';
-      put_number(out, log.u[k]);
-      out << ',';
-      put_number(out, log.w[k]);
-      out << ',' << s + 1 << '\n';
-    }
-  }
-}
-
-std::vector<IdentificationLog> read_identification_logs(const std::string& path) {
-  if (!header_has(path, "segment")) return {read_identification_log(path)};
-  CsvColumns table =
-      read_csv_columns(path, {"t", "u_ref", "w_ref", "u", "w", "segment"}, kMinLogSamples);
-  std::vector<IdentificationLog> out;
-  const auto& seg = table.columns[5];
-  for (std::size_t k = 0; k < seg.size(); ++k) {
-    if (k > 0 && seg[k] < seg[k - 1])
-      throw InputError(path + ": line " + std::to_string(table.lines[k]) +
-                       " (segment): segments must not decrease, got " + std::to_string(seg[k]) +
-                       " after " + std::to_string(seg[k - 1]));
-    if (k == 0 || seg[k] != seg[k - 1]) {
-      std::ostringstream name;
-      name << path << "#" << seg[k];
-      out.push_back({});
-      out.back().source = name.str();
-    }
-    IdentificationLog& log = out.back();
-    log.t.push_back(table.columns[0][k]);
-    log.u_ref.push_back(table.columns[1][k]);
-    log.w_ref.push_back(table.columns[2][k]);
-    log.u.push_back(table.columns[3][k]);
-    log.w.push_back(table.columns[4][k]);
-  }
-  for (const auto& log : out)
-    if (log.size() < kMinLogSamples)
-      throw InputError(log.source +
-                       ": too few samples in the segment: " + std::to_string(log.size()) +
-                       ", need at least " + std::to_string(kMinLogSamples));
-  return out;
 }
 
 }  // namespace formtune

@@ -17,14 +17,16 @@
 //     (docs/model.md §1.1), is kept as a data-quality figure;
 //   - the commands are zero-order held: each sample gets the last command at or
 //     before its time.
+//
+// Reading and writing pose logs and segmented logs:
+// formtune/formats/pose_log_file.hpp.
 #pragma once
 
 #include <cstddef>
-#include <iosfwd>
 #include <string>
 #include <vector>
 
-#include "formtune/tuning/identification/identification_log.hpp"
+#include "formtune/tuning/identification/log.hpp"
 
 namespace formtune {
 
@@ -34,16 +36,6 @@ struct PoseLog {
   std::vector<double> t, x, y, psi;
   std::size_t size() const { return t.size(); }
 };
-
-/// Reads a pose log: CSV with columns t, x, y, psi (any order, others ignored),
-/// `#` comments, t strictly increasing, at least 10 rows. Throws InputError as
-/// read_csv_columns.
-PoseLog read_pose_log(const std::string& path);
-
-/// Writes a pose log: the comment lines, the header t,x,y,psi, one row per pose
-/// (round-trip exact numbers).
-void write_pose_log(std::ostream& out, const PoseLog& poses,
-                    const std::vector<std::string>& comments = {});
 
 /// At most this many rows in the log log_from_poses makes (README "Limits"):
 /// at about 100 bytes a row, the file identify can still read (256 MiB).
@@ -72,16 +64,5 @@ struct FromPosesResult {
 /// than kMaxFromPosesRows rows, or when no segment overlaps the commands.
 FromPosesResult log_from_poses(const PoseLog& poses, const CommandLog& commands,
                                const FromPosesOptions& options = {});
-
-/// Writes the segments as one log (docs/formats.md §4) with the columns
-/// t,u_ref,w_ref,u,w,segment (segment = 1, 2, ...).
-void write_segmented_log(std::ostream& out, const std::vector<IdentificationLog>& segments,
-                         const std::vector<std::string>& comments = {});
-
-/// Reads an identification log and splits it into its segments when it has a
-/// `segment` column (numbers that do not decrease; a change starts a new
-/// experiment), else returns it whole. Each part is named FILE#SEGMENT and must
-/// have at least kMinLogSamples samples.
-std::vector<IdentificationLog> read_identification_logs(const std::string& path);
 
 }  // namespace formtune

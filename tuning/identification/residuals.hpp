@@ -11,7 +11,7 @@
 
 #include "formtune/models/robot.hpp"
 #include "formtune/tuning/identification/identification.hpp"
-#include "formtune/tuning/identification/identification_log.hpp"
+#include "formtune/tuning/identification/log.hpp"
 #include "formtune/tuning/identification/log_integrator.hpp"
 #include "formtune/tuning/identification/robust_statistics.hpp"
 #include "formtune/tuning/identification/savitzky_golay.hpp"

@@ -1,15 +1,15 @@
 formtune_add_test(formtune_tuning_gains_test
   SOURCES tuning_test.cpp tune_cli_test.cpp resume_test.cpp sweep_test.cpp mpi_test.cpp hardening_test.cpp
     bound_and_spread_test.cpp
-  LIBS formtune::tuning)
+  LIBS formtune::reports)
 # The exact gradient of the cost, gradient chains and `formtune gradient`.
 formtune_add_test(formtune_gradient_test
   SOURCES gradient_test.cpp gradient_cli_test.cpp
-  LIBS formtune::tuning)
+  LIBS formtune::tuning_formats)
 # tune --report: report.md and the figures
 formtune_add_test(formtune_tuning_report_test
   SOURCES tuning_report_test.cpp
-  LIBS formtune::tuning)
+  LIBS formtune::reports)
 # mpirun tests when the library is built with MPI.
 get_property(formtune_mpiexec GLOBAL PROPERTY FORMTUNE_MPIEXEC)
 if(formtune_mpiexec)
@@ -25,6 +25,6 @@ else()
   set(formtune_test_nlopt NLopt::nlopt_cxx)
 endif()
 formtune_add_test(tuner_boundary_test SOURCES tuner_boundary_test.cpp
-  LIBS formtune::tuning ${formtune_test_nlopt})
+  LIBS formtune::tuning_formats ${formtune_test_nlopt})
 target_link_options(tuner_boundary_test PRIVATE
   "LINKER:--wrap=nlopt_create,--wrap=nlopt_destroy,--wrap=nlopt_optimize")

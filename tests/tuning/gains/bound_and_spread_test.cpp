@@ -5,14 +5,17 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <sstream>
 
-#include "formtune/simulation/result_output.hpp"
+#include "formtune/formats/result_output.hpp"
+#include "formtune/formats/tuning_json.hpp"
+#include "formtune/formats/tuning_yaml.hpp"
+#include "formtune/reports/tuning_report.hpp"
 #include "formtune/tuning/gains/cost.hpp"
 #include "formtune/tuning/gains/tuner.hpp"
-#include "formtune/tuning/gains/tuning_output.hpp"
-#include "formtune/tuning/gains/tuning_yaml.hpp"
 #include "tests/tuning/gains/test_scenarios.hpp"
 
 namespace formtune::tuning {

@@ -15,7 +15,7 @@
 #include "formtune/tuning/gains/gain_space.hpp"
 #include "formtune/tuning/gains/gradient.hpp"
 #include "formtune/tuning/gains/tuner.hpp"
-#include "formtune/tuning/gains/tuning_yaml.hpp"
+#include "formtune/formats/tuning_yaml.hpp"
 #include "tests/tuning/gains/test_scenarios.hpp"
 
 namespace formtune::tuning {

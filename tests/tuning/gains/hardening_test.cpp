@@ -8,7 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "formtune/tuning/gains/tuning_output.hpp"
+#include "formtune/formats/tuning_json.hpp"
+#include "formtune/models/number_text.hpp"
 #include "tests/tuning/gains/test_scenarios.hpp"
 
 namespace {
@@ -185,7 +186,7 @@ TEST(Replay, EditedSweepRowsAreRefused) {
        ":4: corrupt sweep history: ISE 'nan' is not a finite number >= 0"},
       {"negative_cell", edited(4, 5, "-1"),
        ":5: corrupt sweep history: ISE '-1' is not a finite number >= 0"},
-      {"changed_first", edited(2, 3, formtune::round_trip_number(ise * 1.5)),
+      {"changed_first", edited(2, 3, formtune::number_text(ise * 1.5)),
        ":3: simulation (controller 0, point"},
       {"failed_with_empty_message", edited(3, 2, "non_finite"),
        ":4: corrupt sweep history: the status and the message disagree"},

@@ -16,7 +16,7 @@
 #include <thread>
 
 #include "tests/tuning/gains/test_scenarios.hpp"
-#include "formtune/tuning/gains/resume.hpp"
+#include "formtune/formats/tuning_history.hpp"
 
 namespace {
 

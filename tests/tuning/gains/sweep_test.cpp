@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "formtune/tuning/gains/sweep_yaml.hpp"
+#include "formtune/formats/sweep_yaml.hpp"
 #include "tests/tuning/gains/test_scenarios.hpp"
 #include "formtune/tuning/gains/cost.hpp"
 #include "formtune/tuning/gains/sweep.hpp"

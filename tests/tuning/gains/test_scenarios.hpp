@@ -10,7 +10,7 @@
 #include <string>
 
 #include "cli_helpers.hpp"
-#include "formtune/simulation/scenario_yaml.hpp"
+#include "formtune/formats/scenario_yaml.hpp"
 #include "formtune/simulation/scenario.hpp"
 
 namespace formtune::testing {

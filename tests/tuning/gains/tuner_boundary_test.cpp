@@ -17,7 +17,7 @@
 #include "formtune/models/errors.hpp"
 #include "formtune/tuning/gains/resume.hpp"
 #include "formtune/tuning/gains/tuner.hpp"
-#include "formtune/tuning/gains/tuning_yaml.hpp"
+#include "formtune/formats/tuning_yaml.hpp"
 #include "tests/tuning/gains/test_scenarios.hpp"
 
 namespace {

@@ -10,8 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "formtune/plot/plot.hpp"
-#include "formtune/tuning/gains/tuning_report.hpp"
+#include "formtune/reports/plot.hpp"
+#include "formtune/formats/tuning_history.hpp"
 #include "tests/tuning/gains/test_scenarios.hpp"
 #include "report_checks.hpp"
 

@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "formtune/tuning/identification/identified_robot.hpp"
+#include "formtune/formats/identified_robot.hpp"
 
 namespace {
 

@@ -8,8 +8,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "formtune/tuning/identification/identification_log.hpp"
-#include "formtune/tuning/identification/identified_robot.hpp"
+#include "formtune/formats/identification_log.hpp"
+#include "formtune/formats/identified_robot.hpp"
 #include "formtune/models/errors.hpp"
 
 namespace formtune {

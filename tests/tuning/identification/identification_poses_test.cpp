@@ -11,6 +11,7 @@
 #include "formtune/tuning/identification/excitation.hpp"
 #include "formtune/tuning/identification/identification.hpp"
 #include "formtune/tuning/identification/pose_log.hpp"
+#include "formtune/formats/pose_log_file.hpp"
 
 namespace formtune::identification {
 namespace {

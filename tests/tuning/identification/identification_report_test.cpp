@@ -4,6 +4,8 @@
 // unidentifiable parameters are flagged. Short synthetic logs keep it fast.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include <algorithm>
@@ -12,8 +14,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "formtune/tuning/identification/identification_report.hpp"
-#include "formtune/plot/plot.hpp"
+#include "formtune/formats/identification_json.hpp"
+#include "formtune/reports/identification_report.hpp"
+#include "formtune/reports/plot.hpp"
 #include "formtune/models/errors.hpp"
 #include "tests/tuning/identification/test_logs.hpp"
 #include "report_checks.hpp"

@@ -9,7 +9,7 @@
 #include <atomic>
 #include <cmath>
 
-#include "formtune/tuning/identification/identification_log.hpp"
+#include "formtune/formats/identification_log.hpp"
 #include "formtune/models/errors.hpp"
 #include "test_logs.hpp"
 #include "formtune/tuning/identification/excitation.hpp"

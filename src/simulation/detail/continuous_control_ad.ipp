@@ -1,0 +1,119 @@
+// The continuous-mode control step (docs/model.md §5.1) on any value scalar S:
+// double for the simulator, a ceres::Jet seeded with directions in the gains
+// for the exact gradient (sensitivity.cpp). Internal to formtune_simulation,
+// included by the sources that instantiate it (it needs Ceres's headers).
+#pragma once
+
+#include <ceres/jet.h>
+
+#include <cmath>
+#include <type_traits>
+
+#include "formtune/controllers/vector_math.hpp"
+#include "formtune/simulation/continuous_control.hpp"
+#include "formtune/simulation/detail/nested_jet.ipp"
+
+namespace formtune::detail {
+
+/// z_F enters the outer law with its derivative along the flow, zdot_F = q~,
+/// or 0 while anti-windup holds it.
+template <typename S>
+struct FlowIntegral {
+  bool held = false;
+  template <typename TJ>
+  TJ operator()(const S& z_F, const TJ& q_error) const {
+    TJ z(z_F, 0);
+    z.v(0) = held ? S(0.0) : q_error.a;
+    return z;
+  }
+};
+
+template <typename S>
+bool all_values_finite(const Vec6T<S>& v) {
+  if constexpr (std::is_same_v<S, double>) return v.allFinite();  // Eigen's, vectorized
+  for (int k = 0; k < 6; ++k)
+    if (!std::isfinite(scalar_value(v(k)))) return false;
+  return true;
+}
+
+/// One pass of the cascade with z_F integrating (held = false) or held: the
+/// outer law on a one-direction Jet over S whose dual part is d/dt along the
+/// flow, so its dual part of U_c is Udot_c.
+template <typename S, typename GainSet>
+void cascade_pass(const CascadeController& controller, const GainSet& g,
+                  const FormationStateT<S>& x, const Vec6T<S>& z_F, const Vec6T<S>& z_V,
+                  const ReferenceSample& ref, bool z_F_held, ControlOutputT<S>& out) {
+  using TJ = ceres::Jet<S, 1>;
+  const double a_m = controller.config().a_m;
+  // One sin/cos per heading, shared by hdot = J_R U and by J_R^-1 below; the
+  // three in one vector call (sin_cos_each). A dual number's parts are
+  // cos' = -sin psi', sin' = cos psi', as Ceres's, so the gradient's pass
+  // keeps the simulator's values.
+  const S psi[3] = {x.psi(0), x.psi(1), x.psi(2)};
+  S c[3], s[3];
+  sin_cos_each(psi, s, c);
+  // Seed every input of the outer law with its time derivative along the flow:
+  // hdot = J_R U_r, the reference's qdot_d and qddot_d (zdot_F = q~ is seeded
+  // inside the outer law, once q~ is known).
+  Vec6T<TJ> h_j, qd_j, qdotd_j;
+  for (int i = 0; i < 3; ++i) {
+    const S& u = x.U(2 * i);
+    const S& w = x.U(2 * i + 1);
+    h_j(2 * i) = TJ(x.h(2 * i), 0);
+    h_j(2 * i).v(0) = c[i] * u - a_m * s[i] * w;
+    h_j(2 * i + 1) = TJ(x.h(2 * i + 1), 0);
+    h_j(2 * i + 1).v(0) = s[i] * u + a_m * c[i] * w;
+    out.h_dot(2 * i) = h_j(2 * i).v(0);
+    out.h_dot(2 * i + 1) = h_j(2 * i + 1).v(0);
+  }
+  for (int k = 0; k < 6; ++k) {
+    qd_j(k) = TJ(S(ref.q_d(k)), 0);
+    qd_j(k).v(0) = S(ref.qdot_d(k));
+    qdotd_j(k) = TJ(S(ref.qdot_d(k)), 0);
+    qdotd_j(k).v(0) = S(ref.qddot_d(k));
+  }
+  Vec6T<TJ> q_j, q_error_j, y_j;
+  const bool ok = controller.outer_law(g, h_j, z_F, qd_j, qdotd_j, q_j, q_error_j, y_j,
+                                       out.degeneracy, FlowIntegral<S>{z_F_held});
+  for (int k = 0; k < 6; ++k) {
+    out.q(k) = q_j(k).a;
+    out.q_error(k) = q_error_j(k).a;
+  }
+  if (!ok) return;
+
+  // U_c = J_R(psi)^-1 y with the closed-form 2×2 block inverses, psidot = w.
+  for (int i = 0; i < 3; ++i) {
+    const S& w = x.U(2 * i + 1);
+    TJ cj(c[i], 0), sj(s[i], 0);
+    cj.v(0) = -s[i] * w;
+    sj.v(0) = c[i] * w;
+    const TJ U = cj * y_j(2 * i) + sj * y_j(2 * i + 1);
+    const TJ W = (-sj * y_j(2 * i) + cj * y_j(2 * i + 1)) / a_m;
+    out.U_c(2 * i) = U.a;
+    out.Udot_c(2 * i) = U.v(0);
+    out.U_c(2 * i + 1) = W.a;
+    out.Udot_c(2 * i + 1) = W.v(0);
+  }
+  if (!all_values_finite(out.U_c) || !all_values_finite(out.Udot_c)) {
+    out.degeneracy = FormationDegeneracy::kSingularJacobian;
+    return;
+  }
+  out.U_ref = controller.inner_law<S>(g, out.U_c, out.Udot_c, x.U, z_V, &out.U_excess);
+}
+
+/// step_continuous on the scalar S with the gains g (Gains or GainsT<S>).
+template <typename S, typename GainSet>
+void step_continuous_t(const CascadeController& controller, const GainSet& g,
+                       const FormationStateT<S>& x, const Vec6T<S>& z_F, const Vec6T<S>& z_V,
+                       const ReferenceSample& ref, ControlOutputT<S>& out) {
+  out.z_F_held = false;
+  out.degeneracy = FormationDegeneracy::kNone;
+  cascade_pass(controller, g, x, z_F, z_V, ref, false, out);
+  if (out.degeneracy != FormationDegeneracy::kNone || !controller.holds_z_F(out.U_excess)) return;
+  // Anti-windup holds z_F (SMC outer law only): zdot_F = 0 along this flow,
+  // so Udot_c, and the command, are taken again along the held flow.
+  out.z_F_held = true;
+  cascade_pass(controller, g, x, z_F, z_V, ref, true, out);
+}
+
+}  // namespace formtune::detail

@@ -1,0 +1,153 @@
+// Scenario files (docs/formats.md §1): every category of bad input is refused with one
+// line naming the file, the key path and what was expected.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "formtune/formats/scenario_yaml.hpp"
+#include "formtune/models/presets.hpp"
+
+namespace formtune {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string preset_text(const char* name) { return std::string(find_scenario_preset(name)->yaml); }
+
+/// The preset with one line replaced (or a line appended when `from` is empty).
+std::string edited(const std::string& from, const std::string& to,
+                   const char* preset = "paper-exp1") {
+  std::string text = preset_text(preset);
+  if (from.empty()) return text + to + "\n";
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return text.replace(at, from.size(), to);
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_scenario(parse_yaml(text, "scenario.yaml"), YamlReader("scenario.yaml"));
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+TEST(ScenarioYamlTest, PresetsParseToThePaperSetUp) {
+  const Scenario s = load_scenario("paper-exp2");
+  EXPECT_DOUBLE_EQ(s.robot.phi(0), 0.4072);
+  EXPECT_EQ(s.robot.phi_model, s.robot.phi);
+  EXPECT_DOUBLE_EQ(s.simulation.duration_s, 100);
+  ASSERT_TRUE(s.disturbance);
+  EXPECT_EQ(s.disturbance->factor, Phi::Constant(15));
+  EXPECT_DOUBLE_EQ(s.controller.gains.k1(3), 5);
+  EXPECT_FALSE(s.simulation.sample_time_s);
+  EXPECT_EQ(cascade_name(load_scenario("paper-exp1", std::string("smc-di")).controller.kind),
+            "smc-di");
+}
+
+TEST(ScenarioYamlTest, TheSpecExampleMessageIsReproduced) {
+  EXPECT_EQ(error_of(edited("    kV: 1.5", "    kV: [1, 2, 3]")),
+            "scenario.yaml: controller.gains.kV: expected a number or a list of 2 numbers, got a "
+            "list of 3");
+}
+
+TEST(ScenarioYamlTest, EachCategoryOfBadInputIsNamed) {
+  struct Case {
+    std::string text, expected;
+  };
+  const std::vector<Case> cases = {
+      {edited("  a: 0.2", "  a: 0.2\n  mass: 3"), "robot.mass: unknown key"},
+      {edited("  radius: 10\n", ""), "reference.radius: required key is missing"},
+      {edited("  duration: 50", "  duration: fifty"),
+       "simulation.duration: expected a number, got 'fifty'"},
+      {edited("  phi: [0.4072, 0.2937, -0.0287, 0.9979, -0.0004, 0.9865]", "  phi: [0.4, 0.3]"),
+       "robot.phi: expected a list of 6 numbers, got a list of 2"},
+      {edited("  radius: 10", "  radius: .inf"), "reference.radius: expected a finite number"},
+      {edited("  a: 0.2", "  a: -0.2"), "robot.a: expected a number > 0"},
+      {edited("  phi: [0.4072,", "  phi: [0,"), "robot.phi: expected phi1 > 0"},
+      {edited("  duration: 50", "  duration: 0"), "simulation.duration: expected a number > 0"},
+      {edited("    QD: 7", "    QD: [7, -1]"), "controller.gains.QD[1]: expected a number > 0"},
+      {edited("    lambda_pF: 1", "    lambda_pF: 0"),
+       "controller.gains.lambda_pF: expected a number > 0"},
+      {edited("  name: pd-smcv", "  name: pid"), "controller.name: expected one of pd, pd-di"},
+      {edited("    switch: sigmoid", "    switch: bang"),
+       "controller.gains.switch: expected sigmoid, tanh, sat or sign"},
+      {edited("  beta: 1.0471975511965976", "  beta: 3.5"),
+       "reference.beta: expected a number in (0, pi)"},
+      {edited("  type: circle", "  type: square"), "reference.type: expected circle or lemniscate"},
+      {edited("  - {x: 11.5, y: -0.5, psi: 1.5707963267948966}\n", ""),
+       "initial: expected a list of exactly 3 robots, got a list of 2"},
+      {edited("  - {x: 9.5, y: 0.0,", "  - {x: 9.5, yy: 0.0,"), "initial[1].yy: unknown key"},
+      {edited("  duration: 50", "  duration: 50\n  sample_time: 0.3"),
+       "simulation.duration: expected a whole number of sample_time"},
+      {edited("    switch: sigmoid", "    switch: sign"),
+       "controller.gains.switch: 'sign' makes the continuous closed loop not an ODE"},
+      {edited("", "disturbance: {time: -1, factor: 15}"),
+       "disturbance.time: expected a number >= 0"},
+      {edited("", "disturbance: {time: 1, factor: [1, 0, 1, 1, 1, 1]}"),
+       "disturbance.factor: expected the factors of phi1 and phi2 > 0"},
+      {edited("", "robot2: {}"), "robot2: unknown key"},
+      {edited("  name: pd-smcv", "  name: pd-smcv\n  anti_windup: always"),
+       "controller.anti_windup: expected none or conditional, got 'always'"},
+      {edited("  name: pd-smcv", "  name: pd-smcv\n  anti_windup: conditional"),
+       "controller.anti_windup: expected robot.saturation too"},
+      {edited("  rate: 0.01", "  rate: 0"),
+       "reference.rate: expected a nonzero number with theta: tangent"},
+      {edited("", "robot: {a: 0.2"), "scenario.yaml: line"},
+      {"- 1\n- 2\n", "(top level): expected a mapping, got a list of 2"},
+  };
+  for (const auto& c : cases) {
+    const std::string message = error_of(c.text);
+    EXPECT_THAT(message, HasSubstr(c.expected)) << c.expected;
+    EXPECT_THAT(message, ::testing::StartsWith("scenario.yaml: "));
+    EXPECT_EQ(message.find('\n'), std::string::npos) << "one line: " << message;
+  }
+}
+
+TEST(ScenarioYamlTest, OptionalKeysTakeTheirDefaults) {
+  const std::string sampled = edited("  duration: 50", "  duration: 50\n  sample_time: 0.1");
+  const Scenario s = parse_scenario(parse_yaml(sampled, "s.yaml"), YamlReader("s.yaml"));
+  EXPECT_DOUBLE_EQ(*s.simulation.sample_time_s, 0.1);
+  EXPECT_DOUBLE_EQ(s.simulation.rtol, 1e-8);
+  EXPECT_DOUBLE_EQ(s.simulation.atol, 1e-10);
+  EXPECT_DOUBLE_EQ(s.initial[2](3), 0.0);
+  EXPECT_FALSE(s.controller.anti_windup);
+  const std::string aw =
+      edited("  name: pd-smcv", "  name: pd-smcv\n  anti_windup: conditional", "paper-exp1");
+  std::string with_saturation = aw;
+  with_saturation.replace(with_saturation.find("  a: 0.2"), 8,
+                          "  a: 0.2\n  saturation: {u_max: 1, w_max: 2}");
+  EXPECT_TRUE(parse_scenario(parse_yaml(with_saturation, "s.yaml"), YamlReader("s.yaml"))
+                  .controller.anti_windup);
+  // sign is accepted in sampled mode.
+  const std::string sign_sampled = edited("  duration: 50", "  duration: 50\n  sample_time: 0.1");
+  std::string t = sign_sampled;
+  t.replace(t.find("switch: sigmoid"), 15, "switch: sign");
+  EXPECT_EQ(parse_scenario(parse_yaml(t, "s.yaml"), YamlReader("s.yaml"))
+                .controller.gains.switch_function,
+            SwitchFunction::kSign);
+}
+
+TEST(ScenarioYamlTest, ScalarGainsBroadcastAndLemniscateParses) {
+  std::string t = edited("    k1: [1, 1, 2, 5, 1, 1]", "    k1: 3");
+  t.replace(t.find("type: circle"), 12, "type: lemniscate");
+  t.replace(t.find("theta: tangent"), 14, "theta: 0.5");
+  const Scenario s = parse_scenario(parse_yaml(t, "s.yaml"), YamlReader("s.yaml"));
+  EXPECT_EQ(s.controller.gains.k1, Vec6::Constant(3));
+  EXPECT_EQ(s.reference.type, PathType::kLemniscate);
+  EXPECT_FALSE(s.reference.theta_tangent);
+  EXPECT_DOUBLE_EQ(s.reference.theta_const_rad, 0.5);
+}
+
+TEST(ScenarioYamlTest, UnknownSourceNamesThePresets) {
+  try {
+    load_scenario("no-such-scenario");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(),
+                HasSubstr("no such file, and not a preset (presets: paper-exp1, paper-exp2)"));
+  }
+}
+
+}  // namespace
+}  // namespace formtune
