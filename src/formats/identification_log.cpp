@@ -9,7 +9,7 @@
 
 #include "formtune/formats/atomic_file.hpp"
 #include "formtune/models/errors.hpp"
-#include "formtune/models/number_text.hpp"
+#include "formtune/formats/csv.hpp"
 
 namespace formtune {
 namespace {
@@ -175,24 +175,12 @@ CommandLog read_command_log(const std::string& path) {
   return log;
 }
 
-namespace {
-void put_number(std::ostream& out, double v) { out << number_text(v); }
-}  // namespace
-
 void write_identification_log(std::ostream& out, const IdentificationLog& log,
                               const std::vector<std::string>& comments) {
   for (const auto& c : comments) out << "# " << c << "\n";
   out << "t,u_ref,w_ref,u,w\n";
   for (std::size_t k = 0; k < log.size(); ++k) {
-    put_number(out, log.t[k]);
-    out << ',';
-    put_number(out, log.u_ref[k]);
-    out << ',';
-    put_number(out, log.w_ref[k]);
-    out << ',';
-    put_number(out, log.u[k]);
-    out << ',';
-    put_number(out, log.w[k]);
+    put_csv_numbers(out, {log.t[k], log.u_ref[k], log.w_ref[k], log.u[k], log.w[k]});
     out << '\n';
   }
 }

@@ -7,12 +7,10 @@
 
 #include "formtune/formats/identification_log.hpp"
 #include "formtune/models/errors.hpp"
-#include "formtune/models/number_text.hpp"
+#include "formtune/formats/csv.hpp"
 
 namespace formtune {
 namespace {
-
-void put_number(std::ostream& out, double v) { out << number_text(v); }
 
 // Whether the header row (the first line that is not blank or a comment) names `column`.
 bool header_has(const std::string& path, const std::string& column) {
@@ -53,13 +51,7 @@ void write_pose_log(std::ostream& out, const PoseLog& poses,
   for (const auto& c : comments) out << "# " << c << "\n";
   out << "t,x,y,psi\n";
   for (std::size_t k = 0; k < poses.size(); ++k) {
-    put_number(out, poses.t[k]);
-    out << ',';
-    put_number(out, poses.x[k]);
-    out << ',';
-    put_number(out, poses.y[k]);
-    out << ',';
-    put_number(out, poses.psi[k]);
+    put_csv_numbers(out, {poses.t[k], poses.x[k], poses.y[k], poses.psi[k]});
     out << '\n';
   }
 }
@@ -71,15 +63,7 @@ void write_segmented_log(std::ostream& out, const std::vector<IdentificationLog>
   for (std::size_t s = 0; s < segments.size(); ++s) {
     const IdentificationLog& log = segments[s];
     for (std::size_t k = 0; k < log.size(); ++k) {
-      put_number(out, log.t[k]);
-      out << ',';
-      put_number(out, log.u_ref[k]);
-      out << ',';
-      put_number(out, log.w_ref[k]);
-      out << ',';
-      put_number(out, log.u[k]);
-      out << ',';
-      put_number(out, log.w[k]);
+      put_csv_numbers(out, {log.t[k], log.u_ref[k], log.w_ref[k], log.u[k], log.w[k]});
       out << ',' << s + 1 << '\n';
     }
   }

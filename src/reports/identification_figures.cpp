@@ -1,4 +1,5 @@
 #include "formtune/reports/detail/identification_figures.hpp"
+#include "formtune/reports/detail/report_text.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -19,20 +20,8 @@ using identification::FitQuality;
 using identification::IdentificationReport;
 using identification::LogFit;
 
-// The numbers of the figures' titles, as identification_report.cpp writes them
-// in the tables.
-std::string num(double v, int precision = 6) {
-  std::ostringstream s;
-  s << std::setprecision(precision) << v;
-  return s.str();
-}
-
-std::string pct(const std::optional<double>& v) {
-  if (!v) return "n/a";
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(2) << *v << " %";
-  return s.str();
-}
+using detail::num;  // the figures' titles, as the tables write them
+using detail::pct;
 
 /// Every k-th sample, so that at most max_points are drawn (the last one too).
 std::vector<std::size_t> plot_indices(std::size_t n, std::size_t max_points) {

@@ -10,6 +10,7 @@
 
 #include "formtune/formats/identification_json.hpp"
 #include "formtune/reports/detail/identification_figures.hpp"
+#include "formtune/reports/detail/report_text.hpp"
 #include "formtune/reports/plot.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/reports/report_directory.hpp"
@@ -26,20 +27,8 @@ using identification::LogFit;
 /// Units of phi1 … phi6 (docs/model.md §1).
 constexpr std::array<const char*, 6> kPhiUnits = {"s", "s", "s·m/rad²", "–", "s/m", "–"};
 
-// The numbers of the tables (identification_figures.cpp writes the figures'
-// titles the same way).
-std::string num(double v, int precision = 6) {
-  std::ostringstream s;
-  s << std::setprecision(precision) << v;
-  return s.str();
-}
-
-std::string pct(const std::optional<double>& v) {
-  if (!v) return "n/a";
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(2) << *v << " %";
-  return s.str();
-}
+using detail::num;  // the tables' numbers, as the figures' titles write them
+using detail::pct;
 
 /// A Markdown table cell: '|' escaped.
 std::string cell(const std::string& text) {

@@ -1,10 +1,12 @@
 #include "formtune/tuning/gains/distributed.hpp"
 
+#include <concepts>
 #include <cstdlib>
 #include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "formtune/models/errors.hpp"
 
@@ -31,7 +33,6 @@ constexpr int kGainDoubles = [] {
   for (const GainInfo& info : kGainInfo) n += info.size;
   return n;
 }();
-constexpr int kJobDoubles = 12;
 
 /// Whether an MPI launcher started this process with more than one rank.
 bool launched_with_ranks() {
@@ -61,28 +62,112 @@ void check(int rc, const char* what) {
   if (rc != MPI_SUCCESS) throw RunFailure(std::string("MPI: ") + what + " failed");
 }
 
-/// What a worker rank sends back: its results as doubles, then its messages
-/// (failure texts, concatenated) as characters.
-struct RankReply {
-  std::vector<double> numbers;
-  std::string messages;
+// What a worker rank sends back, one wire format for every kind of record
+// (a sweep cell, a tuning simulation): the records' numeric fields as
+// doubles, in the order their wire_fields list gives (one list for the
+// packing and the unpacking), then their messages (failure texts) as
+// characters, each ended by a NUL.
+
+/// Appends a field to the doubles of a message.
+struct PackField {
+  std::vector<double>& out;
+  void operator()(double v) const { out.push_back(v); }
+  void operator()(long v) const { out.push_back(static_cast<double>(v)); }
+  void operator()(SimulationStatus v) const {
+    out.push_back(static_cast<double>(static_cast<int>(v)));
+  }
+  void operator()(const Vec6& v) const {
+    for (int i = 0; i < 6; ++i) out.push_back(v(i));
+  }
 };
 
-RankReply receive_reply(int rank, std::size_t n_doubles) {
-  RankReply reply;
-  reply.numbers.resize(n_doubles);
-  check(MPI_Recv(reply.numbers.data(), static_cast<int>(n_doubles), MPI_DOUBLE, rank, kTagResults,
+/// Reads a field back from the doubles of a message, in the same order.
+struct UnpackField {
+  const double*& in;
+  void operator()(double& v) const { v = *in++; }
+  void operator()(long& v) const { v = static_cast<long>(*in++); }
+  void operator()(SimulationStatus& v) const {
+    v = static_cast<SimulationStatus>(static_cast<int>(*in++));
+  }
+  void operator()(Vec6& v) const {
+    for (int i = 0; i < 6; ++i) v(i) = *in++;
+  }
+};
+
+/// The numeric fields of a sweep cell on the wire (const or not).
+template <class Cell, class Visit>
+requires std::same_as<std::remove_const_t<Cell>, SweepCell>
+void wire_fields(Cell& c, Visit&& visit) {
+  visit(c.status);
+  visit(c.steps);
+  visit(c.metrics.ise);
+  visit(c.metrics.effort);
+}
+
+/// The numeric fields of one tuning simulation on the wire (const or not).
+template <class Result, class Visit>
+requires std::same_as<std::remove_const_t<Result>, JobResult>
+void wire_fields(Result& r, Visit&& visit) {
+  visit(r.steps);
+  visit(r.seconds);
+  visit(r.status);
+  visit(r.failure_time_s);
+  visit(r.duration_s);
+  visit(r.metrics.ise);
+  visit(r.metrics.effort);
+}
+
+/// How many doubles a record of type Record takes on the wire.
+template <class Record>
+std::size_t wire_doubles() {
+  Record record;
+  std::vector<double> numbers;
+  wire_fields(record, PackField{numbers});
+  return numbers.size();
+}
+
+/// A worker's reply to rank 0: `records` in order, packed by wire_fields.
+template <class Record>
+void send_reply(const std::vector<const Record*>& records) {
+  std::vector<double> numbers;
+  std::string messages;
+  for (const Record* r : records) {
+    wire_fields(*r, PackField{numbers});
+    messages += r->message;
+    messages += '\0';
+  }
+  check(MPI_Send(numbers.data(), static_cast<int>(numbers.size()), MPI_DOUBLE, 0, kTagResults,
+                 MPI_COMM_WORLD),
+        "MPI_Send");
+  check(MPI_Send(messages.data(), static_cast<int>(messages.size()), MPI_CHAR, 0, kTagMessages,
+                 MPI_COMM_WORLD),
+        "MPI_Send");
+}
+
+/// Rank `rank`'s reply to send_reply, unpacked into `records` (as many as it sent).
+template <class Record>
+void receive_reply(int rank, const std::vector<Record*>& records) {
+  const std::size_t per_record = wire_doubles<Record>();
+  std::vector<double> numbers(records.size() * per_record);
+  check(MPI_Recv(numbers.data(), static_cast<int>(numbers.size()), MPI_DOUBLE, rank, kTagResults,
                  MPI_COMM_WORLD, MPI_STATUS_IGNORE),
         "MPI_Recv");
   MPI_Status status;
   check(MPI_Probe(rank, kTagMessages, MPI_COMM_WORLD, &status), "MPI_Probe");
   int count = 0;
   MPI_Get_count(&status, MPI_CHAR, &count);
-  reply.messages.assign(static_cast<std::size_t>(count), '\0');
-  check(MPI_Recv(reply.messages.data(), count, MPI_CHAR, rank, kTagMessages, MPI_COMM_WORLD,
+  std::string messages(static_cast<std::size_t>(count), '\0');
+  check(MPI_Recv(messages.data(), count, MPI_CHAR, rank, kTagMessages, MPI_COMM_WORLD,
                  MPI_STATUS_IGNORE),
         "MPI_Recv");
-  return reply;
+  const double* in = numbers.data();
+  std::size_t at = 0;
+  for (Record* r : records) {
+    wire_fields(*r, UnpackField{in});
+    const std::size_t end = messages.find('\0', at);
+    r->message = messages.substr(at, end == std::string::npos ? std::string::npos : end - at);
+    at = end == std::string::npos ? messages.size() : end + 1;
+  }
 }
 
 }  // namespace
@@ -101,7 +186,6 @@ int distributed_rank() {
 void exchange_sweep_cells(const std::vector<int>& todo, std::vector<SweepCell>& cells,
                           const std::function<void(const SweepCell&)>& received) {
 #ifdef FORMTUNE_WITH_MPI
-  constexpr int kCellDoubles = 9;
   auto share = [&](int r) {
     std::vector<int> mine;
     for (std::size_t t = 0; t < todo.size(); ++t)
@@ -109,43 +193,17 @@ void exchange_sweep_cells(const std::vector<int>& todo, std::vector<SweepCell>& 
     return mine;
   };
   if (g_rank != 0) {
-    std::vector<double> numbers;
-    std::string messages;
-    for (int i : share(g_rank)) {
-      const SweepCell& c = cells[static_cast<std::size_t>(i)];
-      numbers.push_back(static_cast<double>(static_cast<int>(c.status)));
-      numbers.push_back(static_cast<double>(c.steps));
-      for (int j = 0; j < 6; ++j) numbers.push_back(c.metrics.ise(j));
-      numbers.push_back(c.metrics.effort);
-      messages += c.message;
-      messages += '\0';
-    }
-    check(MPI_Send(numbers.data(), static_cast<int>(numbers.size()), MPI_DOUBLE, 0, kTagResults,
-                   MPI_COMM_WORLD),
-          "MPI_Send");
-    check(MPI_Send(messages.data(), static_cast<int>(messages.size()), MPI_CHAR, 0, kTagMessages,
-                   MPI_COMM_WORLD),
-          "MPI_Send");
+    std::vector<const SweepCell*> mine;
+    for (int i : share(g_rank)) mine.push_back(&cells[static_cast<std::size_t>(i)]);
+    send_reply(mine);
     return;
   }
   for (int r = 1; r < g_ranks; ++r) {
-    const std::vector<int> mine = share(r);
-    const RankReply reply = receive_reply(r, mine.size() * kCellDoubles);
-    const std::vector<double>& numbers = reply.numbers;
-    const std::string& messages = reply.messages;
-    std::size_t at = 0;
-    for (std::size_t k = 0; k < mine.size(); ++k) {
-      const double* d = numbers.data() + k * kCellDoubles;
-      SweepCell& c = cells[static_cast<std::size_t>(mine[k])];
-      c.status = static_cast<SimulationStatus>(static_cast<int>(d[0]));
-      c.steps = static_cast<long>(d[1]);
-      for (int j = 0; j < 6; ++j) c.metrics.ise(j) = d[2 + j];
-      c.metrics.effort = d[8];
-      const std::size_t end = messages.find('\0', at);
-      c.message = messages.substr(at, end == std::string::npos ? std::string::npos : end - at);
-      at = end == std::string::npos ? messages.size() : end + 1;
-      if (c.status != SimulationStatus::kInterrupted && received) received(c);
-    }
+    std::vector<SweepCell*> theirs;
+    for (int i : share(r)) theirs.push_back(&cells[static_cast<std::size_t>(i)]);
+    receive_reply(r, theirs);
+    for (const SweepCell* c : theirs)
+      if (c->status != SimulationStatus::kInterrupted && received) received(*c);
   }
 #else
   (void)todo;
@@ -205,50 +263,13 @@ void send_evaluation(CascadeKind kind, long step_limit, const std::vector<Gains>
 #endif
 }
 
-#ifdef FORMTUNE_WITH_MPI
-namespace {
-
-void pack_results(const std::vector<int>& jobs, const std::vector<JobResult>& results,
-                  std::vector<double>& numbers, std::string& messages) {
-  for (int j : jobs) {
-    const JobResult& r = results[static_cast<std::size_t>(j)];
-    numbers.push_back(static_cast<double>(r.steps));
-    numbers.push_back(r.seconds);
-    numbers.push_back(static_cast<double>(static_cast<int>(r.status)));
-    numbers.push_back(r.failure_time_s);
-    numbers.push_back(r.duration_s);
-    for (int i = 0; i < 6; ++i) numbers.push_back(r.metrics.ise(i));
-    numbers.push_back(r.metrics.effort);
-    messages += r.message;
-    messages += '\0';
-  }
-}
-
-}  // namespace
-#endif
-
 void gather_results(const CostFunction& cost, std::vector<JobResult>& results) {
 #ifdef FORMTUNE_WITH_MPI
   for (int r = 1; r < g_ranks; ++r) {
-    const std::vector<int> jobs = cost.jobs_of_rank(r, g_ranks);
-    const RankReply reply = receive_reply(r, jobs.size() * kJobDoubles);
-    const std::vector<double>& numbers = reply.numbers;
-    const std::string& messages = reply.messages;
-    std::size_t at = 0;
-    for (std::size_t k = 0; k < jobs.size(); ++k) {
-      const double* d = numbers.data() + k * kJobDoubles;
-      JobResult& out = results[static_cast<std::size_t>(jobs[k])];
-      out.steps = static_cast<long>(d[0]);
-      out.seconds = d[1];
-      out.status = static_cast<SimulationStatus>(static_cast<int>(d[2]));
-      out.failure_time_s = d[3];
-      out.duration_s = d[4];
-      for (int i = 0; i < 6; ++i) out.metrics.ise(i) = d[5 + i];
-      out.metrics.effort = d[11];
-      const std::size_t end = messages.find('\0', at);
-      out.message = messages.substr(at, end == std::string::npos ? std::string::npos : end - at);
-      at = end == std::string::npos ? messages.size() : end + 1;
-    }
+    std::vector<JobResult*> theirs;
+    for (int j : cost.jobs_of_rank(r, g_ranks))
+      theirs.push_back(&results[static_cast<std::size_t>(j)]);
+    receive_reply(r, theirs);
   }
 #else
   (void)cost;
@@ -283,15 +304,9 @@ void serve_evaluations(const TuningProblem& problem) {
     std::vector<JobResult> results(static_cast<std::size_t>(cost->simulations_per_evaluation()));
     const std::vector<int> jobs = cost->jobs_of_rank(g_rank, g_ranks);
     cost->run_jobs(gains, jobs, nullptr, results);
-    std::vector<double> numbers;
-    std::string messages;
-    pack_results(jobs, results, numbers, messages);
-    check(MPI_Send(numbers.data(), static_cast<int>(numbers.size()), MPI_DOUBLE, 0, kTagResults,
-                   MPI_COMM_WORLD),
-          "MPI_Send");
-    check(MPI_Send(messages.data(), static_cast<int>(messages.size()), MPI_CHAR, 0, kTagMessages,
-                   MPI_COMM_WORLD),
-          "MPI_Send");
+    std::vector<const JobResult*> mine;
+    for (int j : jobs) mine.push_back(&results[static_cast<std::size_t>(j)]);
+    send_reply(mine);
   }
 #else
   (void)problem;
