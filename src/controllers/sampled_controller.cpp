@@ -43,7 +43,12 @@ const ControlOutput& SampledController::step(double t_k_s, const FormationState&
   ControlOutput& out = out_;
   if (!sampled_law_step<double>(cascade_, cascade_.config().gains, sample_time_s_, x, ref, state_,
                                 out)) {
-    status_ = Status::kDegenerateFormation;
+    // A non-finite position or reference also fails the formation's checks
+    // (NaN compares as degenerate): it is the documented non-finite case,
+    // told apart here, off the hot path.
+    const bool finite = x.h.allFinite() && x.psi.allFinite() && x.U.allFinite() &&
+                        ref.q_d.allFinite() && ref.qdot_d.allFinite() && ref.qddot_d.allFinite();
+    status_ = finite ? Status::kDegenerateFormation : Status::kNonFiniteCommand;
     out.U_ref.setZero();
     return out;
   }

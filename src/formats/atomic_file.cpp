@@ -216,6 +216,14 @@ bool is_regular_file_at(const std::filesystem::path& path) noexcept {
   return std::filesystem::is_regular_file(path, ec) && !ec;
 }
 
+std::string not_a_file_reason(const std::filesystem::path& path) noexcept {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) return "no such file";
+  if (std::filesystem::is_directory(status)) return "a directory";
+  return "not a regular file (a device, FIFO or socket)";
+}
+
 bool same_file(const std::filesystem::path& a, const std::filesystem::path& b) {
   // Absolute first: weakly_canonical leaves a relative path none of whose
   // parts exists as it is, so "x.csv" and "./x.csv" would differ.

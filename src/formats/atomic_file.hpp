@@ -91,6 +91,9 @@ class FileLock {
 /// opens it next says what is wrong with one line (docs/formats.md §8).
 bool path_exists(const std::filesystem::path& path) noexcept;
 bool is_regular_file_at(const std::filesystem::path& path) noexcept;
+/// Why `path` is not a file to read, for a message: "no such file", "a
+/// directory" or "not a regular file (a device, FIFO or socket)".
+std::string not_a_file_reason(const std::filesystem::path& path) noexcept;
 
 /// Whether two paths name one file (same path after resolving "." and "..",
 /// or the same existing file through links).

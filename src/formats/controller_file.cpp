@@ -47,8 +47,8 @@ Phi read_phi_or_robot_file(const YamlReader& r, const YAML::Node& node, const st
     const std::string from = r.string(r.required(node, key, "from"), key_path(key, "from"));
     const std::string path = path_beside(from, base_dir);
     if (!io::is_regular_file_at(path))
-      r.fail(key_path(key, "from"),
-             "expected an identified-robot file, got '" + from + "': no such file");
+      r.fail(key_path(key, "from"), "expected an identified-robot file, got '" + from +
+                                        "': " + io::not_a_file_reason(path));
     return read_robot_file_phi(path, delay_s);
   }
   if (!node.IsSequence())
@@ -102,7 +102,8 @@ std::string controller_file_yaml(const ControllerFile& file, const std::string& 
   std::istringstream lines(comment);
   for (std::string line; std::getline(lines, line);) out << "# " << line << "\n";
   out << "cascade: " << cascade_name(c.kind) << "\n";
-  if (file.sample_time_s) out << "sample_time: " << general_number_text(*file.sample_time_s) << "\n";
+  if (file.sample_time_s)
+    out << "sample_time: " << general_number_text(*file.sample_time_s) << "\n";
   out << "a: " << general_number_text(c.a_m) << "\n";
   out << "phi_model: " << list_text(c.phi_model.data(), 6) << "\n";
   if (c.saturate)

@@ -3,7 +3,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <Eigen/Eigenvalues>
 #include <cmath>
+#include <cstdio>
 
 #include "formtune/formats/atomic_file.hpp"
 #include "formtune/formats/yaml_reader.hpp"
@@ -85,6 +87,23 @@ IdentifiedRobot read_identified_robot(const std::string& path) {
         r.fail("covariance", "expected a symmetric matrix, got entries [" + std::to_string(i) +
                                  "][" + std::to_string(j) + "] and [" + std::to_string(j) + "][" +
                                  std::to_string(i) + "] that differ");
+    }
+  }
+  // A covariance is positive semidefinite: a symmetric matrix with a
+  // negative eigenvalue is no distribution, and the plant draws of a tuning
+  // file's robust.from would come from another matrix (its nearest factor).
+  // The tolerance is relative to the largest eigenvalue: the writer's 17
+  // digits leave round-off far below it.
+  if (robot.has_covariance) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eigen(robot.covariance,
+                                                                           Eigen::EigenvaluesOnly);
+    const double largest = eigen.eigenvalues().cwiseAbs().maxCoeff();
+    if (eigen.info() != Eigen::Success || eigen.eigenvalues()(0) < -1e-9 * largest) {
+      char smallest[32];
+      std::snprintf(smallest, sizeof smallest, "%.3g", eigen.eigenvalues()(0));
+      r.fail("covariance",
+             std::string("expected a positive semidefinite matrix, got one with eigenvalue ") +
+                 smallest);
     }
   }
   if (root["delay_s"]) {

@@ -252,7 +252,8 @@ Scenario parse_scenario(const YAML::Node& root, const YamlReader& r,
       const std::string from = r.string(controller["from"], "controller.from");
       const std::string path = path_beside(from, base_dir);
       if (!io::is_regular_file_at(path))
-        r.fail("controller.from", "expected a controller file, got '" + from + "': no such file");
+        r.fail("controller.from",
+               "expected a controller file, got '" + from + "': " + io::not_a_file_reason(path));
       apply_controller_file(r, root, path, s);
       if (const YAML::Node aw = controller["anti_windup"];
           aw && aw.IsScalar() && (aw.Scalar() == "conditional") != s.controller.anti_windup)

@@ -254,9 +254,9 @@ void parse_robust(const YamlReader& r, const YAML::Node& node,
       const std::string name = r.string(f, "robust.from");
       std::filesystem::path file = name;
       if (file.is_relative()) file = base_dir / file;
-      if (!io::path_exists(file))
+      if (!io::is_regular_file_at(file))
         r.fail("robust.from", "expected an identified-robot file (relative to this file), got '" +
-                                  name + "': no such file");
+                                  name + "': " + io::not_a_file_reason(file));
       robust.from = load_phi_distribution(file.string());
     }
     if (const YAML::Node k = node["inflate"]) {
@@ -265,6 +265,10 @@ void parse_robust(const YamlReader& r, const YAML::Node& node,
                "expected only with from (it scales the identified covariance; "
                "with phi_spread, widen phi_spread)");
       robust.inflate = r.positive(k, "robust.inflate");
+      // 1e6 x the covariance is 1000 x the standard errors: beyond it the
+      // draws say nothing about the identified robot (and overflow).
+      if (robust.inflate > 1e6)
+        r.fail("robust.inflate", "expected a number in (0, 1e6], got " + describe_node(k));
     }
     if (const YAML::Node a = node["aggregate"]) {
       const std::string s = r.string(a, "robust.aggregate");

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "formtune/controllers/sampled_controller.hpp"
 #include "formtune/models/errors.hpp"
@@ -133,6 +134,26 @@ TEST(SampledControllerStatusTest, NonFiniteMeasurementsGiveANonFiniteCommandStat
   EXPECT_EQ(controller.status(), SampledController::Status::kNonFiniteCommand);
   EXPECT_EQ(controller.output().U_ref, Vec6::Zero());
   EXPECT_EQ(controller.failure_reason(), "non-finite command");
+}
+
+TEST(SampledControllerStatusTest, NonFinitePositionsOrReferencesAreNonFiniteNotDegenerate) {
+  // A NaN or inf position or reference makes the formation's checks fail as
+  // well; the status must still be the non-finite one (docs/embedding.md).
+  const Scenario s = sampled_scenario("pd-smcv");
+  for (const double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
+    for (int which = 0; which < 3; ++which) {
+      SampledController controller(cascade_config(s), 0.1);
+      std::array<RobotState, 3> robots = s.initial;
+      ReferenceSample ref = evaluate_reference(s.reference, 0.0);
+      if (which == 0) robots[2](0) = bad;  // x of robot 3
+      if (which == 1) robots[0](2) = bad;  // psi of robot 1
+      if (which == 2) ref.q_d(3) = bad;    // the reference's xc
+      controller.step(0.0, robots, ref);
+      EXPECT_EQ(controller.status(), SampledController::Status::kNonFiniteCommand)
+          << "case " << which << ", value " << bad << ": " << controller.failure_reason();
+      EXPECT_EQ(controller.output().U_ref, Vec6::Zero());
+    }
+  }
 }
 
 TEST(SampledControllerStatusTest, RefusesABadSampleTimeOrConfiguration) {

@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "formtune/formats/scenario_yaml.hpp"
 #include "formtune/models/presets.hpp"
 
@@ -137,6 +139,40 @@ TEST(ScenarioYamlTest, ScalarGainsBroadcastAndLemniscateParses) {
   EXPECT_EQ(s.reference.type, PathType::kLemniscate);
   EXPECT_FALSE(s.reference.theta_tangent);
   EXPECT_DOUBLE_EQ(s.reference.theta_const_rad, 0.5);
+}
+
+TEST(ScenarioYamlTest, AFromPathThatIsNoFileSaysWhatItIs) {
+  // {from: PATH} naming a directory or a device is not "no such file": the
+  // message says what is there (relative paths are beside the scenario).
+  const std::filesystem::path dir = std::filesystem::temp_directory_path();
+  auto error_in = [&](const std::string& from, const std::string& to) {
+    try {
+      parse_scenario(parse_yaml(edited(from, to), "scenario.yaml"), YamlReader("scenario.yaml"),
+                     ScenarioOverrides{}, dir);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  const std::string phi = "phi: [0.4072, 0.2937, -0.0287, 0.9979, -0.0004, 0.9865]";
+  EXPECT_THAT(error_in(phi, "phi: {from: " + dir.string() + "}"),
+              HasSubstr("robot.phi.from: expected an identified-robot file, got '" + dir.string() +
+                        "': a directory"));
+  EXPECT_THAT(error_in(phi, "phi: {from: /dev/zero}"),
+              HasSubstr("got '/dev/zero': not a regular file (a device, FIFO or socket)"));
+  EXPECT_THAT(error_in(phi, "phi: {from: no-such-robot.yaml}"),
+              HasSubstr("got 'no-such-robot.yaml': no such file"));
+  // The preset ends with its controller block: replace it whole.
+  std::string text = preset_text("paper-exp1");
+  text = text.substr(0, text.find("controller:")) + "controller: {from: /dev/null}\n";
+  try {
+    parse_scenario(parse_yaml(text, "scenario.yaml"), YamlReader("scenario.yaml"),
+                   ScenarioOverrides{}, dir);
+    ADD_FAILURE() << "accepted controller.from: /dev/null";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("controller.from: expected a controller file, got "
+                                    "'/dev/null': not a regular file"));
+  }
 }
 
 TEST(ScenarioYamlTest, UnknownSourceNamesThePresets) {

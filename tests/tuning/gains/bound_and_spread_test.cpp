@@ -135,6 +135,29 @@ TuningProblem inflated(const std::string& name, double inflate, int samples) {
               {{"a.yaml", short_paper_yaml(2.0, "pd")}, {"robot.yaml", kRobotFile}});
 }
 
+TEST(RobustInflate, IsBoundedAndAWideSpreadPrintsShortLines) {
+  // Beyond 1e6 x the covariance (1000 x the standard errors) the draws say
+  // nothing about the robot: refused, naming the key.
+  try {
+    inflated("inflate_huge", 2e6, 16);
+    ADD_FAILURE() << "accepted inflate 2e6";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("robust.inflate: expected a number in (0, 1e6], got "));
+  }
+  // At the bound the spread is thousands of percent, and the table's rows
+  // stay short (at 1e308 they were 387 characters of digits).
+  const TuningProblem wide = inflated("inflate_wide", 1e6, 16);
+  const std::string text = plant_spread_text(wide, false);
+  std::istringstream lines(text);
+  int rows = 0;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.find("  phi") == std::string::npos) continue;  // the head names a file
+    EXPECT_LT(line.size(), 100u) << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 6) << text;
+}
+
 TEST(RobustInflate, ScalesTheDeviationsBySqrtKOnTheSameNormals) {
   // Same seed, and no draw is redrawn (phi1, phi2 are > 50 sigma from 0 even
   // at K = 9): every draw is mean + sqrt(K) (draw at K = 1 - mean), to rounding.
