@@ -7,6 +7,7 @@
 #include "formtune/models/errors.hpp"
 #include "formtune/simulation/detail/absolute_integrals.hpp"
 #include "formtune/simulation/detail/closed_loop.hpp"
+#include "formtune/simulation/detail/disturbance_schedule.hpp"
 #include "formtune/simulation/detail/dormand_prince.hpp"
 
 namespace formtune {
@@ -14,22 +15,6 @@ namespace formtune {
 namespace {
 
 using Integrator = detail::DormandPrince<detail::kSampledStates>;
-
-/// The disturbance time if inside (0, duration): a switch while running.
-/// At or before 0 it applies from the start; at or after the duration it
-/// has no effect (docs/model.md §5.3).
-std::optional<double> pending_disturbance(const Scenario& s) {
-  if (!s.disturbance) return std::nullopt;
-  const double td = s.disturbance->time_s;
-  if (td <= 0.0 || td >= s.simulation.duration_s) return std::nullopt;
-  return td;
-}
-
-Phi initial_phi(const Scenario& s) {
-  if (s.disturbance && s.disturbance->time_s <= 0.0)
-    return s.disturbance->factor.cwiseProduct(s.robot.phi);
-  return s.robot.phi;
-}
 
 }  // namespace
 
@@ -42,7 +27,8 @@ struct SampledPlant::Impl {
         // on paper-exp1 pd-smcv, Ts = 0.1: CVODES BDF 121 ms, Adams 55 ms,
         // ARKODE ERKStep Dormand–Prince 26 ms; see dormand_prince.hpp).
         rk(s.simulation.rtol, s.simulation.atol, detail::kMaxStepsPerCall),
-        rhs(scenario.reference, s.robot.a_m, initial_phi(s)) {
+        schedule(s),
+        rhs(scenario.reference, s.robot.a_m, schedule.plant_phi_before) {
     rhs.stop_ = o.stop;
     rhs.set_bounds(s.simulation);  // divergence (docs/model.md §5.4)
     load_initial();
@@ -113,7 +99,7 @@ struct SampledPlant::Impl {
     rk.y().fill(0.0);
     for (int i = 0; i < 3; ++i)
       for (int k = 0; k < 5; ++k) rk.y()[5 * i + k] = scenario.initial[i](k);
-    td = pending_disturbance(scenario);
+    td = schedule.switch_time;
     // IAE and ITAE start from the first segment's first derivative (q~ at
     // t = 0), which the integrator reports as a step of length 0.
   }
@@ -153,7 +139,7 @@ struct SampledPlant::Impl {
   }
 
   void disturb() {
-    rhs.phi_plant_ = scenario.disturbance->factor.cwiseProduct(scenario.robot.phi);
+    rhs.phi_plant_ = schedule.plant_phi_after;
     td.reset();
   }
 
@@ -163,6 +149,7 @@ struct SampledPlant::Impl {
   static constexpr int kE = detail::kRobotStates + detail::kSignedErrorIntegrals,
                        kF = detail::kRobotStates + detail::kTimedSignedErrorIntegrals;
   Integrator rk;
+  detail::DisturbanceSchedule schedule;
   detail::SampledPlantRhs rhs;
   detail::AbsoluteIntegrals absolute;  ///< IAE and ITAE, step by step
   std::optional<double> td;            ///< disturbance time still to come

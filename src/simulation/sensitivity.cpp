@@ -17,6 +17,7 @@
 #include "formtune/simulation/detail/closed_loop.hpp"
 #include "formtune/simulation/detail/cvodes_problem.hpp"
 #include "formtune/simulation/detail/continuous_control_ad.ipp"
+#include "formtune/simulation/detail/disturbance_schedule.hpp"
 #include "formtune/simulation/detail/dormand_prince.hpp"
 
 namespace formtune {
@@ -73,19 +74,6 @@ FormationStateT<S> unpack(const S* y) {
     x.U(2 * i + 1) = y[5 * i + 4];
   }
   return x;
-}
-
-std::optional<double> disturbance_inside(const Scenario& s) {
-  if (!s.disturbance) return std::nullopt;
-  const double td = s.disturbance->time_s;
-  if (td <= 0.0 || td >= s.simulation.duration_s) return std::nullopt;
-  return td;
-}
-
-Phi starting_phi(const Scenario& s) {
-  if (s.disturbance && s.disturbance->time_s <= 0.0)
-    return s.disturbance->factor.cwiseProduct(s.robot.phi);
-  return s.robot.phi;
 }
 
 void fail(SimulationResult& r, SimulationStatus status, double t, const std::string& reason) {
@@ -308,8 +296,9 @@ std::vector<double> parameter_scales(const Gains& gains, const std::vector<GainP
 void sensitivities_continuous(const Scenario& s, const std::vector<GainParameter>& params,
                               const SimulateOptions& opt, MetricSensitivities& m) {
   const int P = static_cast<int>(params.size());
+  const detail::DisturbanceSchedule schedule(s);
   SensitivityLoop sl(s, params);
-  sl.loop.phi_plant_ = starting_phi(s);
+  sl.loop.phi_plant_ = schedule.plant_phi_before;
   sl.loop.stop_ = opt.stop;
   SimulationResult& r = m.run;
   SensitivityCvodes cv(P);
@@ -318,7 +307,7 @@ void sensitivities_continuous(const Scenario& s, const std::vector<GainParameter
   cv.init(&sl, s.simulation.rtol, s.simulation.atol, parameter_scales(s.controller.gains, params));
 
   const double T = s.simulation.duration_s;
-  const std::optional<double> td = disturbance_inside(s);
+  const std::optional<double> td = schedule.switch_time;
   std::vector<double> ends;
   if (td) ends.push_back(*td);
   ends.push_back(T);
@@ -349,7 +338,7 @@ void sensitivities_continuous(const Scenario& s, const std::vector<GainParameter
     if (td && t_end == *td) {
       // The plant changes, phi_model does not (docs/model.md §5.3); the
       // state and its sensitivities carry on.
-      sl.loop.phi_plant_ = s.disturbance->factor.cwiseProduct(s.robot.phi);
+      sl.loop.phi_plant_ = schedule.plant_phi_after;
       cv.restart(t_end);
     }
   }
@@ -386,8 +375,9 @@ void sampled_pass(const Scenario& s, const std::vector<GainParameter>& params, i
   for (auto& v : rk.y()) v = Dual(0.0);
   for (int i = 0; i < 3; ++i)
     for (int k = 0; k < 5; ++k) rk.y()[5 * i + k] = Dual(s.initial[i](k));
-  Phi phi = starting_phi(s);
-  std::optional<double> td = disturbance_inside(s);
+  const detail::DisturbanceSchedule schedule(s);
+  Phi phi = schedule.plant_phi_before;
+  std::optional<double> td = schedule.switch_time;
   Vec6T<Dual> held = Vec6T<Dual>::Zero();
   detail::RhsFailure watch;  // divergence bounds, stop flag, first failure
   watch.set_bounds(s.simulation);
@@ -451,7 +441,7 @@ void sampled_pass(const Scenario& s, const std::vector<GainParameter>& params, i
     return true;
   };
   auto disturb = [&] {
-    phi = s.disturbance->factor.cwiseProduct(s.robot.phi);
+    phi = schedule.plant_phi_after;
     td.reset();
   };
 

@@ -15,6 +15,7 @@
 #include "formtune/simulation/detail/absolute_integrals.hpp"
 #include "formtune/simulation/detail/closed_loop.hpp"
 #include "formtune/simulation/detail/cvodes_problem.hpp"
+#include "formtune/simulation/detail/disturbance_schedule.hpp"
 #include "formtune/simulation/sampled_plant.hpp"
 #include "formtune/controllers/sampled_controller.hpp"
 
@@ -152,32 +153,17 @@ void load_initial(const Scenario& s, double* y) {
     for (int k = 0; k < 5; ++k) y[5 * i + k] = s.initial[i](k);
 }
 
-/// Time at which the plant's parameters change, if inside (0, duration).
-/// A disturbance at t = 0 is applied from the start; at or after the
-/// duration it has no effect (docs/model.md §5).
-std::optional<double> disturbance_switch_time(const Scenario& s) {
-  if (!s.disturbance) return std::nullopt;
-  const double td = s.disturbance->time_s;
-  if (td <= 0.0 || td >= s.simulation.duration_s) return std::nullopt;
-  return td;
-}
-
-Phi initial_plant_phi(const Scenario& s) {
-  if (s.disturbance && s.disturbance->time_s <= 0.0)
-    return s.disturbance->factor.cwiseProduct(s.robot.phi);
-  return s.robot.phi;
-}
-
 void simulate_continuous(const Scenario& s, const SimulateOptions& opt, SimulationResult& result) {
+  const detail::DisturbanceSchedule schedule(s);
   ClosedLoop loop(s);
-  loop.phi_plant_ = initial_plant_phi(s);
+  loop.phi_plant_ = schedule.plant_phi_before;
   loop.stop_ = opt.stop;
   Cvodes cv;
   load_initial(s, cv.y());
   cv.init(&cvodes_rhs, &cvodes_quad, &loop, s.simulation.rtol, s.simulation.atol);
 
   const double T = s.simulation.duration_s;
-  const std::optional<double> td = disturbance_switch_time(s);
+  const std::optional<double> td = schedule.switch_time;
   std::vector<double> segment_ends;
   if (td) segment_ends.push_back(*td);
   segment_ends.push_back(T);
@@ -265,7 +251,7 @@ void simulate_continuous(const Scenario& s, const SimulateOptions& opt, Simulati
     }
     if (td && t_end == *td) {
       // Experiment 2: the plant changes; phi_model does not. Restart exactly here.
-      loop.phi_plant_ = s.disturbance->factor.cwiseProduct(s.robot.phi);
+      loop.phi_plant_ = schedule.plant_phi_after;
       cv.restart(t_end);
     }
   }

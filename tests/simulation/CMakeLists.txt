@@ -2,6 +2,10 @@ formtune_add_test(simulation_test SOURCES simulator_test.cpp sampled_plant_test.
   command_delay_test.cpp anti_windup_test.cpp LIBS formtune::formats)
 # Its own binary: it replaces the global operator new to count allocations.
 formtune_add_test(closed_loop_alloc_test SOURCES closed_loop_alloc_test.cpp LIBS formtune::formats)
+# The pieces the simulator, SampledPlant and the gradient's passes share, on
+# double and on Jets (src/simulation/detail/).
+formtune_add_test(closed_loop_shared_test SOURCES closed_loop_shared_test.cpp
+  LIBS formtune::formats Ceres::ceres)
 formtune_add_test(dormand_prince_test SOURCES dormand_prince_test.cpp LIBS formtune::formats)
 # IAE and ITAE from the signed integrals against closed forms.
 formtune_add_test(absolute_integrals_test SOURCES absolute_integrals_test.cpp LIBS formtune::formats)
