@@ -63,19 +63,6 @@ GainsT<Dual> seeded_gains(const Gains& gains, const std::vector<GainParameter>& 
 
 int passes(int n_parameters) { return (n_parameters + kDirections - 1) / kDirections; }
 
-template <typename S>
-FormationStateT<S> unpack(const S* y) {
-  FormationStateT<S> x;
-  for (int i = 0; i < 3; ++i) {
-    x.h(2 * i) = y[5 * i];
-    x.h(2 * i + 1) = y[5 * i + 1];
-    x.psi(i) = y[5 * i + 2];
-    x.U(2 * i) = y[5 * i + 3];
-    x.U(2 * i + 1) = y[5 * i + 4];
-  }
-  return x;
-}
-
 void fail(SimulationResult& r, SimulationStatus status, double t, const std::string& reason) {
   r.status = status;
   r.failure_time_s = t;
@@ -97,7 +84,7 @@ struct SensitivityLoop {
   /// ydot and the cost quadratures' integrands on Dual at (t, y); false on
   /// a degenerate formation.
   bool rhs(double t, const Dual* y, const GainsT<Dual>& g, Dual* ydot, Dual* yQdot) const {
-    const FormationStateT<Dual> x = unpack(y);
+    const FormationStateT<Dual> x = detail::unpack_robots(y);
     Vec6T<Dual> z_F, z_V;
     for (int j = 0; j < 6; ++j) {
       z_F(j) = y[kRobotStates + j];
@@ -450,7 +437,7 @@ void sampled_pass(const Scenario& s, const std::vector<GainParameter>& params, i
     const double t_next = (k == N - 1) ? T : (k + 1) * Ts;
     if (opt.stop && opt.stop->load(std::memory_order_relaxed))
       return fail(r, SimulationStatus::kInterrupted, t_k, "interrupted");
-    const FormationStateT<Dual> x = unpack(rk.y().data());
+    const FormationStateT<Dual> x = detail::unpack_robots(rk.y().data());
     ControlOutputT<Dual> out;
     if (!sampled_law_step(cascade, g, Ts, x, evaluate_reference(s.reference, t_k), state, out))
       return fail(r, SimulationStatus::kDegenerateFormation, t_k,

@@ -1,6 +1,8 @@
 // The pieces of the closed loop that the simulator, SampledPlant and the
 // gradient's passes share (src/simulation/detail/): the disturbance schedule
-// of docs/model.md §5.3.
+// of docs/model.md §5.3 and the state layout of §5.1–§5.2, on double and on
+// the gradient's Jets.
+#include <ceres/jet.h>
 #include <gtest/gtest.h>
 
 #include "formtune/formats/scenario_yaml.hpp"
@@ -57,6 +59,29 @@ TEST(DisturbanceScheduleTest, SampledPlantFollowsIt) {
   }
   EXPECT_EQ(plant.plant_phi(), schedule.plant_phi_after);
   EXPECT_EQ(plant.restarts(), 10 + 1);
+}
+
+TEST(UnpackRobotsTest, OneLayoutOnDoubleAndOnJets) {
+  double y[detail::kLoopStates];
+  for (int k = 0; k < detail::kLoopStates; ++k) y[k] = 1.0 + k;
+  using J = ceres::Jet<double, 2>;
+  J yj[detail::kLoopStates];
+  for (int k = 0; k < detail::kLoopStates; ++k) yj[k] = J(y[k], k % 2);
+  const FormationState x = detail::unpack_robots(y);
+  const FormationStateT<J> xj = detail::unpack_robots(yj);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(x.h(2 * i), y[5 * i]);
+    EXPECT_EQ(x.h(2 * i + 1), y[5 * i + 1]);
+    EXPECT_EQ(x.psi(i), y[5 * i + 2]);
+    EXPECT_EQ(x.U(2 * i), y[5 * i + 3]);
+    EXPECT_EQ(x.U(2 * i + 1), y[5 * i + 4]);
+  }
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_EQ(xj.h(k).a, x.h(k));
+    EXPECT_EQ(xj.U(k).a, x.U(k));
+    EXPECT_EQ(xj.U(k).v, yj[5 * (k / 2) + 3 + k % 2].v);  // the dual parts come along
+  }
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(xj.psi(i).a, x.psi(i));
 }
 
 }  // namespace

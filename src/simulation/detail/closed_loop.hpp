@@ -53,10 +53,14 @@ inline std::string too_much_work(long max_steps) {
          " integrator steps (SimulateOptions::max_steps)";
 }
 
-inline FormationState unpack_robots(const double* y) {
-  FormationState x;
+/// The robots' part of a state array, (x, y, psi, u, w) of robots 1, 2, 3,
+/// as the controller's formation state: on double for the simulator, on the
+/// gradient's Jets for its passes (sensitivity.cpp), one layout for all.
+template <typename S>
+FormationStateT<S> unpack_robots(const S* y) {
+  FormationStateT<S> x;
   for (int i = 0; i < 3; ++i) {
-    const double* r = y + 5 * i;
+    const S* r = y + 5 * i;
     x.h(2 * i) = r[0];
     x.h(2 * i + 1) = r[1];
     x.psi(i) = r[2];
