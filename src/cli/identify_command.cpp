@@ -61,34 +61,6 @@ void write_fit_line(std::ostream& out, const char* label, const identification::
       << ", max |.| " << fmt(q.w.max_abs, 3) << ", " << q.w.outliers << " beyond 4 sigma\n";
 }
 
-/// At most this many RK4 substeps to simulate one log (each fit iteration
-/// does it again).
-constexpr double kMaxLogSubsteps = 1e7;
-
-/// An estimate whose simulation of the logs is not finite cannot be
-/// reported (no NaN is printed or drawn): exit 1 saying where.
-void check_simulable(const IdentificationReport& r) {
-  auto finite = [](const identification::ChannelFit& c) {
-    return std::isfinite(c.rms) && std::isfinite(c.mean) && std::isfinite(c.max_abs) &&
-           (!c.nrmse_pct || std::isfinite(*c.nrmse_pct));
-  };
-  std::vector<const identification::FitQuality*> sets = {&r.fit};
-  if (r.validation) sets.push_back(&*r.validation);
-  for (const auto* q : sets)
-    for (const auto& log : q->logs) {
-      bool ok = finite(log.u) && finite(log.w);
-      for (std::size_t k = 0; ok && k < log.u_simulated.size(); ++k)
-        ok = std::isfinite(log.u_simulated[k]) && std::isfinite(log.w_simulated[k]);
-      if (!ok || !r.phi.allFinite()) {
-        std::string phi;
-        for (int i = 0; i < 6; ++i) phi += (i ? ", " : "[") + fmt(r.phi[i], 4);
-        throw RunFailure(
-            "the estimate phi = " + phi + "] cannot be simulated on " + log.source +
-            ": its simulated velocities are not finite (check the log's sampling and units)");
-      }
-    }
-}
-
 /// Warnings on stderr (the result stands): sampling or time constants that
 /// suggest a log in other units than seconds, m/s and rad/s.
 void warn_if_implausible(const std::vector<IdentificationLog>& logs,
@@ -429,21 +401,6 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
            if (validation.empty()) throw InputError("--validate-range: no --validate log to cut");
            cut(validation, "--validate-range", opt->validate_range);
          }
-         // Every fit iteration integrates each interval with RK4 substeps of at
-         // most max_step_s: a huge gap would hang it. Refused up front.
-         for (const auto* set : {&logs, &validation})
-           for (const auto& log : *set) {
-             double substeps = 0.0;
-             for (std::size_t k = 0; k + 1 < log.t.size(); ++k)
-               substeps += std::ceil((log.t[k + 1] - log.t[k]) / options.max_step_s);
-             if (substeps > kMaxLogSubsteps)
-               throw InputError(log.source + ": its " + fmt(log.t.back() - log.t.front(), 6) +
-                                " s need " + fmt(substeps, 3) +
-                                " integration substeps of at most " + fmt(options.max_step_s, 3) +
-                                " s, more than the limit of " + fmt(kMaxLogSubsteps, 3) +
-                                " per log (a gap or a time unit other than seconds?)");
-           }
-
          // Progress for long fits, only on a terminal.
          const bool tty = isatty(STDERR_FILENO) != 0;
          bool progress_shown = false;
@@ -457,15 +414,23 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
          options.stop = &interrupt_flag();
          // Ceres reports through glog; the report says what matters, so keep stderr quiet.
          FLAGS_minloglevel = google::GLOG_FATAL;
+         auto end_progress = [&progress_shown](bool interrupted) {
+           if (progress_shown) std::fprintf(stderr, "\r%80s\r", "");
+           if (interrupted)
+             std::cerr << "formtune identify: interrupted; reporting the best estimate so far\n";
+         };
          IdentificationReport report;
-         {
+         try {
            const InterruptGuard interrupt;
+           // Refuses a log that needs too many integration substeps (InputError,
+           // exit 2) and an estimate that cannot be simulated on the logs
+           // (UnsimulableEstimate, a RunFailure: exit 1).
            report = identification::identify(logs, validation, options);
+         } catch (const identification::UnsimulableEstimate& e) {
+           end_progress(e.interrupted());
+           throw;
          }
-         if (progress_shown) std::fprintf(stderr, "\r%80s\r", "");
-         if (report.interrupted)
-           std::cerr << "formtune identify: interrupted; reporting the best estimate so far\n";
-         check_simulable(report);
+         end_progress(report.interrupted);
          warn_if_implausible(logs, report);
 
          // An interrupted fit is reported, but no robot file is written: it would

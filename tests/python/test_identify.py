@@ -172,3 +172,51 @@ def test_delay(program, logs):
         formtune.identify(fit, method="equation-error", delay="auto")
     with pytest.raises(formtune.InputError, match=r"^formtune\.identify: delay: expected None, 'auto' or a number of seconds in \[0, 1\.0\]"):
         formtune.identify(fit, delay=-0.1)
+
+
+def constant_log(t, velocity):
+    n = len(t)
+    return {"t": np.asarray(t, dtype=np.float64), "u_ref": np.full(n, 0.1), "w_ref": np.full(n, 0.2),
+            "u": np.full(n, velocity), "w": np.full(n, velocity)}
+
+
+def test_a_log_needing_too_many_substeps_is_refused_as_by_the_program(program, logs, tmp_path):
+    # 2e6 s at RK4 substeps of at most 10 ms: 2e8 substeps per simulation of the log.
+    gap = constant_log(np.r_[np.arange(11) * 1e5, 2e6], 0.05)
+    path = tmp_path / "gap.csv"
+    formtune.write_log(path, gap)
+    expected = program.input_error("identify", path)
+    assert expected == (f"{path}: its 2e+06 s need 2e+08 integration substeps of at most 0.01 s, "
+                        "more than the limit of 1e+07 per log (a gap or a time unit other than seconds?)")
+    with pytest.raises(formtune.InputError) as error:
+        formtune.identify(path)
+    assert str(error.value) == expected
+    with pytest.raises(formtune.InputError) as error:
+        formtune.identify(gap)
+    assert str(error.value) == expected.replace(str(path), "logs[0]", 1)
+    # A validation log too, before the fit.
+    fit, _ = logs
+    assert program.input_error("identify", fit, "--validate", path) == expected
+    with pytest.raises(formtune.InputError) as error:
+        formtune.identify(fit, validate=path)
+    assert str(error.value) == expected
+
+
+def test_an_estimate_that_cannot_be_simulated_fails_as_in_the_program(program, logs, tmp_path):
+    # Velocities of 1e200: the estimate's simulation of the log (and the
+    # squares of its residuals) are not finite; nothing can be reported.
+    fit, _ = logs
+    path = tmp_path / "huge.csv"
+    formtune.write_log(path, constant_log(np.arange(20) * 0.02, 1e200))
+    status, out, err = program.run("identify", fit, "--validate", path, "--json")
+    assert status == 1 and out == ""
+    prefix = "formtune: run failed: "
+    assert err.startswith(prefix) and err.count("\n") == 1
+    expected = err.strip()[len(prefix):]
+    assert expected.startswith("the estimate phi = [") and expected.endswith(
+        f"] cannot be simulated on {path}: its simulated velocities are not finite "
+        "(check the log's sampling and units)")
+    with pytest.raises(formtune.RunFailure) as error:
+        formtune.identify(fit, validate=path)
+    assert str(error.value) == expected
+    assert issubclass(formtune.RunFailure, RuntimeError)

@@ -53,8 +53,9 @@
 #include <utility>
 #include <vector>
 
-#include "formtune/tuning/identification/log.hpp"
+#include "formtune/models/errors.hpp"
 #include "formtune/models/robot.hpp"
+#include "formtune/tuning/identification/log.hpp"
 #include "formtune/tuning/identification/savitzky_golay.hpp"
 
 namespace formtune::identification {
@@ -248,9 +249,31 @@ struct IdentificationReport {
   bool interrupted = false;
 };
 
+/// At most this many RK4 substeps (of at most IdentificationOptions::max_step_s)
+/// to simulate one log; every fit iteration simulates it again, so a log that
+/// needs more (a gap, or a time unit other than seconds) is refused up front.
+inline constexpr double kMaxLogSubsteps = 1e7;
+
+/// What identify() throws when the estimate's simulation of a fitting or
+/// validation log is not finite: such an estimate cannot be reported (no NaN
+/// is printed, drawn or returned). A RunFailure naming the log and phi;
+/// `interrupted()` says whether the fit had been stopped (the estimate was
+/// the best so far).
+class UnsimulableEstimate : public RunFailure {
+ public:
+  UnsimulableEstimate(const std::string& message, bool interrupted)
+      : RunFailure(message), interrupted_(interrupted) {}
+  bool interrupted() const { return interrupted_; }
+
+ private:
+  bool interrupted_ = false;
+};
+
 /// Identifies phi from the fitting logs (several logs = several experiments with
 /// their own initial states, phi shared) and reports the fit on `validation`.
-/// Throws InputError for invalid options or unusable logs (sizes, too short).
+/// Throws InputError for invalid options or unusable logs (sizes, too short,
+/// more than kMaxLogSubsteps substeps), and UnsimulableEstimate when the
+/// estimate cannot be simulated on one of the logs.
 IdentificationReport identify(const std::vector<IdentificationLog>& logs,
                               const std::vector<IdentificationLog>& validation,
                               const IdentificationOptions& options);

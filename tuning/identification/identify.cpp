@@ -6,7 +6,10 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <memory>
+#include <sstream>
+#include <string>
 
 #include "formtune/models/errors.hpp"
 #include "formtune/tuning/identification/fit_quality.hpp"
@@ -33,6 +36,53 @@ void check_logs(const std::vector<IdentificationLog>& logs, const char* what) {
       if (!(log.t[k] > log.t[k - 1]))
         throw InputError(log.source + ": sample " + std::to_string(k) + ": t is not increasing");
   }
+}
+
+/// The number as the program's messages print it: `precision` significant digits.
+std::string number(double v, int precision) {
+  std::ostringstream s;
+  s << std::setprecision(precision) << v;
+  return s.str();
+}
+
+/// Every fit iteration integrates each interval with RK4 substeps of at most
+/// max_step_s: a huge gap would hang it. Refused up front.
+void check_substeps(const std::vector<IdentificationLog>& logs, double max_step_s) {
+  for (const auto& log : logs) {
+    double substeps = 0.0;
+    for (std::size_t k = 0; k + 1 < log.t.size(); ++k)
+      substeps += std::ceil((log.t[k + 1] - log.t[k]) / max_step_s);
+    if (substeps > kMaxLogSubsteps)
+      throw InputError(log.source + ": its " + number(log.t.back() - log.t.front(), 6) +
+                       " s need " + number(substeps, 3) + " integration substeps of at most " +
+                       number(max_step_s, 3) + " s, more than the limit of " +
+                       number(kMaxLogSubsteps, 3) +
+                       " per log (a gap or a time unit other than seconds?)");
+  }
+}
+
+/// An estimate whose simulation of the logs is not finite cannot be reported.
+void check_simulable(const IdentificationReport& r) {
+  auto finite = [](const ChannelFit& c) {
+    return std::isfinite(c.rms) && std::isfinite(c.mean) && std::isfinite(c.max_abs) &&
+           (!c.nrmse_pct || std::isfinite(*c.nrmse_pct));
+  };
+  std::vector<const FitQuality*> sets = {&r.fit};
+  if (r.validation) sets.push_back(&*r.validation);
+  for (const auto* q : sets)
+    for (const auto& log : q->logs) {
+      bool ok = finite(log.u) && finite(log.w);
+      for (std::size_t k = 0; ok && k < log.u_simulated.size(); ++k)
+        ok = std::isfinite(log.u_simulated[k]) && std::isfinite(log.w_simulated[k]);
+      if (!ok || !r.phi.allFinite()) {
+        std::string phi;
+        for (int i = 0; i < 6; ++i) phi += (i ? ", " : "[") + number(r.phi[i], 4);
+        throw UnsimulableEstimate(
+            "the estimate phi = " + phi + "] cannot be simulated on " + log.source +
+                ": its simulated velocities are not finite (check the log's sampling and units)",
+            r.interrupted);
+      }
+    }
 }
 
 }  // namespace
@@ -82,6 +132,8 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
   if (logs.empty()) throw InputError("identify: no log to fit");
   check_logs(logs, "identification");
   check_logs(validation, "validation");
+  check_substeps(logs, options.max_step_s);
+  check_substeps(validation, options.max_step_s);
 
   IdentificationReport report;
   report.method = options.method;
@@ -311,6 +363,7 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
   }
   report.stages = id.stages();
   report.interrupted = id.interrupted();
+  check_simulable(report);
   return report;
 }
 

@@ -309,5 +309,65 @@ TEST(Identify, RefusesBadOptions) {
               ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("no log")));
 }
 
+// A log of n samples at the given times, constant commands and velocities.
+IdentificationLog constant_log(const std::string& source, const std::vector<double>& t,
+                               double velocity) {
+  IdentificationLog log;
+  log.source = source;
+  log.t = t;
+  log.u_ref.assign(t.size(), 0.1);
+  log.w_ref.assign(t.size(), 0.2);
+  log.u.assign(t.size(), velocity);
+  log.w.assign(t.size(), velocity);
+  return log;
+}
+
+TEST(Identify, RefusesALogThatNeedsTooManyIntegrationSubsteps) {
+  // 2e6 s at substeps of at most 10 ms: 2e8 substeps per simulation of the log.
+  std::vector<double> t;
+  for (int k = 0; k < 11; ++k) t.push_back(k * 1e5);
+  t.push_back(2e6);
+  const IdentificationLog gap = constant_log("gap.csv", t, 0.05);
+  const std::string message =
+      "gap.csv: its 2e+06 s need 2e+08 integration substeps of at most 0.01 s, more than the "
+      "limit of 1e+07 per log (a gap or a time unit other than seconds?)";
+  EXPECT_THAT([&] { identify({gap}, {}, {}); },
+              ::testing::ThrowsMessage<InputError>(::testing::StrEq(message)));
+  // A validation log is held to the same limit, before any fit.
+  EXPECT_THAT(
+      [&] { identify({make_log(phi_sets::paper(), 0.0, 1, Signal::kPrbs, 5.0)}, {gap}, {}); },
+      ::testing::ThrowsMessage<InputError>(::testing::StrEq(message)));
+}
+
+TEST(Identify, RefusesAnEstimateThatCannotBeSimulated) {
+  // Velocities of 1e200 in a validation log: the estimate's simulation of it
+  // (and its residuals' squares) are not finite, so there is nothing to report.
+  std::vector<double> t;
+  for (int k = 0; k < 20; ++k) t.push_back(0.02 * k);
+  const IdentificationLog huge = constant_log("huge.csv", t, 1e200);
+  const IdentificationLog fit = make_log(phi_sets::paper(), 0.01, 43, Signal::kPrbs, 10.0);
+  const auto message = ::testing::MatchesRegex(
+      "the estimate phi = \\[[-0-9.e+, ]+\\] cannot be simulated on huge\\.csv: its simulated "
+      "velocities are not finite \\(check the log's sampling and units\\)");
+  EXPECT_THAT([&] { identify({fit}, {huge}, {}); }, ::testing::ThrowsMessage<RunFailure>(message));
+  try {
+    identify({fit}, {huge}, {});
+    ADD_FAILURE() << "no exception";
+  } catch (const UnsimulableEstimate& e) {
+    EXPECT_FALSE(e.interrupted());
+  }
+  // A stopped fit's best estimate is held to the same rule, and says it was stopped.
+  std::atomic<bool> stop{true};
+  IdentificationOptions o;
+  o.stop = &stop;
+  try {
+    identify({fit}, {huge}, o);
+    ADD_FAILURE() << "no exception";
+  } catch (const UnsimulableEstimate& e) {
+    EXPECT_TRUE(e.interrupted());
+    EXPECT_THAT(e.what(), message);
+  }
+}
+
 }  // namespace
 }  // namespace formtune::identification
