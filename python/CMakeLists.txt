@@ -37,10 +37,24 @@ message(STATUS "formtune: Python module for ${Python3_EXECUTABLE} (${Python3_VER
 set(FORMTUNE_PYTHON_DIR ${CMAKE_BINARY_DIR}/python CACHE INTERNAL "")
 set(FORMTUNE_PYTHON_PACKAGE_DIR ${FORMTUNE_PYTHON_DIR}/formtune)
 
+# module.cpp registers the parts: simulate.cpp, tune.cpp and identify.cpp
+# (where the libraries are built), sampled.cpp; run_control.cpp is the GIL and
+# Ctrl-C machinery, arguments.cpp and convert.cpp the argument conversions.
 pybind11_add_module(_formtune MODULE
   module.cpp
+  arguments.cpp
   convert.cpp
+  run_control.cpp
+  simulate.cpp
 )
+# Tuning and identification, where the libraries are built (FORMTUNE_PYTHON_*
+# below tell module.cpp to register them).
+if(TARGET formtune_tuning)
+  target_sources(_formtune PRIVATE tune.cpp)
+endif()
+if(TARGET formtune_identification)
+  target_sources(_formtune PRIVATE identify.cpp)
+endif()
 # The sampled controller and the steppable plant, where the libraries have them.
 if(EXISTS ${PROJECT_SOURCE_DIR}/src/controllers/sampled_controller.hpp AND
    EXISTS ${PROJECT_SOURCE_DIR}/src/simulation/sampled_plant.hpp)

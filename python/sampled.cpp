@@ -3,7 +3,8 @@
 // stepped one sample at a time, for hardware-in-the-loop scripts. A Python
 // loop of step() and advance() is exactly what `simulate` runs in sampled
 // mode (the same two C++ classes), so it reproduces its result.
-#include "sampled.hpp"
+#include "bindings.hpp"
+#include "convert.hpp"
 
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>

@@ -1,4 +1,5 @@
-// Declarations shared by the binding's translation units.
+// Declarations shared by the binding's translation units: each adds its part
+// of the module formtune._formtune (module.cpp registers them in order).
 #pragma once
 
 #include <pybind11/pybind11.h>
@@ -6,7 +7,6 @@
 #include <optional>
 #include <string>
 
-#include "convert.hpp"
 #include "formtune/simulation/scenario.hpp"
 
 namespace formtune::python {
@@ -22,7 +22,14 @@ Scenario scenario_argument(const pybind11::handle& scenario,
 /// its repr, which scenario_argument refuses with the program's message).
 std::optional<std::string> controller_argument(const pybind11::handle& value);
 
-/// Adds SampledController and SampledPlant to the module (sampled.cpp).
+/// simulate, scenario_dict and the simulation result's classes (simulate.cpp).
+void bind_simulate(pybind11::module_& m);
+/// tune and the tuning result's classes (tune.cpp).
+void bind_tune(pybind11::module_& m);
+/// identify, excite, read_log, write_log and the identification report's
+/// classes (identify.cpp).
+void bind_identify(pybind11::module_& m);
+/// SampledController and SampledPlant (sampled.cpp).
 void bind_sampled(pybind11::module_& m);
 
 }  // namespace formtune::python

@@ -1,0 +1,183 @@
+// formtune.simulate and formtune.scenario_dict: scenarios from paths, preset
+// names or dicts (convert.hpp), and one closed-loop run with the GIL released.
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <cctype>
+#include <cmath>
+
+#include "arguments.hpp"
+#include "bindings.hpp"
+#include "convert.hpp"
+#include "formtune/formats/atomic_file.hpp"
+#include "formtune/formats/result_output.hpp"
+#include "formtune/formats/scenario_yaml.hpp"
+#include "formtune/formats/yaml_reader.hpp"
+#include "formtune/models/errors.hpp"
+#include "formtune/models/presets.hpp"
+#include "formtune/simulation/simulator.hpp"
+#include "run_control.hpp"
+
+namespace py = pybind11;
+
+namespace formtune::python {
+
+std::optional<std::string> controller_argument(const py::handle& value) {
+  if (value.is_none()) return std::nullopt;
+  if (PyUnicode_Check(value.ptr())) return value.cast<std::string>();
+  return one_line(py::repr(value).cast<std::string>(), 60);
+}
+
+Scenario scenario_argument(const py::handle& scenario, const std::optional<std::string>& controller,
+                           const std::string& function, std::string& source) {
+  if (controller && !parse_cascade_name(*controller))
+    parse_cascade(*controller, "controller", YamlReader(function));  // throws the program's message
+  if (is_path(scenario)) {
+    const std::string path = path_text(scenario);
+    source = scenario_label(path);
+    return load_scenario(path, controller);
+  }
+  if (is_mapping(scenario)) {
+    source = kDictLabel;
+    const YAML::Node root = to_yaml(scenario, kDictLabel);
+    return parse_scenario(root, YamlReader(kDictLabel), controller);
+  }
+  fail_argument(
+      function, "scenario",
+      "expected a scenario file path, a preset name (" +
+          [] {
+            std::string names;
+            for (const auto& p : scenario_presets())
+              names += (names.empty() ? "" : ", ") + std::string(p.name);
+            return names;
+          }() +
+          ") or a dict with the scenario keys, got " + describe(scenario));
+}
+
+namespace {
+/// The trace as one float64 array per CSV column (docs/model.md §5.5 names).
+py::dict trace_arrays(const SimulationResult& r) {
+  std::vector<std::string> names = {"t"};
+  for (const char* n : kFormationNames) names.emplace_back(n);
+  for (const char* n : kFormationNames) names.push_back(std::string(n) + "_d");
+  for (int i = 1; i <= 3; ++i)
+    for (const char* n : {"x", "y", "psi", "u", "w"}) names.push_back(n + std::to_string(i));
+  for (int i = 1; i <= 3; ++i) {
+    names.push_back("u_c" + std::to_string(i));
+    names.push_back("w_c" + std::to_string(i));
+  }
+  for (int i = 1; i <= 3; ++i) {
+    names.push_back("u_ref" + std::to_string(i));
+    names.push_back("w_ref" + std::to_string(i));
+  }
+  const auto n = static_cast<py::ssize_t>(r.trace.size());
+  std::vector<py::array_t<double>> columns;
+  std::vector<double*> data;
+  for (std::size_t c = 0; c < names.size(); ++c) {
+    columns.emplace_back(n);
+    data.push_back(columns.back().mutable_data());
+  }
+  for (py::ssize_t k = 0; k < n; ++k) {
+    const TraceSample& s = r.trace[static_cast<std::size_t>(k)];
+    std::size_t c = 0;
+    data[c++][k] = s.t_s;
+    for (int j = 0; j < 6; ++j) data[c++][k] = s.q(j);
+    for (int j = 0; j < 6; ++j) data[c++][k] = s.q_d(j);
+    for (const auto& robot : s.robots)
+      for (int j = 0; j < 5; ++j) data[c++][k] = robot(j);
+    for (int j = 0; j < 6; ++j) data[c++][k] = s.U_c(j);
+    for (int j = 0; j < 6; ++j) data[c++][k] = s.U_ref(j);
+  }
+  py::dict out;
+  for (std::size_t c = 0; c < names.size(); ++c) out[py::str(names[c])] = columns[c];
+  return out;
+}
+
+py::dict simulate_py(const py::object& scenario_arg, const py::object& controller, bool trace,
+                     const py::object& trace_interval) {
+  const std::string function = "formtune.simulate";
+  std::string source;
+  const Scenario scenario =
+      scenario_argument(scenario_arg, controller_argument(controller), function, source);
+  SimulateOptions options;
+  options.record_trace = trace;
+  options.trace_interval_s = positive_argument(trace_interval, function, "trace_interval");
+  if (trace)
+    if (const std::string why = trace_size_problem(scenario, options); !why.empty())
+      fail_argument(function, "trace_interval", why);
+  RunControl control;
+  options.stop = &control.stop;
+  SimulationResult result = run_released(control, [&] { return simulate(scenario, options); });
+  if (control.signal_seen.load()) deliver_sigint();
+
+  // The program's --json object (simulation_failure_json for a failed run),
+  // and the result's fields beside it.
+  py::dict out;
+  out["json"] = to_python(result.ok() ? simulation_json(result) : simulation_failure_json(result));
+  out["controller"] = result.controller;
+  out["mode"] = result.sampled ? "sampled" : "continuous";
+  out["source"] = source;
+  out["status"] = status_name(result.status);
+  out["message"] = result.message;
+  out["failure_time"] =
+      result.ok() ? py::object(py::none()) : py::object(py::float_(result.failure_time_s));
+  if (trace) out["trace"] = trace_arrays(result);
+  return out;
+}
+
+/// A scenario file's or a preset's content as plain Python values: mappings,
+/// lists, and scalars read as the strict reader reads them (decimal numbers
+/// as float, or int when written without a fraction or exponent; true/false
+/// as bool; anything else as str).
+py::object yaml_to_python(const YAML::Node& node) {
+  if (!node.IsDefined() || node.IsNull()) return py::none();
+  if (node.IsMap()) {
+    py::dict d;
+    for (const auto& entry : node)
+      d[py::str(entry.first.as<std::string>())] = yaml_to_python(entry.second);
+    return d;
+  }
+  if (node.IsSequence()) {
+    py::list l;
+    for (const auto& item : node) l.append(yaml_to_python(item));
+    return l;
+  }
+  const std::string& text = node.Scalar();
+  if (text == "true") return py::bool_(true);
+  if (text == "false") return py::bool_(false);
+  bool integral = !text.empty();
+  for (std::size_t i = 0; i < text.size(); ++i)
+    integral = integral && (std::isdigit(static_cast<unsigned char>(text[i])) ||
+                            (i == 0 && (text[i] == '-' || text[i] == '+')));
+  if (integral && text.size() < 16 && text != "-" && text != "+") return py::int_(std::stoll(text));
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(text, &used);
+    if (used == text.size()) return py::float_(v);
+  } catch (const std::exception&) {
+  }
+  return py::str(text);
+}
+
+py::object scenario_dict_py(const py::object& scenario) {
+  const std::string function = "formtune.scenario_dict";
+  if (!is_path(scenario))
+    fail_argument(function, "scenario",
+                  "expected a scenario file path or a preset name, got " + describe(scenario));
+  const std::string path = path_text(scenario);
+  load_scenario(path);  // the same validation as simulate, so the dict is a valid scenario
+  if (!io::path_exists(path))
+    if (const PresetText* preset = find_scenario_preset(path))
+      return yaml_to_python(parse_yaml(std::string(preset->yaml), scenario_label(path)));
+  return yaml_to_python(load_yaml_file(path));
+}
+
+}  // namespace
+
+void bind_simulate(py::module_& m) {
+  m.def("simulate", &simulate_py, py::arg("scenario"), py::arg("controller") = py::none(),
+        py::arg("trace") = false, py::arg("trace_interval") = 0.1);
+  m.def("scenario_dict", &scenario_dict_py, py::arg("scenario"));
+}
+
+}  // namespace formtune::python
