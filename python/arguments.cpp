@@ -75,12 +75,6 @@ double positive_argument(const py::handle& value, const std::string& function,
   return *v;
 }
 
-py::array_t<double> to_array(const std::vector<double>& values) {
-  py::array_t<double> a(static_cast<py::ssize_t>(values.size()));
-  std::copy(values.begin(), values.end(), a.mutable_data());
-  return a;
-}
-
 void write_file_atomically(const std::string& path, const std::string& text,
                            const std::string& what) {
   io::write_file_atomically(path, what, [&](std::ostream& out) { out << text; });

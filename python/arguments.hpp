@@ -3,13 +3,11 @@
 // "formtune.<function>: <argument>: expected …, got <value> (a Python '<type>')".
 #pragma once
 
-#include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
 #include <cstdint>
 #include <optional>
 #include <string>
-#include <vector>
 
 namespace formtune::python {
 
@@ -39,9 +37,6 @@ std::optional<int> whole_number_argument(const pybind11::handle& value, const st
 /// A finite number > 0 (an int or a float, not a bool).
 double positive_argument(const pybind11::handle& value, const std::string& function,
                          const std::string& argument);
-
-/// The values as a float64 array of shape (n,) (a copy).
-pybind11::array_t<double> to_array(const std::vector<double>& values);
 
 /// Writes `text` through a temporary file beside `path`, renamed into place
 /// (formats/atomic_file.hpp).

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "arguments.hpp"
+#include "arrays.hpp"
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "formtune/formats/identification_json.hpp"

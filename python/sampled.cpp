@@ -3,6 +3,7 @@
 // stepped one sample at a time, for hardware-in-the-loop scripts. A Python
 // loop of step() and advance() is exactly what `simulate` runs in sampled
 // mode (the same two C++ classes), so it reproduces its result.
+#include "arrays.hpp"
 #include "bindings.hpp"
 #include "convert.hpp"
 
@@ -23,20 +24,6 @@ namespace formtune::python {
 namespace {
 
 using RowMajorStates = Eigen::Matrix<double, 3, 5, Eigen::RowMajor>;
-
-py::array_t<double> vector_array(const Vec6& v) {
-  py::array_t<double> a(6);
-  std::copy(v.data(), v.data() + 6, a.mutable_data());
-  return a;
-}
-
-py::array_t<double> robots_array(const std::array<RobotState, 3>& robots) {
-  py::array_t<double> a({3, 5});
-  auto m = a.mutable_unchecked<2>();
-  for (int i = 0; i < 3; ++i)
-    for (int k = 0; k < 5; ++k) m(i, k) = robots[static_cast<std::size_t>(i)](k);
-  return a;
-}
 
 /// A (3, 5) array of [x y psi u w] per robot, finite.
 std::array<RobotState, 3> robots_argument(const py::handle& value, const char* where) {

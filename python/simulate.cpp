@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "arguments.hpp"
+#include "arrays.hpp"
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "formtune/formats/atomic_file.hpp"
@@ -93,8 +94,11 @@ py::dict trace_arrays(const SimulationResult& r) {
   return out;
 }
 
-py::dict simulate_py(const py::object& scenario_arg, const py::object& controller, bool trace,
-                     const py::object& trace_interval) {
+/// (result, source, trace): the library's SimulationResult (bound below,
+/// without its trace rows), the scenario's label, and the trace as arrays
+/// (None without trace=True).
+py::tuple simulate_py(const py::object& scenario_arg, const py::object& controller, bool trace,
+                      const py::object& trace_interval) {
   const std::string function = "formtune.simulate";
   std::string source;
   const Scenario scenario =
@@ -109,20 +113,57 @@ py::dict simulate_py(const py::object& scenario_arg, const py::object& controlle
   options.stop = &control.stop;
   SimulationResult result = run_released(control, [&] { return simulate(scenario, options); });
   if (control.signal_seen.load()) deliver_sigint();
+  py::object rows = trace ? py::object(trace_arrays(result)) : py::object(py::none());
+  result.trace = {};  // the arrays hold it; the result would keep a second copy
+  return py::make_tuple(std::move(result), source, rows);
+}
 
-  // The program's --json object (simulation_failure_json for a failed run),
-  // and the result's fields beside it.
-  py::dict out;
-  out["json"] = to_python(result.ok() ? simulation_json(result) : simulation_failure_json(result));
-  out["controller"] = result.controller;
-  out["mode"] = result.sampled ? "sampled" : "continuous";
-  out["source"] = source;
-  out["status"] = status_name(result.status);
-  out["message"] = result.message;
-  out["failure_time"] =
-      result.ok() ? py::object(py::none()) : py::object(py::float_(result.failure_time_s));
-  if (trace) out["trace"] = trace_arrays(result);
-  return out;
+/// formtune::SimulationResult and its Metrics as read-only classes.
+void bind_simulation_result(py::module_& m) {
+  py::class_<Metrics>(m, "Metrics",
+                      "formtune::Metrics: integrals over the run of the formation error q~ "
+                      "(theta wrapped), per component d1 d2 beta xc yc theta (docs/model.md §6).")
+      .def_property_readonly(
+          "ise", [](const Metrics& x) { return vector_array(x.ise); },
+          "∫ q~_j² dt, a float64 array (6,).")
+      .def_property_readonly(
+          "iae", [](const Metrics& x) { return vector_array(x.iae); },
+          "∫ |q~_j| dt, a float64 array (6,).")
+      .def_property_readonly(
+          "itae", [](const Metrics& x) { return vector_array(x.itae); },
+          "∫ t |q~_j| dt, a float64 array (6,).")
+      .def_readonly("effort", &Metrics::effort, "∫ |U_ref|² dt, the six commands as sent.");
+  py::class_<SimulationResult>(
+      m, "SimulationResult",
+      "formtune::SimulationResult, what the library's simulate() returns (without the trace, "
+      "which formtune.simulate returns as arrays); formtune.SimulationResult reads it.")
+      .def_property_readonly(
+          "status", [](const SimulationResult& r) { return std::string(status_name(r.status)); },
+          "\"ok\" or the failure kind (docs/model.md §5.4).")
+      .def_property_readonly("ok", &SimulationResult::ok, "status == \"ok\".")
+      .def_readonly("message", &SimulationResult::message,
+                    "\"\" when ok, else \"t = … s: reason\".")
+      .def_readonly("failure_time_s", &SimulationResult::failure_time_s,
+                    "When the run failed [s] (meaningless when ok).")
+      .def_readonly("controller", &SimulationResult::controller, "The cascade's name.")
+      .def_readonly("sampled", &SimulationResult::sampled, "Sampled mode (else continuous).")
+      .def_readonly("metrics", &SimulationResult::metrics, "The Metrics (of the part run).")
+      .def_readonly("final_time_s", &SimulationResult::final_time_s, "The end time [s].")
+      .def_property_readonly(
+          "final_q", [](const SimulationResult& r) { return vector_array(r.final_q); },
+          "q at the end, a float64 array (6,).")
+      .def_property_readonly(
+          "final_robots", [](const SimulationResult& r) { return robots_array(r.final_robots); },
+          "x, y, psi, u, w of the robots at the end, a float64 array (3, 5).")
+      .def_readonly("steps", &SimulationResult::steps, "Integrator steps, over all restarts.")
+      .def_readonly("rhs_evaluations", &SimulationResult::rhs_evaluations, "Right-hand side calls.")
+      .def_readonly("restarts", &SimulationResult::restarts, "Integrator (re)starts.")
+      .def(
+          "to_json",
+          [](const SimulationResult& r) {
+            return to_python(r.ok() ? simulation_json(r) : simulation_failure_json(r));
+          },
+          "The object `formtune simulate --json` prints for this run (formats/result_output.hpp).");
 }
 
 /// A scenario file's or a preset's content as plain Python values: mappings,
@@ -175,6 +216,7 @@ py::object scenario_dict_py(const py::object& scenario) {
 }  // namespace
 
 void bind_simulate(py::module_& m) {
+  bind_simulation_result(m);
   m.def("simulate", &simulate_py, py::arg("scenario"), py::arg("controller") = py::none(),
         py::arg("trace") = false, py::arg("trace_interval") = 0.1);
   m.def("scenario_dict", &scenario_dict_py, py::arg("scenario"));

@@ -74,14 +74,15 @@ def scenario_dict(scenario: PathLike) -> dict:
     return _formtune.scenario_dict(scenario)
 
 
-def _per_variable(values: Optional[Mapping]) -> Optional[dict]:
-    if values is None:
-        return None
-    return {name: values[name] for name in FORMATION_NAMES}
+def _per_variable(values: Any) -> dict:
+    """A float64 array (6,) in the order of q as {"d1": float, …, "theta": float}."""
+    return dict(zip(FORMATION_NAMES, np.asarray(values, dtype=np.float64).tolist()))
 
 
 class SimulationResult:
-    """The result of :func:`simulate`: the program's ``simulate --json`` object.
+    """The result of :func:`simulate`: the library's result of the run (the
+    simulator's formtune::SimulationResult), whose to_json() is the program's
+    ``simulate --json`` object.
 
     Attributes:
         status: "ok", or the failure kind: "degenerate_formation",
@@ -104,34 +105,35 @@ class SimulationResult:
             A failed run keeps the rows up to the failure.
     """
 
-    def __init__(self, data: dict):
-        self._json = data["json"]
-        self.status: str = data["status"]
-        self.message: str = data["message"]
-        self.failure_time: Optional[float] = data["failure_time"]
-        self.controller: str = data["controller"]
-        self.mode: str = data["mode"]
-        self.source: str = data["source"]
-        ok = self.status == "ok"
-        j = self._json
-        self.ise = _per_variable(j["ise"]) if ok else None
-        self.iae = _per_variable(j["iae"]) if ok else None
-        self.itae = _per_variable(j["itae"]) if ok else None
-        self.effort: Optional[float] = j["effort"] if ok else None
+    def __init__(self, result: Any, source: str, trace: Optional[dict] = None):
+        # result: the library's formtune::SimulationResult (_formtune.SimulationResult).
+        self._result = result
+        self.status: str = result.status
+        self.message: str = result.message
+        ok = result.ok
+        self.failure_time: Optional[float] = None if ok else result.failure_time_s
+        self.controller: str = result.controller
+        self.mode: str = "sampled" if result.sampled else "continuous"
+        self.source: str = source
+        metrics = result.metrics
+        self.ise = _per_variable(metrics.ise) if ok else None
+        self.iae = _per_variable(metrics.iae) if ok else None
+        self.itae = _per_variable(metrics.itae) if ok else None
+        self.effort: Optional[float] = metrics.effort if ok else None
         if ok:
-            final = j["final"]
             self.final: Optional[dict] = {
-                "t": final["t"],
-                "q": np.array(final["q"], dtype=np.float64),
-                "robots": np.array(final["robots"], dtype=np.float64).reshape(3, 5),
+                "t": result.final_time_s,
+                "q": result.final_q,
+                "robots": result.final_robots,
             }
         else:
             self.final = None
-        self.solver: dict = dict(j["solver"])
-        self.steps: int = self.solver["steps"]
-        self.rhs_evaluations: int = self.solver["rhs_evaluations"]
-        self.restarts: int = self.solver["restarts"]
-        self.trace: Optional[dict] = data.get("trace")
+        self.steps: int = result.steps
+        self.rhs_evaluations: int = result.rhs_evaluations
+        self.restarts: int = result.restarts
+        self.solver: dict = {"restarts": self.restarts, "rhs_evaluations": self.rhs_evaluations,
+                             "steps": self.steps}
+        self.trace: Optional[dict] = trace
 
     @property
     def ok(self) -> bool:
@@ -140,8 +142,9 @@ class SimulationResult:
 
     def to_json(self) -> dict:
         """The object ``formtune simulate --json`` prints for this run (for a failed
-        run: controller, status, mode, time, message, solver)."""
-        return self._json
+        run: controller, status, mode, time, message, solver), from the program's
+        JSON writer."""
+        return self._result.to_json()
 
     def __repr__(self) -> str:
         if not self.ok:
@@ -174,7 +177,7 @@ def simulate(scenario: Union[PathLike, Mapping], controller: Optional[str] = Non
         InputError: bad scenario (unknown key, wrong type, out of range, ...).
         KeyboardInterrupt: Ctrl-C during the run.
     """
-    return SimulationResult(_formtune.simulate(scenario, controller, bool(trace), trace_interval))
+    return SimulationResult(*_formtune.simulate(scenario, controller, bool(trace), trace_interval))
 
 
 class StageReport:
@@ -221,8 +224,9 @@ class CascadeTuning:
         self.status: str = data["status"]
         self.gains: dict = dict(data["gains"])
         self.cost: dict = dict(data["cost"])
-        self.ise: dict = {k: _per_variable(v) for k, v in data["ise"].items()}
-        self.initial_ise: dict = {k: _per_variable(v) for k, v in data["initial_ise"].items()}
+        self.ise: dict = {k: {q: v[q] for q in FORMATION_NAMES} for k, v in data["ise"].items()}
+        self.initial_ise: dict = {k: {q: v[q] for q in FORMATION_NAMES}
+                                  for k, v in data["initial_ise"].items()}
         self.evaluations: int = data["evaluations"]
         self.max_evaluations: int = data["max_evaluations"]
         self.failed_evaluations: dict = dict(data["failed_evaluations"])

@@ -73,6 +73,28 @@ def test_result_shapes_and_types():
     assert r.controller == "pd-smcv" and r.mode == "continuous"
 
 
+@pytest.mark.parametrize("changes", [{}, {"simulation.sample_time": 0.1, "controller.name": "smc-di"}])
+def test_attributes_agree_with_the_json_writer(changes):
+    # The attributes are read from the library's result, to_json() is the
+    # program's JSON writer on the same result: they hold the same numbers.
+    r = formtune.simulate(short_scenario(**changes))
+    j = r.to_json()
+    for name in ("ise", "iae", "itae"):
+        assert getattr(r, name) == j[name] and list(getattr(r, name)) == list(formtune.FORMATION_NAMES)
+    assert r.effort == j["effort"] and r.final["t"] == j["final"]["t"]
+    assert r.final["q"].tolist() == j["final"]["q"]
+    assert r.final["robots"].tolist() == j["final"]["robots"]
+    assert json.dumps(r.solver) == json.dumps(j["solver"])
+    assert (r.controller, r.status, r.mode) == (j["controller"], j["status"], j["mode"])
+    assert r.final["q"].flags["C_CONTIGUOUS"] and r.final["robots"].flags["C_CONTIGUOUS"]
+    failed = formtune.simulate(short_scenario(initial=[{"x": 0.0, "y": 0.0, "psi": 0.0},
+                                                       {"x": 1.0, "y": 0.0, "psi": 0.0},
+                                                       {"x": 2.0, "y": 0.0, "psi": 0.0}]))
+    j = failed.to_json()
+    assert (failed.failure_time, failed.message, failed.status) == (j["t"], j["message"], j["status"])
+    assert json.dumps(failed.solver) == json.dumps(j["solver"])
+
+
 def read_trace_csv(path):
     with open(path) as f:
         rows = list(csv.reader(f))
