@@ -128,11 +128,11 @@ class SimulationResult:
             }
         else:
             self.final = None
+        self.solver: dict = {"restarts": result.restarts,
+                             "rhs_evaluations": result.rhs_evaluations, "steps": result.steps}
         self.steps: int = result.steps
         self.rhs_evaluations: int = result.rhs_evaluations
         self.restarts: int = result.restarts
-        self.solver: dict = {"restarts": self.restarts, "rhs_evaluations": self.rhs_evaluations,
-                             "steps": self.steps}
         self.trace: Optional[dict] = trace
 
     @property
@@ -180,18 +180,29 @@ def simulate(scenario: Union[PathLike, Mapping], controller: Optional[str] = Non
     return SimulationResult(*_formtune.simulate(scenario, controller, bool(trace), trace_interval))
 
 
+def _finite_or_none(value: float) -> Optional[float]:
+    return value if math.isfinite(value) else None
+
+
+def _ise_by_label(labels: Sequence[str], evaluation: Any) -> dict:
+    """Per scenario label (sorted, as in ``tune --json``), the evaluation's ISE dict."""
+    by_label = {label: _per_variable(s.ise) for label, s in zip(labels, evaluation.scenarios)}
+    return dict(sorted(by_label.items()))
+
+
 class StageReport:
     """One NLopt stage of a tuning: algorithm, stage (its 1-based place in the chain),
     start (0, or k for the k-th start of a multistart stage), status, evaluations,
     best_cost (None if none)."""
 
-    def __init__(self, data: dict):
-        self.algorithm: str = data["algorithm"]
-        self.stage: int = data["stage"]
-        self.start: int = data["start"]
-        self.status: str = data["status"]
-        self.evaluations: int = data["evaluations"]
-        self.best_cost: Optional[float] = data["best_cost"]
+    def __init__(self, stage: Any):
+        # stage: the library's tuning::StageReport (_formtune.StageReport).
+        self.algorithm: str = stage.algorithm
+        self.stage: int = stage.stage
+        self.start: int = stage.start
+        self.status: str = stage.status
+        self.evaluations: int = stage.evaluations
+        self.best_cost: Optional[float] = _finite_or_none(stage.best_cost)
 
     def __repr__(self) -> str:
         return (f"StageReport({self.algorithm}, {self.status}, {self.evaluations} evaluations, "
@@ -218,27 +229,32 @@ class CascadeTuning:
         seconds: wall time; interrupted: stopped before the end.
     """
 
-    def __init__(self, data: dict):
-        self._data = data
-        self.controller: str = data["controller"]
-        self.status: str = data["status"]
-        self.gains: dict = dict(data["gains"])
-        self.cost: dict = dict(data["cost"])
-        self.ise: dict = {k: {q: v[q] for q in FORMATION_NAMES} for k, v in data["ise"].items()}
-        self.initial_ise: dict = {k: {q: v[q] for q in FORMATION_NAMES}
-                                  for k, v in data["initial_ise"].items()}
-        self.evaluations: int = data["evaluations"]
-        self.max_evaluations: int = data["max_evaluations"]
-        self.failed_evaluations: dict = dict(data["failed_evaluations"])
-        self.stages: list[StageReport] = [StageReport(s) for s in data["stages"]]
-        self.variables: list[str] = list(data["variables"])
-        self.seconds: float = data["seconds"]
-        self.interrupted: bool = data["interrupted"]
+    def __init__(self, run: Any, index: int, result: Any):
+        # result: the library's tuning::TuningResult (_formtune.TuningResult),
+        # the index-th of the run's (_formtune.TuningRun). Dicts keyed by
+        # name are in the order of ``tune --json`` (sorted by name).
+        self._run = run
+        self._index = index
+        self.controller: str = result.controller
+        self.status: str = result.status
+        self.gains: dict = dict(sorted(result.gains.items()))
+        initial, best = result.initial, result.best
+        self.cost: dict = {"final": best.cost if result.found else None,
+                           "initial": initial.cost if initial.ok else None}
+        self.ise: dict = _ise_by_label(run.scenarios, best) if result.found else {}
+        self.initial_ise: dict = _ise_by_label(run.scenarios, initial) if initial.ok else {}
+        self.evaluations: int = result.evaluations
+        self.max_evaluations: int = result.max_evaluations
+        self.failed_evaluations: dict = dict(sorted(result.failures.items()))
+        self.stages: list[StageReport] = [StageReport(s) for s in result.stages]
+        self.variables: list[str] = list(result.variables)
+        self.seconds: float = result.seconds
+        self.interrupted: bool = result.interrupted
 
     def to_json(self) -> dict:
-        """This result as in ``formtune tune --json`` (without "history")."""
-        return {k: v for k, v in self._data.items()
-                if k not in ("interrupted", "variables", "history")}
+        """This result as in ``formtune tune --json`` (without "history"), from the
+        program's JSON writer."""
+        return self._run.result_json(self._index)
 
     def __repr__(self) -> str:
         return (f"CascadeTuning({self.controller}, {self.status}, cost {self.cost['initial']} -> "
@@ -258,15 +274,17 @@ class TuningResult:
         untuned: cascades not reached because the run was stopped.
     """
 
-    def __init__(self, data: dict):
-        self._data = data
-        self.results: list[CascadeTuning] = [CascadeTuning(r) for r in data["results"]]
-        self.ranking: list[str] = list(data["ranking"])
-        self.scenarios: list[str] = list(data["scenarios"])
-        self.interrupted: bool = data["interrupted"]
-        self.stopped_by: Optional[str] = data["stopped_by"]
-        self.untuned: list[str] = list(data["untuned"])
-        self.source: str = data["source"]
+    def __init__(self, run: Any):
+        # run: the problem's labels and the library's results (_formtune.TuningRun).
+        self._run = run
+        self.results: list[CascadeTuning] = [CascadeTuning(run, i, r)
+                                             for i, r in enumerate(run.results)]
+        self.ranking: list[str] = list(run.ranking)
+        self.scenarios: list[str] = list(run.scenarios)
+        self.interrupted: bool = run.interrupted
+        self.stopped_by: Optional[str] = run.stopped_by
+        self.untuned: list[str] = list(run.untuned)
+        self.source: str = run.source
 
     def __getitem__(self, controller: str) -> CascadeTuning:
         """The result of one cascade, by name."""
@@ -281,11 +299,9 @@ class TuningResult:
         return self[self.ranking[0]]
 
     def to_json(self) -> dict:
-        """The object ``formtune tune --json`` prints: "results" (without "history"), "ranking", ..."""
-        extras = ("source", "scenarios", "interrupted", "stopped_by", "untuned")
-        out = {k: v for k, v in self._data.items() if k not in extras}
-        out["results"] = [r.to_json() for r in self.results]
-        return out
+        """The object ``formtune tune --json`` prints: "results" (without "history"), "ranking", ...
+        (the program's JSON writer)."""
+        return self._run.to_json()
 
     def __repr__(self) -> str:
         return f"TuningResult(ranking={self.ranking}, interrupted={self.interrupted})"

@@ -1,5 +1,6 @@
 """formtune.tune against `formtune tune --json` on the same problem."""
 
+import json
 import os
 import signal
 import threading
@@ -66,6 +67,28 @@ def test_dict_and_path_equal_program(program, tmp_path):
     assert [s.algorithm for s in r.stages] == ["GN_DIRECT_L", "LN_BOBYQA"]
     assert [(s.stage, s.start) for s in r.stages] == [(1, 0), (2, 0)]
     assert from_dict.best.controller == from_dict.ranking[0]
+
+
+def test_attributes_agree_with_the_json_writer(tmp_path):
+    # The attributes are read from the library's results, to_json() is the
+    # program's JSON writer on them: the same numbers, dicts in the JSON's order.
+    as_dict, _ = problem_with_files(tmp_path, max_evaluations=12)
+    as_dict["scenarios"][0]["name"] = "z-circle"  # labels out of order
+    result = formtune.tune(as_dict)
+    j = result.to_json()
+    assert result.ranking == j["ranking"] and len(result.results) == len(j["results"]) == 2
+    assert result.scenarios == ["z-circle", "eight.yaml"]
+    for r, rj in zip(result.results, j["results"]):
+        assert r.to_json() == rj and "history" not in rj
+        for name in ("gains", "cost", "failed_evaluations"):
+            assert json.dumps(getattr(r, name)) == json.dumps(rj[name]), name
+        for name in ("ise", "initial_ise"):  # by label as in the JSON, each in the order of q
+            assert getattr(r, name) == rj[name] and list(getattr(r, name)) == list(rj[name])
+            assert all(list(v) == list(formtune.FORMATION_NAMES) for v in getattr(r, name).values())
+        assert [vars(s) for s in r.stages] == rj["stages"]
+        assert (r.controller, r.status, r.evaluations, r.max_evaluations, r.seconds) == \
+            (rj["controller"], rj["status"], rj["evaluations"], rj["max_evaluations"], rj["seconds"])
+        assert all(isinstance(v, float) for ise in r.ise.values() for v in ise.values())
 
 
 def test_overrides_and_thread_independence(program, tmp_path):
