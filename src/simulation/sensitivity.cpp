@@ -13,12 +13,11 @@
 
 #include "formtune/controllers/sampled_controller.hpp"
 #include "formtune/models/errors.hpp"
-#include "formtune/simulation/detail/absolute_integrals.hpp"
 #include "formtune/simulation/detail/closed_loop.hpp"
 #include "formtune/simulation/detail/cvodes_problem.hpp"
 #include "formtune/simulation/detail/continuous_control_ad.ipp"
 #include "formtune/simulation/detail/disturbance_schedule.hpp"
-#include "formtune/simulation/detail/dormand_prince.hpp"
+#include "formtune/simulation/detail/plant_between_samples.hpp"
 
 namespace formtune {
 
@@ -28,7 +27,6 @@ using detail::ClosedLoop;
 using detail::kLoopStates;
 using detail::kMaxStepsPerCall;
 using detail::kRobotStates;
-using detail::kSampledStates;
 
 /// Directions per pass: the gains are Jets of this many directions, and P
 /// parameters take ceil(P / kDirections) passes of the right-hand side
@@ -345,10 +343,11 @@ void sensitivities_continuous(const Scenario& s, const std::vector<GainParameter
 // ---------------------------------------------------------------------------
 // Sampled mode: forward-mode AD through the sampled simulation.
 
-using DualIntegrator = detail::DormandPrince<kSampledStates, Dual>;
-
 /// One pass (kDirections parameters from `first`) of the sampled loop of
-/// simulator.cpp on Dual; fills the result's columns of those parameters.
+/// simulator.cpp on Dual: its controller step (sampled_law_step, which
+/// SampledController runs) and its plant (PlantBetweenSamples, which
+/// SampledPlant runs), with the simulator's checks at each sample (docs/model.md
+/// §5.4); fills the result's columns of those parameters.
 void sampled_pass(const Scenario& s, const std::vector<GainParameter>& params, int first,
                   const SimulateOptions& opt, MetricSensitivities& m) {
   SimulationResult& r = m.run;
@@ -358,119 +357,41 @@ void sampled_pass(const Scenario& s, const std::vector<GainParameter>& params, i
   const double Ts = *s.simulation.sample_time_s;
   const long N = std::lround(T / Ts);
   SampledLawState<Dual> state;
-  DualIntegrator rk(s.simulation.rtol, s.simulation.atol, kMaxStepsPerCall);
-  for (auto& v : rk.y()) v = Dual(0.0);
-  for (int i = 0; i < 3; ++i)
-    for (int k = 0; k < 5; ++k) rk.y()[5 * i + k] = Dual(s.initial[i](k));
-  const detail::DisturbanceSchedule schedule(s);
-  Phi phi = schedule.plant_phi_before;
-  std::optional<double> td = schedule.switch_time;
-  Vec6T<Dual> held = Vec6T<Dual>::Zero();
-  detail::RhsFailure watch;  // divergence bounds, stop flag, first failure
-  watch.set_bounds(s.simulation);
-  watch.stop_ = opt.stop;
-
-  // The plant and the 19 metric integrands between samples (SampledPlantRhs on Dual).
-  auto rhs = [&](double t, const Dual* y, Dual* ydot) {
-    if (watch.stopped(t)) return false;
-    std::array<double, kRobotStates> yv;
-    for (int k = 0; k < kRobotStates; ++k) yv[k] = y[k].a;
-    Vec6 Uv;
-    for (int k = 0; k < 6; ++k) Uv(k) = held(k).a;
-    if (!watch.bounded(t, yv.data(), Uv)) return false;
-    detail::plant_derivative<Dual>(phi, s.robot.a_m, y, held, ydot);
-    Vec6T<Dual> h;
-    for (int i = 0; i < 3; ++i) {
-      h(2 * i) = y[5 * i];
-      h(2 * i + 1) = y[5 * i + 1];
-    }
-    detail::metric_integrands<Dual>(t, detail::formation_error<Dual>(s.reference, t, h), held,
-                                    ydot + kRobotStates);
-    for (int k = 0; k < kSampledStates; ++k)
-      if (!std::isfinite(ydot[k].a)) {
-        watch.fail(SimulationStatus::kNonFinite, t, "non-finite state derivative");
-        return false;
-      }
-    return true;
-  };
-  // IAE and ITAE on the values, as SampledPlant accumulates them.
-  constexpr int kE = kRobotStates + detail::kSignedErrorIntegrals,
-                kF = kRobotStates + detail::kTimedSignedErrorIntegrals;
-  detail::AbsoluteIntegrals absolute;  // started by the first segment's zero-length step
-  auto on_step = [&](double tt, const DualIntegrator::State& y, const DualIntegrator::State& ydot) {
-    double e[6], E[6], F[6];
-    for (int j = 0; j < 6; ++j) {
-      e[j] = ydot[kE + j].a;
-      E[j] = y[kE + j].a;
-      F[j] = y[kF + j].a;
-    }
-    absolute.step(tt, e, E, F);
-  };
-  double t = 0.0;
-  auto integrate_to = [&](double t_to) {
-    rk.restart(t);
-    const auto st = rk.advance(t_to, rhs, on_step);
-    if (st != DualIntegrator::Status::kOk) {
-      if (watch.failure_status_ != SimulationStatus::kOk)
-        fail(r, watch.failure_status_, watch.failure_time_, watch.failure_reason_);
-      else
-        fail(r, SimulationStatus::kIntegratorFailure, rk.t(),
-             st == DualIntegrator::Status::kTooManySteps
-                 ? "integrator failure (too many steps between samples)"
-                 : "integrator failure (step size too small)");
-      return false;
-    }
-    t = t_to;
-    if (opt.max_steps > 0 && rk.steps() > opt.max_steps) {
-      fail(r, SimulationStatus::kIntegratorFailure, t_to, detail::too_much_work(opt.max_steps));
-      return false;
-    }
-    return true;
-  };
-  auto disturb = [&] {
-    phi = schedule.plant_phi_after;
-    td.reset();
-  };
-
+  detail::PlantBetweenSamples<Dual> plant(s, opt.stop, opt.max_steps);
+  detail::RhsFailure bounds;  // the divergence bounds at the samples
+  bounds.set_bounds(s.simulation);
   for (long k = 0; k < N; ++k) {
     const double t_k = k * Ts;
     const double t_next = (k == N - 1) ? T : (k + 1) * Ts;
     if (opt.stop && opt.stop->load(std::memory_order_relaxed))
       return fail(r, SimulationStatus::kInterrupted, t_k, "interrupted");
-    const FormationStateT<Dual> x = detail::unpack_robots(rk.y().data());
+    const Dual* y = plant.y().data();
     ControlOutputT<Dual> out;
-    if (!sampled_law_step(cascade, g, Ts, x, evaluate_reference(s.reference, t_k), state, out))
+    if (!sampled_law_step(cascade, g, Ts, detail::unpack_robots(y),
+                          evaluate_reference(s.reference, t_k), state, out))
       return fail(r, SimulationStatus::kDegenerateFormation, t_k,
                   std::string("degenerate formation: ") + describe(out.degeneracy));
-    std::array<double, kRobotStates> yv;
-    for (int q = 0; q < kRobotStates; ++q) yv[q] = rk.y()[q].a;
-    Vec6 Uv;
-    for (int q = 0; q < 6; ++q) Uv(q) = out.U_ref(q).a;
-    if (!Uv.allFinite()) return fail(r, SimulationStatus::kNonFinite, t_k, "non-finite command");
-    if (!watch.bounded(t_k, yv.data(), Uv))
-      return fail(r, SimulationStatus::kDiverged, t_k, watch.failure_reason_);
-    held = out.U_ref;
-    // The held command on [t_k, t_next], split at the disturbance as
-    // SampledPlant does (docs/model.md §5.3).
-    if (td && *td <= t + 1e-9 * Ts) disturb();
-    if (td && *td < t_next - 1e-9 * Ts) {
-      if (!integrate_to(*td)) return;
-      disturb();
+    if (!detail::all_values_finite(out.U_ref))
+      return fail(r, SimulationStatus::kNonFinite, t_k, "non-finite command");
+    if (!bounds.bounded(t_k, y, out.U_ref))
+      return fail(r, SimulationStatus::kDiverged, t_k, bounds.failure_reason_);
+    if (plant.advance(out.U_ref, t_next) != SimulationStatus::kOk) {
+      r.status = plant.status();
+      r.failure_time_s = plant.failure_time_s();
+      r.message = plant.message();
+      return;
     }
-    if (!integrate_to(t_next)) return;
   }
-  r.steps = rk.steps();
-  r.rhs_evaluations = rk.rhs_evaluations();
-  r.restarts = rk.restarts();
+  r.steps = plant.steps();
+  r.rhs_evaluations = plant.rhs_evaluations();
+  r.restarts = plant.restarts();
   r.final_time_s = T;
+  r.metrics = plant.metrics();
   const int P = static_cast<int>(params.size());
-  for (int j = 0; j < 6; ++j) r.metrics.ise(j) = rk.y()[kRobotStates + j].a;
-  r.metrics.iae = absolute.iae();
-  r.metrics.itae = absolute.itae();
-  r.metrics.effort = rk.y()[kRobotStates + detail::kEffortIntegral].a;
+  const Dual* yQ = plant.y().data() + kRobotStates;
   for (int d = 0; d < kDirections && first + d < P; ++d) {
-    for (int j = 0; j < 6; ++j) m.ise(j, first + d) = rk.y()[kRobotStates + j].v(d);
-    m.effort(first + d) = rk.y()[kRobotStates + detail::kEffortIntegral].v(d);
+    for (int j = 0; j < 6; ++j) m.ise(j, first + d) = yQ[j].v(d);
+    m.effort(first + d) = yQ[detail::kEffortIntegral].v(d);
   }
 }
 

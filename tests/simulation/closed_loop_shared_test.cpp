@@ -1,14 +1,19 @@
 // The pieces of the closed loop that the simulator, SampledPlant and the
 // gradient's passes share (src/simulation/detail/): the disturbance schedule
-// of docs/model.md §5.3 and the state layout of §5.1–§5.2, on double and on
-// the gradient's Jets.
+// of docs/model.md §5.3, the state layout of §5.1–§5.2 and the sampled
+// plant of §5.2, on double and on the gradient's Jets.
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+
+#include "formtune/controllers/sampled_controller.hpp"
 #include "formtune/formats/scenario_yaml.hpp"
 #include "formtune/simulation/detail/closed_loop.hpp"
 #include "formtune/simulation/detail/disturbance_schedule.hpp"
+#include "formtune/simulation/detail/plant_between_samples.hpp"
 #include "formtune/simulation/sampled_plant.hpp"
+#include "formtune/simulation/sensitivity.hpp"
 
 namespace formtune {
 namespace {
@@ -82,6 +87,85 @@ TEST(UnpackRobotsTest, OneLayoutOnDoubleAndOnJets) {
     EXPECT_EQ(xj.U(k).v, yj[5 * (k / 2) + 3 + k % 2].v);  // the dual parts come along
   }
   for (int i = 0; i < 3; ++i) EXPECT_EQ(xj.psi(i).a, x.psi(i));
+}
+
+/// paper-exp2 at Ts = 0.1 for 6 s, the disturbance inside an interval (3.05 s).
+Scenario sampled_scenario(const char* cascade) {
+  Scenario s = load_scenario("paper-exp2", std::string(cascade));
+  s.simulation.sample_time_s = 0.1;
+  s.simulation.duration_s = 6.0;
+  s.disturbance->time_s = 3.05;
+  s.disturbance->factor = Phi::Constant(1.5);
+  return s;
+}
+
+class PlantBetweenSamplesTest : public ::testing::TestWithParam<double> {};
+
+TEST_P(PlantBetweenSamplesTest, OnJetsItTakesTheStepsItTakesOnDouble) {
+  // The gradient's sampled pass runs the plant on Jets: every step size and
+  // accept decision reads the values, so under the same held commands it
+  // takes the double plant's steps, and its values stay with the double
+  // ones (they differ only where Ceres rounds a division differently, by
+  // the inverse). With robot.delay (GetParam) the commands in flight too.
+  Scenario s = sampled_scenario("pd-smcv");
+  s.robot.delay_s = GetParam();
+  using J = ceres::Jet<double, 3>;
+  detail::PlantBetweenSamples<double> plant(s, nullptr, 0);
+  detail::PlantBetweenSamples<J> jet_plant(s, nullptr, 0);
+  SampledController controller(cascade_config(s), 0.1);
+  for (int k = 0; k < 60; ++k) {
+    const double t_k = 0.1 * k;
+    std::array<RobotState, 3> robots;
+    for (int i = 0; i < 3; ++i)
+      for (int c = 0; c < 5; ++c) robots[i](c) = plant.y()[5 * i + c];
+    const ControlOutput& out = controller.step(t_k, robots, evaluate_reference(s.reference, t_k));
+    ASSERT_TRUE(controller.ok()) << controller.failure_reason();
+    const Vec6T<J> U = out.U_ref.cast<J>();
+    ASSERT_EQ(plant.advance(out.U_ref, k == 59 ? 6.0 : 0.1 * (k + 1)), SimulationStatus::kOk);
+    ASSERT_EQ(jet_plant.advance(U, k == 59 ? 6.0 : 0.1 * (k + 1)), SimulationStatus::kOk);
+  }
+  EXPECT_EQ(jet_plant.steps(), plant.steps());
+  EXPECT_EQ(jet_plant.rhs_evaluations(), plant.rhs_evaluations());
+  EXPECT_EQ(jet_plant.restarts(), plant.restarts());
+  EXPECT_EQ(jet_plant.restarts(), 60 + 1 + (GetParam() > 0.0 ? 60 : 0));  // + the split
+  EXPECT_EQ(jet_plant.t(), plant.t());
+  EXPECT_EQ(jet_plant.plant_phi(), plant.plant_phi());
+  for (int k = 0; k < detail::kSampledStates; ++k) {
+    EXPECT_NEAR(jet_plant.y()[k].a, plant.y()[k], 1e-10 * (1.0 + std::abs(plant.y()[k]))) << k;
+    EXPECT_EQ(jet_plant.y()[k].v, Eigen::Vector3d::Zero().eval()) << k;  // no direction seeded
+  }
+  const Metrics m = plant.metrics(), mj = jet_plant.metrics();
+  for (int j = 0; j < 6; ++j) {
+    EXPECT_NEAR(mj.ise(j), m.ise(j), 1e-10 * m.ise(j)) << j;
+    EXPECT_NEAR(mj.iae(j), m.iae(j), 1e-10 * m.iae(j)) << j;
+    EXPECT_NEAR(mj.itae(j), m.itae(j), 1e-10 * m.itae(j)) << j;
+  }
+  EXPECT_NEAR(mj.effort, m.effort, 1e-10 * m.effort);
+}
+
+INSTANTIATE_TEST_SUITE_P(WithAndWithoutDelay, PlantBetweenSamplesTest,
+                         ::testing::Values(0.0, 0.03));
+
+TEST(PlantBetweenSamplesTest2, TheGradientsSampledRunIsTheSimulatorsSampledRun) {
+  // simulate_sensitivities' sampled pass (its controller step, its checks at
+  // the samples, the plant on Jets) against simulate()'s sampled mode: the
+  // same samples, the same split at the disturbance, the same steps, and
+  // the metrics' values to rounding.
+  for (const char* cascade : {"pd", "smc-smcv", "smc-di"}) {
+    Scenario s = sampled_scenario(cascade);
+    s.controller.gains.switch_width = Vec2::Constant(0.5);  // no sampled chatter (§5.6)
+    const SimulationResult r = simulate(s);
+    const MetricSensitivities m = simulate_sensitivities(s, {{"k1", -1}});
+    ASSERT_TRUE(r.ok() && m.run.ok()) << r.message << m.run.message;
+    EXPECT_EQ(m.run.steps, r.steps) << cascade;
+    EXPECT_EQ(m.run.rhs_evaluations, r.rhs_evaluations) << cascade;
+    EXPECT_EQ(m.run.restarts, r.restarts) << cascade;
+    for (int j = 0; j < 6; ++j) {
+      EXPECT_NEAR(m.run.metrics.ise(j), r.metrics.ise(j), 1e-10 * r.metrics.ise(j)) << cascade;
+      EXPECT_NEAR(m.run.metrics.iae(j), r.metrics.iae(j), 1e-10 * r.metrics.iae(j)) << cascade;
+    }
+    EXPECT_NEAR(m.run.metrics.effort, r.metrics.effort, 1e-10 * r.metrics.effort) << cascade;
+  }
 }
 
 }  // namespace

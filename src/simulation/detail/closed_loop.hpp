@@ -1,5 +1,6 @@
 // The closed-loop right-hand sides of one scenario (docs/model.md §5, §6), on plain
-// arrays, shared by the integrators in simulator.cpp and sampled_plant.cpp and
+// arrays, shared by the simulator (simulator.cpp), the sampled plant
+// (plant_between_samples.hpp) and the gradient's passes (sensitivity.cpp), and
 // exposed for the no-allocation test and the benchmarks. Internal to
 // formtune_simulation.
 //
@@ -68,6 +69,15 @@ FormationStateT<S> unpack_robots(const S* y) {
     x.U(2 * i + 1) = r[4];
   }
   return x;
+}
+
+/// Every value finite: on double Eigen's vectorized test, on a Jet its values.
+template <typename S>
+bool all_values_finite(const Vec6T<S>& v) {
+  if constexpr (std::is_same_v<S, double>) return v.allFinite();
+  for (int k = 0; k < 6; ++k)
+    if (!std::isfinite(scalar_value(v(k)))) return false;
+  return true;
 }
 
 /// The plant derivative of the three robots under the commands U_ref: the
@@ -170,9 +180,12 @@ struct RhsFailure {
     return true;
   }
 
-  bool finite_or_fail(double t, const double* v, int n, const char* what) {
+  /// On double, or on the gradient's Jets: their values decide, as they do
+  /// every step size (dormand_prince.hpp).
+  template <typename S>
+  bool finite_or_fail(double t, const S* v, int n, const char* what) {
     for (int k = 0; k < n; ++k) {
-      if (!std::isfinite(v[k])) {
+      if (!std::isfinite(scalar_value(v[k]))) {
         fail(SimulationStatus::kNonFinite, t, std::string("non-finite ") + what);
         return false;
       }
@@ -188,20 +201,21 @@ struct RhsFailure {
   }
 
   /// Within the divergence bounds of docs/model.md §5.4 (the speeds of the
-  /// robot states y, the commands U_ref); else records the failure. No
-  /// allocation unless it fails.
-  bool bounded(double t, const double* y, const Vec6& U_ref) {
+  /// robot states y, the commands U_ref; on a Jet, their values); else
+  /// records the failure. No allocation unless it fails.
+  template <typename S>
+  bool bounded(double t, const S* y, const Vec6T<S>& U_ref) {
     for (int i = 0; i < 3; ++i)
       for (int k = 3; k < 5; ++k)
-        if (!(std::abs(y[5 * i + k]) <= max_speed_)) {
-          diverge(t, std::string(k == 3 ? "u" : "w") + std::to_string(i + 1), y[5 * i + k],
-                  k == 3 ? "m/s" : "rad/s", "max_speed", max_speed_);
+        if (!(std::abs(scalar_value(y[5 * i + k])) <= max_speed_)) {
+          diverge(t, std::string(k == 3 ? "u" : "w") + std::to_string(i + 1),
+                  scalar_value(y[5 * i + k]), k == 3 ? "m/s" : "rad/s", "max_speed", max_speed_);
           return false;
         }
     for (int j = 0; j < 6; ++j)
-      if (!(std::abs(U_ref(j)) <= max_command_)) {
+      if (!(std::abs(scalar_value(U_ref(j))) <= max_command_)) {
         diverge(t, std::string(j % 2 == 0 ? "u_ref" : "w_ref") + std::to_string(j / 2 + 1),
-                U_ref(j), j % 2 == 0 ? "m/s" : "rad/s", "max_command", max_command_);
+                scalar_value(U_ref(j)), j % 2 == 0 ? "m/s" : "rad/s", "max_command", max_command_);
         return false;
       }
     return true;
@@ -230,31 +244,34 @@ struct RhsFailure {
 };
 
 /// Sampled mode between samples: the 15 plant states under the held command
-/// and the 19 metric integrands, ydot[34] at (t, y[34]). Allocates nothing.
-class SampledPlantRhs : public RhsFailure {
+/// and the 19 metric integrands, ydot[34] at (t, y[34]) (docs/model.md §5.2,
+/// §6): on double for SampledPlant and the simulator, on the gradient's Jets
+/// for its sampled pass (plant_between_samples.hpp). Allocates nothing.
+template <typename S>
+class SampledPlantRhsT : public RhsFailure {
  public:
-  SampledPlantRhs(const ReferenceSpec& reference, double a_m, const Phi& phi_plant)
+  SampledPlantRhsT(const ReferenceSpec& reference, double a_m, const Phi& phi_plant)
       : reference_(reference), a_m_(a_m), phi_plant_(phi_plant) {}
 
-  bool operator()(double t, const double* y, double* ydot) {
+  bool operator()(double t, const S* y, S* ydot) {
     if (stopped(t)) return false;
     if (!bounded(t, y, held_U_ref_)) return false;
-    plant_derivative<double>(phi_plant_, a_m_, y, held_U_ref_, ydot);
-    Vec6 h;
+    plant_derivative<S>(phi_plant_, a_m_, y, held_U_ref_, ydot);
+    Vec6T<S> h;
     for (int i = 0; i < 3; ++i) {
       h(2 * i) = y[5 * i];
       h(2 * i + 1) = y[5 * i + 1];
     }
-    metric_integrands<double>(t, formation_error<double>(reference_, t, h), held_U_ref_,
-                              ydot + kRobotStates);
+    metric_integrands<S>(t, formation_error<S>(reference_, t, h), held_U_ref_, ydot + kRobotStates);
     return finite_or_fail(t, ydot, kSampledStates, "state derivative");
   }
 
   ReferenceSpec reference_;
   double a_m_;
   Phi phi_plant_;
-  Vec6 held_U_ref_ = Vec6::Zero();
+  Vec6T<S> held_U_ref_ = Vec6T<S>::Zero();
 };
+using SampledPlantRhs = SampledPlantRhsT<double>;
 
 /// The continuous closed loop of one scenario: the controller, the plant's
 /// current parameters; records the first failure a right-hand side sees.

@@ -11,6 +11,7 @@
 
 #include "formtune/controllers/vector_math.hpp"
 #include "formtune/simulation/continuous_control.hpp"
+#include "formtune/simulation/detail/closed_loop.hpp"  // all_values_finite
 #include "formtune/simulation/detail/nested_jet.ipp"
 
 namespace formtune::detail {
@@ -27,14 +28,6 @@ struct FlowIntegral {
     return z;
   }
 };
-
-template <typename S>
-bool all_values_finite(const Vec6T<S>& v) {
-  if constexpr (std::is_same_v<S, double>) return v.allFinite();  // Eigen's, vectorized
-  for (int k = 0; k < 6; ++k)
-    if (!std::isfinite(scalar_value(v(k)))) return false;
-  return true;
-}
 
 /// One pass of the cascade with z_F integrating (held = false) or held: the
 /// outer law on a one-direction Jet over S whose dual part is d/dt along the

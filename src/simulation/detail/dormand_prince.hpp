@@ -51,6 +51,7 @@ class DormandPrince {
       : rtol_(rtol), atol_(atol), max_steps_(max_steps_per_call) {}
 
   State& y() { return y_; }
+  const State& y() const { return y_; }
   double t() const { return t_; }
   long steps() const { return steps_; }
   long rhs_evaluations() const { return rhs_evals_; }
