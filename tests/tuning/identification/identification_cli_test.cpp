@@ -2,25 +2,20 @@
 // JSON, the identified-robot file, determinism, replay of the MR.CLAM commands.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli_helpers.hpp"
 #include "formtune/formats/identified_robot.hpp"
 
 namespace {
 
+using formtune::testing::ProgramRun;
 using ::testing::HasSubstr;
-
-struct ProgramRun {
-  int status = -1;
-  std::string out, err;
-};
 
 std::string temp(const std::string& name) {
   return (std::filesystem::temp_directory_path() /
@@ -28,27 +23,9 @@ std::string temp(const std::string& name) {
       .string();
 }
 
-std::string slurp(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-ProgramRun run(const std::string& args) {
-  const std::string err_path = temp("stderr.txt");
-  const std::string cmd = std::string(FORMTUNE_PROGRAM) + " " + args + " 2>" + err_path;
-  ProgramRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf;
-  std::size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  r.err = slurp(err_path);
-  std::remove(err_path.c_str());
-  return r;
-}
+/// `formtune ARGS` through the tests' one runner (tests/cli_helpers.hpp): a
+/// crash reports 128 + the signal, never a status a test expects.
+ProgramRun run(const std::string& args) { return formtune::testing::run_formtune(args); }
 
 TEST(ExciteCli, SameSeedSameFileToStdoutOrAFile) {
   const ProgramRun a =
@@ -57,7 +34,7 @@ TEST(ExciteCli, SameSeedSameFileToStdoutOrAFile) {
       run("excite --phi pioneer3dx --duration 10 --noise-u 0.01 --noise-w 0.01 --seed 4");
   const ProgramRun c =
       run("excite --phi pioneer3dx --duration 10 --noise-u 0.01 --noise-w 0.01 --seed 5");
-  ASSERT_EQ(a.status, 0) << a.err;
+  ASSERT_EQ(a.exit_status, 0) << a.err;
   EXPECT_EQ(a.out, b.out);
   EXPECT_NE(a.out, c.out);
   EXPECT_THAT(a.out, HasSubstr("\nt,u_ref,w_ref,u,w\n"));
@@ -65,23 +42,23 @@ TEST(ExciteCli, SameSeedSameFileToStdoutOrAFile) {
   ASSERT_EQ(
       run("excite --phi pioneer3dx --duration 10 --noise-u 0.01 --noise-w 0.01 --seed 4 --out " +
           path)
-          .status,
+          .exit_status,
       0);
-  EXPECT_EQ(slurp(path), a.out);
+  EXPECT_EQ(formtune::testing::read_text(path), a.out);
   std::remove(path.c_str());
 }
 
 TEST(ExciteCli, RefusesBadPhi) {
   const ProgramRun r = run("excite --phi 1,2,3");
-  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.exit_status, 2);
   EXPECT_THAT(r.err, HasSubstr("--phi: expected 6 numbers"));
   // A name that is not a set lists the sets (docs/model.md §1.3).
   const ProgramRun n = run("excite --phi pioneer");
-  EXPECT_EQ(n.status, 2);
+  EXPECT_EQ(n.exit_status, 2);
   EXPECT_THAT(n.err, HasSubstr("--phi: expected 6 numbers or the name of a parameter set (paper, "
                                "pioneer3dx-laser, pioneer3dx, pioneer2-pc), got 'pioneer'"));
   const ProgramRun s = run("excite --phi -1,1,0,1,0,1");
-  EXPECT_EQ(s.status, 2);
+  EXPECT_EQ(s.exit_status, 2);
   EXPECT_THAT(s.err, HasSubstr("phi1 and phi2 must be > 0"));
 }
 
@@ -90,15 +67,15 @@ TEST(IdentifyCli, ExciteIdentifyJsonAndRobotFile) {
   ASSERT_EQ(run("excite --phi 0.3,0.25,-0.01,0.95,0.02,1.05 --noise-u 0.01 --noise-w 0.01 --seed 9 "
                 "--out " +
                 log)
-                .status,
+                .exit_status,
             0);
   ASSERT_EQ(run("excite --phi 0.3,0.25,-0.01,0.95,0.02,1.05 --signal chirp --duration 60 --noise-u "
                 "0.01 --noise-w 0.01 --seed 10 --out " +
                 val)
-                .status,
+                .exit_status,
             0);
   const ProgramRun r = run("identify " + log + " --validate " + val + " --json --out " + robot);
-  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(r.exit_status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   const std::array<double, 6> truth = {0.3, 0.25, -0.01, 0.95, 0.02, 1.05};
   for (int i : {0, 1, 3, 5}) EXPECT_NEAR(j["phi"][i].get<double>(), truth[i], 0.03 * truth[i]);
@@ -118,10 +95,10 @@ TEST(IdentifyCli, ExciteIdentifyJsonAndRobotFile) {
   EXPECT_EQ(file.samples, 6001u);
   EXPECT_EQ(file.files, std::vector<std::string>{log});
   // The identified robot drives excite.
-  EXPECT_EQ(run("excite --robot " + robot + " --duration 5").status, 0);
+  EXPECT_EQ(run("excite --robot " + robot + " --duration 5").exit_status, 0);
   // Human output.
   const ProgramRun t = run("identify " + log + " --method equation-error --fix phi3=-0.01");
-  ASSERT_EQ(t.status, 0) << t.err;
+  ASSERT_EQ(t.exit_status, 0) << t.err;
   EXPECT_THAT(t.out, HasSubstr("equation-error"));
   EXPECT_THAT(t.out, HasSubstr("fixed"));
   EXPECT_THAT(t.out, HasSubstr("correlation"));
@@ -130,11 +107,11 @@ TEST(IdentifyCli, ExciteIdentifyJsonAndRobotFile) {
 
 TEST(IdentifyCli, UnexcitedLogNamesTheUnidentifiableParametersAndPrintsNoNaN) {
   const std::string log = temp("straight.csv");
-  ASSERT_EQ(
-      run("excite --signal steps --hold 1000 --noise-u 0.01 --noise-w 0.01 --out " + log).status,
-      0);
+  ASSERT_EQ(run("excite --signal steps --hold 1000 --noise-u 0.01 --noise-w 0.01 --out " + log)
+                .exit_status,
+            0);
   const ProgramRun r = run("identify " + log + " --json");
-  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(r.exit_status, 0) << r.err;
   EXPECT_THAT(r.out, ::testing::Not(HasSubstr("NaN")));
   EXPECT_THAT(r.out, ::testing::Not(HasSubstr("nan")));
   const auto j = nlohmann::json::parse(r.out);
@@ -154,9 +131,9 @@ TEST(IdentifyCli, ReplaysTheMrclamCommandsAndIdentifiesFromThem) {
   const ProgramRun e =
       run("excite --replay " + std::string(FORMTUNE_DATA_DIR) +
           "/mrclam-robot1-commands.csv --duration 200 --noise-u 0.01 --noise-w 0.01 --out " + log);
-  ASSERT_EQ(e.status, 0) << e.err;
+  ASSERT_EQ(e.exit_status, 0) << e.err;
   const ProgramRun r = run("identify " + log + " --json");
-  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(r.exit_status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_NEAR(j["phi"][1].get<double>(), 0.2937, 0.03 * 0.2937);
   EXPECT_NEAR(j["phi"][5].get<double>(), 0.9865, 0.03 * 0.9865);
@@ -187,35 +164,36 @@ TEST(IdentifyCli, RefusesEveryBadLogCategoryWithExitTwo) {
     const std::string path = temp(c.name);
     std::ofstream(path) << c.text;
     const ProgramRun r = run("identify " + path);
-    EXPECT_EQ(r.status, 2) << c.name;
+    EXPECT_EQ(r.exit_status, 2) << c.name;
     EXPECT_THAT(r.err, HasSubstr(path + ": " + c.expect)) << c.name;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     // A bad validation log is refused the same way.
     const ProgramRun v = run("identify " + path + " --validate " + path);
-    EXPECT_EQ(v.status, 2);
+    EXPECT_EQ(v.exit_status, 2);
     std::remove(path.c_str());
   }
   const ProgramRun none = run("identify /nonexistent.csv");
-  EXPECT_EQ(none.status, 2);
+  EXPECT_EQ(none.exit_status, 2);
   EXPECT_THAT(none.err, HasSubstr("cannot open"));
   const ProgramRun fix = run("identify x.csv --fix phi7=1");
-  EXPECT_EQ(fix.status, 2);
+  EXPECT_EQ(fix.exit_status, 2);
 }
 
 TEST(IdentifyCli, ReportWritesMarkdownFiguresAndTheJson) {
   const std::string log = temp("rep-fit.csv"), val = temp("rep-val.csv"), dir = temp("report");
   std::filesystem::remove_all(dir);
-  ASSERT_EQ(run("excite --duration 15 --noise-u 0.01 --noise-w 0.01 --seed 21 --out " + log).status,
-            0);
+  ASSERT_EQ(
+      run("excite --duration 15 --noise-u 0.01 --noise-w 0.01 --seed 21 --out " + log).exit_status,
+      0);
   ASSERT_EQ(
       run("excite --signal chirp --duration 10 --noise-u 0.01 --noise-w 0.01 --seed 22 --out " +
           val)
-          .status,
+          .exit_status,
       0);
   const ProgramRun r = run("identify " + log + " --validate " + val + " --report " + dir);
-  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(r.exit_status, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("wrote " + dir + "/report.md"));
-  const std::string md = slurp(dir + "/report.md");
+  const std::string md = formtune::testing::read_text(dir + "/report.md");
   EXPECT_THAT(md, HasSubstr("Generated by `formtune identify " + log + " --validate " + val +
                             " --report " + dir + "`"));
   const std::string stem = std::filesystem::path(log).stem().string();
@@ -228,12 +206,12 @@ TEST(IdentifyCli, ReportWritesMarkdownFiguresAndTheJson) {
   }
   // --json prints the object the report keeps.
   const ProgramRun j = run("identify " + log + " --validate " + val + " --json --report " + dir);
-  ASSERT_EQ(j.status, 0) << j.err;
+  ASSERT_EQ(j.exit_status, 0) << j.err;
   EXPECT_EQ(nlohmann::json::parse(j.out),
-            nlohmann::json::parse(slurp(dir + "/identification.json")));
+            nlohmann::json::parse(formtune::testing::read_text(dir + "/identification.json")));
   // A report directory that cannot be made: exit 2, named.
   const ProgramRun bad = run("identify " + log + " --report " + log + "/sub");
-  EXPECT_EQ(bad.status, 2);
+  EXPECT_EQ(bad.exit_status, 2);
   EXPECT_THAT(bad.err, HasSubstr(log + "/sub: cannot create the directory"));
   std::filesystem::remove_all(dir);
   std::remove(log.c_str());
@@ -253,15 +231,15 @@ TEST(LogFromPosesCli, ModelPosesThroughFromPosesAndDelayAutoRecoverPhiAndTheDela
       run("excite --phi pioneer3dx-laser --delay 0.15 --seed 12 --noise-u 0.01 --noise-w 0.01 "
           "--poses-out " +
           poses + " --pose-noise-xy 0.001 --pose-noise-psi 0.002 --out " + log)
-          .status,
+          .exit_status,
       0);
   const ProgramRun f = run("log from-poses " + poses + " --commands " + log + " --out " + made);
-  ASSERT_EQ(f.status, 0) << f.err;
+  ASSERT_EQ(f.exit_status, 0) << f.err;
   EXPECT_THAT(f.out, HasSubstr("1 segment"));
   EXPECT_THAT(f.out, HasSubstr("lateral velocity"));
-  EXPECT_THAT(slurp(made), HasSubstr("t,u_ref,w_ref,u,w,segment"));
+  EXPECT_THAT(formtune::testing::read_text(made), HasSubstr("t,u_ref,w_ref,u,w,segment"));
   const ProgramRun r = run("identify " + made + " --delay auto --json --out " + robot);
-  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(r.exit_status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   const std::array<double, 6> truth = {0.2604, 0.2509, -0.000499, 0.9965, 0.00263, 1.0768};
   for (int i : {0, 1, 3, 5}) EXPECT_NEAR(j["phi"][i].get<double>(), truth[i], 0.01 * truth[i]) << i;
@@ -275,18 +253,18 @@ TEST(LogFromPosesCli, ModelPosesThroughFromPosesAndDelayAutoRecoverPhiAndTheDela
   ASSERT_TRUE(file.delay_s.has_value());
   EXPECT_EQ(*file.delay_s, j["delay_s"].get<double>());
   const ProgramRun e = run("excite --robot " + robot + " --duration 2");
-  ASSERT_EQ(e.status, 0) << e.err;
+  ASSERT_EQ(e.exit_status, 0) << e.err;
   EXPECT_THAT(e.out, HasSubstr("command dead time"));
   for (const auto& p : {log, poses, made, robot}) std::remove(p.c_str());
 }
 
 TEST(IdentifyCli, WhiteNoiseLogsAreWhiteAndRangesSplitOneLogIntoFitAndValidation) {
   const std::string log = temp("white.csv");
-  ASSERT_EQ(run("excite --phi paper --noise-u 0.01 --noise-w 0.01 --seed 3 --out " + log).status,
-            0);
+  ASSERT_EQ(
+      run("excite --phi paper --noise-u 0.01 --noise-w 0.01 --seed 3 --out " + log).exit_status, 0);
   const ProgramRun r = run("identify " + log + " --validate " + log +
                            " --fit-range 0:80 --validate-range 80: --json");
-  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(r.exit_status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["samples"], 4000);
   EXPECT_EQ(j["validation"]["samples"], 2001);
@@ -296,10 +274,10 @@ TEST(IdentifyCli, WhiteNoiseLogsAreWhiteAndRangesSplitOneLogIntoFitAndValidation
   const ProgramRun t = run("identify " + log);
   EXPECT_THAT(t.out, HasSubstr("adequacy: residuals white"));
   EXPECT_THAT(t.out, ::testing::Not(HasSubstr("newey-west 95% interval")));
-  EXPECT_EQ(run("identify " + log + " --fit-range 200:300").status, 2);
-  EXPECT_EQ(run("identify " + log + " --fit-range 5").status, 2);
-  EXPECT_EQ(run("identify " + log + " --delay soon").status, 2);
-  EXPECT_EQ(run("identify " + log + " --delay auto --method equation-error").status, 2);
+  EXPECT_EQ(run("identify " + log + " --fit-range 200:300").exit_status, 2);
+  EXPECT_EQ(run("identify " + log + " --fit-range 5").exit_status, 2);
+  EXPECT_EQ(run("identify " + log + " --delay soon").exit_status, 2);
+  EXPECT_EQ(run("identify " + log + " --delay auto --method equation-error").exit_status, 2);
   std::remove(log.c_str());
 }
 
@@ -307,7 +285,7 @@ TEST(IdentifyCli, TheRealMrclamLogHasADeadTimeAndResidualsThatAreNotWhite) {
   const std::string data = std::string(FORMTUNE_DATA_DIR) + "/mrclam-real-fit.csv";
   const ProgramRun r = run("identify " + data + " --validate " + data +
                            " --fit-range 0:400 --validate-range 400: --delay auto");
-  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(r.exit_status, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("delay_s"));
   EXPECT_THAT(r.out, HasSubstr("residuals NOT white"));
   EXPECT_THAT(r.out, HasSubstr("newey-west 95% interval"));
