@@ -41,41 +41,10 @@ IdentificationLog log_argument(const py::handle& item) {
   return log;
 }
 
-py::dict channel_dict(const identification::ChannelFit& c) {
-  py::dict d;
-  d["nrmse"] = c.nrmse_pct ? py::object(py::float_(*c.nrmse_pct)) : py::object(py::none());
-  d["rms"] = c.rms;
-  d["mean"] = c.mean;
-  d["max_abs"] = c.max_abs;
-  d["outliers"] = c.outliers;
-  return d;
-}
-
-/// Per log: the fit quality of that log alone and its measured and simulated series.
-py::dict fit_series(const identification::FitQuality& q) {
-  py::dict out;
-  for (const auto& log : q.logs) {
-    py::dict d;
-    d["u_fit"] = channel_dict(log.u);
-    d["w_fit"] = channel_dict(log.w);
-    d["initial_state"] = py::make_tuple(log.initial_state(0), log.initial_state(1));
-    d["t"] = to_array(log.t_s);
-    d["u_ref"] = to_array(log.u_ref);
-    d["w_ref"] = to_array(log.w_ref);
-    d["u"] = to_array(log.u_measured);
-    d["w"] = to_array(log.w_measured);
-    d["u_sim"] = to_array(log.u_simulated);
-    d["w_sim"] = to_array(log.w_simulated);
-    out[py::str(log.source)] = d;
-  }
-  return out;
-}
-
-py::dict identify_py(const py::list& logs_arg, const py::list& validate_arg,
-                     const std::string& method, const std::string& loss,
-                     const py::object& loss_scale, const std::map<std::string, double>& fix,
-                     const py::object& segment, const py::object& max_iterations,
-                     const py::object& delay) {
+identification::IdentificationReport identify_py(
+    const py::list& logs_arg, const py::list& validate_arg, const std::string& method,
+    const std::string& loss, const py::object& loss_scale, const std::map<std::string, double>& fix,
+    const py::object& segment, const py::object& max_iterations, const py::object& delay) {
   const std::string function = "formtune.identify";
   identification::IdentificationOptions options;
   if (method == "output-error")
@@ -135,17 +104,7 @@ py::dict identify_py(const py::list& logs_arg, const py::list& validate_arg,
   RunControl control;
   options.stop = &control.stop;
   FLAGS_minloglevel = google::GLOG_FATAL;  // Ceres logs through glog; the result says what matters
-  const identification::IdentificationReport report =
-      run_released(control, [&] { return identification::identify(logs, validation, options); });
-
-  py::dict out = to_python(identification_json(report)).cast<py::dict>();
-  out["robot_yaml"] = identified_robot_yaml(identified_robot_of(report));
-  out["fit_series"] = fit_series(report.fit);
-  out["validation_series"] =
-      report.validation ? py::object(fit_series(*report.validation)) : py::object(py::none());
-  out["stopped_by"] = control.signal_seen.load() ? py::object(py::str("KeyboardInterrupt"))
-                                                 : py::object(py::none());
-  return out;
+  return run_released(control, [&] { return identification::identify(logs, validation, options); });
 }
 
 void save_text_py(const std::string& path, const std::string& text) {
@@ -219,9 +178,156 @@ std::vector<double> robot_phi_py(const std::string& path) {
   return std::vector<double>(phi.data(), phi.data() + 6);
 }
 
+/// The identification library's report and its parts as read-only classes.
+void bind_identification_report(py::module_& m) {
+  using namespace identification;
+  py::class_<ChannelFit>(m, "ChannelFit",
+                         "identification::ChannelFit: the fit of one velocity channel "
+                         "(simulated minus measured).")
+      .def_readonly("nrmse_pct", &ChannelFit::nrmse_pct,
+                    "100 rms / std(measured) [%], None for a constant signal.")
+      .def_readonly("rms", &ChannelFit::rms, "RMS residual [m/s] or [rad/s].")
+      .def_readonly("mean", &ChannelFit::mean, "Mean residual.")
+      .def_readonly("max_abs", &ChannelFit::max_abs, "Largest |residual|.")
+      .def_readonly("outliers", &ChannelFit::outliers, "Residuals beyond 4 noise deviations.");
+  py::class_<Whiteness>(m, "Whiteness",
+                        "identification::Whiteness: a residual channel's autocorrelation and "
+                        "Ljung-Box test.")
+      .def_readonly("autocorrelation", &Whiteness::autocorrelation, "r_1 .. r_L.")
+      .def_readonly("lags_outside_band", &Whiteness::lags_outside_band, "Lags beyond the band.")
+      .def_readonly("ljung_box_q", &Whiteness::ljung_box_q, "The portmanteau Q.")
+      .def_readonly("p_value", &Whiteness::p_value, "Its p-value.")
+      .def_readonly("white", &Whiteness::white, "p_value >= the channel's level.");
+  py::class_<CrossCorrelation>(m, "CrossCorrelation",
+                               "identification::CrossCorrelation: a residual channel against a "
+                               "command at lags -L..L.")
+      .def_readonly("residual", &CrossCorrelation::residual, "\"u\" or \"w\".")
+      .def_readonly("command", &CrossCorrelation::command, "\"u_ref\" or \"w_ref\".")
+      .def_readonly("values", &CrossCorrelation::values, "At lags -L..L.")
+      .def_readonly("max_abs", &CrossCorrelation::max_abs, "The largest |value|.")
+      .def_readonly("max_lag", &CrossCorrelation::max_lag, "Its lag.")
+      .def_readonly("statistic", &CrossCorrelation::statistic, "The portmanteau S.")
+      .def_readonly("p_value", &CrossCorrelation::p_value, "Its p-value.")
+      .def_readonly("uncorrelated", &CrossCorrelation::uncorrelated, "Not significant.");
+  py::class_<Adequacy>(m, "Adequacy",
+                       "identification::Adequacy: are the residuals white and independent of "
+                       "the commands?")
+      .def_readonly("samples", &Adequacy::samples, "Residuals tested.")
+      .def_readonly("lags", &Adequacy::lags, "L.")
+      .def_readonly("band", &Adequacy::band, "1.96 / sqrt(n).")
+      .def_readonly("alpha", &Adequacy::alpha, "The level of each verdict.")
+      .def_readonly("u", &Adequacy::u, "Whiteness of the u residuals.")
+      .def_readonly("w", &Adequacy::w, "Whiteness of the w residuals.")
+      .def_readonly("cross", &Adequacy::cross, "(u, u_ref), (u, w_ref), (w, u_ref), (w, w_ref).")
+      .def_readonly("white", &Adequacy::white, "Both channels white.")
+      .def_readonly("uncorrelated_with_commands", &Adequacy::uncorrelated_with_commands,
+                    "No residual correlated with a command.");
+  py::class_<LogFit>(m, "LogFit",
+                     "identification::LogFit: one log's measured velocities beside the "
+                     "model's simulation of them.")
+      .def_readonly("source", &LogFit::source, "The log's name.")
+      .def_property_readonly(
+          "t_s", [](const LogFit& l) { return to_array(l.t_s); }, "Sample times [s].")
+      .def_property_readonly(
+          "u_ref", [](const LogFit& l) { return to_array(l.u_ref); }, "Commanded u [m/s].")
+      .def_property_readonly(
+          "w_ref", [](const LogFit& l) { return to_array(l.w_ref); }, "Commanded w [rad/s].")
+      .def_property_readonly(
+          "u_measured", [](const LogFit& l) { return to_array(l.u_measured); }, "Measured u.")
+      .def_property_readonly(
+          "w_measured", [](const LogFit& l) { return to_array(l.w_measured); }, "Measured w.")
+      .def_property_readonly(
+          "u_simulated", [](const LogFit& l) { return to_array(l.u_simulated); }, "Simulated u.")
+      .def_property_readonly(
+          "w_simulated", [](const LogFit& l) { return to_array(l.w_simulated); }, "Simulated w.")
+      .def_property_readonly(
+          "initial_state",
+          [](const LogFit& l) { return py::make_tuple(l.initial_state(0), l.initial_state(1)); },
+          "The fitted (u, w) at the first sample.")
+      .def_readonly("u", &LogFit::u, "This log's ChannelFit of u.")
+      .def_readonly("w", &LogFit::w, "This log's ChannelFit of w.")
+      .def_readonly("adequacy", &LogFit::adequacy, "This log's Adequacy.");
+  py::class_<FitQuality>(m, "FitQuality", "identification::FitQuality: the fit over a set of logs.")
+      .def_readonly("u", &FitQuality::u, "ChannelFit of u over all the logs.")
+      .def_readonly("w", &FitQuality::w, "ChannelFit of w over all the logs.")
+      .def_readonly("adequacy", &FitQuality::adequacy, "The pooled Adequacy.")
+      .def_readonly("samples", &FitQuality::samples, "Samples in all.")
+      .def_readonly("files", &FitQuality::files, "The logs' names.")
+      .def_readonly("logs", &FitQuality::logs, "A LogFit per log.");
+  py::class_<SolverStage>(m, "SolverStage", "identification::SolverStage: one Ceres solve.")
+      .def_readonly("name", &SolverStage::name, "\"multiple shooting\", …")
+      .def_readonly("iterations", &SolverStage::iterations, "Iterations.")
+      .def_readonly("initial_cost", &SolverStage::initial_cost, "Ceres cost before.")
+      .def_readonly("final_cost", &SolverStage::final_cost, "Ceres cost after.")
+      .def_readonly("termination", &SolverStage::termination, "Why it stopped.")
+      .def_readonly("time_s", &SolverStage::time_s, "Wall time [s].");
+  py::class_<IdentificationReport>(m, "IdentificationReport",
+                                   "identification::IdentificationReport: what the library's "
+                                   "identify() returns; formtune.IdentificationResult reads it.")
+      .def_property_readonly(
+          "method",
+          [](const IdentificationReport& r) { return std::string(method_name(r.method)); },
+          "\"output-error\" or \"equation-error\".")
+      .def_property_readonly(
+          "loss", [](const IdentificationReport& r) { return std::string(loss_name(r.loss)); },
+          "\"none\", \"huber\" or \"cauchy\".")
+      .def_readonly("loss_scale", &IdentificationReport::loss_scale,
+                    "The robust loss' scale in noise deviations.")
+      .def_property_readonly(
+          "phi", [](const IdentificationReport& r) { return vector_array(r.phi); },
+          "The estimate of phi1 … phi6, a float64 array (6,).")
+      .def_property_readonly(
+          "equation_error_phi",
+          [](const IdentificationReport& r) { return vector_array(r.equation_error_phi); },
+          "The first (equation-error) estimate, a float64 array (6,).")
+      .def_readonly("delay_s", &IdentificationReport::delay_s,
+                    "The command dead time [s], None when not modelled.")
+      .def_readonly("delay_estimated", &IdentificationReport::delay_estimated,
+                    "The dead time was estimated (else given).")
+      .def_readonly("delay_std_error", &IdentificationReport::delay_std_error,
+                    "Its standard error, or None.")
+      .def_readonly("delay_ci95", &IdentificationReport::delay_ci95,
+                    "Its 95% interval (low, high), or None.")
+      .def_readonly("std_error", &IdentificationReport::std_error,
+                    "6 standard errors, None where undetermined.")
+      .def_readonly("ci95", &IdentificationReport::ci95, "6 95% intervals (low, high) or None.")
+      .def_property_readonly(
+          "covariance", [](const IdentificationReport& r) { return matrix_array(r.covariance); },
+          "The covariance of phi, a float64 array (6, 6).")
+      .def_readonly("correlation", &IdentificationReport::correlation,
+                    "6 x 6 correlations, None where undefined.")
+      .def_readonly("fixed", &IdentificationReport::fixed, "6 bools: held by `fix`.")
+      .def_readonly("unidentifiable", &IdentificationReport::unidentifiable,
+                    "Parameter names held or barely determined.")
+      .def_readonly("reasons", &IdentificationReport::reasons, "(name, why) pairs.")
+      .def_readonly("residual_variance", &IdentificationReport::residual_variance,
+                    "Of the normalized residuals.")
+      .def_readonly("noise_u", &IdentificationReport::noise_u, "Noise estimate of u [m/s].")
+      .def_readonly("noise_w", &IdentificationReport::noise_w, "Noise estimate of w [rad/s].")
+      .def_readonly("fit", &IdentificationReport::fit, "FitQuality on the fitting logs.")
+      .def_readonly("validation", &IdentificationReport::validation,
+                    "FitQuality on the validation logs, or None.")
+      .def_readonly("samples", &IdentificationReport::samples, "Samples fitted.")
+      .def_readonly("stages", &IdentificationReport::stages, "A SolverStage per solve.")
+      .def_readonly("interrupted", &IdentificationReport::interrupted,
+                    "Stopped: the best estimate so far.")
+      .def(
+          "to_json",
+          [](const IdentificationReport& r) { return to_python(identification_json(r)); },
+          "The object `formtune identify --json` prints (\"out\" null; "
+          "formats/identification_json.hpp).")
+      .def(
+          "robot_yaml",
+          [](const IdentificationReport& r) {
+            return identified_robot_yaml(identified_robot_of(r));
+          },
+          "The identified-robot file's text (what `identify --out` writes).");
+}
+
 }  // namespace
 
 void bind_identify(py::module_& m) {
+  bind_identification_report(m);
   m.def("identify", &identify_py, py::arg("logs"), py::arg("validate"), py::arg("method"),
         py::arg("loss"), py::arg("loss_scale"), py::arg("fix"), py::arg("segment"),
         py::arg("max_iterations"), py::arg("delay"));

@@ -210,7 +210,8 @@ class StageReport:
 
 
 class CascadeTuning:
-    """The tuning of one cascade: one entry of ``tune --json``'s "results".
+    """The tuning of one cascade (the library's tuning::TuningResult): the
+    numbers of one entry of ``tune --json``'s "results".
 
     Attributes:
         controller: the cascade.
@@ -262,7 +263,8 @@ class CascadeTuning:
 
 
 class TuningResult:
-    """The result of :func:`tune`: ``tune --json``'s object.
+    """The result of :func:`tune` (the library's results, one per cascade): the
+    numbers of ``tune --json``'s object.
 
     Attributes:
         results: one CascadeTuning per tuned cascade, in the problem's order.
@@ -406,8 +408,54 @@ def _log_list(logs: Any, name: str) -> list:
     return [_log_argument(item, f"{name}[{i}]") for i, item in enumerate(items)]
 
 
+def _channel(c: Any) -> dict:
+    """An identification::ChannelFit as ``identify --json`` writes it."""
+    return {"max_abs": c.max_abs, "mean": c.mean, "nrmse": c.nrmse_pct, "outliers": c.outliers,
+            "rms": c.rms}
+
+
+def _whiteness(w: Any) -> dict:
+    return {"autocorrelation": list(w.autocorrelation), "lags_outside_band": w.lags_outside_band,
+            "ljung_box": {"p_value": w.p_value, "q": w.ljung_box_q}, "white": w.white}
+
+
+def _adequacy(a: Any) -> dict:
+    """An identification::Adequacy as ``identify --json`` writes it."""
+    cross = [{"command": c.command, "max_abs": c.max_abs, "max_lag": c.max_lag,
+              "p_value": c.p_value, "residual": c.residual, "statistic": c.statistic,
+              "uncorrelated": c.uncorrelated, "values": list(c.values)} for c in a.cross]
+    return {"alpha": a.alpha, "band": a.band, "cross_correlation": cross, "lags": a.lags,
+            "ljung_box": {"u": {"dof": a.lags, "p_value": a.u.p_value, "q": a.u.ljung_box_q},
+                          "w": {"dof": a.lags, "p_value": a.w.p_value, "q": a.w.ljung_box_q}},
+            "samples": a.samples, "u": _whiteness(a.u),
+            "uncorrelated_with_commands": a.uncorrelated_with_commands, "w": _whiteness(a.w),
+            "white": a.white}
+
+
+def _fit_dict(q: Any) -> dict:
+    """An identification::FitQuality as ``identify --json`` writes it ("fit", "validation")."""
+    logs = [{"adequacy": _adequacy(log.adequacy), "file": log.source, "samples": len(log.t_s),
+             "u_nrmse": log.u.nrmse_pct, "w_nrmse": log.w.nrmse_pct} for log in q.logs]
+    return {"adequacy": _adequacy(q.adequacy), "files": list(q.files), "logs": logs,
+            "samples": q.samples, "u": _channel(q.u), "u_nrmse": q.u.nrmse_pct,
+            "w": _channel(q.w), "w_nrmse": q.w.nrmse_pct}
+
+
+def _log_series(q: Any) -> dict:
+    """Per log of an identification::FitQuality: that log's fit and its series."""
+    def fit(c: Any) -> dict:
+        return {"nrmse": c.nrmse_pct, "rms": c.rms, "mean": c.mean, "max_abs": c.max_abs,
+                "outliers": c.outliers}
+    return {log.source: {"u_fit": fit(log.u), "w_fit": fit(log.w),
+                         "initial_state": log.initial_state, "t": log.t_s, "u_ref": log.u_ref,
+                         "w_ref": log.w_ref, "u": log.u_measured, "w": log.w_measured,
+                         "u_sim": log.u_simulated, "w_sim": log.w_simulated}
+            for log in q.logs}
+
+
 class IdentificationResult:
-    """The result of :func:`identify`: ``identify --json``'s object.
+    """The result of :func:`identify` (the library's identification report): the
+    numbers of ``identify --json``'s object.
 
     Attributes:
         phi: ndarray (6,) float64, the estimate of phi1 … phi6 (docs/model.md §1).
@@ -433,33 +481,47 @@ class IdentificationResult:
         to_json() has every key of ``identify --json`` (also "honest", "adequacy").
     """
 
-    def __init__(self, data: dict):
-        self._data = data
-        self.phi = np.array(data["phi"], dtype=np.float64)
-        self.std_error: list = list(data["std_error"])
-        self.covariance = np.array(data["covariance"], dtype=np.float64).reshape(6, 6)
-        self.intervals: list = [None if ci is None else (ci[0], ci[1]) for ci in data["ci95"]]
-        self.correlation: list = [list(row) for row in data["correlation"]]
-        self.unidentifiable: list[str] = list(data["unidentifiable"])
-        self.reasons: dict = dict(data["reasons"])
-        self.fixed: list[str] = list(data["fixed"])
-        self.fit: dict = data["fit"]
-        self.validation: Optional[dict] = data["validation"]
-        self.logs: dict = data["fit_series"]
-        self.validation_logs: Optional[dict] = data["validation_series"]
-        self.noise: dict = data["noise"]
-        self.residual_variance: float = data["residual_variance"]
-        self.samples: int = data["samples"]
-        self.files: list[str] = list(data["files"])
-        self.method: str = data["method"]
-        self.loss: dict = data["loss"]
-        self.equation_error_phi = np.array(data["equation_error_phi"], dtype=np.float64)
-        self.solver: list = data["solver"]
-        self.interrupted: bool = data["interrupted"]
+    def __init__(self, report: Any):
+        # report: the library's identification::IdentificationReport
+        # (_formtune.IdentificationReport). The dicts that mirror ``identify
+        # --json`` objects (fit, validation, loss, reasons, solver, delay) have
+        # its keys in its order (sorted).
+        self._report = report
+        self.phi = report.phi
+        self.std_error: list = list(report.std_error)
+        self.covariance = report.covariance
+        self.intervals: list = [None if ci is None else (ci[0], ci[1]) for ci in report.ci95]
+        self.correlation: list = [list(row) for row in report.correlation]
+        self.unidentifiable: list[str] = list(report.unidentifiable)
+        self.reasons: dict = dict(sorted(dict(report.reasons).items()))
+        self.fixed: list[str] = [name for name, held in zip(PHI_NAMES, report.fixed) if held]
+        self.fit: dict = _fit_dict(report.fit)
+        self.validation: Optional[dict] = (None if report.validation is None
+                                           else _fit_dict(report.validation))
+        self.logs: dict = _log_series(report.fit)
+        self.validation_logs: Optional[dict] = (None if report.validation is None
+                                                else _log_series(report.validation))
+        self.noise: dict = {"u": report.noise_u, "w": report.noise_w}
+        self.residual_variance: float = report.residual_variance
+        self.samples: int = report.samples
+        self.files: list[str] = list(report.fit.files)
+        self.method: str = report.method
+        self.loss: dict = {"scale": None if report.loss == "none" else report.loss_scale,
+                           "type": report.loss}
+        self.equation_error_phi = report.equation_error_phi
+        self.solver: list = [{"final_cost": s.final_cost, "initial_cost": s.initial_cost,
+                              "iterations": s.iterations, "stage": s.name,
+                              "termination": s.termination, "time_s": s.time_s}
+                             for s in report.stages]
+        self.interrupted: bool = report.interrupted
         #: The command dead time [s] (None: not modelled); delay: how it was found.
-        self.delay_s: Optional[float] = data.get("delay_s")
-        self.delay: Optional[dict] = data.get("delay")
-        self._robot_yaml: str = data["robot_yaml"]
+        self.delay_s: Optional[float] = report.delay_s
+        self.delay: Optional[dict] = None if report.delay_s is None else {
+            "ci95": None if report.delay_ci95 is None else list(report.delay_ci95),
+            "estimated": report.delay_estimated,
+            "std_error": report.delay_std_error,
+        }
+        self._robot_yaml: str = report.robot_yaml()
 
     def save(self, path: PathLike) -> None:
         """Write the identified-robot file (docs/formats.md §5), as ``identify --out``.
@@ -474,9 +536,9 @@ class IdentificationResult:
         return self._robot_yaml
 
     def to_json(self) -> dict:
-        """The object ``formtune identify --json`` prints ("out" is None)."""
-        extras = ("robot_yaml", "fit_series", "validation_series", "stopped_by")
-        return {k: v for k, v in self._data.items() if k not in extras}
+        """The object ``formtune identify --json`` prints ("out" is None), from the
+        program's JSON writer."""
+        return self._report.to_json()
 
     def __repr__(self) -> str:
         phi = ", ".join(f"{v:.6g}" for v in self.phi)
@@ -534,9 +596,9 @@ def identify(logs: Any, validate: Any = None, method: str = "output-error",
     fitting = _log_list(logs, "logs")
     if not fitting:
         raise InputError("formtune.identify: logs: expected at least one log")
-    data = _formtune.identify(fitting, _log_list(validate, "validate"), method, loss,
-                              loss_scale, fixed, segment, max_iterations, delay)
-    return IdentificationResult(data)
+    report = _formtune.identify(fitting, _log_list(validate, "validate"), method, loss,
+                                loss_scale, fixed, segment, max_iterations, delay)
+    return IdentificationResult(report)
 
 
 def _shown(value: Any) -> str:

@@ -89,6 +89,29 @@ def test_identify_equals_program(program, logs, tmp_path):
     assert saved.read_text() == robot_file.read_text()
 
 
+@pytest.mark.parametrize("options", [{}, {"delay": "auto"}, {"method": "equation-error", "fix": {"phi3": 0.0}}])
+def test_attributes_agree_with_the_json_writer(logs, options):
+    # The attributes are read from the library's report, to_json() is the
+    # program's JSON writer on it: the same numbers, dicts in the JSON's order.
+    import json
+    fit, check = logs
+    r = formtune.identify(fit, validate=[check], **options)
+    j = r.to_json()
+    for name in ("std_error", "correlation", "unidentifiable", "reasons", "fixed", "fit", "validation",
+                 "noise", "residual_variance", "samples", "files", "method", "loss", "solver",
+                 "interrupted", "delay_s", "delay"):
+        assert json.dumps(getattr(r, name)) == json.dumps(j[name]), name
+    assert r.phi.tolist() == j["phi"] and r.equation_error_phi.tolist() == j["equation_error_phi"]
+    assert r.covariance.tolist() == j["covariance"] and r.covariance.flags["C_CONTIGUOUS"]
+    assert [None if ci is None else list(ci) for ci in r.intervals] == j["ci95"]
+    for series, quality in ((r.logs, j["fit"]), (r.validation_logs, j["validation"])):
+        assert list(series) == quality["files"]
+        for log, entry in zip(series.values(), quality["logs"]):
+            assert log["u_fit"]["nrmse"] == entry["u_nrmse"] and log["w_fit"]["nrmse"] == entry["w_nrmse"]
+            assert all(log[k].dtype == np.float64 and log[k].shape == (entry["samples"],)
+                       for k in ("t", "u_ref", "w_ref", "u", "w", "u_sim", "w_sim"))
+
+
 def test_dict_logs_equal_path_logs(logs):
     fit, _ = logs
     from_path = formtune.identify(fit, method="equation-error")
