@@ -8,15 +8,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdlib>
-#include <optional>
 
 #include "formtune/controllers/sampled_controller.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/simulation/detail/closed_loop.hpp"
-#include "formtune/simulation/detail/cvodes_problem.hpp"
 #include "formtune/simulation/detail/continuous_control_ad.ipp"
-#include "formtune/simulation/detail/disturbance_schedule.hpp"
+#include "formtune/simulation/detail/continuous_segments.hpp"
+#include "formtune/simulation/detail/cvodes_problem.hpp"
 #include "formtune/simulation/detail/plant_between_samples.hpp"
 
 namespace formtune {
@@ -25,7 +23,6 @@ namespace {
 
 using detail::ClosedLoop;
 using detail::kLoopStates;
-using detail::kMaxStepsPerCall;
 using detail::kRobotStates;
 
 /// Directions per pass: the gains are Jets of this many directions, and P
@@ -220,12 +217,13 @@ class SensitivityCvodes : public detail::CvodesProblem {
     check(CVodeSetQuadSensErrCon(mem, SUNTRUE), "CVodeSetQuadSensErrCon");
   }
 
-  /// Integrates to t_stop exactly (stop time) in at most max_steps steps.
-  int advance(double t_stop, long max_steps, double& t_reached) {
-    set_stop_time(t_stop);
-    set_max_steps(max_steps);
-    const int flag = solve(t_stop, t_reached, CV_NORMAL);
-    if (flag >= 0) {
+  /// One internal step toward t_stop (CV_ONE_STEP: the steps of one
+  /// CV_NORMAL call to t_stop, continuous_segments.hpp); at t_stop the
+  /// quadratures and the sensitivities are read back, for the restart there
+  /// or the result.
+  int step(double t_stop, double& t_reached) {
+    const int flag = solve(t_stop, t_reached, CV_ONE_STEP);
+    if (flag == CV_TSTOP_RETURN) {
       sunrealtype t = 0.0;
       check(CVodeGetQuad(memory(), &t, yQ_vector()), "CVodeGetQuad");
       check(CVodeGetSens(memory(), &t, yS_.v), "CVodeGetSens");
@@ -278,60 +276,20 @@ std::vector<double> parameter_scales(const Gains& gains, const std::vector<GainP
   return pbar;
 }
 
+/// The continuous pass: the simulator's segments (continuous_segments.hpp)
+/// with the forward sensitivities of the state and the cost quadratures.
 void sensitivities_continuous(const Scenario& s, const std::vector<GainParameter>& params,
                               const SimulateOptions& opt, MetricSensitivities& m) {
   const int P = static_cast<int>(params.size());
-  const detail::DisturbanceSchedule schedule(s);
   SensitivityLoop sl(s, params);
-  sl.loop.phi_plant_ = schedule.plant_phi_before;
   sl.loop.stop_ = opt.stop;
   SimulationResult& r = m.run;
   SensitivityCvodes cv(P);
   for (int i = 0; i < 3; ++i)
     for (int k = 0; k < 5; ++k) cv.y()[5 * i + k] = s.initial[i](k);
   cv.init(&sl, s.simulation.rtol, s.simulation.atol, parameter_scales(s.controller.gains, params));
-
-  const double T = s.simulation.duration_s;
-  const std::optional<double> td = schedule.switch_time;
-  std::vector<double> ends;
-  if (td) ends.push_back(*td);
-  ends.push_back(T);
-  for (const double t_end : ends) {
-    long allowed = kMaxStepsPerCall;
-    if (opt.max_steps > 0) allowed = std::min(allowed, opt.max_steps - cv.steps());
-    double t = 0.0;
-    const int flag = allowed > 0 ? cv.advance(t_end, allowed, t) : CV_TOO_MUCH_WORK;
-    if (flag < 0) {
-      cv.accumulate_stats();
-      r.steps = cv.steps();
-      if (sl.loop.failure_status_ != SimulationStatus::kOk) {
-        fail(r, sl.loop.failure_status_, sl.loop.failure_time_, sl.loop.failure_reason_);
-      } else if (flag == CV_TOO_MUCH_WORK) {
-        fail(r, SimulationStatus::kIntegratorFailure, cv.current_time(),
-             opt.max_steps > 0 && cv.steps() >= opt.max_steps
-                 ? detail::too_much_work(opt.max_steps)
-                 : "integrator failure (too much work in one segment)");
-      } else {
-        char* name = CVodeGetReturnFlagName(flag);
-        fail(r, SimulationStatus::kIntegratorFailure, cv.current_time(),
-             std::string("integrator failure (") + (name ? name : "?") +
-                 (cv.last_error().empty() ? "" : ": " + cv.last_error()) + ")");
-        std::free(name);
-      }
-      return;
-    }
-    if (td && t_end == *td) {
-      // The plant changes, phi_model does not (docs/model.md §5.3); the
-      // state and its sensitivities carry on.
-      sl.loop.phi_plant_ = schedule.plant_phi_after;
-      cv.restart(t_end);
-    }
-  }
-  cv.accumulate_stats();
-  r.steps = cv.steps();
-  r.rhs_evaluations = cv.rhs_evaluations();
-  r.restarts = cv.restarts();
-  r.final_time_s = T;
+  if (!detail::integrate_segments(cv, sl.loop, s, opt, r, [](double, double) {})) return;
+  r.final_time_s = s.simulation.duration_s;
   for (int j = 0; j < 6; ++j) r.metrics.ise(j) = cv.yQ()[j];
   r.metrics.effort = cv.yQ()[6];
   for (int i = 0; i < P; ++i) {

@@ -8,14 +8,13 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <sstream>
 
 #include "formtune/models/errors.hpp"
 #include "formtune/simulation/detail/absolute_integrals.hpp"
 #include "formtune/simulation/detail/closed_loop.hpp"
+#include "formtune/simulation/detail/continuous_segments.hpp"
 #include "formtune/simulation/detail/cvodes_problem.hpp"
-#include "formtune/simulation/detail/disturbance_schedule.hpp"
 #include "formtune/simulation/sampled_plant.hpp"
 #include "formtune/controllers/sampled_controller.hpp"
 
@@ -38,11 +37,9 @@ namespace {
 using detail::ClosedLoop;
 using detail::failure_message;
 using detail::kLoopStates;
-using detail::kMaxStepsPerCall;
 using detail::kQuadratures;
 using detail::kRobotStates;
 using detail::time_prefix;
-using detail::too_much_work;
 using detail::unpack_robots;
 
 /// The simulator's CVODES problem (cvodes_problem.hpp): the shared owner,
@@ -82,25 +79,6 @@ int cvodes_quad(sunrealtype t, N_Vector y, N_Vector yQdot, void* user) {
   return detail::cvodes_callback<ClosedLoop>(user, [&](ClosedLoop& loop) {
     return loop.quadrature_rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yQdot)) ? 0 : -1;
   });
-}
-
-/// Fills the result's message from a failed CVODE call.
-void record_cvode_failure(SimulationResult& result, const ClosedLoop& loop, const Cvodes& cv,
-                          int flag) {
-  if (loop.failure_status_ != SimulationStatus::kOk) {
-    result.status = loop.failure_status_;
-    result.failure_time_s = loop.failure_time_;
-    result.message =
-        failure_message(loop.failure_status_, loop.failure_time_, loop.failure_reason_);
-    return;
-  }
-  result.status = SimulationStatus::kIntegratorFailure;
-  result.failure_time_s = cv.current_time();
-  char* name = CVodeGetReturnFlagName(flag);
-  result.message = time_prefix(result.failure_time_s) + "integrator failure (" +
-                   (name ? name : "?") + (cv.last_error().empty() ? "" : ": " + cv.last_error()) +
-                   ")";
-  std::free(name);
 }
 
 void fill_final(SimulationResult& result, const double* y, const double* yQ,
@@ -154,19 +132,12 @@ void load_initial(const Scenario& s, double* y) {
 }
 
 void simulate_continuous(const Scenario& s, const SimulateOptions& opt, SimulationResult& result) {
-  const detail::DisturbanceSchedule schedule(s);
   ClosedLoop loop(s);
-  loop.phi_plant_ = schedule.plant_phi_before;
   loop.stop_ = opt.stop;
   Cvodes cv;
   load_initial(s, cv.y());
   cv.init(&cvodes_rhs, &cvodes_quad, &loop, s.simulation.rtol, s.simulation.atol);
-
   const double T = s.simulation.duration_s;
-  const std::optional<double> td = schedule.switch_time;
-  std::vector<double> segment_ends;
-  if (td) segment_ends.push_back(*td);
-  segment_ends.push_back(T);
 
   // Trace rows are read from the dense output between steps: they never
   // change the steps (SimulateOptions::record_trace).
@@ -183,81 +154,37 @@ void simulate_continuous(const Scenario& s, const SimulateOptions& opt, Simulati
     next_trace = 1;
   }
 
-  auto finish_stats = [&] {
-    cv.accumulate_stats();
-    result.steps = cv.steps();
-    result.rhs_evaluations = cv.rhs_evaluations();
-  };
   detail::AbsoluteIntegrals absolute;
   {
     const Vec6 e0 = formation_error_at(s, 0.0, cv.y());
     absolute.start(0.0, e0.data(), cv.yQ() + detail::kSignedErrorIntegrals,
                    cv.yQ() + detail::kTimedSignedErrorIntegrals);
   }
-  double t = 0.0;
-  for (const double t_end : segment_ends) {
-    cv.set_stop_time(t_end);
-    // The steps one CV_NORMAL call would allow: kMaxStepsPerCall, and what
-    // is left of max_steps.
-    long allowed = kMaxStepsPerCall;
-    if (opt.max_steps > 0) allowed = std::min(allowed, opt.max_steps - cv.steps());
-    while (t < t_end) {
-      if (stop_requested(opt)) {
-        result.status = SimulationStatus::kInterrupted;
-        result.failure_time_s = t;
-        result.message = time_prefix(t) + "interrupted";
-        finish_stats();
-        return;
-      }
-      if (cv.segment_steps() >= allowed) {
-        finish_stats();
-        result.status = SimulationStatus::kIntegratorFailure;
-        result.failure_time_s = cv.current_time();
-        result.message =
-            time_prefix(result.failure_time_s) +
-            (opt.max_steps > 0 && cv.steps() >= opt.max_steps
-                 ? too_much_work(opt.max_steps)
-                 : "integrator failure (too much work: " + std::to_string(kMaxStepsPerCall) +
-                       " steps in one segment)");
-        return;
-      }
-      const double t_before = t;
-      const int flag = cv.step(t_end, t);
-      if (flag < 0) {
-        finish_stats();
-        record_cvode_failure(result, loop, cv, flag);
-        return;
-      }
-      if (flag == CV_TSTOP_RETURN) t = t_end;
-      {
-        const Vec6 e = formation_error_at(s, t, cv.y());
-        absolute.step(t, e.data(), cv.yQ() + detail::kSignedErrorIntegrals,
-                      cv.yQ() + detail::kTimedSignedErrorIntegrals);
-      }
-      while (opt.record_trace) {
-        const double t_row = static_cast<double>(next_trace) * dt_trace;
-        if (t_row > t + 1e-9 * dt_trace || t_row > T) break;
-        if (t_row >= t_before) {  // inside this step: interpolated
-          const double t_at = std::min(t_row, t);
-          if (t_at == t)
-            record(t, cv.y());
-          else {
-            cv.interpolate(t_at, y_row.data());
-            record(t_row, y_row.data());
-          }
+  // After every step: IAE and ITAE from the quadratures there, and the trace
+  // rows inside the step.
+  auto on_step = [&](double t_before, double t) {
+    {
+      const Vec6 e = formation_error_at(s, t, cv.y());
+      absolute.step(t, e.data(), cv.yQ() + detail::kSignedErrorIntegrals,
+                    cv.yQ() + detail::kTimedSignedErrorIntegrals);
+    }
+    while (opt.record_trace) {
+      const double t_row = static_cast<double>(next_trace) * dt_trace;
+      if (t_row > t + 1e-9 * dt_trace || t_row > T) break;
+      if (t_row >= t_before) {  // inside this step: interpolated
+        const double t_at = std::min(t_row, t);
+        if (t_at == t)
+          record(t, cv.y());
+        else {
+          cv.interpolate(t_at, y_row.data());
+          record(t_row, y_row.data());
         }
-        ++next_trace;
       }
+      ++next_trace;
     }
-    if (td && t_end == *td) {
-      // Experiment 2: the plant changes; phi_model does not. Restart exactly here.
-      loop.phi_plant_ = schedule.plant_phi_after;
-      cv.restart(t_end);
-    }
-  }
+  };
+  if (!detail::integrate_segments(cv, loop, s, opt, result, on_step)) return;
   if (opt.record_trace && result.trace.back().t_s < T - 1e-9 * dt_trace) record(T, cv.y());
-  finish_stats();
-  result.restarts = cv.restarts();
   fill_final(result, cv.y(), cv.yQ(), absolute, T);
 }
 

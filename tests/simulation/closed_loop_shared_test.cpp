@@ -1,11 +1,14 @@
 // The pieces of the closed loop that the simulator, SampledPlant and the
 // gradient's passes share (src/simulation/detail/): the disturbance schedule
-// of docs/model.md §5.3, the state layout of §5.1–§5.2 and the sampled
-// plant of §5.2, on double and on the gradient's Jets.
+// of docs/model.md §5.3, the state layout of §5.1–§5.2, the sampled plant of
+// §5.2 on double and on the gradient's Jets, and the continuous mode's
+// segment driver (§5.1, §5.4).
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <string>
 
 #include "formtune/controllers/sampled_controller.hpp"
 #include "formtune/formats/scenario_yaml.hpp"
@@ -165,6 +168,66 @@ TEST(PlantBetweenSamplesTest2, TheGradientsSampledRunIsTheSimulatorsSampledRun) 
       EXPECT_NEAR(m.run.metrics.iae(j), r.metrics.iae(j), 1e-10 * r.metrics.iae(j)) << cascade;
     }
     EXPECT_NEAR(m.run.metrics.effort, r.metrics.effort, 1e-10 * r.metrics.effort) << cascade;
+  }
+}
+
+/// The reason of a failure message, after "t = <t> s: " (docs/model.md §5.4).
+std::string reason_of(const std::string& message) {
+  const std::size_t colon = message.find("s: ");
+  return colon == std::string::npos ? message : message.substr(colon + 3);
+}
+
+TEST(ContinuousSegmentsTest, TheGradientsContinuousRunHasTheSimulatorsSegmentsAndEndings) {
+  // simulate() and simulate_sensitivities() run one driver
+  // (continuous_segments.hpp): the same restart at the disturbance, and the
+  // same status and wording when a run ends early, whatever ends it.
+  Scenario s = load_scenario("paper-exp2", std::string("pd-smcv"));
+  s.simulation.duration_s = 4.0;
+  s.disturbance->time_s = 2.0;
+  {
+    const SimulationResult r = simulate(s);
+    const MetricSensitivities m = simulate_sensitivities(s, {{"k1", -1}});
+    ASSERT_TRUE(r.ok() && m.run.ok()) << r.message << m.run.message;
+    EXPECT_EQ(r.restarts, 2);
+    EXPECT_EQ(m.run.restarts, r.restarts);
+    EXPECT_EQ(m.run.final_time_s, r.final_time_s);
+  }
+  {
+    // The step budget, summed over the segments.
+    SimulateOptions budget;
+    budget.max_steps = 40;
+    const SimulationResult r = simulate(s, budget);
+    const MetricSensitivities m = simulate_sensitivities(s, {{"k1", -1}}, budget);
+    EXPECT_EQ(r.status, SimulationStatus::kIntegratorFailure);
+    EXPECT_EQ(m.run.status, r.status);
+    EXPECT_EQ(r.steps, 40);
+    EXPECT_EQ(m.run.steps, r.steps);
+    EXPECT_EQ(reason_of(r.message),
+              "too much work: more than 40 integrator steps "
+              "(SimulateOptions::max_steps)");
+    EXPECT_EQ(reason_of(m.run.message), reason_of(r.message));
+  }
+  {
+    // The caller's stop flag, raised before the run.
+    const std::atomic<bool> stop{true};
+    SimulateOptions stopped;
+    stopped.stop = &stop;
+    const SimulationResult r = simulate(s, stopped);
+    const MetricSensitivities m = simulate_sensitivities(s, {{"k1", -1}}, stopped);
+    EXPECT_EQ(r.status, SimulationStatus::kInterrupted);
+    EXPECT_EQ(m.run.status, r.status);
+    EXPECT_EQ(r.message, "t = 0 s: interrupted");
+    EXPECT_EQ(m.run.message, r.message);
+  }
+  {
+    // The loop's own failure: robots on a line at the start (docs/model.md §2.5).
+    Scenario collinear = s;
+    collinear.initial[1].head<2>() = 0.5 * (s.initial[0].head<2>() + s.initial[2].head<2>());
+    const SimulationResult r = simulate(collinear);
+    const MetricSensitivities m = simulate_sensitivities(collinear, {{"k1", -1}});
+    EXPECT_EQ(r.status, SimulationStatus::kDegenerateFormation) << r.message;
+    EXPECT_EQ(m.run.status, r.status);
+    EXPECT_EQ(m.run.message, r.message);
   }
 }
 

@@ -15,6 +15,7 @@
 #include <sundials/sundials_context.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <cstdlib>
 #include <memory>
 #include <string>
 #include <type_traits>
@@ -117,9 +118,6 @@ class CvodesProblem {
   void set_stop_time(double t_stop) {
     check(CVodeSetStopTime(memory(), t_stop), "CVodeSetStopTime");
   }
-  void set_max_steps(long steps) {
-    check(CVodeSetMaxNumSteps(memory(), steps), "CVodeSetMaxNumSteps");
-  }
 
   /// Steps taken since the last (re)start.
   long segment_steps() const {
@@ -152,6 +150,16 @@ class CvodesProblem {
   void* memory() { return mem_.get(); }
   SUNContext context() { return ctx_.get(); }
   const std::string& last_error() const { return last_error_; }
+  /// Why a CVode call failed with `flag` when the loop itself saw nothing
+  /// wrong (docs/model.md §5.4): "integrator failure (<flag name>: <CVODES's
+  /// last message>)".
+  std::string failure_reason(int flag) const {
+    char* name = CVodeGetReturnFlagName(flag);
+    std::string reason = std::string("integrator failure (") + (name ? name : "?") +
+                         (last_error_.empty() ? "" : ": " + last_error_) + ")";
+    std::free(name);
+    return reason;
+  }
   long steps() const { return steps_; }
   long rhs_evaluations() const { return rhs_; }
   long restarts() const { return restarts_; }
