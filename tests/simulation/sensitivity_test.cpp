@@ -190,6 +190,15 @@ TEST(SensitivityProblem, RefusesTheNonSmoothSwitchesAndContinuousAntiWindup) {
                InputError);
   EXPECT_THROW(simulate_sensitivities(load_scenario("paper-exp1", std::string("pd")), {{"kV", 2}}),
                InputError);
+  // No gain at all: said so, in both modes (CVODES has no sensitivity system
+  // of size 0; it once came out as "CVODES: out of memory").
+  Scenario none = load_scenario("paper-exp1", std::string("pd"));
+  for (const bool sampled : {false, true}) {
+    if (sampled) none.simulation.sample_time_s = 0.1;
+    EXPECT_THAT([&] { simulate_sensitivities(none, {}); },
+                ::testing::ThrowsMessage<InputError>(
+                    ::testing::StrEq("gradient: expected at least one gain to differentiate")));
+  }
   // A gain the cascade does not read has derivative 0.
   Scenario pd = load_scenario("paper-exp1", std::string("pd"));
   pd.simulation.duration_s = 2.0;
