@@ -10,9 +10,13 @@
 namespace formtune::testing {
 inline std::atomic<long> g_allocations{0};
 inline long allocations() { return g_allocations.load(); }
+/// While set, every operator new throws std::bad_alloc (a test of what an
+/// allocation failure leaves behind).
+inline std::atomic<bool> g_fail_allocations{false};
 }  // namespace formtune::testing
 
 void* operator new(std::size_t n) {
+  if (formtune::testing::g_fail_allocations.load()) throw std::bad_alloc();
   ++formtune::testing::g_allocations;
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();

@@ -6,8 +6,9 @@
 // Its own binary: it wraps SUNDIALS functions at link time (-Wl,--wrap, see
 // CMakeLists.txt) to see an exception cross CVode, to make CVodeCreate fail
 // and to count the contexts, vectors and linear solvers alive, and it
-// replaces operator new to make an allocation inside a callback fail (the
-// right-hand sides allocate only to word a failure).
+// makes an allocation inside a callback fail through the tests' one operator
+// new (tests/allocation_counter.hpp; the right-hand sides allocate only to
+// word a failure).
 #include <gtest/gtest.h>
 
 #include <array>
@@ -16,6 +17,7 @@
 #include <new>
 #include <string>
 
+#include "allocation_counter.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/simulation/detail/cvodes_problem.hpp"
 #include "formtune/simulation/detail/fixed_dense_solver.hpp"
@@ -25,9 +27,9 @@
 
 namespace {
 
-std::atomic<bool> g_fail_new{false};           // operator new throws std::bad_alloc
-bool g_fail_new_in_cvode = false;              // ... while CVode runs
-std::atomic<bool>* g_stop_in_cvode = nullptr;  // raised as CVode starts
+std::atomic<bool>& g_fail_new = formtune::testing::g_fail_allocations;  // operator new throws
+bool g_fail_new_in_cvode = false;                                       // ... while CVode runs
+std::atomic<bool>* g_stop_in_cvode = nullptr;                           // raised as CVode starts
 bool g_fail_cvode_create = false;
 int g_escaped_cvode = 0;               // exceptions that unwound through CVode
 int g_contexts = 0;                    // SUNContexts alive
@@ -41,17 +43,6 @@ int live_vectors() {
 }
 
 }  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_fail_new.load()) throw std::bad_alloc();
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 extern "C" {
 int __real_CVode(void* mem, sunrealtype tout, N_Vector yout, sunrealtype* tret, int itask);
