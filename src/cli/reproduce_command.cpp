@@ -1,5 +1,5 @@
 // formtune reproduce [--out DIR] [--json]: the paper's Tables 1 and 2, and
-// with --out a report with figures (src/io/reproduce_report.hpp).
+// with --out a report with figures (src/reports/reproduce_report.hpp).
 #include <atomic>
 #include <iostream>
 #include <memory>

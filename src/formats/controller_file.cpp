@@ -1,6 +1,5 @@
 #include "formtune/formats/controller_file.hpp"
 
-#include <charconv>
 #include <sstream>
 
 #include "formtune/formats/atomic_file.hpp"

@@ -14,7 +14,7 @@
 namespace formtune {
 namespace {
 
-/// The strict reader of every YAML format (io/yaml_reader.hpp) with this
+/// The strict reader of every YAML format (formats/yaml_reader.hpp) with this
 /// file's lists of numbers.
 class Reader : public YamlReader {
  public:

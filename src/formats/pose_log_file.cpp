@@ -1,6 +1,5 @@
 #include "formtune/formats/pose_log_file.hpp"
 
-#include <charconv>
 #include <fstream>
 #include <ostream>
 #include <sstream>

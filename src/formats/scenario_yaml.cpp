@@ -1,6 +1,5 @@
 #include "formtune/formats/scenario_yaml.hpp"
 
-#include <charconv>
 #include <filesystem>
 #include <numbers>
 #include <sstream>

@@ -1,6 +1,5 @@
 #include "formtune/formats/tuning_json.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <sstream>
 

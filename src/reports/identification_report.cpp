@@ -180,7 +180,6 @@ std::vector<std::string> identification_figure_stems(const IdentificationReport&
 void write_identification_report(const IdentificationReport& r,
                                  const IdentificationReportOptions& options,
                                  const std::filesystem::path& dir) {
-  namespace fs = std::filesystem;
   if (options.max_plot_points == 0)
     throw InputError("identification report: max_plot_points must be > 0, got 0");
   if (options.histogram_bins < 2)

@@ -261,10 +261,9 @@ namespace {}  // namespace
 
 void write_reproduce_report(const std::vector<ExperimentRun>& runs,
                             const std::filesystem::path& dir) {
-  namespace fs = std::filesystem;
   create_report_directories(dir, {"figures", "traces"});
 
-  // Each file is replaced whole (io/atomic_file.hpp); report.md last.
+  // Each file is replaced whole (formats/atomic_file.hpp); report.md last.
   io::write_file_atomically(dir / "tables.md", "tables", [&](std::ostream& out) {
     out << "# formtune reproduce: Camino et al. 2024, Tables 1 and 2\n\n"
         << ise_tables_markdown(runs);

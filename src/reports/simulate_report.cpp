@@ -126,7 +126,6 @@ void write_simulate_report(const std::string& label, const Scenario& scenario,
                            const std::vector<SimulationResult>& runs,
                            const std::filesystem::path& dir, const std::string& command,
                            double trace_interval_s) {
-  namespace fs = std::filesystem;
   create_report_directories(dir, {"figures", "traces"});
 
   write_atomically(dir / "results.json", simulate_report_json(label, runs).dump(2) + "\n");

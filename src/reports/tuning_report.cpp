@@ -516,7 +516,6 @@ void write_tuning_report_directory(const std::filesystem::path& dir, const std::
                                    const std::vector<TuningResult>& results,
                                    const std::vector<HistoryPoint>& history,
                                    const std::string& history_path) {
-  namespace fs = std::filesystem;
   create_report_directories(dir, {"figures", "traces"});
 
   // Each file is replaced whole (formats/atomic_file.hpp); report.md last.

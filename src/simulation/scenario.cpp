@@ -1,7 +1,6 @@
 #include "formtune/models/number_text.hpp"
 #include "formtune/simulation/scenario.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <sstream>
 

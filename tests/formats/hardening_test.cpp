@@ -1,4 +1,4 @@
-// Files and readers under faults (io/atomic_file.hpp, io/yaml_reader.hpp):
+// Files and readers under faults (formats/atomic_file.hpp, formats/yaml_reader.hpp):
 // a failed write leaves the old file whole and names the file; a lock is
 // exclusive; input is bounded; the YAML reader refuses what yaml-cpp would
 // read loosely; parallel_for returns a worker's exception to the caller.

@@ -135,6 +135,23 @@ TuningProblem inflated(const std::string& name, double inflate, int samples) {
               {{"a.yaml", short_paper_yaml(2.0, "pd")}, {"robot.yaml", kRobotFile}});
 }
 
+TEST(RobustFrom, APathThatIsNoFileSaysWhatItIs) {
+  for (const auto& [from, reason] : {std::pair<std::string, std::string>{"/tmp", "a directory"},
+                                     {"/dev/zero", "not a regular file (a device, FIFO or socket)"},
+                                     {"missing.yaml", "no such file"}}) {
+    try {
+      load("robust_from",
+           "scenarios: [a.yaml]\ncontroller: pd\ntune: {k1: {}}\nrobust: {from: " + from + "}\n",
+           {{"a.yaml", short_paper_yaml(2.0, "pd")}});
+      ADD_FAILURE() << "accepted robust.from: " << from;
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("robust.from: expected an identified-robot file (relative "
+                                      "to this file), got '" +
+                                      from + "': " + reason));
+    }
+  }
+}
+
 TEST(RobustInflate, IsBoundedAndAWideSpreadPrintsShortLines) {
   // Beyond 1e6 x the covariance (1000 x the standard errors) the draws say
   // nothing about the robot: refused, naming the key.

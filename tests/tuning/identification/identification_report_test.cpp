@@ -85,7 +85,7 @@ TEST(IdentificationReportTest, WritesTablesAndEveryFigureForFittingAndValidation
   // Per log: u and w panels, measured and simulated each. Residuals: per channel
   // one series per log against time, and a histogram with the noise density.
   // The figure's one legend is drawn with its first panel, which holds an
-  // empty series for each title first seen in a later one (src/plot/plot.hpp):
+  // empty series for each title first seen in a later one (src/reports/plot.hpp):
   // the residual density and the two noise densities (+3), and the four
   // residual-by-command cross-correlations of the adequacy figure (+4).
   const std::vector<std::pair<std::string, int>> figures = {
