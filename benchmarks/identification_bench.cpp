@@ -18,7 +18,7 @@ const IdentificationLog& bench_log(double duration_s, double rate_hz) {
   static std::map<std::pair<double, double>, IdentificationLog> logs;
   auto it = logs.find({duration_s, rate_hz});
   if (it == logs.end()) {
-    ExcitationOptions o;
+    ExcitationSettings o;
     o.duration_s = duration_s;
     o.rate_hz = rate_hz;
     o.noise_u = o.noise_w = 0.01;
@@ -32,7 +32,7 @@ const IdentificationLog& bench_log(double duration_s, double rate_hz) {
 
 void identify_bench(benchmark::State& state, Method method, double duration_s, double rate_hz) {
   const IdentificationLog& log = bench_log(duration_s, rate_hz);
-  IdentificationOptions o;
+  IdentificationSettings o;
   o.method = method;
   double phi1 = 0.0;
   for (auto _ : state) {

@@ -46,7 +46,7 @@ identification::IdentificationReport identify_py(
     const std::string& loss, const py::object& loss_scale, const std::map<std::string, double>& fix,
     const py::object& segment, const py::object& max_iterations, const py::object& delay) {
   const std::string function = "formtune.identify";
-  identification::IdentificationOptions options;
+  identification::IdentificationSettings options;
   if (method == "output-error")
     options.method = identification::Method::kOutputError;
   else if (method == "equation-error")
@@ -102,9 +102,11 @@ identification::IdentificationReport identify_py(
   for (const auto& item : validate_arg) validation.push_back(log_argument(item));
 
   RunControl control;
-  options.stop = &control.stop;
+  identification::IdentifyOptions run;
+  run.stop = &control.stop;
   FLAGS_minloglevel = google::GLOG_FATAL;  // Ceres logs through glog; the result says what matters
-  return run_released(control, [&] { return identification::identify(logs, validation, options); });
+  return run_released(control,
+                      [&] { return identification::identify(logs, validation, options, run); });
 }
 
 void save_text_py(const std::string& path, const std::string& text) {
@@ -133,7 +135,7 @@ void write_log_py(const std::string& path, const py::tuple& log,
 py::dict excite_py(const std::vector<double>& phi_values, const std::string& signal,
                    const py::object& replay, const py::dict& numbers, const py::object& seed,
                    const std::vector<double>& initial) {
-  identification::ExcitationOptions o;
+  identification::ExcitationSettings o;
   const std::optional<std::uint64_t> seed_value = whole_value(seed, 0, UINT64_MAX);
   if (!seed_value)
     fail_argument("formtune.excite", "seed",
@@ -309,8 +311,17 @@ void bind_identification_report(py::module_& m) {
                     "FitQuality on the validation logs, or None.")
       .def_readonly("samples", &IdentificationReport::samples, "Samples fitted.")
       .def_readonly("stages", &IdentificationReport::stages, "A SolverStage per solve.")
-      .def_readonly("interrupted", &IdentificationReport::interrupted,
-                    "Stopped: the best estimate so far.")
+      .def_property_readonly(
+          "status",
+          [](const IdentificationReport& r) { return std::string(status_name(r.status)); },
+          "\"ok\" or \"interrupted\".")
+      .def_readonly("message", &IdentificationReport::message, "Empty when ok.")
+      .def_property_readonly(
+          "interrupted",
+          [](const IdentificationReport& r) {
+            return r.status == identification::IdentificationStatus::kInterrupted;
+          },
+          "status == \"interrupted\": stopped, the best estimate so far.")
       .def(
           "to_json",
           [](const IdentificationReport& r) { return to_python(identification_json(r)); },

@@ -34,8 +34,9 @@ struct TuningRun {
   std::optional<std::string> stopped_by;  ///< "callback" or "KeyboardInterrupt"
 
   bool interrupted() const {
-    return std::any_of(results.begin(), results.end(),
-                       [](const tuning::TuningResult& r) { return r.interrupted; });
+    return std::any_of(results.begin(), results.end(), [](const tuning::TuningResult& r) {
+      return r.status == tuning::TuningStatus::kInterrupted;
+    });
   }
 };
 
@@ -56,9 +57,9 @@ py::dict evaluation_record(const tuning::EvaluationRecord& rec) {
   }
   const tuning::Evaluation& e = *rec.evaluation;
   d["cost"] = e.cost;
-  d["ok"] = e.ok;
-  d["failure"] = e.failure ? py::object(py::str(status_name(*e.failure))) : py::object(py::none());
-  d["failure_message"] = e.ok ? py::object(py::none()) : py::object(py::str(e.failure_message));
+  d["ok"] = e.ok();
+  d["failure"] = e.ok() ? py::object(py::none()) : py::object(py::str(status_name(e.status)));
+  d["failure_message"] = e.ok() ? py::object(py::none()) : py::object(py::str(e.message));
   d["best_cost"] =
       std::isfinite(rec.best_cost) ? py::object(py::float_(rec.best_cost)) : py::object(py::none());
   d["max_evaluations"] = rec.max_evaluations;
@@ -168,25 +169,35 @@ void bind_tuning_results(py::module_& m) {
           "ISE per component d1 … theta (the nominal plant's, or the mean over the plants).")
       .def_readonly("effort", &ScenarioCost::effort, "∫ |U_ref|² dt.");
   py::class_<Evaluation>(m, "Evaluation", "tuning::Evaluation: the cost of one gain vector.")
-      .def_readonly("ok", &Evaluation::ok, "Every simulation succeeded with a finite cost.")
-      .def_readonly("interrupted", &Evaluation::interrupted, "Stopped: the value means nothing.")
+      .def_property_readonly(
+          "status", [](const Evaluation& e) { return std::string(status_name(e.status)); },
+          "\"ok\", \"interrupted\" or the first failing simulation's status.")
+      .def_readonly("message", &Evaluation::message, "Empty when ok; else why not.")
+      .def_property_readonly("ok", &Evaluation::ok,
+                             "Every simulation succeeded with a finite cost.")
+      .def_property_readonly(
+          "interrupted",
+          [](const Evaluation& e) { return e.status == SimulationStatus::kInterrupted; },
+          "status == \"interrupted\": the value means nothing.")
       .def_readonly("cost", &Evaluation::cost, "C(g), or the penalty when not ok.")
       .def_property_readonly(
           "failure",
           [](const Evaluation& e) {
-            return e.failure ? py::object(py::str(status_name(*e.failure)))
-                             : py::object(py::none());
+            const bool failed = !e.ok() && e.status != SimulationStatus::kInterrupted;
+            return failed ? py::object(py::str(status_name(e.status))) : py::object(py::none());
           },
-          "The first failing simulation's status, or None.")
-      .def_readonly("failure_message", &Evaluation::failure_message, "Why it failed.")
+          "The first failing simulation's status, or None (status without ok and interrupted).")
+      .def_readonly("failure_message", &Evaluation::message, "Why it failed (message).")
       .def_readonly("scenarios", &Evaluation::scenarios, "Per scenario, a ScenarioCost (if ok).")
       .def_readonly("steps", &Evaluation::steps, "Integrator steps over the simulations.");
   py::class_<TuningResult>(m, "TuningResult",
                            "tuning::TuningResult: the tuning of one cascade; "
                            "formtune.CascadeTuning reads it.")
       .def_readonly("controller", &TuningResult::controller, "The cascade.")
-      .def_property_readonly("status", &TuningResult::status,
-                             "ok, interrupted, failed or nothing to tune.")
+      .def_property_readonly(
+          "status", [](const TuningResult& r) { return std::string(status_name(r.status)); },
+          "ok, interrupted, failed or nothing to tune.")
+      .def_readonly("message", &TuningResult::message, "Empty when ok; else what happened.")
       .def_readonly("found", &TuningResult::found, "Some point of the space succeeded.")
       .def_property_readonly("gains", &tuned_gains,
                              "The tuned gains: name -> float (shared) or list (per component).")
@@ -212,7 +223,10 @@ void bind_tuning_results(py::module_& m) {
           },
           "Failed evaluations by failure kind.")
       .def_readonly("stages", &TuningResult::stages, "The StageReport of every stage.")
-      .def_readonly("interrupted", &TuningResult::interrupted, "Stopped before the end.")
+      .def_property_readonly(
+          "interrupted",
+          [](const TuningResult& r) { return r.status == tuning::TuningStatus::kInterrupted; },
+          "status == \"interrupted\": stopped before the end.")
       .def_readonly("seconds", &TuningResult::seconds, "Wall time [s].");
   py::class_<TuningRun>(m, "TuningRun",
                         "One formtune.tune call: the problem's scenario labels and the "

@@ -216,7 +216,7 @@ class CascadeTuning:
     Attributes:
         controller: the cascade.
         status: "ok", "interrupted", "failed" (no point succeeded) or
-            "nothing to tune".
+            "nothing to tune"; message: "" when ok, else what happened.
         gains: the tuned gains, ready for a scenario's controller.gains: name
             -> float (a shared gain) or list (per component); {} when nothing
             was found.
@@ -238,6 +238,7 @@ class CascadeTuning:
         self._index = index
         self.controller: str = result.controller
         self.status: str = result.status
+        self.message: str = result.message
         self.gains: dict = dict(sorted(result.gains.items()))
         initial, best = result.initial, result.best
         self.cost: dict = {"final": best.cost if result.found else None,
@@ -476,7 +477,8 @@ class IdentificationResult:
         validation_logs: the same for the validation logs, or None.
         noise: {"u", "w"} noise estimates; residual_variance; samples; files;
         method; loss ({"type", "scale"}); equation_error_phi (ndarray (6,));
-        solver (stages); interrupted (stopped by Ctrl-C: the best estimate so far);
+        solver (stages); status ("ok" or "interrupted": stopped by Ctrl-C, the
+        best estimate so far), message ("" when ok), interrupted (status == "interrupted");
         delay_s, delay: the command dead time and how it was found.
         to_json() has every key of ``identify --json`` (also "honest", "adequacy").
     """
@@ -513,6 +515,8 @@ class IdentificationResult:
                               "iterations": s.iterations, "stage": s.name,
                               "termination": s.termination, "time_s": s.time_s}
                              for s in report.stages]
+        self.status: str = report.status
+        self.message: str = report.message
         self.interrupted: bool = report.interrupted
         #: The command dead time [s] (None: not modelled); delay: how it was found.
         self.delay_s: Optional[float] = report.delay_s

@@ -153,7 +153,7 @@ void add_excite_command(CLI::App& app, CommandList& commands) {
            phi = load_scenario(opt->scenario).robot.phi;
            phi_source = scenario_label(opt->scenario);
          }
-         identification::ExcitationOptions o;
+         identification::ExcitationSettings o;
          const bool replay = !opt->replay.empty();
          o.signal = replay                   ? identification::Signal::kReplay
                     : opt->signal == "steps" ? identification::Signal::kSteps

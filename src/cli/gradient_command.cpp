@@ -33,8 +33,8 @@ nlohmann::json named(const std::vector<std::string>& names, const Eigen::VectorX
 }
 
 std::string failure_text(const tuning::GradientReport& r) {
-  if (!r.evaluation.ok) return r.evaluation.failure_message;
-  return r.gradient.failure_message;
+  if (!r.evaluation.ok()) return r.evaluation.message;
+  return r.gradient.message;
 }
 
 nlohmann::json report_json(const std::vector<tuning::GradientReport>& reports) {
@@ -43,7 +43,7 @@ nlohmann::json report_json(const std::vector<tuning::GradientReport>& reports) {
   for (const auto& r : reports) {
     nlohmann::json j;
     j["controller"] = r.controller;
-    j["cost"] = r.evaluation.ok ? nlohmann::json(r.evaluation.cost) : nlohmann::json(nullptr);
+    j["cost"] = r.evaluation.ok() ? nlohmann::json(r.evaluation.cost) : nlohmann::json(nullptr);
     j["gradient"] = r.ok() ? named(r.names, r.gradient.gradient) : nlohmann::json(nullptr);
     if (r.checked)
       j["check"] = {{"gradient", named(r.names, r.difference_gradient)},
@@ -63,7 +63,7 @@ void report_text(std::ostream& os, const std::string& file,
   for (const auto& r : reports) {
     os << "\n" << r.controller << "  cost ";
     if (!r.ok()) {
-      os << (r.evaluation.ok ? format_number(r.evaluation.cost) : "failed")
+      os << (r.evaluation.ok() ? format_number(r.evaluation.cost) : "failed")
          << "\n  failed: " << failure_text(r) << "\n";
       continue;
     }

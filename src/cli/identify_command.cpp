@@ -110,7 +110,7 @@ void write_report(std::ostream& out, const IdentificationReport& r) {
       << r.fit.files.size() << (r.fit.files.size() == 1 ? " log, " : " logs, ") << r.samples
       << " samples, loss " << identification::loss_name(r.loss);
   if (r.loss != identification::Loss::kNone) out << " (scale " << fmt(r.loss_scale, 4) << " sigma)";
-  if (r.interrupted) out << "  [INTERRUPTED: best estimate so far]";
+  if (!r.ok()) out << "  [INTERRUPTED: best estimate so far]";
   out << "\n\n";
   // When the residuals are not white, the white-noise intervals are too narrow:
   // the honest (sandwich) ones are printed beside them.
@@ -330,7 +330,7 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
 
   commands.push_back(
       {sub, [opt]() -> int {
-         identification::IdentificationOptions options;
+         identification::IdentificationSettings options;
          options.method = opt->method == "equation-error" ? identification::Method::kEquationError
                                                           : identification::Method::kOutputError;
          options.loss = opt->loss == "huber"    ? identification::Loss::kHuber
@@ -404,14 +404,15 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
          // Progress for long fits, only on a terminal.
          const bool tty = isatty(STDERR_FILENO) != 0;
          bool progress_shown = false;
+         identification::IdentifyOptions run;
          if (tty)
-           options.progress = [&progress_shown](const identification::Progress& p) {
+           run.progress = [&progress_shown](const identification::Progress& p) {
              if (p.elapsed_s < 1.0) return;
              std::fprintf(stderr, "\rformtune identify: %s, iteration %d, cost %.6g (%.1f s)   ",
                           p.stage.c_str(), p.iteration, p.cost, p.elapsed_s);
              progress_shown = true;
            };
-         options.stop = &interrupt_flag();
+         run.stop = &interrupt_flag();
          // Ceres reports through glog; the report says what matters, so keep stderr quiet.
          FLAGS_minloglevel = google::GLOG_FATAL;
          auto end_progress = [&progress_shown](bool interrupted) {
@@ -425,18 +426,19 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
            // Refuses a log that needs too many integration substeps (InputError,
            // exit 2) and an estimate that cannot be simulated on the logs
            // (UnsimulableEstimate, a RunFailure: exit 1).
-           report = identification::identify(logs, validation, options);
+           report = identification::identify(logs, validation, options, run);
          } catch (const identification::UnsimulableEstimate& e) {
            end_progress(e.interrupted());
            throw;
          }
-         end_progress(report.interrupted);
+         const bool interrupted = !report.ok();
+         end_progress(interrupted);
          warn_if_implausible(logs, report);
 
          // An interrupted fit is reported, but no robot file is written: it would
          // read like a finished identification wherever it is used.
-         const std::string out = report.interrupted ? std::string() : opt->out;
-         if (report.interrupted && !opt->out.empty())
+         const std::string out = interrupted ? std::string() : opt->out;
+         if (interrupted && !opt->out.empty())
            std::cerr << "formtune identify: " << opt->out
                      << " not written: the fit was interrupted\n";
          if (!out.empty()) write_identified_robot(out, identified_robot_of(report));
@@ -455,7 +457,7 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
              std::cout << "wrote " << (std::filesystem::path(opt->report) / "report.md").string()
                        << "\n";
          }
-         return report.interrupted ? 130 : 0;
+         return interrupted ? 130 : 0;
        }});
 }
 

@@ -1,6 +1,6 @@
 // Ctrl-C while a command runs (docs/formats.md §8): the first SIGINT sets the
 // flag the library's runs poll (SimulateOptions::stop, TuneOptions::stop,
-// SweepOptions::stop, IdentificationOptions::stop), so the run ends at its
+// SweepOptions::stop, IdentificationSettings::stop), so the run ends at its
 // next check and keeps what it has; the command then says what it kept (exit
 // 130). A second Ctrl-C ends the program at once (the default action is back
 // after the first). One guard for every command.

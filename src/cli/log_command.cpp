@@ -21,7 +21,7 @@ namespace formtune::cli {
 void add_log_command(CLI::App& app, CommandList& commands) {
   struct Options {
     std::string poses, commands, out;
-    FromPosesOptions from;
+    FromPosesSettings from;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* log =

@@ -118,7 +118,7 @@ void add_sweep_command(CLI::App& app, CommandList& commands) {
            // nothing new was evaluated; resumed in place, the old file stays.
            history.finish(!opt->resume.empty() && !io::same_file(opt->resume, history_path));
          }
-         if (result.interrupted) {
+         if (result.status == tuning::SweepStatus::kInterrupted) {
            std::cerr << "formtune: interrupted; the finished simulations are in " << history_path
                      << " (--resume " << history_path << " continues)\n";
            return 130;

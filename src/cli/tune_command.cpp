@@ -99,7 +99,7 @@ void write_winner(io::AtomicFile& out, const std::string& tuning_file,
   const std::vector<std::string> order = tuning::ranking(results);
   const tuning::TuningResult* winner = nullptr;
   for (const auto& r : results)
-    if (!order.empty() && r.controller == order.front() && (r.found || r.initial.ok)) winner = &r;
+    if (!order.empty() && r.controller == order.front() && (r.found || r.initial.ok())) winner = &r;
   if (!winner) {
     std::cerr << "formtune: " << path << " not written: no cascade has a usable cost\n";
     return;
@@ -116,8 +116,10 @@ void write_winner(io::AtomicFile& out, const std::string& tuning_file,
   comment << "formtune controller file (docs/formats.md §6): " << winner->controller
           << (winner->found ? ", tuned" : ", not improved (its initial gains)")
           << " by formtune tune " << tuning_file << "\n"
-          << (winner->interrupted ? "interrupted run, best so far: " : "") << "cost "
-          << winner->final_cost() << " over " << problem.scenarios.size()
+          << (winner->status == tuning::TuningStatus::kInterrupted
+                  ? "interrupted run, best so far: "
+                  : "")
+          << "cost " << winner->final_cost() << " over " << problem.scenarios.size()
           << " scenario(s); a, phi_model, saturation and sample_time of " << first.label;
   out.stream() << controller_file_yaml(file, comment.str());
   out.commit();
@@ -262,8 +264,8 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
          bool interrupted = false;
          const tuning::TuningResult* failed = nullptr;
          for (const auto& r : results) {
-           interrupted = interrupted || r.interrupted;
-           if (!failed && !r.found && !r.variables.empty() && !r.interrupted) failed = &r;
+           interrupted = interrupted || r.status == tuning::TuningStatus::kInterrupted;
+           if (!failed && r.status == tuning::TuningStatus::kFailed) failed = &r;
          }
          if (interrupted) {
            std::cerr << "formtune: interrupted; the best gains so far are reported\n";
@@ -272,9 +274,9 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
          if (failed) {
            // The cascade, and why its first evaluation (the initial gains) failed.
            const tuning::Evaluation& first = failed->initial;
-           std::string why = first.failure ? std::string(status_name(*first.failure)) + ": " +
-                                                 first.failure_message
-                                           : first.failure_message;
+           std::string why = first.ok()
+                                 ? std::string()
+                                 : std::string(status_name(first.status)) + ": " + first.message;
            if (why.empty()) why = "no finite cost";
            std::cerr << "formtune: run failed: " << failed->controller
                      << ": every evaluation failed; the first (the "

@@ -175,7 +175,7 @@ nlohmann::json identification_json(const IdentificationReport& r, const std::str
                       {"termination", s.termination},
                       {"time_s", s.time_s}});
   j["solver"] = stages;
-  j["interrupted"] = r.interrupted;
+  j["interrupted"] = r.status == identification::IdentificationStatus::kInterrupted;
   j["out"] = out_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(out_path);
   return j;
 }

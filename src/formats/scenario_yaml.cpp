@@ -97,7 +97,7 @@ void parse_initial(const YamlReader& r, const YAML::Node& node, std::array<Robot
   }
 }
 
-void parse_simulation(const YamlReader& r, const YAML::Node& node, SimulationOptions& sim) {
+void parse_simulation(const YamlReader& r, const YAML::Node& node, SimulationSettings& sim) {
   const std::string path = "simulation";
   r.expect_map(node, path, {"duration", "sample_time", "rtol", "atol", "divergence"});
   sim.duration_s = r.positive(r.required(node, path, "duration"), "simulation.duration");

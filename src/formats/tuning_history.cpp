@@ -120,11 +120,10 @@ std::string tuning_history_row(const TuningProblem& problem, const EvaluationRec
           row << number_text(rec.values(static_cast<Eigen::Index>(i)));
     }
   const Evaluation& e = *rec.evaluation;
-  row << ',' << number_text(e.cost) << ',' << (e.ok ? 1 : 0) << ',' << e.steps << ','
+  row << ',' << number_text(e.cost) << ',' << (e.ok() ? 1 : 0) << ',' << e.steps << ','
       << format_number(e.seconds, 3) << ',';
   // The simulator's message may hold commas: quoted.
-  if (!e.ok && e.failure)
-    row << csv_field(std::string(status_name(*e.failure)) + ": " + e.failure_message, true);
+  if (!e.ok()) row << csv_field(std::string(status_name(e.status)) + ": " + e.message, true);
   return row.str();
 }
 
@@ -283,7 +282,7 @@ HistoryPoint history_point(const tuning::EvaluationRecord& record) {
   p.stage = record.stage;
   p.algorithm = record.algorithm;
   p.cost = record.evaluation ? record.evaluation->cost : std::numeric_limits<double>::quiet_NaN();
-  p.ok = record.evaluation && record.evaluation->ok;
+  p.ok = record.evaluation && record.evaluation->ok();
   p.has_values = record.values.size() > 0;
   return p;
 }

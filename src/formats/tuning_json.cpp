@@ -63,12 +63,12 @@ nlohmann::json tuning_json(const tuning::TuningProblem& problem,
       for (const auto& g : r.gains) gains[g.name] = gain_value_json(r, g);
     j["gains"] = gains;
     j["cost"] = {
-        {"initial", r.initial.ok ? nlohmann::json(r.initial.cost) : nlohmann::json(nullptr)},
+        {"initial", r.initial.ok() ? nlohmann::json(r.initial.cost) : nlohmann::json(nullptr)},
         {"final", r.found ? nlohmann::json(r.best.cost) : nlohmann::json(nullptr)}};
     nlohmann::json ise = nlohmann::json::object(), initial_ise = nlohmann::json::object();
     for (std::size_t s = 0; s < problem.scenarios.size(); ++s) {
       if (r.found) ise[problem.scenarios[s].label] = per_variable_json(r.best.scenarios[s].ise);
-      if (r.initial.ok)
+      if (r.initial.ok())
         initial_ise[problem.scenarios[s].label] = per_variable_json(r.initial.scenarios[s].ise);
     }
     j["ise"] = ise;
@@ -81,7 +81,7 @@ nlohmann::json tuning_json(const tuning::TuningProblem& problem,
     for (std::size_t k = 0; k < tuning::kFailureReasons.size(); ++k)
       failed[status_name(tuning::kFailureReasons[k])] = r.failures[k];
     j["failed_evaluations"] = failed;
-    j["status"] = r.status();
+    j["status"] = status_name(r.status);
     nlohmann::json at_bound = nlohmann::json::array();
     for (const auto& c : r.at_bound) at_bound.push_back(c.column);
     j["at_bound"] = at_bound;

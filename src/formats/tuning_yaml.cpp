@@ -314,7 +314,7 @@ void parse_optimizer(const YamlReader& r, const YAML::Node& node, TuningProblem&
         static_cast<int>(r.whole_number(node["threads"], "optimizer.threads", 1, kMaxInt));
   if (node["multistart"])
     p.optimizer.multistart = static_cast<int>(r.whole_number(
-        node["multistart"], "optimizer.multistart", 1, tuning::OptimizerOptions::kMaxMultistart));
+        node["multistart"], "optimizer.multistart", 1, tuning::OptimizerSettings::kMaxMultistart));
 }
 
 }  // namespace

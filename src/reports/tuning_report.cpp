@@ -23,9 +23,9 @@ using tuning::TuningResult;
 namespace {
 
 std::string cost_text(const tuning::Evaluation& e) {
-  if (e.interrupted) return "interrupted";
-  if (e.ok) return format_number(e.cost);
-  return std::string("failed (") + (e.failure ? status_name(*e.failure) : "?") + ")";
+  if (e.status == SimulationStatus::kInterrupted) return "interrupted";
+  if (e.ok()) return format_number(e.cost);
+  return std::string("failed (") + status_name(e.status) + ")";
 }
 
 std::string aggregate_name(const tuning::TuningProblem& p) {
@@ -152,7 +152,7 @@ void write_tuning_report(std::ostream& out, const std::string& source,
     if (problem.robust)
       out << " x " << problem.robust->samples << " plant samples ("
           << (problem.robust->aggregate == tuning::SampleAggregate::kMean ? "mean" : "max") << ")";
-    out << " — " << r.status() << "\n\n";
+    out << " — " << status_name(r.status) << "\n\n";
 
     // Cost and ISE per scenario, initial and tuned.
     out << std::left << std::setw(static_cast<int>(label_width)) << "scenario" << std::setw(9)
@@ -166,20 +166,21 @@ void write_tuning_report(std::ostream& out, const std::string& source,
         out << std::left << std::setw(static_cast<int>(label_width)) << first << std::setw(9)
             << which << std::right;
         if (!ok) {
-          out << std::setw(12) << (e.interrupted ? "interrupted" : "failed") << "\n";
+          out << std::setw(12)
+              << (e.status == SimulationStatus::kInterrupted ? "interrupted" : "failed") << "\n";
           return;
         }
         out << std::setw(12) << format_number(e.scenarios[s].cost);
         for (int k = 0; k < 6; ++k) out << std::setw(12) << format_number(e.scenarios[s].ise(k));
         out << "\n";
       };
-      row(label, "initial", r.initial, r.initial.ok);
+      row(label, "initial", r.initial, r.initial.ok());
       if (!r.variables.empty()) row("", "tuned", r.best, r.found);
     }
     out << "\ntotal (" << aggregate_name(problem) << ")  initial " << cost_text(r.initial);
     if (r.found && !r.variables.empty()) {
       out << "   tuned " << format_number(r.best.cost);
-      if (r.initial.ok && r.initial.cost > 0.0)
+      if (r.initial.ok() && r.initial.cost > 0.0)
         out << "   (" << std::showpos << std::fixed << std::setprecision(1)
             << 100.0 * (r.best.cost / r.initial.cost - 1.0) << "%" << std::noshowpos
             << std::defaultfloat << std::setprecision(6) << ")";
@@ -226,7 +227,7 @@ void write_tuning_report(std::ostream& out, const std::string& source,
              "values):\n"
           << "  gains:\n"
           << gains_yaml_block(r, 4);
-    } else if (!r.variables.empty() && r.interrupted) {
+    } else if (!r.variables.empty() && r.status == tuning::TuningStatus::kInterrupted) {
       out << "\ninterrupted before a tuned point succeeded\n";
     } else if (!r.variables.empty()) {
       out << "\nno tuned point succeeded: every simulation failed\n";
@@ -248,15 +249,15 @@ void write_tuning_report(std::ostream& out, const std::string& source,
       ++rank;
       out << std::left << std::setw(6) << rank << std::setw(12) << name << std::right
           << std::setw(14) << (r->found ? format_number(r->best.cost) : "failed") << std::setw(16)
-          << (r->initial.ok ? format_number(r->initial.cost) : "failed");
+          << (r->initial.ok() ? format_number(r->initial.cost) : "failed");
       std::string change = "-";
-      if (r->found && r->initial.ok && r->initial.cost > 0.0) {
+      if (r->found && r->initial.ok() && r->initial.cost > 0.0) {
         std::ostringstream os;
         os << std::showpos << std::fixed << std::setprecision(1)
            << 100.0 * (r->best.cost / r->initial.cost - 1.0) << "%";
         change = os.str();
       }
-      out << std::setw(10) << change << "   " << r->status() << "\n";
+      out << std::setw(10) << change << "   " << status_name(r->status) << "\n";
     }
     if (results.size() < problem.cascades.size())
       out << "(interrupted: " << problem.cascades.size() - results.size()
@@ -289,7 +290,7 @@ const char* kErrorLabels[6] = {"d1 error [m]", "d2 error [m]", "beta error [rad]
 /// The convergence panel of one cascade.
 PlotPanel convergence_panel(const TuningResult& r, const std::vector<HistoryPoint>& history) {
   PlotPanel panel;
-  panel.title = r.controller + " (" + r.status() + ")";
+  panel.title = r.controller + " (" + status_name(r.status) + ")";
   panel.xlabel = "evaluation";
   panel.ylabel = "cost C(g)";
   panel.log_y = true;
@@ -311,7 +312,7 @@ PlotPanel convergence_panel(const TuningResult& r, const std::vector<HistoryPoin
     }
   panel.series.push_back(std::move(evaluated));
 
-  if (r.initial.ok && r.initial.cost > 0.0 && !rows.empty()) {
+  if (r.initial.ok() && r.initial.cost > 0.0 && !rows.empty()) {
     PlotSeries initial;
     initial.title = "initial gains";
     initial.style = "lines dt 3 lw 2 lc rgb '#555555'";
@@ -399,7 +400,7 @@ Figure ranking_figure(const std::vector<TuningResult>& results) {
       if (x.controller == name) r = &x;
     ++position;
     panel.xtic_labels.emplace_back(position, name);
-    if (r->initial.ok && r->initial.cost > 0.0) {
+    if (r->initial.ok() && r->initial.cost > 0.0) {
       initial.x.push_back(position - 0.2);
       initial.y.push_back(r->initial.cost);
     }
@@ -424,7 +425,7 @@ Figure ranking_figure(const std::vector<TuningResult>& results) {
 
 void markdown_result(std::ostream& md, const tuning::TuningProblem& problem,
                      const TuningResult& r) {
-  md << "## " << r.controller << " — " << r.status() << "\n\n";
+  md << "## " << r.controller << " — " << status_name(r.status) << "\n\n";
   md << r.variables.size() << " tuned value" << (r.variables.size() == 1 ? "" : "s");
   if (!r.variables.empty()) {
     md << " (";
@@ -460,16 +461,16 @@ void markdown_result(std::ostream& md, const tuning::TuningProblem& problem,
       for (int k = 0; k < 6; ++k) md << " " << format_number(e.scenarios[s].ise(k)) << " |";
       md << "\n";
     };
-    row(label, "initial", r.initial, r.initial.ok);
+    row(label, "initial", r.initial, r.initial.ok());
     if (!r.variables.empty()) row("", "tuned", r.best, r.found);
   }
   const std::string aggregate =
       problem.objective.aggregate == tuning::ScenarioAggregate::kSum ? "sum" : "max";
   md << "\nTotal (" << aggregate << "): initial "
-     << (r.initial.ok ? format_number(r.initial.cost) : std::string("failed"));
+     << (r.initial.ok() ? format_number(r.initial.cost) : std::string("failed"));
   if (r.found && !r.variables.empty()) {
     md << ", tuned " << format_number(r.best.cost);
-    if (r.initial.ok && r.initial.cost > 0.0)
+    if (r.initial.ok() && r.initial.cost > 0.0)
       md << " (" << percent_change(r.initial.cost, r.best.cost) << ")";
   }
   md << ".\n\n";
@@ -570,11 +571,11 @@ void write_tuning_report_directory(const std::filesystem::path& dir, const std::
         if (x.controller == name) r = &x;
       md << "| " << ++rank << " | " << name << " | "
          << (r->found ? format_number(r->best.cost) : "failed") << " | "
-         << (r->initial.ok ? format_number(r->initial.cost) : "failed") << " | "
-         << (r->found && r->initial.ok && r->initial.cost > 0.0
+         << (r->initial.ok() ? format_number(r->initial.cost) : "failed") << " | "
+         << (r->found && r->initial.ok() && r->initial.cost > 0.0
                  ? percent_change(r->initial.cost, r->best.cost)
                  : "-")
-         << " | " << r->status() << " |\n";
+         << " | " << status_name(r->status) << " |\n";
     }
     if (results.size() < problem.cascades.size())
       md << "\n(interrupted: " << problem.cascades.size() - results.size()

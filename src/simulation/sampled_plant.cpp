@@ -11,15 +11,15 @@ namespace formtune {
 // gradient's sampled pass runs on Jets (sensitivity.cpp); this class adds
 // the checks of a public API.
 struct SampledPlant::Impl {
-  Impl(const Scenario& s, const PlantOptions& o)
+  Impl(const Scenario& s, const SampledPlantOptions& o)
       : scenario(s), options(o), plant(scenario, o.stop, o.max_steps) {}
 
   Scenario scenario;
-  PlantOptions options;
+  SampledPlantOptions options;
   detail::PlantBetweenSamples<double> plant;
 };
 
-SampledPlant::SampledPlant(const Scenario& scenario, const PlantOptions& options) {
+SampledPlant::SampledPlant(const Scenario& scenario, const SampledPlantOptions& options) {
   if (const std::string problem = scenario.validate(); !problem.empty()) throw InputError(problem);
   impl_ = std::make_unique<Impl>(scenario, options);
 }
@@ -30,7 +30,7 @@ SampledPlant& SampledPlant::operator=(SampledPlant&&) noexcept = default;
 
 void SampledPlant::reset() {
   const Scenario scenario = impl_->scenario;
-  const PlantOptions options = impl_->options;
+  const SampledPlantOptions options = impl_->options;
   impl_ = std::make_unique<Impl>(scenario, options);
 }
 

@@ -33,7 +33,7 @@
 
 namespace formtune {
 
-struct PlantOptions {
+struct SampledPlantOptions {
   /// Seen at every right-hand-side evaluation: when it becomes true,
   /// advance() stops at once with kInterrupted.
   const std::atomic<bool>* stop = nullptr;
@@ -48,7 +48,7 @@ class SampledPlant {
   /// The robots at scenario.initial, the metric integrals at 0, at t = 0.
   /// The scenario is copied. Throws InputError if it is invalid
   /// (Scenario::validate). Its controller and sample time are not used.
-  explicit SampledPlant(const Scenario& scenario, const PlantOptions& options = {});
+  explicit SampledPlant(const Scenario& scenario, const SampledPlantOptions& options = {});
   ~SampledPlant();
   SampledPlant(SampledPlant&&) noexcept;
   SampledPlant& operator=(SampledPlant&&) noexcept;

@@ -42,7 +42,7 @@ std::string Scenario::validate() const {
   for (int i = 0; i < 3; ++i)
     if (!initial[i].allFinite())
       return "initial[" + std::to_string(i) + "]: expected finite x, y, psi, u, w";
-  const SimulationOptions& s = simulation;
+  const SimulationSettings& s = simulation;
   if (!finite_positive(s.duration_s)) return "simulation.duration: expected a number > 0";
   if (s.duration_s < kMinDuration)
     return "simulation.duration: expected at least " + number_text(kMinDuration) +

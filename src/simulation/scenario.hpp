@@ -35,7 +35,7 @@ inline constexpr double kMaxSamples = 1e7;
 /// integrator cannot step over less.
 inline constexpr double kMinDuration = 1e-6;
 
-struct SimulationOptions {
+struct SimulationSettings {
   double duration_s = 50.0;
   /// Absent: continuous mode (one ODE). Present: sampled-data mode with a
   /// zero-order hold at this period (docs/model.md §5).
@@ -69,7 +69,7 @@ struct Scenario {
   RobotConfig robot;
   ReferenceSpec reference;
   std::array<RobotState, 3> initial;
-  SimulationOptions simulation;
+  SimulationSettings simulation;
   std::optional<Disturbance> disturbance;
   ControllerSpec controller;
 

@@ -192,7 +192,7 @@ void simulate_continuous(const Scenario& s, const SimulateOptions& opt, Simulati
 // the held command, repeat — the same two objects a co-simulation or a
 // robot-side loop uses (sampled_controller.hpp, sampled_plant.hpp).
 void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationResult& result) {
-  PlantOptions plant_options;
+  SampledPlantOptions plant_options;
   plant_options.stop = opt.stop;
   plant_options.max_steps = opt.max_steps;
   SampledPlant plant(s, plant_options);

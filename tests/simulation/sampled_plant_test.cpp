@@ -113,7 +113,7 @@ TEST(SampledPlantTest2, RefusesBadCallsAndLatchesFailures) {
 
 TEST(SampledPlantTest2, TheStepBudgetEndsAnAdvanceAsTooMuchWork) {
   Scenario s = load_scenario("paper-exp1");
-  PlantOptions options;
+  SampledPlantOptions options;
   options.max_steps = 3;
   SampledPlant plant(s, options);
   const Vec6 U_ref = Vec6::Constant(0.2);

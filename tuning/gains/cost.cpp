@@ -157,19 +157,21 @@ GradientEvaluation CostFunction::gradient_at(const GainSpace& space,
   // over the scenarios), in (scenario, sample) order.
   GradientEvaluation g;
   g.gradient = Eigen::VectorXd::Zero(P);
-  g.ok = true;
+  bool interrupted = false;
   for (int j = 0; j < n_jobs; ++j) {
     g.steps += runs[j].steps;
-    if (runs[j].status == SimulationStatus::kInterrupted) g.interrupted = true;
-    if (!runs[j].ok() && g.ok) {
-      g.ok = false;
+    if (runs[j].status == SimulationStatus::kInterrupted) interrupted = true;
+    if (!runs[j].ok() && g.ok()) {
+      g.status = runs[j].status;
       const Job& job = jobs_[j];
-      g.failure_message = problem_.scenarios[job.scenario].label;
-      if (problem_.robust) g.failure_message += " sample " + std::to_string(job.sample);
-      g.failure_message += ": " + runs[j].message;
+      g.message = problem_.scenarios[job.scenario].label;
+      if (problem_.robust) g.message += " sample " + std::to_string(job.sample);
+      g.message += ": " + runs[j].message;
     }
   }
-  if (g.ok) {
+  // A stop request wins over a failure seen before it: the caller stops.
+  if (interrupted) g.status = SimulationStatus::kInterrupted;
+  if (g.ok()) {
     int j = 0;
     for (std::size_t s = 0; s < scenarios_.size(); ++s) {
       const int n_samples = static_cast<int>(plants_[s].size());
@@ -178,11 +180,11 @@ GradientEvaluation CostFunction::gradient_at(const GainSpace& space,
       g.gradient += problem_.scenarios[s].weight * (sum / n_samples);
     }
     if (!g.gradient.allFinite()) {
-      g.ok = false;
-      g.failure_message = "the gradient is not finite";
+      g.status = SimulationStatus::kNonFinite;
+      g.message = "the gradient is not finite";
     }
   }
-  if (!g.ok) g.gradient.setZero();
+  if (!g.ok()) g.gradient.setZero();
   g.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return g;
 }
@@ -245,6 +247,7 @@ Evaluation CostFunction::evaluate_gains(const std::vector<Gains>& gains,
   Evaluation e;
   e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   double lost = 0.0;
+  bool interrupted = false;
   for (int j = 0; j < n_jobs; ++j) {
     JobResult& r = results[j];
     e.steps += r.steps;
@@ -258,7 +261,7 @@ Evaluation CostFunction::evaluate_gains(const std::vector<Gains>& gains,
       r.failure_time_s = r.duration_s;
     }
     if (r.status == SimulationStatus::kInterrupted) {
-      e.interrupted = true;
+      interrupted = true;
       continue;
     }
     if (r.status == SimulationStatus::kOk) {
@@ -271,21 +274,21 @@ Evaluation CostFunction::evaluate_gains(const std::vector<Gains>& gains,
     }
     ++e.failed_simulations;
     lost += std::clamp(1.0 - r.failure_time_s / r.duration_s, 0.0, 1.0);
-    if (!e.failure) {
-      e.failure = r.status;
+    if (e.ok()) {
+      e.status = r.status;
       const Job& job = jobs_[j];
-      e.failure_message = problem_.scenarios[job.scenario].label;
-      if (problem_.robust) e.failure_message += " sample " + std::to_string(job.sample);
-      e.failure_message += ": " + r.message;
+      e.message = problem_.scenarios[job.scenario].label;
+      if (problem_.robust) e.message += " sample " + std::to_string(job.sample);
+      e.message += ": " + r.message;
     }
   }
-  if (e.interrupted) {
-    e.ok = false;
+  if (interrupted) {
+    // A stop request wins over a failure seen before it: the value means nothing.
+    e.status = SimulationStatus::kInterrupted;
     e.cost = std::numeric_limits<double>::quiet_NaN();
     return e;
   }
   if (e.failed_simulations > 0) {
-    e.ok = false;
     e.cost = penalty_base_ * (1.0 + lost / n_jobs);
     return e;
   }
@@ -314,9 +317,8 @@ Evaluation CostFunction::evaluate_gains(const std::vector<Gains>& gains,
   }
   e.cost = total;
   if (!std::isfinite(total)) {
-    e.ok = false;
-    e.failure = SimulationStatus::kNonFinite;
-    e.failure_message = "the total cost is not finite";
+    e.status = SimulationStatus::kNonFinite;
+    e.message = "the total cost is not finite";
     e.failed_simulations = n_jobs;
     e.cost = penalty_base_ * 2.0;
     e.scenarios.clear();

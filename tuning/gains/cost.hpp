@@ -44,18 +44,21 @@ struct ScenarioCost {
 };
 
 struct Evaluation {
-  bool ok = true;            ///< every simulation succeeded with a finite cost
-  bool interrupted = false;  ///< the stop flag was raised: the value means nothing
-  double cost = 0.0;         ///< C(g), or the penalty P when !ok
-  /// The first failing simulation in (scenario, sample) order.
-  std::optional<SimulationStatus> failure;
-  std::string failure_message;  ///< "<scenario> [sample k]: <simulator's message>"
+  /// kOk: every simulation succeeded with a finite cost; kInterrupted: the
+  /// stop flag was raised (the value means nothing); else the kind of the
+  /// first failing simulation in (scenario, sample) order.
+  SimulationStatus status = SimulationStatus::kOk;
+  /// Empty when ok; else "<scenario> [sample k]: <simulator's message>".
+  std::string message;
+  double cost = 0.0;  ///< C(g), or the penalty P when !ok()
   int failed_simulations = 0;
   std::vector<ScenarioCost> scenarios;  ///< empty when !ok
   long steps = 0;                       ///< integrator steps, summed over the simulations
   long max_job_steps = 0;               ///< the most steps one simulation took
   double seconds = 0.0;                 ///< wall time of the evaluation
   double job_seconds = 0.0;             ///< wall time summed over the simulations
+
+  bool ok() const { return status == SimulationStatus::kOk; }
 };
 
 /// Plants of the robust samples: plants[s][k] is the phi of sample k of
@@ -81,16 +84,19 @@ struct JobResult {
 
 /// The gradient of the cost of one gain vector (CostFunction::gradient).
 struct GradientEvaluation {
-  bool ok = false;  ///< every sensitivity run succeeded
-  bool interrupted = false;
+  /// kOk: every sensitivity run succeeded with a finite gradient;
+  /// kInterrupted: the stop flag was raised; else the first failure's kind.
+  SimulationStatus status = SimulationStatus::kOk;
+  std::string message;  ///< empty when ok; else "<scenario> [sample k]: <message>"
   /// dC/dv per tuned value, in the values' natural units (the gains' own),
   /// in the GainSpace's order. For a shared value whose components differ
   /// (evaluation 0 of a shared gain with unequal components) the derivative
   /// of moving every component by the same amount.
   Eigen::VectorXd gradient;
-  std::string failure_message;  ///< "<scenario> [sample k]: <message>" if !ok
-  long steps = 0;               ///< integrator steps, summed over the runs
-  double seconds = 0.0;         ///< wall time
+  long steps = 0;        ///< integrator steps, summed over the runs
+  double seconds = 0.0;  ///< wall time
+
+  bool ok() const { return status == SimulationStatus::kOk; }
 };
 
 class CostFunction {

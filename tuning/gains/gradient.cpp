@@ -33,9 +33,9 @@ GradientReport gradient_report(const TuningProblem& problem, CascadeKind kind,
   const CostFunction cost(problem, kind);
   const std::vector<Gains> own = cost.scenario_gains();
   report.evaluation = cost.evaluate_gains(own, options.stop);
-  if (!report.evaluation.ok) return report;
+  if (!report.evaluation.ok()) return report;
   report.gradient = cost.gradient_at(space, own, options.stop);
-  if (!report.gradient.ok || !options.check) return report;
+  if (!report.gradient.ok() || !options.check) return report;
 
   // Central differences of the cost at tightened tolerances, each scenario
   // keeping its own gains but for the moved value.
@@ -63,7 +63,7 @@ GradientReport gradient_report(const TuningProblem& problem, CascadeKind kind,
     }
     const Evaluation ep = tight_cost.evaluate_gains(plus, options.stop);
     const Evaluation em = tight_cost.evaluate_gains(minus, options.stop);
-    if (!ep.ok || !em.ok) continue;
+    if (!ep.ok() || !em.ok()) continue;
     const double fd = (ep.cost - em.cost) / (2.0 * h);
     const double g = report.gradient.gradient(i);
     report.difference_gradient(i) = fd;

@@ -38,7 +38,7 @@ struct GradientReport {
   Eigen::VectorXd difference_gradient;
   /// |gradient - difference| / max(|gradient|, |difference|), 0 when both are 0.
   Eigen::VectorXd relative_difference;
-  bool ok() const { return evaluation.ok && gradient.ok; }
+  bool ok() const { return evaluation.ok() && gradient.ok(); }
 };
 
 /// The report of one cascade. Throws InputError if gradient_problem(problem)

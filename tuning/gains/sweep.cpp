@@ -94,14 +94,24 @@ SweepResult run_sweep(const SweepProblem& problem, const SweepOptions& options) 
       ++done;
       if (options.on_cell) options.on_cell(cell, done, n_cells);
     });
+  int stopped = 0;
   for (const SweepCell& cell : result.cells) {
     if (cell.status == SimulationStatus::kInterrupted)
-      result.interrupted = true;
+      ++stopped;
     else if (cell.status != SimulationStatus::kOk)
       ++result.failed;
   }
+  if (stopped > 0) {
+    result.status = SweepStatus::kInterrupted;
+    result.message = "stopped with " + std::to_string(stopped) + " of " +
+                     std::to_string(result.cells.size()) + " cells not simulated";
+  }
   result.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return result;
+}
+
+const char* status_name(SweepStatus status) {
+  return status == SweepStatus::kInterrupted ? "interrupted" : "ok";
 }
 
 }  // namespace formtune::tuning

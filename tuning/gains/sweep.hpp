@@ -70,12 +70,22 @@ struct SweepCell {
   long steps = 0;
 };
 
+/// How a sweep ended (a cell's own failure is in the cell).
+enum class SweepStatus {
+  kOk,          ///< every cell simulated (some may have failed: SweepResult::failed)
+  kInterrupted  ///< the stop flag was raised: the cells not reached are kInterrupted
+};
+const char* status_name(SweepStatus status);  ///< "ok", "interrupted"
+
 struct SweepResult {
+  SweepStatus status = SweepStatus::kOk;
+  std::string message;  ///< empty when ok
   /// controller-major: cells[c * points + p].
   std::vector<SweepCell> cells;
   int failed = 0;
-  bool interrupted = false;
   double seconds = 0.0;
+
+  bool ok() const { return status == SweepStatus::kOk; }
 };
 
 struct SweepOptions {

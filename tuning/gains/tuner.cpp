@@ -70,7 +70,7 @@ class Search {
     const int n = space_.dimension();
     result_.max_evaluations = problem_.optimizer.max_evaluations > 0
                                   ? problem_.optimizer.max_evaluations
-                                  : OptimizerOptions::default_max_evaluations(n);
+                                  : OptimizerSettings::default_max_evaluations(n);
     // Evaluation 0: the scenarios' own gains.
     const Gains& first = problem_.scenarios.front().scenario.controller.gains;
     bool representable = true;
@@ -90,7 +90,7 @@ class Search {
     }
 
     const auto& chain = problem_.optimizer.algorithms;
-    for (std::size_t s = 0; s < chain.size() && !result_.interrupted; ++s) {
+    for (std::size_t s = 0; s < chain.size() && !interrupted_; ++s) {
       const int remaining = result_.max_evaluations - result_.evaluations;
       const int stages_left = static_cast<int>(chain.size() - s);
       const int budget = s + 1 == chain.size() ? remaining : remaining / stages_left;
@@ -105,7 +105,7 @@ class Search {
       // the starts run in; each start gets an equal share of what is left.
       const std::vector<Start> starts = distinct_best_points(multistart);
       const int stage_end = result_.evaluations + budget;
-      for (std::size_t k = 0; k < starts.size() && !result_.interrupted; ++k) {
+      for (std::size_t k = 0; k < starts.size() && !interrupted_; ++k) {
         const int left = stage_end - result_.evaluations;
         const int share = left / static_cast<int>(starts.size() - k);
         StageReport report = run_stage(chain[s], stage_index, share, &starts[k]);
@@ -120,20 +120,20 @@ class Search {
   /// Evaluates the scenarios' own gains; false if interrupted.
   bool evaluate_initial(const Eigen::VectorXd& values, const char* label) {
     Evaluation e = cost_.evaluate_scenario_gains(options_.stop);
-    if (e.interrupted) {
+    if (e.status == SimulationStatus::kInterrupted) {
       // Reports read `initial`: it must say that it never completed.
       result_.initial = e;
-      result_.interrupted = true;
+      interrupted_ = true;
       return false;
     }
-    if (e.ok) {
+    if (e.ok()) {
       cost_.set_penalty_base(1000.0 * std::max(e.cost, 1e-12));
       // Work limits: a simulation needing max_steps_ratio × the integrator
       // steps of the starting gains is a chattering loop: a failure.
       const double ratio = problem_.optimizer.max_steps_ratio;
       if (ratio > 0.0) {
         const long limit =
-            std::max(OptimizerOptions::kMinStepLimit,
+            std::max(OptimizerSettings::kMinStepLimit,
                      static_cast<long>(ratio * static_cast<double>(e.max_job_steps)));
         cost_.set_step_limit(limit);
       }
@@ -162,8 +162,8 @@ class Search {
     Evaluation e;
     const bool replayed = replay(values, e);
     if (!replayed) e = cost_.evaluate(space_, values, options_.stop);
-    if (e.interrupted) {
-      result_.interrupted = true;
+    if (e.status == SimulationStatus::kInterrupted) {
+      interrupted_ = true;
       return false;
     }
     consider(values, e);
@@ -209,10 +209,10 @@ class Search {
     if (!row) return false;
     check_values(*row, values);
     e = Evaluation{};
-    e.ok = row->ok;
+    // The reader guarantees a failure reason on every failed row.
+    e.status = row->ok ? SimulationStatus::kOk : *row->failure;
+    e.message = row->failure_message;
     e.cost = row->cost;
-    e.failure = row->failure;
-    e.failure_message = row->failure_message;
     e.failed_simulations = row->ok ? 0 : 1;
     e.steps = row->steps;
     e.seconds = row->seconds;
@@ -237,16 +237,16 @@ class Search {
     }
     std::vector<Start> starts;
     for (const std::size_t i :
-         multistart_starts(units, costs, count, OptimizerOptions::kMultistartSeparation))
+         multistart_starts(units, costs, count, OptimizerSettings::kMultistartSeparation))
       starts.push_back(evaluated_[i]);
     return starts;
   }
 
   void consider(const Eigen::VectorXd& values, const Evaluation& e) {
     // Bounded by the evaluation budget (max_evaluations), like the history.
-    if (e.ok && problem_.optimizer.multistart > 1 && values.size() == space_.dimension())
+    if (e.ok() && problem_.optimizer.multistart > 1 && values.size() == space_.dimension())
       evaluated_.push_back({values, space_.unit_of_values(values), e.cost});
-    if (e.ok && (!result_.found || e.cost < result_.best.cost)) {
+    if (e.ok() && (!result_.found || e.cost < result_.best.cost)) {
       result_.found = true;
       result_.best = e;
       result_.best_values = values;
@@ -258,9 +258,8 @@ class Search {
               const std::string& algorithm, bool replayed) {
     ++result_.evaluations;
     if (replayed) ++result_.replayed_evaluations;
-    if (!e.ok && e.failure)
-      for (std::size_t r = 0; r < kFailureReasons.size(); ++r)
-        if (kFailureReasons[r] == *e.failure) ++result_.failures[r];
+    for (std::size_t r = 0; r < kFailureReasons.size(); ++r)
+      if (!e.ok() && kFailureReasons[r] == e.status) ++result_.failures[r];
     if (!options_.on_evaluation) return;
     EvaluationRecord rec;
     rec.controller = result_.controller;
@@ -309,7 +308,7 @@ class Search {
   static double evaluate(unsigned n, const double* x, double* grad, StageContext& c) {
     Search& s = *c.search;
     if (s.options_.stop && s.options_.stop->load()) {
-      s.result_.interrupted = true;
+      s.interrupted_ = true;
       nlopt_force_stop(c.opt);
       return HUGE_VAL;
     }
@@ -328,8 +327,8 @@ class Search {
     Evaluation e;
     const bool replayed = s.replay(values, e);
     if (!replayed) e = s.cost_.evaluate(s.space_, values, s.options_.stop);
-    if (e.interrupted) {
-      s.result_.interrupted = true;
+    if (e.status == SimulationStatus::kInterrupted) {
+      s.interrupted_ = true;
       nlopt_force_stop(c.opt);
       return HUGE_VAL;
     }
@@ -338,14 +337,14 @@ class Search {
       // A gradient algorithm: the exact gradient of this point's cost. A
       // penalized point gets 0 (its cost, 1000x the start's, already sends
       // the line search back).
-      if (e.ok) {
+      if (e.ok()) {
         if (!s.unit_gradient(values, gradient, grad, c)) return HUGE_VAL;
       } else {
         std::fill(grad, grad + n, 0.0);
       }
     }
     ++c.evaluations;
-    const bool better = e.ok && (!s.result_.found || e.cost < s.result_.best.cost);
+    const bool better = e.ok() && (!s.result_.found || e.cost < s.result_.best.cost);
     s.consider(values, e);
     if (better) s.best_gradient_ = gradient;
     s.record(values, e, c.stage, c.algorithm, replayed);
@@ -361,13 +360,13 @@ class Search {
     if (natural.size() != n) {
       const GradientEvaluation g = cost_.gradient(space_, values, options_.stop);
       ++result_.gradient_evaluations;
-      if (g.interrupted) {
-        result_.interrupted = true;
+      if (g.status == SimulationStatus::kInterrupted) {
+        interrupted_ = true;
         nlopt_force_stop(c.opt);
         return false;
       }
-      natural = g.ok ? g.gradient : Eigen::VectorXd::Zero(n);
-      if (!g.ok) ++result_.failed_gradients;
+      natural = g.ok() ? g.gradient : Eigen::VectorXd::Zero(n);
+      if (!g.ok()) ++result_.failed_gradients;
     }
     const Eigen::VectorXd d = space_.value_derivatives(values);
     for (int i = 0; i < n; ++i) grad[i] = natural(i) * d(i);
@@ -429,7 +428,7 @@ class Search {
     context.guard.rethrow();
 
     report.evaluations = context.evaluations;
-    if (result_.interrupted)
+    if (interrupted_)
       report.status = "interrupted";
     else
       report.status = lower_case(nlopt_result_to_string(r) ? nlopt_result_to_string(r) : "unknown");
@@ -440,7 +439,7 @@ class Search {
   void finish() {
     if (options_.resume) {
       const auto& rows = options_.resume->cascades.at(static_cast<std::size_t>(cascade_index_));
-      if (!result_.interrupted && static_cast<int>(rows.size()) > result_.evaluations)
+      if (!interrupted_ && static_cast<int>(rows.size()) > result_.evaluations)
         throw InputError(history_where(rows[static_cast<std::size_t>(result_.evaluations)]) +
                          ": the history has more evaluations of " + result_.controller +
                          " than the tuning makes: not this problem's history");
@@ -467,11 +466,27 @@ class Search {
         result_.best_gains.push_back(g);
       }
     }
+    if (interrupted_) {
+      result_.status = TuningStatus::kInterrupted;
+      result_.message = "stopped after " + std::to_string(result_.evaluations) + " evaluations" +
+                        (result_.found ? "; the best point so far is reported" : "");
+    } else if (result_.variables.empty()) {
+      result_.status = TuningStatus::kNothingToTune;
+      result_.message = result_.controller + " uses none of the tuned gains";
+    } else if (!result_.found) {
+      result_.status = TuningStatus::kFailed;
+      result_.message = "none of the " + std::to_string(result_.evaluations) +
+                        " evaluated gain vectors succeeded";
+    } else {
+      result_.status = TuningStatus::kOk;
+      result_.message.clear();
+    }
   }
 
   const TuningProblem& problem_;
   const TuneOptions& options_;
   TuningResult& result_;
+  bool interrupted_ = false;  ///< the stop flag was seen: every loop ends
   GainSpace space_;
   CostFunction cost_;
   int cascade_index_;
@@ -521,11 +536,14 @@ int TuningResult::failed_evaluations() const {
   return std::accumulate(failures.begin(), failures.end(), 0);
 }
 
-std::string TuningResult::status() const {
-  if (interrupted) return "interrupted";
-  if (variables.empty()) return "nothing to tune";
-  if (!found) return "failed";
-  return "ok";
+const char* status_name(TuningStatus status) {
+  switch (status) {
+    case TuningStatus::kOk: return "ok";
+    case TuningStatus::kInterrupted: return "interrupted";
+    case TuningStatus::kFailed: return "failed";
+    case TuningStatus::kNothingToTune: return "nothing to tune";
+  }
+  return "?";
 }
 
 double TuningResult::final_cost() const { return found ? best.cost : initial.cost; }
@@ -569,7 +587,7 @@ std::vector<TuningResult> tune(const TuningProblem& problem, const TuneOptions& 
   std::vector<TuningResult> results;
   for (std::size_t i = 0; i < problem.cascades.size(); ++i) {
     results.push_back(tune_cascade(problem, problem.cascades[i], static_cast<int>(i), options));
-    if (results.back().interrupted) break;
+    if (results.back().status == TuningStatus::kInterrupted) break;
   }
   return results;
 }
@@ -579,7 +597,7 @@ std::vector<std::string> ranking(const std::vector<TuningResult>& results) {
   std::iota(order.begin(), order.end(), 0);
   auto key = [&](std::size_t i) {
     const TuningResult& r = results[i];
-    const bool usable = r.found || r.initial.ok;
+    const bool usable = r.found || r.initial.ok();
     return std::make_pair(usable ? 0 : 1, usable ? r.final_cost() : 0.0);
   };
   std::stable_sort(order.begin(), order.end(),

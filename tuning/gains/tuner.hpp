@@ -97,7 +97,19 @@ struct TuneOptions {
   const ResumeHistory* resume = nullptr;
 };
 
+/// How a cascade's tuning ended.
+enum class TuningStatus {
+  kOk,            ///< some point succeeded: best_values is the tuned point
+  kInterrupted,   ///< the stop flag was raised: the best point so far (if found)
+  kFailed,        ///< no evaluated point succeeded
+  kNothingToTune  ///< the cascade uses none of the tuned gains
+};
+/// "ok", "interrupted", "failed", "nothing to tune" (the JSON's and the reports' words).
+const char* status_name(TuningStatus status);
+
 struct TuningResult {
+  TuningStatus status = TuningStatus::kOk;
+  std::string message;  ///< empty when ok; else what happened ("stopped after 12 evaluations")
   CascadeKind kind;
   std::string controller;
   std::vector<TunedGain> gains;  ///< tuned gains this cascade uses
@@ -117,14 +129,12 @@ struct TuningResult {
   int max_evaluations = 0;
   std::array<int, kFailureReasons.size()> failures{};  ///< failed evaluations by reason
   std::vector<StageReport> stages;
-  bool interrupted = false;
   double seconds = 0.0;
   double penalty_base = 0.0;  ///< P0 of cost.hpp
   long step_limit = 0;        ///< integrator steps per simulation (0: none)
 
   int failed_evaluations() const;
-  /// "ok", "interrupted", "failed" (no point succeeded) or "nothing to tune".
-  std::string status() const;
+  bool ok() const { return status == TuningStatus::kOk; }
   /// The tuned cost, or the initial one when nothing was found.
   double final_cost() const;
 };

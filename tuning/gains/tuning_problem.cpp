@@ -8,7 +8,7 @@
 
 namespace formtune::tuning {
 
-int OptimizerOptions::default_max_evaluations(int n) { return 150 + 75 * n; }
+int OptimizerSettings::default_max_evaluations(int n) { return 150 + 75 * n; }
 
 int gain_size(std::string_view name) {
   const GainInfo* info = gain_info(name);

@@ -85,7 +85,7 @@ struct RobustOptions {
 /// from the best point so far. The defaults were measured on the paper
 /// experiments (docs/tuning.md): a global stage that samples the whole box,
 /// then a local one that polishes.
-struct OptimizerOptions {
+struct OptimizerSettings {
   std::vector<std::string> algorithms = {"GN_DIRECT_L", "LN_BOBYQA"};
   /// Over the whole chain, the initial evaluation included; 0 means the
   /// default, which grows with the number n of tuned values.
@@ -118,7 +118,7 @@ struct TuningProblem {
   std::vector<TunedGain> tune;              ///< at least one
   Objective objective;
   std::optional<RobustOptions> robust;
-  OptimizerOptions optimizer;
+  OptimizerSettings optimizer;
   /// The files read to make it (the tuning file, its scenario files, their
   /// robot and controller files, robust.from); filled by load_tuning_file,
   /// for the program's check that no output overwrites one.

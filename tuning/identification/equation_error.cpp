@@ -14,7 +14,7 @@ namespace {
 // commands delayed by the model's dead time (delay_commands); the velocities
 // are the prepared logs' own.
 RegressorRows regressor_rows(const std::vector<PreparedLog>& prepared,
-                             const IdentificationOptions& options,
+                             const IdentificationSettings& options,
                              const std::vector<IdentificationLog>* commands) {
   RegressorRows rows;
   const double h = options.derivative.half_window_s;

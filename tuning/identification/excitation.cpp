@@ -22,12 +22,14 @@ const char* signal_name(Signal s) {
   return "?";
 }
 
-void ExcitationOptions::validate() const {
-  auto check = [](bool ok, const char* field, double value, const char* rule) {
-    if (ok) return;
+std::string ExcitationSettings::validate() const {
+  // The first broken rule, as "excitation option FIELD = VALUE: RULE".
+  std::string why;
+  auto check = [&why](bool ok, const char* field, double value, const char* rule) {
+    if (ok || !why.empty()) return;
     std::ostringstream msg;
     msg << "excitation option " << field << " = " << value << ": " << rule;
-    throw InputError(msg.str());
+    why = msg.str();
   };
   const bool replay = signal == Signal::kReplay;
   check(std::isfinite(duration_s) && (replay ? duration_s >= 0.0 : duration_s > 0.0), "duration",
@@ -56,6 +58,7 @@ void ExcitationOptions::validate() const {
     check(duration_s / hold_s <= 1e8, "duration/hold", duration_s / hold_s,
           "must be at most 1e8 switching times");
   }
+  return why;
 }
 
 namespace {
@@ -118,8 +121,8 @@ RobotState rk4_piece(const Phi& phi, RobotState s, double u_ref, double w_ref, d
 
 }  // namespace
 
-CommandLog make_commands(const ExcitationOptions& o) {
-  o.validate();
+CommandLog make_commands(const ExcitationSettings& o) {
+  if (const std::string why = o.validate(); !why.empty()) throw InputError(why);
   if (o.signal == Signal::kReplay)
     throw InputError("excitation: the replay signal takes its commands from a file");
   CommandLog c;
@@ -173,9 +176,9 @@ CommandLog make_commands(const ExcitationOptions& o) {
   return c;
 }
 
-IdentificationLog excite(const Phi& phi, CommandLog commands, const ExcitationOptions& o,
+IdentificationLog excite(const Phi& phi, CommandLog commands, const ExcitationSettings& o,
                          PoseLog* poses) {
-  o.validate();
+  if (const std::string why = o.validate(); !why.empty()) throw InputError(why);
   if (!phi.allFinite() || !(phi(0) > 0.0) || !(phi(1) > 0.0))
     throw InputError("excitation: phi must be finite with phi1, phi2 > 0");
   if (commands.size() < 2) throw InputError(commands.source + ": need at least two commands");

@@ -24,7 +24,7 @@ enum class Signal {
 
 const char* signal_name(Signal s);
 
-struct ExcitationOptions {
+struct ExcitationSettings {
   Signal signal = Signal::kPrbs;
   double duration_s = 120.0;  ///< > 0; for replay, a limit (0 = the whole file)
   double rate_hz = 50.0;      ///< log rate (> 0); replay logs at the file's times
@@ -48,13 +48,14 @@ struct ExcitationOptions {
   Velocity initial = Velocity::Zero();  ///< (u, w) at the first sample
   double max_step_s = 1e-3;             ///< RK4 substep of the "true" robot (> 0)
 
-  /// Throws InputError naming the option, its value and the rule it broke.
-  void validate() const;
+  /// Empty if the settings are consistent; else "excitation option NAME =
+  /// VALUE: the rule it broke" (make_commands and excite throw InputError with it).
+  std::string validate() const;
 };
 
 /// The commands of a steps, prbs or chirp experiment at t_k = k / rate_hz,
 /// k = 0 .. round(duration rate). Deterministic in the options (and the seed).
-CommandLog make_commands(const ExcitationOptions& options);
+CommandLog make_commands(const ExcitationSettings& options);
 
 /// The log of a robot with parameters phi (phi1, phi2 > 0) driven by `commands`
 /// (held from each time to the next): measured u, w at each command time,
@@ -64,7 +65,7 @@ CommandLog make_commands(const ExcitationOptions& options);
 /// times, integrated from (0, 0, 0) with the velocities (xdot = u cos psi,
 /// ydot = u sin psi, psidot = w), with its own noise stream: asking for poses
 /// does not change the velocity log.
-IdentificationLog excite(const Phi& phi, CommandLog commands, const ExcitationOptions& options,
+IdentificationLog excite(const Phi& phi, CommandLog commands, const ExcitationSettings& options,
                          PoseLog* poses = nullptr);
 
 }  // namespace formtune::identification

@@ -78,7 +78,7 @@ struct Progress {
   double elapsed_s = 0.0;
 };
 
-struct IdentificationOptions {
+struct IdentificationSettings {
   Method method = Method::kOutputError;
   /// Parameters held at a given value (e.g. fixed[2] = 0 for `--fix phi3=0`).
   std::array<std::optional<double>, 6> fixed{};
@@ -96,7 +96,7 @@ struct IdentificationOptions {
   /// fastest time constant phi1/phi4, phi2/phi6 of the equation-error estimate.
   double max_step_s = 0.01;
   /// Equation error: the Savitzky–Golay differentiator.
-  SavitzkyGolayOptions derivative{2, 0.1};
+  SavitzkyGolaySettings derivative{2, 0.1};
   /// Command dead time [s] (docs/formats.md §4 logs hold the commands as sent):
   /// none = no dead time in the model (the default, and the fastest fit); a value
   /// >= 0 = that dead time, held; estimate_delay = estimated jointly with phi
@@ -111,14 +111,20 @@ struct IdentificationOptions {
   int adequacy_lags = 20;
   /// Numerical rank tolerance on the eigenvalues of the scaled information matrix.
   double rank_tolerance = 1e-9;
+
+  /// Empty if the settings are consistent; else "name: value: the rule it
+  /// broke" (identify() throws InputError with it).
+  std::string validate() const;
+};
+
+/// How one identify() call runs (docs/architecture.md, "Conventions"): the
+/// caller's hooks, which change no number of the report.
+struct IdentifyOptions {
   /// Set by the caller (e.g. a SIGINT handler) to stop the fit: the best estimate
-  /// so far is reported with `interrupted = true`. Never installs handlers.
+  /// so far is reported with status interrupted. Never installs handlers.
   const std::atomic<bool>* stop = nullptr;
   /// Called after every solver iteration (from the solving thread).
   std::function<void(const Progress&)> progress;
-
-  /// Throws InputError naming the option, its value and the rule it broke.
-  void validate() const;
 };
 
 /// Absolute scale (in each parameter's units) under which a 95% half-width still
@@ -206,7 +212,16 @@ struct SolverStage {
   double time_s = 0.0;
 };
 
+/// How a fit ended (a fit that cannot be reported throws UnsimulableEstimate).
+enum class IdentificationStatus {
+  kOk,
+  kInterrupted  ///< IdentifyOptions::stop was raised: the best estimate so far
+};
+const char* status_name(IdentificationStatus status);  ///< "ok", "interrupted"
+
 struct IdentificationReport {
+  IdentificationStatus status = IdentificationStatus::kOk;
+  std::string message;  ///< empty when ok
   Method method = Method::kOutputError;
   Loss loss = Loss::kNone;
   double loss_scale = 0.0;
@@ -246,10 +261,11 @@ struct IdentificationReport {
   std::optional<Honest> honest;
   std::size_t samples = 0;
   std::vector<SolverStage> stages;
-  bool interrupted = false;
+
+  bool ok() const { return status == IdentificationStatus::kOk; }
 };
 
-/// At most this many RK4 substeps (of at most IdentificationOptions::max_step_s)
+/// At most this many RK4 substeps (of at most IdentificationSettings::max_step_s)
 /// to simulate one log; every fit iteration simulates it again, so a log that
 /// needs more (a gap, or a time unit other than seconds) is refused up front.
 inline constexpr double kMaxLogSubsteps = 1e7;
@@ -276,7 +292,8 @@ class UnsimulableEstimate : public RunFailure {
 /// estimate cannot be simulated on one of the logs.
 IdentificationReport identify(const std::vector<IdentificationLog>& logs,
                               const std::vector<IdentificationLog>& validation,
-                              const IdentificationOptions& options);
+                              const IdentificationSettings& settings,
+                              const IdentifyOptions& options = {});
 
 /// Simulated (u, w) at every sample of `log` from x0 under its held commands,
 /// delayed by delay_s (docs/formats.md §4), with RK4 substeps of at most max_step_s.

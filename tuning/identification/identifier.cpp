@@ -9,8 +9,7 @@ namespace {
 
 class Monitor : public ceres::IterationCallback {
  public:
-  Monitor(const IdentificationOptions& o, std::string stage, Clock::time_point start,
-          bool& interrupted)
+  Monitor(const IdentifyOptions& o, std::string stage, Clock::time_point start, bool& interrupted)
       : options_(o), stage_(std::move(stage)), start_(start), interrupted_(interrupted) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
     if (options_.progress)
@@ -24,7 +23,7 @@ class Monitor : public ceres::IterationCallback {
   }
 
  private:
-  const IdentificationOptions& options_;
+  const IdentifyOptions& options_;
   std::string stage_;
   Clock::time_point start_;
   bool& interrupted_;
@@ -33,8 +32,8 @@ class Monitor : public ceres::IterationCallback {
 }  // namespace
 
 Identifier::Identifier(const std::vector<IdentificationLog>& logs,
-                       const IdentificationOptions& options)
-    : options_(options), start_(Clock::now()) {
+                       const IdentificationSettings& options, const IdentifyOptions& run)
+    : options_(options), run_(run), start_(Clock::now()) {
   threads_ = options.num_threads > 0 ? options.num_threads
                                      : std::max(1u, std::thread::hardware_concurrency());
   scale_ = options.loss_scale > 0.0 ? options.loss_scale : default_loss_scale(options.loss);
@@ -94,7 +93,7 @@ void Identifier::solve(ceres::Problem& problem, const std::string& stage, bool d
   o.gradient_tolerance = 1e-14;
   o.parameter_tolerance = 1e-12;
   o.logging_type = ceres::SILENT;
-  Monitor monitor(options_, stage, start_, interrupted_);
+  Monitor monitor(run_, stage, start_, interrupted_);
   o.callbacks.push_back(&monitor);
   ceres::Solver::Summary summary;
   ceres::Solve(o, &problem, &summary);

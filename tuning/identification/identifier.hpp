@@ -31,11 +31,12 @@ inline ceres::Problem::Options problem_options() {
 
 class Identifier {
  public:
-  Identifier(const std::vector<IdentificationLog>& logs, const IdentificationOptions& options);
+  Identifier(const std::vector<IdentificationLog>& logs, const IdentificationSettings& options,
+             const IdentifyOptions& run);
 
   Phi phi() const { return Eigen::Map<const Phi>(phi_); }
   bool interrupted() const { return interrupted_; }
-  bool stopped() const { return interrupted_ || (options_.stop && options_.stop->load()); }
+  bool stopped() const { return interrupted_ || (run_.stop && run_.stop->load()); }
   std::vector<SolverStage>& stages() { return stages_; }
   double noise_u() const { return noise_u_; }
   double noise_w() const { return noise_w_; }
@@ -104,10 +105,11 @@ class Identifier {
   std::vector<PreparedLog>& prepared() { return prepared_; }
   std::vector<std::array<double, 2>>& initial_states() { return initial_states_; }
   double loss_scale() const { return scale_; }
-  const IdentificationOptions& options() const { return options_; }
+  const IdentificationSettings& options() const { return options_; }
 
  private:
-  const IdentificationOptions& options_;
+  const IdentificationSettings& options_;
+  const IdentifyOptions& run_;
   Clock::time_point start_;
   int threads_ = 1;
   double scale_ = 0.0;

@@ -80,7 +80,7 @@ void check_simulable(const IdentificationReport& r) {
         throw UnsimulableEstimate(
             "the estimate phi = " + phi + "] cannot be simulated on " + log.source +
                 ": its simulated velocities are not finite (check the log's sampling and units)",
-            r.interrupted);
+            r.status == IdentificationStatus::kInterrupted);
       }
     }
 }
@@ -127,8 +127,8 @@ IdentificationLog delay_commands(const IdentificationLog& log, double delay_s) {
 
 IdentificationReport identify(const std::vector<IdentificationLog>& logs,
                               const std::vector<IdentificationLog>& validation,
-                              const IdentificationOptions& options) {
-  options.validate();
+                              const IdentificationSettings& options, const IdentifyOptions& run) {
+  if (const std::string why = options.validate(); !why.empty()) throw InputError(why);
   if (logs.empty()) throw InputError("identify: no log to fit");
   check_logs(logs, "identification");
   check_logs(validation, "validation");
@@ -138,7 +138,7 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
   IdentificationReport report;
   report.method = options.method;
   report.loss = options.loss;
-  Identifier id(logs, options);
+  Identifier id(logs, options, run);
   report.loss_scale = id.loss_scale();
   for (int i = 0; i < 6; ++i) report.fixed[i] = options.fixed[i].has_value();
   for (const auto& log : logs) report.samples += log.size();
@@ -362,7 +362,10 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
     report.validation = fit_quality(id, report.phi, vp, x0);
   }
   report.stages = id.stages();
-  report.interrupted = id.interrupted();
+  if (id.interrupted()) {
+    report.status = IdentificationStatus::kInterrupted;
+    report.message = "stopped: the best estimate so far";
+  }
   check_simulable(report);
   return report;
 }

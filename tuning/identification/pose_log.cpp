@@ -21,7 +21,7 @@ double median_interval(const std::vector<double>& t) {
 }  // namespace
 
 FromPosesResult log_from_poses(const PoseLog& poses, const CommandLog& commands,
-                               const FromPosesOptions& o) {
+                               const FromPosesSettings& o) {
   auto fail = [](const std::string& what) { throw InputError("log from-poses: " + what); };
   if (poses.size() < kMinLogSamples) fail(poses.source + ": too few poses");
   if (commands.size() < 1) fail(commands.source + ": no command");
@@ -76,7 +76,7 @@ FromPosesResult log_from_poses(const PoseLog& poses, const CommandLog& commands,
       << " (about 100 bytes each; identify reads logs up to 256 MiB)";
     fail(m.str());
   }
-  const identification::SavitzkyGolayOptions sg{o.degree, r.half_window_s};
+  const identification::SavitzkyGolaySettings sg{o.degree, r.half_window_s};
   double u2 = 0.0, v2 = 0.0;
   std::size_t count = 0;
   for (const auto& [s, e] : spans) {

@@ -41,7 +41,7 @@ struct PoseLog {
 /// at about 100 bytes a row, the file identify can still read (256 MiB).
 inline constexpr double kMaxFromPosesRows = 2e6;
 
-struct FromPosesOptions {
+struct FromPosesSettings {
   double rate_hz = 0.0;        ///< output rate; 0 = the poses' median rate
   double half_window_s = 0.0;  ///< smoothing half window; 0 = max(0.1 s, 3 median pose intervals)
   int degree = 4;              ///< local polynomial degree (1..5)
@@ -63,6 +63,6 @@ struct FromPosesResult {
 /// Throws InputError for options out of range, a rate that would make more
 /// than kMaxFromPosesRows rows, or when no segment overlaps the commands.
 FromPosesResult log_from_poses(const PoseLog& poses, const CommandLog& commands,
-                               const FromPosesOptions& options = {});
+                               const FromPosesSettings& options = {});
 
 }  // namespace formtune

@@ -30,7 +30,7 @@ struct PreparedLog {
     for (std::size_t k = 0; k + 1 < l.size(); ++k) dt[k] = l.t[k + 1] - l.t[k];
   }
   // The equation-error start and the segment states need the smoothed velocities.
-  void smooth(const SavitzkyGolayOptions& options) {
+  void smooth(const SavitzkyGolaySettings& options) {
     u_s = savitzky_golay(log->t, log->u, options);
     w_s = savitzky_golay(log->t, log->w, options);
   }

@@ -11,7 +11,7 @@ constexpr int kMaxCoefficients = 8;  // degree <= 7
 }  // namespace
 
 SmoothedSignal savitzky_golay(const std::vector<double>& t, const std::vector<double>& y,
-                              const SavitzkyGolayOptions& options) {
+                              const SavitzkyGolaySettings& options) {
   const int degree = options.degree;
   if (degree < 1)
     throw std::invalid_argument("savitzky_golay: degree must be >= 1, got " +
@@ -88,7 +88,7 @@ SmoothedSignal savitzky_golay(const std::vector<double>& t, const std::vector<do
 
 SmoothedSignal savitzky_golay_at(const std::vector<double>& t, const std::vector<double>& y,
                                  const std::vector<double>& at,
-                                 const SavitzkyGolayOptions& options) {
+                                 const SavitzkyGolaySettings& options) {
   const int degree = options.degree;
   if (degree < 1)
     throw std::invalid_argument("savitzky_golay: degree must be >= 1, got " +

@@ -10,7 +10,7 @@
 
 namespace formtune::identification {
 
-struct SavitzkyGolayOptions {
+struct SavitzkyGolaySettings {
   int degree = 2;              ///< polynomial degree (>= 1)
   double half_window_s = 0.1;  ///< half width of the time window [s] (> 0)
 };
@@ -25,13 +25,13 @@ struct SmoothedSignal {
 /// >= degree + 1, degree in 1..7. Throws std::invalid_argument on sizes or options
 /// out of range.
 SmoothedSignal savitzky_golay(const std::vector<double>& t, const std::vector<double>& y,
-                              const SavitzkyGolayOptions& options = {});
+                              const SavitzkyGolaySettings& options = {});
 
 /// The local polynomial fits evaluated at other times `at` (each within or near
 /// the samples' span): at each at_i, the samples with |t - at_i| <= half_window_s
 /// (widened to the nearest degree + 2 where sparse). Same rules and errors.
 SmoothedSignal savitzky_golay_at(const std::vector<double>& t, const std::vector<double>& y,
                                  const std::vector<double>& at,
-                                 const SavitzkyGolayOptions& options = {});
+                                 const SavitzkyGolaySettings& options = {});
 
 }  // namespace formtune::identification

@@ -229,8 +229,8 @@ struct RhsFailure {
     fail(SimulationStatus::kDiverged, t, buf);
   }
 
-  /// The bounds of bounded() (SimulationOptions::max_speed, max_command).
-  void set_bounds(const SimulationOptions& o) {
+  /// The bounds of bounded() (SimulationSettings::max_speed, max_command).
+  void set_bounds(const SimulationSettings& o) {
     max_speed_ = o.max_speed;
     max_command_ = o.max_command;
   }

@@ -81,8 +81,7 @@ TEST(TuningGradient, MatchesCentralDifferencesForAllSixCascades) {
   options.check = true;
   for (const CascadeKind kind : problem.cascades) {
     const GradientReport r = gradient_report(problem, kind, options);
-    ASSERT_TRUE(r.ok()) << r.controller << ": " << r.evaluation.failure_message
-                        << r.gradient.failure_message;
+    ASSERT_TRUE(r.ok()) << r.controller << ": " << r.evaluation.message << r.gradient.message;
     ASSERT_TRUE(r.checked);
     ASSERT_FALSE(r.names.empty());
     // Relative 1e-4 per entry (the reasoning of
@@ -111,7 +110,7 @@ TEST(TuningGradient, IsTheSameForAnyThreadCount) {
     const CostFunction cost(p, kind);
     const GainSpace space(gains_used_by(p, kind));
     const GradientEvaluation g = cost.gradient_at(space, cost.scenario_gains());
-    ASSERT_TRUE(g.ok) << g.failure_message;
+    ASSERT_TRUE(g.ok()) << g.message;
     gradients.push_back(g.gradient);
   }
   // Bit for bit: fixed slots, reduced in (scenario, sample) order.
@@ -185,7 +184,7 @@ TEST(GradientChain, ReachesTheDerivativeFreeOptimumInFarFewerEvaluations) {
   const CostFunction cost(gradient_problem, gradient_problem.cascades[0]);
   const GainSpace space(grad.gains);
   const GradientEvaluation g = cost.gradient(space, grad.best_values);
-  ASSERT_TRUE(g.ok);
+  ASSERT_TRUE(g.ok());
   const Eigen::VectorXd unit = g.gradient.cwiseProduct(space.value_derivatives(grad.best_values));
   EXPECT_LT(unit.cwiseAbs().maxCoeff(), 1e-3 * grad.best.cost) << unit.transpose();
   // The reported point re-simulates to its cost exactly.

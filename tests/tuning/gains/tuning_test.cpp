@@ -52,7 +52,7 @@ TEST(TuningCost, KnownGainVectorCostsTheWeightedSumOfSimulatedIse) {
   ASSERT_EQ(space.dimension(), 3);
   const Eigen::Vector3d values(3.0, 0.7, 2.5);
   const Evaluation e = CostFunction(p, kind).evaluate(space, values);
-  ASSERT_TRUE(e.ok) << e.failure_message;
+  ASSERT_TRUE(e.ok()) << e.message;
 
   Gains g = p.scenarios[0].scenario.controller.gains;
   g.k1.setConstant(3.0);
@@ -75,7 +75,7 @@ TEST(TuningCost, WeightsEffortAndMaxAggregate) {
              "objective: {weights: {d1: 0, xc: 2}, aggregate: max, effort: 0.01}\n");
   const TuningProblem p = load_tuning_file((dir / "tuning.yaml").string());
   const Evaluation e = CostFunction(p, p.cascades[0]).evaluate_scenario_gains();
-  ASSERT_TRUE(e.ok);
+  ASSERT_TRUE(e.ok());
   std::vector<double> expected;
   for (const char* f : {"a.yaml", "b.yaml"}) {
     const SimulationResult r = simulate(load_scenario((dir / f).string()));
@@ -96,7 +96,8 @@ TEST(TuningSearch, FindsTheAnalyticOptimumOfOneGain) {
                                {{"s.yaml", analytic_scenario_yaml(T)}});
   const TuningResult r = tune_cascade(p, p.cascades[0], 0);
   ASSERT_TRUE(r.found);
-  EXPECT_EQ(r.status(), "ok");
+  EXPECT_EQ(r.status, TuningStatus::kOk);
+  EXPECT_TRUE(r.message.empty());
   // The initial gains (k1 = 1) cost the analytic value too.
   EXPECT_NEAR(r.initial.cost, analytic_ise_xc(1.0, T), 1e-3 * analytic_ise_xc(1.0, T));
   EXPECT_NEAR(r.best_values(0), 4.0, 1e-6);
@@ -134,23 +135,22 @@ TEST(TuningFailures, FailedSimulationsArePenalizedAndCounted) {
   cost.set_penalty_base(7.0);
   const GainSpace space(gains_used_by(p, kind));
   const Evaluation bad = cost.evaluate(space, Eigen::VectorXd::Constant(1, 1000.0));
-  ASSERT_FALSE(bad.ok);
-  ASSERT_TRUE(bad.failure.has_value());
-  EXPECT_NE(*bad.failure, SimulationStatus::kOk);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status, SimulationStatus::kInterrupted);
   EXPECT_EQ(bad.failed_simulations, 1);
   EXPECT_GE(bad.cost, 7.0);  // P = P0 (1 + lost fraction)
   EXPECT_LE(bad.cost, 14.0);
-  EXPECT_THAT(bad.failure_message, ::testing::HasSubstr("s.yaml"));
+  EXPECT_THAT(bad.message, ::testing::HasSubstr("s.yaml"));
 
   std::vector<Evaluation> seen;
   TuneOptions options;
   options.on_evaluation = [&](const EvaluationRecord& rec) { seen.push_back(*rec.evaluation); };
   const TuningResult r = tune_cascade(p, kind, 0, options);
   ASSERT_TRUE(r.found);
-  EXPECT_TRUE(r.best.ok);
+  EXPECT_TRUE(r.best.ok());
   int failed = 0;
   for (const Evaluation& e : seen) {
-    if (e.ok) continue;
+    if (e.ok()) continue;
     ++failed;
     EXPECT_GE(e.cost, r.penalty_base);
     EXPECT_GT(e.cost, r.best.cost);
@@ -275,7 +275,7 @@ TEST(TuningRobust, FromAnIdentifiedRobotFile) {
   }
   EXPECT_TRUE(spread);
   const Evaluation e = CostFunction(p, p.cascades[0]).evaluate_scenario_gains();
-  EXPECT_TRUE(e.ok) << e.failure_message;
+  EXPECT_TRUE(e.ok()) << e.message;
 }
 
 TEST(TuningSearch, InterruptionReportsTheBestSoFar) {
@@ -293,8 +293,9 @@ TEST(TuningSearch, InterruptionReportsTheBestSoFar) {
   };
   const auto results = tune(p, options);
   ASSERT_EQ(results.size(), 1u);  // pd-di is never started
-  EXPECT_TRUE(results[0].interrupted);
-  EXPECT_EQ(results[0].status(), "interrupted");
+  EXPECT_EQ(results[0].status, TuningStatus::kInterrupted);
+  EXPECT_STREQ(status_name(results[0].status), "interrupted");
+  EXPECT_THAT(results[0].message, ::testing::HasSubstr("stopped after"));
   EXPECT_EQ(results[0].evaluations, 5);
   ASSERT_TRUE(results[0].found);
   EXPECT_LE(results[0].best.cost, results[0].initial.cost);
@@ -309,9 +310,10 @@ TEST(TuningSearch, ACascadeWithoutTunedGainsKeepsItsGains) {
                                {{"s.yaml", analytic_scenario_yaml(2.0)}});
   const auto results = tune(p);
   ASSERT_EQ(results.size(), 2u);
-  EXPECT_EQ(results[0].status(), "nothing to tune");
+  EXPECT_EQ(results[0].status, TuningStatus::kNothingToTune);
+  EXPECT_STREQ(status_name(results[0].status), "nothing to tune");
   EXPECT_EQ(results[0].evaluations, 1);
-  EXPECT_EQ(results[1].status(), "ok");
+  EXPECT_EQ(results[1].status, TuningStatus::kOk);
   EXPECT_EQ(results[1].variables.size(), 1u);
 }
 

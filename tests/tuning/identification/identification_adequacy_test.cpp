@@ -15,7 +15,7 @@ namespace formtune::identification {
 namespace {
 
 IdentificationLog model_log(const Phi& phi, std::uint64_t seed, double duration_s, double ar1) {
-  ExcitationOptions o;
+  ExcitationSettings o;
   o.duration_s = duration_s;
   o.noise_u = o.noise_w = 0.01;
   o.noise_ar1 = ar1;
@@ -78,7 +78,7 @@ TEST(Adequacy, CorrectModelsWithWhiteNoiseAreWhiteColouredNoiseAndWrongModelsAre
     ASSERT_TRUE(r.honest.has_value());
   }
   // A wrong model (phi1 held at half its value) leaves structure in the residuals.
-  IdentificationOptions wrong;
+  IdentificationSettings wrong;
   wrong.fixed[0] = 0.5 * phi_sets::pioneer3dx()[0];
   const IdentificationReport r =
       identify({model_log(phi_sets::pioneer3dx(), 7, 30.0, 0.0)}, {}, wrong);

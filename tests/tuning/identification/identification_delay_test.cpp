@@ -14,7 +14,7 @@ namespace {
 
 IdentificationLog delayed_log(const Phi& phi, double noise, std::uint64_t seed, double delay_s,
                               double duration_s = 120.0) {
-  ExcitationOptions o;
+  ExcitationSettings o;
   o.duration_s = duration_s;
   o.noise_u = o.noise_w = noise;
   o.seed = seed;
@@ -50,7 +50,7 @@ TEST(Delay, DelayedSimulationEqualsTheShiftedCommandsOnAUniformLog) {
 
 TEST(Delay, EstimatedWithPhiWithinAFractionOfASample) {
   const Phi truth = phi_sets::pioneer3dx();
-  IdentificationOptions o;
+  IdentificationSettings o;
   o.estimate_delay = true;
   for (double d : {0.12, 0.05}) {
     const IdentificationReport r = identify({delayed_log(truth, 0.01, 11, d)}, {}, o);
@@ -67,7 +67,7 @@ TEST(Delay, EstimatedWithPhiWithinAFractionOfASample) {
 }
 
 TEST(Delay, ZeroDelayIsNotMistakenForAPositiveOne) {
-  IdentificationOptions o;
+  IdentificationSettings o;
   o.estimate_delay = true;
   for (std::uint64_t seed : {21u, 22u}) {
     const IdentificationReport r =
@@ -80,7 +80,7 @@ TEST(Delay, ZeroDelayIsNotMistakenForAPositiveOne) {
 
 TEST(Delay, AGivenDelayIsHeldAndWithoutOneTheFitIsUnchanged) {
   const IdentificationLog log = delayed_log(phi_sets::paper(), 0.01, 5, 0.1, 60.0);
-  IdentificationOptions held;
+  IdentificationSettings held;
   held.delay_s = 0.1;
   const IdentificationReport r = identify({log}, {}, held);
   EXPECT_EQ(*r.delay_s, 0.1);
@@ -88,13 +88,13 @@ TEST(Delay, AGivenDelayIsHeldAndWithoutOneTheFitIsUnchanged) {
   for (int i : {0, 1, 3, 5})
     EXPECT_NEAR(r.phi[i], phi_sets::paper()[i], 0.01 * phi_sets::paper()[i]);
   // No delay option: no dead time in the model nor in the report.
-  const IdentificationReport plain = identify({log}, {}, IdentificationOptions{});
+  const IdentificationReport plain = identify({log}, {}, IdentificationSettings{});
   EXPECT_FALSE(plain.delay_s.has_value());
-  IdentificationOptions bad;
+  IdentificationSettings bad;
   bad.estimate_delay = true;
   bad.method = Method::kEquationError;
   EXPECT_THROW(identify({log}, {}, bad), InputError);
-  bad = IdentificationOptions{};
+  bad = IdentificationSettings{};
   bad.delay_s = -0.1;
   EXPECT_THROW(identify({log}, {}, bad), InputError);
 }

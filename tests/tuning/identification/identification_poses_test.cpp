@@ -23,7 +23,7 @@ struct ModelRun {
 
 ModelRun model_run(const Phi& phi, double pose_noise_xy, double pose_noise_psi, std::uint64_t seed,
                    double delay_s = 0.0) {
-  ExcitationOptions o;
+  ExcitationSettings o;
   o.seed = seed;
   o.delay_s = delay_s;
   o.pose_noise_xy = pose_noise_xy;
@@ -111,7 +111,7 @@ TEST(FromPoses, GapsCutSegmentsThatIdentifyFitsAsExperimentsAndPhiWithinOnePerce
   std::stringstream file;
   write_segmented_log(file, r.segments, {"test"});
   EXPECT_NE(file.str().find("t,u_ref,w_ref,u,w,segment"), std::string::npos);
-  IdentificationOptions o;
+  IdentificationSettings o;
   o.estimate_delay = true;
   const IdentificationReport id = identify(r.segments, {}, o);
   for (int i : {0, 1, 3, 5})
@@ -121,7 +121,7 @@ TEST(FromPoses, GapsCutSegmentsThatIdentifyFitsAsExperimentsAndPhiWithinOnePerce
 
 TEST(FromPoses, RefusesBadOptionsAndPosesOutsideTheCommands) {
   const ModelRun run = model_run(phi_sets::paper(), 0.0, 0.0, 6);
-  FromPosesOptions bad;
+  FromPosesSettings bad;
   bad.degree = 0;
   EXPECT_THROW(log_from_poses(run.poses, commands_of(run.velocities), bad), InputError);
   CommandLog late = commands_of(run.velocities);

@@ -57,7 +57,7 @@ TEST(IdentificationReportTest, WritesTablesAndEveryFigureForFittingAndValidation
                                                make_log(kPaper, 0.01, 4, Signal::kChirp, 20.0)};
   const std::vector<IdentificationLog> validation = {
       make_log(kPaper, 0.01, 5, Signal::kSteps, 15.0)};
-  const IdentificationReport report = identify(logs, validation, IdentificationOptions{});
+  const IdentificationReport report = identify(logs, validation, IdentificationSettings{});
   ASSERT_EQ(report.fit.logs.size(), 2u);
   ASSERT_TRUE(report.validation);
   ASSERT_EQ(report.validation->logs.size(), 1u);
@@ -114,7 +114,7 @@ TEST(IdentificationReportTest, SimulatedSeriesAreTheFitsOwn) {
   const std::vector<IdentificationLog> logs = {make_log(kPaper, 0.01, 6, Signal::kPrbs, 20.0)};
   const std::vector<IdentificationLog> validation = {
       make_log(kPaper, 0.01, 7, Signal::kChirp, 20.0)};
-  const IdentificationReport report = identify(logs, validation, IdentificationOptions{});
+  const IdentificationReport report = identify(logs, validation, IdentificationSettings{});
   for (const FitQuality* q : {&report.fit, &*report.validation}) {
     ASSERT_EQ(q->logs.size(), 1u);
     const LogFit& f = q->logs[0];
@@ -147,7 +147,7 @@ TEST(IdentificationReportTest, SimulatedSeriesAreTheFitsOwn) {
 TEST(IdentificationReportTest, FlagsUnidentifiableParametersAndSaysWhenNoValidationWasGiven) {
   ASSERT_TRUE(gnuplot_available());
   // One constant command: no turning, so the w channel's parameters are hidden.
-  ExcitationOptions o;
+  ExcitationSettings o;
   o.signal = Signal::kSteps;
   o.duration_s = 20.0;
   o.hold_s = 1000.0;
@@ -155,7 +155,7 @@ TEST(IdentificationReportTest, FlagsUnidentifiableParametersAndSaysWhenNoValidat
   o.noise_u = o.noise_w = 0.01;
   IdentificationLog straight = excite(kPaper, make_commands(o), o);
   straight.source = "straight run.csv";
-  const IdentificationReport report = identify({straight}, {}, IdentificationOptions{});
+  const IdentificationReport report = identify({straight}, {}, IdentificationSettings{});
   ASSERT_FALSE(report.unidentifiable.empty());
 
   const fs::path dir = temp_dir("straight");
@@ -177,7 +177,7 @@ TEST(IdentificationReportTest, FlagsUnidentifiableParametersAndSaysWhenNoValidat
 
 TEST(IdentificationReportTest, UnwritableDirectoryIsAnInputError) {
   const std::vector<IdentificationLog> logs = {make_log(kPaper, 0.01, 9, Signal::kPrbs, 10.0)};
-  IdentificationOptions io;
+  IdentificationSettings io;
   io.method = Method::kEquationError;
   const IdentificationReport report = identify(logs, {}, io);
   const fs::path file = temp_dir("file");

@@ -132,11 +132,13 @@ TEST(Excite, EverySignalExcitesBothChannels) {
 }
 
 TEST(Excite, RefusesBadOptions) {
-  ExcitationOptions o;
+  ExcitationSettings o;
   o.rate_hz = 0.0;
-  EXPECT_THAT([&] { o.validate(); },
+  EXPECT_EQ(o.validate(), "excitation option rate = 0: must be > 0");
+  EXPECT_THAT([&] { make_commands(o); },
               ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("rate")));
-  ExcitationOptions p;
+  EXPECT_EQ(ExcitationSettings{}.validate(), "");
+  ExcitationSettings p;
   Phi bad = phi_sets::paper();
   bad[0] = -1.0;
   EXPECT_THROW(excite(bad, make_commands(p), p), InputError);
@@ -157,7 +159,7 @@ TEST(Identify, RecoversPhiExactlyFromNoiseFreeLogs) {
 }
 
 TEST(Identify, EquationErrorIsAGoodFirstEstimateOnNoiseFreeLogs) {
-  IdentificationOptions o;
+  IdentificationSettings o;
   o.method = Method::kEquationError;
   for (const auto& [name, phi] : all_sets()) {
     const IdentificationReport r = identify({make_log(phi, 0.0, 12, Signal::kPrbs, 60.0)}, {}, o);
@@ -192,7 +194,7 @@ TEST(Identify, RecoversPhiFromNoisyLogsAndTheIntervalsCoverTheTruth) {
 TEST(Identify, HandlesTheIrregularMrclamCommands) {
   CommandLog commands =
       read_command_log(std::string(FORMTUNE_DATA_DIR) + "/mrclam-robot1-commands.csv");
-  ExcitationOptions o;
+  ExcitationSettings o;
   o.signal = Signal::kReplay;
   o.duration_s = 300.0;
   o.noise_u = o.noise_w = 0.01;
@@ -225,7 +227,7 @@ TEST(Identify, RobustLossRejectsOutliersThatSpoilLeastSquares) {
   for (int i : {0, 1, 3, 5}) worst_plain = std::max(worst_plain, rel(plain.phi[i], phi[i]));
   EXPECT_GT(worst_plain, 0.03);
   for (Loss loss : {Loss::kHuber, Loss::kCauchy}) {
-    IdentificationOptions o;
+    IdentificationSettings o;
     o.loss = loss;
     const IdentificationReport r = identify({log}, {}, o);
     for (int i : {0, 1, 3, 5})
@@ -237,7 +239,7 @@ TEST(Identify, RobustLossRejectsOutliersThatSpoilLeastSquares) {
 TEST(Identify, NoTurningLeavesPhi3AndPhi5Unidentifiable) {
   const Phi phi = phi_sets::paper();
   // A constant command with w_ref = 0 from rest: only the u channel is excited.
-  ExcitationOptions o;
+  ExcitationSettings o;
   o.signal = Signal::kSteps;
   o.hold_s = 1000.0;
   o.noise_u = o.noise_w = 0.01;
@@ -264,7 +266,7 @@ TEST(Identify, NoTurningLeavesPhi3AndPhi5Unidentifiable) {
 TEST(Identify, SeveralExperimentsFixedParametersAndValidation) {
   Phi phi = phi_sets::pioneer3dx();
   phi[2] = 0.0;
-  IdentificationOptions o;
+  IdentificationSettings o;
   o.fixed[2] = 0.0;
   const IdentificationReport r = identify(
       {make_log(phi, 0.0, 31, Signal::kPrbs, 30.0), make_log(phi, 0.0, 32, Signal::kChirp, 30.0)},
@@ -281,30 +283,34 @@ TEST(Identify, SeveralExperimentsFixedParametersAndValidation) {
 
 TEST(Identify, AStopRequestStillReportsAFiniteEstimate) {
   std::atomic<bool> stop{true};
-  IdentificationOptions o;
+  IdentifyOptions o;
   o.stop = &stop;
   const IdentificationReport r =
-      identify({make_log(phi_sets::paper(), 0.01, 41, Signal::kPrbs, 30.0)}, {}, o);
-  EXPECT_TRUE(r.interrupted);
+      identify({make_log(phi_sets::paper(), 0.01, 41, Signal::kPrbs, 30.0)}, {}, {}, o);
+  EXPECT_EQ(r.status, IdentificationStatus::kInterrupted);
+  EXPECT_FALSE(r.ok());
   EXPECT_TRUE(r.phi.allFinite());
 }
 
 TEST(Identify, ReportsProgress) {
   int calls = 0;
-  IdentificationOptions o;
+  IdentifyOptions o;
   o.progress = [&](const Progress& p) {
     ++calls;
     EXPECT_FALSE(p.stage.empty());
   };
-  identify({make_log(phi_sets::paper(), 0.01, 42, Signal::kPrbs, 20.0)}, {}, o);
+  identify({make_log(phi_sets::paper(), 0.01, 42, Signal::kPrbs, 20.0)}, {}, {}, o);
   EXPECT_GT(calls, 2);
 }
 
 TEST(Identify, RefusesBadOptions) {
-  IdentificationOptions o;
+  IdentificationSettings o;
+  EXPECT_EQ(o.validate(), "");  // the defaults are consistent
   o.fixed[0] = -0.1;
+  // The check returns the reason; identify() throws it unchanged.
+  EXPECT_EQ(o.validate(), "identification option fix phi1 = -0.1: must be > 0");
   EXPECT_THAT([&] { identify({make_log(phi_sets::paper(), 0.0, 1, Signal::kPrbs, 5.0)}, {}, o); },
-              ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("phi1")));
+              ::testing::ThrowsMessage<InputError>(::testing::StrEq(o.validate())));
   EXPECT_THAT([&] { identify({}, {}, {}); },
               ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("no log")));
 }
@@ -358,10 +364,10 @@ TEST(Identify, RefusesAnEstimateThatCannotBeSimulated) {
   }
   // A stopped fit's best estimate is held to the same rule, and says it was stopped.
   std::atomic<bool> stop{true};
-  IdentificationOptions o;
+  IdentifyOptions o;
   o.stop = &stop;
   try {
-    identify({fit}, {huge}, o);
+    identify({fit}, {huge}, {}, o);
     ADD_FAILURE() << "no exception";
   } catch (const UnsimulableEstimate& e) {
     EXPECT_TRUE(e.interrupted());

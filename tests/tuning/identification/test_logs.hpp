@@ -9,7 +9,7 @@ namespace formtune::identification::testing {
 inline IdentificationLog make_log(const Phi& phi, double noise, std::uint64_t seed,
                                   Signal signal = Signal::kPrbs, double duration_s = 120.0,
                                   double rate_hz = 50.0) {
-  ExcitationOptions o;
+  ExcitationSettings o;
   o.signal = signal;
   o.duration_s = duration_s;
   o.rate_hz = rate_hz;
