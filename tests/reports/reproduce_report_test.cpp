@@ -13,7 +13,7 @@
 #include "formtune/reports/plot.hpp"
 #include "formtune/reports/reproduce_report.hpp"
 #include "formtune/formats/scenario_yaml.hpp"
-#include "report_checks.hpp"
+#include "fixtures/report_checks.hpp"
 
 namespace formtune {
 namespace {

@@ -16,7 +16,7 @@
 #include "formtune/formats/result_output.hpp"
 #include "formtune/formats/scenario_yaml.hpp"
 #include "formtune/reports/simulate_report.hpp"
-#include "report_checks.hpp"
+#include "fixtures/report_checks.hpp"
 
 namespace formtune {
 namespace {

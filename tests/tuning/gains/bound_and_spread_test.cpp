@@ -16,7 +16,7 @@
 #include "formtune/reports/tuning_report.hpp"
 #include "formtune/tuning/gains/cost.hpp"
 #include "formtune/tuning/gains/tuner.hpp"
-#include "tests/tuning/gains/test_scenarios.hpp"
+#include "fixtures/test_scenarios.hpp"
 
 namespace formtune::tuning {
 namespace {

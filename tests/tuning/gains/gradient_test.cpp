@@ -16,7 +16,7 @@
 #include "formtune/tuning/gains/gradient.hpp"
 #include "formtune/tuning/gains/tuner.hpp"
 #include "formtune/formats/tuning_yaml.hpp"
-#include "tests/tuning/gains/test_scenarios.hpp"
+#include "fixtures/test_scenarios.hpp"
 
 namespace formtune::tuning {
 namespace {

@@ -9,7 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "tests/tuning/gains/test_scenarios.hpp"
+#include "fixtures/test_scenarios.hpp"
+#include "fixtures/tune_output.hpp"
 
 namespace {
 
@@ -28,14 +29,7 @@ std::string read(const fs::path& p) {
 
 int shell(const std::string& cmd) { return formtune::testing::run_command(cmd).exit_status; }
 
-nlohmann::json comparable(const std::string& text) {
-  nlohmann::json j = nlohmann::json::parse(text);
-  for (auto& r : j["results"]) {
-    r.erase("seconds");
-    r.erase("history");
-  }
-  return j;
-}
+constexpr auto comparable = &formtune::testing::comparable_tune_json;
 
 /// History rows up to the cost, ok and steps columns (not the wall time).
 std::vector<std::string> rows(const std::string& text) {

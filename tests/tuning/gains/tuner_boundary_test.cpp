@@ -18,7 +18,7 @@
 #include "formtune/tuning/gains/resume.hpp"
 #include "formtune/tuning/gains/tuner.hpp"
 #include "formtune/formats/tuning_yaml.hpp"
-#include "tests/tuning/gains/test_scenarios.hpp"
+#include "fixtures/test_scenarios.hpp"
 
 namespace {
 int g_escaped_optimize = 0;  // exceptions that unwound through nlopt_optimize

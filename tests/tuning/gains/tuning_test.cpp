@@ -7,7 +7,7 @@
 #include <random>
 
 #include "formtune/formats/tuning_yaml.hpp"
-#include "tests/tuning/gains/test_scenarios.hpp"
+#include "fixtures/test_scenarios.hpp"
 #include "formtune/tuning/gains/cost.hpp"
 #include "formtune/tuning/gains/tuner.hpp"
 

@@ -7,7 +7,7 @@
 #include "formtune/models/errors.hpp"
 #include "formtune/tuning/identification/excitation.hpp"
 #include "formtune/tuning/identification/identification.hpp"
-#include "test_logs.hpp"
+#include "fixtures/test_logs.hpp"
 
 namespace formtune::identification {
 namespace {

@@ -11,7 +11,7 @@
 
 #include "formtune/formats/identification_log.hpp"
 #include "formtune/models/errors.hpp"
-#include "test_logs.hpp"
+#include "fixtures/test_logs.hpp"
 #include "formtune/tuning/identification/excitation.hpp"
 #include "formtune/tuning/identification/log_integrator.hpp"
 #include "formtune/tuning/identification/savitzky_golay.hpp"

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "formtune/tuning/identification/log_integrator.hpp"
-#include "test_logs.hpp"
+#include "fixtures/test_logs.hpp"
 
 namespace formtune::identification::detail {
 namespace {
