@@ -1,10 +1,19 @@
-// The program end to end (docs/formats.md §8): exit statuses, messages, JSON shapes.
+// The program end to end (docs/formats.md §8): exit statuses, messages, JSON
+// shapes; and under faults across its commands: a full disk, outputs that are
+// inputs or each other, bounded sizes, failures that say which cascade failed.
+// Never a signal, never exit 0 with a truncated file, and every pre-existing
+// file replaced whole or left untouched.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/mount.h>
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
 #include "cli_helpers.hpp"
+#include "fixtures/cli_checks.hpp"
+#include "fixtures/test_files.hpp"
+#include "fixtures/test_scenarios.hpp"
 #include "formtune/models/presets.hpp"
 
 namespace formtune {
@@ -14,11 +23,7 @@ using ::testing::HasSubstr;
 using testing::run_formtune;
 using testing::write_temp_file;
 
-std::string preset_with(const std::string& from, const std::string& to) {
-  std::string text(find_scenario_preset("paper-exp1")->yaml);
-  text.replace(text.find(from), from.size(), to);
-  return text;
-}
+using testing::preset_with;
 
 TEST(CliTest, SimulateJsonHasTheSpecKeys) {
   const auto r = run_formtune("simulate paper-exp1 --controller pd --json");
@@ -99,6 +104,245 @@ TEST(CliTest, HelpExitsZero) {
   const auto r = run_formtune("--help");
   EXPECT_EQ(r.exit_status, 0);
   EXPECT_THAT(r.out, HasSubstr("simulate"));
+}
+
+}  // namespace
+}  // namespace formtune
+
+namespace formtune {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using testing::expect_refused;
+using testing::kTuneHead;
+using testing::preset_with;
+using testing::read_text;
+using testing::run_command;
+using testing::run_formtune;
+using testing::write_file;
+constexpr auto q = &testing::shell_word;
+
+fs::path fresh_dir(const std::string& name) { return testing::fresh_dir("cli", name); }
+
+/// A 64 kB tmpfs, filled but for `free_kb`: needs root (CI runs as root).
+class FullDisk : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fresh_dir("disk");
+    mnt_ = dir_ / "mnt";
+    fs::create_directories(mnt_);
+    if (::geteuid() != 0 || ::mount("tmpfs", mnt_.c_str(), "tmpfs", 0, "size=64k") != 0)
+      GTEST_SKIP() << "mounting a small tmpfs needs root (CI runs as root); the injectable writer "
+                      "of io_test covers the same paths";
+    mounted_ = true;
+  }
+  void TearDown() override {
+    if (mounted_) ::umount(mnt_.c_str());
+  }
+  /// Fills the file system but for about `free_kb`.
+  void fill(int free_kb) {
+    run_command("dd if=/dev/zero of=" + q(mnt_ / "fill") +
+                " bs=1k count=" + std::to_string(64 - free_kb));
+  }
+  fs::path dir_, mnt_;
+  bool mounted_ = false;
+};
+
+TEST_F(FullDisk, EveryWriterExitsOneNamingTheFileAndKeepsOldFiles) {
+  write_file(mnt_ / "trace.csv", "old trace\n");
+  write_file(mnt_ / "log.csv", "old log\n");
+  write_file(dir_ / "s.yaml", preset_with("  duration: 50", "  duration: 20"));
+  fill(4);
+  struct Case {
+    std::string args;
+    fs::path file;
+    std::string old;  ///< empty: no file before
+  };
+  const std::vector<Case> cases = {
+      {"simulate " + q(dir_ / "s.yaml") + " --trace " + q(mnt_ / "trace.csv") +
+           " --trace-interval 0.01",
+       mnt_ / "trace.csv", "old trace\n"},
+      {"excite --duration 200 --out " + q(mnt_ / "log.csv"), mnt_ / "log.csv", "old log\n"},
+      {"reproduce --out " + q(mnt_ / "report"), mnt_ / "report" / "tables.md", ""},
+  };
+  for (const Case& c : cases) {
+    const auto r = run_formtune(c.args, dir_);
+    EXPECT_EQ(r.exit_status, 1) << c.args << "\n" << r.err;
+    EXPECT_THAT(r.err, HasSubstr("No space left on device")) << c.args;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    if (c.old.empty())
+      EXPECT_FALSE(fs::exists(c.file) && fs::file_size(c.file) > 0 && read_text(c.file).empty())
+          << c.args;
+    else
+      EXPECT_EQ(read_text(c.file), c.old) << c.args << ": the old file must be untouched";
+  }
+  // No temporaries left behind on the full disk.
+  for (const auto& e : fs::recursive_directory_iterator(mnt_))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+}
+
+TEST_F(FullDisk, TuneAndSweepHistoriesStayWhole) {
+  write_file(dir_ / "s.yaml", preset_with("  duration: 50", "  duration: 3"));
+  write_file(dir_ / "t.yaml",
+        "scenarios: [s.yaml]\ncontroller: pd\ntune: {k1: {lower: 0.1, upper: 20}}\n"
+        "optimizer: {max_evaluations: 12, threads: 2}\n");
+  // A complete history on the roomy disk, then 4 of its rows on the full one.
+  ASSERT_EQ(run_formtune("tune " + q(dir_ / "t.yaml") + " --history " + q(dir_ / "full.csv"), dir_)
+                .exit_status,
+            0);
+  const std::string full = read_text(dir_ / "full.csv");
+  std::size_t cut = 0;
+  for (int i = 0; i < 6; ++i) cut = full.find('\n', cut) + 1;
+  const std::string part = full.substr(0, cut);
+  write_file(mnt_ / "h.csv", part);
+  write_file(mnt_ / "w.csv", "old table\n");
+  fill(1);
+  // Resuming must simulate new evaluations: their rows cannot be written.
+  const auto r =
+      run_formtune("tune " + q(dir_ / "t.yaml") + " --resume " + q(mnt_ / "h.csv"), dir_);
+  EXPECT_EQ(r.exit_status, 1) << r.err;
+  EXPECT_THAT(r.err, HasSubstr(q(mnt_ / "h.csv").substr(1, (mnt_ / "h.csv").string().size())));
+  EXPECT_EQ(read_text(mnt_ / "h.csv"), part) << "the resumed history was replaced";
+  // A fresh history on the full disk: exit 1, not a success with an empty file.
+  const auto fresh =
+      run_formtune("tune " + q(dir_ / "t.yaml") + " --history " + q(mnt_ / "new.csv"), dir_);
+  EXPECT_EQ(fresh.exit_status, 1) << fresh.err;
+  EXPECT_FALSE(fs::exists(mnt_ / "new.csv") &&
+               read_text(mnt_ / "new.csv").find("\n") == std::string::npos);
+  // A sweep table.
+  write_file(dir_ / "w.yaml",
+        "scenario: s.yaml\ncontrollers: [pd]\nperturbation: {disturbance_factor: {from: 1, to: 3, "
+        "points: 3, time: 1}}\n");
+  const auto sweep = run_formtune("sweep " + q(dir_ / "w.yaml") + " --csv " + q(mnt_ / "w.csv") +
+                                      " --history " + q(dir_ / "wh.csv"),
+                                  dir_);
+  EXPECT_EQ(sweep.exit_status, 1) << sweep.err;
+  EXPECT_EQ(read_text(mnt_ / "w.csv"), "old table\n");
+}
+
+TEST(Outputs, NoOutputMayBeAFileReadOrAnotherOutput) {
+  const fs::path dir = fresh_dir("roles");
+  write_file(dir / "s.yaml", preset_with("  duration: 50", "  duration: 2"));
+  write_file(dir / "robot.yaml", "phi: [0.4072, 0.2937, -0.0287, 0.9979, -0.0004, 0.9865]\n");
+  std::string s2 = preset_with("  duration: 50", "  duration: 2");
+  const auto phi = s2.find("  phi: [");
+  ASSERT_NE(phi, std::string::npos);
+  s2.replace(phi, s2.find('\n', phi) - phi, "  phi: {from: robot.yaml}");
+  write_file(dir / "s2.yaml", s2);
+  write_file(dir / "t.yaml",
+        "scenarios: [s.yaml, {scenario: s2.yaml, weight: 2}]\ncontroller: pd\ntune: {k1: {lower: "
+        "0.1, upper: 20}}\n"
+        "optimizer: {max_evaluations: 3, threads: 1}\n");
+  write_file(dir / "w.yaml",
+        "scenario: s2.yaml\ncontrollers: [pd]\n"
+        "perturbation: {disturbance_factor: {from: 1, to: 2, points: 2, time: 1}}\n");
+  write_file(dir / "cmd.csv", "t,u_ref,w_ref\n0,0.1,0\n1,0.2,0.1\n2,0.1,0\n");
+  ASSERT_EQ(run_formtune("excite --duration 20 --out " + q(dir / "run1.csv") + " --poses-out " +
+                             q(dir / "p.csv"),
+                         dir)
+                .exit_status,
+            0);
+  fs::copy_file(dir / "run1.csv", dir / "run2.csv");
+  struct Case {
+    std::string args;
+    fs::path file;  ///< must stay as it was
+    std::string expected;
+  };
+  const std::vector<Case> cases = {
+      {"tune t.yaml --out s.yaml", "s.yaml", "controller file would overwrite"},
+      {"tune t.yaml --out s2.yaml", "s2.yaml", "controller file would overwrite"},
+      {"tune t.yaml --history s2.yaml", "s2.yaml", "history would overwrite"},
+      {"tune t.yaml --report s.yaml", "s.yaml", "report directory would overwrite"},
+      {"tune t.yaml --out robot.yaml", "robot.yaml", "controller file would overwrite"},
+      {"tune t.yaml --out h.csv --history h.csv", "t.yaml",
+       "controller file and the history would be one file"},
+      {"sweep w.yaml --csv s2.yaml", "s2.yaml", "sweep table would overwrite"},
+      {"sweep w.yaml --history robot.yaml", "robot.yaml", "history would overwrite"},
+      {"simulate s2.yaml --trace robot.yaml", "robot.yaml", "trace file would overwrite"},
+      {"identify run1.csv --out run1.csv", "run1.csv", "robot file would overwrite the log"},
+      {"identify run1.csv --validate run2.csv --out ./run2.csv", "run2.csv",
+       "would overwrite the validation log"},
+      {"excite --replay cmd.csv --out cmd.csv", "cmd.csv",
+       "identification log would overwrite the command file"},
+      {"excite --replay cmd.csv --poses-out cmd.csv", "cmd.csv",
+       "pose log would overwrite the command file"},
+      {"excite --scenario s2.yaml --poses-out robot.yaml", "robot.yaml",
+       "pose log would overwrite the input file"},
+      {"excite --out x.csv --poses-out ./x.csv", "x.csv",
+       "pose log and the identification log would be one file"},
+      {"log from-poses p.csv --commands cmd.csv --out p.csv", "p.csv",
+       "would overwrite the pose log"},
+      {"log from-poses p.csv --commands cmd.csv --out cmd.csv", "cmd.csv",
+       "would overwrite the command log"},
+  };
+  for (const Case& c : cases) {
+    const bool existed = fs::exists(dir / c.file);
+    const std::string before = existed ? read_text(dir / c.file) : "";
+    const auto r =
+        run_command("cd " + q(dir) + " && " + q(FORMTUNE_PROGRAM) + " " + c.args, dir / "run");
+    EXPECT_EQ(r.exit_status, 2) << c.args << "\n" << r.err;
+    EXPECT_THAT(r.err, HasSubstr(c.expected)) << c.args;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(fs::exists(dir / c.file), existed) << c.args;
+    if (existed) {
+      EXPECT_EQ(read_text(dir / c.file), before) << c.args << ": an input was changed";
+    }
+  }
+  EXPECT_FALSE(fs::exists(dir / "h.csv"));
+}
+
+TEST(Bounds, RobustSamplesAndResampledRowsAreBoundedUpFront) {
+  const fs::path dir = fresh_dir("bounds2");
+  write_file(dir / "s.yaml", preset_with("  duration: 50", "  duration: 2"));
+  write_file(dir / "t.yaml", std::string(kTuneHead) + "robust: {samples: 100000000000}\n");
+  const std::string tune = "tune " + q(dir / "t.yaml") + " --history " + q(dir / "h.csv");
+  expect_refused(run_formtune(tune, dir), tune, "robust.samples: expected at most 100000 samples");
+  EXPECT_FALSE(fs::exists(dir / "h.csv"));
+  ASSERT_EQ(run_formtune("excite --duration 20 --out " + q(dir / "run.csv") + " --poses-out " +
+                             q(dir / "p.csv"),
+                         dir)
+                .exit_status,
+            0);
+  write_file(dir / "cmd.csv", "t,u_ref,w_ref\n0,0.1,0\n10,0.2,0.1\n");
+  for (const char* rate : {"1e9", "1e6"}) {
+    const std::string args = "log from-poses " + q(dir / "p.csv") + " --commands " +
+                             q(dir / "cmd.csv") + " --out " + q(dir / "l.csv") + " --rate " + rate;
+    expect_refused(run_formtune(args, dir), args, "rows, more than the limit of 2e+06");
+    EXPECT_FALSE(fs::exists(dir / "l.csv"));
+  }
+}
+
+TEST(Failures, SayWhichCascadeFailedAndWhyOrAreRefusedUpFront) {
+  std::string text = preset_with("  duration: 50", "  duration: 2");
+  text.replace(text.find("  - {x: 10.5, y: 1.5,"), 21, "  - {x: 10.5, y: 0.5,");
+  text.replace(text.find("  - {x: 9.5, y: 0.0,"), 20, "  - {x: 9.5, y: 0.5,");
+  text.replace(text.find("  - {x: 11.5, y: -0.5,"), 22, "  - {x: 11.5, y: 0.5,");
+  const fs::path dir = fresh_dir("failures");
+  write_file(dir / "s.yaml", text);
+  write_file(dir / "t.yaml", std::string(kTuneHead) + "optimizer: {max_evaluations: 3, threads: 1}\n");
+  const auto r = run_formtune("tune " + q(dir / "t.yaml") + " --history " + q(dir / "hh.csv"), dir);
+  EXPECT_EQ(r.exit_status, 1) << r.err;
+  EXPECT_THAT(
+      r.err,
+      HasSubstr("pd: every evaluation failed; the first (the initial gains): degenerate_formation: "
+                "s.yaml: t = 0 s: degenerate formation"));
+  EXPECT_THAT(r.err, HasSubstr("hh.csv"));
+
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {preset_with("  duration: 50", "  duration: 1e-300"),
+       "simulation.duration: expected at least 1e-06 s (a shorter run cannot be integrated), got "
+       "1e-300"},
+      {preset_with("  duration: 50", "  duration: ~"),
+       "simulation.duration: expected a number, got null"},
+      {preset_with("  duration: 50", "  duration: 1\n  sample_time: 0.3"),
+       "expected a whole number of sample_time (0.3), got 3.3333333333333335 samples"},
+  };
+  for (const auto& [yaml, expected] : refused) {
+    write_file(dir / "bad.yaml", yaml);
+    const std::string args = "simulate " + q(dir / "bad.yaml");
+    expect_refused(run_formtune(args, dir), args, expected);
+  }
 }
 
 }  // namespace

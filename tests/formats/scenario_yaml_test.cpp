@@ -187,3 +187,35 @@ TEST(ScenarioYamlTest, UnknownSourceNamesThePresets) {
 
 }  // namespace
 }  // namespace formtune
+
+// The divergence bounds (simulation.divergence) are read and checked.
+namespace formtune {
+namespace {
+
+using ::testing::HasSubstr;
+
+TEST(Divergence, BoundsAreReadAndChecked) {
+  const std::string base(R"(robot: {a: 0.2, phi: [0.4, 0.3, 0, 1, 0, 1]}
+reference: {center: [1, 1], radius: 10, rate: 0.01, d1: 2, d2: 2, beta: 1.0471975511965976}
+initial: [{x: 10.5, y: 1.5, psi: 1.57}, {x: 9.5, y: 0, psi: 1.57}, {x: 11.5, y: -0.5, psi: 1.57}]
+controller: {name: pd}
+)");
+  const Scenario s = parse_scenario(
+      parse_yaml(base + "simulation: {duration: 5, divergence: {max_speed: 7, max_command: 9}}\n",
+                 "d.yaml"),
+      YamlReader("d.yaml"));
+  EXPECT_EQ(s.simulation.max_speed, 7.0);
+  EXPECT_EQ(s.simulation.max_command, 9.0);
+  try {
+    parse_scenario(
+        parse_yaml(base + "simulation: {duration: 5, divergence: {max_speed: 0}}\n", "d.yaml"),
+        YamlReader("d.yaml"));
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(),
+                HasSubstr("d.yaml: simulation.divergence.max_speed: expected a number > 0"));
+  }
+}
+
+}  // namespace
+}  // namespace formtune

@@ -1,1 +1,2 @@
-formtune_add_test(models_test SOURCES formation_test.cpp reference_test.cpp LIBS formtune::models)
+formtune_add_test(models_test SOURCES formation_test.cpp reference_test.cpp errors_test.cpp
+  LIBS formtune::models)

@@ -1,15 +1,11 @@
 formtune_add_test(formtune_tuning_gains_test
-  SOURCES tuning_test.cpp tune_cli_test.cpp resume_test.cpp sweep_test.cpp mpi_test.cpp hardening_test.cpp
-    bound_and_spread_test.cpp
+  SOURCES tuning_test.cpp resume_test.cpp sweep_test.cpp mpi_test.cpp bound_and_spread_test.cpp
   LIBS formtune::reports)
-# The exact gradient of the cost, gradient chains and `formtune gradient`.
+# The exact gradient of the cost and gradient chains (`formtune gradient`:
+# tests/cli/gradient_command_test.cpp).
 formtune_add_test(formtune_gradient_test
-  SOURCES gradient_test.cpp gradient_cli_test.cpp
+  SOURCES gradient_test.cpp
   LIBS formtune::tuning_formats)
-# tune --report: report.md and the figures
-formtune_add_test(formtune_tuning_report_test
-  SOURCES tuning_report_test.cpp
-  LIBS formtune::reports)
 # mpirun tests when the library is built with MPI.
 get_property(formtune_mpiexec GLOBAL PROPERTY FORMTUNE_MPIEXEC)
 if(formtune_mpiexec)

@@ -1,16 +1,8 @@
-# Identification: library tests and the identify/excite command line.
+# Identification: the library (its formats, reports and commands are tested
+# under tests/formats, tests/reports and tests/cli).
 formtune_add_test(identification_test
   SOURCES identification_test.cpp
   LIBS formtune::identification_formats)
-formtune_add_test(identification_io_test
-  SOURCES identification_io_test.cpp
-  LIBS formtune::identification_formats)
-formtune_add_test(identification_cli_test
-  SOURCES identification_cli_test.cpp
-  LIBS formtune::identification_formats)
-formtune_add_test(identification_report_test
-  SOURCES identification_report_test.cpp
-  LIBS formtune::reports)
 formtune_add_test(identification_delay_test
   SOURCES identification_delay_test.cpp
   LIBS formtune::identification_formats)

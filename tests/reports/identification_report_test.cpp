@@ -18,8 +18,8 @@
 #include "formtune/reports/identification_report.hpp"
 #include "formtune/reports/plot.hpp"
 #include "formtune/models/errors.hpp"
-#include "tests/tuning/identification/test_logs.hpp"
-#include "report_checks.hpp"
+#include "fixtures/test_logs.hpp"
+#include "fixtures/report_checks.hpp"
 
 namespace formtune::identification {
 namespace {

@@ -6,7 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "tests/tuning/gains/test_scenarios.hpp"
+#include "fixtures/test_scenarios.hpp"
 
 namespace {
 

@@ -10,6 +10,9 @@
 #include <sstream>
 
 #include "cli_helpers.hpp"
+#include "fixtures/cli_checks.hpp"
+#include "fixtures/test_files.hpp"
+#include "fixtures/test_scenarios.hpp"
 #include "formtune/formats/identified_robot.hpp"
 
 namespace {
@@ -293,3 +296,34 @@ TEST(IdentifyCli, TheRealMrclamLogHasADeadTimeAndResidualsThatAreNotWhite) {
 }
 
 }  // namespace
+
+// A log row longer than its header, through `formtune identify`.
+namespace formtune {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using testing::expect_refused;
+using testing::kTuneHead;
+using testing::preset_with;
+using testing::read_text;
+using testing::run_command;
+using testing::run_formtune;
+using testing::write_file;
+constexpr auto q = &testing::shell_word;
+
+fs::path fresh_dir(const std::string& name) { return testing::fresh_dir("cli", name); }
+
+TEST(Csv, ARowLongerThanTheHeaderIsRefused) {
+  const fs::path dir = fresh_dir("csv");
+  std::string log = "t,u_ref,w_ref,u,w\n";
+  for (int k = 0; k < 40; ++k)
+    log += std::to_string(0.1 * k) + ",0.1,0.1,0.1,0.1" + (k == 7 ? ",9" : "") + "\n";
+  write_file(dir / "extra.csv", log);
+  const std::string args = "identify " + q(dir / "extra.csv");
+  expect_refused(run_formtune(args, dir), args,
+                 "extra.csv: line 9: expected 5 cells (as in the header), got 6");
+}
+
+}  // namespace
+}  // namespace formtune

@@ -10,7 +10,10 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_helpers.hpp"
-#include "report_checks.hpp"
+#include "fixtures/cli_checks.hpp"
+#include "fixtures/test_files.hpp"
+#include "fixtures/test_scenarios.hpp"
+#include "fixtures/report_checks.hpp"
 
 namespace formtune {
 namespace {
@@ -96,6 +99,94 @@ TEST(SimulateReportTest, TraceOptionsSayWhatTheyDo) {
   EXPECT_EQ(unused.exit_status, 0);
   EXPECT_EQ(unused.err,
             "formtune: warning: --trace-interval has no effect without --trace or --report\n");
+}
+
+}  // namespace
+}  // namespace formtune
+
+// `formtune simulate` under bad sizes, an output that is its input, and a
+// failed run with --json.
+namespace formtune {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using testing::expect_refused;
+using testing::kTuneHead;
+using testing::preset_with;
+using testing::read_text;
+using testing::run_command;
+using testing::run_formtune;
+using testing::write_file;
+constexpr auto q = &testing::shell_word;
+
+fs::path fresh_dir(const std::string& name) { return testing::fresh_dir("cli", name); }
+
+TEST(Bounds, ImpossibleSizesAreRefusedUpFront) {
+  const fs::path dir = fresh_dir("bounds");
+  struct Case {
+    std::string yaml, args, expected;
+  };
+  // About 1 KB of aliases of aliases expanding to 2^42 nodes.
+  std::string alias_bomb = "a0: &x0 [1, 2]\n";
+  for (int i = 1; i <= 40; ++i) {
+    const std::string n = std::to_string(i),
+                      previous = std::string("*x").append(std::to_string(i - 1));
+    alias_bomb.append("a").append(n).append(": &x").append(n).append(" [");
+    alias_bomb.append(previous).append(", ").append(previous).append("]\n");
+  }
+  const std::vector<Case> cases = {
+      {alias_bomb + preset_with("  duration: 50", "  duration: 50"), "",
+       "nodes (YAML aliases count once per use)"},
+      // An integer overflow once made this zero samples and every ISE 0.
+      {preset_with("  duration: 50", "  duration: 50\n  sample_time: 1e-300"), "",
+       "more than the limit of 1e+07"},
+      {preset_with("  duration: 50", "  duration: 1e9\n  sample_time: 0.05"), "",
+       "more than the limit of 1e+07"},
+      {preset_with("  duration: 50", "  duration: 50\n  sample_time: 1e-7"), "",
+       "more than the limit of 1e+07"},
+      {preset_with("  duration: 50", "  duration: 50"), " --trace x.csv --trace-interval 1e-9",
+       "more than the limit"},
+      {preset_with("  duration: 50", "  duration: 50"), " --trace x.csv --trace-interval nan",
+       "--trace-interval"},
+      {preset_with("  duration: 50", "  duration: 50\ndisturbance: {time: 60, factor: 15}"), "",
+       "disturbance.time: expected a time before the end of the run"},
+  };
+  for (const Case& c : cases) {
+    write_file(dir / "s.yaml", c.yaml);
+    const auto r = run_formtune("simulate " + q(dir / "s.yaml") + c.args, dir);
+    EXPECT_EQ(r.exit_status, 2) << c.args << "\n" << r.err;
+    EXPECT_THAT(r.err, HasSubstr(c.expected)) << c.yaml.substr(c.yaml.size() - 80);
+    EXPECT_FALSE(fs::exists(dir / "x.csv"));
+  }
+}
+
+TEST(Outputs, AnOutputThatIsAnInputIsRefused) {
+  const fs::path dir = fresh_dir("same");
+  write_file(dir / "s.yaml", preset_with("  duration: 50", "  duration: 2"));
+  const std::string scenario = read_text(dir / "s.yaml");
+  const auto r =
+      run_formtune("simulate " + q(dir / "s.yaml") + " --trace " + q(dir / "s.yaml"), dir);
+  EXPECT_EQ(r.exit_status, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("would overwrite the scenario file"));
+  EXPECT_EQ(read_text(dir / "s.yaml"), scenario);
+}
+
+TEST(SimulateJson, AFailedRunPrintsItsStatusTimeAndMessage) {
+  std::string text = preset_with("  - {x: 10.5, y: 1.5,", "  - {x: 10.5, y: 0.5,");
+  text.replace(text.find("  - {x: 9.5, y: 0.0,"), 20, "  - {x: 9.5, y: 0.5,");
+  text.replace(text.find("  - {x: 11.5, y: -0.5,"), 22, "  - {x: 11.5, y: 0.5,");
+  const fs::path dir = fresh_dir("json");
+  write_file(dir / "c.yaml", text);
+  const auto r = run_formtune("simulate " + q(dir / "c.yaml") + " --json", dir);
+  EXPECT_EQ(r.exit_status, 1);
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["status"], "degenerate_formation");
+  EXPECT_EQ(j["t"].get<double>(), 0.0);
+  EXPECT_FALSE(j.contains("time"));
+  EXPECT_THAT(j["message"].get<std::string>(), HasSubstr("collinear robots"));
+  const auto ok = nlohmann::json::parse(run_formtune("simulate paper-exp1 --json", dir).out);
+  EXPECT_EQ(ok["status"], "ok");
 }
 
 }  // namespace

@@ -12,8 +12,8 @@
 
 #include "formtune/reports/plot.hpp"
 #include "formtune/formats/tuning_history.hpp"
-#include "tests/tuning/gains/test_scenarios.hpp"
-#include "report_checks.hpp"
+#include "fixtures/test_scenarios.hpp"
+#include "fixtures/report_checks.hpp"
 
 namespace {
 
