@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
 
@@ -33,10 +34,13 @@ fs::path work_dir() {
   return dir;
 }
 
-/// Runs a shell command, its output into `log`; returns the exit status.
+/// Runs a shell command through the tests' one runner (cli_helpers.hpp), its
+/// output and errors into `log`; returns the exit status.
 int run(const std::string& command, const fs::path& log) {
-  const int raw = std::system((command + " >'" + log.string() + "' 2>&1 </dev/null").c_str());
-  return WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+  const testing::ProgramRun r =
+      testing::run_command("{ " + command + "\n} 2>&1", log.parent_path() / "run");
+  std::ofstream(log, std::ios::binary) << r.out << r.err;
+  return r.exit_status;
 }
 
 std::string quoted(const fs::path& p) {

@@ -3,19 +3,15 @@
 // corrupt or foreign history is refused with one line and exit 2.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <fcntl.h>
-#include <unistd.h>
 
-#include <chrono>
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <thread>
 
-#include "tests/tuning/gains/test_scenarios.hpp"
+#include "fixtures/test_files.hpp"
+#include "fixtures/test_scenarios.hpp"
+#include "fixtures/tune_output.hpp"
 #include "formtune/formats/tuning_history.hpp"
 
 namespace {
@@ -29,22 +25,8 @@ constexpr auto read = &formtune::testing::read_text_file;
 constexpr auto run = &formtune::testing::run_program;
 namespace fs = std::filesystem;
 
-/// The JSON without what depends on the clock or the file names.
-nlohmann::json comparable(const std::string& text) {
-  nlohmann::json j = nlohmann::json::parse(text);
-  for (auto& r : j["results"]) {
-    r.erase("seconds");
-    r.erase("history");
-  }
-  return j;
-}
-
-std::vector<std::string> lines_of(const std::string& text) {
-  std::vector<std::string> lines;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  return lines;
-}
+constexpr auto comparable = &formtune::testing::comparable_tune_json;
+using formtune::testing::lines_of;
 
 /// History rows without the wall-time column (the second last).
 std::vector<std::string> rows_without_seconds(const std::string& text) {
@@ -181,32 +163,23 @@ TEST_F(Resume, ResumingACompleteHistorySimulatesOnlyTheChecks) {
 TEST_F(Resume, KilledProcessResumesToTheUninterruptedResult) {
   const fs::path h = dir_ / "killed.csv";
   const std::string tuning = (dir_ / "t.yaml").string(), history = h.string();
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const int devnull = ::open("/dev/null", O_WRONLY);
-    dup2(devnull, 1);
-    dup2(devnull, 2);
-    execl(FORMTUNE_PROGRAM, FORMTUNE_PROGRAM, "tune", tuning.c_str(), "--history", history.c_str(),
-          "--threads", "1", static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  // Kill it once the second cascade has started.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  bool killed = false;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (read(h).find("\npd-smcv,3,") != std::string::npos) {
-      kill(pid, SIGKILL);
-      killed = true;
-      break;
-    }
-    int status = 0;
-    if (waitpid(pid, &status, WNOHANG) == pid) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  if (!killed) kill(pid, SIGKILL);
-  waitpid(pid, nullptr, 0);
-  ASSERT_TRUE(killed) << "the run ended before it could be killed";
+  // Kill it once the second cascade has started: the shell polls the history
+  // every 5 ms (for at most 120 s) and says whether it killed the run.
+  const std::string q_history = "'" + history + "'";
+  const ProgramRun killer = formtune::testing::run_command(
+      std::string("'") + FORMTUNE_PROGRAM + "' tune '" + tuning + "' --history " + q_history +
+          " --threads 1 >/dev/null 2>&1 & p=$!\n"
+          "i=0\n"
+          "while [ $i -lt 24000 ]; do\n"
+          "  if grep -q '^pd-smcv,3,' " + q_history + " 2>/dev/null; then\n"
+          "    kill -KILL $p; wait $p; echo killed; exit 0\n"
+          "  fi\n"
+          "  kill -0 $p 2>/dev/null || break\n"
+          "  sleep 0.005; i=$((i + 1))\n"
+          "done\n"
+          "kill -KILL $p 2>/dev/null; wait $p; echo ended",
+      dir_ / "killer");
+  ASSERT_EQ(killer.out, "killed\n") << "the run ended before it could be killed" << killer.err;
   const ProgramRun r = resume(h);
   ASSERT_EQ(r.exit_status, 0) << r.err;
   EXPECT_EQ(comparable(r.out), comparable(full_.out));
