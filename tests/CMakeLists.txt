@@ -1,4 +1,14 @@
 # GoogleTest suites, mirroring the source tree; all run through ctest.
+# The rule (tests/README.md):
+#   tests/<layer path>/<source file stem>_test.cpp tests that source file
+#     (tests/formats/yaml_reader_test.cpp: src/formats/yaml_reader.cpp;
+#     tests/tuning/gains/sweep_test.cpp: tuning/gains/sweep.cpp; a command's
+#     tests/cli/<command>_test.cpp: src/cli/<command>_command.cpp);
+#   tests/fixtures/ holds the fixtures shared by several test files;
+#   tests/cli_helpers.hpp is the one way a test runs a program;
+#   tests/allocation_counter.hpp goes in its own binary (it replaces operator new).
+# A test of a part's code (FORMTUNE_SKIP_PARTS) is built when that part's
+# target is: if(TARGET formtune::tuning_formats), if(TARGET formtune::identification_formats).
 #   formtune_add_test(NAME sources... LIBS libs...)
 function(formtune_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
