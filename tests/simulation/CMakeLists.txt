@@ -1,5 +1,9 @@
 formtune_add_test(simulation_test SOURCES simulator_test.cpp sampled_plant_test.cpp
   command_delay_test.cpp anti_windup_test.cpp parallel_for_test.cpp LIBS formtune::formats)
+# The contract of every cascade in both modes: gradient against finite
+# differences, no allocation in the step, the simulator's numbers. Its own
+# binary: it replaces the global operator new to count allocations.
+formtune_add_test(cascade_contract_test SOURCES cascade_contract_test.cpp LIBS formtune::formats)
 # Its own binary: it replaces the global operator new to count allocations.
 formtune_add_test(closed_loop_alloc_test SOURCES closed_loop_alloc_test.cpp LIBS formtune::formats)
 # The pieces the simulator, SampledPlant and the gradient's passes share, on

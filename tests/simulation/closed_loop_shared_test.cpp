@@ -149,27 +149,9 @@ TEST_P(PlantBetweenSamplesTest, OnJetsItTakesTheStepsItTakesOnDouble) {
 INSTANTIATE_TEST_SUITE_P(WithAndWithoutDelay, PlantBetweenSamplesTest,
                          ::testing::Values(0.0, 0.03));
 
-TEST(PlantBetweenSamplesTest2, TheGradientsSampledRunIsTheSimulatorsSampledRun) {
-  // simulate_sensitivities' sampled pass (its controller step, its checks at
-  // the samples, the plant on Jets) against simulate()'s sampled mode: the
-  // same samples, the same split at the disturbance, the same steps, and
-  // the metrics' values to rounding.
-  for (const char* cascade : {"pd", "smc-smcv", "smc-di"}) {
-    Scenario s = sampled_scenario(cascade);
-    s.controller.gains.switch_width = Vec2::Constant(0.5);  // no sampled chatter (§5.6)
-    const SimulationResult r = simulate(s);
-    const MetricSensitivities m = simulate_sensitivities(s, {{"k1", -1}});
-    ASSERT_TRUE(r.ok() && m.run.ok()) << r.message << m.run.message;
-    EXPECT_EQ(m.run.steps, r.steps) << cascade;
-    EXPECT_EQ(m.run.rhs_evaluations, r.rhs_evaluations) << cascade;
-    EXPECT_EQ(m.run.restarts, r.restarts) << cascade;
-    for (int j = 0; j < 6; ++j) {
-      EXPECT_NEAR(m.run.metrics.ise(j), r.metrics.ise(j), 1e-10 * r.metrics.ise(j)) << cascade;
-      EXPECT_NEAR(m.run.metrics.iae(j), r.metrics.iae(j), 1e-10 * r.metrics.iae(j)) << cascade;
-    }
-    EXPECT_NEAR(m.run.metrics.effort, r.metrics.effort, 1e-10 * r.metrics.effort) << cascade;
-  }
-}
+// The gradient's sampled run against simulate()'s sampled run (the same
+// samples, split, steps and metrics to rounding) is checked for every cascade
+// by cascade_contract_test.cpp (TheSensitivityRunIsTheSimulation).
 
 /// The reason of a failure message, after "t = <t> s: " (docs/model.md §5.4).
 std::string reason_of(const std::string& message) {
