@@ -94,19 +94,44 @@ void cascade_pass(const CascadeController& controller, const GainSet& g,
   out.U_ref = controller.inner_law<S>(g, out.U_c, out.Udot_c, x.U, z_V, &out.U_excess);
 }
 
+/// cascade_pass with every call inside inlined (the laws and the Jet
+/// arithmetic), for S = ceres::Jet: the gradient's nested dual numbers. GCC
+/// otherwise leaves some of Ceres's and Eigen's small operators out of line,
+/// depending on what else the translation unit holds: the continuous
+/// gradient episode (BM_EpisodeGradient/…/continuous) was 4–5 % slower for
+/// it after the re-layering, and is 10 % faster flattened. The plain-double
+/// pass (the simulator's) is not flattened: there it made the continuous
+/// right-hand side 6–7 % slower (reports/benchmarks/README.md, "The
+/// re-layering, same-run"). Inlining changes no number: no fast-math, and no
+/// FP contraction under -std=c++20.
+template <typename S, typename GainSet>
+[[gnu::flatten]] void cascade_pass_flattened(const CascadeController& controller,
+                                             const GainSet& g, const FormationStateT<S>& x,
+                                             const Vec6T<S>& z_F, const Vec6T<S>& z_V,
+                                             const ReferenceSample& ref, bool z_F_held,
+                                             ControlOutputT<S>& out) {
+  cascade_pass(controller, g, x, z_F, z_V, ref, z_F_held, out);
+}
+
 /// step_continuous on the scalar S with the gains g (Gains or GainsT<S>).
 template <typename S, typename GainSet>
 void step_continuous_t(const CascadeController& controller, const GainSet& g,
                        const FormationStateT<S>& x, const Vec6T<S>& z_F, const Vec6T<S>& z_V,
                        const ReferenceSample& ref, ControlOutputT<S>& out) {
+  auto pass = [&](bool z_F_held) {
+    if constexpr (std::is_same_v<S, double>)
+      cascade_pass(controller, g, x, z_F, z_V, ref, z_F_held, out);
+    else
+      cascade_pass_flattened(controller, g, x, z_F, z_V, ref, z_F_held, out);
+  };
   out.z_F_held = false;
   out.degeneracy = FormationDegeneracy::kNone;
-  cascade_pass(controller, g, x, z_F, z_V, ref, false, out);
+  pass(false);
   if (out.degeneracy != FormationDegeneracy::kNone || !controller.holds_z_F(out.U_excess)) return;
   // Anti-windup holds z_F (SMC outer law only): zdot_F = 0 along this flow,
   // so Udot_c, and the command, are taken again along the held flow.
   out.z_F_held = true;
-  cascade_pass(controller, g, x, z_F, z_V, ref, true, out);
+  pass(true);
 }
 
 }  // namespace formtune::detail
