@@ -9,7 +9,7 @@
 
 namespace formtune {
 
-enum class PathType { kCircle, kLemniscate };
+enum class PathType { kCircle, kLemniscate, kLine };
 
 /// The reference of a scenario (docs/model.md §3, the `reference` keys).
 struct ReferenceSpec {
@@ -18,6 +18,13 @@ struct ReferenceSpec {
   double center_y_m = 1.0;
   double radius_m = 10.0;
   double rate_rad_per_s = 0.01;
+  /// type line (docs/model.md §3.5): from (line_x0_m, line_y0_m) along the
+  /// unit vector (line_ux, line_uy) at line_speed_m_per_s.
+  double line_x0_m = 0.0;
+  double line_y0_m = 0.0;
+  double line_ux = 1.0;
+  double line_uy = 0.0;
+  double line_speed_m_per_s = 0.1;
   double d1_m = 2.0;
   double d2_m = 2.0;
   double beta_rad = std::numbers::pi / 3.0;
@@ -41,9 +48,18 @@ struct PathDerivatives {
 /// circle:     xcd = cx + R cos(rate t), ycd = cy + R sin(rate t)
 /// lemniscate: xcd = cx + R sin(rate t), ycd = cy + R sin(rate t) cos(rate t)
 ///                                           = cy + (R/2) sin(2 rate t)
+/// line:       xcd = x0 + v t ux,         ycd = y0 + v t uy   (|u| = 1)
 inline PathDerivatives centroid_path(const ReferenceSpec& ref, double t_s) {
   const double R = ref.radius_m, w = ref.rate_rad_per_s;
   PathDerivatives p{};
+  if (ref.type == PathType::kLine) {
+    const double v = ref.line_speed_m_per_s;
+    p.x[0] = ref.line_x0_m + v * t_s * ref.line_ux;
+    p.x[1] = v * ref.line_ux;
+    p.y[0] = ref.line_y0_m + v * t_s * ref.line_uy;
+    p.y[1] = v * ref.line_uy;
+    return p;  // the second and third derivatives are 0
+  }
   if (ref.type == PathType::kCircle) {
     const double c = std::cos(w * t_s), s = std::sin(w * t_s);
     p.x[0] = ref.center_x_m + R * c;

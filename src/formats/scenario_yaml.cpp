@@ -1,5 +1,6 @@
 #include "formtune/formats/scenario_yaml.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <numbers>
 #include <sstream>
@@ -41,7 +42,6 @@ void parse_robot(const YamlReader& r, const YAML::Node& node, const std::filesys
 
 void parse_reference(const YamlReader& r, const YAML::Node& node, ReferenceSpec& ref) {
   const std::string path = "reference";
-  r.expect_map(node, path, {"type", "center", "radius", "rate", "d1", "d2", "beta", "theta"});
   ref.type = PathType::kCircle;
   if (const YAML::Node type = node["type"]) {
     const std::string t = r.string(type, "reference.type");
@@ -49,14 +49,34 @@ void parse_reference(const YamlReader& r, const YAML::Node& node, ReferenceSpec&
       ref.type = PathType::kCircle;
     else if (t == "lemniscate")
       ref.type = PathType::kLemniscate;
+    else if (t == "line")
+      ref.type = PathType::kLine;
     else
-      r.fail("reference.type", "expected circle or lemniscate, got " + describe_node(type));
+      r.fail("reference.type", "expected circle, lemniscate or line, got " + describe_node(type));
   }
-  const Eigen::VectorXd c = r.numbers(r.required(node, path, "center"), "reference.center", 2);
-  ref.center_x_m = c(0);
-  ref.center_y_m = c(1);
-  ref.radius_m = r.positive(r.required(node, path, "radius"), "reference.radius");
-  ref.rate_rad_per_s = r.number(r.required(node, path, "rate"), "reference.rate");
+  if (ref.type == PathType::kLine) {
+    // docs/formats.md §1: a straight run from `start` along `direction` at `speed`.
+    r.expect_map(node, path, {"type", "start", "direction", "speed", "d1", "d2", "beta", "theta"});
+    const Eigen::VectorXd x0 = r.numbers(r.required(node, path, "start"), "reference.start", 2);
+    ref.line_x0_m = x0(0);
+    ref.line_y0_m = x0(1);
+    const YAML::Node direction = r.required(node, path, "direction");
+    const Eigen::VectorXd d = r.numbers(direction, "reference.direction", 2);
+    const double norm = std::hypot(d(0), d(1));
+    if (!(norm > 0.0) || !std::isfinite(norm))
+      r.fail("reference.direction",
+             "expected a non-zero vector [dx, dy], got " + describe_node(direction));
+    ref.line_ux = d(0) / norm;
+    ref.line_uy = d(1) / norm;
+    ref.line_speed_m_per_s = r.positive(r.required(node, path, "speed"), "reference.speed");
+  } else {
+    r.expect_map(node, path, {"type", "center", "radius", "rate", "d1", "d2", "beta", "theta"});
+    const Eigen::VectorXd c = r.numbers(r.required(node, path, "center"), "reference.center", 2);
+    ref.center_x_m = c(0);
+    ref.center_y_m = c(1);
+    ref.radius_m = r.positive(r.required(node, path, "radius"), "reference.radius");
+    ref.rate_rad_per_s = r.number(r.required(node, path, "rate"), "reference.rate");
+  }
   ref.d1_m = r.positive(r.required(node, path, "d1"), "reference.d1");
   ref.d2_m = r.positive(r.required(node, path, "d2"), "reference.d2");
   const YAML::Node beta = r.required(node, path, "beta");
@@ -78,7 +98,7 @@ void parse_reference(const YamlReader& r, const YAML::Node& node, ReferenceSpec&
       ref.theta_const_rad = v;
     }
   }
-  if (ref.theta_tangent && ref.rate_rad_per_s == 0.0)
+  if (ref.type != PathType::kLine && ref.theta_tangent && ref.rate_rad_per_s == 0.0)
     r.fail("reference.rate", "expected a nonzero number with theta: tangent, got 0");
 }
 

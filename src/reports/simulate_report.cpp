@@ -32,10 +32,16 @@ std::string scenario_summary(const Scenario& s) {
              ? "Sampled mode (Ts = " + format_number(*s.simulation.sample_time_s, 6) +
                    " s, zero-order hold)"
              : std::string("Continuous mode"))
-     << ", " << format_number(s.simulation.duration_s, 6) << " s, reference "
-     << (s.reference.type == PathType::kCircle ? "circle" : "lemniscate") << " (radius "
-     << format_number(s.reference.radius_m, 6) << " m, rate "
-     << format_number(s.reference.rate_rad_per_s, 6) << " rad/s)";
+     << ", " << format_number(s.simulation.duration_s, 6) << " s, reference ";
+  if (s.reference.type == PathType::kLine)
+    os << "line (from (" << format_number(s.reference.line_x0_m, 6) << ", "
+       << format_number(s.reference.line_y0_m, 6) << ") m along ("
+       << format_number(s.reference.line_ux, 6) << ", " << format_number(s.reference.line_uy, 6)
+       << ") at " << format_number(s.reference.line_speed_m_per_s, 6) << " m/s)";
+  else
+    os << (s.reference.type == PathType::kCircle ? "circle" : "lemniscate") << " (radius "
+       << format_number(s.reference.radius_m, 6) << " m, rate "
+       << format_number(s.reference.rate_rad_per_s, 6) << " rad/s)";
   if (s.disturbance && s.disturbance->time_s < s.simulation.duration_s) {
     const Phi& f = s.disturbance->factor;
     const bool uniform = (f.array() == f(0)).all();

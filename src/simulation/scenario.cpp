@@ -27,12 +27,22 @@ std::string Scenario::validate() const {
       return "robot.saturation.w_max: expected a number > 0";
   }
   const ReferenceSpec& r = reference;
-  if (!std::isfinite(r.center_x_m) || !std::isfinite(r.center_y_m))
-    return "reference.center: expected 2 finite numbers";
-  if (!finite_positive(r.radius_m)) return "reference.radius: expected a number > 0";
-  if (!std::isfinite(r.rate_rad_per_s)) return "reference.rate: expected a finite number";
-  if (r.theta_tangent && r.rate_rad_per_s == 0.0)
-    return "reference.rate: expected a nonzero number with theta: tangent";
+  if (r.type == PathType::kLine) {
+    if (!std::isfinite(r.line_x0_m) || !std::isfinite(r.line_y0_m))
+      return "reference.start: expected 2 finite numbers";
+    // The direction is stored as a unit vector (the reader normalises it).
+    if (!std::isfinite(r.line_ux) || !std::isfinite(r.line_uy) ||
+        std::abs(std::hypot(r.line_ux, r.line_uy) - 1.0) > 1e-12)
+      return "reference.direction: expected a finite non-zero vector";
+    if (!finite_positive(r.line_speed_m_per_s)) return "reference.speed: expected a number > 0";
+  } else {
+    if (!std::isfinite(r.center_x_m) || !std::isfinite(r.center_y_m))
+      return "reference.center: expected 2 finite numbers";
+    if (!finite_positive(r.radius_m)) return "reference.radius: expected a number > 0";
+    if (!std::isfinite(r.rate_rad_per_s)) return "reference.rate: expected a finite number";
+    if (r.theta_tangent && r.rate_rad_per_s == 0.0)
+      return "reference.rate: expected a nonzero number with theta: tangent";
+  }
   if (!finite_positive(r.d1_m)) return "reference.d1: expected a number > 0";
   if (!finite_positive(r.d2_m)) return "reference.d2: expected a number > 0";
   if (!(std::isfinite(r.beta_rad) && r.beta_rad > 0.0 && r.beta_rad < M_PI))

@@ -76,7 +76,8 @@ TEST(ScenarioYamlTest, EachCategoryOfBadInputIsNamed) {
        "controller.gains.switch: expected sigmoid, tanh, sat or sign"},
       {edited("  beta: 1.0471975511965976", "  beta: 3.5"),
        "reference.beta: expected a number in (0, pi)"},
-      {edited("  type: circle", "  type: square"), "reference.type: expected circle or lemniscate"},
+      {edited("  type: circle", "  type: square"),
+       "reference.type: expected circle, lemniscate or line, got 'square'"},
       {edited("  - {x: 11.5, y: -0.5, psi: 1.5707963267948966}\n", ""),
        "initial: expected a list of exactly 3 robots, got a list of 2"},
       {edited("  - {x: 9.5, y: 0.0,", "  - {x: 9.5, yy: 0.0,"), "initial[1].yy: unknown key"},
@@ -139,6 +140,55 @@ TEST(ScenarioYamlTest, ScalarGainsBroadcastAndLemniscateParses) {
   EXPECT_EQ(s.reference.type, PathType::kLemniscate);
   EXPECT_FALSE(s.reference.theta_tangent);
   EXPECT_DOUBLE_EQ(s.reference.theta_const_rad, 0.5);
+}
+
+/// paper-exp1 with its reference replaced by `reference` (a flow map).
+std::string with_reference(const std::string& reference) {
+  std::string text = preset_text("paper-exp1");
+  const auto at = text.find("reference:");
+  const auto end = text.find("\ninitial:");
+  EXPECT_NE(at, std::string::npos);
+  EXPECT_NE(end, std::string::npos);
+  return text.replace(at, end - at, "reference: " + reference);
+}
+
+TEST(ScenarioYamlTest, ALineReferenceParsesWithAUnitDirection) {
+  const Scenario s = parse_scenario(
+      parse_yaml(with_reference("{type: line, start: [1, -2], direction: [3, 4], speed: 0.2, "
+                                "d1: 2, d2: 2, beta: 1.0}"),
+                 "s.yaml"),
+      YamlReader("s.yaml"));
+  EXPECT_EQ(s.reference.type, PathType::kLine);
+  EXPECT_EQ(s.reference.line_x0_m, 1.0);
+  EXPECT_EQ(s.reference.line_y0_m, -2.0);
+  EXPECT_DOUBLE_EQ(s.reference.line_ux, 0.6);
+  EXPECT_DOUBLE_EQ(s.reference.line_uy, 0.8);
+  EXPECT_EQ(s.reference.line_speed_m_per_s, 0.2);
+  EXPECT_TRUE(s.reference.theta_tangent);
+  EXPECT_EQ(s.validate(), "");
+}
+
+TEST(ScenarioYamlTest, ALineReferenceRefusesWhatIsNoStraightRun) {
+  const std::string shape = "d1: 2, d2: 2, beta: 1.0}";
+  EXPECT_EQ(error_of(with_reference("{type: line, start: [0, 0], direction: [0, 0], speed: 0.2, " +
+                                    shape)),
+            "scenario.yaml: reference.direction: expected a non-zero vector [dx, dy], got a list "
+            "of 2");
+  EXPECT_THAT(
+      error_of(with_reference("{type: line, start: [0, 0], direction: [1, 0], speed: 0, " + shape)),
+      HasSubstr("reference.speed: expected a number > 0"));
+  EXPECT_THAT(error_of(with_reference("{type: line, start: [0, 0], direction: [1, 0], speed: -1, " +
+                                      shape)),
+              HasSubstr("reference.speed: expected a number > 0"));
+  EXPECT_THAT(error_of(with_reference("{type: line, direction: [1, 0], speed: 1, " + shape)),
+              HasSubstr("reference.start"));
+  // A circle's keys are not a line's.
+  EXPECT_THAT(error_of(with_reference(
+                  "{type: line, start: [0, 0], direction: [1, 0], speed: 1, radius: 3, " + shape)),
+              HasSubstr("radius"));
+  EXPECT_THAT(
+      error_of(with_reference("{type: spiral, center: [0, 0], radius: 1, rate: 1, " + shape)),
+      HasSubstr("expected circle, lemniscate or line, got 'spiral'"));
 }
 
 TEST(ScenarioYamlTest, AFromPathThatIsNoFileSaysWhatItIs) {

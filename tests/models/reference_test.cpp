@@ -36,6 +36,30 @@ TEST(ReferenceTest, LemniscateDerivativesMatchFiniteDifferences) {
   expect_derivatives_match(ref);
 }
 
+TEST(ReferenceTest, ALineIsTheStartPlusSpeedTimesTheUnitDirection) {
+  ReferenceSpec ref;
+  ref.type = PathType::kLine;
+  ref.line_x0_m = -2.0;
+  ref.line_y0_m = 3.0;
+  ref.line_ux = 0.6;  // the reader's d / |d| for d = (3, -4)
+  ref.line_uy = -0.8;
+  ref.line_speed_m_per_s = 0.25;
+  expect_derivatives_match(ref);
+  for (const double t : {0.0, 4.0, 123.5}) {
+    const ReferenceSample r = evaluate_reference(ref, t);
+    // Exact: a product and a sum of doubles, within one rounding each.
+    EXPECT_NEAR(r.q_d(kXc), -2.0 + 0.25 * t * 0.6, 1e-14 * (1.0 + t));
+    EXPECT_NEAR(r.q_d(kYc), 3.0 - 0.25 * t * 0.8, 1e-14 * (1.0 + t));
+    EXPECT_DOUBLE_EQ(r.qdot_d(kXc), 0.15);
+    EXPECT_DOUBLE_EQ(r.qdot_d(kYc), -0.2);
+    EXPECT_EQ(r.qddot_d(kXc), 0.0);
+    // The tangent heading is the direction's, constant: atan2(dx, dy).
+    EXPECT_DOUBLE_EQ(r.q_d(kTheta), std::atan2(0.6, -0.8));
+    EXPECT_EQ(r.qdot_d(kTheta), 0.0);
+    EXPECT_EQ(r.qddot_d(kTheta), 0.0);
+  }
+}
+
 TEST(ReferenceTest, PaperCircleHasThetaMinusRateT) {
   ReferenceSpec ref;  // defaults: the paper's circle
   for (double t : {0.0, 10.0, 50.0, 400.0}) {

@@ -42,6 +42,8 @@ def test_preset_equals_program(program):
 @pytest.mark.parametrize("changes", [
     {},
     {"reference.type": "lemniscate", "reference.radius": 4.0, "reference.rate": 0.05},
+    {"reference": {"type": "line", "start": [10, 0], "direction": [1, 2], "speed": 0.1,
+                   "d1": 2.0, "d2": 2.0, "beta": 1.0471975511965976}},
     {"simulation.sample_time": 0.1, "controller.name": "smc-smcv"},
     {"simulation.sample_time": 0.05, "controller.gains.switch": "sign"},
     {"robot.saturation": {"u_max": 0.3, "w_max": 0.5}, "controller.name": "pd-di"},

@@ -51,6 +51,29 @@ TEST_P(CascadeContractTest, DrivesTheFormationErrorDownFromThePresetStart) {
   }
 }
 
+TEST_P(CascadeContractTest, FollowsAStraightLineInBothModes) {
+  // docs/model.md §3.5: paper-exp1's robots and shape, the centroid on a line
+  // from near their centroid, heading 30° off their initial heading.
+  for (const bool sampled : {false, true}) {
+    Scenario s = load_scenario("paper-exp1", std::string(GetParam()));
+    s.reference.type = PathType::kLine;
+    s.reference.line_x0_m = 10.0;
+    s.reference.line_y0_m = 0.0;
+    s.reference.line_ux = 0.5;
+    s.reference.line_uy = std::sqrt(3.0) / 2.0;
+    s.reference.line_speed_m_per_s = 0.1;
+    if (sampled) s.simulation.sample_time_s = 0.1;
+    ASSERT_EQ(s.validate(), "");
+    const SimulationResult r = simulate(s);
+    ASSERT_TRUE(r.ok()) << r.message;
+    EXPECT_LT(final_error(s, r).norm(), 0.1 * initial_error(s).norm()) << sampled;
+    // Where the line is at the end: the centroid within 0.1 m of it.
+    const double T = s.simulation.duration_s;
+    EXPECT_NEAR(r.final_q(kXc), 10.0 + 0.1 * T * 0.5, 0.1) << sampled;
+    EXPECT_NEAR(r.final_q(kYc), 0.1 * T * std::sqrt(3.0) / 2.0, 0.1) << sampled;
+  }
+}
+
 TEST_P(CascadeContractTest, IseAgreesWithARunAtThousandfoldTighterTolerances) {
   // docs/model.md §5: at the defaults every ISE agrees with a 1000× tighter run
   // to 1e-5; so do IAE and ITAE (accumulated from the signed integrals,
