@@ -195,7 +195,7 @@ inline bool cluster_degenerate(const Eigen::Ref<const VecX>& h) {
 
 /// A formation's shape: its points P_i in the formation frame (x to the
 /// right, y forward), robot 1's first. What the reference needs of it
-/// (docs/model.md §3.5): the centred points Pb_i = P_i - mean(P) and the
+/// (docs/model.md §3.6): the centred points Pb_i = P_i - mean(P) and the
 /// constant part of q_d.
 struct FormationShape {
   std::vector<std::array<double, 2>> points;
@@ -240,7 +240,7 @@ struct FormationShape {
   }
 };
 
-/// The shape part of q_d (docs/model.md §3.5): rho1_d = |Pb_1|, the body
+/// The shape part of q_d (docs/model.md §3.6): rho1_d = |Pb_1|, the body
 /// coordinates b_i,d = R(delta) Pb_i of robots 2 … N-1, and the heading
 /// offset delta = atan2(Pb_1.x, Pb_1.y) (theta_d = theta_h + delta). Fills
 /// every entry of q_d except xc, yc, theta; returns delta.
