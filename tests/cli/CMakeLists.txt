@@ -15,5 +15,5 @@ endif()
 if(TARGET formtune::identification_formats)
   # `formtune excite`, `identify` and `log from-poses` end to end.
   formtune_add_test(identify_command_test SOURCES identify_command_test.cpp
-    LIBS formtune::identification_formats)
+    excite_command_test.cpp LIBS formtune::identification_formats)
 endif()
