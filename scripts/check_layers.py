@@ -54,6 +54,10 @@ PRINTS = re.compile(r"\bstd::(cout|cerr|clog|exit|abort)\b|\b(printf|puts)\s*\("
 INTERNAL_INCLUDE = re.compile(r"#\s*include\s*\"formtune/[a-z_/]*detail/")
 SUNDIALS_INCLUDE = re.compile(r"#\s*include\s*<(cvodes|nvector|sundials|sunmatrix|sunlinsol)/")
 CERES_INCLUDE = re.compile(r"#\s*include\s*<ceres/")
+# The program checks every option with cli/option_checks.hpp (one wording for
+# every command: "--threads: expected a whole number >= 1, got '0'"), never
+# with CLI11's own validators, whose messages print the type's whole range.
+CLI11_VALIDATOR = re.compile(r"\bCLI::(PositiveNumber|NonNegativeNumber|Range|Bound|Number)\b")
 INSTALLED = ["models", "controllers", "simulation", "formats", "tuning/gains",
              "tuning/identification"]
 
@@ -94,6 +98,9 @@ def check(root):
                     problems.append(f"{rel}:{number}: the public header includes what its "
                                     f"target does not link publicly ({code.strip()}); "
                                     f"move it to detail/ or drop the include")
+                if layer == "cli" and CLI11_VALIDATOR.search(code):
+                    problems.append(f"{rel}:{number}: an option checked by CLI11's validator "
+                                    f"({code.strip()}); use cli/option_checks.hpp")
                 if layer not in ("cli", "python") and PRINTS.search(code):
                     problems.append(f"{rel}:{number}: the {layer} library prints or exits "
                                     f"({code.strip()})")

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "cli/command.hpp"
+#include "cli/option_checks.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/formats/result_output.hpp"
 #include "formtune/tuning/gains/gradient.hpp"
@@ -107,7 +108,7 @@ void add_gradient_command(CLI::App& app, CommandList& commands) {
       "--check", opt->check,
       "also central finite differences at 1000x tighter tolerances, and the relative difference");
   sub->add_option("--threads", opt->threads, "replace optimizer.threads")
-      ->check(CLI::PositiveNumber);
+      ->check(whole_number_at_least(1));
 
   commands.push_back({sub, [opt]() -> int {
                         tuning::TuningProblem problem = load_tuning_file(opt->tuning_file);

@@ -43,6 +43,8 @@ TEST(Options, RangeErrorsAreShortAndIntegersAreNeverClamped) {
       {"tune t.yaml --max-evaluations 99999999999",
        "--max-evaluations: expected a whole number in [1, 2147483647]"},
       {"sweep w.yaml --threads 0", "--threads: expected a whole number >= 1, got '0'"},
+      {"gradient t.yaml --threads 0", "--threads: expected a whole number >= 1, got '0'"},
+      {"gradient t.yaml --threads 2.5", "--threads: expected a whole number >= 1, got '2.5'"},
       {"identify run.csv --max-iterations 0",
        "--max-iterations: expected a whole number >= 1, got '0'"},
       {"identify run.csv --loss-scale 0", "--loss-scale: expected a number > 0, got '0'"},
