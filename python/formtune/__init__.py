@@ -532,7 +532,15 @@ class IdentificationResult:
 
         A scenario's phi and a tuning problem's ``robust: {from: PATH}`` read it.
         Written to a temporary file beside ``path`` and renamed into place.
+
+        Raises:
+            RunFailure: the fit was interrupted (Ctrl-C): its best estimate so
+                far would read like a finished identification wherever the
+                file is used, so it is not written (as ``identify --out``).
         """
+        if self.interrupted:
+            raise RunFailure(f"{os.fspath(path)}: not written: the fit was interrupted "
+                             "(robot_yaml() has the best estimate so far)")
         _formtune.save_text(os.fspath(path), self._robot_yaml)
 
     def robot_yaml(self) -> str:

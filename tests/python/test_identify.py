@@ -1,5 +1,9 @@
 """formtune.identify and formtune.excite against `formtune identify --json` / `formtune excite`."""
 
+import os
+import signal
+import threading
+
 import numpy as np
 import pytest
 
@@ -243,3 +247,21 @@ def test_an_estimate_that_cannot_be_simulated_fails_as_in_the_program(program, l
         formtune.identify(fit, validate=path)
     assert str(error.value) == expected
     assert issubclass(formtune.RunFailure, RuntimeError)
+
+
+def test_an_interrupted_fit_is_returned_but_not_saved(tmp_path):
+    # Ctrl-C during a long fit (an hour of 50 Hz log: many seconds of work)
+    # returns the best estimate so far, marked; save() refuses to write it as
+    # a robot file, as `identify --out` does.
+    log = formtune.excite(phi="pioneer3dx", duration=3600, rate=50, noise_u=0.01, noise_w=0.01)
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    result = formtune.identify([log])
+    timer.join()
+    assert result.interrupted and result.status == "interrupted" and result.message
+    assert np.isfinite(result.phi).all()
+    path = tmp_path / "robot.yaml"
+    with pytest.raises(formtune.RunFailure, match="not written: the fit was interrupted"):
+        result.save(path)
+    assert not path.exists()
+    assert "phi" in result.robot_yaml()
