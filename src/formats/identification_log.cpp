@@ -53,9 +53,14 @@ std::string where(const std::string& path, std::size_t line, std::size_t column,
 
 CsvColumns read_csv_columns(const std::string& path, const std::vector<std::string>& required,
                             std::size_t min_rows) {
-  // Bounded (io::kMaxCsvFileBytes), a directory refused; a UTF-8 byte order
-  // mark (spreadsheet exports) is skipped.
-  std::string text = io::read_input_file(path, io::kMaxCsvFileBytes, "CSV log");
+  // Bounded (io::kMaxCsvFileBytes), a directory, device or FIFO refused.
+  return parse_csv_columns(path, io::read_input_file(path, io::kMaxCsvFileBytes, "CSV log"),
+                           required, min_rows);
+}
+
+CsvColumns parse_csv_columns(const std::string& path, std::string text,
+                             const std::vector<std::string>& required, std::size_t min_rows) {
+  // A UTF-8 byte order mark (spreadsheet exports) is skipped.
   if (text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);
   std::istringstream in(std::move(text));
 
@@ -154,7 +159,12 @@ CsvColumns read_csv_columns(const std::string& path, const std::vector<std::stri
 }
 
 IdentificationLog read_identification_log(const std::string& path) {
-  CsvColumns table = read_csv_columns(path, {"t", "u_ref", "w_ref", "u", "w"}, kMinLogSamples);
+  return parse_identification_log(path, io::read_input_file(path, io::kMaxCsvFileBytes, "CSV log"));
+}
+
+IdentificationLog parse_identification_log(const std::string& path, std::string text) {
+  CsvColumns table =
+      parse_csv_columns(path, std::move(text), {"t", "u_ref", "w_ref", "u", "w"}, kMinLogSamples);
   IdentificationLog log;
   log.source = path;
   log.t = std::move(table.columns[0]);

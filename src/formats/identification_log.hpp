@@ -33,9 +33,15 @@ struct CsvColumns {
 /// or fewer than `min_rows` rows.
 CsvColumns read_csv_columns(const std::string& path, const std::vector<std::string>& required,
                             std::size_t min_rows);
+/// The same on the text of `path` already read (through io::read_input_file:
+/// bounded, a regular file only), for a reader that looks at the text first.
+CsvColumns parse_csv_columns(const std::string& path, std::string text,
+                             const std::vector<std::string>& required, std::size_t min_rows);
 
 /// Reads an identification log (docs/formats.md §4). Throws InputError as read_csv_columns.
 IdentificationLog read_identification_log(const std::string& path);
+/// The same on the text of `path` already read (parse_csv_columns).
+IdentificationLog parse_identification_log(const std::string& path, std::string text);
 
 /// Reads a command file (columns t, u_ref, w_ref; other columns ignored; at least
 /// two rows). Throws InputError as read_csv_columns.

@@ -1,9 +1,9 @@
 #include "formtune/formats/pose_log_file.hpp"
 
-#include <fstream>
 #include <ostream>
 #include <sstream>
 
+#include "formtune/formats/atomic_file.hpp"
 #include "formtune/formats/identification_log.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/formats/csv.hpp"
@@ -11,9 +11,10 @@
 namespace formtune {
 namespace {
 
-// Whether the header row (the first line that is not blank or a comment) names `column`.
-bool header_has(const std::string& path, const std::string& column) {
-  std::ifstream in(path);
+// Whether the header row (the first line that is not blank or a comment) of
+// the CSV text names `column`.
+bool header_has(const std::string& text, const std::string& column) {
+  std::istringstream in(text);
   std::string line;
   bool first = true;
   while (std::getline(in, line)) {
@@ -69,9 +70,12 @@ void write_segmented_log(std::ostream& out, const std::vector<IdentificationLog>
 }
 
 std::vector<IdentificationLog> read_identification_logs(const std::string& path) {
-  if (!header_has(path, "segment")) return {read_identification_log(path)};
-  CsvColumns table =
-      read_csv_columns(path, {"t", "u_ref", "w_ref", "u", "w", "segment"}, kMinLogSamples);
+  // One read, through the bounded reader (a FIFO, a device or a file over
+  // io::kMaxCsvFileBytes refused) before the header is looked at.
+  std::string text = io::read_input_file(path, io::kMaxCsvFileBytes, "CSV log");
+  if (!header_has(text, "segment")) return {parse_identification_log(path, std::move(text))};
+  CsvColumns table = parse_csv_columns(
+      path, std::move(text), {"t", "u_ref", "w_ref", "u", "w", "segment"}, kMinLogSamples);
   std::vector<IdentificationLog> out;
   const auto& seg = table.columns[5];
   for (std::size_t k = 0; k < seg.size(); ++k) {

@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <limits>
 #include <sstream>
 
+#include "formtune/formats/atomic_file.hpp"
 #include "formtune/formats/result_output.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/models/number_text.hpp"
@@ -235,8 +235,8 @@ std::vector<std::string> csv_fields(const std::string& line) {
 }  // namespace
 
 std::vector<HistoryPoint> read_tuning_history(const std::filesystem::path& csv) {
-  std::ifstream in(csv);
-  if (!in) throw InputError(csv.string() + ": cannot read the history file");
+  // Bounded and a regular file only, like every reader (a FIFO would block).
+  std::istringstream in(io::read_input_file(csv, io::kMaxHistoryFileBytes, "history file"));
   std::string line;
   if (!std::getline(in, line)) throw InputError(csv.string() + ": empty history file");
   const std::vector<std::string> header = csv_fields(line);

@@ -6,8 +6,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/mount.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "cli_helpers.hpp"
@@ -290,6 +292,41 @@ TEST(Outputs, NoOutputMayBeAFileReadOrAnotherOutput) {
     }
   }
   EXPECT_FALSE(fs::exists(dir / "h.csv"));
+}
+
+// Every file a command reads goes through the bounded, regular-file-only
+// reader before anything looks at it: a FIFO (which would block a reader
+// forever) and /dev/zero (which never ends) are refused at once, exit 2,
+// naming the path. `timeout` turns a hang into a failure instead of a stuck suite.
+TEST(Inputs, EveryCommandRefusesAFifoAndADeviceAtOnce) {
+  const auto dir = testing::fresh_dir("cli", "fifo");
+  const std::string fifo = (dir / "pipe").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const auto excite =
+      run_formtune("excite --duration 10 --out " + testing::shell_word(dir / "run.csv") +
+                   " --poses-out " + testing::shell_word(dir / "poses.csv"));
+  ASSERT_EQ(excite.exit_status, 0) << excite.err;
+  const std::string run_csv = testing::shell_word(dir / "run.csv");
+  const std::string poses_csv = testing::shell_word(dir / "poses.csv");
+  const std::string out_csv = testing::shell_word(dir / "made.csv");
+  const std::string tuning =
+      testing::shell_word(std::string(FORMTUNE_SOURCE_DIR) + "/tuning/pd-smcv-paper.yaml");
+  for (const std::string& input : {fifo, std::string("/dev/zero")}) {
+    const std::string in = testing::shell_word(input);
+    for (const std::string& args :
+         {"simulate " + in, "tune " + in, "gradient " + in, "sweep " + in, "identify " + in,
+          "identify " + run_csv + " --validate " + in,
+          "log from-poses " + in + " --commands " + run_csv + " --out " + out_csv,
+          "log from-poses " + poses_csv + " --commands " + in + " --out " + out_csv,
+          "excite --replay " + in + " --duration 5",
+          "tune " + tuning + " --resume " + in + " --max-evaluations 2"}) {
+      const auto r = testing::run_command("timeout 20 " + std::string(FORMTUNE_PROGRAM) + " " +
+                                          args + " < /dev/null");
+      EXPECT_EQ(r.exit_status, 2) << args << "\n" << r.err;
+      EXPECT_THAT(r.err, HasSubstr("not a regular file")) << args;
+      EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << "\n" << r.err;
+    }
+  }
 }
 
 TEST(Bounds, RobustSamplesAndResampledRowsAreBoundedUpFront) {
