@@ -18,6 +18,17 @@ double median_interval(const std::vector<double>& t) {
   return dt[dt.size() / 2];
 }
 
+// The root mean square of finite values, scaled by the largest so that it is
+// finite whenever they are (1e160 squared would overflow).
+double scaled_rms(const std::vector<double>& values) {
+  double largest = 0.0;
+  for (double v : values) largest = std::max(largest, std::abs(v));
+  if (largest == 0.0 || values.empty()) return 0.0;
+  double sum = 0.0;
+  for (double v : values) sum += (v / largest) * (v / largest);
+  return largest * std::sqrt(sum / static_cast<double>(values.size()));
+}
+
 }  // namespace
 
 FromPosesResult log_from_poses(const PoseLog& poses, const CommandLog& commands,
@@ -77,8 +88,7 @@ FromPosesResult log_from_poses(const PoseLog& poses, const CommandLog& commands,
     fail(m.str());
   }
   const identification::SavitzkyGolaySettings sg{o.degree, r.half_window_s};
-  double u2 = 0.0, v2 = 0.0;
-  std::size_t count = 0;
+  std::vector<double> all_u, all_lateral;  // for the rms, at most kMaxFromPosesRows
   for (const auto& [s, e] : spans) {
     const double first = std::max(poses.t[s] + r.half_window_s, commands.t.front());
     const double last = poses.t[e - 1] - r.half_window_s;
@@ -86,9 +96,18 @@ FromPosesResult log_from_poses(const PoseLog& poses, const CommandLog& commands,
       ++r.dropped_segments;
       continue;
     }
+    // The grid t = k / rate in whole numbers k, counted in doubles: exact
+    // while |k| < 2^53, which bounds the times (no integer to overflow).
+    const double k_first = std::ceil(first * r.rate_hz - 1e-9);
+    const double k_last = std::floor(last * r.rate_hz + 1e-9);
+    constexpr double kExactWhole = 9007199254740992.0;  // 2^53
+    if (!(std::abs(k_first) < kExactWhole && std::abs(k_last) < kExactWhole))
+      fail(poses.source + ": the pose times (up to " + std::to_string(poses.t[e - 1]) +
+           " s) are too large for a grid at " + std::to_string(r.rate_hz) +
+           " Hz: times times the rate must stay below 2^53");
     std::vector<double> grid;
-    for (long k = static_cast<long>(std::ceil(first * r.rate_hz - 1e-9));; ++k) {
-      const double t = static_cast<double>(k) / r.rate_hz;
+    for (double k = k_first;; k += 1.0) {  // bounded: at most `rows` in all (checked above)
+      const double t = k / r.rate_hz;
       if (t > last + 1e-9) break;
       grid.push_back(t);
     }
@@ -111,6 +130,13 @@ FromPosesResult log_from_poses(const PoseLog& poses, const CommandLog& commands,
       const double xd = fx.derivative[k], yd = fy.derivative[k], w = fp.derivative[k];
       const double u = xd * c + yd * sn;
       const double lateral = -xd * sn + yd * c - o.offset_a * w;
+      if (!std::isfinite(u) || !std::isfinite(w) || !std::isfinite(lateral)) {
+        std::ostringstream m;
+        m.precision(17);
+        m << poses.source << ": the velocities at t = " << grid[k] << " s are not finite (u = " << u
+          << ", w = " << w << "): the poses around that time are too large to differentiate";
+        fail(m.str());
+      }
       // A command logged at the sample's time (up to rounding) acts from it on.
       while (j + 1 < commands.size() &&
              commands.t[j + 1] <= grid[k] + 1e-9 * std::max(1.0, std::abs(grid[k])))
@@ -120,18 +146,17 @@ FromPosesResult log_from_poses(const PoseLog& poses, const CommandLog& commands,
       log.w_ref.push_back(commands.w_ref[j]);
       log.u.push_back(u);
       log.w.push_back(w);
-      u2 += u * u;
-      v2 += lateral * lateral;
+      all_u.push_back(u);
+      all_lateral.push_back(lateral);
       r.lateral_max_abs = std::max(r.lateral_max_abs, std::abs(lateral));
-      ++count;
     }
     r.segments.push_back(std::move(log));
   }
   if (r.segments.empty())
     fail(poses.source + ": no stretch of poses of at least " + std::to_string(kMinLogSamples) +
          " samples overlaps the commands (from t = " + std::to_string(commands.t.front()) + " s)");
-  r.u_rms = std::sqrt(u2 / static_cast<double>(count));
-  r.lateral_rms = std::sqrt(v2 / static_cast<double>(count));
+  r.u_rms = scaled_rms(all_u);
+  r.lateral_rms = scaled_rms(all_lateral);
   return r;
 }
 

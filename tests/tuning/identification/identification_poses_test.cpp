@@ -1,6 +1,7 @@
 // Logs from poses: model-made poses give back the model's velocities to the
 // smoothing error, a wrapped heading the same log, gaps separate segments, and
 // phi after identification.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -127,6 +128,33 @@ TEST(FromPoses, RefusesBadOptionsAndPosesOutsideTheCommands) {
   CommandLog late = commands_of(run.velocities);
   for (double& t : late.t) t += 1000.0;
   EXPECT_THROW(log_from_poses(run.poses, late), InputError);
+}
+
+// Input that makes numbers no log can hold is refused, never written: a
+// pose of 1e308 (its differences overflow), times near 2^60 (the grid index
+// would overflow) — and a pose of 1e150, whose velocities are finite but
+// whose squares are not, still gets finite statistics.
+TEST(FromPoses, HugePosesAndTimesAreRefusedOrSummarizedFinitely) {
+  const ModelRun run = model_run(phi_sets::paper(), 0.0, 0.0, 6);
+  const CommandLog commands = commands_of(run.velocities);
+  PoseLog huge = run.poses;
+  huge.x[huge.size() / 2] = 1e308;
+  huge.x[huge.size() / 2 + 1] = -1e308;
+  EXPECT_THAT([&] { log_from_poses(huge, commands); },
+              ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("are not finite")));
+  PoseLog large = run.poses;
+  large.x[large.size() / 2] = 1e150;
+  const FromPosesResult r = log_from_poses(large, commands);
+  EXPECT_TRUE(std::isfinite(r.u_rms) && std::isfinite(r.lateral_rms)) << r.u_rms;
+  EXPECT_GT(r.u_rms, 1e100);
+  PoseLog late = run.poses;
+  CommandLog late_commands = commands;
+  for (double& t : late.t) t += std::ldexp(1.0, 60);
+  for (double& t : late_commands.t) t += std::ldexp(1.0, 60);
+  FromPosesSettings fast;
+  fast.rate_hz = 100.0;
+  EXPECT_THAT([&] { log_from_poses(late, late_commands, fast); },
+              ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("below 2^53")));
 }
 
 }  // namespace
