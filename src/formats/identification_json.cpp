@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "formtune/formats/atomic_file.hpp"
+#include "formtune/formats/csv.hpp"
 
 namespace formtune {
 
@@ -183,10 +184,9 @@ nlohmann::json identification_json(const IdentificationReport& r, const std::str
 void write_fit_csv(const std::filesystem::path& path, const LogFit& log) {
   io::AtomicFile file(path, "fit table");
   std::ostream& out = file.stream();
-  out << "# " << log.source
-      << ": measured and simulated velocities (residual = simulated - measured)\n"
-      << "t,u_ref,w_ref,u,w,u_sim,w_sim\n"
-      << std::setprecision(10);
+  put_comment_line(
+      out, log.source + ": measured and simulated velocities (residual = simulated - measured)");
+  out << "t,u_ref,w_ref,u,w,u_sim,w_sim\n" << std::setprecision(10);
   for (std::size_t k = 0; k < log.t_s.size(); ++k)
     out << log.t_s[k] << "," << log.u_ref[k] << "," << log.w_ref[k] << "," << log.u_measured[k]
         << "," << log.w_measured[k] << "," << log.u_simulated[k] << "," << log.w_simulated[k]

@@ -187,7 +187,7 @@ CommandLog read_command_log(const std::string& path) {
 
 void write_identification_log(std::ostream& out, const IdentificationLog& log,
                               const std::vector<std::string>& comments) {
-  for (const auto& c : comments) out << "# " << c << "\n";
+  for (const auto& c : comments) put_comment_line(out, c);
   out << "t,u_ref,w_ref,u,w\n";
   for (std::size_t k = 0; k < log.size(); ++k) {
     put_csv_numbers(out, {log.t[k], log.u_ref[k], log.w_ref[k], log.u[k], log.w[k]});

@@ -48,7 +48,7 @@ PoseLog read_pose_log(const std::string& path) {
 
 void write_pose_log(std::ostream& out, const PoseLog& poses,
                     const std::vector<std::string>& comments) {
-  for (const auto& c : comments) out << "# " << c << "\n";
+  for (const auto& c : comments) put_comment_line(out, c);
   out << "t,x,y,psi\n";
   for (std::size_t k = 0; k < poses.size(); ++k) {
     put_csv_numbers(out, {poses.t[k], poses.x[k], poses.y[k], poses.psi[k]});
@@ -58,7 +58,7 @@ void write_pose_log(std::ostream& out, const PoseLog& poses,
 
 void write_segmented_log(std::ostream& out, const std::vector<IdentificationLog>& segments,
                          const std::vector<std::string>& comments) {
-  for (const auto& c : comments) out << "# " << c << "\n";
+  for (const auto& c : comments) put_comment_line(out, c);
   out << "t,u_ref,w_ref,u,w,segment\n";
   for (std::size_t s = 0; s < segments.size(); ++s) {
     const IdentificationLog& log = segments[s];

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "formtune/formats/atomic_file.hpp"
+#include "formtune/formats/csv.hpp"
 #include "formtune/models/errors.hpp"
 
 namespace formtune {
@@ -229,7 +230,7 @@ void render_figure(const Figure& fig, const std::filesystem::path& stem) {
     out << std::setprecision(10);
     for (const PlotPanel& panel : fig.panels) {
       for (const PlotSeries& s : panel.series) {
-        out << "# " << panel.title << ": " << s.title << "\n";
+        put_comment_line(out, panel.title + ": " + s.title);
         for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
           if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
           out << s.x[i] << " " << s.y[i];

@@ -54,3 +54,21 @@ TEST(ExciteCli, RefusesBadPhi) {
 }
 
 }  // namespace
+
+namespace {
+
+// A path with a line break, copied into the log's comments, stays one
+// comment line: the log written reads back (identify accepts it).
+TEST(ExciteCli, APathWithALineBreakStaysInOneCommentLine) {
+  const auto dir = formtune::testing::fresh_dir("excite_cli", "newline");
+  const std::string odd = formtune::testing::shell_word(dir / "cm\nd.csv");
+  const std::string replayed = formtune::testing::shell_word(dir / "replayed.csv");
+  ASSERT_EQ(run("excite --duration 10 --out " + odd).exit_status, 0);
+  const ProgramRun r = run("excite --replay " + odd + " --duration 5 --out " + replayed);
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_THAT(formtune::testing::read_text(dir / "replayed.csv"), HasSubstr("cm\\nd.csv\n"));
+  const ProgramRun id = run("identify " + replayed);
+  EXPECT_EQ(id.exit_status, 0) << id.err;
+}
+
+}  // namespace

@@ -112,6 +112,25 @@ TEST_F(LogReader, WriteThenReadIsExact) {
   EXPECT_EQ(back.w, log.w);
 }
 
+// A comment is one line whatever it holds (a path with a newline, a user's
+// text): the file written reads back.
+TEST_F(LogReader, CommentsWithLineBreaksStayOneLineAndTheLogReadsBack) {
+  IdentificationLog log;
+  for (int k = 0; k < 20; ++k) {
+    log.t.push_back(0.1 * k);
+    log.u_ref.push_back(0.1);
+    log.w_ref.push_back(0.2);
+    log.u.push_back(0.3);
+    log.w.push_back(0.4);
+  }
+  std::ostringstream out;
+  write_identification_log(out, log, {"replay of cm\nd.csv\r", "a\\b\tc"});
+  EXPECT_THAT(out.str(), HasSubstr("# replay of cm\\nd.csv\\r\n# a\\\\b\\x09c\nt,u_ref"));
+  const IdentificationLog back = read_identification_log(write("comments.csv", out.str()));
+  EXPECT_EQ(back.t, log.t);
+  EXPECT_EQ(back.w, log.w);
+}
+
 TEST_F(LogReader, CommandFilesNeedOnlyTimeAndCommands) {
   const CommandLog c =
       read_command_log(std::string(FORMTUNE_DATA_DIR) + "/mrclam-robot1-commands.csv");
