@@ -40,8 +40,26 @@ bool is_path(const py::handle& value) {
   return PyObject_IsInstance(value.ptr(), path_like) == 1;
 }
 
-std::string path_text(const py::handle& value) {
-  return py::module_::import("os").attr("fspath")(value).cast<std::string>();
+std::string path_text(const py::handle& value, const std::string& function,
+                      const std::string& argument) {
+  const py::object path = py::module_::import("os").attr("fspath")(value);
+  if (!PyUnicode_Check(path.ptr()))
+    fail_argument(function, argument, "expected a path as str, got " + describe(value));
+  Py_ssize_t size = 0;
+  const char* utf8 = PyUnicode_AsUTF8AndSize(path.ptr(), &size);
+  if (!utf8) {
+    PyErr_Clear();
+    fail_argument(function, argument,
+                  "expected a path that is valid UTF-8 (not a surrogate-escaped name), got " +
+                      describe(value));
+  }
+  std::string text(utf8, static_cast<std::size_t>(size));
+  if (text.find('\0') != std::string::npos)
+    fail_argument(function, argument,
+                  "a path cannot hold a NUL character (the system would open the path cut "
+                  "there), got " +
+                      describe(value));
+  return text;
 }
 
 bool is_mapping(const py::handle& value) {

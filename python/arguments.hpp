@@ -21,8 +21,12 @@ std::string describe(const pybind11::handle& value);
 
 /// A str or an os.PathLike.
 bool is_path(const pybind11::handle& value);
-/// os.fspath(value).
-std::string path_text(const pybind11::handle& value);
+/// os.fspath(value) as UTF-8 bytes. Throws InputError "FUNCTION: ARGUMENT:
+/// …" (a ValueError in Python) for a path that is not text, holds a NUL
+/// character (the system would cut the path there and open another file) or
+/// is not valid UTF-8 (a surrogate-escaped name), instead of a bare cast error.
+std::string path_text(const pybind11::handle& value, const std::string& function,
+                      const std::string& argument);
 /// A dict or a collections.abc.Mapping.
 bool is_mapping(const pybind11::handle& value);
 

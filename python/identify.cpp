@@ -28,8 +28,9 @@ namespace {
 
 /// A log from a path, or from ("label", t, u_ref, w_ref, u, w) as checked by
 /// the Python side (equal lengths, finite, t increasing).
-IdentificationLog log_argument(const py::handle& item) {
-  if (is_path(item)) return read_identification_log(path_text(item));
+IdentificationLog log_argument(const py::handle& item, const std::string& function,
+                               const std::string& argument) {
+  if (is_path(item)) return read_identification_log(path_text(item, function, argument));
   const py::tuple t = py::reinterpret_borrow<py::tuple>(item);
   IdentificationLog log;
   log.source = t[0].cast<std::string>();
@@ -98,8 +99,9 @@ identification::IdentificationReport identify_py(
     options.delay_s = v;
   }
   std::vector<IdentificationLog> logs, validation;
-  for (const auto& item : logs_arg) logs.push_back(log_argument(item));
-  for (const auto& item : validate_arg) validation.push_back(log_argument(item));
+  for (const auto& item : logs_arg) logs.push_back(log_argument(item, "formtune.identify", "logs"));
+  for (const auto& item : validate_arg)
+    validation.push_back(log_argument(item, "formtune.identify", "validate"));
 
   RunControl control;
   identification::IdentifyOptions run;
@@ -109,8 +111,9 @@ identification::IdentificationReport identify_py(
                       [&] { return identification::identify(logs, validation, options, run); });
 }
 
-void save_text_py(const std::string& path, const std::string& text) {
-  write_file_atomically(path, text, "identified-robot file");
+void save_text_py(const py::object& path, const std::string& text) {
+  write_file_atomically(path_text(path, "formtune.IdentificationResult.save", "path"), text,
+                        "identified-robot file");
 }
 
 py::dict log_dict(const IdentificationLog& log) {
@@ -123,13 +126,16 @@ py::dict log_dict(const IdentificationLog& log) {
   return d;
 }
 
-py::dict read_log_py(const std::string& path) { return log_dict(read_identification_log(path)); }
+py::dict read_log_py(const py::object& path) {
+  return log_dict(read_identification_log(path_text(path, "formtune.read_log", "path")));
+}
 
-void write_log_py(const std::string& path, const py::tuple& log,
+void write_log_py(const py::object& path, const py::tuple& log,
                   const std::vector<std::string>& comments) {
+  const std::string file = path_text(path, "formtune.write_log", "path");
   std::ostringstream text;
-  write_identification_log(text, log_argument(log), comments);
-  write_file_atomically(path, text.str(), "identification log");
+  write_identification_log(text, log_argument(log, "formtune.write_log", "log"), comments);
+  write_file_atomically(file, text.str(), "identification log");
 }
 
 py::dict excite_py(const std::vector<double>& phi_values, const std::string& signal,
@@ -169,14 +175,15 @@ py::dict excite_py(const std::vector<double>& phi_values, const std::string& sig
   for (int i = 0; i < 6; ++i) phi[i] = phi_values.at(static_cast<std::size_t>(i));
   if (!(phi[0] > 0.0) || !(phi[1] > 0.0) || !phi.allFinite())
     fail_argument("formtune.excite", "phi", "expected 6 finite numbers with phi1 > 0 and phi2 > 0");
-  const CommandLog commands =
-      is_replay ? read_command_log(path_text(replay)) : identification::make_commands(o);
+  const CommandLog commands = is_replay
+                                  ? read_command_log(path_text(replay, "formtune.excite", "replay"))
+                                  : identification::make_commands(o);
   const IdentificationLog log = identification::excite(phi, commands, o);
   return log_dict(log);
 }
 
-std::vector<double> robot_phi_py(const std::string& path) {
-  const Phi phi = read_identified_robot(path).phi;
+std::vector<double> robot_phi_py(const py::object& path) {
+  const Phi phi = read_identified_robot(path_text(path, "formtune.excite", "robot")).phi;
   return std::vector<double>(phi.data(), phi.data() + 6);
 }
 

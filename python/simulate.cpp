@@ -34,7 +34,7 @@ Scenario scenario_argument(const py::handle& scenario, const std::optional<std::
   if (controller && !parse_cascade_name(*controller))
     parse_cascade(*controller, "controller", YamlReader(function));  // throws the program's message
   if (is_path(scenario)) {
-    const std::string path = path_text(scenario);
+    const std::string path = path_text(scenario, function, "scenario");
     source = scenario_label(path);
     return load_scenario(path, controller);
   }
@@ -205,7 +205,7 @@ py::object scenario_dict_py(const py::object& scenario) {
   if (!is_path(scenario))
     fail_argument(function, "scenario",
                   "expected a scenario file path or a preset name, got " + describe(scenario));
-  const std::string path = path_text(scenario);
+  const std::string path = path_text(scenario, function, "scenario");
   load_scenario(path);  // the same validation as simulate, so the dict is a valid scenario
   if (!io::path_exists(path))
     if (const PresetText* preset = find_scenario_preset(path))

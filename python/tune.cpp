@@ -74,7 +74,7 @@ TuningRun tune_py(const py::object& problem_arg, const py::object& threads,
   std::string source;
   tuning::TuningProblem problem;
   if (is_path(problem_arg)) {
-    source = path_text(problem_arg);
+    source = path_text(problem_arg, "formtune.tune", "problem");
     problem = load_tuning_file(source);
   } else if (is_mapping(problem_arg)) {
     source = kDictLabel;

@@ -186,3 +186,29 @@ def test_wrong_types_of_other_arguments_are_input_errors():
         # Ints and numpy numbers are times.
         u_ref = controller.step(np.float64(0), plant.state)
         assert plant.advance(u_ref, 1) == "ok" and plant.time == 1.0
+
+
+@pytest.mark.parametrize("call, argument", [
+    (lambda p: formtune.simulate(p), "formtune.simulate: scenario"),
+    (lambda p: formtune.scenario_dict(p), "formtune.scenario_dict: scenario"),
+    (lambda p: formtune.read_log(p), "formtune.read_log: path"),
+    (lambda p: formtune.identify([p]), "formtune.identify: logs"),
+    (lambda p: formtune.tune(p), "formtune.tune: problem"),
+])
+def test_a_path_with_a_nul_or_a_surrogate_is_refused_naming_the_argument(tmp_path, call, argument):
+    # A NUL would cut the path where the system sees it ("s.yaml\0junk" ran
+    # s.yaml); a surrogate-escaped name raised a bare cast error.
+    real = tmp_path / "s.yaml"
+    real.write_text("not: used\n")
+    with pytest.raises(formtune.InputError, match=f"^{argument}: a path cannot hold a NUL"):
+        call(str(real) + "\0junk")
+    with pytest.raises(formtune.InputError, match=f"^{argument}: expected a path that is valid UTF-8"):
+        call(str(tmp_path / "s\udcff.yaml"))
+
+
+def test_write_log_refuses_a_nul_in_its_path_and_writes_nothing(tmp_path):
+    log = {"t": [0.1 * k for k in range(20)], "u_ref": [0.1] * 20, "w_ref": [0.2] * 20,
+           "u": [0.3] * 20, "w": [0.4] * 20}
+    with pytest.raises(formtune.InputError, match="^formtune.write_log: path: a path cannot hold a NUL"):
+        formtune.write_log(str(tmp_path / "w.csv") + "\0x", log)
+    assert list(tmp_path.iterdir()) == []
