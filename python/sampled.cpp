@@ -12,6 +12,8 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <memory>
+#include <mutex>
 #include <optional>
 
 #include "formtune/controllers/sampled_controller.hpp"
@@ -144,6 +146,29 @@ py::dict metrics_dict(const Metrics& m) {
   return d;
 }
 
+/// The Python SampledPlant: the plant and the lock that makes its calls take
+/// turns. advance() runs without the GIL (other Python threads go on), so
+/// without the lock a second thread's advance() or reset() on the same plant
+/// would run at the same time and corrupt it.
+struct PyPlant {
+  explicit PyPlant(const Scenario& scenario) : plant(scenario) {}
+  SampledPlant plant;
+  std::mutex mutex;
+};
+
+/// f(plant) under the plant's lock. Waits for the lock without the GIL, so
+/// that the thread inside advance() (which holds the lock, not the GIL) and
+/// every other Python thread can go on meanwhile.
+template <typename F>
+auto with_plant(PyPlant& p, F&& f) {
+  std::unique_lock<std::mutex> lock(p.mutex, std::try_to_lock);
+  if (!lock.owns_lock()) {
+    py::gil_scoped_release release;
+    lock.lock();
+  }
+  return f(p.plant);
+}
+
 }  // namespace
 
 void bind_sampled(py::module_& m) {
@@ -232,7 +257,7 @@ returns zeros (stop) and latches until reset().
           "sample_time", [](const PyController& c) { return c.controller.sample_time_s(); },
           "The sample period Ts [s].");
 
-  py::class_<SampledPlant>(m, "SampledPlant", R"doc(
+  py::class_<PyPlant>(m, "SampledPlant", R"doc(
 The three simulated robots of a scenario as a plant stepped under a held
 command (docs/model.md §5.2, §5.3), with the metric integrals of §6.
 
@@ -242,25 +267,30 @@ scenario: a path, a preset name or a scenario dict (robots, initial poses,
 reference for the metrics, tolerances, disturbance; its controller is not
 used). advance(U_ref, t_to) integrates to t_to exactly with U_ref held (the
 sampled mode's Dormand–Prince, restarted at each call); .state is what the
-robots' sensors would measure.
+robots' sensors would measure. One plant may be shared between threads:
+its calls take turns (advance() lets other Python threads run meanwhile).
 )doc")
       .def(py::init([](const py::object& scenario) {
              std::string source;
-             return SampledPlant(
+             return std::make_unique<PyPlant>(
                  scenario_argument(scenario, std::nullopt, "formtune.SampledPlant", source));
            }),
            py::arg("scenario"))
-      .def("reset", &SampledPlant::reset,
-           "Back to t = 0, the initial states, zero metrics, status ok.")
+      .def(
+          "reset", [](PyPlant& p) { with_plant(p, [](SampledPlant& s) { s.reset(); }); },
+          "Back to t = 0, the initial states, zero metrics, status ok.")
       .def(
           "advance",
-          [](SampledPlant& p, const py::handle& U_ref, const py::handle& t_to_arg) {
+          [](PyPlant& p, const py::handle& U_ref, const py::handle& t_to_arg) {
             const double t_to = time_argument(t_to_arg, "SampledPlant.advance: t_to");
             const Vec6 u = six_argument(U_ref, "SampledPlant.advance: U_ref");
             SimulationStatus status;
             {
+              // Without the GIL, and alone on this plant: another thread's
+              // call on it waits for the lock, its other Python code runs.
               py::gil_scoped_release release;
-              status = p.advance(u, t_to);
+              const std::lock_guard<std::mutex> lock(p.mutex);
+              status = p.plant.advance(u, t_to);
             }
             return std::string(status_name(status));
           },
@@ -271,39 +301,65 @@ the status: 'ok', or the failure kind ('integrator_failure', 'non_finite',
 reset(). InputError if t_to <= .time.
 )doc")
       .def_property_readonly(
-          "time", &SampledPlant::time_s,
+          "time",
+          [](PyPlant& p) { return with_plant(p, [](SampledPlant& s) { return s.time_s(); }); },
           "The plant's time [s]: 0 after reset(), then the last advance()'s t_to.")
       .def_property_readonly(
-          "state", [](const SampledPlant& p) { return robots_array(p.robots()); },
+          "state",
+          [](PyPlant& p) {
+            return robots_array(with_plant(p, [](SampledPlant& s) { return s.robots(); }));
+          },
           "(3, 5) float64 array: x, y, psi, u, w of robots 1, 2, 3 at .time.")
       .def_property_readonly(
-          "metrics", [](const SampledPlant& p) { return metrics_dict(p.metrics()); },
+          "metrics",
+          [](PyPlant& p) {
+            return metrics_dict(with_plant(p, [](SampledPlant& s) { return s.metrics(); }));
+          },
           "ise, iae, itae (dicts keyed d1 … theta) and effort over [0, .time].")
       .def_property_readonly(
-          "phi", [](const SampledPlant& p) { return vector_array(p.plant_phi()); },
+          "phi",
+          [](PyPlant& p) {
+            return vector_array(with_plant(p, [](SampledPlant& s) { return Phi(s.plant_phi()); }));
+          },
           "The plant's parameters now (disturbed after the disturbance time).")
-      .def_property_readonly("ok", &SampledPlant::ok,
-                             "status == 'ok': no advance() has failed since reset().")
       .def_property_readonly(
-          "status", [](const SampledPlant& p) { return std::string(status_name(p.status())); },
+          "ok", [](PyPlant& p) { return with_plant(p, [](SampledPlant& s) { return s.ok(); }); },
+          "status == 'ok': no advance() has failed since reset().")
+      .def_property_readonly(
+          "status",
+          [](PyPlant& p) {
+            return std::string(
+                status_name(with_plant(p, [](SampledPlant& s) { return s.status(); })));
+          },
           "'ok', or the failure kind ('integrator_failure', 'non_finite', ...) of the failed "
           "advance().")
-      .def_property_readonly("message", &SampledPlant::message,
-                             "'' when ok, else 't = <t> s: <reason>'.")
+      .def_property_readonly(
+          "message",
+          [](PyPlant& p) { return with_plant(p, [](SampledPlant& s) { return s.message(); }); },
+          "'' when ok, else 't = <t> s: <reason>'.")
       .def_property_readonly(
           "failure_time",
-          [](const SampledPlant& p) {
-            return p.ok() ? py::object(py::none()) : py::object(py::float_(p.failure_time_s()));
+          [](PyPlant& p) {
+            const auto [ok, t] = with_plant(
+                p, [](SampledPlant& s) { return std::make_pair(s.ok(), s.failure_time_s()); });
+            return ok ? py::object(py::none()) : py::object(py::float_(t));
           },
           "When the plant failed [s], or None when ok.")
       .def_property_readonly(
-          "steps", &SampledPlant::steps,
+          "steps",
+          [](PyPlant& p) { return with_plant(p, [](SampledPlant& s) { return s.steps(); }); },
           "Accepted integrator steps since reset(), summed over advance() calls.")
-      .def_property_readonly("rhs_evaluations", &SampledPlant::rhs_evaluations,
-                             "Right-hand-side evaluations since reset().")
-      .def_property_readonly("restarts", &SampledPlant::restarts,
-                             "Integrator (re)starts since reset(): one per advance(), two when a "
-                             "disturbance time splits it.");
+      .def_property_readonly(
+          "rhs_evaluations",
+          [](PyPlant& p) {
+            return with_plant(p, [](SampledPlant& s) { return s.rhs_evaluations(); });
+          },
+          "Right-hand-side evaluations since reset().")
+      .def_property_readonly(
+          "restarts",
+          [](PyPlant& p) { return with_plant(p, [](SampledPlant& s) { return s.restarts(); }); },
+          "Integrator (re)starts since reset(): one per advance(), two when a "
+          "disturbance time splits it.");
 }
 
 }  // namespace formtune::python

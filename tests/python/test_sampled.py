@@ -94,3 +94,52 @@ def test_bad_inputs():
         plant.advance(np.zeros(5), 0.1)
     with pytest.raises(formtune.InputError):
         plant.advance(np.zeros(6), 0.0)  # not after the plant's time
+
+
+def test_one_plant_shared_by_threads_takes_turns():
+    # advance() runs without the GIL, so threads sharing one plant used to
+    # integrate it at the same time (the interpreter crashed, or the state was
+    # garbage). Now their calls take turns. Eight threads advance one plant
+    # under one constant command to increasing times taken from a shared list
+    # (a time already passed is refused with InputError, as documented) while
+    # reading it: in turns, the plant ends where one run to its final time
+    # ends, up to the integrator's tolerance (the restarts split the run
+    # elsewhere), and every call returns.
+    import threading
+    s = sampled_scenario("pd-smcv")
+    del s["disturbance"]
+    plant = formtune.SampledPlant(s)
+    u = np.array([0.3, 0.1, 0.3, 0.1, 0.3, 0.1])
+    targets = iter(np.arange(1, 201) * 10.0)  # each advance long enough to overlap another
+    take = threading.Lock()
+    errors = []
+
+    def worker():
+        while True:
+            with take:
+                t = next(targets, None)
+            if t is None:
+                return
+            try:
+                status = plant.advance(u, t)
+                if status != "ok":
+                    errors.append(f"advance to {t}: {status}: {plant.message}")
+                state = plant.state
+                if not np.isfinite(state).all():
+                    errors.append(f"non-finite state after {t}")
+            except formtune.InputError:
+                pass  # another thread got further first
+            except Exception as e:  # anything else is a defect
+                errors.append(repr(e))
+
+    threads = [threading.Thread(target=worker) for _ in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors == []
+    alone = formtune.SampledPlant(s)
+    assert alone.advance(u, plant.time) == "ok"
+    np.testing.assert_allclose(plant.state, alone.state, rtol=1e-6, atol=1e-9)
+    plant.reset()
+    assert plant.time == 0.0 and plant.ok
