@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "fixtures/cli_prelude.hpp"
 #include "cli_helpers.hpp"
 #include "fixtures/cli_checks.hpp"
 #include "fixtures/test_files.hpp"
@@ -266,18 +267,7 @@ TEST(IdentifyCli, TheRealMrclamLogHasADeadTimeAndResidualsThatAreNotWhite) {
 namespace formtune {
 namespace {
 
-namespace fs = std::filesystem;
-using ::testing::HasSubstr;
-using testing::expect_refused;
-using testing::kTuneHead;
-using testing::preset_with;
-using testing::read_text;
-using testing::run_command;
-using testing::run_formtune;
-using testing::write_file;
-constexpr auto q = &testing::shell_word;
-
-fs::path fresh_dir(const std::string& name) { return testing::fresh_dir("cli", name); }
+using namespace formtune::cli_test;  // fixtures/cli_prelude.hpp
 
 TEST(Csv, ARowLongerThanTheHeaderIsRefused) {
   const fs::path dir = fresh_dir("csv");

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "formtune/formats/sweep_yaml.hpp"
+#include "fixtures/cli_prelude.hpp"
 #include "fixtures/cli_checks.hpp"
 #include "fixtures/test_files.hpp"
 #include "fixtures/test_scenarios.hpp"
@@ -232,18 +233,7 @@ TEST(Replay, EditedSweepRowsAreRefused) {
 namespace formtune {
 namespace {
 
-namespace fs = std::filesystem;
-using ::testing::HasSubstr;
-using testing::expect_refused;
-using testing::kTuneHead;
-using testing::preset_with;
-using testing::read_text;
-using testing::run_command;
-using testing::run_formtune;
-using testing::write_file;
-constexpr auto q = &testing::shell_word;
-
-fs::path fresh_dir(const std::string& name) { return testing::fresh_dir("cli", name); }
+using namespace formtune::cli_test;  // fixtures/cli_prelude.hpp
 
 TEST(MissingGnuplot, FiguresExitOneAndLeaveOldFiles) {
   const fs::path dir = fresh_dir("gnuplot");

@@ -98,18 +98,6 @@ Scenario moved(Scenario s, const std::string& name, double dv) {
   return s;
 }
 
-FormationState formation_state(const std::array<RobotState, 3>& robots) {
-  FormationState x;
-  for (int i = 0; i < 3; ++i) {
-    x.h(2 * i) = robots[i](0);
-    x.h(2 * i + 1) = robots[i](1);
-    x.psi(i) = robots[i](2);
-    x.U(2 * i) = robots[i](3);
-    x.U(2 * i + 1) = robots[i](4);
-  }
-  return x;
-}
-
 class CascadeModeContract : public ::testing::TestWithParam<Case> {};
 
 // (a) The gradient against central differences of simulate() run at 1000x
