@@ -218,8 +218,7 @@ struct FormationShape {
     for (std::size_t i = 1; i < sorted.size(); ++i)
       if (sorted[i].first == sorted[i - 1].first) {
         const auto [a, b] = std::minmax(sorted[i].second, sorted[i - 1].second);
-        return "points " + std::to_string(a + 1) + " and " + std::to_string(b + 1) +
-               " coincide";
+        return "points " + std::to_string(a + 1) + " and " + std::to_string(b + 1) + " coincide";
       }
     const auto [px, py] = centred(0);
     if (std::hypot(px, py) < kMinLeaderRadius)

@@ -177,8 +177,8 @@ TEST_F(FullDisk, EveryWriterExitsOneNamingTheFileAndKeepsOldFiles) {
 TEST_F(FullDisk, TuneAndSweepHistoriesStayWhole) {
   write_file(dir_ / "s.yaml", preset_with("  duration: 50", "  duration: 3"));
   write_file(dir_ / "t.yaml",
-        "scenarios: [s.yaml]\ncontroller: pd\ntune: {k1: {lower: 0.1, upper: 20}}\n"
-        "optimizer: {max_evaluations: 12, threads: 2}\n");
+             "scenarios: [s.yaml]\ncontroller: pd\ntune: {k1: {lower: 0.1, upper: 20}}\n"
+             "optimizer: {max_evaluations: 12, threads: 2}\n");
   // A complete history on the roomy disk, then 4 of its rows on the full one.
   ASSERT_EQ(run_formtune("tune " + q(dir_ / "t.yaml") + " --history " + q(dir_ / "full.csv"), dir_)
                 .exit_status,
@@ -203,9 +203,10 @@ TEST_F(FullDisk, TuneAndSweepHistoriesStayWhole) {
   EXPECT_FALSE(fs::exists(mnt_ / "new.csv") &&
                read_text(mnt_ / "new.csv").find("\n") == std::string::npos);
   // A sweep table.
-  write_file(dir_ / "w.yaml",
-        "scenario: s.yaml\ncontrollers: [pd]\nperturbation: {disturbance_factor: {from: 1, to: 3, "
-        "points: 3, time: 1}}\n");
+  write_file(
+      dir_ / "w.yaml",
+      "scenario: s.yaml\ncontrollers: [pd]\nperturbation: {disturbance_factor: {from: 1, to: 3, "
+      "points: 3, time: 1}}\n");
   const auto sweep = run_formtune("sweep " + q(dir_ / "w.yaml") + " --csv " + q(mnt_ / "w.csv") +
                                       " --history " + q(dir_ / "wh.csv"),
                                   dir_);
@@ -222,13 +223,14 @@ TEST(Outputs, NoOutputMayBeAFileReadOrAnotherOutput) {
   ASSERT_NE(phi, std::string::npos);
   s2.replace(phi, s2.find('\n', phi) - phi, "  phi: {from: robot.yaml}");
   write_file(dir / "s2.yaml", s2);
-  write_file(dir / "t.yaml",
-        "scenarios: [s.yaml, {scenario: s2.yaml, weight: 2}]\ncontroller: pd\ntune: {k1: {lower: "
-        "0.1, upper: 20}}\n"
-        "optimizer: {max_evaluations: 3, threads: 1}\n");
+  write_file(
+      dir / "t.yaml",
+      "scenarios: [s.yaml, {scenario: s2.yaml, weight: 2}]\ncontroller: pd\ntune: {k1: {lower: "
+      "0.1, upper: 20}}\n"
+      "optimizer: {max_evaluations: 3, threads: 1}\n");
   write_file(dir / "w.yaml",
-        "scenario: s2.yaml\ncontrollers: [pd]\n"
-        "perturbation: {disturbance_factor: {from: 1, to: 2, points: 2, time: 1}}\n");
+             "scenario: s2.yaml\ncontrollers: [pd]\n"
+             "perturbation: {disturbance_factor: {from: 1, to: 2, points: 2, time: 1}}\n");
   write_file(dir / "cmd.csv", "t,u_ref,w_ref\n0,0.1,0\n1,0.2,0.1\n2,0.1,0\n");
   ASSERT_EQ(run_formtune("excite --duration 20 --out " + q(dir / "run1.csv") + " --poses-out " +
                              q(dir / "p.csv"),
@@ -347,7 +349,8 @@ TEST(Failures, SayWhichCascadeFailedAndWhyOrAreRefusedUpFront) {
   text.replace(text.find("  - {x: 11.5, y: -0.5,"), 22, "  - {x: 11.5, y: 0.5,");
   const fs::path dir = fresh_dir("failures");
   write_file(dir / "s.yaml", text);
-  write_file(dir / "t.yaml", std::string(kTuneHead) + "optimizer: {max_evaluations: 3, threads: 1}\n");
+  write_file(dir / "t.yaml",
+             std::string(kTuneHead) + "optimizer: {max_evaluations: 3, threads: 1}\n");
   const auto r = run_formtune("tune " + q(dir / "t.yaml") + " --history " + q(dir / "hh.csv"), dir);
   EXPECT_EQ(r.exit_status, 1) << r.err;
   EXPECT_THAT(

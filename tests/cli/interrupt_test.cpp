@@ -20,7 +20,8 @@ using namespace formtune::cli_test;  // fixtures/cli_prelude.hpp
 TEST(Interrupt, SimulateHonoursCtrlCInALongRun) {
   const fs::path dir = fresh_dir("sigint");
   // 1e6 samples: minutes of work, stopped within the second.
-  write_file(dir / "s.yaml", preset_with("  duration: 50", "  duration: 10000\n  sample_time: 0.01"));
+  write_file(dir / "s.yaml",
+             preset_with("  duration: 50", "  duration: 10000\n  sample_time: 0.01"));
   std::string command = q(FORMTUNE_PROGRAM);
   command += " simulate " + q(dir / "s.yaml");
   command += " & p=$!; sleep 1; kill -INT $p; wait $p";
@@ -31,7 +32,8 @@ TEST(Interrupt, SimulateHonoursCtrlCInALongRun) {
 
 TEST(Interrupt, SimulateJsonPrintsTheInterruptedRun) {
   const fs::path dir = fresh_dir("sigint_json");
-  write_file(dir / "s.yaml", preset_with("  duration: 50", "  duration: 10000\n  sample_time: 0.01"));
+  write_file(dir / "s.yaml",
+             preset_with("  duration: 50", "  duration: 10000\n  sample_time: 0.01"));
   std::string command = q(FORMTUNE_PROGRAM);
   command += " simulate " + q(dir / "s.yaml") + " --json";
   command += " & p=$!; sleep 1; kill -INT $p; wait $p";

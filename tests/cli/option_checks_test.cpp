@@ -61,8 +61,8 @@ TEST(Options, RangeErrorsAreShortAndIntegersAreNeverClamped) {
 TEST(Options, ContradictionsAndEmptyListItemsAreRefused) {
   const fs::path dir = fresh_dir("contra");
   write_file(dir / "ctl.yaml",
-        "cascade: pd\na: 0.2\nphi_model: [0.4072, 0.2937, -0.0287, 0.9979, -0.0004, 0.9865]\n"
-        "gains: {k1: 1, lambda_pF: 1, lambda_iF: 1, QD: 7, lambda_pV: 1, lambda_iV: 1}\n");
+             "cascade: pd\na: 0.2\nphi_model: [0.4072, 0.2937, -0.0287, 0.9979, -0.0004, 0.9865]\n"
+             "gains: {k1: 1, lambda_pF: 1, lambda_iF: 1, QD: 7, lambda_pV: 1, lambda_iV: 1}\n");
   ASSERT_EQ(run_formtune("excite --duration 20 --out " + q(dir / "run.csv"), dir).exit_status, 0);
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"simulate paper-exp1 --controller pd --controller-file " + q(dir / "ctl.yaml"),

@@ -238,9 +238,10 @@ using namespace formtune::cli_test;  // fixtures/cli_prelude.hpp
 TEST(MissingGnuplot, FiguresExitOneAndLeaveOldFiles) {
   const fs::path dir = fresh_dir("gnuplot");
   write_file(dir / "s.yaml", preset_with("  duration: 50", "  duration: 2"));
-  write_file(dir / "w.yaml",
-        "scenario: s.yaml\ncontrollers: [pd]\nperturbation: {disturbance_factor: {from: 1, to: 2, "
-        "points: 2, time: 1}}\n");
+  write_file(
+      dir / "w.yaml",
+      "scenario: s.yaml\ncontrollers: [pd]\nperturbation: {disturbance_factor: {from: 1, to: 2, "
+      "points: 2, time: 1}}\n");
   for (const char* ext : {".svg", ".png", ".dat", ".gp"})
     write_file(dir / (std::string("fig") + ext), "old\n");
   // The program by its absolute path, with a PATH that has no gnuplot.

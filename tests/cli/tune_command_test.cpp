@@ -351,7 +351,7 @@ TEST(TuningFile, WholeNumbersSayTheirLimitAndSeedsAreExact) {
   }
   for (const char* seed : {"18446744073709551615", "9007199254740993"}) {
     write_file(dir / "t.yaml",
-          kTuneHead + std::string("robust: {samples: 1, seed: ") + seed + "}\n" + quick);
+               kTuneHead + std::string("robust: {samples: 1, seed: ") + seed + "}\n" + quick);
     const auto r =
         run_formtune("tune " + q(dir / "t.yaml") + " --history " + q(dir / "h.csv"), dir);
     EXPECT_EQ(r.exit_status, 0) << seed << "\n" << r.err;
@@ -362,10 +362,10 @@ TEST(Tune, WeightedLabelsKeepTheColumnsApart) {
   const fs::path dir = fresh_dir("labels");
   write_file(dir / "s.yaml", preset_with("  duration: 50", "  duration: 1"));
   write_file(dir / "t.yaml",
-        "scenarios: [{scenario: s.yaml, weight: 2}, {scenario: s.yaml, weight: 1e308},\n"
-        "  {scenario: s.yaml, name: a-label-much-longer-than-forty-characters-in-all}]\n"
-        "controller: pd\ntune: {k1: {lower: 0.1, upper: 20}}\noptimizer: {max_evaluations: 2, "
-        "threads: 1}\n");
+             "scenarios: [{scenario: s.yaml, weight: 2}, {scenario: s.yaml, weight: 1e308},\n"
+             "  {scenario: s.yaml, name: a-label-much-longer-than-forty-characters-in-all}]\n"
+             "controller: pd\ntune: {k1: {lower: 0.1, upper: 20}}\noptimizer: {max_evaluations: 2, "
+             "threads: 1}\n");
   const auto r = run_formtune("tune " + q(dir / "t.yaml") + " --history " + q(dir / "h.csv"), dir);
   ASSERT_EQ(r.exit_status, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("s.yaml x2  "));

@@ -14,8 +14,8 @@ namespace {
 
 using ::testing::AllOf;
 using ::testing::HasSubstr;
-using ::testing::ThrowsMessage;
 using testing::TempFiles;
+using ::testing::ThrowsMessage;
 
 using RobotFile = TempFiles;
 

@@ -107,12 +107,12 @@ TEST(ClusterSpace, ThetaAndBodyCoordinatesFollowThePapersConvention) {
   VecX h(6);
   h << 0.0, 2.0, 1.0, -1.0, -1.0, -1.0;
   const VecX q = forward(h);
-  EXPECT_NEAR(q(0), 2.0, 1e-15);              // rho1
-  EXPECT_NEAR(q(1), 1.0, 1e-15);              // bx2: to the right
-  EXPECT_NEAR(q(2), -1.0, 1e-15);             // by2: behind
-  EXPECT_NEAR(q(3), 0.0, 1e-15);              // xc
-  EXPECT_NEAR(q(4), 0.0, 1e-15);              // yc
-  EXPECT_NEAR(q(5), 0.0, 1e-15);              // theta
+  EXPECT_NEAR(q(0), 2.0, 1e-15);   // rho1
+  EXPECT_NEAR(q(1), 1.0, 1e-15);   // bx2: to the right
+  EXPECT_NEAR(q(2), -1.0, 1e-15);  // by2: behind
+  EXPECT_NEAR(q(3), 0.0, 1e-15);   // xc
+  EXPECT_NEAR(q(4), 0.0, 1e-15);   // yc
+  EXPECT_NEAR(q(5), 0.0, 1e-15);   // theta
   // Rotated by +pi/2 (robot 1 toward +x): theta = pi/2, same body coordinates.
   VecX r(6);
   for (int i = 0; i < 3; ++i) {

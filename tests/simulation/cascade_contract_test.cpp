@@ -141,8 +141,7 @@ TEST_P(CascadeModeContract, GradientMatchesCentralDifferencesForEveryGainItReads
     const double effort = 0.5 * (plus.metrics.effort + minus.metrics.effort);
     const auto col = static_cast<Eigen::Index>(i);
     EXPECT_NEAR(m.ise.col(col).sum(), fd_ise, std::max(1e-4 * std::abs(fd_ise), 1e-6 * ise / v));
-    EXPECT_NEAR(m.effort(col), fd_effort,
-                std::max(1e-4 * std::abs(fd_effort), 1e-6 * effort / v));
+    EXPECT_NEAR(m.effort(col), fd_effort, std::max(1e-4 * std::abs(fd_effort), 1e-6 * effort / v));
   }
 }
 

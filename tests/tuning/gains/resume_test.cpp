@@ -171,7 +171,9 @@ TEST_F(Resume, KilledProcessResumesToTheUninterruptedResult) {
           " --threads 1 >/dev/null 2>&1 & p=$!\n"
           "i=0\n"
           "while [ $i -lt 24000 ]; do\n"
-          "  if grep -q '^pd-smcv,3,' " + q_history + " 2>/dev/null; then\n"
+          "  if grep -q '^pd-smcv,3,' " +
+          q_history +
+          " 2>/dev/null; then\n"
           "    kill -KILL $p; wait $p; echo killed; exit 0\n"
           "  fi\n"
           "  kill -0 $p 2>/dev/null || break\n"
