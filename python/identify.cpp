@@ -291,6 +291,8 @@ void bind_identification_report(py::module_& m) {
           "The first (equation-error) estimate, a float64 array (6,).")
       .def_readonly("delay_s", &IdentificationReport::delay_s,
                     "The command dead time [s], None when not modelled.")
+      .def_readonly("delay_at_bound", &IdentificationReport::delay_at_bound,
+                    "The estimated dead time is on its search bound: not an estimate.")
       .def_readonly("delay_estimated", &IdentificationReport::delay_estimated,
                     "The dead time was estimated (else given).")
       .def_readonly("delay_std_error", &IdentificationReport::delay_std_error,

@@ -521,6 +521,7 @@ class IdentificationResult:
         #: The command dead time [s] (None: not modelled); delay: how it was found.
         self.delay_s: Optional[float] = report.delay_s
         self.delay: Optional[dict] = None if report.delay_s is None else {
+            "at_bound": report.delay_at_bound,
             "ci95": None if report.delay_ci95 is None else list(report.delay_ci95),
             "estimated": report.delay_estimated,
             "std_error": report.delay_std_error,

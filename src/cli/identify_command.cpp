@@ -156,6 +156,10 @@ void write_report(std::ostream& out, const IdentificationReport& r) {
       out << "  command dead time [s]\n";
     } else
       out << "   (no interval)  command dead time [s]\n";
+    if (r.delay_at_bound)
+      out << "  delay_s: AT THE SEARCH BOUND " << fmt(*r.delay_s)
+          << " s: the dead time may be longer than the search covers; the value and its "
+             "interval are not estimates\n";
   }
   for (const auto& [name, why] : r.reasons) out << "  " << name << ": " << why << "\n";
   if (honest)

@@ -138,7 +138,8 @@ nlohmann::json identification_json(const IdentificationReport& r, const std::str
   j["residual_variance"] = r.residual_variance;
   j["delay_s"] = opt_number(r.delay_s);
   j["delay"] = r.delay_s
-                   ? nlohmann::json{{"estimated", r.delay_estimated},
+                   ? nlohmann::json{{"at_bound", r.delay_at_bound},
+                                    {"estimated", r.delay_estimated},
                                     {"std_error", opt_number(r.delay_std_error)},
                                     {"ci95", r.delay_ci95 ? nlohmann::json({r.delay_ci95->first,
                                                                             r.delay_ci95->second})

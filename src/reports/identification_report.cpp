@@ -223,6 +223,10 @@ void write_identification_report(const IdentificationReport& r,
      << "Estimates with standard errors from Ceres' covariance (scaled by the residual variance) "
         "and 95% intervals (estimate ± 1.96 s.e.).\n\n";
   write_parameter_table(md, r);
+  if (r.delay_s && r.delay_at_bound)
+    md << "**The estimated dead time is at its search bound** (" << num(*r.delay_s, 4)
+       << " s): the true one may be longer, so the value and its interval below are not "
+          "estimates.\n\n";
   if (r.delay_s) {
     md << "Command dead time (the robot acts at t on the command sent at t − delay): **"
        << num(*r.delay_s, 4) << " s**";

@@ -127,6 +127,11 @@ struct IdentifyOptions {
   std::function<void(const Progress&)> progress;
 };
 
+/// "On the bound" for an estimated dead time: within this fraction of
+/// max_delay_s below it (the bound is a box constraint of the fit, so an
+/// estimate pressed against it stops a hair inside).
+inline constexpr double kDelayBoundTolerance = 1e-3;
+
 /// Absolute scale (in each parameter's units) under which a 95% half-width still
 /// counts as determined even when it exceeds |phi_i| (phi3, phi5 are near 0).
 inline constexpr double kPracticalScale = 0.05;
@@ -231,6 +236,10 @@ struct IdentificationReport {
   /// (with std error and 95% interval, clipped at 0) or given (std error 0).
   std::optional<double> delay_s;
   bool delay_estimated = false;
+  /// The estimated dead time ended on its search bound max_delay_s (within
+  /// kDelayBoundTolerance): the true one may be longer, so neither it nor its
+  /// interval can be believed (the fit is at a constraint, not an optimum).
+  bool delay_at_bound = false;
   std::optional<double> delay_std_error;
   std::optional<std::pair<double, double>> delay_ci95;
   std::array<std::optional<double>, 6> std_error{};

@@ -215,6 +215,8 @@ IdentificationReport identify(const std::vector<IdentificationLog>& logs,
   if (id.delay_model()) {
     report.delay_s = id.delay();
     report.delay_estimated = id.delay_free();
+    report.delay_at_bound =
+        id.delay_free() && *report.delay_s >= options.max_delay_s * (1.0 - kDelayBoundTolerance);
     if (!id.delay_free()) report.delay_std_error = 0.0;
   }
 

@@ -63,7 +63,21 @@ TEST(Delay, EstimatedWithPhiWithinAFractionOfASample) {
     EXPECT_GE(r.delay_ci95->second, *r.delay_s);
     for (int i : {0, 1, 3, 5})
       EXPECT_NEAR(r.phi[i], truth[i], 0.01 * std::abs(truth[i])) << d << " phi" << i + 1;
+    EXPECT_FALSE(r.delay_at_bound) << d;
   }
+}
+
+// A dead time longer than the search covers (2.5 s against the bound of
+// max_delay_s = 1 s) pins the estimate to the bound: flagged, never passed
+// off as an estimate with a narrow interval.
+TEST(Delay, ADeadTimeBeyondTheSearchIsFlaggedAtTheBound) {
+  IdentificationSettings o;
+  o.estimate_delay = true;
+  const IdentificationReport r =
+      identify({delayed_log(phi_sets::pioneer3dx(), 0.01, 11, 2.5)}, {}, o);
+  ASSERT_TRUE(r.delay_s.has_value());
+  EXPECT_GE(*r.delay_s, o.max_delay_s * (1.0 - kDelayBoundTolerance));
+  EXPECT_TRUE(r.delay_at_bound);
 }
 
 TEST(Delay, ZeroDelayIsNotMistakenForAPositiveOne) {
