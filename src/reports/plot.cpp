@@ -19,8 +19,36 @@ namespace formtune {
 
 namespace {
 
-/// A gnuplot string literal: single quotes, with ' doubled.
+/// A gnuplot string literal: single quotes, with ' doubled. A text with a
+/// control character (a line break in a path or a scenario's name) cannot be
+/// single-quoted, since the line would end inside the string: it is
+/// double-quoted instead, where gnuplot reads \n, \r, \t, \ooo escapes.
 std::string quoted(const std::string& text) {
+  const bool control = std::any_of(text.begin(), text.end(), [](char c) {
+    return static_cast<unsigned char>(c) < 0x20 || c == 0x7f;
+  });
+  if (control) {
+    std::ostringstream out;
+    out << '"';
+    for (const char c : text) {
+      const auto u = static_cast<unsigned char>(c);
+      if (c == '"' || c == '\\')
+        out << '\\' << c;
+      else if (c == '\n')
+        out << "\\n";
+      else if (c == '\r')
+        out << "\\r";
+      else if (c == '\t')
+        out << "\\t";
+      else if (u < 0x20 || u == 0x7f)
+        out << '\\' << static_cast<char>('0' + (u >> 6)) << static_cast<char>('0' + ((u >> 3) & 7))
+            << static_cast<char>('0' + (u & 7));
+      else
+        out << c;
+    }
+    out << '"';
+    return out.str();
+  }
   std::string out = "'";
   for (char c : text) out += c == '\'' ? std::string("''") : std::string(1, c);
   return out + "'";

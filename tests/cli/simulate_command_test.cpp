@@ -51,6 +51,25 @@ TEST(SimulateReportTest, TheProgramWritesItAndSaysWhere) {
   fs::remove_all(dir);
 }
 
+// A line break in the scenario's name and in the report's path (both copied
+// into the figures' gnuplot scripts) still makes every figure: the scripts
+// double-quote such text with escapes (it failed as "gnuplot failed").
+TEST(SimulateReportTest, ALineBreakInTheScenarioOrReportPathStillMakesTheFigures) {
+  const fs::path dir = fresh_report_dir("simulate-report-newline");
+  fs::create_directories(dir);
+  const fs::path scenario = dir / "sc\nname.yaml";
+  formtune::testing::write_file(scenario,
+                                formtune::testing::preset_with("  duration: 50", "  duration: 3"));
+  const fs::path report = dir / "r\n\"n";  // shell_word quotes no single quote
+  const auto r = run_formtune("simulate " + formtune::testing::shell_word(scenario) +
+                              " --controller pd --report " + formtune::testing::shell_word(report));
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  const std::string md = read_bytes(report / "report.md");
+  expect_figure(report, "errors", 6, md);
+  expect_figure(report, "centroid", 2, md);
+  fs::remove_all(dir);
+}
+
 TEST(SimulateReportTest, AFailedCascadeInSeveralIsItsFailureObject) {
   // Robots 1 and 3 at one point: a degenerate formation at t = 0, for every
   // cascade. Its object says so and carries no metrics of a run that did not happen.
