@@ -104,8 +104,23 @@ void cascade_pass(const CascadeController& controller, const GainSet& g,
 /// right-hand side 6–7 % slower (reports/benchmarks/README.md, "The
 /// re-layering, same-run"). Inlining changes no number: no fast-math, and no
 /// FP contraction under -std=c++20.
+// Not under a sanitizer: instrumenting the flattened nested-Jet pass takes
+// GCC over ten minutes and gigabytes for sensitivity.cpp alone (8 s without
+// sanitizers), and a sanitizer build is not timed.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define FORMTUNE_FLATTEN_JET_PASS
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
+    __has_feature(memory_sanitizer)
+#define FORMTUNE_FLATTEN_JET_PASS
+#endif
+#endif
+#ifndef FORMTUNE_FLATTEN_JET_PASS
+#define FORMTUNE_FLATTEN_JET_PASS [[gnu::flatten]]
+#endif
+
 template <typename S, typename GainSet>
-[[gnu::flatten]] void cascade_pass_flattened(const CascadeController& controller,
+FORMTUNE_FLATTEN_JET_PASS void cascade_pass_flattened(const CascadeController& controller,
                                              const GainSet& g, const FormationStateT<S>& x,
                                              const Vec6T<S>& z_F, const Vec6T<S>& z_V,
                                              const ReferenceSample& ref, bool z_F_held,
