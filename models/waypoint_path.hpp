@@ -1,0 +1,394 @@
+// The centroid path through user waypoints (docs/model.md §3.7, "Waypoint
+// paths"): rows (t_i, x_i, y_i[, theta_i]), i = 0..n-1, interpolated by
+// quintic splines, with exact first to third derivatives for theta_d = atan2(x', y')
+// and the controllers' qdot_d, qddot_d (reference.hpp's PathDerivatives).
+//
+// The spline. Each coordinate is a degree-5 B-spline s(t) = sum_j c_j N_j(t)
+// on the knot vector (in seconds, not normalised)
+//
+//     k_0 = ... = k_5 = t_0,
+//     k_{j+5} = (t_j + t_{j+1} + t_{j+2} + t_{j+3} + t_{j+4}) / 5,   j = 1..n-6,
+//     k_n = ... = k_{n+5} = t_{n-1},
+//
+// de Boor's knot averaging (the formula of Eigen's SplineFitting::KnotAveraging,
+// which fixes the ends at 0 and 1, so it is written out here). The n - 6
+// interior knots are simple, so s is C4 (continuous through the 4th derivative; the
+// 5th is piecewise constant). The n coefficients c_j solve the n interpolation
+// conditions s(t_i) = v_i: no end derivative condition is imposed, the
+// "not-a-knot" kind of end. For equally spaced t the interior knots are
+// exactly t_3..t_{n-4}, i.e. the data sites t_1, t_2 and t_{n-3}, t_{n-2}
+// are not knots. The spline space holds every polynomial of degree <= 5, so
+// data sampled from such a polynomial is reproduced exactly (to rounding), and
+// for smooth data the error is O(h^6) in the value and O(h^(6-k)) in the
+// k-th derivative (h the largest spacing), largest in the first and last
+// data intervals (measured on the lemniscate: 20 to 150 times the error 50 s
+// away from the ends). The averaged knots satisfy the
+// Schoenberg-Whitney conditions, so the system has a unique solution.
+//
+// The solve. The collocation matrix A_ij = N_j(t_i) has at most 6 non-zeros a
+// row (the basis functions non-zero at t_i, from Eigen's Spline::BasisFunctions).
+// It is built as an Eigen::SparseMatrix and factored once with
+// Eigen::SparseLU (natural ordering: the matrix is banded, and B-spline
+// collocation matrices are totally positive, so the band LU is stable); x, y
+// and theta are three right-hand sides of the same factorisation. Time and
+// memory are O(n): measured 1.9 s and 580 MB peak for 10^6 rows, 7.4 s and
+// 1.7 GB for 3·10^6 (SparseLU's supernodal storage dominates; a banded LU
+// would need an estimated sixth of that). Eigen's SplineFitting::Interpolate is not used:
+// it solves the same system densely (FullPivLU, O(n^3)).
+//
+// Evaluation. Eigen::Spline<double, Dim, 5>::derivatives<Order>(t): one
+// binary search for the knot span (Spline::Span, std::upper_bound over the
+// knots, O(log n)) and the non-zero basis derivatives by de Boor's recurrence
+// (Piegl & Tiller A2.3, a few hundred flops), then 6 products per coordinate
+// and derivative. All of it is fixed-size (Degree = 5 is a template argument):
+// no allocation. WaypointPath evaluates x, y and theta with one span search and
+// one basis evaluation: about 150-220 ns per derivatives() call (10^3 to 3·10^6
+// rows, this machine). Eigen documents the parameter as u in [0, 1]; its code
+// uses only differences of knots, so the knots are the times in seconds and
+// the derivatives are d^k/dt^k directly (no chain-rule factor).
+//
+// Outside [t_0, t_{n-1}] nothing is extrapolated: derivatives(t) and heading(t)
+// evaluate at t clamped to the span (the value and derivatives at the nearest
+// end). A run must lie within the span (the loader is to refuse one that
+// does not); the clamp only catches an integrator that evaluates a hair past the
+// end (CVODE may step past t_final and interpolate back). No assertion, for
+// the same reason.
+//
+// The theta column is taken as given and interpolated like x and y. A jump
+// |theta_{i+1} - theta_i| > pi between consecutive rows is refused: it could
+// be a wrap at ±pi or a fast turn, and the data cannot tell which. A column
+// that never jumps by more than pi is continuous (unwrapped) as it stands, so
+// no multiple of 2 pi is ever added.
+//
+// Errors are InputError with a one-line message; problem() returns the same
+// message without throwing ("" when the input is accepted). Rows are counted
+// from 0 in the messages.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cassert>
+#include <cmath>
+#include <cstddef>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
+#include <unsupported/Eigen/Splines>
+
+#include "formtune/models/errors.hpp"
+#include "formtune/models/number_text.hpp"
+#include "formtune/models/reference.hpp"
+
+namespace formtune {
+
+namespace detail {
+
+inline constexpr int kWaypointDegree = 5;
+inline constexpr std::size_t kMinWaypoints = 6;  ///< a single quintic needs 6 points
+
+/// Interior knot k_{j+5}, j = 1..n-6 (knot averaging, see the top of this file).
+inline double averaged_knot(const std::vector<double>& t, std::size_t j) {
+  return (t[j] + t[j + 1] + t[j + 2] + t[j + 3] + t[j + 4]) / 5.0;
+}
+
+/// "" or why the times cannot carry the spline: fewer than 6, not finite, not
+/// strictly increasing, or so close (relative to their magnitude) that two
+/// averaged knots round to the same double.
+inline std::string waypoint_times_problem(const std::vector<double>& t) {
+  const std::size_t n = t.size();
+  if (n < kMinWaypoints) return "a waypoint path needs at least 6 rows, got " + std::to_string(n);
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(t[i]))
+      return "t at row " + std::to_string(i) + " is not finite (" + number_text(t[i]) + ")";
+  for (std::size_t i = 1; i < n; ++i)
+    if (!(t[i] > t[i - 1]))
+      return "t must be strictly increasing, but row " + std::to_string(i) +
+             " has t = " + number_text(t[i]) + " after " + number_text(t[i - 1]);
+  double previous = t[0];
+  for (std::size_t j = 1; j + kMinWaypoints <= n; ++j) {
+    const double knot = averaged_knot(t, j);
+    if (!(knot > previous))
+      return "t values around row " + std::to_string(j + 2) +
+             " are too close together (relative to their magnitude) to place the spline's knots";
+    previous = knot;
+  }
+  if (!(t[n - 1] > previous))
+    return "t values near the last row are too close together to place the spline's knots";
+  return "";
+}
+
+/// "" or why a value column (already known to have the length of t) is refused.
+inline std::string waypoint_column_problem(const char* name, const std::vector<double>& v) {
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (!std::isfinite(v[i]))
+      return std::string(name) + " at row " + std::to_string(i) + " is not finite (" +
+             number_text(v[i]) + ")";
+  return "";
+}
+
+/// The quintic interpolating spline of Dim columns over the times t (all
+/// checked already: waypoint_times_problem(t) == "", each column of t's
+/// length and finite). A null column is a zero row of the result.
+template <int Dim>
+Eigen::Spline<double, Dim, kWaypointDegree> fit_quintic(
+    const std::vector<double>& t, const std::array<const std::vector<double>*, Dim>& columns) {
+  using SplineType = Eigen::Spline<double, Dim, kWaypointDegree>;
+  constexpr int p = kWaypointDegree;
+  const Eigen::Index n = static_cast<Eigen::Index>(t.size());
+
+  typename SplineType::KnotVectorType knots(n + p + 1);
+  for (int k = 0; k <= p; ++k) {
+    knots(k) = t.front();
+    knots(n + k) = t.back();
+  }
+  for (Eigen::Index j = 1; j + p < n; ++j)
+    knots(j + p) = averaged_knot(t, static_cast<std::size_t>(j));
+
+  // Row i holds N_{span-5..span}(t_i). Counting the entries of every column
+  // first lets every insert append in place (O(nnz), no reallocation).
+  std::vector<Eigen::Index> spans(t.size());
+  Eigen::VectorXi column_counts = Eigen::VectorXi::Zero(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Index span = SplineType::Span(t[static_cast<std::size_t>(i)], p, knots);
+    spans[static_cast<std::size_t>(i)] = span;
+    for (int k = 0; k <= p; ++k) ++column_counts(span - p + k);
+  }
+  Eigen::SparseMatrix<double> A(n, n);
+  A.reserve(column_counts);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double u = t[static_cast<std::size_t>(i)];
+    const Eigen::Index span = spans[static_cast<std::size_t>(i)];
+    const typename SplineType::BasisVectorType basis = SplineType::BasisFunctions(u, p, knots);
+    for (int k = 0; k <= p; ++k) A.insert(i, span - p + k) = basis(k);
+  }
+  A.makeCompressed();
+  std::vector<Eigen::Index>().swap(spans);
+
+  Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::NaturalOrdering<int>> lu;
+  lu.compute(A);
+  A = Eigen::SparseMatrix<double>();  // SparseLU keeps its own copy
+  if (lu.info() != Eigen::Success)
+    throw InputError("the waypoint times give a singular interpolation system (" +
+                     lu.lastErrorMessage() + ")");
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, Dim);
+  for (int d = 0; d < Dim; ++d)
+    if (columns[static_cast<std::size_t>(d)] != nullptr)
+      rhs.col(d) =
+          Eigen::Map<const Eigen::VectorXd>(columns[static_cast<std::size_t>(d)]->data(), n);
+  const Eigen::MatrixXd coefficients = lu.solve(rhs);
+  if (!coefficients.allFinite())
+    throw InputError("the waypoint times give an ill-conditioned interpolation system");
+  const typename SplineType::ControlPointVectorType ctrls = coefficients.transpose().array();
+  return SplineType(knots, ctrls);
+}
+
+}  // namespace detail
+
+/// One coordinate v(t) through (t_i, v_i) as the quintic spline described at
+/// the top of this file.
+class WaypointSpline {
+ public:
+  using SplineType = Eigen::Spline<double, 1, detail::kWaypointDegree>;
+
+  /// "" or the one-line reason the constructor would throw: fewer than 6
+  /// rows, sizes differ, a value not finite, t not strictly increasing.
+  static std::string problem(const std::vector<double>& t, const std::vector<double>& values) {
+    if (t.size() != values.size())
+      return "the t and value columns differ in length (" + std::to_string(t.size()) + " and " +
+             std::to_string(values.size()) + ")";
+    if (std::string p = detail::waypoint_times_problem(t); !p.empty()) return p;
+    return detail::waypoint_column_problem("value", values);
+  }
+
+  /// Throws InputError with problem(t, values). O(n) time and memory.
+  WaypointSpline(const std::vector<double>& t, const std::vector<double>& values)
+      : spline_(checked_fit(t, values)) {}
+
+  double t_begin_s() const { return spline_.knots()(0); }
+  double t_end_s() const { return spline_.knots()(spline_.knots().size() - 1); }
+
+  /// d[k] = d^k v / dt^k at t (clamped to [t_begin_s, t_end_s]), k = 0..Order.
+  /// Order <= 5; the 5th derivative is piecewise constant (right limit at a knot).
+  template <int Order = 3>
+  std::array<double, Order + 1> derivatives(double t_s) const {
+    static_assert(Order >= 0 && Order <= detail::kWaypointDegree);
+    const auto d =
+        spline_.template derivatives<Order>(std::min(std::max(t_s, t_begin_s()), t_end_s()));
+    std::array<double, Order + 1> out;
+    for (int k = 0; k <= Order; ++k) out[static_cast<std::size_t>(k)] = d(0, k);
+    return out;
+  }
+  double value(double t_s) const { return derivatives<0>(t_s)[0]; }
+
+  /// The knots k_0..k_{n+5} [s] and the underlying Eigen spline.
+  const SplineType::KnotVectorType& knots() const { return spline_.knots(); }
+  const SplineType& spline() const { return spline_; }
+
+ private:
+  static SplineType checked_fit(const std::vector<double>& t, const std::vector<double>& values) {
+    if (const std::string p = problem(t, values); !p.empty()) throw InputError(p);
+    return detail::fit_quintic<1>(t, {&values});
+  }
+
+  SplineType spline_;
+};
+
+/// theta_d and its first two time derivatives (index 0..2).
+struct HeadingDerivatives {
+  double theta[3];
+};
+
+/// The centroid path x(t), y(t) through waypoints, with an optional heading
+/// theta(t), all on one knot vector (one factorisation, one span search per
+/// evaluation).
+class WaypointPath {
+ public:
+  /// Rows x, y, theta (theta zero when there is no theta column).
+  using SplineType = Eigen::Spline<double, 3, detail::kWaypointDegree>;
+
+  /// "" or the one-line reason the constructor would throw.
+  static std::string problem(const std::vector<double>& t, const std::vector<double>& x,
+                             const std::vector<double>& y) {
+    if (t.size() != x.size() || t.size() != y.size())
+      return "the t, x and y columns differ in length (" + std::to_string(t.size()) + ", " +
+             std::to_string(x.size()) + " and " + std::to_string(y.size()) + ")";
+    if (std::string p = detail::waypoint_times_problem(t); !p.empty()) return p;
+    if (std::string p = detail::waypoint_column_problem("x", x); !p.empty()) return p;
+    return detail::waypoint_column_problem("y", y);
+  }
+  /// With a theta column: also of t's length, finite, and never jumping by
+  /// more than pi between consecutive rows (the top of this file says why).
+  static std::string problem(const std::vector<double>& t, const std::vector<double>& x,
+                             const std::vector<double>& y, const std::vector<double>& theta) {
+    if (theta.size() != t.size())
+      return "the theta column has " + std::to_string(theta.size()) + " rows, t has " +
+             std::to_string(t.size());
+    if (std::string p = problem(t, x, y); !p.empty()) return p;
+    if (std::string p = detail::waypoint_column_problem("theta", theta); !p.empty()) return p;
+    for (std::size_t i = 1; i < theta.size(); ++i)
+      if (std::abs(theta[i] - theta[i - 1]) > std::numbers::pi)
+        return "theta jumps by " + number_text(theta[i] - theta[i - 1]) + " rad between rows " +
+               std::to_string(i - 1) + " and " + std::to_string(i) +
+               ", more than pi: a wrap or a fast turn is ambiguous (unwrap the column or add rows)";
+    return "";
+  }
+
+  /// Throw InputError with problem(...). O(n) time and memory.
+  WaypointPath(const std::vector<double>& t, const std::vector<double>& x,
+               const std::vector<double>& y)
+      : spline_(checked_fit(t, x, y, nullptr)), has_theta_(false) {}
+  WaypointPath(const std::vector<double>& t, const std::vector<double>& x,
+               const std::vector<double>& y, const std::vector<double>& theta)
+      : spline_(checked_fit(t, x, y, &theta)), has_theta_(true) {}
+
+  bool has_theta() const { return has_theta_; }
+  double t_begin_s() const { return spline_.knots()(0); }
+  double t_end_s() const { return spline_.knots()(spline_.knots().size() - 1); }
+  bool contains(double t_s) const { return t_s >= t_begin_s() && t_s <= t_end_s(); }
+
+  /// x, y and their first three time derivatives at t, clamped to
+  /// [t_begin_s, t_end_s]. O(log n), no allocation.
+  PathDerivatives derivatives(double t_s) const {
+    const auto d = spline_.derivatives<3>(clamp(t_s));
+    PathDerivatives p;
+    for (int k = 0; k < 4; ++k) {
+      p.x[k] = d(0, k);
+      p.y[k] = d(1, k);
+    }
+    return p;
+  }
+
+  /// theta and its first two time derivatives at t, clamped likewise. Only
+  /// with a theta column (has_theta()).
+  HeadingDerivatives heading(double t_s) const {
+    assert(has_theta_ && "WaypointPath::heading needs a theta column");
+    const auto d = spline_.derivatives<2>(clamp(t_s));
+    return HeadingDerivatives{{d(2, 0), d(2, 1), d(2, 2)}};
+  }
+
+  const SplineType& spline() const { return spline_; }
+
+  /// "" or why arc_length_times(x, y, speed) would throw.
+  static std::string arc_length_problem(const std::vector<double>& x, const std::vector<double>& y,
+                                        double speed_m_per_s, int refinements = 2) {
+    if (x.size() != y.size())
+      return "the x and y columns differ in length (" + std::to_string(x.size()) + " and " +
+             std::to_string(y.size()) + ")";
+    if (x.size() < detail::kMinWaypoints)
+      return "a waypoint path needs at least 6 rows, got " + std::to_string(x.size());
+    if (!(std::isfinite(speed_m_per_s) && speed_m_per_s > 0.0))
+      return "the speed of arc-length timing must be finite and > 0, got " +
+             number_text(speed_m_per_s);
+    if (refinements < 0 || refinements > 10)
+      return "arc-length timing takes 0 to 10 refinements, got " + std::to_string(refinements);
+    if (std::string p = detail::waypoint_column_problem("x", x); !p.empty()) return p;
+    if (std::string p = detail::waypoint_column_problem("y", y); !p.empty()) return p;
+    for (std::size_t i = 1; i < x.size(); ++i)
+      if (x[i] == x[i - 1] && y[i] == y[i - 1])
+        return "rows " + std::to_string(i - 1) + " and " + std::to_string(i) +
+               " are the same point: arc-length timing needs distinct consecutive points";
+    return "";
+  }
+
+  /// Times t_i = s_i / v (t_0 = 0) for points x, y run at the constant speed
+  /// v [m/s]. s_i starts as the chord length (the cumulative distance between
+  /// consecutive points). Each refinement fits the quintic spline (x(s), y(s))
+  /// through the points at the current s_i and replaces s_i by that spline's
+  /// own arc length: 5-point Gauss-Legendre of |(x', y')| on every [s_i, s_{i+1}].
+  /// O(n) per refinement (one factorisation each). Throws InputError with
+  /// arc_length_problem(...). docs/model.md §3.7 gives the measured speed ripple.
+  static std::vector<double> arc_length_times(const std::vector<double>& x,
+                                              const std::vector<double>& y, double speed_m_per_s,
+                                              int refinements = 2) {
+    if (const std::string p = arc_length_problem(x, y, speed_m_per_s, refinements); !p.empty())
+      throw InputError(p);
+    const std::size_t n = x.size();
+    std::vector<double> s(n, 0.0);
+    for (std::size_t i = 1; i < n; ++i)
+      s[i] = s[i - 1] + std::hypot(x[i] - x[i - 1], y[i] - y[i - 1]);
+    for (int r = 0; r < refinements; ++r) {
+      if (const std::string p = detail::waypoint_times_problem(s); !p.empty())
+        throw InputError("arc-length timing: " + p);
+      const auto curve = detail::fit_quintic<2>(s, {&x, &y});
+      // Gauss-Legendre, 5 nodes on [-1, 1]: exact for polynomials of degree 9.
+      static constexpr double kNode[5] = {-0.9061798459386640, -0.5384693101056831, 0.0,
+                                          0.5384693101056831, 0.9061798459386640};
+      static constexpr double kWeight[5] = {0.2369268850561891, 0.4786286704993665,
+                                            0.5688888888888889, 0.4786286704993665,
+                                            0.2369268850561891};
+      std::vector<double> next(n, 0.0);
+      for (std::size_t i = 0; i + 1 < n; ++i) {
+        const double mid = 0.5 * (s[i] + s[i + 1]), half = 0.5 * (s[i + 1] - s[i]);
+        double length = 0.0;
+        for (int q = 0; q < 5; ++q) {
+          const auto d = curve.template derivatives<1>(mid + half * kNode[q]);
+          length += kWeight[q] * std::hypot(d(0, 1), d(1, 1));
+        }
+        next[i + 1] = next[i] + half * length;
+      }
+      s.swap(next);
+    }
+    for (double& value : s) value /= speed_m_per_s;
+    if (const std::string p = detail::waypoint_times_problem(s); !p.empty())
+      throw InputError("arc-length timing: " + p);
+    return s;
+  }
+
+ private:
+  static SplineType checked_fit(const std::vector<double>& t, const std::vector<double>& x,
+                                const std::vector<double>& y, const std::vector<double>* theta) {
+    const std::string p = theta ? problem(t, x, y, *theta) : problem(t, x, y);
+    if (!p.empty()) throw InputError(p);
+    return detail::fit_quintic<3>(t, {&x, &y, theta});
+  }
+  double clamp(double t_s) const { return std::min(std::max(t_s, t_begin_s()), t_end_s()); }
+
+  SplineType spline_;
+  bool has_theta_;
+};
+
+}  // namespace formtune
