@@ -42,6 +42,11 @@ void parse_robot(const YamlReader& r, const YAML::Node& node, const std::filesys
 
 void parse_reference(const YamlReader& r, const YAML::Node& node, ReferenceSpec& ref) {
   const std::string path = "reference";
+  // A map with known keys first (a scalar or a list has no "type" to look up);
+  // the keys of its type are checked below.
+  r.expect_map(node, path,
+               {"type", "center", "radius", "rate", "start", "direction", "speed", "d1", "d2",
+                "beta", "theta"});
   ref.type = PathType::kCircle;
   if (const YAML::Node type = node["type"]) {
     const std::string t = r.string(type, "reference.type");

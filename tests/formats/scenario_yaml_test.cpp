@@ -189,6 +189,11 @@ TEST(ScenarioYamlTest, ALineReferenceRefusesWhatIsNoStraightRun) {
   EXPECT_THAT(
       error_of(with_reference("{type: spiral, center: [0, 0], radius: 1, rate: 1, " + shape)),
       HasSubstr("expected circle, lemniscate or line, got 'spiral'"));
+  // Not a map at all (the fuzzer's find: a scalar where the keys go).
+  EXPECT_THAT(error_of(with_reference("line 2024")),
+              HasSubstr("scenario.yaml: reference: expected a mapping"));
+  EXPECT_THAT(error_of(with_reference("[type, line]")),
+              HasSubstr("scenario.yaml: reference: expected a mapping"));
 }
 
 TEST(ScenarioYamlTest, AFromPathThatIsNoFileSaysWhatItIs) {
