@@ -226,16 +226,22 @@ struct FormationShape {
     return {};
   }
 
-  /// Pb_i = P_i - mean(P).
-  std::array<double, 2> centred(int i) const {
+  /// mean(P), the shape's centroid.
+  std::array<double, 2> centroid() const {
     double mx = 0.0, my = 0.0;
     for (const auto& p : points) {
       mx += p[0];
       my += p[1];
     }
     const double n = static_cast<double>(points.size());
-    return {points[static_cast<std::size_t>(i)][0] - mx / n,
-            points[static_cast<std::size_t>(i)][1] - my / n};
+    return {mx / n, my / n};
+  }
+
+  /// Pb_i = P_i - mean(P).
+  std::array<double, 2> centred(int i) const {
+    const auto [mx, my] = centroid();
+    const auto& p = points[static_cast<std::size_t>(i)];
+    return {p[0] - mx, p[1] - my};
   }
 };
 
@@ -245,13 +251,7 @@ struct FormationShape {
 /// every entry of q_d except xc, yc, theta; returns delta.
 inline double shape_q(const FormationShape& shape, Eigen::Ref<VecX> q_d) {
   const int n = shape.robots();
-  double mx = 0.0, my = 0.0;
-  for (const auto& p : shape.points) {
-    mx += p[0];
-    my += p[1];
-  }
-  mx /= n;
-  my /= n;
+  const auto [mx, my] = shape.centroid();
   const double x1 = shape.points[0][0] - mx, y1 = shape.points[0][1] - my;
   const double delta = std::atan2(x1, y1);
   const double cd = std::cos(delta), sd = std::sin(delta);
