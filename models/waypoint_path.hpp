@@ -27,13 +27,18 @@
 //
 // The solve. The collocation matrix A_ij = N_j(t_i) has at most 6 non-zeros a
 // row (the basis functions non-zero at t_i, from Eigen's Spline::BasisFunctions).
-// It is built as an Eigen::SparseMatrix and factored once with
-// Eigen::SparseLU (natural ordering: the matrix is banded, and B-spline
-// collocation matrices are totally positive, so the band LU is stable); x, y
-// and theta are three right-hand sides of the same factorisation. Time and
-// memory are O(n): measured 1.9 s and 580 MB peak for 10^6 rows, 7.4 s and
-// 1.7 GB for 3·10^6 (SparseLU's supernodal storage dominates; a banded LU
-// would need an estimated sixth of that). Eigen's SplineFitting::Interpolate is not used:
+// It is stored as a band (the columns i - lower .. i + upper of row i, lower
+// and upper read off the knot spans, 2 to 3 each) and eliminated in place
+// without pivoting, de Boor's BANFAC/BANSLV: B-spline collocation matrices
+// are totally positive, so the unpivoted band elimination is stable and
+// creates no fill outside the band; x, y and theta are three right-hand
+// sides of the one elimination. Time and memory are O(n). Kept by hand
+// because Eigen has no banded solver and its SparseLU (tried first, natural
+// ordering) costs 5 times the memory: for 10^6 rows of a circle SparseLU took
+// 2.27 s and 691 MB peak, the band 0.58 s and 140 MB; for 10^7 rows (the
+// loader's limit) the band takes 5.6 s and 1.4 GB, a quarter of it the
+// input columns (measured with a 20-line program timing WaypointPath(t, x, y)
+// and reading getrusage's ru_maxrss, this machine). Eigen's SplineFitting::Interpolate is not used:
 // it solves the same system densely (FullPivLU, O(n^3)).
 //
 // Evaluation. Eigen::Spline<double, Dim, 5>::derivatives<Order>(t): one
@@ -75,8 +80,6 @@
 #include <vector>
 
 #include <Eigen/Core>
-#include <Eigen/SparseCore>
-#include <Eigen/SparseLU>
 #include <unsupported/Eigen/Splines>
 
 #include "formtune/models/errors.hpp"
@@ -139,6 +142,9 @@ Eigen::Spline<double, Dim, kWaypointDegree> fit_quintic(
   using SplineType = Eigen::Spline<double, Dim, kWaypointDegree>;
   constexpr int p = kWaypointDegree;
   const Eigen::Index n = static_cast<Eigen::Index>(t.size());
+  // Checked by the caller; repeated so the sizes below are visibly positive
+  // (GCC's -Walloc-size-larger-than otherwise considers n < 0).
+  if (n < static_cast<Eigen::Index>(kMinWaypoints)) throw InputError(waypoint_times_problem(t));
 
   typename SplineType::KnotVectorType knots(n + p + 1);
   for (int k = 0; k <= p; ++k) {
@@ -148,38 +154,63 @@ Eigen::Spline<double, Dim, kWaypointDegree> fit_quintic(
   for (Eigen::Index j = 1; j + p < n; ++j)
     knots(j + p) = averaged_knot(t, static_cast<std::size_t>(j));
 
-  // Row i holds N_{span-5..span}(t_i). Counting the entries of every column
-  // first lets every insert append in place (O(nnz), no reallocation).
-  std::vector<Eigen::Index> spans(t.size());
-  Eigen::VectorXi column_counts = Eigen::VectorXi::Zero(n);
+  // Row i holds N_{span_i-5..span_i}(t_i): its non-zeros are the 6 columns
+  // from first_i = span_i - 5, and first_i does not decrease with i. The
+  // band the elimination touches is [i - lower, i + upper] in row i.
+  std::vector<Eigen::Index> first(t.size());
+  Eigen::Index lower = 0, upper = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Index span = SplineType::Span(t[static_cast<std::size_t>(i)], p, knots);
-    spans[static_cast<std::size_t>(i)] = span;
-    for (int k = 0; k <= p; ++k) ++column_counts(span - p + k);
+    const Eigen::Index f = SplineType::Span(t[static_cast<std::size_t>(i)], p, knots) - p;
+    first[static_cast<std::size_t>(i)] = f;
+    lower = std::max(lower, i - f);
+    upper = std::max(upper, f + p - i);
   }
-  Eigen::SparseMatrix<double> A(n, n);
-  A.reserve(column_counts);
+  const Eigen::Index width = lower + upper + 1;
+  // band(i, k) holds A(i, i - lower + k), row-major so a row's band is contiguous.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> band =
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>::Zero(n, width);
   for (Eigen::Index i = 0; i < n; ++i) {
     const double u = t[static_cast<std::size_t>(i)];
-    const Eigen::Index span = spans[static_cast<std::size_t>(i)];
+    const Eigen::Index f = first[static_cast<std::size_t>(i)];
     const typename SplineType::BasisVectorType basis = SplineType::BasisFunctions(u, p, knots);
-    for (int k = 0; k <= p; ++k) A.insert(i, span - p + k) = basis(k);
+    for (int k = 0; k <= p; ++k) band(i, f + k - i + lower) = basis(k);
   }
-  A.makeCompressed();
-  std::vector<Eigen::Index>().swap(spans);
+  std::vector<Eigen::Index>().swap(first);
 
-  Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::NaturalOrdering<int>> lu;
-  lu.compute(A);
-  A = Eigen::SparseMatrix<double>();  // SparseLU keeps its own copy
-  if (lu.info() != Eigen::Success)
-    throw InputError("the waypoint times give a singular interpolation system (" +
-                     lu.lastErrorMessage() + ")");
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, Dim);
   for (int d = 0; d < Dim; ++d)
     if (columns[static_cast<std::size_t>(d)] != nullptr)
       rhs.col(d) =
           Eigen::Map<const Eigen::VectorXd>(columns[static_cast<std::size_t>(d)]->data(), n);
-  const Eigen::MatrixXd coefficients = lu.solve(rhs);
+  // Gaussian elimination without pivoting, in the band (de Boor's BANFAC and
+  // BANSLV, "A Practical Guide to Splines", ch. XII): the collocation matrix
+  // is totally positive, so the unpivoted elimination is stable and no fill
+  // leaves the band. A pivot that is not clearly non-zero means the
+  // Schoenberg-Whitney conditions fail numerically (times far too close).
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const double pivot = band(k, lower);
+    if (!(std::abs(pivot) > 1e-12))
+      throw InputError("the waypoint times give a singular interpolation system (row " +
+                       std::to_string(k) + ")");
+    const Eigen::Index last_row = std::min(n - 1, k + lower);
+    for (Eigen::Index i = k + 1; i <= last_row; ++i) {
+      const double factor = band(i, k - i + lower) / pivot;
+      if (factor == 0.0) continue;
+      band(i, k - i + lower) = 0.0;
+      const Eigen::Index last_col = std::min(n - 1, k + upper);
+      for (Eigen::Index j = k + 1; j <= last_col; ++j)
+        band(i, j - i + lower) -= factor * band(k, j - k + lower);
+      rhs.row(i) -= factor * rhs.row(k);
+    }
+  }
+  for (Eigen::Index k = n - 1; k >= 0; --k) {
+    const Eigen::Index last_col = std::min(n - 1, k + upper);
+    for (Eigen::Index j = k + 1; j <= last_col; ++j)
+      rhs.row(k) -= band(k, j - k + lower) * rhs.row(j);
+    rhs.row(k) /= band(k, lower);
+  }
+  band.resize(0, 0);
+  const Eigen::MatrixXd& coefficients = rhs;
   if (!coefficients.allFinite())
     throw InputError("the waypoint times give an ill-conditioned interpolation system");
   const typename SplineType::ControlPointVectorType ctrls = coefficients.transpose().array();
