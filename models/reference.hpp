@@ -3,13 +3,16 @@
 #pragma once
 
 #include <cmath>
+#include <memory>
 #include <numbers>
+#include <string>
 
 #include "formtune/models/formation.hpp"
+#include "formtune/models/waypoint_path.hpp"
 
 namespace formtune {
 
-enum class PathType { kCircle, kLemniscate, kLine };
+enum class PathType { kCircle, kLemniscate, kLine, kWaypoints };
 
 /// The reference of a scenario (docs/model.md §3, the `reference` keys).
 struct ReferenceSpec {
@@ -25,10 +28,19 @@ struct ReferenceSpec {
   double line_ux = 1.0;
   double line_uy = 0.0;
   double line_speed_m_per_s = 0.1;
+  /// type waypoints (docs/model.md §3.7): the fitted path (immutable, so
+  /// copies of a scenario share it), where its rows came from (a file's path
+  /// as the scenario gives it, or "" for rows given inline) and, when the
+  /// times were made from the arc length, the speed [m/s] (0 otherwise).
+  std::shared_ptr<const WaypointPath> waypoints;
+  std::string waypoints_file;
+  double waypoints_speed_m_per_s = 0.0;
   double d1_m = 2.0;
   double d2_m = 2.0;
   double beta_rad = std::numbers::pi / 3.0;
-  bool theta_tangent = true;  ///< theta_d = atan2(xcd', ycd'); otherwise theta_const_rad
+  /// theta_d = atan2(xcd', ycd'); otherwise theta_const_rad, or with a
+  /// waypoint path that has a theta column, that column.
+  bool theta_tangent = true;
   double theta_const_rad = 0.0;
 };
 
@@ -39,17 +51,13 @@ struct ReferenceSample {
   Vec6 qddot_d = Vec6::Zero();
 };
 
-/// Centroid path and its first three time derivatives (index 0..3).
-struct PathDerivatives {
-  double x[4];
-  double y[4];
-};
-
 /// circle:     xcd = cx + R cos(rate t), ycd = cy + R sin(rate t)
 /// lemniscate: xcd = cx + R sin(rate t), ycd = cy + R sin(rate t) cos(rate t)
 ///                                           = cy + (R/2) sin(2 rate t)
 /// line:       xcd = x0 + v t ux,         ycd = y0 + v t uy   (|u| = 1)
+/// waypoints:  the quintic spline of docs/model.md §3.7
 inline PathDerivatives centroid_path(const ReferenceSpec& ref, double t_s) {
+  if (ref.type == PathType::kWaypoints) return ref.waypoints->derivatives(t_s);
   const double R = ref.radius_m, w = ref.rate_rad_per_s;
   PathDerivatives p{};
   if (ref.type == PathType::kLine) {
@@ -86,6 +94,14 @@ inline PathDerivatives centroid_path(const ReferenceSpec& ref, double t_s) {
   return p;
 }
 
+/// True when theta_d is the held heading at t rather than the tangent: a
+/// waypoint path slower than kStillSpeed_m_per_s there (docs/model.md §3.7).
+/// The analytic paths never stop (a line's speed and a circle's rate are
+/// non-zero; the lemniscate's x' and y' have no common zero).
+inline bool tangent_held(const ReferenceSpec& ref, const PathDerivatives& p) {
+  return ref.type == PathType::kWaypoints && std::hypot(p.x[1], p.y[1]) < kStillSpeed_m_per_s;
+}
+
 /// q_d(t), qdot_d(t), qddot_d(t) of docs/model.md §3. The shape (d1d, d2d, betad) is
 /// constant. With theta tangent, theta_d = atan2(x', y') (robot 1 leads), and
 /// with N = y' x'' - x' y'', D = x'² + y'²:
@@ -103,7 +119,14 @@ inline ReferenceSample evaluate_reference(const ReferenceSpec& ref, double t_s) 
   r.qdot_d(kYc) = p.y[1];
   r.qddot_d(kXc) = p.x[2];
   r.qddot_d(kYc) = p.y[2];
-  if (ref.theta_tangent) {
+  if (ref.type == PathType::kWaypoints && ref.waypoints->has_theta()) {
+    const HeadingDerivatives h = ref.waypoints->heading(t_s);
+    r.q_d(kTheta) = h.theta[0];
+    r.qdot_d(kTheta) = h.theta[1];
+    r.qddot_d(kTheta) = h.theta[2];
+  } else if (ref.theta_tangent && tangent_held(ref, p)) {
+    r.q_d(kTheta) = ref.waypoints->held_heading(t_s);  // its derivatives are 0
+  } else if (ref.theta_tangent) {
     const double N = p.y[1] * p.x[2] - p.x[1] * p.y[2];
     const double D = p.x[1] * p.x[1] + p.y[1] * p.y[1];
     const double dN = p.y[1] * p.x[3] - p.x[1] * p.y[3];

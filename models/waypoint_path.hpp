@@ -84,14 +84,25 @@
 
 #include "formtune/models/errors.hpp"
 #include "formtune/models/number_text.hpp"
-#include "formtune/models/reference.hpp"
 
 namespace formtune {
+
+/// Centroid path and its first three time derivatives (index 0..3).
+struct PathDerivatives {
+  double x[4];
+  double y[4];
+};
+
+/// Below this speed [m/s] the path's tangent heading is not used
+/// (docs/model.md §3.7, "Heading where the path stops").
+inline constexpr double kStillSpeed_m_per_s = 1e-9;
+
+/// The fewest waypoints a path may have: a single quintic needs 6 points.
+inline constexpr std::size_t kMinWaypoints = 6;
 
 namespace detail {
 
 inline constexpr int kWaypointDegree = 5;
-inline constexpr std::size_t kMinWaypoints = 6;  ///< a single quintic needs 6 points
 
 /// Interior knot k_{j+5}, j = 1..n-6 (knot averaging, see the top of this file).
 inline double averaged_knot(const std::vector<double>& t, std::size_t j) {
@@ -311,10 +322,14 @@ class WaypointPath {
   /// Throw InputError with problem(...). O(n) time and memory.
   WaypointPath(const std::vector<double>& t, const std::vector<double>& x,
                const std::vector<double>& y)
-      : spline_(checked_fit(t, x, y, nullptr)), has_theta_(false) {}
+      : spline_(checked_fit(t, x, y, nullptr)), has_theta_(false) {
+    hold_headings(t);
+  }
   WaypointPath(const std::vector<double>& t, const std::vector<double>& x,
                const std::vector<double>& y, const std::vector<double>& theta)
-      : spline_(checked_fit(t, x, y, &theta)), has_theta_(true) {}
+      : spline_(checked_fit(t, x, y, &theta)), has_theta_(true) {
+    hold_headings(t);
+  }
 
   bool has_theta() const { return has_theta_; }
   double t_begin_s() const { return spline_.knots()(0); }
@@ -343,13 +358,32 @@ class WaypointPath {
 
   const SplineType& spline() const { return spline_; }
 
+  /// The number of waypoints and their times [s].
+  std::size_t size() const { return times_.size(); }
+  const std::vector<double>& times() const { return times_; }
+
+  /// True when the path moves (speed >= kStillSpeed_m_per_s) at some waypoint:
+  /// a tangent heading is then defined at every time (held where it stops).
+  bool moves() const { return moving_from_ < times_.size(); }
+
+  /// The tangent heading held where the path is still at t (docs/model.md
+  /// §3.7): atan2(x', y') at the latest waypoint t_i <= t at which the path
+  /// moves, or at the first moving waypoint when none before t does. Only
+  /// when moves(). O(log n), no allocation.
+  double held_heading(double t_s) const {
+    const auto after = std::upper_bound(times_.begin(), times_.end(), t_s);
+    std::size_t i =
+        after == times_.begin() ? 0 : static_cast<std::size_t>(after - times_.begin()) - 1;
+    return held_[std::max(i, moving_from_)];
+  }
+
   /// "" or why arc_length_times(x, y, speed) would throw.
   static std::string arc_length_problem(const std::vector<double>& x, const std::vector<double>& y,
                                         double speed_m_per_s, int refinements = 2) {
     if (x.size() != y.size())
       return "the x and y columns differ in length (" + std::to_string(x.size()) + " and " +
              std::to_string(y.size()) + ")";
-    if (x.size() < detail::kMinWaypoints)
+    if (x.size() < kMinWaypoints)
       return "a waypoint path needs at least 6 rows, got " + std::to_string(x.size());
     if (!(std::isfinite(speed_m_per_s) && speed_m_per_s > 0.0))
       return "the speed of arc-length timing must be finite and > 0, got " +
@@ -418,8 +452,28 @@ class WaypointPath {
   }
   double clamp(double t_s) const { return std::min(std::max(t_s, t_begin_s()), t_end_s()); }
 
+  /// held_[i] = the tangent heading at the latest moving waypoint <= i
+  /// (entries before the first moving waypoint are never read).
+  void hold_headings(const std::vector<double>& t) {
+    times_ = t;
+    held_.assign(t.size(), 0.0);
+    moving_from_ = t.size();
+    double last = 0.0;
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      const PathDerivatives p = derivatives(t[i]);
+      if (std::hypot(p.x[1], p.y[1]) >= kStillSpeed_m_per_s) {
+        last = std::atan2(p.x[1], p.y[1]);
+        if (moving_from_ == t.size()) moving_from_ = i;
+      }
+      held_[i] = last;
+    }
+  }
+
   SplineType spline_;
   bool has_theta_;
+  std::vector<double> times_;    ///< the waypoint times t_i [s]
+  std::vector<double> held_;     ///< hold_headings()
+  std::size_t moving_from_ = 0;  ///< the first moving waypoint (size() if none)
 };
 
 }  // namespace formtune

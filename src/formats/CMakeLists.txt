@@ -9,6 +9,8 @@
 # results as JSON and traces as CSV.
 add_library(formtune_formats
   yaml_reader.cpp
+  csv_table.cpp
+  waypoint_file.cpp
   atomic_file.cpp
   scenario_yaml.cpp
   controller_file.cpp

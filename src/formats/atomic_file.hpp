@@ -151,6 +151,8 @@ inline constexpr std::uintmax_t kMaxYamlFileBytes =
     4u << 20;  ///< scenario, tuning, sweep, robot, controller files
 inline constexpr std::uintmax_t kMaxCsvFileBytes = 256u << 20;      ///< identification logs
 inline constexpr std::uintmax_t kMaxHistoryFileBytes = 256u << 20;  ///< tuning and sweep histories
+inline constexpr std::uintmax_t kMaxWaypointFileBytes =
+    1u << 30;  ///< waypoint paths (10^7 rows of 3 full-precision numbers fit)
 
 /// The whole text of an input file. Throws InputError if it is missing, a
 /// directory or another non-regular file, larger than `max_bytes`, or

@@ -15,28 +15,10 @@
 #include <string>
 #include <vector>
 
+#include "formtune/formats/csv_table.hpp"
 #include "formtune/tuning/identification/log.hpp"
 
 namespace formtune {
-
-/// Columns of a generic numeric CSV table, read with the rules of docs/formats.md §4.
-struct CsvColumns {
-  std::vector<std::string> names;            ///< the requested columns, in request order
-  std::vector<std::vector<double>> columns;  ///< one vector per requested name
-  std::vector<std::size_t> lines;            ///< 1-based file line of each row
-};
-
-/// Reads the named columns of a CSV file. The first column of `required` must be
-/// the time column: it is checked to be strictly increasing. Throws InputError
-/// naming the file, line and column for: a missing file, a missing or duplicated
-/// column, a short row, a non-numeric or non-finite cell, a non-increasing time,
-/// or fewer than `min_rows` rows.
-CsvColumns read_csv_columns(const std::string& path, const std::vector<std::string>& required,
-                            std::size_t min_rows);
-/// The same on the text of `path` already read (through io::read_input_file:
-/// bounded, a regular file only), for a reader that looks at the text first.
-CsvColumns parse_csv_columns(const std::string& path, std::string text,
-                             const std::vector<std::string>& required, std::size_t min_rows);
 
 /// Reads an identification log (docs/formats.md §4). Throws InputError as read_csv_columns.
 IdentificationLog read_identification_log(const std::string& path);

@@ -9,6 +9,7 @@
 #include "formtune/models/number_text.hpp"
 #include "formtune/models/presets.hpp"
 #include "formtune/formats/controller_file.hpp"
+#include "formtune/formats/waypoint_file.hpp"
 
 namespace formtune {
 
@@ -40,14 +41,84 @@ void parse_robot(const YamlReader& r, const YAML::Node& node, const std::filesys
   if (node["delay"]) robot.delay_s = r.non_negative(node["delay"], "robot.delay");
 }
 
-void parse_reference(const YamlReader& r, const YAML::Node& node, ReferenceSpec& ref) {
+/// An inline waypoint column `reference.<key>`: a list of finite numbers
+/// (at most kMaxWaypointRows), or empty when the key is absent.
+std::vector<double> waypoint_list(const YamlReader& r, const YAML::Node& node, const char* key) {
+  const std::string path = key_path("reference", key);
+  const YAML::Node list = node[key];
+  if (!list) return {};
+  if (!list.IsSequence()) r.fail(path, "expected a list of numbers, got " + describe_node(list));
+  if (list.size() > kMaxWaypointRows)
+    r.fail(path, "expected at most " + std::to_string(kMaxWaypointRows) + " rows, got " +
+                     std::to_string(list.size()));
+  std::vector<double> values;
+  values.reserve(list.size());
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string item = index_path(path, i);
+    const double v = r.number(list[i], item);
+    if (!std::isfinite(v)) r.fail(item, "expected a finite number, got " + describe_node(list[i]));
+    values.push_back(v);
+  }
+  return values;
+}
+
+/// type waypoints (docs/formats.md §1): the rows from `file` (relative to
+/// the scenario's directory) or from the lists t, x, y, theta; timed by `speed`
+/// when there is no t.
+void parse_waypoints(const YamlReader& r, const YAML::Node& node,
+                     const std::filesystem::path& base_dir, ReferenceSpec& ref) {
+  const std::string path = "reference";
+  r.expect_map(node, path, {"type", "file", "t", "x", "y", "theta", "speed", "d1", "d2", "beta"});
+  std::optional<double> speed;
+  if (node["speed"]) speed = r.positive(node["speed"], "reference.speed");
+  WaypointRows rows;
+  if (const YAML::Node file = node["file"]) {
+    for (const char* key : {"t", "x", "y"})
+      if (node[key])
+        r.fail(key_path(path, key), "expected the rows in reference.file or in lists, not both");
+    if (node["theta"] && node["theta"].IsSequence())
+      r.fail("reference.theta",
+             "expected 'tangent' or a number with reference.file (theta rows go in the file's "
+             "theta column)");
+    ref.waypoints_file = path_beside(r.string(file, "reference.file"), base_dir);
+    try {
+      rows = read_waypoint_file(ref.waypoints_file);
+    } catch (const InputError& e) {
+      r.fail("reference.file", e.what());
+    }
+    if (!rows.theta.empty() && node["theta"])
+      r.fail("reference.theta", "expected no theta key: the file's theta column sets the heading");
+  } else {
+    rows.source = r.qualify(path);
+    rows.x = waypoint_list(r, node, "x");
+    rows.y = waypoint_list(r, node, "y");
+    rows.t = waypoint_list(r, node, "t");
+    if (node["theta"] && node["theta"].IsSequence()) rows.theta = waypoint_list(r, node, "theta");
+    if (!node["x"] || !node["y"])
+      r.fail(path, "expected reference.file, or the lists x and y (with t, or with speed)");
+    ref.waypoints_file.clear();
+  }
+  try {
+    ref.waypoints = make_waypoint_path(rows, speed);
+  } catch (const InputError& e) {
+    // The message starts with the rows' source: the file, or for inline rows
+    // the key path (which fail() would repeat).
+    if (node["file"]) r.fail("reference.file", e.what());
+    throw InputError(r.label() + ": " + e.what());
+  }
+  ref.waypoints_speed_m_per_s = speed.value_or(0.0);
+}
+
+void parse_reference(const YamlReader& r, const YAML::Node& node,
+                     const std::filesystem::path& base_dir, ReferenceSpec& ref) {
   const std::string path = "reference";
   // A map with known keys first (a scalar or a list has no "type" to look up);
   // the keys of its type are checked below.
   r.expect_map(node, path,
-               {"type", "center", "radius", "rate", "start", "direction", "speed", "d1", "d2",
-                "beta", "theta"});
+               {"type", "center", "radius", "rate", "start", "direction", "speed", "file", "t", "x",
+                "y", "d1", "d2", "beta", "theta"});
   ref.type = PathType::kCircle;
+  ref.waypoints.reset();
   if (const YAML::Node type = node["type"]) {
     const std::string t = r.string(type, "reference.type");
     if (t == "circle")
@@ -56,10 +127,15 @@ void parse_reference(const YamlReader& r, const YAML::Node& node, ReferenceSpec&
       ref.type = PathType::kLemniscate;
     else if (t == "line")
       ref.type = PathType::kLine;
+    else if (t == "waypoints")
+      ref.type = PathType::kWaypoints;
     else
-      r.fail("reference.type", "expected circle, lemniscate or line, got " + describe_node(type));
+      r.fail("reference.type",
+             "expected circle, lemniscate, line or waypoints, got " + describe_node(type));
   }
-  if (ref.type == PathType::kLine) {
+  if (ref.type == PathType::kWaypoints) {
+    parse_waypoints(r, node, base_dir, ref);
+  } else if (ref.type == PathType::kLine) {
     // docs/formats.md §1: a straight run from `start` along `direction` at `speed`.
     r.expect_map(node, path, {"type", "start", "direction", "speed", "d1", "d2", "beta", "theta"});
     const Eigen::VectorXd x0 = r.numbers(r.required(node, path, "start"), "reference.start", 2);
@@ -89,7 +165,9 @@ void parse_reference(const YamlReader& r, const YAML::Node& node, ReferenceSpec&
   if (!(ref.beta_rad > 0.0 && ref.beta_rad < std::numbers::pi))
     r.fail("reference.beta", "expected a number in (0, pi), got " + describe_node(beta));
   ref.theta_tangent = true;
-  if (const YAML::Node theta = node["theta"]) {
+  if (ref.type == PathType::kWaypoints && ref.waypoints->has_theta()) {
+    ref.theta_tangent = false;  // the theta rows set the heading
+  } else if (const YAML::Node theta = node["theta"]) {
     if (theta.IsScalar() && theta.Scalar() == "tangent") {
       ref.theta_tangent = true;
     } else {
@@ -103,7 +181,8 @@ void parse_reference(const YamlReader& r, const YAML::Node& node, ReferenceSpec&
       ref.theta_const_rad = v;
     }
   }
-  if (ref.type != PathType::kLine && ref.theta_tangent && ref.rate_rad_per_s == 0.0)
+  if ((ref.type == PathType::kCircle || ref.type == PathType::kLemniscate) && ref.theta_tangent &&
+      ref.rate_rad_per_s == 0.0)
     r.fail("reference.rate", "expected a nonzero number with theta: tangent, got 0");
 }
 
@@ -256,7 +335,7 @@ Scenario parse_scenario(const YAML::Node& root, const YamlReader& r,
   std::optional<double> file_delay_s;  // robot.phi's identified-robot file's delay_s
   const YAML::Node robot = r.required(root, "", "robot");
   parse_robot(r, robot, base_dir, s.robot, file_delay_s);
-  parse_reference(r, r.required(root, "", "reference"), s.reference);
+  parse_reference(r, r.required(root, "", "reference"), base_dir, s.reference);
   parse_initial(r, r.required(root, "", "initial"), s.initial);
   parse_simulation(r, r.required(root, "", "simulation"), s.simulation);
   if (const YAML::Node d = root["disturbance"]) {

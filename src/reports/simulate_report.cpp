@@ -33,7 +33,19 @@ std::string scenario_summary(const Scenario& s) {
                    " s, zero-order hold)"
              : std::string("Continuous mode"))
      << ", " << format_number(s.simulation.duration_s, 6) << " s, reference ";
-  if (s.reference.type == PathType::kLine)
+  if (s.reference.type == PathType::kWaypoints) {
+    const WaypointPath& w = *s.reference.waypoints;
+    os << "waypoints (" << w.size() << " rows "
+       << (s.reference.waypoints_file.empty() ? std::string("given inline")
+                                              : "from " + s.reference.waypoints_file)
+       << ", t from " << format_number(w.t_begin_s(), 6) << " to " << format_number(w.t_end_s(), 6)
+       << " s";
+    if (s.reference.waypoints_speed_m_per_s > 0.0)
+      os << ", timed by the arc length at " << format_number(s.reference.waypoints_speed_m_per_s, 6)
+         << " m/s";
+    if (w.has_theta()) os << ", heading from the theta column";
+    os << ")";
+  } else if (s.reference.type == PathType::kLine)
     os << "line (from (" << format_number(s.reference.line_x0_m, 6) << ", "
        << format_number(s.reference.line_y0_m, 6) << ") m along ("
        << format_number(s.reference.line_ux, 6) << ", " << format_number(s.reference.line_uy, 6)

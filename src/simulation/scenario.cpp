@@ -35,6 +35,14 @@ std::string Scenario::validate() const {
         std::abs(std::hypot(r.line_ux, r.line_uy) - 1.0) > 1e-12)
       return "reference.direction: expected a finite non-zero vector";
     if (!finite_positive(r.line_speed_m_per_s)) return "reference.speed: expected a number > 0";
+  } else if (r.type == PathType::kWaypoints) {
+    if (!r.waypoints) return "reference: a waypoint path without its waypoints";
+    if (r.waypoints->has_theta() && r.theta_tangent)
+      return "reference.theta: the waypoints' theta column sets the heading; expected no "
+             "'theta: tangent'";
+    if (!r.waypoints->has_theta() && r.theta_tangent && !r.waypoints->moves())
+      return "reference.theta: the waypoint path never moves (speed < 1e-9 m/s at every "
+             "waypoint), so it has no tangent heading; expected a number";
   } else {
     if (!std::isfinite(r.center_x_m) || !std::isfinite(r.center_y_m))
       return "reference.center: expected 2 finite numbers";
@@ -57,6 +65,12 @@ std::string Scenario::validate() const {
   if (s.duration_s < kMinDuration)
     return "simulation.duration: expected at least " + number_text(kMinDuration) +
            " s (a shorter run cannot be integrated), got " + number_text(s.duration_s);
+  if (r.type == PathType::kWaypoints && r.waypoints &&
+      !(r.waypoints->t_begin_s() <= 0.0 && s.duration_s <= r.waypoints->t_end_s()))
+    return "simulation.duration: the run [0, " + number_text(s.duration_s) +
+           "] s must lie within the waypoints' time span [" +
+           number_text(r.waypoints->t_begin_s()) + ", " + number_text(r.waypoints->t_end_s()) +
+           "] s" + (r.waypoints_file.empty() ? "" : " (" + r.waypoints_file + ")");
   if (!finite_positive(s.rtol)) return "simulation.rtol: expected a number > 0";
   if (!finite_positive(s.atol)) return "simulation.atol: expected a number > 0";
   if (!finite_positive(s.max_speed))

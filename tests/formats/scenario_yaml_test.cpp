@@ -3,7 +3,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
+#include <fstream>
+#include <numbers>
 
 #include "formtune/formats/scenario_yaml.hpp"
 #include "formtune/models/presets.hpp"
@@ -77,7 +81,7 @@ TEST(ScenarioYamlTest, EachCategoryOfBadInputIsNamed) {
       {edited("  beta: 1.0471975511965976", "  beta: 3.5"),
        "reference.beta: expected a number in (0, pi)"},
       {edited("  type: circle", "  type: square"),
-       "reference.type: expected circle, lemniscate or line, got 'square'"},
+       "reference.type: expected circle, lemniscate, line or waypoints, got 'square'"},
       {edited("  - {x: 11.5, y: -0.5, psi: 1.5707963267948966}\n", ""),
        "initial: expected a list of exactly 3 robots, got a list of 2"},
       {edited("  - {x: 9.5, y: 0.0,", "  - {x: 9.5, yy: 0.0,"), "initial[1].yy: unknown key"},
@@ -188,12 +192,145 @@ TEST(ScenarioYamlTest, ALineReferenceRefusesWhatIsNoStraightRun) {
               HasSubstr("radius"));
   EXPECT_THAT(
       error_of(with_reference("{type: spiral, center: [0, 0], radius: 1, rate: 1, " + shape)),
-      HasSubstr("expected circle, lemniscate or line, got 'spiral'"));
+      HasSubstr("expected circle, lemniscate, line or waypoints, got 'spiral'"));
   // Not a map at all (the fuzzer's find: a scalar where the keys go).
   EXPECT_THAT(error_of(with_reference("line 2024")),
               HasSubstr("scenario.yaml: reference: expected a mapping"));
   EXPECT_THAT(error_of(with_reference("[type, line]")),
               HasSubstr("scenario.yaml: reference: expected a mapping"));
+}
+
+/// A scenario beside a waypoint file, both in a fresh directory: parsed
+/// from the scenario's path, so `file:` is read relative to it.
+struct WaypointScenarioFiles {
+  std::filesystem::path dir;
+  WaypointScenarioFiles() {
+    dir = std::filesystem::temp_directory_path() /
+          ("formtune-waypoints-" + std::to_string(::getpid()) + "-" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir / "paths");
+  }
+  ~WaypointScenarioFiles() { std::filesystem::remove_all(dir); }
+  void write(const std::string& name, const std::string& text) const {
+    std::ofstream(dir / name) << text;
+  }
+  /// parse_scenario_file of scenario.yaml holding `reference`, or its message.
+  std::string error_of(const std::string& reference, Scenario* out = nullptr) const {
+    write("scenario.yaml", with_reference(reference));
+    try {
+      const Scenario s = load_scenario((dir / "scenario.yaml").string());
+      if (out) *out = s;
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "(accepted)";
+  }
+};
+
+/// The line x = 10 + 0.1 t, y = 0 sampled at t = 0, 10, ..., 60 s.
+std::string straight_rows(const std::string& header = "t,x,y") {
+  std::string text = "# a straight run\n" + header + "\n";
+  for (int i = 0; i <= 6; ++i)
+    text += std::to_string(10 * i) + "," + std::to_string(10 + i) + ",0\n";
+  return text;
+}
+
+TEST(ScenarioYamlTest, AWaypointFileIsReadBesideTheScenario) {
+  const WaypointScenarioFiles files;
+  files.write("paths/run.csv", straight_rows());
+  Scenario s;
+  ASSERT_EQ(files.error_of("{type: waypoints, file: paths/run.csv, d1: 2, d2: 2, beta: 1.0}", &s),
+            "(accepted)");
+  EXPECT_EQ(s.reference.type, PathType::kWaypoints);
+  ASSERT_TRUE(s.reference.waypoints);
+  EXPECT_EQ(s.reference.waypoints->size(), 7u);
+  EXPECT_EQ(s.reference.waypoints_file, (files.dir / "paths/run.csv").string());
+  EXPECT_TRUE(s.reference.theta_tangent);
+  const ReferenceSample r = evaluate_reference(s.reference, 25.0);
+  EXPECT_NEAR(r.q_d(kXc), 12.5, 1e-12);
+  EXPECT_NEAR(r.qdot_d(kXc), 0.1, 1e-12);
+  EXPECT_NEAR(r.q_d(kTheta), std::numbers::pi / 2, 1e-12);  // along +x: theta = atan2(1, 0)
+  // A constant heading instead of the tangent.
+  ASSERT_EQ(files.error_of("{type: waypoints, file: paths/run.csv, d1: 2, d2: 2, beta: 1.0, "
+                           "theta: 0.25}",
+                           &s),
+            "(accepted)");
+  EXPECT_EQ(evaluate_reference(s.reference, 25.0).q_d(kTheta), 0.25);
+}
+
+TEST(ScenarioYamlTest, InlineWaypointListsAndATimelessPath) {
+  const WaypointScenarioFiles files;
+  Scenario s;
+  ASSERT_EQ(files.error_of("{type: waypoints, t: [0, 10, 20, 30, 40, 50, 60], x: [10, 11, 12, "
+                           "13, 14, 15, 16], y: [0, 0, 0, 0, 0, 0, 0], theta: [0, 0, 0, 0, 0, 0, "
+                           "0.5], d1: 2, d2: 2, beta: 1.0}",
+                           &s),
+            "(accepted)");
+  EXPECT_TRUE(s.reference.waypoints_file.empty());
+  EXPECT_TRUE(s.reference.waypoints->has_theta());
+  EXPECT_FALSE(s.reference.theta_tangent);
+  EXPECT_NEAR(evaluate_reference(s.reference, 0.0).q_d(kTheta), 0.0, 1e-12);
+  EXPECT_NEAR(evaluate_reference(s.reference, 60.0).q_d(kTheta), 0.5, 1e-12);
+  // x, y only, timed at 0.1 m/s: 6 m in 60 s.
+  ASSERT_EQ(files.error_of("{type: waypoints, x: [10, 11, 12, 13, 14, 15, 16], y: [0, 0, 0, 0, 0, "
+                           "0, 0], speed: 0.1, d1: 2, d2: 2, beta: 1.0}",
+                           &s),
+            "(accepted)");
+  EXPECT_NEAR(s.reference.waypoints->t_end_s(), 60.0, 1e-9);
+  EXPECT_EQ(s.reference.waypoints_speed_m_per_s, 0.1);
+}
+
+TEST(ScenarioYamlTest, AWaypointReferenceRefusesEachBadInputNamingTheKey) {
+  const WaypointScenarioFiles files;
+  files.write("run.csv", straight_rows());
+  files.write("short.csv", "t,x,y\n0,0,0\n60,1,0\n");
+  files.write("late.csv", straight_rows());
+  files.write("turns.csv",
+              "t,x,y,theta\n0,10,0,0\n10,11,0,0\n20,12,0,0\n30,13,0,0\n40,14,0,"
+              "0\n50,15,0,0\n60,16,0,0\n");
+  const std::string shape = ", d1: 2, d2: 2, beta: 1.0}";
+  const std::string run = (files.dir / "run.csv").string();
+  EXPECT_THAT(files.error_of("{type: waypoints, file: missing.csv" + shape),
+              HasSubstr("scenario.yaml: reference.file: " + (files.dir / "missing.csv").string()));
+  EXPECT_THAT(files.error_of("{type: waypoints, file: short.csv" + shape),
+              HasSubstr("reference.file: " + (files.dir / "short.csv").string() +
+                        ": line 4, column 1: too few samples: 2 rows, need at least 6"));
+  EXPECT_THAT(files.error_of("{type: waypoints, file: run.csv, speed: 0.1" + shape),
+              HasSubstr("has a t column and the scenario gives reference.speed"));
+  EXPECT_THAT(files.error_of("{type: waypoints, file: run.csv, speed: 0" + shape),
+              HasSubstr("reference.speed: expected a number > 0"));
+  EXPECT_THAT(files.error_of("{type: waypoints, file: run.csv, x: [1, 2]" + shape),
+              HasSubstr("reference.x: expected the rows in reference.file or in lists, not both"));
+  EXPECT_THAT(files.error_of("{type: waypoints, file: turns.csv, theta: tangent" + shape),
+              HasSubstr("reference.theta: expected no theta key: the file's theta column sets "
+                        "the heading"));
+  EXPECT_THAT(
+      files.error_of("{type: waypoints, t: [0, 1, 2, 3, 4, 5], x: [0, 1, 2, 3, 4, 5]" + shape),
+      HasSubstr("reference: expected reference.file, or the lists x and y"));
+  EXPECT_THAT(files.error_of("{type: waypoints, t: [0, 1, 2, 3, 4, 5], x: [0, 1, 2, 3, 4, a], y: "
+                             "[0, 0, 0, 0, 0, 0]" +
+                             shape),
+              HasSubstr("reference.x[5]: expected a number, got 'a'"));
+  EXPECT_THAT(files.error_of("{type: waypoints, t: [0, 1, 1, 3, 4, 5], x: [0, 1, 2, 3, 4, 5], y: "
+                             "[0, 0, 0, 0, 0, 0]" +
+                             shape),
+              HasSubstr("reference: row 2 (t): time must be strictly increasing, got 1 after 1"));
+  EXPECT_THAT(files.error_of("{type: waypoints, file: run.csv, radius: 3" + shape),
+              HasSubstr("reference.radius: unknown key"));
+  // paper-exp1 runs 50 s: a path from t = 0 to 40 s does not cover it.
+  files.write("brief.csv", "t,x,y\n0,10,0\n8,11,0\n16,12,0\n24,13,0\n32,14,0\n40,15,0\n");
+  EXPECT_THAT(files.error_of("{type: waypoints, file: brief.csv" + shape),
+              HasSubstr("simulation.duration: the run [0, 50] s must lie within the waypoints' "
+                        "time span [0, 40] s (" +
+                        (files.dir / "brief.csv").string() + ")"));
+  files.write("starts-late.csv", "t,x,y\n1,10,0\n12,11,0\n24,12,0\n36,13,0\n48,14,0\n60,15,0\n");
+  EXPECT_THAT(files.error_of("{type: waypoints, file: starts-late.csv" + shape),
+              HasSubstr("within the waypoints' time span [1, 60] s"));
+  // A path that never moves has no tangent.
+  EXPECT_THAT(files.error_of("{type: waypoints, t: [0, 10, 20, 30, 40, 50, 60], x: [1, 1, 1, 1, 1, "
+                             "1, 1], y: [0, 0, 0, 0, 0, 0, 0]" +
+                             shape),
+              HasSubstr("reference.theta: the waypoint path never moves"));
 }
 
 TEST(ScenarioYamlTest, AFromPathThatIsNoFileSaysWhatItIs) {

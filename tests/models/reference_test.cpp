@@ -1,6 +1,10 @@
 // References (docs/model.md §3): analytic derivatives against central finite differences.
 #include <gtest/gtest.h>
 
+#include <memory>
+#include <numbers>
+#include <vector>
+
 #include "formtune/models/reference.hpp"
 
 namespace formtune {
@@ -80,6 +84,47 @@ TEST(ReferenceTest, ConstantThetaHasZeroDerivatives) {
   EXPECT_DOUBLE_EQ(r.q_d(kTheta), 0.7);
   EXPECT_DOUBLE_EQ(r.qdot_d(kTheta), 0.0);
   EXPECT_DOUBLE_EQ(r.qddot_d(kD1), 0.0);
+}
+
+TEST(ReferenceTest, AWaypointPathThatStopsHoldsItsLastTangentHeading) {
+  // x = -t^3, y = 0 (a cubic: the quintic spline reproduces it exactly).
+  // The path moves along -x (theta = atan2(x', y') = -pi/2) except at t = 0,
+  // where |x'| = 3 t^2 < 1e-9 m/s for |t| < 1.8e-5 s: there the heading is
+  // held at the tangent of the latest moving waypoint (t = -1: -pi/2) with
+  // zero derivatives, instead of atan2(0, 0).
+  std::vector<double> t, x, y;
+  for (int i = -5; i <= 5; ++i) {
+    t.push_back(i);
+    x.push_back(-static_cast<double>(i * i * i));  // moving along -x: theta = -pi/2
+    y.push_back(0.0);
+  }
+  ReferenceSpec ref;
+  ref.type = PathType::kWaypoints;
+  ref.waypoints = std::make_shared<const WaypointPath>(t, x, y);
+  ASSERT_TRUE(ref.waypoints->moves());
+  for (const double at : {0.0, 1e-6, -1e-6}) {
+    const ReferenceSample r = evaluate_reference(ref, at);
+    EXPECT_TRUE(tangent_held(ref, centroid_path(ref, at))) << at;
+    EXPECT_NEAR(r.q_d(kTheta), -std::numbers::pi / 2, 1e-12) << at;
+    EXPECT_EQ(r.qdot_d(kTheta), 0.0) << at;
+    EXPECT_EQ(r.qddot_d(kTheta), 0.0) << at;
+  }
+  // Away from the stop, the tangent itself.
+  const ReferenceSample r = evaluate_reference(ref, 0.5);
+  EXPECT_FALSE(tangent_held(ref, centroid_path(ref, 0.5)));
+  EXPECT_NEAR(r.q_d(kTheta), -std::numbers::pi / 2, 1e-12);
+  // Where the first waypoint itself is still, the first moving one's heading
+  // is held (x = t^3 from t = 0: still at t = 0, moving along +x after).
+  std::vector<double> t2, x2, y2;
+  for (int i = 0; i <= 6; ++i) {
+    t2.push_back(i);
+    x2.push_back(static_cast<double>(i * i * i));
+    y2.push_back(0.0);
+  }
+  ref.waypoints = std::make_shared<const WaypointPath>(t2, x2, y2);
+  EXPECT_NEAR(evaluate_reference(ref, 0.0).q_d(kTheta), std::numbers::pi / 2, 1e-12);
+  // A path that never moves has no tangent at all.
+  EXPECT_FALSE(WaypointPath(t2, std::vector<double>(7, 1.0), y2).moves());
 }
 
 }  // namespace

@@ -74,6 +74,63 @@ TEST_P(CascadeContractTest, FollowsAStraightLineInBothModes) {
   }
 }
 
+/// The reference sampled into waypoints every `spacing_s` over [0, T] (the
+/// run exactly, no row beyond it), with times: docs/model.md §3.7.
+ReferenceSpec sampled_into_waypoints(const ReferenceSpec& ref, double duration_s,
+                                     double spacing_s) {
+  std::vector<double> t, x, y;
+  const int rows = static_cast<int>(std::lround(duration_s / spacing_s));
+  for (int i = 0; i <= rows; ++i) {
+    const PathDerivatives p = centroid_path(ref, i * spacing_s);
+    t.push_back(i * spacing_s);
+    x.push_back(p.x[0]);
+    y.push_back(p.y[0]);
+  }
+  ReferenceSpec out = ref;
+  out.type = PathType::kWaypoints;
+  out.waypoints = std::make_shared<const WaypointPath>(t, x, y);
+  return out;
+}
+
+TEST_P(CascadeContractTest, WaypointsSampledFromThePaperPathsGiveTheirResults) {
+  // docs/model.md §3.7: the paper's circle sampled once a second, and a
+  // figure-eight (rate 0.05 rad/s, starting at the robots' centroid) every
+  // 0.5 s, give the analytic path's ISE to 1e-6 relative and its effort
+  // likewise, in both modes. Continuous runs at rtol 1e-9: at the default
+  // 1e-8 the integrator's own step-sequence noise on the smallest ISE
+  // (theta's, ~4e-5) is 1.5e-6 (measured), the spline's error is below 1e-7.
+  struct Case {
+    PathType type;
+    double rate_rad_per_s, center_x_m, center_y_m, spacing_s;
+  };
+  for (const Case c : {Case{PathType::kCircle, 0.01, 1.0, 1.0, 1.0},
+                       Case{PathType::kLemniscate, 0.05, 10.5, 1.0 / 3.0, 0.5}}) {
+    for (const bool sampled : {false, true}) {
+      Scenario analytic = load_scenario("paper-exp1", std::string(GetParam()));
+      analytic.reference.type = c.type;
+      analytic.reference.rate_rad_per_s = c.rate_rad_per_s;
+      analytic.reference.center_x_m = c.center_x_m;
+      analytic.reference.center_y_m = c.center_y_m;
+      if (sampled) {
+        analytic.simulation.sample_time_s = 0.05;
+      } else {
+        analytic.simulation.rtol = 1e-9;
+        analytic.simulation.atol = 1e-12;
+      }
+      Scenario waypoints = analytic;
+      waypoints.reference =
+          sampled_into_waypoints(analytic.reference, analytic.simulation.duration_s, c.spacing_s);
+      ASSERT_EQ(waypoints.validate(), "");
+      const SimulationResult a = simulate(analytic), w = simulate(waypoints);
+      ASSERT_TRUE(a.ok() && w.ok()) << a.message << w.message;
+      const std::string label = std::string(c.type == PathType::kCircle ? "circle" : "lemniscate") +
+                                (sampled ? ", sampled" : ", continuous");
+      EXPECT_LT(max_relative_difference(w.metrics.ise, a.metrics.ise), 1e-6) << label;
+      EXPECT_NEAR(w.metrics.effort, a.metrics.effort, 1e-6 * a.metrics.effort) << label;
+    }
+  }
+}
+
 TEST_P(CascadeContractTest, IseAgreesWithARunAtThousandfoldTighterTolerances) {
   // docs/model.md §5: at the defaults every ISE agrees with a 1000× tighter run
   // to 1e-5; so do IAE and ITAE (accumulated from the signed integrals,
