@@ -142,9 +142,9 @@ CsvColumns parse_csv_table(const std::string& path, std::string text, const CsvT
     for (const std::size_t r : read) {
       const std::size_t c = index[r];
       if (c >= cells.size())
-        throw InputError(where(path, line_no, c + 1, out.names[r]) + ": missing cell (the row has " +
-                         std::to_string(cells.size()) + " cells, the header " +
-                         std::to_string(header_cells) + ")");
+        throw InputError(where(path, line_no, c + 1, out.names[r]) +
+                         ": missing cell (the row has " + std::to_string(cells.size()) +
+                         " cells, the header " + std::to_string(header_cells) + ")");
       const std::string& cell = cells[c];
       double value = 0.0;
       const char* first = cell.data();

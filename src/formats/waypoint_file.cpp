@@ -67,12 +67,12 @@ std::shared_ptr<const WaypointPath> make_waypoint_path(const WaypointRows& rows,
   // The unwrapping ambiguity of waypoint_path.hpp, located in the file.
   for (std::size_t i = 1; i < rows.theta.size(); ++i)
     if (std::abs(rows.theta[i] - rows.theta[i - 1]) > std::numbers::pi)
-      throw InputError(row_place(rows, i) +
-                       (rows.theta_column > 0 ? ", column " + std::to_string(rows.theta_column) : "") +
-                       " (theta): theta jumps by " +
-                       number_text(rows.theta[i] - rows.theta[i - 1]) +
-                       " rad from the row before, more than pi: a wrap or a fast turn is "
-                       "ambiguous (unwrap the column or add rows)");
+      throw InputError(
+          row_place(rows, i) +
+          (rows.theta_column > 0 ? ", column " + std::to_string(rows.theta_column) : "") +
+          " (theta): theta jumps by " + number_text(rows.theta[i] - rows.theta[i - 1]) +
+          " rad from the row before, more than pi: a wrap or a fast turn is "
+          "ambiguous (unwrap the column or add rows)");
   std::vector<double> times;
   if (rows.t.empty()) {
     if (!speed_m_per_s)

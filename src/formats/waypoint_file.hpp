@@ -42,8 +42,7 @@ struct WaypointRows {
 /// column for: a missing or unreadable file, a missing x or y column, a
 /// non-numeric or non-finite cell, repeated or decreasing times, fewer than 6
 /// rows, more than max_rows rows.
-WaypointRows read_waypoint_file(const std::string& path,
-                                std::size_t max_rows = kMaxWaypointRows);
+WaypointRows read_waypoint_file(const std::string& path, std::size_t max_rows = kMaxWaypointRows);
 
 /// The path through the rows: with times as given, without them timed by
 /// the arc length at `speed_m_per_s` (then required; refused with times).

@@ -43,9 +43,10 @@ std::string line_rows(int n, const std::string& header = "t,x,y") {
 }
 
 TEST_F(WaypointFileTest, ReadsColumnsByNameWithCommentsAndOtherColumns) {
-  const std::string path = write(
-      "named.csv", "\xEF\xBB\xBF# from a planner\nlabel,y,t,x\n\na,0,0,0\nb,2,1,1\n# mid\n"
-                   "c,4,2,2\nd,6,3,3\ne,8,4,4\nf,10,5,5\n");
+  const std::string path =
+      write("named.csv",
+            "\xEF\xBB\xBF# from a planner\nlabel,y,t,x\n\na,0,0,0\nb,2,1,1\n# mid\n"
+            "c,4,2,2\nd,6,3,3\ne,8,4,4\nf,10,5,5\n");
   const WaypointRows rows = read_waypoint_file(path);
   EXPECT_EQ(rows.t, (std::vector<double>{0, 1, 2, 3, 4, 5}));
   EXPECT_EQ(rows.x, rows.t);
@@ -63,7 +64,8 @@ TEST_F(WaypointFileTest, ReadsColumnsByNameWithCommentsAndOtherColumns) {
 TEST_F(WaypointFileTest, ATimelessPathIsTimedByItsArcLength) {
   // Six points on a straight line 1 m apart: the arc length is the chord,
   // so at 0.5 m/s the rows are 2 s apart and the path ends at t = 10 s.
-  const std::string path = write("timeless.csv", "x,y\n0,0\n0.6,0.8\n1.2,1.6\n1.8,2.4\n2.4,3.2\n3,4\n");
+  const std::string path =
+      write("timeless.csv", "x,y\n0,0\n0.6,0.8\n1.2,1.6\n1.8,2.4\n2.4,3.2\n3,4\n");
   const auto wp = make_waypoint_path(read_waypoint_file(path), 0.5);
   EXPECT_NEAR(wp->t_end_s(), 10.0, 1e-12);
   const PathDerivatives p = wp->derivatives(4.0);
@@ -103,7 +105,7 @@ TEST_F(WaypointFileTest, RefusesEachCategoryOfBadInputNamingLineAndColumn) {
 
 TEST_F(WaypointFileTest, AMissingFileOrADirectoryIsRefusedByName) {
   for (const std::string& path : {std::string("/nonexistent/formtune/path.csv"),
-                                 std::filesystem::temp_directory_path().string()}) {
+                                  std::filesystem::temp_directory_path().string()}) {
     try {
       read_waypoint_file(path);
       ADD_FAILURE() << "accepted " << path;
