@@ -76,6 +76,49 @@ void BM_ControlStepSampledController(benchmark::State& state, const char* cascad
   if (!controller.ok()) state.SkipWithError(controller.failure_reason().c_str());
 }
 
+/// The reference as a waypoint path of `rows` rows sampled from the scenario's
+/// own (the paper's circle) over [0, 50] s: the same numbers to ~1e-11, so
+/// the two benchmarks below differ only in how q_d(t) is evaluated.
+ReferenceSpec circle_as_waypoints(const ReferenceSpec& circle, int rows) {
+  std::vector<double> t, x, y;
+  for (int i = 0; i < rows; ++i) {
+    const double ti = 50.0 * i / (rows - 1);
+    const PathDerivatives p = centroid_path(circle, ti);
+    t.push_back(ti);
+    x.push_back(p.x[0]);
+    y.push_back(p.y[0]);
+  }
+  ReferenceSpec out = circle;
+  out.type = PathType::kWaypoints;
+  out.waypoints = std::make_shared<const WaypointPath>(t, x, y);
+  return out;
+}
+
+/// A sampled control step with its reference: evaluate_reference(t_k) (the
+/// circle's closed form, or the quintic spline of a 10,000-row waypoint path:
+/// a binary search over the knots and de Boor's recurrence, docs/model.md
+/// §3.7) and SampledController::step, with t_k walking through the run so
+/// that every call locates a different segment.
+void BM_ControlStepWithReference(benchmark::State& state, int waypoint_rows) {
+  const Scenario s = load_scenario("paper-exp1", std::string("pd-smcv"));
+  const ReferenceSpec reference =
+      waypoint_rows > 0 ? circle_as_waypoints(s.reference, waypoint_rows) : s.reference;
+  SampledController controller(cascade_config(s), 0.1);
+  std::array<RobotState, 3> robots = s.initial;
+  for (int i = 0; i < 3; ++i) robots[i].tail<2>() << 0.1, 0.02;
+  long k = 0;
+  for (auto _ : state) {
+    // 0.1 s samples through 0..50 s, jumping by 37 samples so that
+    // consecutive calls are in different segments (no cache-friendly walk).
+    const double t_k = 0.1 * static_cast<double>((37 * k++) % 500);
+    robots[0](0) = s.initial[0](0) + 1e-4 * static_cast<double>(k % 64);
+    const ControlOutput& out = controller.step(t_k, robots, evaluate_reference(reference, t_k));
+    benchmark::DoNotOptimize(out.U_ref.data());
+    benchmark::ClobberMemory();
+  }
+  if (!controller.ok()) state.SkipWithError(controller.failure_reason().c_str());
+}
+
 /// The formation model of docs/model.md §2 in double: q = f(h), h = f^-1(q), J = dq/dh.
 Vec6 bench_h() { return (Vec6() << 10.5, 1.5, 9.5, 0.0, 11.5, -0.5).finished(); }
 void BM_FormationForward(benchmark::State& state) {
@@ -157,7 +200,28 @@ void BM_Episode(benchmark::State& state, const char* preset, const char* cascade
   state.counters["steps"] = static_cast<double>(steps);
 }
 
+/// paper-exp1 (pd-smcv) on its circle, or on the circle as a waypoint path
+/// of `waypoint_rows` rows: the whole episode, where the reference is
+/// evaluated at every right-hand side (continuous) or sample (sampled).
+void BM_EpisodeOnWaypoints(benchmark::State& state, int waypoint_rows, double Ts) {
+  Scenario s = load_scenario("paper-exp1", std::string("pd-smcv"));
+  if (Ts > 0) s.simulation.sample_time_s = Ts;
+  if (waypoint_rows > 0) s.reference = circle_as_waypoints(s.reference, waypoint_rows);
+  for (auto _ : state) {
+    const SimulationResult r = simulate(s);
+    if (!r.ok()) state.SkipWithError(r.message.c_str());
+    benchmark::DoNotOptimize(r.metrics.ise.data());
+  }
+}
+
 }  // namespace
+
+BENCHMARK_CAPTURE(BM_EpisodeOnWaypoints, circle_continuous, 0, 0.0)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_EpisodeOnWaypoints, waypoints_10000_continuous, 10000, 0.0)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_EpisodeOnWaypoints, circle_sampled_0_1, 0, 0.1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_EpisodeOnWaypoints, waypoints_10000_sampled_0_1, 10000, 0.1)
+    ->Unit(benchmark::kMillisecond);
 
 BENCHMARK_CAPTURE(BM_ControlStepContinuous, pd, "pd");
 BENCHMARK_CAPTURE(BM_ControlStepContinuous, pd_di, "pd-di");
@@ -173,6 +237,9 @@ BENCHMARK_CAPTURE(BM_ControlStepSampled, smc_di, "smc-di");
 BENCHMARK_CAPTURE(BM_ControlStepSampledController, pd, "pd");
 BENCHMARK_CAPTURE(BM_ControlStepSampledController, pd_smcv, "pd-smcv");
 BENCHMARK_CAPTURE(BM_ControlStepSampledController, smc_di, "smc-di");
+
+BENCHMARK_CAPTURE(BM_ControlStepWithReference, circle, 0);
+BENCHMARK_CAPTURE(BM_ControlStepWithReference, waypoints_10000, 10000);
 
 BENCHMARK(BM_FormationForward);
 BENCHMARK(BM_FormationInverse);

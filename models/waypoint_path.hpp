@@ -35,27 +35,33 @@
 // sides of the one elimination. Time and memory are O(n). Kept by hand
 // because Eigen has no banded solver and its SparseLU (tried first, natural
 // ordering) costs 5 times the memory: for 10^6 rows of a circle SparseLU took
-// 2.27 s and 691 MB peak, the band 0.58 s and 140 MB; for 10^7 rows (the
-// loader's limit) the band takes 5.6 s and 1.4 GB, a quarter of it the
-// input columns (measured with a 20-line program timing WaypointPath(t, x, y)
-// and reading getrusage's ru_maxrss, this machine). Eigen's SplineFitting::Interpolate is not used:
-// it solves the same system densely (FullPivLU, O(n^3)).
+// 2.27 s and 691 MB peak, the band 0.58 s and 140 MB (the whole
+// WaypointPath with its evaluation table: 1.3 s and 171 MB); for 10^7 rows
+// (the loader's limit) the band takes 5.6 s and 1.4 GB, a quarter of it the
+// input columns (WaypointPath: 12.6 s and 1.7 GB) (measured with a 20-line program timing
+// WaypointPath(t, x, y) and reading getrusage's ru_maxrss, this machine). Eigen's
+// SplineFitting::Interpolate is not used: it solves the same system densely (FullPivLU, O(n^3)).
 //
-// Evaluation. Eigen::Spline<double, Dim, 5>::derivatives<Order>(t): one
-// binary search for the knot span (Spline::Span, std::upper_bound over the
-// knots, O(log n)) and the non-zero basis derivatives by de Boor's recurrence
-// (Piegl & Tiller A2.3, a few hundred flops), then 6 products per coordinate
-// and derivative. All of it is fixed-size (Degree = 5 is a template argument):
-// no allocation. WaypointPath evaluates x, y and theta with one span search and
-// one basis evaluation: about 150-220 ns per derivatives() call (10^3 to 3·10^6
-// rows, this machine). Eigen documents the parameter as u in [0, 1]; its code
-// uses only differences of knots, so the knots are the times in seconds and
-// the derivatives are d^k/dt^k directly (no chain-rule factor).
+// Evaluation. WaypointSpline evaluates with Eigen::Spline<double, Dim,
+// 5>::derivatives<Order>(t): one binary search for the knot span
+// (Spline::Span, std::upper_bound over the knots, O(log n)) and the non-zero
+// basis derivatives by de Boor's recurrence (Piegl & Tiller A2.3), all
+// fixed-size: about 200 ns a call. WaypointPath, which the closed loop
+// evaluates at every right-hand side, converts the fitted spline once into its
+// piecewise-polynomial form (tabulate(): Taylor coefficients of every piece
+// at its left knot, from Eigen's derivatives<5> there) and evaluates by a
+// binary search over the breaks and Horner's rule: the sampled control step
+// with its reference costs 235 ns on a 10,000-row path against 182 ns on the
+// circle's closed form, where Eigen's evaluation made it 406 ns
+// (BM_ControlStepWithReference). The table costs 12 doubles a row (18 with
+// theta) and doubles the fit's time. Eigen documents the parameter as u in
+// [0, 1]; its code uses only differences of knots, so the knots are the
+// times in seconds and the derivatives are d^k/dt^k directly.
 //
 // Outside [t_0, t_{n-1}] nothing is extrapolated: derivatives(t) and heading(t)
 // evaluate at t clamped to the span (the value and derivatives at the nearest
-// end). A run must lie within the span (the loader is to refuse one that
-// does not); the clamp only catches an integrator that evaluates a hair past the
+// end). A run must lie within the span (the scenario reader refuses one
+// that does not); the clamp only catches an integrator that evaluates a hair past the
 // end (CVODE may step past t_final and interpolate back). No assertion, for
 // the same reason.
 //
@@ -323,11 +329,13 @@ class WaypointPath {
   WaypointPath(const std::vector<double>& t, const std::vector<double>& x,
                const std::vector<double>& y)
       : spline_(checked_fit(t, x, y, nullptr)), has_theta_(false) {
+    tabulate();
     hold_headings(t);
   }
   WaypointPath(const std::vector<double>& t, const std::vector<double>& x,
                const std::vector<double>& y, const std::vector<double>& theta)
       : spline_(checked_fit(t, x, y, &theta)), has_theta_(true) {
+    tabulate();
     hold_headings(t);
   }
 
@@ -339,12 +347,12 @@ class WaypointPath {
   /// x, y and their first three time derivatives at t, clamped to
   /// [t_begin_s, t_end_s]. O(log n), no allocation.
   PathDerivatives derivatives(double t_s) const {
-    const auto d = spline_.derivatives<3>(clamp(t_s));
+    const double t = clamp(t_s);
+    const std::size_t j = interval(t);
+    const double dt = t - breaks_[j];
     PathDerivatives p;
-    for (int k = 0; k < 4; ++k) {
-      p.x[k] = d(0, k);
-      p.y[k] = d(1, k);
-    }
+    evaluate(&poly_[(j * dims_ + 0) * 6], dt, p.x);
+    evaluate(&poly_[(j * dims_ + 1) * 6], dt, p.y);
     return p;
   }
 
@@ -352,8 +360,11 @@ class WaypointPath {
   /// with a theta column (has_theta()).
   HeadingDerivatives heading(double t_s) const {
     assert(has_theta_ && "WaypointPath::heading needs a theta column");
-    const auto d = spline_.derivatives<2>(clamp(t_s));
-    return HeadingDerivatives{{d(2, 0), d(2, 1), d(2, 2)}};
+    const double t = clamp(t_s);
+    const std::size_t j = interval(t);
+    double d[4];
+    evaluate(&poly_[(j * dims_ + 2) * 6], t - breaks_[j], d);
+    return HeadingDerivatives{{d[0], d[1], d[2]}};
   }
 
   const SplineType& spline() const { return spline_; }
@@ -452,6 +463,46 @@ class WaypointPath {
   }
   double clamp(double t_s) const { return std::min(std::max(t_s, t_begin_s()), t_end_s()); }
 
+  /// The polynomial piece of every knot interval, as Taylor coefficients at
+  /// its left knot: poly_[(j dims_ + d) 6 + m] = s_d^(m)(breaks_[j]) / m!.
+  /// Evaluating that (a binary search over the breaks, then Horner) is what
+  /// derivatives() and heading() do (the top of this file says why).
+  void tabulate() {
+    const auto& knots = spline_.knots();
+    const Eigen::Index p = detail::kWaypointDegree;
+    breaks_.clear();
+    for (Eigen::Index k = p; k + p < knots.size(); ++k)
+      if (breaks_.empty() || knots(k) > breaks_.back()) breaks_.push_back(knots(k));
+    dims_ = has_theta_ ? 3 : 2;
+    const std::size_t dims = static_cast<std::size_t>(dims_);
+    poly_.assign((breaks_.size() - 1) * dims * 6, 0.0);
+    static constexpr double kFactorial[6] = {1, 1, 2, 6, 24, 120};
+    for (std::size_t j = 0; j + 1 < breaks_.size(); ++j) {
+      // At the left knot Eigen's span is the interval to its right (its
+      // upper_bound), so these are the right-hand derivatives of piece j.
+      const auto d = spline_.derivatives<detail::kWaypointDegree>(breaks_[j]);
+      for (std::size_t dim = 0; dim < dims; ++dim)
+        for (int m = 0; m <= p; ++m)
+          poly_[(j * dims + dim) * 6 + static_cast<std::size_t>(m)] =
+              d(static_cast<Eigen::Index>(dim), m) / kFactorial[m];
+    }
+  }
+
+  /// The piece holding t (already clamped): the last break <= t, the last
+  /// piece at t_end.
+  std::size_t interval(double t) const {
+    const auto after = std::upper_bound(breaks_.begin() + 1, breaks_.end() - 1, t);
+    return static_cast<std::size_t>(after - breaks_.begin()) - 1;
+  }
+
+  /// d[k] = d^k/dt^k of the piece c at dt from its left knot, k = 0..3.
+  static void evaluate(const double* c, double dt, double d[4]) {
+    d[0] = ((((c[5] * dt + c[4]) * dt + c[3]) * dt + c[2]) * dt + c[1]) * dt + c[0];
+    d[1] = (((5 * c[5] * dt + 4 * c[4]) * dt + 3 * c[3]) * dt + 2 * c[2]) * dt + c[1];
+    d[2] = ((20 * c[5] * dt + 12 * c[4]) * dt + 6 * c[3]) * dt + 2 * c[2];
+    d[3] = (60 * c[5] * dt + 24 * c[4]) * dt + 6 * c[3];
+  }
+
   /// held_[i] = the tangent heading at the latest moving waypoint <= i
   /// (entries before the first moving waypoint are never read).
   void hold_headings(const std::vector<double>& t) {
@@ -471,6 +522,9 @@ class WaypointPath {
 
   SplineType spline_;
   bool has_theta_;
+  std::vector<double> breaks_;   ///< the distinct knots [s], tabulate()
+  std::vector<double> poly_;     ///< the pieces' Taylor coefficients, tabulate()
+  int dims_ = 2;                 ///< x, y (and theta)
   std::vector<double> times_;    ///< the waypoint times t_i [s]
   std::vector<double> held_;     ///< hold_headings()
   std::size_t moving_from_ = 0;  ///< the first moving waypoint (size() if none)

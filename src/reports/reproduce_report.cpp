@@ -210,7 +210,8 @@ Figure formation_error_figure(const std::string& label, const std::vector<Report
   return fig;
 }
 
-Figure centroid_path_figure(const std::string& label, const std::vector<ReportRun>& runs) {
+Figure centroid_path_figure(const std::string& label, const std::vector<ReportRun>& runs,
+                            const std::string& reference_title) {
   Figure fig;
   fig.title = "Centroid path against the reference, " + label;
   fig.width_px = 900;
@@ -221,7 +222,7 @@ Figure centroid_path_figure(const std::string& label, const std::vector<ReportRu
   panel.ylabel = "y [m]";
   panel.equal_axes = true;
   PlotSeries ref;
-  ref.title = "reference";
+  ref.title = reference_title;
   for (const auto& row : runs.front().result->trace) {
     ref.x.push_back(row.q_d(kXc));
     ref.y.push_back(row.q_d(kYc));

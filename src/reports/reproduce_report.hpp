@@ -54,7 +54,9 @@ std::string cascade_color(const std::string& controller);
 /// the centroid figure takes the reference from the first.
 Figure formation_error_figure(const std::string& label, const std::vector<ReportRun>& runs,
                               const std::vector<double>& markers);
-Figure centroid_path_figure(const std::string& label, const std::vector<ReportRun>& runs);
+/// The reference's legend entry is `reference_title` (a waypoint path names its file).
+Figure centroid_path_figure(const std::string& label, const std::vector<ReportRun>& runs,
+                            const std::string& reference_title = "reference");
 Figure command_figure(const std::string& label, const std::vector<ReportRun>& runs,
                       const std::vector<double>& markers);
 

@@ -176,7 +176,12 @@ void write_simulate_report(const std::string& label, const Scenario& scenario,
         scenario.disturbance->time_s < scenario.simulation.duration_s)
       markers.push_back(scenario.disturbance->time_s);
     render_figure(formation_error_figure(label, curves, markers), dir / "figures" / "errors");
-    render_figure(centroid_path_figure(label, curves), dir / "figures" / "centroid");
+    render_figure(
+        centroid_path_figure(label, curves,
+                             scenario.reference.waypoints_file.empty()
+                                 ? std::string("reference")
+                                 : "reference (" + scenario.reference.waypoints_file + ")"),
+        dir / "figures" / "centroid");
     render_figure(command_figure(label, curves, markers), dir / "figures" / "commands");
     md << "## Figures\n\n"
        << "![Formation errors q~ = q_d - q against time](figures/errors.svg)\n\n"

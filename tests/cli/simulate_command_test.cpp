@@ -198,5 +198,36 @@ TEST(SimulateJson, AFailedRunPrintsItsStatusTimeAndMessage) {
   EXPECT_EQ(ok["status"], "ok");
 }
 
+// A user's path (examples/paths): the waypoint scenario runs, its report
+// names the file in the summary and in the centroid figure's legend, and a
+// bad row is one line naming the file, line and column, exit 2.
+TEST(SimulateWaypoints, TheExamplePathRunsAndItsReportNamesTheFile) {
+  const fs::path dir = fresh_report_dir("simulate-waypoints");
+  const std::string scenario = std::string(FORMTUNE_SOURCE_DIR) + "/examples/paths/survey.yaml";
+  const auto r = run_formtune("simulate '" + scenario + "' --report '" + dir.string() + "'");
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  const std::string csv = std::string(FORMTUNE_SOURCE_DIR) + "/examples/paths/survey.csv";
+  EXPECT_THAT(read_bytes(dir / "report.md"),
+              HasSubstr("reference waypoints (112 rows from " + csv + ", t from 0 to 111 s)"));
+  EXPECT_THAT(read_bytes(dir / "figures" / "centroid.gp"), HasSubstr("reference (" + csv + ")"));
+  // The planner's points without times, run at reference.speed.
+  const auto p = run_formtune("simulate '" + std::string(FORMTUNE_SOURCE_DIR) +
+                              "/examples/paths/planner.yaml' --json");
+  ASSERT_EQ(p.exit_status, 0) << p.err;
+  EXPECT_EQ(nlohmann::json::parse(p.out)["status"], "ok");  // one cascade: one object
+  // A bad cell.
+  fs::create_directories(dir);
+  std::string text = read_bytes(scenario);
+  const std::string bad_csv = (dir / "bad.csv").string();
+  formtune::testing::write_file(bad_csv, "t,x,y\n0,10.5,0.3\n1,10.5,0.5\n2,10.5,nan\n");
+  text.replace(text.find("file: survey.csv"), 16, "file: '" + bad_csv + "'");
+  formtune::testing::write_file((dir / "bad.yaml").string(), text);
+  const auto bad = run_formtune("simulate '" + (dir / "bad.yaml").string() + "'");
+  EXPECT_EQ(bad.exit_status, 2);
+  EXPECT_EQ(bad.err, "formtune: " + (dir / "bad.yaml").string() + ": reference.file: " + bad_csv +
+                         ": line 4, column 3 (y): expected a finite number, got 'nan'\n");
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace formtune

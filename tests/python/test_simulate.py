@@ -61,6 +61,56 @@ def test_dict_and_path_forms_equal_program(program, tmp_path, changes):
     assert from_dict.source == "<dict>" and from_path.source == str(path)
 
 
+def circle_rows(spacing_s, duration_s):
+    """The paper's circle sampled every spacing_s over [0, duration_s], as numpy arrays."""
+    t = np.arange(0.0, duration_s + 0.5 * spacing_s, spacing_s)
+    return t, 1 + 10 * np.cos(0.01 * t), 1 + 10 * np.sin(0.01 * t)
+
+
+@pytest.mark.parametrize("sampled", [False, True])
+def test_waypoints_from_arrays_give_the_circle_and_equal_the_program(program, tmp_path, sampled):
+    # docs/formats.md §1: the waypoint rows as numpy arrays, without a file.
+    # Sampled from the paper's circle once a second they give the circle's
+    # ISE to 1e-6 relative (docs/model.md §3.7), and the same rows in a file
+    # give the program's numbers to the last digit.
+    changes = {"simulation.sample_time": 0.1} if sampled else {
+        "simulation.rtol": 1e-9, "simulation.atol": 1e-12}
+    circle = short_scenario(**changes)
+    t, x, y = circle_rows(1.0, 10.0)
+    scenario = copy.deepcopy(circle)
+    scenario["reference"] = {"type": "waypoints", "t": t, "x": x, "y": y,
+                             "d1": 2.0, "d2": 2.0, "beta": 1.0471975511965976}
+    from_arrays = formtune.simulate(scenario)
+    analytic = formtune.simulate(circle)
+    assert from_arrays.ok, from_arrays.message
+    for name, value in analytic.ise.items():
+        assert from_arrays.ise[name] == pytest.approx(value, rel=1e-6), name
+    with open(tmp_path / "circle.csv", "w") as f:
+        f.write("t,x,y\n" + "".join(f"{a!r},{b!r},{c!r}\n" for a, b, c in zip(t, x, y)))
+    in_file = copy.deepcopy(scenario)
+    in_file["reference"] = {"type": "waypoints", "file": "circle.csv",
+                            "d1": 2.0, "d2": 2.0, "beta": 1.0471975511965976}
+    path = write_yaml(tmp_path / "scenario.yaml", in_file)
+    assert from_arrays.to_json() == program.json("simulate", path)
+
+
+def test_bad_waypoint_arrays_are_refused_naming_the_key_and_row():
+    t, x, y = circle_rows(1.0, 10.0)
+    t[3] = t[2]
+    scenario = short_scenario()
+    scenario["reference"] = {"type": "waypoints", "t": t, "x": x, "y": y,
+                             "d1": 2.0, "d2": 2.0, "beta": 1.0}
+    with pytest.raises(formtune.InputError, match=r"reference: row 3 \(t\): time must be "
+                                                  r"strictly increasing, got 2 after 2"):
+        formtune.simulate(scenario)
+    scenario["reference"]["t"] = np.arange(0.0, 5.5, 1.0)  # ends before the 10 s run
+    scenario["reference"]["x"] = x[:6]
+    scenario["reference"]["y"] = y[:6]
+    with pytest.raises(formtune.InputError, match=r"simulation.duration: the run \[0, 10\] s "
+                                                  r"must lie within the waypoints' time span"):
+        formtune.simulate(scenario)
+
+
 def test_result_shapes_and_types():
     r = formtune.simulate(short_scenario())
     for metric in (r.ise, r.iae, r.itae):

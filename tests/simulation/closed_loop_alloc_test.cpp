@@ -15,52 +15,76 @@
 namespace formtune {
 namespace {
 
-TEST(ClosedLoopAllocationTest, RightHandSidesAllocateNothing) {
-  for (auto name : kCascadeNames) {
-    Scenario s = load_scenario("paper-exp1", std::string(name));
-    s.robot.saturation = Saturation{0.75, 1.745};
-    detail::ClosedLoop loop(s);
-    detail::SampledPlantRhs plant_rhs(s.reference, s.robot.a_m, s.robot.phi);
-    double y[detail::kSampledStates] = {};
-    for (int i = 0; i < 3; ++i)
-      for (int k = 0; k < 5; ++k) y[5 * i + k] = s.initial[i](k);
-    y[3] = 0.1;
-    y[9] = -0.05;
-    double ydot[detail::kSampledStates], yQdot[detail::kQuadratures];
-    plant_rhs.held_U_ref_ << 0.2, 0.1, 0.3, -0.1, 0.1, 0.0;
-    const long before = testing::allocations();
-    bool ok = true;
-    for (int k = 0; k < 1000; ++k) {
-      const double t = 0.01 * k;
-      ok = loop.continuous_rhs(t, y, ydot) && ok;
-      ok = loop.quadrature_rhs(t, y, yQdot) && ok;
-      ok = plant_rhs(t, y, ydot) && ok;
-    }
-    EXPECT_EQ(testing::allocations() - before, 0) << name;
-    EXPECT_TRUE(ok) << name;
+/// The reference as a waypoint path through 200 rows of itself, with a
+/// theta column when `with_theta` (docs/model.md §3.7): its evaluation is in
+/// every right-hand side and control step, so it must allocate nothing too.
+ReferenceSpec as_waypoints(const ReferenceSpec& ref, bool with_theta) {
+  std::vector<double> t, x, y, theta;
+  for (int i = 0; i < 200; ++i) {
+    const PathDerivatives p = centroid_path(ref, 0.5 * i);
+    t.push_back(0.5 * i);
+    x.push_back(p.x[0]);
+    y.push_back(p.y[0]);
+    theta.push_back(-0.01 * 0.5 * i);
   }
+  ReferenceSpec out = ref;
+  out.type = PathType::kWaypoints;
+  out.waypoints = with_theta ? std::make_shared<const WaypointPath>(t, x, y, theta)
+                             : std::make_shared<const WaypointPath>(t, x, y);
+  out.theta_tangent = !with_theta;
+  return out;
+}
+
+TEST(ClosedLoopAllocationTest, RightHandSidesAllocateNothing) {
+  for (int path = 0; path < 3; ++path)
+    for (auto name : kCascadeNames) {
+      Scenario s = load_scenario("paper-exp1", std::string(name));
+      if (path > 0) s.reference = as_waypoints(s.reference, path == 2);
+      s.robot.saturation = Saturation{0.75, 1.745};
+      detail::ClosedLoop loop(s);
+      detail::SampledPlantRhs plant_rhs(s.reference, s.robot.a_m, s.robot.phi);
+      double y[detail::kSampledStates] = {};
+      for (int i = 0; i < 3; ++i)
+        for (int k = 0; k < 5; ++k) y[5 * i + k] = s.initial[i](k);
+      y[3] = 0.1;
+      y[9] = -0.05;
+      double ydot[detail::kSampledStates], yQdot[detail::kQuadratures];
+      plant_rhs.held_U_ref_ << 0.2, 0.1, 0.3, -0.1, 0.1, 0.0;
+      const long before = testing::allocations();
+      bool ok = true;
+      for (int k = 0; k < 1000; ++k) {
+        const double t = 0.01 * k;
+        ok = loop.continuous_rhs(t, y, ydot) && ok;
+        ok = loop.quadrature_rhs(t, y, yQdot) && ok;
+        ok = plant_rhs(t, y, ydot) && ok;
+      }
+      EXPECT_EQ(testing::allocations() - before, 0) << name << ", path " << path;
+      EXPECT_TRUE(ok) << name;
+    }
 }
 
 TEST(ClosedLoopAllocationTest, TheSampledControllerAndPlantAllocateNothingPerSample) {
-  for (auto name : kCascadeNames) {
-    Scenario s = load_scenario("paper-exp2", std::string(name));
-    s.simulation.sample_time_s = 0.1;
-    s.simulation.duration_s = 60.0;  // crosses the disturbance at 50 s
-    s.robot.saturation = Saturation{0.75, 1.745};
-    SampledPlant plant(s);
-    SampledController controller(cascade_config(s), 0.1);
-    const long before = testing::allocations();
-    for (long k = 0; k < 600; ++k) {
-      const double t_k = 0.1 * k;
-      const ControlOutput& out =
-          controller.step(t_k, plant.robots(), evaluate_reference(s.reference, t_k));
-      if (!controller.ok() || plant.advance(out.U_ref, 0.1 * (k + 1)) != SimulationStatus::kOk)
-        break;
+  for (int path = 0; path < 2; ++path)
+    for (auto name : kCascadeNames) {
+      Scenario s = load_scenario("paper-exp2", std::string(name));
+      s.simulation.sample_time_s = 0.1;
+      s.simulation.duration_s = 60.0;  // crosses the disturbance at 50 s
+      if (path > 0) s.reference = as_waypoints(s.reference, false);
+      s.robot.saturation = Saturation{0.75, 1.745};
+      SampledPlant plant(s);
+      SampledController controller(cascade_config(s), 0.1);
+      const long before = testing::allocations();
+      for (long k = 0; k < 600; ++k) {
+        const double t_k = 0.1 * k;
+        const ControlOutput& out =
+            controller.step(t_k, plant.robots(), evaluate_reference(s.reference, t_k));
+        if (!controller.ok() || plant.advance(out.U_ref, 0.1 * (k + 1)) != SimulationStatus::kOk)
+          break;
+      }
+      EXPECT_EQ(testing::allocations() - before, 0) << name;
+      EXPECT_TRUE(controller.ok() && plant.ok()) << name << ": " << plant.message();
+      EXPECT_NEAR(plant.time_s(), 60.0, 1e-9) << name;
     }
-    EXPECT_EQ(testing::allocations() - before, 0) << name;
-    EXPECT_TRUE(controller.ok() && plant.ok()) << name << ": " << plant.message();
-    EXPECT_NEAR(plant.time_s(), 60.0, 1e-9) << name;
-  }
 }
 
 TEST(ClosedLoopTest, BetweenSampleErrorMatchesTheControllers) {
@@ -89,6 +113,9 @@ TEST(ClosedLoopTest, BetweenSampleErrorMatchesTheControllers) {
 TEST(ClosedLoopAllocationTest, TheCounterSeesAllocations) {
   const long before = testing::allocations();
   auto* p = new std::vector<double>(10);
+  // The buffer's address escapes, so the compiler cannot elide its
+  // allocation (GCC may drop an unused new/delete pair once inlined).
+  asm volatile("" : : "r"(p->data()) : "memory");
   delete p;
   EXPECT_GE(testing::allocations() - before, 2);
 }

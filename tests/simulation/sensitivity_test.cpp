@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -142,6 +143,25 @@ TEST_P(SensitivityTest, MatchesCentralDifferencesWithABindingSaturation) {
   // its own tolerances are tightened 1000x. Hence 3e-3 here; the smooth
   // case above holds 1e-4.
   expect_matches_differences(scenario_for(GetParam(), true), GetParam().sampled ? 1e-4 : 3e-3);
+}
+
+TEST_P(SensitivityTest, MatchesCentralDifferencesOnAWaypointPath) {
+  // docs/model.md §3.7: the centroid on a waypoint path (a planner's S-bend,
+  // 9 uneven rows over 0-8 s, heading tangent), no saturation, so the cost
+  // is smooth: the spline's exact derivatives feed qdot_d, qddot_d and the
+  // heading's, and a wrong one (a missing third derivative in thetad'') is
+  // off by far more than 1e-4.
+  Scenario s = scenario_for(GetParam(), false);
+  const std::vector<double> t = {0, 0.7, 2, 3.1, 4, 5.2, 6, 7.3, 8};
+  std::vector<double> x, y;
+  for (const double ti : t) {
+    x.push_back(10.0 + 0.12 * ti + 0.05 * std::sin(0.9 * ti));
+    y.push_back(0.3 + 0.2 * ti - 0.004 * ti * ti * ti);
+  }
+  s.reference.type = PathType::kWaypoints;
+  s.reference.waypoints = std::make_shared<const WaypointPath>(t, x, y);
+  ASSERT_EQ(s.validate(), "");
+  expect_matches_differences(s, 1e-4);
 }
 
 TEST_P(SensitivityTest, TheRunIsTheSimulation) {
