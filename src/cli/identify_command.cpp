@@ -19,6 +19,7 @@
 #include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "cli/command.hpp"
@@ -29,6 +30,7 @@
 #include "formtune/formats/pose_log_file.hpp"
 #include "formtune/formats/identification_json.hpp"
 #include "formtune/reports/identification_report.hpp"
+#include "formtune/reports/report_directory.hpp"
 #include "formtune/formats/identified_robot.hpp"
 #include "formtune/models/errors.hpp"
 #include "formtune/tuning/identification/identification.hpp"
@@ -379,16 +381,16 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
            for (auto& part : read_identification_logs(path)) logs.push_back(std::move(part));
          for (const auto& path : opt->validate)
            for (auto& part : read_identification_logs(path)) validation.push_back(std::move(part));
-         // No output may be one of the logs or the other output.
-         io::FileRoles files;
+         // No output may be one of the logs or the other output, and the
+         // report directory, which the report replaces whole, may hold none.
+         ReportRunFiles files;
          for (const auto& path : opt->logs) files.input(path, "log");
          for (const auto& path : opt->validate) files.input(path, "validation log");
-         files.output(opt->out, "robot file");
-         if (!opt->report.empty()) {
-           files.output(opt->report, "report directory");
-           files.output(std::filesystem::path(opt->report) / "report.md", "report");
-         }
+         files.output(opt->out, "robot file", "--out");
+         files.report_directory(opt->report, "--report");
          files.check();
+         std::optional<ReportDirectory> report_dir;
+         if (!opt->report.empty()) report_dir.emplace(opt->report, "--report");
          auto cut = [](std::vector<IdentificationLog>& set, const std::string& option,
                        const std::string& range) {
            const auto [a, b] = parse_range(option, range);
@@ -450,7 +452,15 @@ void add_identify_command(CLI::App& app, CommandList& commands) {
            IdentificationReportOptions ro;
            ro.command = command_line(*opt);
            ro.robot_file = out;
-           write_identification_report(report, ro, opt->report);
+           // Ctrl-C while the report is written: abandoned, DIR as it was.
+           const InterruptGuard interrupt;
+           report_dir->stop_on(&interrupt_flag());
+           try {
+             write_identification_report(report, ro, *report_dir);
+           } catch (const ReportInterrupted& e) {
+             std::cerr << "formtune identify: " << io::one_line(e.what()) << "\n";
+             return 130;
+           }
          }
          if (opt->json) {
            std::cout << identification_json(report, out).dump(2) << "\n";

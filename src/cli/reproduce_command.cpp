@@ -3,11 +3,14 @@
 #include <atomic>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <thread>
 
 #include "cli/command.hpp"
 #include "cli/interrupt.hpp"
 #include "formtune/formats/result_output.hpp"
+#include "formtune/models/errors.hpp"
+#include "formtune/reports/report_directory.hpp"
 #include "formtune/reports/reproduce_report.hpp"
 #include "formtune/formats/scenario_yaml.hpp"
 
@@ -28,6 +31,9 @@ void add_reproduce_command(CLI::App& app, CommandList& commands) {
 
   commands.push_back(
       {sub, [opt]() -> int {
+         // The report replaces DIR whole: refused now if it may not.
+         std::optional<ReportDirectory> report;
+         if (!opt->out_dir.empty()) report.emplace(opt->out_dir, "--out");
          std::vector<std::pair<std::string, Scenario>> experiments;
          for (const auto& e : paper_experiments())
            experiments.emplace_back(e.preset, load_scenario(e.preset));
@@ -49,7 +55,17 @@ void add_reproduce_command(CLI::App& app, CommandList& commands) {
          for (const auto& run : runs)
            if (!run.result.ok())
              throw RunFailure(run.experiment + " " + run.controller + ": " + run.result.message);
-         if (!opt->out_dir.empty()) write_reproduce_report(runs, opt->out_dir);
+         if (report) {
+           // Ctrl-C while the report is written: abandoned, DIR as it was.
+           const InterruptGuard interrupt;
+           report->stop_on(&interrupt_flag());
+           try {
+             write_reproduce_report(runs, *report);
+           } catch (const ReportInterrupted& e) {
+             std::cerr << "formtune: " << io::one_line(e.what()) << "\n";
+             return 130;
+           }
+         }
          if (opt->json) {
            std::cout << study_json(runs).dump(2) << "\n";
          } else {

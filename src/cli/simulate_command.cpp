@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "cli/command.hpp"
 #include "cli/interrupt.hpp"
@@ -17,6 +18,7 @@
 #include "formtune/formats/result_output.hpp"
 #include "formtune/reports/simulation_table.hpp"
 #include "formtune/formats/scenario_yaml.hpp"
+#include "formtune/reports/report_directory.hpp"
 #include "formtune/reports/simulate_report.hpp"
 
 namespace formtune::cli {
@@ -110,18 +112,17 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
            if (const std::string why = trace_size_problem(scenario, options); !why.empty())
              throw InputError("--trace-interval: " + why);
          }
-         io::FileRoles files;
+         // No output may be an input or another output, and the report
+         // directory, which the report replaces whole, may hold neither.
+         ReportRunFiles files;
          if (io::path_exists(opt->scenario))
            files.input(opt->scenario, "scenario file");  // not a preset
          files.inputs(read.paths(), "input file (read for the scenario)");
-         files.output(opt->trace_path, "trace file");
-         if (!opt->report_dir.empty()) {
-           files.output(opt->report_dir, "report directory");
-           files.output(std::filesystem::path(opt->report_dir) / "report.md", "report");
-           files.output(std::filesystem::path(opt->report_dir) / "results.json",
-                        "report's results.json");
-         }
+         files.output(opt->trace_path, "trace file", "--trace");
+         files.report_directory(opt->report_dir, "--report");
          files.check();
+         std::optional<ReportDirectory> report;
+         if (!opt->report_dir.empty()) report.emplace(opt->report_dir, "--report");
          // The temporary is created up front: a path that cannot be written is
          // refused before the simulation, and a failed run replaces nothing.
          std::unique_ptr<io::AtomicFile> trace_file;
@@ -162,8 +163,16 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
            }
            if (interval->count() > 0 && !sampled)
              command += " --trace-interval " + format_number(opt->trace_interval_s, 6);
-           write_simulate_report(opt->scenario, scenario, results, opt->report_dir, command,
-                                 opt->trace_interval_s);
+           // Ctrl-C while the report is written: abandoned, DIR as it was.
+           const InterruptGuard interrupt;
+           report->stop_on(&interrupt_flag());
+           try {
+             write_simulate_report(opt->scenario, scenario, results, *report, command,
+                                   opt->trace_interval_s);
+           } catch (const ReportInterrupted& e) {
+             std::cerr << "formtune: " << io::one_line(e.what()) << "\n";
+             return 130;
+           }
          }
 
          const SimulationResult* failed = nullptr;

@@ -23,6 +23,7 @@
 #include "formtune/formats/tuning_history.hpp"
 #include "formtune/formats/tuning_json.hpp"
 #include "formtune/formats/tuning_yaml.hpp"
+#include "formtune/reports/report_directory.hpp"
 #include "formtune/reports/tuning_report.hpp"
 #include "formtune/formats/atomic_file.hpp"
 #include "formtune/models/errors.hpp"
@@ -197,20 +198,20 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
                                               ? opt->resume
                                               : default_history_path(opt->tuning_file);
          // No output may be a file the tuning file read (its scenarios, their
-         // robot and controller files) or another output. Resumed in place, the
-         // history is both, by design.
-         io::FileRoles files;
+         // robot and controller files) or another output, and the report
+         // directory, which the report replaces whole, may hold none of them.
+         // Resumed in place, the history is both input and output, by design.
+         ReportRunFiles files;
          files.input(opt->tuning_file, "tuning file");
          files.inputs(problem.input_files, "input file (read for the tuning file)");
          if (!opt->resume.empty() && !io::same_file(opt->resume, history_path))
            files.input(opt->resume, "resumed history");
-         files.output(history_path, "history");
-         if (!opt->report.empty()) {
-           files.output(opt->report, "report directory");
-           files.output(std::filesystem::path(opt->report) / "report.md", "report");
-         }
-         files.output(opt->out, "controller file");
+         files.output(history_path, "history", opt->history.empty() ? "" : "--history");
+         files.output(opt->out, "controller file", "--out");
+         files.report_directory(opt->report, "--report");
          files.check();
+         std::optional<ReportDirectory> report;
+         if (!opt->report.empty()) report.emplace(opt->report, "--report");
          // --out: refused now if it cannot be written, not after the tuning.
          std::unique_ptr<io::AtomicFile> out_file;
          if (!opt->out.empty())
@@ -255,9 +256,18 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
          else
            write_tuning_report(std::cout, opt->tuning_file, problem, results, shown_history);
          std::cout.flush();
-         if (!opt->report.empty())
-           write_tuning_report_directory(opt->report, opt->tuning_file, problem, results, points,
-                                         shown_history);
+         if (report) {
+           // Ctrl-C while the report is written: abandoned, DIR as it was.
+           const InterruptGuard interrupt;
+           report->stop_on(&interrupt_flag());
+           try {
+             write_tuning_report_directory(*report, opt->tuning_file, problem, results, points,
+                                           shown_history);
+           } catch (const ReportInterrupted& e) {
+             std::cerr << "formtune: " << io::one_line(e.what()) << "\n";
+             return 130;
+           }
+         }
 
          if (out_file) write_winner(*out_file, opt->tuning_file, problem, results);
 

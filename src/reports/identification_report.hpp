@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "formtune/reports/report_directory.hpp"
 #include "formtune/tuning/identification/identification.hpp"
 
 namespace formtune {
@@ -41,10 +42,10 @@ std::vector<std::string> identification_figure_stems(
 /// Writes DIR/report.md, DIR/identification.json (identification_json),
 /// DIR/fits/STEM.csv (t, u_ref, w_ref, u, w, u_sim, w_sim per log, every
 /// sample) and the figures DIR/figures/STEM.{svg,png} with their gnuplot
-/// scripts and data. Creates DIR. Throws InputError when DIR cannot be made,
-/// RunFailure when gnuplot fails.
+/// scripts and data, replacing DIR whole or leaving it as it was
+/// (report_directory.hpp). Throws InputError when DIR cannot be made,
+/// RunFailure when gnuplot fails, ReportInterrupted on Ctrl-C.
 void write_identification_report(const identification::IdentificationReport& report,
-                                 const IdentificationReportOptions& options,
-                                 const std::filesystem::path& dir);
+                                 const IdentificationReportOptions& options, ReportDirectory& dir);
 
 }  // namespace formtune

@@ -9,11 +9,15 @@
 #include <map>
 #include <sstream>
 
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <csignal>
 
 #include "formtune/formats/atomic_file.hpp"
 #include "formtune/formats/csv.hpp"
 #include "formtune/models/errors.hpp"
+#include "formtune/reports/report_directory.hpp"
 
 namespace formtune {
 
@@ -319,6 +323,15 @@ void render_figure(const Figure& fig, const std::filesystem::path& stem) {
     std::filesystem::remove(log, ec);
     std::filesystem::remove(svg_tmp, ec);
     std::filesystem::remove(png_tmp, ec);
+    // Ctrl-C reached gnuplot (the terminal signals the whole foreground
+    // process group) while system(3) ignored SIGINT here: raised again, so
+    // that the program's handler (or the default action) sees it.
+    if (status != -1 && ((WIFSIGNALED(status) && WTERMSIG(status) == SIGINT) ||
+                         (WIFEXITED(status) && WEXITSTATUS(status) == 128 + SIGINT))) {
+      std::raise(SIGINT);
+      throw ReportInterrupted("gnuplot was interrupted drawing " + script.string() +
+                              "; the old figure files are left as they were");
+    }
     throw RunFailure("gnuplot failed on " + script.string() +
                      (first_line.empty() ? "" : ": " + io::one_line(first_line, 200)) +
                      " (is gnuplot-nox installed? is the disk full?); the old figure files are "

@@ -58,7 +58,9 @@ struct Figure {
 };
 
 /// Writes STEM.dat, STEM.gp and the figures STEM.svg and STEM.png. Throws
-/// RunFailure if gnuplot is missing or fails (its message included).
+/// RunFailure if gnuplot is missing or fails (its message included); if
+/// gnuplot was killed by SIGINT (Ctrl-C), raises SIGINT again in this
+/// process and throws ReportInterrupted (report_directory.hpp).
 void render_figure(const Figure& figure, const std::filesystem::path& stem);
 
 /// Whether a gnuplot program is on the PATH.

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "formtune/reports/plot.hpp"
+#include "formtune/reports/report_directory.hpp"
 #include "formtune/simulation/reproduce.hpp"
 
 namespace formtune {
@@ -59,9 +60,9 @@ Figure command_figure(const std::string& label, const std::vector<ReportRun>& ru
                       const std::vector<double>& markers);
 
 /// Writes DIR/report.md, tables.md, results.json, the figures (SVG and PNG,
-/// with their gnuplot scripts and data) and traces/*.csv. The runs must have
-/// been simulated with a trace.
-void write_reproduce_report(const std::vector<ExperimentRun>& runs,
-                            const std::filesystem::path& dir);
+/// with their gnuplot scripts and data) and traces/*.csv, replacing DIR whole
+/// or leaving it as it was (report_directory.hpp). The runs must have been
+/// simulated with a trace.
+void write_reproduce_report(const std::vector<ExperimentRun>& runs, ReportDirectory& dir);
 
 }  // namespace formtune

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "formtune/reports/report_directory.hpp"
 #include "formtune/simulation/simulator.hpp"
 
 namespace formtune {
@@ -20,14 +21,14 @@ std::string simulate_report_table(const std::vector<SimulationResult>& runs);
 
 /// Writes DIR/report.md (what was run, the table, the figures), results.json,
 /// figures/{errors,centroid,commands}.{dat,gp,svg,png} and
-/// traces/<cascade>.csv. `label` names the scenario (a preset name or the
+/// traces/<cascade>.csv, replacing DIR whole or leaving it as it was
+/// (report_directory.hpp). `label` names the scenario (a preset name or the
 /// file as given), `command` is the command line that made the report. The
 /// runs must have been simulated with a trace; a failed run is in the table
 /// and drawn up to where it stopped. Throws InputError if DIR cannot be
-/// written, RunFailure if gnuplot fails.
+/// written, RunFailure if gnuplot fails, ReportInterrupted on Ctrl-C.
 void write_simulate_report(const std::string& label, const Scenario& scenario,
-                           const std::vector<SimulationResult>& runs,
-                           const std::filesystem::path& dir, const std::string& command,
-                           double trace_interval_s = 0.1);
+                           const std::vector<SimulationResult>& runs, ReportDirectory& dir,
+                           const std::string& command, double trace_interval_s = 0.1);
 
 }  // namespace formtune

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "formtune/formats/tuning_history.hpp"
+#include "formtune/reports/report_directory.hpp"
 #include "formtune/tuning/gains/tuner.hpp"
 
 namespace formtune {
@@ -44,8 +45,10 @@ void write_tuning_report(std::ostream& out, const std::string& source,
 ///   ranking            (several cascades) initial and tuned cost per cascade.
 /// The error curves are re-simulated on the scenario's own (nominal) plant;
 /// their traces go to DIR/traces/*.csv. `source` is the tuning file's name
-/// as the user gave it. Throws RunFailure if gnuplot fails.
-void write_tuning_report_directory(const std::filesystem::path& dir, const std::string& source,
+/// as the user gave it. DIR is replaced whole or left as it was
+/// (report_directory.hpp). Throws RunFailure if gnuplot fails,
+/// ReportInterrupted on Ctrl-C (the re-simulations stop at once).
+void write_tuning_report_directory(ReportDirectory& dir, const std::string& source,
                                    const tuning::TuningProblem& problem,
                                    const std::vector<tuning::TuningResult>& results,
                                    const std::vector<HistoryPoint>& history,

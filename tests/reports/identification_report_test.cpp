@@ -68,7 +68,8 @@ TEST(IdentificationReportTest, WritesTablesAndEveryFigureForFittingAndValidation
       "formtune identify synthetic-3.csv synthetic-4.csv --validate synthetic-5.csv --report DIR";
   options.robot_file = "robot.yaml";
   options.max_plot_points = 400;  // 20 s at 50 Hz: every third sample drawn
-  write_identification_report(report, options, dir);
+  ReportDirectory report_dir(dir);
+  write_identification_report(report, options, report_dir);
 
   const std::string md = formtune::testing::read_bytes(dir / "report.md");
   EXPECT_THAT(md, StartsWith("# Identification report"));
@@ -159,7 +160,8 @@ TEST(IdentificationReportTest, FlagsUnidentifiableParametersAndSaysWhenNoValidat
   ASSERT_FALSE(report.unidentifiable.empty());
 
   const fs::path dir = temp_dir("straight");
-  write_identification_report(report, {}, dir);
+  ReportDirectory report_dir(dir);
+  write_identification_report(report, {}, report_dir);
   const std::string md = formtune::testing::read_bytes(dir / "report.md");
   EXPECT_THAT(md, HasSubstr("Flagged unidentifiable: "));
   EXPECT_THAT(md, HasSubstr("**unidentifiable** (held at its start value)"));
@@ -182,10 +184,16 @@ TEST(IdentificationReportTest, UnwritableDirectoryIsAnInputError) {
   const IdentificationReport report = identify(logs, {}, io);
   const fs::path file = temp_dir("file");
   std::ofstream(file) << "not a directory\n";
-  EXPECT_THROW(write_identification_report(report, {}, file / "report"), InputError);
+  EXPECT_THROW(
+      {
+        ReportDirectory report_dir(file / "report");
+        write_identification_report(report, {}, report_dir);
+      },
+      InputError);
   IdentificationReportOptions bad;
   bad.histogram_bins = 1;
-  EXPECT_THAT([&] { write_identification_report(report, bad, temp_dir("bad")); },
+  ReportDirectory bad_dir(temp_dir("bad"));
+  EXPECT_THAT([&] { write_identification_report(report, bad, bad_dir); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("histogram_bins must be > 1, got 1")));
   fs::remove(file);
 }

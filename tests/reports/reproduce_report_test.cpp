@@ -44,7 +44,8 @@ TEST(ReproduceReportTest, WritesEveryFileAndFigure) {
   const fs::path dir =
       fs::temp_directory_path() / ("formtune-report-" + std::to_string(::getpid()));
   fs::remove_all(dir);
-  write_reproduce_report(study(true), dir);
+  ReportDirectory report_dir(dir);
+  write_reproduce_report(study(true), report_dir);
   const std::string md = formtune::testing::read_bytes(dir / "report.md");
   EXPECT_THAT(md, ::testing::HasSubstr("### Table 1"));
   EXPECT_THAT(md,

@@ -43,7 +43,8 @@ TEST(SimulateReportTest, SeveralCascadesOnTheDisturbedExperiment) {
   std::vector<SimulationResult> runs;
   for (const char* name : {"pd", "smc-smcv", "pd-smcv"})
     runs.push_back(simulate(load_scenario("paper-exp2", name), options));
-  write_simulate_report("paper-exp2", scenario, runs, dir,
+  ReportDirectory report_dir(dir);
+  write_simulate_report("paper-exp2", scenario, runs, report_dir,
                         "formtune simulate paper-exp2 --report DIR");
 
   const std::string md = read_bytes(dir / "report.md");
