@@ -15,6 +15,7 @@
 #include "fixtures/cli_prelude.hpp"
 #include "cli_helpers.hpp"
 #include "fixtures/cli_checks.hpp"
+#include "fixtures/report_checks.hpp"
 #include "fixtures/test_files.hpp"
 #include "fixtures/test_scenarios.hpp"
 #include "formtune/models/presets.hpp"
@@ -372,6 +373,159 @@ TEST(Failures, SayWhichCascadeFailedAndWhyOrAreRefusedUpFront) {
     write_file(dir / "bad.yaml", yaml);
     const std::string args = "simulate " + q(dir / "bad.yaml");
     expect_refused(run_formtune(args, dir), args, expected);
+  }
+}
+
+// Report directories (docs/formats.md §8): a report replaces its whole
+// directory, so no input and no other output of the run may lie inside it,
+// and a directory holding a file formtune did not write is refused. Each is
+// one line naming the option and the path, exit 2, nothing written.
+TEST(ReportDirectories, NoInputOrOtherOutputOfTheRunMayLieInsideOne) {
+  const fs::path dir = fresh_dir("report_roles");
+  const fs::path runs = fresh_dir("report_roles_runs");  // the captured output, not in `dir`
+  const std::string scenario = preset_with("  duration: 50", "  duration: 2");
+  write_file(dir / "s.yaml", scenario);
+  write_file(dir / "t.yaml",
+             std::string(kTuneHead) + "optimizer: {max_evaluations: 3, threads: 1}\n");
+  ASSERT_EQ(run_formtune("excite --duration 15 --out " + q(dir / "run.csv"), runs).exit_status, 0);
+  // R: a report of this run. Q: a scenario of the user's under figures/,
+  // where a report puts errors.gp. V: a log the user keeps in a directory.
+  ASSERT_EQ(
+      run_formtune("simulate " + q(dir / "s.yaml") + " --report " + q(dir / "R"), runs).exit_status,
+      0);
+  for (const char* sub : {"Q/figures", "V", "W", "U"}) fs::create_directories(dir / sub);
+  write_file(dir / "Q" / "figures" / "errors.gp", scenario);
+  fs::copy_file(dir / "run.csv", dir / "V" / "run.csv");
+  std::string linked = scenario;
+  linked.replace(linked.find("  phi: ["),
+                 linked.find('\n', linked.find("  phi: [")) - linked.find("  phi: ["),
+                 "  phi: {from: W/robot.yaml}");
+  write_file(dir / "linked.yaml", linked);
+  write_file(dir / "W" / "robot.yaml", "phi: [0.4072, 0.2937, -0.0287, 0.9979, -0.0004, 0.9865]\n");
+  write_file(dir / "U" / "notes.txt", "the user's notes\n");
+  struct Case {
+    std::string args, expected;
+  };
+  const std::string inside =
+      ", which the report would overwrite (a report replaces its whole "
+      "directory); choose another path";
+  const std::vector<Case> cases = {
+      // The four of the issue: each overwrote a file, exit 0.
+      {"simulate s.yaml --trace R/figures/errors.svg --report R",
+       "--report R: the report directory holds the trace file R/figures/errors.svg (--trace)" +
+           inside},
+      {"simulate Q/figures/errors.gp --report Q",
+       "--report Q: the report directory holds the scenario file Q/figures/errors.gp" + inside},
+      {"tune t.yaml --history R/traces/pd-s-tuned.csv --report R",
+       "--report R: the report directory holds the history R/traces/pd-s-tuned.csv (--history)" +
+           inside},
+      {"identify run.csv --out R/identification.json --report R",
+       "--report R: the report directory holds the robot file R/identification.json (--out)" +
+           inside},
+      // Every command with a report directory, every kind of file.
+      {"simulate linked.yaml --report W",
+       "--report W: the report directory holds the input file (read for the scenario) "
+       "W/robot.yaml" +
+           inside},
+      {"simulate s.yaml --report ./R/.. --trace x.csv",
+       "--report ./R/..: the report directory holds the scenario file s.yaml" + inside},
+      {"tune t.yaml --out R/results.json --report R",
+       "--report R: the report directory holds the controller file R/results.json (--out)" +
+           inside},
+      {"tune t.yaml --report .",
+       "--report .: the report directory holds the tuning file t.yaml" + inside},
+      {"tune t.yaml --report s.yaml",
+       "--report s.yaml: the report directory would overwrite the input file (read for the tuning "
+       "file) s.yaml; choose another path"},
+      {"identify V/run.csv --report V",
+       "--report V: the report directory holds the log V/run.csv" + inside},
+      {"identify run.csv --validate V/run.csv --report V",
+       "--report V: the report directory holds the validation log V/run.csv" + inside},
+      {"identify run.csv --report run.csv",
+       "--report run.csv: the report directory would overwrite the log run.csv"},
+      // A directory that is not (only) a report.
+      {"reproduce --out U",
+       "--out U: U/notes.txt was not written by formtune, and a report replaces its whole "
+       "directory; move it out or choose another directory"},
+      {"simulate s.yaml --report U", "--report U: U/notes.txt was not written by formtune"},
+      {"tune t.yaml --report U", "--report U: U/notes.txt was not written by formtune"},
+      {"identify run.csv --report U", "--report U: U/notes.txt was not written by formtune"},
+      {"simulate s.yaml --report s.yaml/sub", "--report s.yaml/sub: cannot create the directory"},
+      {"reproduce --out s.yaml", "--out s.yaml: exists and is not a directory"},
+  };
+  const auto before = formtune::testing::directory_files(dir);
+  for (const Case& c : cases) {
+    const auto r = run_command("cd " + q(dir) + " && " + q(FORMTUNE_PROGRAM) + " " + c.args, runs);
+    expect_refused(r, c.args, c.expected);
+    EXPECT_EQ(formtune::testing::changed_files(before, formtune::testing::directory_files(dir)), "")
+        << c.args;
+    for (const char* name : {"R", "Q", "V", "W", "U"})
+      EXPECT_TRUE(formtune::testing::report_siblings(dir, name).empty()) << c.args;
+  }
+  EXPECT_FALSE(fs::exists(dir / "t.history.csv"));
+  EXPECT_FALSE(fs::exists(dir / "x.csv"));
+}
+
+// A rerun that fails (here: no gnuplot on the PATH, exit 1) leaves the old
+// report byte for byte and nothing beside it; one that succeeds replaces it
+// whole: no file of the old run is left, every file is in its list.
+TEST(ReportDirectories, AFailedRerunLeavesTheOldReportAndASuccessfulOneReplacesItWhole) {
+  const fs::path dir = fresh_dir("report_rerun");
+  const fs::path runs = fresh_dir("report_rerun_runs");
+  write_file(dir / "s.yaml", preset_with("  duration: 50", "  duration: 2"));
+  write_file(dir / "t.yaml",
+             "scenarios: [s.yaml]\ncontroller: [pd, smc]\n"
+             "tune: {k1: {lower: 0.1, upper: 20}}\n"
+             "optimizer: {max_evaluations: 3, threads: 1}\n");
+  write_file(dir / "t1.yaml",
+             std::string(kTuneHead) + "optimizer: {max_evaluations: 3, threads: 1}\n");
+  ASSERT_EQ(
+      run_formtune("excite --duration 15 --seed 3 --out " + q(dir / "run.csv"), runs).exit_status,
+      0);
+  ASSERT_EQ(
+      run_formtune("excite --duration 10 --seed 4 --out " + q(dir / "val.csv"), runs).exit_status,
+      0);
+  struct Case {
+    std::string first, rerun;  ///< the rerun writes fewer files than the first run
+    std::string stale;         ///< a file only the first run writes ("": none)
+  };
+  const std::vector<Case> cases = {
+      {"simulate s.yaml --controller pd,smc --report R",
+       "simulate s.yaml --controller pd --report R", "traces/smc.csv"},
+      {"reproduce --out R", "reproduce --out R", ""},
+      {"tune t.yaml --report R", "tune t1.yaml --report R", "figures/ranking.svg"},
+      {"identify run.csv --validate val.csv --report R", "identify run.csv --report R",
+       "figures/validation-residuals.svg"},
+  };
+  auto in_dir = [&](const std::string& args, const std::string& env = "") {
+    return run_command("cd " + q(dir) + " && " + env + q(FORMTUNE_PROGRAM) + " " + args, runs);
+  };
+  for (const Case& c : cases) {
+    fs::remove_all(dir / "R");
+    const auto first = in_dir(c.first);
+    ASSERT_EQ(first.exit_status, 0) << c.first << "\n" << first.err;
+    if (!c.stale.empty()) {
+      ASSERT_TRUE(fs::exists(dir / "R" / c.stale)) << c.first;
+    }
+    const auto before = formtune::testing::directory_files(dir / "R");
+    const auto failed = in_dir(c.rerun, "PATH=/nonexistent ");
+    EXPECT_EQ(failed.exit_status, 1) << c.rerun << "\n" << failed.err;
+    EXPECT_THAT(failed.err, HasSubstr("gnuplot is not on the PATH: cannot draw R/figures/"))
+        << c.rerun;
+    EXPECT_EQ(
+        formtune::testing::changed_files(before, formtune::testing::directory_files(dir / "R")), "")
+        << c.rerun << ": the failed rerun changed the old report";
+    EXPECT_TRUE(formtune::testing::report_siblings(dir, "R").empty()) << c.rerun;
+    const auto again = in_dir(c.rerun);
+    ASSERT_EQ(again.exit_status, 0) << c.rerun << "\n" << again.err;
+    if (!c.stale.empty()) {
+      EXPECT_FALSE(fs::exists(dir / "R" / c.stale)) << c.rerun;
+    }
+    std::vector<std::string> files;
+    for (const auto& [path, bytes] : formtune::testing::directory_files(dir / "R"))
+      if (path != ".formtune-report") files.push_back(path);
+    EXPECT_EQ(formtune::testing::report_manifest(dir / "R"), files) << c.rerun;
+    EXPECT_TRUE(formtune::testing::report_siblings(dir, "R").empty()) << c.rerun;
   }
 }
 

@@ -34,19 +34,12 @@ void put(const fs::path& p, const std::string& text) {
 
 /// Every file under `dir` (relative path -> bytes).
 std::map<std::string, std::string> contents(const fs::path& dir) {
-  std::map<std::string, std::string> files;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    if (e.is_regular_file())
-      files[e.path().lexically_relative(dir).string()] = read_bytes(e.path());
-  return files;
+  return formtune::testing::directory_files(dir);
 }
 
-/// The names in `parent` other than `keep`: what a build left beside DIR.
-std::vector<std::string> beside(const fs::path& parent, const std::string& keep) {
-  std::vector<std::string> names;
-  for (const auto& e : fs::directory_iterator(parent))
-    if (e.path().filename() != keep) names.push_back(e.path().filename().string());
-  return names;
+/// What a build left beside DIR (parent_/R).
+std::vector<std::string> beside(const fs::path& parent, const std::string& name) {
+  return formtune::testing::report_siblings(parent, name);
 }
 
 /// A report as the writers make one: report.md, results.json, a figure and
