@@ -11,7 +11,7 @@ cd "$(dirname "$0")/.."
 seconds="${1:-20}"
 shift || true
 build_dir="${FUZZ_BUILD_DIR:-build-fuzz}"
-all_targets="fuzz_scenario_yaml fuzz_tuning_yaml fuzz_sweep_yaml fuzz_identified_robot fuzz_controller_file fuzz_identification_csv fuzz_tuning_history fuzz_sweep_history"
+all_targets="fuzz_scenario_yaml fuzz_tuning_yaml fuzz_sweep_yaml fuzz_identified_robot fuzz_controller_file fuzz_identification_csv fuzz_pose_log fuzz_tuning_history fuzz_sweep_history"
 targets="${*:-$all_targets}"
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
   -DFORMTUNE_FUZZ=ON -DFORMTUNE_BUILD_TESTS=OFF -DFORMTUNE_BUILD_BENCHMARKS=OFF -DFORMTUNE_WITH_MPI=OFF \

@@ -8,6 +8,7 @@ set(FORMTUNE_FUZZ_TARGETS
   fuzz_identified_robot=formtune::identification_formats
   fuzz_controller_file=formtune::formats
   fuzz_identification_csv=formtune::identification_formats
+  fuzz_pose_log=formtune::identification_formats
   fuzz_tuning_history=formtune::tuning_formats
   fuzz_sweep_history=formtune::tuning_formats)
 foreach(entry IN LISTS FORMTUNE_FUZZ_TARGETS)
