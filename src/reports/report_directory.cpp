@@ -226,9 +226,9 @@ fs::path ReportDirectory::foreign_entry() const {
     if (fs::is_directory(s)) continue;
     const std::string rel = it->path().lexically_relative(target_).generic_string();
     if (rel == kReportManifest) continue;
+    if (!listed_here && !old_report) return it->path();  // no report: its first file will do
     const bool known =
-        fs::is_regular_file(s) &&
-        (listed_here ? listed.count(rel) > 0 : old_report && in_old_report_layout(rel));
+        fs::is_regular_file(s) && (listed_here ? listed.count(rel) > 0 : in_old_report_layout(rel));
     if (!known) foreign.push_back(it->path());
   }
   if (ec)
