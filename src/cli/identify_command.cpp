@@ -3,7 +3,8 @@
 //   [--loss none|huber|cauchy] [--loss-scale X]
 // Fits the dynamic parameters phi of docs/model.md §1 to logs in the format of docs/formats.md §4.
 // Ctrl-C stops the fit; the best estimate so far is still reported (interrupted),
-// and --out is not written.
+// and --out is not written. Ctrl-C while the --report directory is written
+// abandons it: DIR is left as it was (exit 130; docs/formats.md §8.2).
 #include <glog/logging.h>
 #include <unistd.h>
 

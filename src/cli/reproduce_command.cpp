@@ -1,5 +1,6 @@
 // formtune reproduce [--out DIR] [--json]: the paper's Tables 1 and 2, and
-// with --out a report with figures (src/reports/reproduce_report.hpp).
+// with --out a report with figures (src/reports/reproduce_report.hpp),
+// replacing DIR whole or leaving it as it was (docs/formats.md §8.2).
 #include <atomic>
 #include <iostream>
 #include <memory>

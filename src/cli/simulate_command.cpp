@@ -2,7 +2,8 @@
 //                            [--trace FILE.csv] [--trace-interval S] [--report DIR]
 //
 // Ctrl-C stops the simulation at once (exit 130, nothing written; with --json
-// the object of an interrupted run on stdout).
+// the object of an interrupted run on stdout). Ctrl-C while the report is
+// written abandons it: DIR is left as it was (docs/formats.md §8.2).
 #include <atomic>
 #include <cmath>
 #include <filesystem>

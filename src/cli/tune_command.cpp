@@ -3,7 +3,9 @@
 //
 // Tunes the gains of one or more cascades (docs/tuning.md). Ctrl-C
 // stops at once and still reports the best gains so far, marked interrupted
-// (exit status 130); a second Ctrl-C kills the program.
+// (exit status 130); a second Ctrl-C kills the program. Ctrl-C while the
+// --report directory is written abandons it (DIR as it was, exit 130, --out
+// not written; docs/formats.md §8.2).
 #include <unistd.h>
 
 #include <atomic>
