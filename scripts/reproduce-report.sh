@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Regenerates reports/paper/ (the output of `formtune reproduce --out reports/paper`).
-# tests/io/reproduce_report_test.cpp fails when the committed tables differ from
+# tests/reports/reproduce_report_test.cpp fails when the committed tables differ from
 # what the code computes: run this and commit the result after a numerical change.
 set -euo pipefail
 cd "$(dirname "$0")/.."
