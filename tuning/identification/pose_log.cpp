@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -138,9 +139,13 @@ FromPosesResult log_from_poses(const PoseLog& poses, const CommandLog& commands,
         fail(m.str());
       }
       // A command logged at the sample's time (up to rounding) acts from it on.
-      while (j + 1 < commands.size() &&
-             commands.t[j + 1] <= grid[k] + 1e-9 * std::max(1.0, std::abs(grid[k])))
-        ++j;
+      // "Up to rounding" is absolute: 1 ns, or 4 ulps of the time where that
+      // is more (4.8e-7 s at Unix times ~1e9 s). A tolerance relative to |t|
+      // (it was 1e-9 |t|) moved every command of a Unix-time log a whole
+      // second early.
+      const double same_time_s =
+          std::max(1e-9, 4.0 * std::numeric_limits<double>::epsilon() * std::abs(grid[k]));
+      while (j + 1 < commands.size() && commands.t[j + 1] <= grid[k] + same_time_s) ++j;
       log.t.push_back(grid[k]);
       log.u_ref.push_back(commands.u_ref[j]);
       log.w_ref.push_back(commands.w_ref[j]);

@@ -75,6 +75,44 @@ TEST(FromPoses, NoiseFreePosesGiveTheVelocitiesToTheSmoothingError) {
               mw);
 }
 
+TEST(FromPoses, UnixTimestampsGiveTheSameLogAsRelativeTimes) {
+  // The same run stamped from t0 = 1e9 s (Unix time): the same rows and the
+  // same command at each (a tolerance relative to |t| moved them a second
+  // early). The velocities differ by a part of the smoothing error: the
+  // +-0.1 s window's edges fall on poses, and with the stamps rounded to
+  // ulp(1e9 s) = 1.2e-7 s an edge pose is in or out (measured: rms 6.1e-5 m/s
+  // and 6.1e-4 rad/s, a tenth of the smoothing error's 6e-4 and 4e-3 of
+  // NoiseFreePosesGiveTheVelocitiesToTheSmoothingError; bounded at half of it).
+  const ModelRun run = model_run(phi_sets::pioneer3dx(), 0.0, 0.0, 3);
+  const FromPosesResult relative = log_from_poses(run.poses, commands_of(run.velocities));
+  constexpr double t0 = 1e9;
+  PoseLog poses = run.poses;
+  for (double& t : poses.t) t += t0;
+  CommandLog commands = commands_of(run.velocities);
+  for (double& t : commands.t) t += t0;
+  FromPosesSettings o;
+  o.rate_hz = relative.rate_hz;
+  const FromPosesResult absolute = log_from_poses(poses, commands, o);
+  ASSERT_EQ(absolute.segments.size(), 1u);
+  const IdentificationLog &a = absolute.segments[0], &r = relative.segments[0];
+  ASSERT_EQ(a.size(), r.size());
+  std::size_t command_changes = 0;
+  double du = 0.0, dw = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    ASSERT_NEAR(a.t[k] - t0, r.t[k], 1e-6) << k;
+    ASSERT_EQ(a.u_ref[k], r.u_ref[k]) << "row " << k << " at t0 + " << r.t[k];
+    ASSERT_EQ(a.w_ref[k], r.w_ref[k]) << "row " << k;
+    du += (a.u[k] - r.u[k]) * (a.u[k] - r.u[k]);
+    dw += (a.w[k] - r.w[k]) * (a.w[k] - r.w[k]);
+    if (k > 0 && r.u_ref[k] != r.u_ref[k - 1]) ++command_changes;
+  }
+  EXPECT_GT(command_changes, 50u);  // the commands do change along the log
+  std::printf("Unix times against relative: u rms %.3g m/s, w rms %.3g rad/s\n",
+              std::sqrt(du / a.size()), std::sqrt(dw / a.size()));
+  EXPECT_LT(std::sqrt(du / a.size()), 3e-4);
+  EXPECT_LT(std::sqrt(dw / a.size()), 2e-3);
+}
+
 TEST(FromPoses, WrappedHeadingGivesTheSameLog) {
   const ModelRun run = model_run(phi_sets::paper(), 0.001, 0.002, 4);
   PoseLog wrapped = run.poses;
