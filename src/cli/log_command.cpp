@@ -3,6 +3,7 @@
 // Turns a pose log (t, x, y, psi) and a command log (t, u_ref, w_ref) into an
 // identification log (docs/formats.md §4) with a segment column; prints what it
 // did and the lateral-velocity data-quality figure.
+#include <algorithm>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -73,7 +74,20 @@ void add_log_command(CLI::App& app, CommandList& commands) {
          quality << std::setprecision(3) << "lateral velocity (non-holonomic residual, offset "
                  << opt->from.offset_a << " m): rms " << r.lateral_rms << " m/s, max |.| "
                  << r.lateral_max_abs << " m/s; rms u " << r.u_rms << " m/s";
-         const std::vector<std::string> comments = {
+         // Where the log has no velocity although the poses were not cut
+         // there: the first holes by time, all of them counted.
+         std::ostringstream holes;
+         if (r.hole_count > 0) {
+           holes << std::setprecision(10) << r.hole_samples << " samples left out in "
+                 << r.hole_count << (r.hole_count == 1 ? " stretch" : " stretches")
+                 << " whose smoothing window reached into a pose interval longer than the "
+                    "half window (no derivative is taken across one):";
+           const std::size_t shown = std::min<std::size_t>(r.holes.size(), 5);
+           for (std::size_t i = 0; i < shown; ++i)
+             holes << (i ? ", " : " t = ") << r.holes[i].first << "–" << r.holes[i].second << " s";
+           if (r.hole_count > shown) holes << ", …";
+         }
+         std::vector<std::string> comments = {
              "formtune log from-poses: identification log (docs/formats.md §4) from " + opt->poses +
                  " and " + opt->commands,
              settings.str(),
@@ -81,6 +95,7 @@ void add_log_command(CLI::App& app, CommandList& commands) {
              "command at or before t",
              quality.str(),
              "segment: separate stretches between pose gaps (identify fits each as an experiment)"};
+         if (r.hole_count > 0) comments.push_back(holes.str());
          io::write_file_atomically(opt->out, "identification log", [&](std::ostream& f) {
            write_segmented_log(f, r.segments, comments);
          });
@@ -90,8 +105,9 @@ void add_log_command(CLI::App& app, CommandList& commands) {
                    << (r.gaps == 1 ? " gap" : " gaps") << " over " << r.max_gap_s << " s";
          if (r.dropped_segments)
            std::cout << ", " << r.dropped_segments << " stretch(es) too short, dropped";
-         std::cout << ")\n  " << settings.str() << "\n  " << quality.str() << "\nwrote " << opt->out
-                   << "\n";
+         std::cout << ")\n  " << settings.str() << "\n  " << quality.str() << "\n";
+         if (r.hole_count > 0) std::cout << "  " << holes.str() << "\n";
+         std::cout << "wrote " << opt->out << "\n";
          return 0;
        }});
 }

@@ -106,11 +106,39 @@ FromPosesResult log_from_poses(const PoseLog& poses, const CommandLog& commands,
       fail(poses.source + ": the pose times (up to " + std::to_string(poses.t[e - 1]) +
            " s) are too large for a grid at " + std::to_string(r.rate_hz) +
            " Hz: times times the rate must stay below 2^53");
+    // No derivative uses points across a pose interval longer than the half
+    // window (shorter than the gap, so not cut): a grid time whose window
+    // [t - hw, t + hw] reaches into such an interval is left out. Its fit
+    // would be one-sided or straddle the hole (a 0.18 s interval gave
+    // u = -2.09 m/s where the truth was 0.17).
+    std::vector<std::pair<double, double>> long_intervals;
+    for (std::size_t i = s; i + 1 < e; ++i)
+      if (poses.t[i + 1] - poses.t[i] > r.half_window_s)
+        long_intervals.emplace_back(poses.t[i], poses.t[i + 1]);
     std::vector<double> grid;
+    std::size_t next_long = 0;  // the first long interval whose zone does not end before t
+    bool in_hole = false;
     for (double k = k_first;; k += 1.0) {  // bounded: at most `rows` in all (checked above)
       const double t = k / r.rate_hz;
       if (t > last + 1e-9) break;
-      grid.push_back(t);
+      while (next_long < long_intervals.size() &&
+             t >= long_intervals[next_long].second + r.half_window_s)
+        ++next_long;
+      const bool reaches_hole = next_long < long_intervals.size() &&
+                                t > long_intervals[next_long].first - r.half_window_s;
+      if (!reaches_hole) {
+        grid.push_back(t);
+        in_hole = false;
+        continue;
+      }
+      ++r.hole_samples;
+      if (!in_hole) {
+        ++r.hole_count;
+        if (r.holes.size() < kMaxReportedHoles) r.holes.emplace_back(t, t);
+      } else if (r.hole_count <= kMaxReportedHoles) {
+        r.holes.back().second = t;
+      }
+      in_hole = true;
     }
     if (grid.size() < kMinLogSamples) {
       ++r.dropped_segments;

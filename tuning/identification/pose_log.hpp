@@ -24,6 +24,7 @@
 
 #include <cstddef>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "formtune/tuning/identification/log.hpp"
@@ -40,6 +41,8 @@ struct PoseLog {
 /// At most this many rows in the log log_from_poses makes (README "Limits"):
 /// at about 100 bytes a row, the file identify can still read (256 MiB).
 inline constexpr double kMaxFromPosesRows = 2e6;
+/// The holes FromPosesResult lists (it counts every one).
+inline constexpr std::size_t kMaxReportedHoles = 100;
 
 struct FromPosesSettings {
   double rate_hz = 0.0;        ///< output rate; 0 = the poses' median rate
@@ -55,8 +58,16 @@ struct FromPosesResult {
   double rate_hz = 0.0, half_window_s = 0.0, max_gap_s = 0.0;  ///< as used
   std::size_t gaps = 0;              ///< pose intervals longer than max_gap_s
   std::size_t dropped_segments = 0;  ///< too short for a log (< kMinLogSamples samples)
-  double u_rms = 0.0;                ///< rms of u over all samples [m/s]
-  double lateral_rms = 0.0;          ///< rms of the lateral velocity [m/s]
+  /// Stretches of the grid left out because their smoothing window reached
+  /// into a pose interval longer than the half window (but not longer than
+  /// max_gap_s, which cuts the segment): the local fit there would be
+  /// one-sided or straddle the hole (docs/identification.md). [first, last]
+  /// grid times of the first kMaxReportedHoles; hole_count counts them all.
+  std::vector<std::pair<double, double>> holes;
+  std::size_t hole_count = 0;
+  std::size_t hole_samples = 0;  ///< grid samples left out in all
+  double u_rms = 0.0;            ///< rms of u over all samples [m/s]
+  double lateral_rms = 0.0;      ///< rms of the lateral velocity [m/s]
   double lateral_max_abs = 0.0;
 };
 

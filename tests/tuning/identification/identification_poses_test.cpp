@@ -113,6 +113,57 @@ TEST(FromPoses, UnixTimestampsGiveTheSameLogAsRelativeTimes) {
   EXPECT_LT(std::sqrt(dw / a.size()), 2e-3);
 }
 
+TEST(FromPoses, NoDerivativeExtrapolatesAcrossAPoseIntervalLongerThanTheHalfWindow) {
+  // The reproducer: noisy poses with those of 60.0 < t < 60.17 s deleted, an
+  // interval of 0.18 s, under the 0.2 s gap that would cut the log. Grid
+  // samples with no pose within the 0.1 s half window on one side are left
+  // out (and listed), and so are those whose window straddles the interval:
+  // the rest keep the smoothing error. Before, the
+  // one-sided fit gave u = -2.09 m/s where the truth is 0.17.
+  ExcitationSettings o;
+  o.seed = 7;
+  o.noise_u = o.noise_w = 0.01;
+  o.pose_noise_xy = 0.001;
+  o.pose_noise_psi = 0.002;
+  PoseLog poses;
+  const IdentificationLog truth = excite(phi_sets::pioneer3dx(), make_commands(o), o, &poses);
+  PoseLog cut = poses;
+  cut.t.clear();
+  cut.x.clear();
+  cut.y.clear();
+  cut.psi.clear();
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    if (poses.t[k] > 60.0 + 1e-9 && poses.t[k] < 60.17) continue;
+    cut.t.push_back(poses.t[k]);
+    cut.x.push_back(poses.x[k]);
+    cut.y.push_back(poses.y[k]);
+    cut.psi.push_back(poses.psi[k]);
+  }
+  const FromPosesResult r = log_from_poses(cut, commands_of(truth));
+  EXPECT_EQ(r.gaps, 0u);  // 0.18 s < the 0.2 s gap: one segment
+  ASSERT_EQ(r.segments.size(), 1u);
+  ASSERT_EQ(r.hole_count, 1u);
+  ASSERT_EQ(r.holes.size(), 1u);
+  // The windows (+-0.1 s) that reach into (60.0, 60.18): grid times in
+  // (59.9, 60.28), i.e. 59.92 .. 60.26 every 0.02 s.
+  EXPECT_NEAR(r.holes[0].first, 59.92, 1e-9);
+  EXPECT_NEAR(r.holes[0].second, 60.26, 1e-9);
+  EXPECT_EQ(r.hole_samples, 18u);
+  // Every sample left is a smoothed derivative, not an extrapolation: within
+  // the noise-free smoothing error's maximum of NoiseFreePoses... plus the
+  // pose noise's share, 0.1 m/s, of the noise-free velocity (the log's u
+  // column is measured with noise 0.01; the truth below is its noise-free
+  // value up to that noise).
+  const IdentificationLog& log = r.segments[0];
+  double worst = 0.0;
+  for (std::size_t k = 0; k < log.size(); ++k) {
+    if (std::abs(log.t[k] - 60.09) > 0.5) continue;
+    const auto i = static_cast<std::size_t>(std::lround(log.t[k] / 0.02));
+    worst = std::max(worst, std::abs(log.u[k] - truth.u[i]));
+  }
+  EXPECT_LT(worst, 0.1);
+}
+
 TEST(FromPoses, WrappedHeadingGivesTheSameLog) {
   const ModelRun run = model_run(phi_sets::paper(), 0.001, 0.002, 4);
   PoseLog wrapped = run.poses;
