@@ -103,6 +103,11 @@ py::tuple simulate_py(const py::object& scenario_arg, const py::object& controll
   std::string source;
   const Scenario scenario =
       scenario_argument(scenario_arg, controller_argument(controller), function, source);
+  // The program's plausibility warnings (values most likely in other units),
+  // as Python warnings before the run.
+  for (const std::string& w : scenario.plausibility_warnings())
+    if (PyErr_WarnEx(PyExc_UserWarning, (source + ": " + w).c_str(), 1) != 0)
+      throw py::error_already_set();  // warnings turned into errors
   SimulateOptions options;
   options.record_trace = trace;
   options.trace_interval_s = positive_argument(trace_interval, function, "trace_interval");

@@ -104,6 +104,8 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
          else if (interval->count() > 0 && !options.record_trace)
            std::cerr
                << "formtune: warning: --trace-interval has no effect without --trace or --report\n";
+         for (const std::string& w : scenario.plausibility_warnings())
+           std::cerr << "formtune: warning: " << w << "\n";
          if (scenario.robot.unapplied_file_delay_s > 0.0)
            std::cerr << "formtune: warning: robot.phi's robot file has a dead time of "
                      << format_number(scenario.robot.unapplied_file_delay_s, 6)

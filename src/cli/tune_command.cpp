@@ -178,6 +178,9 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
       {sub, [opt]() -> int {
          tuning::TuningProblem problem = load_tuning_file(opt->tuning_file);
          for (const auto& ws : problem.scenarios)
+           for (const std::string& w : ws.scenario.plausibility_warnings())
+             std::cerr << "formtune: warning: " << ws.label << ": " << w << "\n";
+         for (const auto& ws : problem.scenarios)
            if (ws.scenario.robot.unapplied_file_delay_s > 0.0)
              std::cerr << "formtune: warning: " << ws.label
                        << ": robot.phi's robot file has a dead time of "

@@ -1,6 +1,7 @@
 #include "formtune/models/number_text.hpp"
 #include "formtune/simulation/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -132,6 +133,53 @@ CascadeConfig cascade_config(const Scenario& scenario) {
   if (c.saturate) c.saturation = *scenario.robot.saturation;
   c.anti_windup = scenario.controller.anti_windup;
   return c;
+}
+
+namespace {
+
+/// The largest centroid speed of the reference over the run [m/s]: closed
+/// forms for the analytic paths (the lemniscate's is sqrt(2) R |w| at its
+/// crossing), the largest at the waypoints and midway between them for a
+/// waypoint path (bounded by its rows).
+double largest_reference_speed(const ReferenceSpec& r, double duration_s) {
+  switch (r.type) {
+    case PathType::kCircle: return r.radius_m * std::abs(r.rate_rad_per_s);
+    case PathType::kLemniscate: return std::sqrt(2.0) * r.radius_m * std::abs(r.rate_rad_per_s);
+    case PathType::kLine: return r.line_speed_m_per_s;
+    case PathType::kWaypoints: {
+      double largest = 0.0;
+      const std::vector<double>& t = r.waypoints->times();
+      for (std::size_t i = 0; i < t.size() && t[i] <= duration_s; ++i)
+        for (const double at : {t[i], i + 1 < t.size() ? 0.5 * (t[i] + t[i + 1]) : t[i]}) {
+          const PathDerivatives p = r.waypoints->derivatives(at);
+          largest = std::max(largest, std::hypot(p.x[1], p.y[1]));
+        }
+      return largest;
+    }
+  }
+  return 0.0;
+}
+
+}  // namespace
+
+std::vector<std::string> Scenario::plausibility_warnings() const {
+  std::vector<std::string> out;
+  if (robot.saturation) {
+    const double speed = largest_reference_speed(reference, simulation.duration_s);
+    if (speed > robot.saturation->u_max)
+      out.push_back(
+          "reference: the centroid's path asks for " + number_text(speed) +
+          " m/s, more than robot.saturation.u_max = " + number_text(robot.saturation->u_max) +
+          " m/s (a rate given in deg/s instead of rad/s?)");
+  }
+  if (robot.a_m > 1.0)
+    out.push_back("robot.a: " + number_text(robot.a_m) +
+                  " m from the axle to the point of interest (a length in cm instead of m?)");
+  for (int i = 0; i < 3; ++i)
+    if (std::abs(initial[i](2)) > 2.0 * M_PI)
+      out.push_back("initial[" + std::to_string(i) + "].psi: " + number_text(initial[i](2)) +
+                    " rad, more than 2 pi (an angle in degrees instead of radians?)");
+  return out;
 }
 
 }  // namespace formtune

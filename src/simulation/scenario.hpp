@@ -5,6 +5,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "formtune/controllers/cascade.hpp"
 #include "formtune/models/reference.hpp"
@@ -76,6 +77,12 @@ struct Scenario {
   /// Empty if the scenario is consistent; else "key.path: what was expected"
   /// (the rules of docs/formats.md §1 that do not depend on the file format).
   std::string validate() const;
+  /// Values that are valid but most likely meant in other units, one
+  /// sentence each ("reference: …"): a reference faster than
+  /// robot.saturation.u_max (a rate in deg/s?), robot.a above 1 m (cm?), an
+  /// initial psi beyond 2 pi (degrees?). The program prints each as a
+  /// warning before the run; nothing here refuses.
+  std::vector<std::string> plausibility_warnings() const;
 };
 
 /// The controller configuration a scenario implies.

@@ -229,5 +229,32 @@ TEST(SimulateWaypoints, TheExamplePathRunsAndItsReportNamesTheFile) {
   fs::remove_all(dir);
 }
 
+// Values most likely meant in other units are warned about, one line each,
+// before the run (and not refused): a rate in deg/s, a in cm, psi in degrees.
+TEST(SimulateWarnings, ValuesInOtherUnitsAreSaidBeforeTheRun) {
+  const fs::path dir = fresh_report_dir("simulate-plausibility");
+  fs::create_directories(dir);
+  std::string text = read_bytes(fs::path(FORMTUNE_SOURCE_DIR) / "models/presets/paper-exp1.yaml");
+  text.replace(text.find("  rate: 0.01"), 12, "  rate: 3");
+  text.replace(text.find("  a: 0.2"), 8, "  a: 20\n  saturation: {u_max: 0.75, w_max: 1.745}");
+  text.replace(text.find("{x: 10.5, y: 1.5, psi: 1.5707963267948966}"), 42,
+               "{x: 10.5, y: 1.5, psi: 90}");
+  const std::string file = (dir / "units.yaml").string();
+  formtune::testing::write_file(file, text);
+  const auto r = run_formtune("simulate '" + file + "' --json");
+  EXPECT_THAT(r.err, HasSubstr("formtune: warning: reference: the centroid's path asks for 30 m/s, "
+                               "more than robot.saturation.u_max = 0.75 m/s (a rate given in "
+                               "deg/s instead of rad/s?)\n"));
+  EXPECT_THAT(r.err, HasSubstr("formtune: warning: robot.a: 20 m from the axle to the point of "
+                               "interest (a length in cm instead of m?)\n"));
+  EXPECT_THAT(r.err, HasSubstr("formtune: warning: initial[0].psi: 90 rad, more than 2 pi (an "
+                               "angle in degrees instead of radians?)\n"));
+  // The paper's scenario is warned about nothing.
+  const auto ok = run_formtune("simulate paper-exp1");
+  EXPECT_EQ(ok.exit_status, 0);
+  EXPECT_EQ(ok.err, "");
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace formtune

@@ -111,6 +111,24 @@ def test_bad_waypoint_arrays_are_refused_naming_the_key_and_row():
         formtune.simulate(scenario)
 
 
+def test_values_in_other_units_are_warned_about_before_the_run():
+    # The program's plausibility warnings (a in cm, psi in degrees) as
+    # UserWarnings naming the source; the run still happens.
+    scenario = short_scenario(**{"robot.a": 20.0})
+    scenario["initial"][0]["psi"] = 90.0
+    with pytest.warns(UserWarning) as caught:
+        result = formtune.simulate(scenario)
+    messages = [str(w.message) for w in caught]
+    assert "<dict>: robot.a: 20 m from the axle to the point of interest (a length in cm " \
+           "instead of m?)" in messages
+    assert any(m.startswith("<dict>: initial[0].psi: 90 rad, more than 2 pi") for m in messages)
+    assert result.source == "<dict>" and result.final["t"] > 0  # it ran
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        formtune.simulate(short_scenario())  # the paper's scenario: no warning
+
+
 def test_result_shapes_and_types():
     r = formtune.simulate(short_scenario())
     for metric in (r.ise, r.iae, r.itae):

@@ -303,7 +303,21 @@ TEST(SimulatorTest, CollinearStartFailsWithTimeAndReason) {
     EXPECT_EQ(r.status, SimulationStatus::kDegenerateFormation);
     EXPECT_NE(r.message.find("t = 0 s"), std::string::npos) << r.message;
     EXPECT_NE(r.message.find("collinear"), std::string::npos) << r.message;
+    // The hint: robot 3 is on the line through robots 1 and 2; the shape
+    // (d2 = 2, beta = pi/3) puts it 2 sin(pi/3) = 1.73 m off.
+    EXPECT_NE(r.message.find("; at the start robot 3 is 0 m off the line through robots 1 and 2, "
+                             "where the reference shape puts it d2 sin(beta) = 1.73 m off: move "
+                             "robot 2 or 3 off that line (initial[1], initial[2])"),
+              std::string::npos)
+        << r.message;
   }
+  // Robot 3 slightly off the line (sin(beta) < 1e-6 still): the distance said.
+  Scenario s = load_scenario("paper-exp1");
+  s.initial[0].head<2>() << 0, 0;
+  s.initial[1].head<2>() << 1, 0;
+  s.initial[2].head<2>() << 2, 1e-7;
+  const SimulationResult r = simulate(s);
+  EXPECT_NE(r.message.find("robot 3 is 1e-07 m off"), std::string::npos) << r.message;
 }
 
 TEST(SimulatorTest, TraceHasTheScheduledRows) {
