@@ -80,18 +80,9 @@ void BM_ControlStepSampledController(benchmark::State& state, const char* cascad
 /// own (the paper's circle) over [0, 50] s: the same numbers to ~1e-11, so
 /// the two benchmarks below differ only in how q_d(t) is evaluated.
 ReferenceSpec circle_as_waypoints(const ReferenceSpec& circle, int rows) {
-  std::vector<double> t, x, y;
-  for (int i = 0; i < rows; ++i) {
-    const double ti = 50.0 * i / (rows - 1);
-    const PathDerivatives p = centroid_path(circle, ti);
-    t.push_back(ti);
-    x.push_back(p.x[0]);
-    y.push_back(p.y[0]);
-  }
-  ReferenceSpec out = circle;
-  out.type = PathType::kWaypoints;
-  out.waypoints = std::make_shared<const WaypointPath>(t, x, y);
-  return out;
+  std::vector<double> t;
+  for (int i = 0; i < rows; ++i) t.push_back(50.0 * i / (rows - 1));
+  return sampled_as_waypoints(circle, t);
 }
 
 /// A sampled control step with its reference: evaluate_reference(t_k) (the

@@ -6,6 +6,7 @@
 #include <memory>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include "formtune/models/formation.hpp"
 #include "formtune/models/waypoint_path.hpp"
@@ -138,6 +139,31 @@ inline ReferenceSample evaluate_reference(const ReferenceSpec& ref, double t_s) 
     r.q_d(kTheta) = ref.theta_const_rad;
   }
   return r;
+}
+
+/// `ref` with its centroid path replaced by the waypoint path through its
+/// own points at `times` (docs/model.md §3.7), and with `theta` (of times'
+/// length) as the theta column when given: how a closed-form path is
+/// compared with its sampled self. Throws InputError as WaypointPath.
+inline ReferenceSpec sampled_as_waypoints(const ReferenceSpec& ref,
+                                          const std::vector<double>& times,
+                                          const std::vector<double>* theta = nullptr) {
+  std::vector<double> x, y;
+  x.reserve(times.size());
+  y.reserve(times.size());
+  for (const double t : times) {
+    const PathDerivatives p = centroid_path(ref, t);
+    x.push_back(p.x[0]);
+    y.push_back(p.y[0]);
+  }
+  ReferenceSpec out = ref;
+  out.type = PathType::kWaypoints;
+  out.waypoints = theta ? std::make_shared<const WaypointPath>(times, x, y, *theta)
+                        : std::make_shared<const WaypointPath>(times, x, y);
+  out.waypoints_file.clear();
+  out.waypoints_speed_m_per_s = 0.0;
+  if (theta) out.theta_tangent = false;
+  return out;
 }
 
 }  // namespace formtune

@@ -406,6 +406,7 @@ MetricSensitivities simulate_sensitivities(const Scenario& scenario,
   } else {
     sensitivities_continuous(scenario, parameters, options, m);
   }
+  detail::add_start_hint(scenario, m.run);
   if (!m.run.ok()) {
     m.ise.setZero();
     m.effort.setZero();

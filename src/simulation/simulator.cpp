@@ -287,29 +287,6 @@ std::string trace_size_problem(const Scenario& scenario, const SimulateOptions& 
   return os.str();
 }
 
-namespace {
-
-/// For a run refused at t = 0 because its robots start in a line (the
-/// triangle's collinear fold, docs/model.md §2.5): how far robot 3 is off the
-/// line through robots 1 and 2, and how far the reference shape puts it.
-std::string collinear_start_hint(const Scenario& s) {
-  const Eigen::Vector2d r1 = s.initial[0].head<2>(), r2 = s.initial[1].head<2>(),
-                        r3 = s.initial[2].head<2>();
-  const Eigen::Vector2d a = r2 - r1, b = r3 - r1;
-  const double base = a.norm();
-  if (!(base > 0.0)) return "";
-  const double off_m = std::abs(a.x() * b.y() - a.y() * b.x()) / base;
-  const double wanted_m = s.reference.d2_m * std::sin(s.reference.beta_rad);
-  std::ostringstream os;
-  os.precision(3);
-  os << "; at the start robot 3 is " << off_m
-     << " m off the line through robots 1 and 2, where the reference shape puts it d2 sin(beta) = "
-     << wanted_m << " m off: move robot 2 or 3 off that line (initial[1], initial[2])";
-  return os.str();
-}
-
-}  // namespace
-
 SimulationResult simulate(const Scenario& scenario, const SimulateOptions& options) {
   if (const std::string problem = scenario.validate(); !problem.empty()) throw InputError(problem);
   if (const std::string problem = trace_size_problem(scenario, options); !problem.empty())
@@ -321,9 +298,7 @@ SimulationResult simulate(const Scenario& scenario, const SimulateOptions& optio
     simulate_sampled(scenario, options, result);
   else
     simulate_continuous(scenario, options, result);
-  if (result.status == SimulationStatus::kDegenerateFormation && result.failure_time_s == 0.0 &&
-      result.message.find("collinear") != std::string::npos)
-    result.message += collinear_start_hint(scenario);
+  detail::add_start_hint(scenario, result);
   if (result.ok()) {
     const Metrics& m = result.metrics;
     if (!m.ise.allFinite() || !m.iae.allFinite() || !m.itae.allFinite() ||

@@ -19,20 +19,12 @@ namespace {
 /// theta column when `with_theta` (docs/model.md §3.7): its evaluation is in
 /// every right-hand side and control step, so it must allocate nothing too.
 ReferenceSpec as_waypoints(const ReferenceSpec& ref, bool with_theta) {
-  std::vector<double> t, x, y, theta;
+  std::vector<double> t, theta;
   for (int i = 0; i < 200; ++i) {
-    const PathDerivatives p = centroid_path(ref, 0.5 * i);
     t.push_back(0.5 * i);
-    x.push_back(p.x[0]);
-    y.push_back(p.y[0]);
     theta.push_back(-0.01 * 0.5 * i);
   }
-  ReferenceSpec out = ref;
-  out.type = PathType::kWaypoints;
-  out.waypoints = with_theta ? std::make_shared<const WaypointPath>(t, x, y, theta)
-                             : std::make_shared<const WaypointPath>(t, x, y);
-  out.theta_tangent = !with_theta;
-  return out;
+  return sampled_as_waypoints(ref, t, with_theta ? &theta : nullptr);
 }
 
 TEST(ClosedLoopAllocationTest, RightHandSidesAllocateNothing) {

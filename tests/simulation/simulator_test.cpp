@@ -78,18 +78,10 @@ TEST_P(CascadeContractTest, FollowsAStraightLineInBothModes) {
 /// run exactly, no row beyond it), with times: docs/model.md §3.7.
 ReferenceSpec sampled_into_waypoints(const ReferenceSpec& ref, double duration_s,
                                      double spacing_s) {
-  std::vector<double> t, x, y;
+  std::vector<double> t;
   const int rows = static_cast<int>(std::lround(duration_s / spacing_s));
-  for (int i = 0; i <= rows; ++i) {
-    const PathDerivatives p = centroid_path(ref, i * spacing_s);
-    t.push_back(i * spacing_s);
-    x.push_back(p.x[0]);
-    y.push_back(p.y[0]);
-  }
-  ReferenceSpec out = ref;
-  out.type = PathType::kWaypoints;
-  out.waypoints = std::make_shared<const WaypointPath>(t, x, y);
-  return out;
+  for (int i = 0; i <= rows; ++i) t.push_back(i * spacing_s);
+  return sampled_as_waypoints(ref, t);
 }
 
 TEST_P(CascadeContractTest, WaypointsSampledFromThePaperPathsGiveTheirResults) {

@@ -42,6 +42,34 @@ inline std::string time_prefix(double t) {
   return os.str();
 }
 
+/// For a run refused at t = 0 because its robots start in a line (the
+/// triangle's collinear fold, docs/model.md §2.5): how far robot 3 is off the
+/// line through robots 1 and 2, and how far the reference shape puts it.
+inline std::string collinear_start_hint(const Scenario& s) {
+  const Eigen::Vector2d r1 = s.initial[0].head<2>(), r2 = s.initial[1].head<2>(),
+                        r3 = s.initial[2].head<2>();
+  const Eigen::Vector2d a = r2 - r1, b = r3 - r1;
+  const double base = a.norm();
+  if (!(base > 0.0)) return "";
+  const double off_m = std::abs(a.x() * b.y() - a.y() * b.x()) / base;
+  const double wanted_m = s.reference.d2_m * std::sin(s.reference.beta_rad);
+  std::ostringstream os;
+  os.precision(3);
+  os << "; at the start robot 3 is " << off_m
+     << " m off the line through robots 1 and 2, where the reference shape puts it d2 sin(beta) = "
+     << wanted_m << " m off: move robot 2 or 3 off that line (initial[1], initial[2])";
+  return os.str();
+}
+
+/// The hint above appended to a run that ended at t = 0 on a collinear
+/// start; simulate() and the gradient's run both call it, so their messages
+/// stay the same.
+inline void add_start_hint(const Scenario& s, SimulationResult& result) {
+  if (result.status == SimulationStatus::kDegenerateFormation && result.failure_time_s == 0.0 &&
+      result.message.find("collinear") != std::string::npos)
+    result.message += collinear_start_hint(s);
+}
+
 /// "t = <t> s: <reason>" (docs/model.md §5.4); a divergence reads
 /// "diverged at t = <t> s: <which bound>".
 inline std::string failure_message(SimulationStatus status, double t, const std::string& reason) {
