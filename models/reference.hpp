@@ -30,8 +30,9 @@ struct ReferenceSpec {
   double line_uy = 0.0;
   double line_speed_m_per_s = 0.1;
   /// type waypoints (docs/model.md §3.7): the fitted path (immutable, so
-  /// copies of a scenario share it), where its rows came from (a file's path
-  /// as the scenario gives it, or "" for rows given inline) and, when the
+  /// copies of a scenario share it), where its rows came from (the file's
+  /// path as read, i.e. relative to the scenario's directory, or "" for rows
+  /// given inline) and, when the
   /// times were made from the arc length, the speed [m/s] (0 otherwise).
   std::shared_ptr<const WaypointPath> waypoints;
   std::string waypoints_file;
@@ -95,12 +96,31 @@ inline PathDerivatives centroid_path(const ReferenceSpec& ref, double t_s) {
   return p;
 }
 
-/// True when theta_d is the held heading at t rather than the tangent: a
-/// waypoint path slower than kStillSpeed_m_per_s there (docs/model.md §3.7).
-/// The analytic paths never stop (a line's speed and a circle's rate are
+/// Where theta_d comes from at a time (docs/model.md §3.4, §3.7): a waypoint
+/// path's theta column, the path's tangent, the tangent held where a
+/// waypoint path is slower than kStillSpeed_m_per_s, or the constant. The
+/// analytic paths never stop (a line's speed and a circle's rate are
 /// non-zero; the lemniscate's x' and y' have no common zero).
-inline bool tangent_held(const ReferenceSpec& ref, const PathDerivatives& p) {
-  return ref.type == PathType::kWaypoints && std::hypot(p.x[1], p.y[1]) < kStillSpeed_m_per_s;
+enum class HeadingSource { kColumn, kTangent, kHeld, kConstant };
+
+/// The heading's source at a time whose centroid derivatives are `p`: the
+/// one rule evaluate_reference and the sampled metrics' formation error use.
+inline HeadingSource heading_source(const ReferenceSpec& ref, const PathDerivatives& p) {
+  if (ref.type == PathType::kWaypoints && ref.waypoints->has_theta()) return HeadingSource::kColumn;
+  if (!ref.theta_tangent) return HeadingSource::kConstant;
+  if (ref.type == PathType::kWaypoints && std::hypot(p.x[1], p.y[1]) < kStillSpeed_m_per_s)
+    return HeadingSource::kHeld;
+  return HeadingSource::kTangent;
+}
+
+/// theta_d at t when its source is not the tangent (whose value the callers
+/// compute with its derivatives, or as one atan2 of an angle difference).
+inline double heading_value(const ReferenceSpec& ref, HeadingSource source, double t_s) {
+  switch (source) {
+    case HeadingSource::kColumn: return ref.waypoints->heading(t_s).theta[0];
+    case HeadingSource::kHeld: return ref.waypoints->held_heading(t_s);
+    default: return ref.theta_const_rad;
+  }
 }
 
 /// q_d(t), qdot_d(t), qddot_d(t) of docs/model.md §3. The shape (d1d, d2d, betad) is
@@ -120,14 +140,13 @@ inline ReferenceSample evaluate_reference(const ReferenceSpec& ref, double t_s) 
   r.qdot_d(kYc) = p.y[1];
   r.qddot_d(kXc) = p.x[2];
   r.qddot_d(kYc) = p.y[2];
-  if (ref.type == PathType::kWaypoints && ref.waypoints->has_theta()) {
+  const HeadingSource source = heading_source(ref, p);
+  if (source == HeadingSource::kColumn) {
     const HeadingDerivatives h = ref.waypoints->heading(t_s);
     r.q_d(kTheta) = h.theta[0];
     r.qdot_d(kTheta) = h.theta[1];
     r.qddot_d(kTheta) = h.theta[2];
-  } else if (ref.theta_tangent && tangent_held(ref, p)) {
-    r.q_d(kTheta) = ref.waypoints->held_heading(t_s);  // its derivatives are 0
-  } else if (ref.theta_tangent) {
+  } else if (source == HeadingSource::kTangent) {
     const double N = p.y[1] * p.x[2] - p.x[1] * p.y[2];
     const double D = p.x[1] * p.x[1] + p.y[1] * p.y[1];
     const double dN = p.y[1] * p.x[3] - p.x[1] * p.y[3];
@@ -136,7 +155,7 @@ inline ReferenceSample evaluate_reference(const ReferenceSpec& ref, double t_s) 
     r.qdot_d(kTheta) = N / D;
     r.qddot_d(kTheta) = (dN * D - N * dD) / (D * D);
   } else {
-    r.q_d(kTheta) = ref.theta_const_rad;
+    r.q_d(kTheta) = heading_value(ref, source, t_s);  // held or constant: derivatives 0
   }
   return r;
 }

@@ -75,7 +75,6 @@ CsvColumns parse_csv_table(const std::string& path, std::string text, const CsvT
   out.names = required;
   out.names.insert(out.names.end(), spec.optional.begin(), spec.optional.end());
   out.columns.assign(out.names.size(), {});
-  out.present.assign(out.names.size(), true);
   out.positions.assign(out.names.size(), 0);
   std::size_t time_index = out.names.size();  // none
   for (std::size_t r = 0; r < out.names.size(); ++r)
@@ -108,10 +107,7 @@ CsvColumns parse_csv_table(const std::string& path, std::string text, const CsvT
                              std::to_string(found + 1) + ")");
           found = c;
         }
-        if (found == cells.size() && r >= required.size()) {
-          out.present[r] = false;
-          continue;
-        }
+        if (found == cells.size() && r >= required.size()) continue;  // optional, absent
         if (found == cells.size()) {
           // Say what the header should hold and what it holds (no column
           // number: the missing name is in no column).

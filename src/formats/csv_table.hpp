@@ -16,7 +16,6 @@ struct CsvColumns {
   std::vector<std::string> names;  ///< required then optional columns, in request order
   std::vector<std::vector<double>>
       columns;                         ///< one vector per name (empty: an optional one absent)
-  std::vector<bool> present;           ///< per name: the header has it
   std::vector<std::size_t> positions;  ///< per name: its 1-based column (0: absent)
   std::vector<std::size_t> lines;      ///< 1-based file line of each row
 };

@@ -12,7 +12,7 @@ namespace formtune {
 
 namespace {
 
-/// "FILE: line L" for a file's row, "SOURCE[i]" for an inline row.
+/// "FILE: line L" for a file's row, "SOURCE: row i" (from 0) for an inline row.
 std::string row_place(const WaypointRows& rows, std::size_t i) {
   if (i < rows.lines.size()) return rows.source + ": line " + std::to_string(rows.lines[i]);
   return rows.source + ": row " + std::to_string(i);

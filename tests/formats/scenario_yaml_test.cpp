@@ -317,6 +317,22 @@ TEST(ScenarioYamlTest, AWaypointReferenceRefusesEachBadInputNamingTheKey) {
               HasSubstr("reference: row 2 (t): time must be strictly increasing, got 1 after 1"));
   EXPECT_THAT(files.error_of("{type: waypoints, file: run.csv, radius: 3" + shape),
               HasSubstr("reference.radius: unknown key"));
+  EXPECT_THAT(files.error_of("{type: waypoints, file: run.csv, theta: [0, 1]" + shape),
+              HasSubstr("reference.theta: expected 'tangent' or a number with reference.file "
+                        "(theta rows go in the file's theta column)"));
+  EXPECT_THAT(files.error_of("{type: waypoints, t: 3, x: [0, 1, 2, 3, 4, 5], y: [0, 0, 0, 0, 0, "
+                             "0]" +
+                             shape),
+              HasSubstr("reference.t: expected a list of numbers, got '3'"));
+  EXPECT_THAT(files.error_of("{type: waypoints, t: [0, 1, 2, 3, 4, 5], x: [0, 1, 2, 3, 4, .inf], "
+                             "y: [0, 0, 0, 0, 0, 0]" +
+                             shape),
+              HasSubstr("reference.x[5]: expected a finite number"));
+  EXPECT_THAT(files.error_of("{type: waypoints, t: [0, 1, 2, 3, 4, 5], x: [0, 1, 2, 3, 4, 5], y: "
+                             "[0, 0, 0, 0, 0]" +
+                             shape),
+              HasSubstr("scenario.yaml: reference: the columns differ in length (x 6, y 5, t 6, "
+                        "theta 0)"));
   // paper-exp1 runs 50 s: a path from t = 0 to 40 s does not cover it.
   files.write("brief.csv", "t,x,y\n0,10,0\n8,11,0\n16,12,0\n24,13,0\n32,14,0\n40,15,0\n");
   EXPECT_THAT(files.error_of("{type: waypoints, file: brief.csv" + shape),
@@ -331,6 +347,24 @@ TEST(ScenarioYamlTest, AWaypointReferenceRefusesEachBadInputNamingTheKey) {
                              "1, 1], y: [0, 0, 0, 0, 0, 0, 0]" +
                              shape),
               HasSubstr("reference.theta: the waypoint path never moves"));
+}
+
+TEST(ScenarioYamlTest, ValidateRefusesAnInconsistentWaypointReference) {
+  // What a C++ caller can build but the reader never makes.
+  Scenario s = load_scenario("paper-exp1");
+  s.reference.type = PathType::kWaypoints;
+  EXPECT_EQ(s.validate(), "reference: a waypoint path without its waypoints");
+  const std::vector<double> t = {0, 10, 20, 30, 40, 50}, x = {10, 11, 12, 13, 14, 15}, y(6, 0.0),
+                            theta(6, 0.5);
+  s.reference.waypoints = std::make_shared<const WaypointPath>(t, x, y, theta);
+  s.reference.theta_tangent = true;
+  EXPECT_THAT(s.validate(), HasSubstr("reference.theta: the waypoints' theta column sets the "
+                                      "heading"));
+  s.reference.theta_tangent = false;
+  EXPECT_EQ(s.validate(), "");
+  s.reference.waypoints = std::make_shared<const WaypointPath>(t, std::vector<double>(6, 1.0), y);
+  s.reference.theta_tangent = true;
+  EXPECT_THAT(s.validate(), HasSubstr("reference.theta: the waypoint path never moves"));
 }
 
 TEST(ScenarioYamlTest, AFromPathThatIsNoFileSaysWhatItIs) {

@@ -104,14 +104,14 @@ TEST(ReferenceTest, AWaypointPathThatStopsHoldsItsLastTangentHeading) {
   ASSERT_TRUE(ref.waypoints->moves());
   for (const double at : {0.0, 1e-6, -1e-6}) {
     const ReferenceSample r = evaluate_reference(ref, at);
-    EXPECT_TRUE(tangent_held(ref, centroid_path(ref, at))) << at;
+    EXPECT_EQ(heading_source(ref, centroid_path(ref, at)), HeadingSource::kHeld) << at;
     EXPECT_NEAR(r.q_d(kTheta), -std::numbers::pi / 2, 1e-12) << at;
     EXPECT_EQ(r.qdot_d(kTheta), 0.0) << at;
     EXPECT_EQ(r.qddot_d(kTheta), 0.0) << at;
   }
   // Away from the stop, the tangent itself.
   const ReferenceSample r = evaluate_reference(ref, 0.5);
-  EXPECT_FALSE(tangent_held(ref, centroid_path(ref, 0.5)));
+  EXPECT_EQ(heading_source(ref, centroid_path(ref, 0.5)), HeadingSource::kTangent);
   EXPECT_NEAR(r.q_d(kTheta), -std::numbers::pi / 2, 1e-12);
   // Where the first waypoint itself is still, the first moving one's heading
   // is held (x = t^3 from t = 0: still at t = 0, moving along +x after).

@@ -188,17 +188,14 @@ Vec6T<S> formation_error(const ReferenceSpec& ref, double t, const Vec6T<S>& h) 
   e(kBeta) = ref.beta_rad - atan2(abs(ax * by - ay * bx), ax * bx + ay * by);
   e(kXc) = p.x[0] - xc;
   e(kYc) = p.y[0] - yc;
-  if (ref.type == PathType::kWaypoints && ref.waypoints->has_theta()) {
-    e(kTheta) = wrap_angle(ref.waypoints->heading(t).theta[0] - atan2(X, Y));
-  } else if (ref.theta_tangent && tangent_held(ref, p)) {
-    e(kTheta) = wrap_angle(ref.waypoints->held_heading(t) - atan2(X, Y));
-  } else if (ref.theta_tangent) {
+  const HeadingSource source = heading_source(ref, p);
+  if (source == HeadingSource::kTangent) {
     // theta_d = atan2(x', y'), theta = atan2(X, Y), both from +y toward +x:
     // sin(theta_d - theta) ∝ x' Y - y' X, cos(theta_d - theta) ∝ y' Y + x' X.
     const double xp = p.x[1], yp = p.y[1];
     e(kTheta) = atan2(xp * Y - yp * X, yp * Y + xp * X);
   } else {
-    e(kTheta) = wrap_angle(ref.theta_const_rad - atan2(X, Y));
+    e(kTheta) = wrap_angle(heading_value(ref, source, t) - atan2(X, Y));
   }
   return e;
 }
