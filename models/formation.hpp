@@ -22,6 +22,41 @@ using Mat6T = Eigen::Matrix<T, 6, 6>;
 using Vec6 = Vec6T<double>;
 using Mat6 = Mat6T<double>;
 
+/// The most robots one formation may have (the N-robot cluster space of
+/// docs/model.md §2.7): its vectors live in fixed storage of this bound, so
+/// that a control step and a right-hand side allocate nothing whatever N.
+/// Robotarium runs up to 50 robots, Crazyswarm 49.
+inline constexpr int kMaxRobots = 128;
+inline constexpr int kMaxFormationSize = 2 * kMaxRobots;
+
+/// The formation size D a law is compiled for: 6, the paper's triangle
+/// (q = [d1 d2 beta xc yc theta], this file), or kAnyFormation, the virtual
+/// structure of any N <= kMaxRobots robots (q of 2N values,
+/// models/virtual_structure.hpp), sized at run time.
+inline constexpr int kTriangle = 6;
+inline constexpr int kAnyFormation = Eigen::Dynamic;
+
+/// A vector over q (or h, U: 2 values per robot) of the formation size D.
+template <typename T, int D = kTriangle>
+using QVecT = Eigen::Matrix<T, D, 1, 0, D == Eigen::Dynamic ? kMaxFormationSize : D, 1>;
+/// One value per robot (the headings psi).
+template <typename T, int D = kTriangle>
+using RobotVecT = Eigen::Matrix<T, D == Eigen::Dynamic ? Eigen::Dynamic : D / 2, 1, 0,
+                                D == Eigen::Dynamic ? kMaxRobots : D / 2, 1>;
+/// A formation-size vector whose size is known only at run time (at most
+/// kMaxFormationSize): the formation gains, results.
+using FormationVec = QVecT<double, kAnyFormation>;
+
+/// A zero vector of `size` values (the size is D's when D is fixed; a
+/// negative size, D = kAnyFormation's default, gives an empty vector).
+template <typename V>
+V zero_vector(int size) {
+  if constexpr (V::SizeAtCompileTime == Eigen::Dynamic)
+    return V::Zero(size < 0 ? 0 : size);
+  else
+    return V::Zero();
+}
+
 /// Index of each formation variable in q (the paper's table columns).
 enum FormationIndex : int { kD1 = 0, kD2 = 1, kBeta = 2, kXc = 3, kYc = 4, kTheta = 5 };
 inline constexpr const char* kFormationNames[6] = {"d1", "d2", "beta", "xc", "yc", "theta"};
@@ -126,13 +161,13 @@ Mat6T<T> formation_jacobian(const Vec6T<T>& h) {
 }
 
 /// hdot = J_R(psi) U, docs/model.md §2: J_R = blkdiag([cos psi_i, -a sin psi_i; sin psi_i, a cos
-/// psi_i]).
-template <typename T>
-Vec6T<T> robot_point_velocities(const Eigen::Matrix<T, 3, 1>& psi, const Vec6T<T>& U, double a_m) {
+/// psi_i]), for the robots of psi (3, or N).
+template <typename T, int D>
+QVecT<T, D> robot_point_velocities(const RobotVecT<T, D>& psi, const QVecT<T, D>& U, double a_m) {
   using std::cos;
   using std::sin;
-  Vec6T<T> hdot;
-  for (int i = 0; i < 3; ++i) {
+  QVecT<T, D> hdot = zero_vector<QVecT<T, D>>(static_cast<int>(U.size()));
+  for (int i = 0; i < psi.size(); ++i) {
     const T c = cos(psi(i)), s = sin(psi(i));
     hdot(2 * i) = c * U(2 * i) - a_m * s * U(2 * i + 1);
     hdot(2 * i + 1) = s * U(2 * i) + a_m * c * U(2 * i + 1);
@@ -142,13 +177,13 @@ Vec6T<T> robot_point_velocities(const Eigen::Matrix<T, 3, 1>& psi, const Vec6T<T
 
 /// U = J_R(psi)^-1 hdot, using the closed-form inverse of each 2×2 block
 /// (det = a): [cos, sin; -sin/a, cos/a].
-template <typename T>
-Vec6T<T> robot_velocities_from_points(const Eigen::Matrix<T, 3, 1>& psi, const Vec6T<T>& hdot,
-                                      double a_m) {
+template <typename T, int D>
+QVecT<T, D> robot_velocities_from_points(const RobotVecT<T, D>& psi, const QVecT<T, D>& hdot,
+                                         double a_m) {
   using std::cos;
   using std::sin;
-  Vec6T<T> U;
-  for (int i = 0; i < 3; ++i) {
+  QVecT<T, D> U = zero_vector<QVecT<T, D>>(static_cast<int>(hdot.size()));
+  for (int i = 0; i < psi.size(); ++i) {
     const T c = cos(psi(i)), s = sin(psi(i));
     U(2 * i) = c * hdot(2 * i) + s * hdot(2 * i + 1);
     U(2 * i + 1) = (-s * hdot(2 * i) + c * hdot(2 * i + 1)) / a_m;

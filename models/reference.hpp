@@ -46,12 +46,22 @@ struct ReferenceSpec {
   double theta_const_rad = 0.0;
 };
 
-/// q_d, qdot_d and qddot_d at one time.
-struct ReferenceSample {
-  Vec6 q_d = Vec6::Zero();
-  Vec6 qdot_d = Vec6::Zero();
-  Vec6 qddot_d = Vec6::Zero();
+/// q_d, qdot_d and qddot_d at one time, for the formation size D (the
+/// triangle's 6, or 2N: models/virtual_structure.hpp).
+template <int D = kTriangle>
+struct ReferenceSampleT {
+  using Vec = QVecT<double, D>;
+  ReferenceSampleT() = default;
+  explicit ReferenceSampleT(int size)
+      : q_d(zero_vector<Vec>(size)),
+        qdot_d(zero_vector<Vec>(size)),
+        qddot_d(zero_vector<Vec>(size)) {}
+  Vec q_d = zero_vector<Vec>(D);
+  Vec qdot_d = zero_vector<Vec>(D);
+  Vec qddot_d = zero_vector<Vec>(D);
 };
+using ReferenceSample = ReferenceSampleT<>;
+using ReferenceSampleN = ReferenceSampleT<kAnyFormation>;
 
 /// circle:     xcd = cx + R cos(rate t), ycd = cy + R sin(rate t)
 /// lemniscate: xcd = cx + R sin(rate t), ycd = cy + R sin(rate t) cos(rate t)

@@ -46,7 +46,7 @@ std::string_view switch_function_name(SwitchFunction f) {
 GainRef gain_by_name(Gains& g, std::string_view name) {
   GainRef ref;
   for_each_gain(g, [&](const GainInfo& info, auto& member) {
-    if (info.name == name) ref = {member.data(), info.size};
+    if (info.name == name) ref = {member.data(), static_cast<int>(member.size())};
   });
   return ref;
 }
@@ -66,15 +66,40 @@ bool cascade_uses_gain(CascadeKind kind, std::string_view name) {
 std::string validate_gains(const Gains& gains) {
   std::string problem;
   for_each_gain(gains, [&](const GainInfo& info, const auto& member) {
-    assert(member.size() == info.size);  // the field list's sizes match the members
-    for (int i = 0; i < info.size && problem.empty(); ++i) {
+    assert(info.per_formation_variable() || member.size() == info.channel_size);
+    for (int i = 0; i < member.size() && problem.empty(); ++i) {
       if (!std::isfinite(member(i)) || member(i) <= 0.0) {
         std::ostringstream os;
         os << info.name << ": expected every value > 0, got " << member(i);
-        if (info.size > 1) os << " at index " << i;
+        if (member.size() > 1) os << " at index " << i;
         problem = os.str();
       }
     }
+  });
+  return problem;
+}
+
+Gains virtual_structure_gains(int robots) {
+  const int n = 2 * robots;
+  Gains g;
+  for_each_gain(g, [&](const GainInfo& info, auto& member) {
+    if (info.per_formation_variable()) member = FormationVec::Constant(n, member(0));
+  });
+  // k1: 1 per shape variable, the paper's 5, 1, 1 for xc, yc, theta (docs/model.md §4.6).
+  g.k1 = FormationVec::Ones(n);
+  g.k1(n - 3) = 5.0;
+  return g;
+}
+
+std::string formation_gain_size_problem(const Gains& gains, int formation_size) {
+  std::string problem;
+  for_each_gain(gains, [&](const GainInfo& info, const auto& member) {
+    if (!problem.empty() || !info.per_formation_variable() || member.size() == formation_size)
+      return;
+    std::ostringstream os;
+    os << info.name << ": expected " << formation_size << " values (2N = " << formation_size
+       << " for " << formation_size / 2 << " robots), got " << member.size();
+    problem = os.str();
   });
   return problem;
 }
@@ -91,6 +116,15 @@ CascadeController::CascadeController(const CascadeConfig& config) : config_(conf
   if (config.anti_windup && !config.saturate)
     throw InputError(
         "controller.anti_windup: expected robot.saturation (without it no command saturates)");
+  if (config.formation == FormationModel::kTriangle && config.robots != 3)
+    throw InputError("initial: the triangle's variables (d1, d2, beta) need 3 robots, got " +
+                     std::to_string(config.robots) + " (reference.shape gives N robots)");
+  if (config.robots < 2 || config.robots > kMaxRobots)
+    throw InputError("initial: expected 2 to " + std::to_string(kMaxRobots) + " robots, got " +
+                     std::to_string(config.robots));
+  if (const std::string bad = formation_gain_size_problem(config.gains, 2 * config.robots);
+      !bad.empty())
+    throw InputError("controller.gains." + bad);
   const Gains& g = config.gains;
   smc_ratio_ = g.lambda_iF.cwiseQuotient(g.lambda_pF);
   smc_gain_ = g.delta_c.cwiseQuotient(g.lambda_pF);

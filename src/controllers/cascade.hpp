@@ -16,12 +16,14 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <type_traits>
+#include <utility>
 
 #include "formtune/controllers/gains.hpp"
 #include "formtune/controllers/vector_math.hpp"
 #include "formtune/models/formation.hpp"
 #include "formtune/models/reference.hpp"
 #include "formtune/models/robot.hpp"
+#include "formtune/models/virtual_structure.hpp"
 
 namespace formtune {
 
@@ -29,16 +31,26 @@ template <typename T>
 using Vec3T = Eigen::Matrix<T, 3, 1>;
 using Vec3 = Vec3T<double>;
 
-/// Positions h and headings psi of the three robots, and their velocities U,
-/// on a scalar S (double; a ceres::Jet carrying derivatives with respect to
-/// gains for the exact gradient of the tuning cost).
-template <typename S>
+/// Positions h and headings psi of the robots, and their velocities U, on a
+/// scalar S (double; a ceres::Jet carrying derivatives with respect to gains
+/// for the exact gradient of the tuning cost), for the formation size D
+/// (kTriangle: three robots; kAnyFormation: N robots, sized at construction).
+template <typename S, int D = kTriangle>
 struct FormationStateT {
-  Vec6T<S> h = Vec6T<S>::Zero();    ///< [x1 y1 x2 y2 x3 y3] [m]
-  Vec3T<S> psi = Vec3T<S>::Zero();  ///< headings [rad]
-  Vec6T<S> U = Vec6T<S>::Zero();    ///< [u1 w1 u2 w2 u3 w3] measured velocities
+  FormationStateT() = default;
+  explicit FormationStateT(int robots)
+      : h(zero_vector<QVecT<S, D>>(2 * robots)),
+        psi(zero_vector<RobotVecT<S, D>>(robots)),
+        U(zero_vector<QVecT<S, D>>(2 * robots)) {}
+  int robots() const { return static_cast<int>(psi.size()); }
+
+  QVecT<S, D> h = zero_vector<QVecT<S, D>>(D);                ///< [x1 y1 … xN yN] [m]
+  RobotVecT<S, D> psi = zero_vector<RobotVecT<S, D>>(D / 2);  ///< headings [rad]
+  QVecT<S, D> U = zero_vector<QVecT<S, D>>(D);  ///< [u1 w1 … uN wN] measured velocities
 };
 using FormationState = FormationStateT<double>;
+/// The same for N robots (the virtual structure).
+using FormationStateN = FormationStateT<double, kAnyFormation>;
 
 /// Optional command saturation |u_ref| <= u_max, |w_ref| <= w_max (docs/model.md §1).
 struct Saturation {
@@ -46,30 +58,52 @@ struct Saturation {
   double w_max = 0.0;  ///< [rad/s]
 };
 
-/// What one evaluation of the cascade produces (on the scalar S of its inputs).
-template <typename S>
+/// What one evaluation of the cascade produces (on the scalar S of its
+/// inputs), for the formation size D (sized at construction when dynamic).
+template <typename S, int D = kTriangle>
 struct ControlOutputT {
-  Vec6T<S> q = Vec6T<S>::Zero();        ///< formation variables
-  Vec6T<S> q_error = Vec6T<S>::Zero();  ///< q~ = q_d - q, theta wrapped to (-pi, pi]
-  Vec6T<S> U_c = Vec6T<S>::Zero();      ///< outer-law command
-  Vec6T<S> Udot_c = Vec6T<S>::Zero();   ///< its time derivative (AD in continuous mode)
-  Vec6T<S> U_ref = Vec6T<S>::Zero();    ///< command sent to the robots (after saturation)
+  using Vec = QVecT<S, D>;
+  ControlOutputT() = default;
+  explicit ControlOutputT(int size)
+      : q(zero_vector<Vec>(size)),
+        q_error(zero_vector<Vec>(size)),
+        U_c(zero_vector<Vec>(size)),
+        Udot_c(zero_vector<Vec>(size)),
+        U_ref(zero_vector<Vec>(size)),
+        h_dot(zero_vector<Vec>(size)),
+        U_excess(zero_vector<QVecT<double, D>>(size)) {}
+
+  Vec q = zero_vector<Vec>(D);        ///< formation variables
+  Vec q_error = zero_vector<Vec>(D);  ///< q~ = q_d - q, theta wrapped to (-pi, pi]
+  Vec U_c = zero_vector<Vec>(D);      ///< outer-law command
+  Vec Udot_c = zero_vector<Vec>(D);   ///< its time derivative (AD in continuous mode)
+  Vec U_ref = zero_vector<Vec>(D);    ///< command sent to the robots (after saturation)
   /// hdot = J_R(psi) U_r, the points' velocities at the evaluated state
   /// (continuous mode only, where the outer law's derivative needs them; the
   /// simulator takes the plant's kinematics from them). Zero otherwise.
-  Vec6T<S> h_dot = Vec6T<S>::Zero();
+  Vec h_dot = zero_vector<Vec>(D);
   /// The inner law's command minus U_ref: what saturation cut off (> 0 above
   /// the limit, < 0 below it, 0 where the command was not clamped).
-  Vec6 U_excess = Vec6::Zero();
+  QVecT<double, D> U_excess = zero_vector<QVecT<double, D>>(D);
   /// Anti-windup held z_F at this evaluation (continuous mode: zdot_F = 0,
   /// and Udot_c is the derivative along that flow).
   bool z_F_held = false;
   FormationDegeneracy degeneracy = FormationDegeneracy::kNone;
 };
 using ControlOutput = ControlOutputT<double>;
+using ControlOutputN = ControlOutputT<double, kAnyFormation>;
+
+/// Which cluster space a controller's formation variables are
+/// (docs/model.md §2): the paper's triangle (d1, d2, beta, xc, yc, theta;
+/// three robots) or the virtual structure of N >= 2 robots (§2.7).
+enum class FormationModel { kTriangle, kVirtualStructure };
 
 struct CascadeConfig {
   CascadeKind kind;
+  /// The cluster space and its robots (3 for the triangle; 2 … kMaxRobots
+  /// for the virtual structure, whose formation gains then hold 2N values).
+  FormationModel formation = FormationModel::kTriangle;
+  int robots = 3;
   Gains gains;
   double a_m = 0.2;                   ///< point-of-interest distance, > 0
   Phi phi_model = phi_sets::paper();  ///< the compensator's parameters (M^, eta^)
@@ -126,11 +160,13 @@ class CascadeController {
   /// clamped on the side p~_k pushes it to. Never without anti_windup, nor
   /// for an integral the cascade does not read (z_F: PD outer law; z_V: no
   /// SMCV inner law), so that those runs stay as they are.
-  bool holds_z_F(const Vec6& excess) const {
+  template <typename Excess>
+  bool holds_z_F(const Excess& excess) const {
     return config_.anti_windup && config_.kind.outer == OuterLaw::kSmc &&
            (excess.array() != 0.0).any();
   }
-  bool holds_z_V(const Vec6& excess, int k, double p_error) const {
+  template <typename Excess>
+  bool holds_z_V(const Excess& excess, int k, double p_error) const {
     return config_.anti_windup && config_.kind.inner == InnerLaw::kSmcv &&
            excess(k) * p_error > 0.0;
   }
@@ -179,14 +215,29 @@ class CascadeController {
                  const Vec6T<T>& qdot_d, Vec6T<T>& q, Vec6T<T>& q_error, Vec6T<T>& y,
                  FormationDegeneracy& degeneracy, Integral integral) const;
 
+  /// The same law in the virtual-structure cluster space of N robots
+  /// (docs/model.md §2.7, §4.7): q = f(h) and y = J^-1 v both explicit in
+  /// O(N) (models/virtual_structure.hpp), v as above elementwise over the 2N
+  /// variables. Degenerate only when robot 1 is at the centroid
+  /// (rho1 < kMinLeaderRadius).
+  template <typename T, typename GainSet, typename ZF, typename Integral>
+  bool outer_law(const GainSet& g, const QVecT<T, kAnyFormation>& h, const ZF& z_F,
+                 const QVecT<T, kAnyFormation>& q_d, const QVecT<T, kAnyFormation>& qdot_d,
+                 QVecT<T, kAnyFormation>& q, QVecT<T, kAnyFormation>& q_error,
+                 QVecT<T, kAnyFormation>& y, FormationDegeneracy& degeneracy,
+                 Integral integral) const;
+
   /// inner() with explicit gains on any scalar S (the one implementation of
   /// eqs. (9)–(17) and the saturation of docs/model.md §1.4). Saturation is
   /// decided on the values: a clamped command is the constant limit, so its
   /// derivative is 0 there (exact wherever the command is not at a limit
   /// exactly). `excess` receives the values before minus after saturation.
-  template <typename S, typename GainSet>
-  Vec6T<S> inner_law(const GainSet& g, const Vec6T<S>& U_c, const Vec6T<S>& Udot_c,
-                     const Vec6T<S>& U_r, const Vec6T<S>& z_V, Vec6* excess) const;
+  template <typename S, typename GainSet, int D>
+  QVecT<S, D> inner_law(const GainSet& g, const QVecT<S, D>& U_c,
+                        const std::type_identity_t<QVecT<S, D>>& Udot_c,
+                        const std::type_identity_t<QVecT<S, D>>& U_r,
+                        const std::type_identity_t<QVecT<S, D>>& z_V,
+                        std::type_identity_t<QVecT<double, D>>* excess) const;
 
   /// sig(s) of the configured switching function on any scalar.
   template <typename S, typename W>
@@ -216,11 +267,24 @@ class CascadeController {
     return g.lambda_iV(c) / g.lambda_pV(c);
   }
 
+  /// v_j of eq. (5) or (6)–(8) for formation variable j, given q~_j and a
+  /// function that makes z_F's component j (the one expression of both
+  /// cluster spaces' outer laws).
+  template <typename T, typename GainSet, typename MakeZ>
+  T outer_velocity(const GainSet& g, int j, const T& qdot_d, const T& q_error,
+                   MakeZ&& make_z) const {
+    using std::abs;
+    if (config_.kind.outer == OuterLaw::kPd) return qdot_d + g.k1(j) * q_error;
+    const T z = make_z();  // zdot_F = q~
+    const T s = g.lambda_pF(j) * q_error + g.lambda_iF(j) * z;
+    return qdot_d + smc_ratio(g, j) * q_error + smc_gain(g, j) * s / (abs(s) + g.boundary_F(j));
+  }
+
   CascadeConfig config_;
-  Vec6 smc_ratio_;   ///< lambda_iF / lambda_pF
-  Vec6 smc_gain_;    ///< delta_c / lambda_pF
-  Vec2 smcv_ratio_;  ///< lambda_iV / lambda_pV
-  Vec2 M_hat_;       ///< diag(phi1, phi2) of phi_model
+  FormationVec smc_ratio_;  ///< lambda_iF / lambda_pF
+  FormationVec smc_gain_;   ///< delta_c / lambda_pF
+  Vec2 smcv_ratio_;         ///< lambda_iV / lambda_pV
+  Vec2 M_hat_;              ///< diag(phi1, phi2) of phi_model
 };
 
 // ---------------------------------------------------------------------------
@@ -307,16 +371,9 @@ bool CascadeController::outer_law(const GainSet& g, const Vec6T<T>& h, const ZF&
 
   // v of eq. (5) or (6)–(8).
   Vec6T<T> v;
-  if (config_.kind.outer == OuterLaw::kPd) {
-    for (int j = 0; j < 6; ++j) v(j) = qdot_d(j) + g.k1(j) * q_error(j);
-  } else {
-    for (int j = 0; j < 6; ++j) {
-      const T z = integral(z_F(j), q_error(j));  // zdot_F = q~
-      const T s = g.lambda_pF(j) * q_error(j) + g.lambda_iF(j) * z;
-      v(j) = qdot_d(j) + smc_ratio(g, j) * q_error(j) +
-             smc_gain(g, j) * s / (abs(s) + g.boundary_F(j));
-    }
-  }
+  for (int j = 0; j < 6; ++j)
+    v(j) =
+        outer_velocity(g, j, qdot_d(j), q_error(j), [&] { return integral(z_F(j), q_error(j)); });
 
   // y = J^-1 v in closed form (see above).
   const double sgn = scalar_value(cross) >= 0.0 ? 1.0 : -1.0;
@@ -335,6 +392,33 @@ bool CascadeController::outer_law(const GainSet& g, const Vec6T<T>& h, const ZF&
   y(3) = y(1) + day;
   y(4) = y(0) + dbx;
   y(5) = y(1) + dby;
+  return true;
+}
+
+// The virtual structure's outer law (docs/model.md §4.7): the forward map and
+// J^-1 v of models/virtual_structure.hpp, no solve.
+template <typename T, typename GainSet, typename ZF, typename Integral>
+bool CascadeController::outer_law(const GainSet& g, const QVecT<T, kAnyFormation>& h, const ZF& z_F,
+                                  const QVecT<T, kAnyFormation>& q_d,
+                                  const QVecT<T, kAnyFormation>& qdot_d, QVecT<T, kAnyFormation>& q,
+                                  QVecT<T, kAnyFormation>& q_error, QVecT<T, kAnyFormation>& y,
+                                  FormationDegeneracy& degeneracy, Integral integral) const {
+  const int n = static_cast<int>(h.size());
+  q.resize(n);
+  q_error.resize(n);
+  y.resize(n);
+  cluster_q<T>(h, q);
+  for (int j = 0; j < n; ++j) q_error(j) = q_d(j) - q(j);
+  q_error(n - 1) = wrap_angle(q_error(n - 1));  // theta is q's last variable
+  degeneracy = scalar_value(q(ClusterLayout::rho1())) < kMinLeaderRadius
+                   ? FormationDegeneracy::kLeaderAtCentroid
+                   : FormationDegeneracy::kNone;
+  if (degeneracy != FormationDegeneracy::kNone) return false;
+  QVecT<T, kAnyFormation> v(n);
+  for (int j = 0; j < n; ++j)
+    v(j) =
+        outer_velocity(g, j, qdot_d(j), q_error(j), [&] { return integral(z_F(j), q_error(j)); });
+  cluster_point_velocity<T>(q, v, y);
   return true;
 }
 
@@ -358,16 +442,30 @@ S CascadeController::switch_law(const S& s, const W& width) const {
   return S(0.0);
 }
 
-template <typename S, typename GainSet>
-Vec6T<S> CascadeController::inner_law(const GainSet& g, const Vec6T<S>& U_c, const Vec6T<S>& Udot_c,
-                                      const Vec6T<S>& U_r, const Vec6T<S>& z_V,
-                                      Vec6* excess) const {
+template <typename S, typename GainSet, int D>
+QVecT<S, D> CascadeController::inner_law(const GainSet& g, const QVecT<S, D>& U_c,
+                                         const std::type_identity_t<QVecT<S, D>>& Udot_c,
+                                         const std::type_identity_t<QVecT<S, D>>& U_r,
+                                         const std::type_identity_t<QVecT<S, D>>& z_V,
+                                         std::type_identity_t<QVecT<double, D>>* excess) const {
+  using std::tanh;
   const Phi& phi = config_.phi_model;
-  // The direct-inverse law's tanh(p~) of all six commands in one vector call.
-  Vec6T<S> tanh_p_error;
-  if (config_.kind.inner == InnerLaw::kDi) tanh_p_error = tanh_each<S>(U_c - U_r);
-  Vec6T<S> U_ref;
-  for (int i = 0; i < 3; ++i) {
+  const int robots = static_cast<int>(U_c.size()) / 2;
+  // The direct-inverse law's tanh(p~): the triangle's six in one vector call,
+  // N robots' one by one (std::tanh; the vector kernels are for six).
+  QVecT<S, D> tanh_p_error, U_ref;  // every entry set below
+  if constexpr (D == kAnyFormation) {
+    tanh_p_error.resize(2 * robots);
+    U_ref.resize(2 * robots);
+  }
+  if (config_.kind.inner == InnerLaw::kDi) {
+    if constexpr (D == kTriangle) {
+      tanh_p_error = tanh_each<S>(U_c - U_r);
+    } else {
+      for (int k = 0; k < 2 * robots; ++k) tanh_p_error(k) = tanh(U_c(k) - U_r(k));
+    }
+  }
+  for (int i = 0; i < robots; ++i) {
     const int ku = 2 * i, kw = 2 * i + 1;
     if (config_.kind.inner == InnerLaw::kNone) {
       U_ref(ku) = U_c(ku);
@@ -398,7 +496,7 @@ Vec6T<S> CascadeController::inner_law(const GainSet& g, const Vec6T<S>& U_c, con
       if (limit < scalar_value(x)) return S(limit);
       return x;
     };
-    for (int i = 0; i < 3; ++i) {
+    for (int i = 0; i < robots; ++i) {
       const double unclamped_u = scalar_value(U_ref(2 * i)),
                    unclamped_w = scalar_value(U_ref(2 * i + 1));
       U_ref(2 * i) = clamp(U_ref(2 * i), config_.saturation.u_max);

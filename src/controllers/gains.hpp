@@ -54,44 +54,58 @@ std::string_view switch_function_name(SwitchFunction f);
 /// readers, writers and fingerprints all walk it.
 template <typename S>
 struct GainsT {
-  using Vec6S = Vec6T<S>;
+  /// One value per formation variable: 6 for the triangle, 2N for the
+  /// virtual structure of N robots (docs/model.md §4.6), in fixed storage.
+  using FormationS = QVecT<S, kAnyFormation>;
   using Vec2S = Eigen::Matrix<S, 2, 1>;
-  Vec6S k1 = (Vec6() << 1, 1, 2, 5, 1, 1)
-                 .finished()
-                 .cast<S>();                  ///< PD (5); the paper's "[11251]" + a sixth 1
-  Vec6S lambda_pF = Vec6S::Constant(S(1.0));  ///< SMC surface (8)
-  Vec6S lambda_iF = Vec6S::Constant(S(1.0));
-  Vec6S delta_c = Vec6S::Constant(S(0.6));     ///< SMC switching gain (7)
-  Vec6S boundary_F = Vec6S::Constant(S(0.5));  ///< s / (|s| + boundary_F) in (7)
-  Vec2S QD = Vec2S::Constant(S(7.0));          ///< DI (11)
-  Vec2S lambda_pV = Vec2S::Constant(S(1.0));   ///< SMCV surface (13)
+  FormationS k1 = (Vec6() << 1, 1, 2, 5, 1, 1)
+                      .finished()
+                      .cast<S>();  ///< PD (5); the paper's "[11251]" + a sixth 1
+  FormationS lambda_pF = FormationS::Constant(6, S(1.0));  ///< SMC surface (8)
+  FormationS lambda_iF = FormationS::Constant(6, S(1.0));
+  FormationS delta_c = FormationS::Constant(6, S(0.6));     ///< SMC switching gain (7)
+  FormationS boundary_F = FormationS::Constant(6, S(0.5));  ///< s / (|s| + boundary_F) in (7)
+  Vec2S QD = Vec2S::Constant(S(7.0));                       ///< DI (11)
+  Vec2S lambda_pV = Vec2S::Constant(S(1.0));                ///< SMCV surface (13)
   Vec2S lambda_iV = Vec2S::Constant(S(1.0));
   Vec2S kV = Vec2S::Constant(S(1.5));             ///< SMCV switching gain (17)
   Vec2S switch_width = Vec2S::Constant(S(0.05));  ///< width of sig(s): our choice
   SwitchFunction switch_function = SwitchFunction::kSigmoid;
+
+  /// The formation gains' size (6, or 2N).
+  int formation_size() const { return static_cast<int>(k1.size()); }
 };
 using Gains = GainsT<double>;
 
 /// Which part of a cascade reads a gain.
 enum class GainUser { kPdOuter, kSmcOuter, kDiInner, kSmcvInner };
 
-/// A numeric gain's name, how many values it holds (6 outer, 2 inner) and
-/// which law reads it.
+/// A numeric gain's name, how many values it holds and which law reads it.
 struct GainInfo {
   std::string_view name;
-  int size;
+  /// 2 for the inner gains (one per velocity channel u, w, shared by the
+  /// robots); 0 for the formation gains, which hold one value per formation
+  /// variable (size_for).
+  int channel_size;
   GainUser used_by;
+
+  bool per_formation_variable() const { return channel_size == 0; }
+  /// The values it holds in a formation of `formation_size` variables (6 for
+  /// the triangle, 2N for N robots in the virtual structure).
+  constexpr int size_for(int formation_size) const {
+    return channel_size ? channel_size : formation_size;
+  }
 };
 
 /// Calls visit(info, member) for every numeric gain of `gains` (a GainsT<S>,
 /// const or not), in the order of docs/model.md §4.6: the one field list.
 template <typename GainSet, typename Visitor>
 constexpr void for_each_gain(GainSet& gains, Visitor&& visit) {
-  visit(GainInfo{"k1", 6, GainUser::kPdOuter}, gains.k1);
-  visit(GainInfo{"lambda_pF", 6, GainUser::kSmcOuter}, gains.lambda_pF);
-  visit(GainInfo{"lambda_iF", 6, GainUser::kSmcOuter}, gains.lambda_iF);
-  visit(GainInfo{"delta_c", 6, GainUser::kSmcOuter}, gains.delta_c);
-  visit(GainInfo{"boundary_F", 6, GainUser::kSmcOuter}, gains.boundary_F);
+  visit(GainInfo{"k1", 0, GainUser::kPdOuter}, gains.k1);
+  visit(GainInfo{"lambda_pF", 0, GainUser::kSmcOuter}, gains.lambda_pF);
+  visit(GainInfo{"lambda_iF", 0, GainUser::kSmcOuter}, gains.lambda_iF);
+  visit(GainInfo{"delta_c", 0, GainUser::kSmcOuter}, gains.delta_c);
+  visit(GainInfo{"boundary_F", 0, GainUser::kSmcOuter}, gains.boundary_F);
   visit(GainInfo{"QD", 2, GainUser::kDiInner}, gains.QD);
   visit(GainInfo{"lambda_pV", 2, GainUser::kSmcvInner}, gains.lambda_pV);
   visit(GainInfo{"lambda_iV", 2, GainUser::kSmcvInner}, gains.lambda_iV);
@@ -139,6 +153,18 @@ GainRef gain_by_name(Gains& gains, std::string_view name);
 inline const double* gain_by_name(const Gains& gains, std::string_view name) {
   return gain_by_name(const_cast<Gains&>(gains), name).data;
 }
+
+/// The defaults of the virtual structure of `robots` robots (docs/model.md
+/// §4.6): every formation gain's paper value for each of the 2N variables,
+/// k1 = 1 for the shape variables (rho1, bx_i, by_i: the paper's d1, d2
+/// value) and the paper's 5, 1, 1 for xc, yc, theta. The inner gains are
+/// the paper's. For robots = 3 this is not the triangle's Gains{} (its q is
+/// another set of variables).
+Gains virtual_structure_gains(int robots);
+
+/// Empty if every formation gain of `gains` holds `formation_size` values;
+/// else "name: expected 6 values (2N = 6 for 3 robots), got 4".
+std::string formation_gain_size_problem(const Gains& gains, int formation_size);
 
 /// Whether a cascade reads the numeric gain `name`.
 bool cascade_uses_gain(CascadeKind kind, std::string_view name);

@@ -20,6 +20,7 @@
 #pragma once
 
 #include <array>
+#include <span>
 #include <cmath>
 #include <string>
 
@@ -32,12 +33,18 @@ namespace formtune {
 /// The discrete state of the sampled cascade (docs/model.md §5.2) on a scalar
 /// S: z_F,k-1, z_V,k-1, U_c,k-1, what saturation cut off the held command,
 /// and the samples taken.
-template <typename S>
+template <typename S, int D = kTriangle>
 struct SampledLawState {
-  Vec6T<S> z_F = Vec6T<S>::Zero();
-  Vec6T<S> z_V = Vec6T<S>::Zero();
-  Vec6T<S> U_c_previous = Vec6T<S>::Zero();
-  Vec6 U_excess_previous = Vec6::Zero();
+  SampledLawState() = default;
+  explicit SampledLawState(int size)
+      : z_F(zero_vector<QVecT<S, D>>(size)),
+        z_V(zero_vector<QVecT<S, D>>(size)),
+        U_c_previous(zero_vector<QVecT<S, D>>(size)),
+        U_excess_previous(zero_vector<QVecT<double, D>>(size)) {}
+  QVecT<S, D> z_F = zero_vector<QVecT<S, D>>(D);
+  QVecT<S, D> z_V = zero_vector<QVecT<S, D>>(D);
+  QVecT<S, D> U_c_previous = zero_vector<QVecT<S, D>>(D);
+  QVecT<double, D> U_excess_previous = zero_vector<QVecT<double, D>>(D);
   long samples = 0;
 };
 
@@ -46,22 +53,25 @@ struct SampledLawState {
 /// behind SampledController::step. Updates `state` and fills `out`; returns
 /// false on a degenerate formation (out.degeneracy says which; z_F is
 /// updated from out.q_error all the same, the rest of the state is not).
-template <typename S, typename GainSet>
+template <typename S, typename GainSet, int D>
 bool sampled_law_step(const CascadeController& cascade, const GainSet& g, double Ts,
-                      const FormationStateT<S>& x, const ReferenceSample& ref,
-                      SampledLawState<S>& state, ControlOutputT<S>& out) {
+                      const FormationStateT<S, D>& x, const ReferenceSampleT<D>& ref,
+                      SampledLawState<S, D>& state, ControlOutputT<S, D>& out) {
+  using Vec = QVecT<S, D>;
+  const int n = static_cast<int>(x.h.size());
   // Anti-windup (docs/model.md §1.4) decides on the command held since the
   // last sample: while it is clamped, the integrators it names take no step.
   const bool hold_z_F = cascade.holds_z_F(state.U_excess_previous);
   // The outer law reads z_F,k = z_F,k-1 + Ts e_k, formed from the e_k it
   // computes (held: z_F,k = z_F,k-1).
-  Vec6T<S> y;
-  const Vec6T<S> q_d = ref.q_d.template cast<S>(), qdot_d = ref.qdot_d.template cast<S>();
+  Vec y;
+  if constexpr (D == kAnyFormation) y.resize(n);
+  const Vec q_d = ref.q_d.template cast<S>(), qdot_d = ref.qdot_d.template cast<S>();
   out.degeneracy = FormationDegeneracy::kNone;
   if (cascade.outer_law(g, x.h, state.z_F, q_d, qdot_d, out.q, out.q_error, y, out.degeneracy,
                         CascadeController::SampledIntegral{hold_z_F ? 0.0 : Ts})) {
     bool finite = true;
-    for (int k = 0; k < 6; ++k) finite = finite && std::isfinite(scalar_value(y(k)));
+    for (int k = 0; k < n; ++k) finite = finite && std::isfinite(scalar_value(y(k)));
     if (!finite)
       out.degeneracy = FormationDegeneracy::kSingularJacobian;
     else
@@ -70,13 +80,12 @@ bool sampled_law_step(const CascadeController& cascade, const GainSet& g, double
   if (!hold_z_F) state.z_F += Ts * out.q_error;
   out.z_F_held = hold_z_F;
   if (out.degeneracy != FormationDegeneracy::kNone) return false;
-  out.Udot_c = state.samples == 0 ? Vec6T<S>(Vec6T<S>::Zero())
-                                  : Vec6T<S>((out.U_c - state.U_c_previous) / Ts);
+  out.Udot_c = state.samples == 0 ? zero_vector<Vec>(n) : Vec((out.U_c - state.U_c_previous) / Ts);
   state.U_c_previous = out.U_c;
   if (!cascade.config().anti_windup) {
     state.z_V += Ts * (out.U_c - x.U);  // z_V,k = z_V,k-1 + Ts (U_c,k - U_r,k)
   } else {
-    for (int k = 0; k < 6; ++k) {
+    for (int k = 0; k < n; ++k) {
       const S p_error = out.U_c(k) - x.U(k);
       if (!cascade.holds_z_V(state.U_excess_previous, k, scalar_value(p_error)))
         state.z_V(k) += Ts * p_error;
@@ -88,8 +97,15 @@ bool sampled_law_step(const CascadeController& cascade, const GainSet& g, double
   return true;
 }
 
-class SampledController {
+/// The sampled cascade of one formation: SampledController for the
+/// triangle, SampledControllerN for the virtual structure of N robots
+/// (CascadeConfig::robots of them).
+template <int D = kTriangle>
+class SampledControllerT {
  public:
+  using Output = ControlOutputT<double, D>;
+  using Vec = QVecT<double, D>;
+
   enum class Status {
     kOk,
     /// A condition of docs/model.md §2.5 held at the last sample (robots
@@ -101,25 +117,29 @@ class SampledController {
   };
 
   /// Throws InputError if a gain, a, phi_model or the saturation is out of
-  /// range (CascadeController) or sample_time_s is not a finite number > 0.
-  SampledController(const CascadeConfig& config, double sample_time_s);
+  /// range (CascadeController), the configuration's formation is not this
+  /// class's (the triangle's for SampledController), or sample_time_s is not
+  /// a finite number > 0.
+  SampledControllerT(const CascadeConfig& config, double sample_time_s);
 
   /// Back to before the first sample: z_F = z_V = 0, no previous U_c (the
   /// next step is k = 0 again, with Udot_c = 0), status ok.
   void reset();
 
-  /// One sample at t_k from the measured states [x y psi u w] of robots 1, 2,
-  /// 3 and the reference at t_k (evaluate_reference(spec, t_k) of
+  /// One sample at t_k from the measured states [x y psi u w] of robots 1 …
+  /// N and the reference at t_k (evaluate_reference(spec, t_k) of
   /// models/reference.hpp). Returns output(): U_ref is the command to hold
   /// until t_k + Ts; q, q_error, U_c, Udot_c are the intermediate values.
+  /// Throws InputError if the robots are not the configuration's number.
   ///
   /// Check ok() after every step. A failed step (status() != kOk) sets U_ref
   /// to zero (every robot commanded to stop) and latches: further steps
   /// return the zero command with the same status until reset().
-  const ControlOutput& step(double t_k_s, const std::array<RobotState, 3>& robots,
-                            const ReferenceSample& ref);
+  const Output& step(double t_k_s, std::span<const RobotState> robots,
+                     const ReferenceSampleT<D>& ref);
   /// The same from positions h, headings psi and velocities U.
-  const ControlOutput& step(double t_k_s, const FormationState& x, const ReferenceSample& ref);
+  const Output& step(double t_k_s, const FormationStateT<double, D>& x,
+                     const ReferenceSampleT<D>& ref);
 
   Status status() const { return status_; }
   bool ok() const { return status_ == Status::kOk; }
@@ -127,27 +147,40 @@ class SampledController {
   /// or "non-finite command" (builds a string: call it only on failure).
   std::string failure_reason() const;
 
-  const ControlOutput& output() const { return out_; }
-  const Vec6& z_F() const { return state_.z_F; }
-  const Vec6& z_V() const { return state_.z_V; }
+  const Output& output() const { return out_; }
+  const Vec& z_F() const { return state_.z_F; }
+  const Vec& z_V() const { return state_.z_V; }
   /// Samples taken since construction or reset() (the next step's k).
   long samples() const { return state_.samples; }
   /// t_k of the last step (0 before the first).
   double last_time_s() const { return last_time_s_; }
   double sample_time_s() const { return sample_time_s_; }
+  int robots() const { return cascade_.config().robots; }
   const CascadeController& cascade() const { return cascade_; }
   const CascadeConfig& config() const { return cascade_.config(); }
 
  private:
   CascadeController cascade_;
   double sample_time_s_;
-  SampledLawState<double> state_;
+  SampledLawState<double, D> state_;
   double last_time_s_ = 0.0;
   Status status_ = Status::kOk;
-  ControlOutput out_;
+  Output out_;
+  FormationStateT<double, D> x_;  ///< step's measured state (sized once)
 };
+using SampledController = SampledControllerT<kTriangle>;
+using SampledControllerN = SampledControllerT<kAnyFormation>;
+extern template class SampledControllerT<kTriangle>;
+extern template class SampledControllerT<kAnyFormation>;
 
-/// [x y psi u w] of three robots as the controller's FormationState.
-FormationState formation_state(const std::array<RobotState, 3>& robots);
+/// [x y psi u w] of the robots as the controller's FormationState (three
+/// robots for D = kTriangle, any number up to kMaxRobots otherwise). Throws
+/// InputError if the triangle is not given three.
+template <int D = kTriangle>
+FormationStateT<double, D> formation_state(std::span<const RobotState> robots);
+extern template FormationStateT<double, kTriangle> formation_state<kTriangle>(
+    std::span<const RobotState>);
+extern template FormationStateT<double, kAnyFormation> formation_state<kAnyFormation>(
+    std::span<const RobotState>);
 
 }  // namespace formtune

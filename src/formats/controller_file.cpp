@@ -111,7 +111,8 @@ std::string controller_file_yaml(const ControllerFile& file, const std::string& 
   out << "anti_windup: " << (c.anti_windup ? "conditional" : "none") << "\n";
   out << "gains:\n";
   for_each_gain(c.gains, [&](const GainInfo& info, const auto& member) {
-    out << "  " << info.name << ": " << list_text(member.data(), info.size) << "\n";
+    out << "  " << info.name << ": " << list_text(member.data(), static_cast<int>(member.size()))
+        << "\n";
   });
   out << "  switch: " << switch_function_name(c.gains.switch_function) << "\n";
   return out.str();

@@ -255,13 +255,14 @@ void parse_gains(const YAML::Node& node, const std::string& path, const YamlRead
     const YAML::Node value = node[std::string(info.name)];
     if (!value) return;
     const std::string p = key_path(path, std::string(info.name));
-    const Eigen::VectorXd v = r.number_or_numbers(value, p, info.size);
-    for (int i = 0; i < info.size; ++i)
+    const int size = info.size_for(gains.formation_size());
+    const Eigen::VectorXd v = r.number_or_numbers(value, p, size);
+    for (int i = 0; i < size; ++i)
       if (!(v(i) > 0.0))
         r.fail(
-            info.size > 1 && value.IsSequence() ? index_path(p, i) : p,
+            size > 1 && value.IsSequence() ? index_path(p, i) : p,
             "expected a number > 0, got " + describe_node(value.IsSequence() ? value[i] : value));
-    for (int i = 0; i < info.size; ++i) member(i) = v(i);
+    for (int i = 0; i < size; ++i) member(i) = v(i);
   });
   if (const YAML::Node sw = node["switch"]) {
     const std::string name = r.string(sw, key_path(path, "switch"));

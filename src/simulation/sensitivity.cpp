@@ -267,7 +267,8 @@ std::vector<double> parameter_scales(const Gains& gains, const std::vector<GainP
   std::vector<double> pbar;
   for (const GainParameter& p : params) {
     const double* v = gain_by_name(gains, p.gain);
-    const int size = gain_info(p.gain)->size;  // validated by the caller
+    const int size =
+        gain_info(p.gain)->size_for(gains.formation_size());  // validated by the caller
     double scale = 0.0;
     for (int k = 0; k < size; ++k)
       if (p.component < 0 || p.component == k) scale = std::max(scale, std::abs(v[k]));
@@ -387,7 +388,7 @@ MetricSensitivities simulate_sensitivities(const Scenario& scenario,
   for (const GainParameter& p : parameters) {
     const GainInfo* info = gain_info(p.gain);
     if (!info) throw InputError("gradient: '" + p.gain + "' is not a numeric gain");
-    const int size = info->size;
+    const int size = info->size_for(scenario.controller.gains.formation_size());
     if (p.component < -1 || p.component >= size)
       throw InputError("gradient: " + p.gain + " has no component " + std::to_string(p.component));
   }

@@ -21,7 +21,7 @@ TEST(GainsTest, TheFieldListCoversEveryNumericMemberOnceInOrder) {
   int visited = 0;
   for_each_gain(g, [&](const GainInfo& info, const auto& member) {
     EXPECT_EQ(reinterpret_cast<const char*>(&member), next) << info.name;
-    EXPECT_EQ(member.size(), info.size) << info.name;
+    EXPECT_EQ(member.size(), info.size_for(kTriangle)) << info.name;
     next = reinterpret_cast<const char*>(&member) + sizeof(member);
     ++visited;
   });
@@ -39,7 +39,7 @@ TEST(GainsTest, TheTableLookupsAndUsersFollowTheFieldList) {
     EXPECT_TRUE(names.insert(info.name).second) << info.name << " listed twice";
     const GainRef ref = gain_by_name(g, info.name);
     EXPECT_EQ(ref.data, member.data()) << info.name;
-    EXPECT_EQ(ref.size, info.size) << info.name;
+    EXPECT_EQ(ref.size, info.size_for(kTriangle)) << info.name;
     ++index;
   });
   EXPECT_EQ(gain_info("switch"), nullptr);
@@ -71,7 +71,7 @@ TEST(GainsTest, DefaultsAreThePapersOnEveryScalar) {
   const GainsT<Jet> jets;
   for_each_gain(jets, [&](const GainInfo& info, const auto& member) {
     const double* value = gain_by_name(g, info.name);
-    for (int k = 0; k < info.size; ++k) {
+    for (int k = 0; k < info.size_for(kTriangle); ++k) {
       EXPECT_EQ(member(k).a, value[k]) << info.name << "[" << k << "]";
       EXPECT_TRUE(member(k).v.isZero()) << info.name;
     }
@@ -82,12 +82,32 @@ TEST(GainsTest, ValidationNamesTheFirstBadGainAndIndex) {
   EXPECT_EQ(validate_gains(Gains{}), "");
   for (const GainInfo& info : kGainInfo) {
     Gains g;
-    gain_by_name(g, info.name).data[info.size - 1] = 0.0;
-    const std::string expected =
-        std::string(info.name) + ": expected every value > 0, got 0" +
-        (info.size > 1 ? " at index " + std::to_string(info.size - 1) : "");
+    const int size = info.size_for(kTriangle);
+    gain_by_name(g, info.name).data[size - 1] = 0.0;
+    const std::string expected = std::string(info.name) + ": expected every value > 0, got 0" +
+                                 (size > 1 ? " at index " + std::to_string(size - 1) : "");
     EXPECT_EQ(validate_gains(g), expected);
   }
+}
+
+TEST(GainsTest, VirtualStructureDefaultsHoldOneValuePerVariable) {
+  // docs/model.md §4.6: 2N values per formation gain, k1 = 1 on the shape
+  // variables and the paper's 5, 1, 1 on xc, yc, theta; the inner gains the paper's.
+  for (const int robots : {2, 5, 128}) {
+    const Gains g = virtual_structure_gains(robots);
+    const int n = 2 * robots;
+    EXPECT_EQ(g.formation_size(), n);
+    EXPECT_EQ(formation_gain_size_problem(g, n), "");
+    FormationVec k1 = FormationVec::Ones(n);
+    k1(n - 3) = 5.0;
+    EXPECT_EQ(g.k1, k1);
+    EXPECT_EQ(g.delta_c, FormationVec::Constant(n, 0.6));
+    EXPECT_EQ(g.boundary_F, FormationVec::Constant(n, 0.5));
+    EXPECT_EQ(g.QD, Gains{}.QD);
+    EXPECT_EQ(validate_gains(g), "");
+  }
+  EXPECT_EQ(formation_gain_size_problem(virtual_structure_gains(2), 10),
+            "k1: expected 10 values (2N = 10 for 5 robots), got 4");
 }
 
 }  // namespace

@@ -29,8 +29,8 @@ constexpr int kTagCommand = 71;
 constexpr int kTagResults = 72;
 constexpr int kTagMessages = 73;
 constexpr int kGainDoubles = [] {
-  int n = 1;  // the switching function
-  for (const GainInfo& info : kGainInfo) n += info.size;
+  int n = 1;                                                             // the switching function
+  for (const GainInfo& info : kGainInfo) n += info.size_for(kTriangle);  // tuning: the triangle
   return n;
 }();
 

@@ -109,7 +109,7 @@ bool GainSpace::represents(const Gains& gains) const {
   bool same = true;
   for_each_gain(copy, [&](const GainInfo& info, const auto& member) {
     const double* original = gain_by_name(gains, info.name);
-    for (int k = 0; k < info.size; ++k) same = same && member(k) == original[k];
+    for (int k = 0; k < member.size(); ++k) same = same && member(k) == original[k];
   });
   return same;
 }

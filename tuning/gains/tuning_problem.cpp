@@ -12,7 +12,9 @@ int OptimizerSettings::default_max_evaluations(int n) { return 150 + 75 * n; }
 
 int gain_size(std::string_view name) {
   const GainInfo* info = gain_info(name);
-  return info ? info->size : 0;
+  // Tuning problems are over the triangle's six formation variables
+  // (TuningProblem::validate refuses a virtual structure).
+  return info ? info->size_for(kTriangle) : 0;
 }
 
 std::vector<std::string> value_names(const TunedGain& gain) {
