@@ -63,7 +63,7 @@ void BM_ControlStepSampled(benchmark::State& state, const char* cascade) {
 void BM_ControlStepSampledController(benchmark::State& state, const char* cascade) {
   const Scenario s = load_scenario("paper-exp1", std::string(cascade));
   SampledController controller(cascade_config(s), 0.1);
-  std::array<RobotState, 3> robots = s.initial;
+  std::vector<RobotState> robots = s.initial;
   for (int i = 0; i < 3; ++i) robots[i].tail<2>() << 0.1, 0.02;
   const ReferenceSample ref = evaluate_reference(s.reference, 3.0);
   long k = 0;
@@ -95,7 +95,7 @@ void BM_ControlStepWithReference(benchmark::State& state, int waypoint_rows) {
   const ReferenceSpec reference =
       waypoint_rows > 0 ? circle_as_waypoints(s.reference, waypoint_rows) : s.reference;
   SampledController controller(cascade_config(s), 0.1);
-  std::array<RobotState, 3> robots = s.initial;
+  std::vector<RobotState> robots = s.initial;
   for (int i = 0; i < 3; ++i) robots[i].tail<2>() << 0.1, 0.02;
   long k = 0;
   for (auto _ : state) {

@@ -47,6 +47,16 @@ using RobotVecT = Eigen::Matrix<T, D == Eigen::Dynamic ? Eigen::Dynamic : D / 2,
 /// kMaxFormationSize): the formation gains, results.
 using FormationVec = QVecT<double, kAnyFormation>;
 
+/// A vector of `size` values left unset, for a caller that sets every one
+/// (a fixed-size D keeps its uninitialized default).
+template <typename V>
+V sized_vector(int size) {
+  if constexpr (V::SizeAtCompileTime == Eigen::Dynamic)
+    return V(size < 0 ? 0 : size);
+  else
+    return V();
+}
+
 /// A zero vector of `size` values (the size is D's when D is fixed; a
 /// negative size, D = kAnyFormation's default, gives an empty vector).
 template <typename V>

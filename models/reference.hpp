@@ -2,6 +2,7 @@
 // (docs/model.md §3). No numeric differentiation anywhere.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <memory>
 #include <numbers>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "formtune/models/formation.hpp"
+#include "formtune/models/virtual_structure.hpp"
 #include "formtune/models/waypoint_path.hpp"
 
 namespace formtune {
@@ -40,6 +42,10 @@ struct ReferenceSpec {
   double d1_m = 2.0;
   double d2_m = 2.0;
   double beta_rad = std::numbers::pi / 3.0;
+  /// reference.shape (docs/model.md §3.6, §3.8): the virtual structure's
+  /// shape and its changes (immutable, shared by copies), or null for the
+  /// triangle's d1, d2, beta.
+  std::shared_ptr<const FormationShapes> shape;
   /// theta_d = atan2(xcd', ycd'); otherwise theta_const_rad, or with a
   /// waypoint path that has a theta column, that column.
   bool theta_tangent = true;
@@ -133,11 +139,32 @@ inline double heading_value(const ReferenceSpec& ref, HeadingSource source, doub
   }
 }
 
-/// q_d(t), qdot_d(t), qddot_d(t) of docs/model.md §3. The shape (d1d, d2d, betad) is
-/// constant. With theta tangent, theta_d = atan2(x', y') (robot 1 leads), and
-/// with N = y' x'' - x' y'', D = x'² + y'²:
-///   theta_d'  = N / D,
-///   theta_d'' = (N' D - N D') / D²,  N' = y' x''' - x' y''',  D' = 2 (x' x'' + y' y'').
+/// The heading theta_h(t) and its first two derivatives (docs/model.md §3.4,
+/// §3.7): the theta column, the path's tangent, the held tangent or the
+/// constant (heading_source). With the tangent, theta_h = atan2(x', y')
+/// and, with N = y' x'' - x' y'', D = x'² + y'²:
+///   theta_h'  = N / D,
+///   theta_h'' = (N' D - N D') / D²,  N' = y' x''' - x' y''',  D' = 2 (x' x'' + y' y'').
+inline std::array<double, 3> heading_derivatives(const ReferenceSpec& ref, const PathDerivatives& p,
+                                                 double t_s) {
+  const HeadingSource source = heading_source(ref, p);
+  if (source == HeadingSource::kColumn) {
+    const HeadingDerivatives h = ref.waypoints->heading(t_s);
+    return {h.theta[0], h.theta[1], h.theta[2]};
+  }
+  if (source == HeadingSource::kTangent) {
+    const double N = p.y[1] * p.x[2] - p.x[1] * p.y[2];
+    const double D = p.x[1] * p.x[1] + p.y[1] * p.y[1];
+    const double dN = p.y[1] * p.x[3] - p.x[1] * p.y[3];
+    const double dD = 2.0 * (p.x[1] * p.x[2] + p.y[1] * p.y[2]);
+    return {std::atan2(p.x[1], p.y[1]), N / D, (dN * D - N * dD) / (D * D)};
+  }
+  return {heading_value(ref, source, t_s), 0.0, 0.0};  // held or constant: derivatives 0
+}
+
+/// q_d(t), qdot_d(t), qddot_d(t) of docs/model.md §3 for the triangle: the
+/// shape (d1d, d2d, betad) is constant; theta_d is the heading of
+/// heading_derivatives (with the tangent, robot 1 leads).
 inline ReferenceSample evaluate_reference(const ReferenceSpec& ref, double t_s) {
   const PathDerivatives p = centroid_path(ref, t_s);
   ReferenceSample r;
@@ -150,23 +177,42 @@ inline ReferenceSample evaluate_reference(const ReferenceSpec& ref, double t_s) 
   r.qdot_d(kYc) = p.y[1];
   r.qddot_d(kXc) = p.x[2];
   r.qddot_d(kYc) = p.y[2];
-  const HeadingSource source = heading_source(ref, p);
-  if (source == HeadingSource::kColumn) {
-    const HeadingDerivatives h = ref.waypoints->heading(t_s);
-    r.q_d(kTheta) = h.theta[0];
-    r.qdot_d(kTheta) = h.theta[1];
-    r.qddot_d(kTheta) = h.theta[2];
-  } else if (source == HeadingSource::kTangent) {
-    const double N = p.y[1] * p.x[2] - p.x[1] * p.y[2];
-    const double D = p.x[1] * p.x[1] + p.y[1] * p.y[1];
-    const double dN = p.y[1] * p.x[3] - p.x[1] * p.y[3];
-    const double dD = 2.0 * (p.x[1] * p.x[2] + p.y[1] * p.y[2]);
-    r.q_d(kTheta) = std::atan2(p.x[1], p.y[1]);
-    r.qdot_d(kTheta) = N / D;
-    r.qddot_d(kTheta) = (dN * D - N * dD) / (D * D);
-  } else {
-    r.q_d(kTheta) = heading_value(ref, source, t_s);  // held or constant: derivatives 0
-  }
+  const std::array<double, 3> theta = heading_derivatives(ref, p, t_s);
+  r.q_d(kTheta) = theta[0];
+  r.qdot_d(kTheta) = theta[1];
+  r.qddot_d(kTheta) = theta[2];
+  return r;
+}
+
+/// The virtual structure's q_d(t), qdot_d(t), qddot_d(t) (docs/model.md
+/// §3.6, §3.8) into `r`, sized 2N by the caller (allocates nothing): the
+/// centroid from the path, theta_d = theta_h + delta with theta_h the
+/// heading of heading_derivatives, the shape variables from Pb(t).
+/// `shape_scratch` is the caller's ShapeAtTime for N robots.
+inline void evaluate_reference(const ReferenceSpec& ref, double t_s, ReferenceSampleN& r,
+                               ShapeAtTime& shape_scratch) {
+  const PathDerivatives p = centroid_path(ref, t_s);
+  shape_at(*ref.shape, t_s, shape_scratch);
+  const std::array<double, 3> delta = shape_q(shape_scratch, r.q_d, r.qdot_d, r.qddot_d);
+  const std::array<double, 3> heading = heading_derivatives(ref, p, t_s);
+  const ClusterLayout L{ref.shape->robots()};
+  r.q_d(L.xc()) = p.x[0];
+  r.q_d(L.yc()) = p.y[0];
+  r.qdot_d(L.xc()) = p.x[1];
+  r.qdot_d(L.yc()) = p.y[1];
+  r.qddot_d(L.xc()) = p.x[2];
+  r.qddot_d(L.yc()) = p.y[2];
+  r.q_d(L.theta()) = heading[0] + delta[0];
+  r.qdot_d(L.theta()) = heading[1] + delta[1];
+  r.qddot_d(L.theta()) = heading[2] + delta[2];
+}
+
+/// The same, allocating its own sample (for callers off the hot path).
+inline ReferenceSampleN evaluate_reference_n(const ReferenceSpec& ref, double t_s) {
+  const int robots = ref.shape->robots();
+  ReferenceSampleN r(2 * robots);
+  ShapeAtTime scratch(robots);
+  evaluate_reference(ref, t_s, r, scratch);
   return r;
 }
 

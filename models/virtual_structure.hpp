@@ -22,11 +22,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "formtune/models/formation.hpp"
+#include "formtune/models/number_text.hpp"
 
 namespace formtune {
 
@@ -245,24 +247,160 @@ struct FormationShape {
   }
 };
 
-/// The shape part of q_d (docs/model.md §3.6): rho1_d = |Pb_1|, the body
-/// coordinates b_i,d = R(delta) Pb_i of robots 2 … N-1, and the heading
-/// offset delta = atan2(Pb_1.x, Pb_1.y) (theta_d = theta_h + delta). Fills
-/// every entry of q_d except xc, yc, theta; returns delta.
-inline double shape_q(const FormationShape& shape, Eigen::Ref<VecX> q_d) {
-  const int n = shape.robots();
-  const auto [mx, my] = shape.centroid();
-  const double x1 = shape.points[0][0] - mx, y1 = shape.points[0][1] - my;
-  const double delta = std::atan2(x1, y1);
-  const double cd = std::cos(delta), sd = std::sin(delta);
-  q_d(ClusterLayout::rho1()) = std::hypot(x1, y1);
-  for (int k = 1; k < n - 1; ++k) {
-    const double px = shape.points[static_cast<std::size_t>(k)][0] - mx;
-    const double py = shape.points[static_cast<std::size_t>(k)][1] - my;
-    q_d(ClusterLayout::bx(k)) = px * cd - py * sd;
-    q_d(ClusterLayout::by(k)) = px * sd + py * cd;
+/// What tune, gradient and sweep say to a scenario with reference.shape:
+/// they take the triangle's six formation variables so far.
+inline constexpr const char* kShapeNotTunable =
+    "reference.shape: an N-robot formation can be simulated, not yet tuned, differentiated or "
+    "swept (tune, gradient and sweep take the triangle's d1, d2, beta)";
+
+/// A change of the formation's shape (docs/model.md §3.8): in [time_s,
+/// time_s + duration_s] the points move from the shape before to `shape`
+/// along P(t) = (1 - s) P + s Q, s = 35 u^4 - 84 u^5 + 70 u^6 - 20 u^7,
+/// u = (t - time_s) / duration_s (C3: the first three derivatives of s
+/// vanish at both ends).
+struct ShapeChange {
+  double time_s = 0.0;
+  double duration_s = 0.0;
+  FormationShape shape;
+};
+
+/// The shape of a virtual-structure reference over time: the first shape,
+/// then its changes in time order (the last shape holds after the last).
+struct FormationShapes {
+  FormationShape initial;
+  std::vector<ShapeChange> changes;
+
+  int robots() const { return initial.robots(); }
+
+  /// Empty if every shape can be held and the changes are well formed; else
+  /// "reference.shape…: what is wrong" naming the key. Robot 1 must stay off
+  /// the centroid during a change too: the centred points blend linearly,
+  /// so |Pb_1(t)| is the distance from 0 to a segment, checked exactly.
+  std::string problem() const {
+    if (std::string p = initial.problem(); !p.empty()) return "reference.shape: " + p;
+    if (robots() > kMaxRobots)
+      return "reference.shape: at most " + std::to_string(kMaxRobots) + " points, got " +
+             std::to_string(robots());
+    const FormationShape* before = &initial;
+    double free_from_s = -HUGE_VAL;
+    for (std::size_t k = 0; k < changes.size(); ++k) {
+      const ShapeChange& c = changes[k];
+      const std::string key = "reference.shape_changes[" + std::to_string(k) + "]";
+      if (!std::isfinite(c.time_s) || c.time_s < 0.0)
+        return key + ".time: expected a finite number >= 0";
+      if (!(c.duration_s > 0.0) || !std::isfinite(c.duration_s))
+        return key + ".duration: expected a finite number > 0";
+      if (c.time_s < free_from_s)
+        return key + ".time: expected a change that starts after the previous one ends (at " +
+               number_text(free_from_s) + " s)";
+      if (c.shape.robots() != robots())
+        return key + ".shape: expected " + std::to_string(robots()) +
+               " points (one per robot), got " + std::to_string(c.shape.robots());
+      if (std::string p = c.shape.problem(); !p.empty()) return key + ".shape: " + p;
+      const auto [ax, ay] = before->centred(0);
+      const auto [bx, by] = c.shape.centred(0);
+      const double dx = bx - ax, dy = by - ay, dd = dx * dx + dy * dy;
+      const double s = dd > 0.0 ? std::clamp(-(ax * dx + ay * dy) / dd, 0.0, 1.0) : 0.0;
+      if (std::hypot(ax + s * dx, ay + s * dy) < kMinLeaderRadius)
+        return key +
+               ".shape: robot 1's point passes through the shape's centroid during the change "
+               "(theta would be undefined)";
+      free_from_s = c.time_s + c.duration_s;
+      before = &c.shape;
+    }
+    return {};
   }
-  return delta;
+};
+
+/// The centred points Pb_i(t) and their first two time derivatives
+/// (docs/model.md §3.8), robot i's at [2i], [2i + 1] of each.
+struct ShapeAtTime {
+  explicit ShapeAtTime(int robots)
+      : p(FormationVec::Zero(2 * robots)),
+        dp(FormationVec::Zero(2 * robots)),
+        ddp(FormationVec::Zero(2 * robots)) {}
+  FormationVec p, dp, ddp;
+};
+
+/// s(u) of a shape change and its first two derivatives in u.
+inline std::array<double, 3> shape_blend(double u) {
+  const double u2 = u * u, u3 = u2 * u, u4 = u3 * u;
+  return {u4 * (35.0 - 84.0 * u + 70.0 * u2 - 20.0 * u3),
+          u3 * (140.0 - 420.0 * u + 420.0 * u2 - 140.0 * u3),
+          u2 * (420.0 - 1680.0 * u + 2100.0 * u2 - 840.0 * u3)};
+}
+
+/// Pb(t), Pb'(t), Pb''(t) into `out` (sized for the shapes' robots;
+/// allocates nothing).
+inline void shape_at(const FormationShapes& shapes, double t_s, ShapeAtTime& out) {
+  const FormationShape* from = &shapes.initial;
+  const ShapeChange* moving = nullptr;
+  for (const ShapeChange& c : shapes.changes) {
+    if (t_s < c.time_s) break;
+    if (t_s < c.time_s + c.duration_s) {
+      moving = &c;
+      break;
+    }
+    from = &c.shape;
+  }
+  const int n = from->robots();
+  const auto [fx, fy] = from->centroid();
+  for (int i = 0; i < n; ++i) {
+    const auto& p = from->points[static_cast<std::size_t>(i)];
+    out.p(2 * i) = p[0] - fx;
+    out.p(2 * i + 1) = p[1] - fy;
+  }
+  out.dp.setZero();
+  out.ddp.setZero();
+  if (!moving) return;
+  const double T = moving->duration_s;
+  const auto [s, ds, dds] = shape_blend((t_s - moving->time_s) / T);
+  const auto [qx, qy] = moving->shape.centroid();
+  for (int i = 0; i < 2 * n; ++i) {
+    const auto& q = moving->shape.points[static_cast<std::size_t>(i / 2)];
+    const double d = (i % 2 == 0 ? q[0] - qx : q[1] - qy) - out.p(i);  // Qb - Pb
+    out.p(i) += s * d;
+    out.dp(i) = ds / T * d;
+    out.ddp(i) = dds / (T * T) * d;
+  }
+}
+
+/// The shape part of q_d (docs/model.md §3.6, §3.8) and its first two time
+/// derivatives from Pb(t): rho1_d = |Pb_1|, the body coordinates b_i,d =
+/// R(delta) Pb_i of robots 2 … N-1, delta = atan2(Pb_1.x, Pb_1.y) (theta_d
+/// = theta_h + delta). Fills every entry of q_d, qdot_d, qddot_d except xc,
+/// yc, theta; returns delta, delta', delta''.
+template <typename V>
+std::array<double, 3> shape_q(const ShapeAtTime& shape, V& q_d, V& qdot_d, V& qddot_d) {
+  const int n = static_cast<int>(q_d.size()) / 2;
+  const double x = shape.p(0), y = shape.p(1), xd = shape.dp(0), yd = shape.dp(1);
+  const double xdd = shape.ddp(0), ydd = shape.ddp(1);
+  const double rho2 = x * x + y * y, rho = std::sqrt(rho2);
+  const double rhod = (x * xd + y * yd) / rho;
+  const double delta = std::atan2(x, y);
+  const double deltad = (y * xd - x * yd) / rho2;
+  const double deltadd = (y * xdd - x * ydd) / rho2 - 2.0 * deltad * rhod / rho;
+  q_d(ClusterLayout::rho1()) = rho;
+  qdot_d(ClusterLayout::rho1()) = rhod;
+  qddot_d(ClusterLayout::rho1()) = (xd * xd + yd * yd + x * xdd + y * ydd - rhod * rhod) / rho;
+  // b = R(delta) p, R = [c -s; s c]; with J p = (-p.y, p.x):
+  //   b' = R (delta' J p + p'),  b'' = R ((delta'' J - delta'^2) p + 2 delta' J p' + p'').
+  const double c = std::cos(delta), s = std::sin(delta);
+  for (int k = 1; k < n - 1; ++k) {
+    const double px = shape.p(2 * k), py = shape.p(2 * k + 1);
+    const double vx = shape.dp(2 * k), vy = shape.dp(2 * k + 1);
+    const double ax = shape.ddp(2 * k), ay = shape.ddp(2 * k + 1);
+    const double d1x = -deltad * py + vx, d1y = deltad * px + vy;
+    const double d2x = -deltadd * py - deltad * deltad * px - 2.0 * deltad * vy + ax;
+    const double d2y = deltadd * px - deltad * deltad * py + 2.0 * deltad * vx + ay;
+    q_d(ClusterLayout::bx(k)) = c * px - s * py;
+    q_d(ClusterLayout::by(k)) = s * px + c * py;
+    qdot_d(ClusterLayout::bx(k)) = c * d1x - s * d1y;
+    qdot_d(ClusterLayout::by(k)) = s * d1x + c * d1y;
+    qddot_d(ClusterLayout::bx(k)) = c * d2x - s * d2y;
+    qddot_d(ClusterLayout::by(k)) = s * d2x + c * d2y;
+  }
+  return {delta, deltad, deltadd};
 }
 
 }  // namespace formtune

@@ -20,10 +20,12 @@ inline pybind11::array_t<double> to_array(const std::vector<double>& values) {
   return a;
 }
 
-/// Shape (6,): a formation vector (d1 d2 beta xc yc theta), phi, a command.
-inline pybind11::array_t<double> vector_array(const Vec6& v) {
-  pybind11::array_t<double> a(6);
-  std::copy(v.data(), v.data() + 6, a.mutable_data());
+/// Shape (n,): a formation vector (the triangle's d1 d2 beta xc yc theta, or
+/// the 2N variables of N robots), phi, the commands.
+template <typename Derived>
+pybind11::array_t<double> vector_array(const Eigen::DenseBase<Derived>& v) {
+  pybind11::array_t<double> a(static_cast<pybind11::ssize_t>(v.size()));
+  for (Eigen::Index k = 0; k < v.size(); ++k) a.mutable_data()[k] = v(k);
   return a;
 }
 
@@ -38,11 +40,12 @@ pybind11::array_t<double> matrix_array(const Matrix& m) {
   return a;
 }
 
-/// Shape (3, 5): x, y, psi, u, w of robots 1, 2, 3.
-inline pybind11::array_t<double> robots_array(const std::array<RobotState, 3>& robots) {
-  pybind11::array_t<double> a({3, 5});
+/// Shape (N, 5): x, y, psi, u, w of robots 1 … N.
+inline pybind11::array_t<double> robots_array(const std::vector<RobotState>& robots) {
+  const auto n = static_cast<pybind11::ssize_t>(robots.size());
+  pybind11::array_t<double> a({n, pybind11::ssize_t{5}});
   auto m = a.mutable_unchecked<2>();
-  for (int i = 0; i < 3; ++i)
+  for (pybind11::ssize_t i = 0; i < n; ++i)
     for (int k = 0; k < 5; ++k) m(i, k) = robots[static_cast<std::size_t>(i)](k);
   return a;
 }

@@ -58,19 +58,8 @@ Scenario scenario_argument(const py::handle& scenario, const std::optional<std::
 namespace {
 /// The trace as one float64 array per CSV column (docs/model.md §5.5 names).
 py::dict trace_arrays(const SimulationResult& r) {
-  std::vector<std::string> names = {"t"};
-  for (const char* n : kFormationNames) names.emplace_back(n);
-  for (const char* n : kFormationNames) names.push_back(std::string(n) + "_d");
-  for (int i = 1; i <= 3; ++i)
-    for (const char* n : {"x", "y", "psi", "u", "w"}) names.push_back(n + std::to_string(i));
-  for (int i = 1; i <= 3; ++i) {
-    names.push_back("u_c" + std::to_string(i));
-    names.push_back("w_c" + std::to_string(i));
-  }
-  for (int i = 1; i <= 3; ++i) {
-    names.push_back("u_ref" + std::to_string(i));
-    names.push_back("w_ref" + std::to_string(i));
-  }
+  const std::vector<std::string> names = trace_columns(r.variables);
+  const auto q_size = static_cast<Eigen::Index>(r.variables.size());
   const auto n = static_cast<py::ssize_t>(r.trace.size());
   std::vector<py::array_t<double>> columns;
   std::vector<double*> data;
@@ -82,12 +71,12 @@ py::dict trace_arrays(const SimulationResult& r) {
     const TraceSample& s = r.trace[static_cast<std::size_t>(k)];
     std::size_t c = 0;
     data[c++][k] = s.t_s;
-    for (int j = 0; j < 6; ++j) data[c++][k] = s.q(j);
-    for (int j = 0; j < 6; ++j) data[c++][k] = s.q_d(j);
+    for (Eigen::Index j = 0; j < q_size; ++j) data[c++][k] = s.q(j);
+    for (Eigen::Index j = 0; j < q_size; ++j) data[c++][k] = s.q_d(j);
     for (const auto& robot : s.robots)
       for (int j = 0; j < 5; ++j) data[c++][k] = robot(j);
-    for (int j = 0; j < 6; ++j) data[c++][k] = s.U_c(j);
-    for (int j = 0; j < 6; ++j) data[c++][k] = s.U_ref(j);
+    for (Eigen::Index j = 0; j < q_size; ++j) data[c++][k] = s.U_c(j);
+    for (Eigen::Index j = 0; j < q_size; ++j) data[c++][k] = s.U_ref(j);
   }
   py::dict out;
   for (std::size_t c = 0; c < names.size(); ++c) out[py::str(names[c])] = columns[c];
@@ -152,14 +141,17 @@ void bind_simulation_result(py::module_& m) {
                     "When the run failed [s] (meaningless when ok).")
       .def_readonly("controller", &SimulationResult::controller, "The cascade's name.")
       .def_readonly("sampled", &SimulationResult::sampled, "Sampled mode (else continuous).")
+      .def_readonly("variables", &SimulationResult::variables,
+                    "The names of q's variables in order: d1, d2, beta, xc, yc, theta for the "
+                    "triangle; rho1, bx2, by2, …, xc, yc, theta for N robots (reference.shape).")
       .def_readonly("metrics", &SimulationResult::metrics, "The Metrics (of the part run).")
       .def_readonly("final_time_s", &SimulationResult::final_time_s, "The end time [s].")
       .def_property_readonly(
           "final_q", [](const SimulationResult& r) { return vector_array(r.final_q); },
-          "q at the end, a float64 array (6,).")
+          "q at the end, a float64 array (2N,): the variables of .variables.")
       .def_property_readonly(
           "final_robots", [](const SimulationResult& r) { return robots_array(r.final_robots); },
-          "x, y, psi, u, w of the robots at the end, a float64 array (3, 5).")
+          "x, y, psi, u, w of the robots at the end, a float64 array (N, 5).")
       .def_readonly("steps", &SimulationResult::steps, "Integrator steps, over all restarts.")
       .def_readonly("rhs_evaluations", &SimulationResult::rhs_evaluations, "Right-hand side calls.")
       .def_readonly("restarts", &SimulationResult::restarts, "Integrator (re)starts.")

@@ -34,10 +34,11 @@ int main(int argc, char** argv) {
 
     SampledController controller(cascade_config(scenario), Ts);  // the robot side
     SampledPlant plant(scenario);                                // the robots, simulated
+    std::vector<RobotState> measured(3);  // the three robots' states, filled each sample
     for (long k = 0; k < N; ++k) {
       const double t_k = k * Ts;
       // Measure, compute, send: the robots' states at t_k and the reference there.
-      const std::array<RobotState, 3> measured = plant.robots();
+      plant.read_robots(measured);
       const ReferenceSample reference = evaluate_reference(scenario.reference, t_k);
       const ControlOutput& command = controller.step(t_k, measured, reference);
       if (!controller.ok()) {

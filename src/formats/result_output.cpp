@@ -7,23 +7,46 @@
 
 namespace formtune {
 
-nlohmann::json per_variable_json(const Vec6& values) {
+std::vector<std::string> trace_columns(const std::vector<std::string>& variables) {
+  const int robots = static_cast<int>(variables.size()) / 2;
+  std::vector<std::string> names = {"t"};
+  for (const std::string& v : variables) names.push_back(v);
+  for (const std::string& v : variables) names.push_back(v + "_d");
+  for (int i = 1; i <= robots; ++i)
+    for (const char* n : {"x", "y", "psi", "u", "w"}) names.push_back(n + std::to_string(i));
+  for (const std::string c : {"_c", "_ref"})
+    for (int i = 1; i <= robots; ++i)
+      for (const char* channel : {"u", "w"}) {
+        std::string name(channel);
+        name.append(c).append(std::to_string(i));
+        names.push_back(std::move(name));
+      }
+  return names;
+}
+
+nlohmann::json per_variable_json(const Eigen::Ref<const Eigen::VectorXd>& values,
+                                 const std::vector<std::string>& names) {
   nlohmann::json j = nlohmann::json::object();
-  for (int k = 0; k < 6; ++k) j[kFormationNames[k]] = values(k);
+  for (std::size_t k = 0; k < names.size(); ++k) j[names[k]] = values(static_cast<Eigen::Index>(k));
   return j;
+}
+
+nlohmann::json per_variable_json(const Eigen::Ref<const Eigen::VectorXd>& values) {
+  return per_variable_json(
+      values, std::vector<std::string>(std::begin(kFormationNames), std::end(kFormationNames)));
 }
 
 nlohmann::json simulation_json(const SimulationResult& r) {
   nlohmann::json robots = nlohmann::json::array();
   for (const auto& s : r.final_robots) robots.push_back({s(0), s(1), s(2), s(3), s(4)});
   nlohmann::json q = nlohmann::json::array();
-  for (int k = 0; k < 6; ++k) q.push_back(r.final_q(k));
+  for (Eigen::Index k = 0; k < r.final_q.size(); ++k) q.push_back(r.final_q(k));
   return {{"controller", r.controller},
           {"status", status_name(r.status)},
           {"mode", r.sampled ? "sampled" : "continuous"},
-          {"ise", per_variable_json(r.metrics.ise)},
-          {"iae", per_variable_json(r.metrics.iae)},
-          {"itae", per_variable_json(r.metrics.itae)},
+          {"ise", per_variable_json(r.metrics.ise, r.variables)},
+          {"iae", per_variable_json(r.metrics.iae, r.variables)},
+          {"itae", per_variable_json(r.metrics.itae, r.variables)},
           {"effort", r.metrics.effort},
           {"final", {{"t", r.final_time_s}, {"q", q}, {"robots", robots}}},
           {"solver",
@@ -82,23 +105,21 @@ nlohmann::json study_json(const std::vector<ExperimentRun>& runs) {
 }
 
 void write_trace_csv(std::ostream& out, const SimulationResult& r) {
-  out << "t";
-  for (const char* n : kFormationNames) out << "," << n;
-  for (const char* n : kFormationNames) out << "," << n << "_d";
-  for (int i = 1; i <= 3; ++i)
-    for (const char* n : {"x", "y", "psi", "u", "w"}) out << "," << n << i;
-  for (int i = 1; i <= 3; ++i) out << ",u_c" << i << ",w_c" << i;
-  for (int i = 1; i <= 3; ++i) out << ",u_ref" << i << ",w_ref" << i;
+  // q's variables (the triangle's six or the virtual structure's 2N), then
+  // the N robots: the columns a robot-side replay reads (docs/formats.md §4).
+  const Eigen::Index n = static_cast<Eigen::Index>(r.variables.size());
+  const std::vector<std::string> columns = trace_columns(r.variables);
+  for (std::size_t c = 0; c < columns.size(); ++c) out << (c ? "," : "") << columns[c];
   out << "\n";
   out << std::setprecision(10);
   for (const TraceSample& s : r.trace) {
     out << s.t_s;
-    for (int k = 0; k < 6; ++k) out << "," << s.q(k);
-    for (int k = 0; k < 6; ++k) out << "," << s.q_d(k);
+    for (Eigen::Index k = 0; k < n; ++k) out << "," << s.q(k);
+    for (Eigen::Index k = 0; k < n; ++k) out << "," << s.q_d(k);
     for (const auto& robot : s.robots)
       for (int k = 0; k < 5; ++k) out << "," << robot(k);
-    for (int k = 0; k < 6; ++k) out << "," << s.U_c(k);
-    for (int k = 0; k < 6; ++k) out << "," << s.U_ref(k);
+    for (Eigen::Index k = 0; k < n; ++k) out << "," << s.U_c(k);
+    for (Eigen::Index k = 0; k < n; ++k) out << "," << s.U_ref(k);
     out << "\n";
   }
 }

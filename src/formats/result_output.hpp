@@ -15,7 +15,15 @@
 namespace formtune {
 
 /// {"d1": …, "d2": …, "beta": …, "xc": …, "yc": …, "theta": …}
-nlohmann::json per_variable_json(const Vec6& values);
+/// The columns of a trace (write_trace_csv, and Python's arrays) for q's
+/// `variables` (the triangle's six or the 2N of N robots): t, q, q_d, the
+/// robots' x, y, psi, u, w, then u_c, w_c and u_ref, w_ref per robot.
+std::vector<std::string> trace_columns(const std::vector<std::string>& variables);
+
+nlohmann::json per_variable_json(const Eigen::Ref<const Eigen::VectorXd>& values,
+                                 const std::vector<std::string>& names);
+/// The same with the triangle's names (d1 … theta; values holds 6).
+nlohmann::json per_variable_json(const Eigen::Ref<const Eigen::VectorXd>& values);
 
 /// The `simulate --json` object of docs/formats.md §8.
 nlohmann::json simulation_json(const SimulationResult& result);

@@ -68,7 +68,9 @@ std::vector<double> waypoint_list(const YamlReader& r, const YAML::Node& node, c
 void parse_waypoints(const YamlReader& r, const YAML::Node& node,
                      const std::filesystem::path& base_dir, ReferenceSpec& ref) {
   const std::string path = "reference";
-  r.expect_map(node, path, {"type", "file", "t", "x", "y", "theta", "speed", "d1", "d2", "beta"});
+  r.expect_map(node, path,
+               {"type", "file", "t", "x", "y", "theta", "speed", "d1", "d2", "beta", "shape",
+                "shape_changes"});
   std::optional<double> speed;
   if (node["speed"]) speed = r.positive(node["speed"], "reference.speed");
   WaypointRows rows;
@@ -109,6 +111,26 @@ void parse_waypoints(const YamlReader& r, const YAML::Node& node,
   ref.waypoints_speed_m_per_s = speed.value_or(0.0);
 }
 
+/// At most this many shape changes in one reference (a bound on the loop
+/// that reads them; a run holds a few).
+constexpr std::size_t kMaxShapeChanges = 10000;
+
+/// A formation shape: a list of [x, y] points, 2 to kMaxRobots of them.
+FormationShape parse_shape(const YamlReader& r, const YAML::Node& node, const std::string& path) {
+  if (!node.IsSequence() || node.size() < 2)
+    r.fail(path, "expected a list of at least 2 points [x, y] (one per robot), got " +
+                     describe_node(node));
+  if (node.size() > static_cast<std::size_t>(kMaxRobots))
+    r.fail(path, "expected at most " + std::to_string(kMaxRobots) + " points, got " +
+                     std::to_string(node.size()));
+  FormationShape shape;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    const Eigen::VectorXd p = r.numbers(node[i], index_path(path, i), 2);
+    shape.points.push_back({p(0), p(1)});
+  }
+  return shape;
+}
+
 void parse_reference(const YamlReader& r, const YAML::Node& node,
                      const std::filesystem::path& base_dir, ReferenceSpec& ref) {
   const std::string path = "reference";
@@ -116,7 +138,7 @@ void parse_reference(const YamlReader& r, const YAML::Node& node,
   // the keys of its type are checked below.
   r.expect_map(node, path,
                {"type", "center", "radius", "rate", "start", "direction", "speed", "file", "t", "x",
-                "y", "d1", "d2", "beta", "theta"});
+                "y", "d1", "d2", "beta", "shape", "shape_changes", "theta"});
   ref.type = PathType::kCircle;
   ref.waypoints.reset();
   if (const YAML::Node type = node["type"]) {
@@ -137,7 +159,9 @@ void parse_reference(const YamlReader& r, const YAML::Node& node,
     parse_waypoints(r, node, base_dir, ref);
   } else if (ref.type == PathType::kLine) {
     // docs/formats.md §1: a straight run from `start` along `direction` at `speed`.
-    r.expect_map(node, path, {"type", "start", "direction", "speed", "d1", "d2", "beta", "theta"});
+    r.expect_map(node, path,
+                 {"type", "start", "direction", "speed", "d1", "d2", "beta", "shape",
+                  "shape_changes", "theta"});
     const Eigen::VectorXd x0 = r.numbers(r.required(node, path, "start"), "reference.start", 2);
     ref.line_x0_m = x0(0);
     ref.line_y0_m = x0(1);
@@ -151,19 +175,59 @@ void parse_reference(const YamlReader& r, const YAML::Node& node,
     ref.line_uy = d(1) / norm;
     ref.line_speed_m_per_s = r.positive(r.required(node, path, "speed"), "reference.speed");
   } else {
-    r.expect_map(node, path, {"type", "center", "radius", "rate", "d1", "d2", "beta", "theta"});
+    r.expect_map(node, path,
+                 {"type", "center", "radius", "rate", "d1", "d2", "beta", "shape", "shape_changes",
+                  "theta"});
     const Eigen::VectorXd c = r.numbers(r.required(node, path, "center"), "reference.center", 2);
     ref.center_x_m = c(0);
     ref.center_y_m = c(1);
     ref.radius_m = r.positive(r.required(node, path, "radius"), "reference.radius");
     ref.rate_rad_per_s = r.number(r.required(node, path, "rate"), "reference.rate");
   }
-  ref.d1_m = r.positive(r.required(node, path, "d1"), "reference.d1");
-  ref.d2_m = r.positive(r.required(node, path, "d2"), "reference.d2");
-  const YAML::Node beta = r.required(node, path, "beta");
-  ref.beta_rad = r.number(beta, "reference.beta");
-  if (!(ref.beta_rad > 0.0 && ref.beta_rad < std::numbers::pi))
-    r.fail("reference.beta", "expected a number in (0, pi), got " + describe_node(beta));
+  ref.shape.reset();
+  if (const YAML::Node shape = node["shape"]) {
+    // The virtual structure of N robots (docs/model.md §2.7, §3.6, §3.8).
+    for (const char* key : {"d1", "d2", "beta"})
+      if (node[key])
+        r.fail(key_path(path, key), std::string("expected no ") + key +
+                                        " with reference.shape (the shape's points set the "
+                                        "formation; d1, d2, beta are the triangle's)");
+    auto shapes = std::make_shared<FormationShapes>();
+    shapes->initial = parse_shape(r, shape, "reference.shape");
+    if (const YAML::Node changes = node["shape_changes"]) {
+      if (!changes.IsSequence())
+        r.fail("reference.shape_changes",
+               "expected a list of {time, duration, shape}, got " + describe_node(changes));
+      if (changes.size() > kMaxShapeChanges)
+        r.fail("reference.shape_changes", "expected at most " + std::to_string(kMaxShapeChanges) +
+                                              " changes, got " + std::to_string(changes.size()));
+      for (std::size_t k = 0; k < changes.size(); ++k) {
+        const std::string p = index_path("reference.shape_changes", k);
+        const YAML::Node c = changes[k];
+        r.expect_map(c, p, {"time", "duration", "shape"});
+        ShapeChange change;
+        change.time_s = r.number(r.required(c, p, "time"), key_path(p, "time"));
+        change.duration_s = r.number(r.required(c, p, "duration"), key_path(p, "duration"));
+        change.shape = parse_shape(r, r.required(c, p, "shape"), key_path(p, "shape"));
+        shapes->changes.push_back(std::move(change));
+      }
+    }
+    if (const std::string problem = shapes->problem(); !problem.empty()) {
+      const std::size_t colon = problem.find(": ");
+      r.fail(problem.substr(0, colon), problem.substr(colon + 2));
+    }
+    ref.shape = std::move(shapes);
+  } else {
+    if (node["shape_changes"])
+      r.fail("reference.shape_changes",
+             "expected reference.shape with it (the shape to start from)");
+    ref.d1_m = r.positive(r.required(node, path, "d1"), "reference.d1");
+    ref.d2_m = r.positive(r.required(node, path, "d2"), "reference.d2");
+    const YAML::Node beta = r.required(node, path, "beta");
+    ref.beta_rad = r.number(beta, "reference.beta");
+    if (!(ref.beta_rad > 0.0 && ref.beta_rad < std::numbers::pi))
+      r.fail("reference.beta", "expected a number in (0, pi), got " + describe_node(beta));
+  }
   ref.theta_tangent = true;
   if (ref.type == PathType::kWaypoints && ref.waypoints->has_theta()) {
     ref.theta_tangent = false;  // the theta rows set the heading
@@ -186,10 +250,18 @@ void parse_reference(const YamlReader& r, const YAML::Node& node,
     r.fail("reference.rate", "expected a nonzero number with theta: tangent, got 0");
 }
 
-void parse_initial(const YamlReader& r, const YAML::Node& node, std::array<RobotState, 3>& init) {
-  if (!node.IsSequence() || node.size() != 3)
-    r.fail("initial", "expected a list of exactly 3 robots, got " + describe_node(node));
-  for (std::size_t i = 0; i < 3; ++i) {
+/// The robots' initial states: exactly 3 for the triangle, one per point of
+/// the shape for the virtual structure (`robots`).
+void parse_initial(const YamlReader& r, const YAML::Node& node, int robots, bool shape,
+                   std::vector<RobotState>& init) {
+  if (!node.IsSequence() || static_cast<int>(node.size()) != robots)
+    r.fail("initial", shape ? "expected a list of " + std::to_string(robots) +
+                                  " robots (one per point of reference.shape), got " +
+                                  describe_node(node)
+                            : "expected a list of exactly 3 robots, got " + describe_node(node) +
+                                  " (reference.shape gives a formation of any N robots)");
+  init.assign(static_cast<std::size_t>(robots), RobotState::Zero());
+  for (std::size_t i = 0; i < init.size(); ++i) {
     const std::string path = index_path("initial", i);
     const YAML::Node robot = node[i];
     r.expect_map(robot, path, {"x", "y", "psi", "u", "w"});
@@ -337,7 +409,11 @@ Scenario parse_scenario(const YAML::Node& root, const YamlReader& r,
   const YAML::Node robot = r.required(root, "", "robot");
   parse_robot(r, robot, base_dir, s.robot, file_delay_s);
   parse_reference(r, r.required(root, "", "reference"), base_dir, s.reference);
-  parse_initial(r, r.required(root, "", "initial"), s.initial);
+  const int robots = s.reference.shape ? s.reference.shape->robots() : 3;
+  parse_initial(r, r.required(root, "", "initial"), robots, s.reference.shape != nullptr,
+                s.initial);
+  // The virtual structure's default gains hold 2N values (docs/model.md §4.6).
+  if (s.reference.shape) s.controller.gains = virtual_structure_gains(robots);
   parse_simulation(r, r.required(root, "", "simulation"), s.simulation);
   if (const YAML::Node d = root["disturbance"]) {
     Disturbance dist;

@@ -118,6 +118,7 @@ SweepProblem parse_sweep(const YAML::Node& root, const YamlReader& r,
   r.expect_map(root, "", {"scenario", "controllers", "perturbation", "threads"});
   SweepProblem p;
   p.scenario = read_scenario(r, r.required(root, "", "scenario"), base_dir, p.scenario_label);
+  if (p.scenario.reference.shape) r.fail("scenario", kShapeNotTunable);
   parse_controllers(r, r.required(root, "", "controllers"), p);
   parse_perturbation(r, r.required(root, "", "perturbation"), p);
   if (root["threads"])

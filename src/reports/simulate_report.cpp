@@ -18,8 +18,11 @@ namespace formtune {
 
 namespace {
 
-/// ISE units per variable of q: lengths give m² s, angles rad² s.
-const char* kIseUnits[6] = {"m² s", "m² s", "rad² s", "m² s", "m² s", "rad² s"};
+/// The ISE unit of a variable of q: angles (beta, theta) give rad² s,
+/// lengths (d1, d2, rho1, bx_i, by_i, xc, yc) m² s.
+const char* ise_unit(const std::string& variable) {
+  return variable == "beta" || variable == "theta" ? "rad² s" : "m² s";
+}
 
 /// Writes `text` whole or not at all (a temporary beside it, renamed).
 void write_atomically(const std::filesystem::path& path, const std::string& text) {
@@ -83,8 +86,8 @@ constexpr double kSettledError = 0.01;
 double settled_time(const SimulationResult& r) {
   double settled = std::numeric_limits<double>::quiet_NaN();
   for (const TraceSample& row : r.trace) {
-    Vec6 e = row.q_d - row.q;
-    e(kTheta) = wrap_angle(e(kTheta));
+    Eigen::VectorXd e = row.q_d - row.q;
+    e(e.size() - 1) = wrap_angle(e(e.size() - 1));  // theta is q's last variable
     if (e.cwiseAbs().maxCoeff() >= kSettledError)
       settled = std::numeric_limits<double>::quiet_NaN();
     else if (std::isnan(settled))
@@ -97,10 +100,14 @@ double settled_time(const SimulationResult& r) {
 
 std::string simulate_report_table(const std::vector<SimulationResult>& runs) {
   std::ostringstream md;
+  const std::vector<std::string>& names =
+      runs.empty() ? SimulationResult{}.variables : runs.front().variables;
+  const int n = static_cast<int>(names.size());
+  const std::string sum = n == 6 ? "sum of the six" : "sum of the " + std::to_string(n);
   md << "| controller | status |";
-  for (int k = 0; k < 6; ++k) md << " ISE " << kFormationNames[k] << " [" << kIseUnits[k] << "] |";
-  md << " sum of the six | effort ∫\\|U_ref\\|² dt | settled [s] |\n|---|---|";
-  for (int k = 0; k < 9; ++k) md << "---:|";
+  for (const std::string& name : names) md << " ISE " << name << " [" << ise_unit(name) << "] |";
+  md << " " << sum << " | effort ∫\\|U_ref\\|² dt | settled [s] |\n|---|---|";
+  for (int k = 0; k < n + 3; ++k) md << "---:|";
   md << "\n";
   for (const SimulationResult& r : runs) {
     md << "| " << r.controller << " | " << status_name(r.status) << " |";
@@ -110,18 +117,20 @@ std::string simulate_report_table(const std::vector<SimulationResult>& runs) {
            at = message.find('|', at + 2))
         message.replace(at, 1, "\\|");
       md << " " << message << " |";
-      for (int k = 0; k < 8; ++k) md << " |";
+      for (int k = 0; k < n + 2; ++k) md << " |";
       md << "\n";
       continue;
     }
-    for (int k = 0; k < 6; ++k) md << " " << format_number(r.metrics.ise(k)) << " |";
+    for (int k = 0; k < n; ++k) md << " " << format_number(r.metrics.ise(k)) << " |";
     const double settled = settled_time(r);
     md << " " << format_number(r.metrics.ise.sum()) << " | " << format_number(r.metrics.effort)
        << " | " << (std::isnan(settled) ? std::string("not settled") : format_number(settled, 6))
        << " |\n";
   }
   md << "\nsettled: from this time on every |q~_j| stays below " << format_number(kSettledError)
-     << " (m for d1, d2, xc, yc; rad for beta, theta) on the trace rows.\n";
+     << (n == 6 && names[2] == "beta" ? " (m for d1, d2, xc, yc; rad for beta, theta)"
+                                      : " (m for the lengths; rad for theta)")
+     << " on the trace rows.\n";
   std::vector<const SimulationResult*> ok;
   for (const auto& r : runs)
     if (r.ok()) ok.push_back(&r);
@@ -130,7 +139,8 @@ std::string simulate_report_table(const std::vector<SimulationResult>& runs) {
                      [](const SimulationResult* a, const SimulationResult* b) {
                        return a->metrics.ise.sum() < b->metrics.ise.sum();
                      });
-    md << "\nRanked by the sum of the six ISE (m² s and rad² s added as numbers, the tuning cost "
+    md << "\nRanked by the " << sum
+       << " ISE (m² s and rad² s added as numbers, the tuning cost "
           "with "
           "unit weights): ";
     for (std::size_t i = 0; i < ok.size(); ++i)
@@ -168,7 +178,11 @@ void write_simulate_report(const std::string& label, const Scenario& scenario,
        << "each run's `simulate --json` object.\n\n"
        << "## ISE\n\n"
        << simulate_report_table(runs) << "\n";
-    if (!curves.empty()) {
+    if (!curves.empty() && scenario.reference.shape) {
+      // The figures below draw the triangle's six variables and three robots.
+      md << "## Figures\n\nNot drawn for an N-robot formation yet: `traces/` holds every "
+            "robot's path and commands.\n";
+    } else if (!curves.empty()) {
       std::vector<double> markers;
       if (scenario.disturbance && scenario.disturbance->time_s > 0.0 &&
           scenario.disturbance->time_s < scenario.simulation.duration_s)

@@ -9,4 +9,10 @@ void step_continuous(const CascadeController& controller, const FormationState& 
   detail::step_continuous_t<double>(controller, controller.config().gains, x, z_F, z_V, ref, out);
 }
 
+void step_continuous(const CascadeController& controller, const FormationStateN& x,
+                     const FormationVec& z_F, const FormationVec& z_V, const ReferenceSampleN& ref,
+                     ControlOutputN& out) {
+  detail::step_continuous_t<double>(controller, controller.config().gains, x, z_F, z_V, ref, out);
+}
+
 }  // namespace formtune

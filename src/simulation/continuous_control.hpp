@@ -17,5 +17,9 @@ namespace formtune {
 /// computed. Allocates nothing.
 void step_continuous(const CascadeController& controller, const FormationState& x, const Vec6& z_F,
                      const Vec6& z_V, const ReferenceSample& ref, ControlOutput& out);
+/// The same for N robots in the virtual structure (docs/model.md §2.7).
+void step_continuous(const CascadeController& controller, const FormationStateN& x,
+                     const FormationVec& z_F, const FormationVec& z_V, const ReferenceSampleN& ref,
+                     ControlOutputN& out);
 
 }  // namespace formtune

@@ -26,6 +26,8 @@
 #include <array>
 #include <atomic>
 #include <memory>
+#include <span>
+#include <vector>
 #include <string>
 
 #include "formtune/simulation/scenario.hpp"
@@ -57,7 +59,7 @@ class SampledPlant {
   /// plant (unless the disturbance starts at 0), status ok, statistics 0.
   void reset();
 
-  /// Holds U_ref = [u_ref1 w_ref1 u_ref2 w_ref2 u_ref3 w_ref3] on
+  /// Holds U_ref = [u_ref1 w_ref1 … u_refN w_refN] (2 N values) on
   /// [time_s(), t_to_s] and integrates the robots and the metrics to t_to_s
   /// exactly. With the scenario's robot.delay > 0 the command given now
   /// reaches the robots at time_s() + delay (the robots hold the earlier
@@ -68,13 +70,22 @@ class SampledPlant {
   /// time is the scenario's simulation.sample_time, or t_to_s - time_s() if
   /// it has none). Returns status(); after a failure the plant stays where
   /// it stopped and every further advance() returns the same status until
-  /// reset(). Throws InputError if t_to_s <= time_s() or is not finite.
-  SimulationStatus advance(const Vec6& U_ref, double t_to_s);
+  /// reset(). Throws InputError if t_to_s <= time_s() or is not finite, or
+  /// U_ref does not hold 2 N values.
+  SimulationStatus advance(std::span<const double> U_ref, double t_to_s);
+  SimulationStatus advance(const Vec6& U_ref, double t_to_s) {
+    return advance(std::span<const double>(U_ref.data(), 6), t_to_s);
+  }
 
   double time_s() const;
-  /// [x y psi u w] of robots 1, 2, 3 at time_s(): what the robots' sensors
+  /// The number of robots N (3 for the triangle).
+  int robot_count() const;
+  /// [x y psi u w] of robots 1 … N at time_s(): what the robots' sensors
   /// would measure.
-  std::array<RobotState, 3> robots() const;
+  std::vector<RobotState> robots() const;
+  /// The same into `out` (N states; allocates nothing). Throws InputError if
+  /// out does not hold N.
+  void read_robots(std::span<RobotState> out) const;
   /// The integrals of docs/model.md §6 over [0, time_s()].
   Metrics metrics() const;
   /// The plant's parameters now (disturbed after the disturbance time).

@@ -52,13 +52,25 @@ std::string Scenario::validate() const {
     if (r.theta_tangent && r.rate_rad_per_s == 0.0)
       return "reference.rate: expected a nonzero number with theta: tangent";
   }
-  if (!finite_positive(r.d1_m)) return "reference.d1: expected a number > 0";
-  if (!finite_positive(r.d2_m)) return "reference.d2: expected a number > 0";
-  if (!(std::isfinite(r.beta_rad) && r.beta_rad > 0.0 && r.beta_rad < M_PI))
-    return "reference.beta: expected a number in (0, pi)";
+  if (r.shape) {
+    // The virtual structure (docs/model.md §2.7): N robots, one per point.
+    if (std::string p = r.shape->problem(); !p.empty()) return p;
+    if (static_cast<int>(initial.size()) != r.shape->robots())
+      return "initial: expected " + std::to_string(r.shape->robots()) +
+             " robots (one per point of reference.shape), got " + std::to_string(initial.size());
+  } else {
+    if (!finite_positive(r.d1_m)) return "reference.d1: expected a number > 0";
+    if (!finite_positive(r.d2_m)) return "reference.d2: expected a number > 0";
+    if (!(std::isfinite(r.beta_rad) && r.beta_rad > 0.0 && r.beta_rad < M_PI))
+      return "reference.beta: expected a number in (0, pi)";
+    if (initial.size() != 3)
+      return "initial: expected a list of exactly 3 robots for the triangle's d1, d2, beta, got " +
+             std::to_string(initial.size()) +
+             " (reference.shape gives a formation of any N robots)";
+  }
   if (!r.theta_tangent && !std::isfinite(r.theta_const_rad))
     return "reference.theta: expected 'tangent' or a finite number";
-  for (int i = 0; i < 3; ++i)
+  for (std::size_t i = 0; i < initial.size(); ++i)
     if (!initial[i].allFinite())
       return "initial[" + std::to_string(i) + "]: expected finite x, y, psi, u, w";
   const SimulationSettings& s = simulation;
@@ -111,6 +123,9 @@ std::string Scenario::validate() const {
   if (robot.delay_s > 0.0 && !s.sample_time_s)
     return "robot.delay: a command dead time needs sampled mode; expected 0, or set "
            "simulation.sample_time";
+  if (auto g = formation_gain_size_problem(controller.gains, 2 * static_cast<int>(initial.size()));
+      !g.empty())
+    return "controller.gains." + g;
   if (auto g = validate_gains(controller.gains); !g.empty()) return "controller.gains." + g;
   if (controller.anti_windup && !robot.saturation)
     return "controller.anti_windup: expected robot.saturation too (without it no command "
@@ -126,6 +141,9 @@ std::string Scenario::validate() const {
 CascadeConfig cascade_config(const Scenario& scenario) {
   CascadeConfig c;
   c.kind = scenario.controller.kind;
+  c.formation =
+      scenario.reference.shape ? FormationModel::kVirtualStructure : FormationModel::kTriangle;
+  c.robots = static_cast<int>(scenario.initial.size());
   c.gains = scenario.controller.gains;
   c.a_m = scenario.robot.a_m;
   c.phi_model = scenario.robot.phi_model;
@@ -175,7 +193,7 @@ std::vector<std::string> Scenario::plausibility_warnings() const {
   if (robot.a_m > 1.0)
     out.push_back("robot.a: " + number_text(robot.a_m) +
                   " m from the axle to the point of interest (a length in cm instead of m?)");
-  for (int i = 0; i < 3; ++i)
+  for (std::size_t i = 0; i < initial.size(); ++i)
     if (std::abs(initial[i](2)) > 2.0 * M_PI)
       out.push_back("initial[" + std::to_string(i) + "].psi: " + number_text(initial[i](2)) +
                     " rad, more than 2 pi (an angle in degrees instead of radians?)");

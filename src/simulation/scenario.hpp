@@ -69,7 +69,9 @@ struct ControllerSpec {
 struct Scenario {
   RobotConfig robot;
   ReferenceSpec reference;
-  std::array<RobotState, 3> initial;
+  /// The robots' initial states [x y psi u w]: 3 for the triangle, one per
+  /// point of reference.shape for the virtual structure.
+  std::vector<RobotState> initial = std::vector<RobotState>(3, RobotState::Zero());
   SimulationSettings simulation;
   std::optional<Disturbance> disturbance;
   ControllerSpec controller;

@@ -187,7 +187,7 @@ int f_quad_sens(int Ns, sunrealtype t, N_Vector y, N_Vector* yS, N_Vector /*yQdo
 class SensitivityCvodes : public detail::CvodesProblem {
  public:
   explicit SensitivityCvodes(int n_sens)
-      : CvodesProblem(kCostQuadratures),
+      : CvodesProblem(kLoopStates, kCostQuadratures),
         ns_(n_sens),
         yS_(N_VCloneVectorArray(ns_, y_vector()), ns_),
         yQS_(N_VCloneVectorArray(ns_, yQ_vector()), ns_) {
@@ -357,6 +357,7 @@ void sampled_pass(const Scenario& s, const std::vector<GainParameter>& params, i
 }  // namespace
 
 std::string sensitivity_problem(const Scenario& s) {
+  if (s.reference.shape) return kShapeNotTunable;
   if (s.controller.kind.inner == InnerLaw::kSmcv) {
     const SwitchFunction f = s.controller.gains.switch_function;
     if (f == SwitchFunction::kSign)

@@ -21,26 +21,34 @@
 namespace formtune {
 
 /// Integrals over [0, duration] of the formation error q~ (theta wrapped),
-/// per component in the order [d1 d2 beta xc yc theta] (docs/model.md §6).
+/// per formation variable in the order of q: [d1 d2 beta xc yc theta] for
+/// the triangle, [rho1 bx2 by2 … xc yc theta] (2N) for the virtual structure
+/// (docs/model.md §6, formation_variable_names).
 struct Metrics {
-  Vec6 ise = Vec6::Zero();   ///< ∫ q~_j² dt
-  Vec6 iae = Vec6::Zero();   ///< ∫ |q~_j| dt
-  Vec6 itae = Vec6::Zero();  ///< ∫ t |q~_j| dt
-  double effort = 0.0;       ///< ∫ |U_ref|² dt, the six commands as sent
+  Metrics() : Metrics(6) {}
+  explicit Metrics(int size)
+      : ise(Eigen::VectorXd::Zero(size)),
+        iae(Eigen::VectorXd::Zero(size)),
+        itae(Eigen::VectorXd::Zero(size)) {}
+  Eigen::VectorXd ise;   ///< ∫ q~_j² dt
+  Eigen::VectorXd iae;   ///< ∫ |q~_j| dt
+  Eigen::VectorXd itae;  ///< ∫ t |q~_j| dt
+  double effort = 0.0;   ///< ∫ |U_ref|² dt, every robot's commands as sent
 };
 
-/// One row of the time series written by --trace.
+/// One row of the time series written by --trace (vectors over q, or over
+/// the robots' commands [u_ref1 w_ref1 …]).
 struct TraceSample {
   double t_s = 0.0;
-  Vec6 q = Vec6::Zero();
-  Vec6 q_d = Vec6::Zero();
-  std::array<RobotState, 3> robots{};
-  Vec6 U_c = Vec6::Zero();
-  Vec6 U_ref = Vec6::Zero();
+  Eigen::VectorXd q;
+  Eigen::VectorXd q_d;
+  std::vector<RobotState> robots;
+  Eigen::VectorXd U_c;
+  Eigen::VectorXd U_ref;
   /// The integral states there (not written to the CSV): continuous mode
   /// z_F(t), z_V(t); sampled mode z_F,k and z_V,k.
-  Vec6 z_F = Vec6::Zero();
-  Vec6 z_V = Vec6::Zero();
+  Eigen::VectorXd z_F;
+  Eigen::VectorXd z_V;
 };
 
 enum class SimulationStatus {
@@ -61,12 +69,14 @@ struct SimulationResult {
   double failure_time_s = 0.0;
 
   std::string controller;  ///< cascade name
-  bool sampled = false;    ///< mode
+  /// The names of q's variables in order (formation_variable_names): what
+  /// the per-variable metrics, final_q and the trace's q are of.
+  std::vector<std::string> variables = {"d1", "d2", "beta", "xc", "yc", "theta"};
+  bool sampled = false;  ///< mode
   Metrics metrics;
   double final_time_s = 0.0;
-  Vec6 final_q = Vec6::Zero();
-  std::array<RobotState, 3> final_robots = {RobotState::Zero(), RobotState::Zero(),
-                                            RobotState::Zero()};
+  Eigen::VectorXd final_q = Eigen::VectorXd::Zero(6);
+  std::vector<RobotState> final_robots = std::vector<RobotState>(3, RobotState::Zero());
   long steps = 0;  ///< integrator steps (CVODES or Dormand–Prince), summed over restarts
   long rhs_evaluations = 0;        ///< right-hand side calls, incl. difference-quotient Jacobians
   long restarts = 0;               ///< integrator (re)starts
@@ -91,6 +101,11 @@ struct SimulateOptions {
   /// the built-in bound of 200000 steps per integrator call.
   long max_steps = 0;
 };
+
+/// The names of q's variables in order: the triangle's d1, d2, beta, xc,
+/// yc, theta, or the virtual structure's rho1, bx2, by2, …, xc, yc, theta
+/// (docs/model.md §2.7), as every table, --json, trace and Python shows them.
+std::vector<std::string> formation_variable_names(const Scenario& scenario);
 
 /// At most this many trace rows per run (SimulateOptions::record_trace):
 /// duration / trace_interval_s + 2 in continuous mode, the samples + 1 in

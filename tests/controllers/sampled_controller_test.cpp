@@ -109,7 +109,7 @@ TEST(SampledControllerStatusTest, ADegenerateFormationLatchesAZeroCommandUntilRe
   const ControlOutput& first = controller.step(0.0, s.initial, ref);
   ASSERT_TRUE(controller.ok());
   ASSERT_NE(first.U_ref, Vec6::Zero());
-  std::array<RobotState, 3> collinear = s.initial;
+  std::vector<RobotState> collinear = s.initial;
   collinear[2].head<2>() = 2.0 * collinear[1].head<2>() - collinear[0].head<2>();  // r3 on r1-r2
   const ControlOutput& bad = controller.step(0.1, collinear, ref);
   EXPECT_EQ(controller.status(), SampledController::Status::kDegenerateFormation);
@@ -128,7 +128,7 @@ TEST(SampledControllerStatusTest, ADegenerateFormationLatchesAZeroCommandUntilRe
 TEST(SampledControllerStatusTest, NonFiniteMeasurementsGiveANonFiniteCommandStatus) {
   const Scenario s = sampled_scenario("pd-di");
   SampledController controller(cascade_config(s), 0.1);
-  std::array<RobotState, 3> robots = s.initial;
+  std::vector<RobotState> robots = s.initial;
   robots[1](3) = std::nan("");  // u of robot 2
   controller.step(0.0, robots, evaluate_reference(s.reference, 0.0));
   EXPECT_EQ(controller.status(), SampledController::Status::kNonFiniteCommand);
@@ -143,7 +143,7 @@ TEST(SampledControllerStatusTest, NonFinitePositionsOrReferencesAreNonFiniteNotD
   for (const double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
     for (int which = 0; which < 3; ++which) {
       SampledController controller(cascade_config(s), 0.1);
-      std::array<RobotState, 3> robots = s.initial;
+      std::vector<RobotState> robots = s.initial;
       ReferenceSample ref = evaluate_reference(s.reference, 0.0);
       if (which == 0) robots[2](0) = bad;  // x of robot 3
       if (which == 1) robots[0](2) = bad;  // psi of robot 1

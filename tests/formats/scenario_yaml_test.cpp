@@ -83,7 +83,8 @@ TEST(ScenarioYamlTest, EachCategoryOfBadInputIsNamed) {
       {edited("  type: circle", "  type: square"),
        "reference.type: expected circle, lemniscate, line or waypoints, got 'square'"},
       {edited("  - {x: 11.5, y: -0.5, psi: 1.5707963267948966}\n", ""),
-       "initial: expected a list of exactly 3 robots, got a list of 2"},
+       "initial: expected a list of exactly 3 robots, got a list of 2 (reference.shape gives a "
+       "formation of any N robots)"},
       {edited("  - {x: 9.5, y: 0.0,", "  - {x: 9.5, yy: 0.0,"), "initial[1].yy: unknown key"},
       {edited("  duration: 50", "  duration: 50\n  sample_time: 0.3"),
        "simulation.duration: expected a whole number of sample_time"},

@@ -156,8 +156,11 @@ TEST(FormationShape, ShapeQIsTheForwardMapOfTheDesiredPoints) {
   ASSERT_EQ(wedge.problem(), "");
   for (const double theta_h : {0.0, 0.7, -2.5, 3.0}) {
     const int n = wedge.robots();
-    VecX q_d(2 * n);
-    const double delta = shape_q(wedge, q_d);
+    VecX q_d(2 * n), qdot_d(2 * n), qddot_d(2 * n);
+    ShapeAtTime at(n);
+    shape_at(FormationShapes{wedge, {}}, 0.0, at);
+    const double delta = shape_q(at, q_d, qdot_d, qddot_d)[0];
+    EXPECT_EQ(qdot_d.head(2 * n - 3).cwiseAbs().maxCoeff(), 0.0);  // a constant shape
     const ClusterLayout L{n};
     q_d(L.xc()) = 4.0;
     q_d(L.yc()) = -1.0;

@@ -86,7 +86,8 @@ TEST(SimulateReportTest, SettledIsWhenEveryErrorStaysBelowOneHundredth) {
     r.controller = "pd";
     for (std::size_t i = 0; i < xc_errors.size(); ++i) {
       TraceSample row;
-      for (auto& robot : row.robots) robot.setZero();  // Eigen leaves them unset
+      row.robots.assign(3, RobotState::Zero());
+      row.q = row.q_d = row.U_c = row.U_ref = Eigen::VectorXd::Zero(6);
       row.t_s = 0.5 * static_cast<double>(i);
       row.q_d(kXc) = xc_errors[i];
       row.q(kTheta) = 2 * M_PI - 0.001;  // wrapped: an error of 0.001 rad, not 2 pi

@@ -116,7 +116,7 @@ TEST(AntiWindup, TheSampledControllerSkipsTheStepsWhileTheHeldCommandIsClamped) 
   Scenario free_scenario = s;
   free_scenario.controller.anti_windup = false;
   SampledController free(cascade_config(free_scenario), Ts);
-  const std::array<RobotState, 3> robots = s.initial;  // the preset's start, at rest
+  const std::vector<RobotState> robots = s.initial;  // the preset's start, at rest
   const ReferenceSample r0 = evaluate_reference(s.reference, 0.0),
                         r1 = evaluate_reference(s.reference, Ts);
   // k = 0: nothing was held before, both integrate alike.

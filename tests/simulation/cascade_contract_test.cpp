@@ -191,12 +191,17 @@ TEST_P(CascadeModeContract, TheStepAllocatesNothingAndTheLoopIsTheSimulators) {
   const long N = std::lround(T / kSampleTime);
   SampledPlant plant(s);
   SampledController controller(config, kSampleTime);
+  std::vector<RobotState> robots(3);  // read_robots fills it without allocating
+  auto robots_now = [&]() -> const std::vector<RobotState>& {
+    plant.read_robots(robots);
+    return robots;
+  };
   long k = 0;
   const long before = testing::allocations();
   for (; k < N; ++k) {
     const double t_k = k * kSampleTime;
     const ControlOutput& out =
-        controller.step(t_k, plant.robots(), evaluate_reference(s.reference, t_k));
+        controller.step(t_k, robots_now(), evaluate_reference(s.reference, t_k));
     if (!controller.ok() ||
         plant.advance(out.U_ref, k == N - 1 ? T : (k + 1) * kSampleTime) != SimulationStatus::kOk)
       break;

@@ -65,11 +65,16 @@ TEST(ClosedLoopAllocationTest, TheSampledControllerAndPlantAllocateNothingPerSam
       s.robot.saturation = Saturation{0.75, 1.745};
       SampledPlant plant(s);
       SampledController controller(cascade_config(s), 0.1);
+      std::vector<RobotState> robots(3);  // read_robots fills it without allocating
+      auto robots_now = [&]() -> const std::vector<RobotState>& {
+        plant.read_robots(robots);
+        return robots;
+      };
       const long before = testing::allocations();
       for (long k = 0; k < 600; ++k) {
         const double t_k = 0.1 * k;
         const ControlOutput& out =
-            controller.step(t_k, plant.robots(), evaluate_reference(s.reference, t_k));
+            controller.step(t_k, robots_now(), evaluate_reference(s.reference, t_k));
         if (!controller.ok() || plant.advance(out.U_ref, 0.1 * (k + 1)) != SimulationStatus::kOk)
           break;
       }

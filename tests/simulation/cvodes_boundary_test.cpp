@@ -180,7 +180,7 @@ TEST_F(CvodesBoundary, AProblemThatFailsHalfwayFreesWhatItHad) {
   // CVodeCreate fails after the context and both vectors exist.
   g_fail_cvode_create = true;
   try {
-    detail::CvodesProblem problem(detail::kQuadratures);
+    detail::CvodesProblem problem(detail::kLoopStates, detail::kQuadratures);
     ADD_FAILURE() << "no exception";
   } catch (const RunFailure& e) {
     EXPECT_STREQ(e.what(), "CVODES: out of memory");
@@ -190,7 +190,7 @@ TEST_F(CvodesBoundary, AProblemThatFailsHalfwayFreesWhatItHad) {
   // A complete one holds one context and two vectors, and frees them.
   g_fail_cvode_create = false;
   {
-    detail::CvodesProblem problem(detail::kQuadratures);
+    detail::CvodesProblem problem(detail::kLoopStates, detail::kQuadratures);
     EXPECT_EQ(g_contexts, contexts_ + 1);
     EXPECT_EQ(live_vectors(), vectors_ + 2);
   }

@@ -76,8 +76,10 @@ struct PackField {
   void operator()(SimulationStatus v) const {
     out.push_back(static_cast<double>(static_cast<int>(v)));
   }
-  void operator()(const Vec6& v) const {
-    for (int i = 0; i < 6; ++i) out.push_back(v(i));
+  // Per-variable metrics: the triangle's six (tuning and sweeps run the
+  // triangle's variables; TuningProblem::validate refuses a virtual structure).
+  void operator()(const Eigen::VectorXd& v) const {
+    for (int i = 0; i < kTriangle; ++i) out.push_back(v(i));
   }
 };
 
@@ -89,8 +91,9 @@ struct UnpackField {
   void operator()(SimulationStatus& v) const {
     v = static_cast<SimulationStatus>(static_cast<int>(*in++));
   }
-  void operator()(Vec6& v) const {
-    for (int i = 0; i < 6; ++i) v(i) = *in++;
+  void operator()(Eigen::VectorXd& v) const {
+    v.resize(kTriangle);
+    for (int i = 0; i < kTriangle; ++i) v(i) = *in++;
   }
 };
 

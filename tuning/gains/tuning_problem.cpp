@@ -62,6 +62,8 @@ std::string TuningProblem::validate() const {
   for (std::size_t s = 0; s < scenarios.size(); ++s) {
     if (!(scenarios[s].weight > 0.0))
       return "scenarios[" + std::to_string(s) + "].weight: expected a number > 0";
+    if (scenarios[s].scenario.reference.shape)
+      return "scenarios[" + std::to_string(s) + "]: " + kShapeNotTunable;
     for (CascadeKind kind : cascades) {
       Scenario copy = scenarios[s].scenario;
       copy.controller.kind = kind;

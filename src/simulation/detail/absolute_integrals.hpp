@@ -28,15 +28,27 @@
 
 namespace formtune::detail {
 
-class AbsoluteIntegrals {
+/// For the formation size D: 6 integrals for the triangle, 2N (sized at
+/// construction) for the virtual structure.
+template <int D = kTriangle>
+class AbsoluteIntegralsT {
  public:
+  using Vec = QVecT<double, D>;
+  explicit AbsoluteIntegralsT(int size = D)
+      : n_(D == kTriangle ? 6 : size),
+        e0_(zero_vector<Vec>(size)),
+        E0_(zero_vector<Vec>(size)),
+        F0_(zero_vector<Vec>(size)),
+        iae_(zero_vector<Vec>(size)),
+        itae_(zero_vector<Vec>(size)) {}
+
   /// The start of a run: time, q~ and the signed integrals there.
   void start(double t, const double* q_error, const double* E, const double* F) {
     t0_ = t;
-    for (int j = 0; j < 6; ++j) {
-      e0_[j] = q_error[j];
-      E0_[j] = E[j];
-      F0_[j] = F[j];
+    for (int j = 0; j < count(); ++j) {
+      e0_(j) = q_error[j];
+      E0_(j) = E[j];
+      F0_(j) = F[j];
     }
   }
 
@@ -45,26 +57,26 @@ class AbsoluteIntegrals {
   void step(double t1, const double* q_error, const double* E, const double* F) {
     const double h = t1 - t0_;
     if (h > 0.0)
-      for (int j = 0; j < 6; ++j) {
+      for (int j = 0; j < count(); ++j) {
         std::array<double, 2> zeros{};
-        const int n = crossings(h, e0_[j], q_error[j], E[j] - E0_[j], zeros);
+        const int n = crossings(h, e0_(j), q_error[j], E[j] - E0_(j), zeros);
         if (n == 0) {  // most steps: one sign throughout
-          iae_(j) += std::abs(E[j] - E0_[j]);
-          itae_(j) += std::abs(F[j] - F0_[j]);
+          iae_(j) += std::abs(E[j] - E0_(j));
+          itae_(j) += std::abs(F[j] - F0_(j));
           continue;
         }
-        const Hermite E_step(h, e0_[j], q_error[j], E0_[j], E[j]);
-        iae_(j) += pieces(E0_[j], E[j], zeros, n, [&](double z) { return E_step(z); });
+        const Hermite E_step(h, e0_(j), q_error[j], E0_(j), E[j]);
+        iae_(j) += pieces(E0_(j), E[j], zeros, n, [&](double z) { return E_step(z); });
         // F(t) - F(t0) = t E(t) - t0 E(t0) - ∫_t0^t E: exact wherever E_step is.
-        itae_(j) += pieces(F0_[j], F[j], zeros, n, [&](double z) {
-          return F0_[j] + (t0_ + h * z) * E_step(z) - t0_ * E0_[j] - E_step.integral(z);
+        itae_(j) += pieces(F0_(j), F[j], zeros, n, [&](double z) {
+          return F0_(j) + (t0_ + h * z) * E_step(z) - t0_ * E0_(j) - E_step.integral(z);
         });
       }
     start(t1, q_error, E, F);
   }
 
-  const Vec6& iae() const { return iae_; }
-  const Vec6& itae() const { return itae_; }
+  const Vec& iae() const { return iae_; }
+  const Vec& itae() const { return itae_; }
 
   /// The zeros in (0, 1) of the quadratic g with g(0) = g0, g(1) = g1 whose
   /// integral over a step of length h is dG (mean dG / h), ascending; returns
@@ -142,9 +154,18 @@ class AbsoluteIntegrals {
   }
 
  private:
+  int count() const {
+    if constexpr (D == kTriangle)
+      return 6;
+    else
+      return n_;
+  }
+
   double t0_ = 0.0;
-  std::array<double, 6> e0_{}, E0_{}, F0_{};
-  Vec6 iae_ = Vec6::Zero(), itae_ = Vec6::Zero();
+  int n_;
+  Vec e0_, E0_, F0_;
+  Vec iae_, itae_;
 };
+using AbsoluteIntegrals = AbsoluteIntegralsT<kTriangle>;
 
 }  // namespace formtune::detail

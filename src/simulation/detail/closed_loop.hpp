@@ -34,6 +34,35 @@ inline constexpr int kSignedErrorIntegrals = 6, kTimedSignedErrorIntegrals = 12,
 inline constexpr int kSampledStates = kRobotStates + kQuadratures;
 inline constexpr long kMaxStepsPerCall = 200000;  // a bound, so a chattering loop cannot hang
 
+/// The same layouts for N robots (the virtual structure, docs/model.md §5):
+/// robots (5 N), z_F and z_V (2 N each); the metric integrals ISE, ∫ q~,
+/// ∫ t q~ (2 N each) and effort. LoopLayout{3} gives the constants above.
+struct LoopLayout {
+  int robots = 3;
+  constexpr int q() const { return 2 * robots; }
+  constexpr int robot_states() const { return 5 * robots; }
+  constexpr int loop_states() const { return robot_states() + 2 * q(); }
+  constexpr int quadratures() const { return 3 * q() + 1; }
+  constexpr int signed_error_integrals() const { return q(); }
+  constexpr int timed_signed_error_integrals() const { return 2 * q(); }
+  constexpr int effort_integral() const { return 3 * q(); }
+  constexpr int sampled_states() const { return robot_states() + quadratures(); }
+};
+static_assert(LoopLayout{3}.loop_states() == kLoopStates &&
+              LoopLayout{3}.quadratures() == kQuadratures &&
+              LoopLayout{3}.effort_integral() == kEffortIntegral &&
+              LoopLayout{3}.sampled_states() == kSampledStates);
+
+/// The number of robots of formation size D with `size` variables (3 for
+/// the triangle, known at compile time).
+template <int D>
+constexpr int robots_of(int size) {
+  if constexpr (D == kTriangle)
+    return 3;
+  else
+    return size / 2;
+}
+
 /// "t = 12.3 s: " in front of a failure's reason (docs/model.md §5.4).
 inline std::string time_prefix(double t) {
   std::ostringstream os;
@@ -85,10 +114,9 @@ inline std::string too_much_work(long max_steps) {
 /// The robots' part of a state array, (x, y, psi, u, w) of robots 1, 2, 3,
 /// as the controller's formation state: on double for the simulator, on the
 /// gradient's Jets for its passes (sensitivity.cpp), one layout for all.
-template <typename S>
-FormationStateT<S> unpack_robots(const S* y) {
-  FormationStateT<S> x;
-  for (int i = 0; i < 3; ++i) {
+template <typename S, int D>
+void unpack_robots(const S* y, FormationStateT<S, D>& x) {
+  for (int i = 0; i < x.robots(); ++i) {
     const S* r = y + 5 * i;
     x.h(2 * i) = r[0];
     x.h(2 * i + 1) = r[1];
@@ -96,14 +124,19 @@ FormationStateT<S> unpack_robots(const S* y) {
     x.U(2 * i) = r[3];
     x.U(2 * i + 1) = r[4];
   }
+}
+template <typename S>
+FormationStateT<S> unpack_robots(const S* y) {
+  FormationStateT<S> x;
+  unpack_robots(y, x);
   return x;
 }
 
 /// Every value finite: on double Eigen's vectorized test, on a Jet its values.
-template <typename S>
-bool all_values_finite(const Vec6T<S>& v) {
+template <typename S, int D>
+bool all_values_finite(const QVecT<S, D>& v) {
   if constexpr (std::is_same_v<S, double>) return v.allFinite();
-  for (int k = 0; k < 6; ++k)
+  for (int k = 0; k < v.size(); ++k)
     if (!std::isfinite(scalar_value(v(k)))) return false;
   return true;
 }
@@ -112,19 +145,27 @@ bool all_values_finite(const Vec6T<S>& v) {
 /// templated model of models/robot.hpp (docs/model.md §1), on the state
 /// arrays, on double or the gradient's Jets; the three headings' sin and cos
 /// in one vector call (controllers/vector_math.hpp).
-template <typename S>
-void plant_derivative(const Phi& phi, double a_m, const S* y, const Vec6T<S>& U_ref, S* ydot) {
-  const S psi[3] = {y[2], y[7], y[12]};
-  S s[3], c[3];
-  sin_cos_each(psi, s, c);
-  for (int i = 0; i < 3; ++i) {
+template <typename S, int D>
+void plant_derivative(const Phi& phi, double a_m, const S* y, const QVecT<S, D>& U_ref, S* ydot) {
+  auto robot = [&](int i, const S& c, const S& s) {
     const S* r = y + 5 * i;
-    const Eigen::Matrix<S, 3, 1> k = unicycle_kinematics<S>(c[i], s[i], r[3], r[4], a_m);
+    const Eigen::Matrix<S, 3, 1> k = unicycle_kinematics<S>(c, s, r[3], r[4], a_m);
     const VelocityT<S> d =
         velocity_dynamics<S, double>(phi, r[3], r[4], U_ref(2 * i), U_ref(2 * i + 1));
     for (int j = 0; j < 3; ++j) ydot[5 * i + j] = k(j);
     ydot[5 * i + 3] = d(0);
     ydot[5 * i + 4] = d(1);
+  };
+  if constexpr (D == kTriangle) {
+    const S psi[3] = {y[2], y[7], y[12]};
+    S s[3], c[3];
+    sin_cos_each(psi, s, c);
+    for (int i = 0; i < 3; ++i) robot(i, c[i], s[i]);
+  } else {
+    using std::cos;
+    using std::sin;
+    for (int i = 0; i < static_cast<int>(U_ref.size()) / 2; ++i)
+      robot(i, cos(y[5 * i + 2]), sin(y[5 * i + 2]));
   }
 }
 
@@ -133,10 +174,10 @@ void plant_derivative(const Phi& phi, double a_m, const S* y, const Vec6T<S>& U_
 /// (ControlOutput::h_dot, the kinematics of paper eq. (1)): psidot = w and
 /// the velocity dynamics under U_ref. Saves the three headings' sin and cos
 /// a second time.
-template <typename S>
-void plant_derivative_after_step(const Phi& phi, const S* y, const ControlOutputT<S>& step,
+template <typename S, int D>
+void plant_derivative_after_step(const Phi& phi, const S* y, const ControlOutputT<S, D>& step,
                                  S* ydot) {
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < robots_of<D>(static_cast<int>(step.U_ref.size())); ++i) {
     const S* r = y + 5 * i;
     const VelocityT<S> d =
         velocity_dynamics<S, double>(phi, r[3], r[4], step.U_ref(2 * i), step.U_ref(2 * i + 1));
@@ -152,19 +193,21 @@ void plant_derivative_after_step(const Phi& phi, const S* y, const ControlOutput
 /// double, or on the gradient's Jets): q~_j^2 (ISE), then the smooth signed
 /// q~_j and t q~_j whose integrals give IAE and ITAE step by step
 /// (absolute_integrals.hpp), then |U_ref|^2 (effort).
-template <typename S>
-void metric_integrands(double t, const Vec6T<S>& q_error, const Vec6T<S>& U_ref, S* yQdot) {
-  for (int j = 0; j < 6; ++j) {
+template <typename S, int D>
+void metric_integrands(double t, const QVecT<S, D>& q_error, const QVecT<S, D>& U_ref, S* yQdot) {
+  const int n = D == kTriangle ? 6 : static_cast<int>(q_error.size());
+  const LoopLayout L{n / 2};
+  for (int j = 0; j < n; ++j) {
     yQdot[j] = q_error(j) * q_error(j);
-    yQdot[kSignedErrorIntegrals + j] = q_error(j);
-    yQdot[kTimedSignedErrorIntegrals + j] = t * q_error(j);
+    yQdot[L.signed_error_integrals() + j] = q_error(j);
+    yQdot[L.timed_signed_error_integrals() + j] = t * q_error(j);
   }
   if constexpr (std::is_same_v<S, double>) {
-    yQdot[kEffortIntegral] = U_ref.squaredNorm();
+    yQdot[L.effort_integral()] = U_ref.squaredNorm();
   } else {
     S sum = U_ref(0) * U_ref(0);
-    for (int k = 1; k < 6; ++k) sum += U_ref(k) * U_ref(k);
-    yQdot[kEffortIntegral] = sum;
+    for (int k = 1; k < n; ++k) sum += U_ref(k) * U_ref(k);
+    yQdot[L.effort_integral()] = sum;
   }
 }
 
@@ -200,6 +243,24 @@ Vec6T<S> formation_error(const ReferenceSpec& ref, double t, const Vec6T<S>& h) 
   return e;
 }
 
+/// q~ = q_d - q(h) of the virtual structure (theta wrapped), from the
+/// reference's values (docs/model.md §2.7, §3.6): its derivatives are
+/// computed and not used. No allocation (fixed storage).
+template <typename S>
+QVecT<S, kAnyFormation> formation_error(const ReferenceSpec& ref, double t,
+                                        const QVecT<S, kAnyFormation>& h) {
+  const int n = static_cast<int>(h.size());
+  ReferenceSampleN r(n);
+  ShapeAtTime shape(n / 2);
+  evaluate_reference(ref, t, r, shape);
+  QVecT<S, kAnyFormation> q(n);
+  cluster_q<S>(h, q);
+  QVecT<S, kAnyFormation> e(n);
+  for (int j = 0; j < n; ++j) e(j) = r.q_d(j) - q(j);
+  e(n - 1) = wrap_angle(e(n - 1));
+  return e;
+}
+
 /// The first failure a right-hand side sees, and the caller's stop flag.
 struct RhsFailure {
   /// The caller's stop flag, seen at every right-hand-side evaluation.
@@ -232,16 +293,17 @@ struct RhsFailure {
   /// Within the divergence bounds of docs/model.md §5.4 (the speeds of the
   /// robot states y, the commands U_ref; on a Jet, their values); else
   /// records the failure. No allocation unless it fails.
-  template <typename S>
-  bool bounded(double t, const S* y, const Vec6T<S>& U_ref) {
-    for (int i = 0; i < 3; ++i)
+  template <typename S, int D>
+  bool bounded(double t, const S* y, const QVecT<S, D>& U_ref) {
+    const int robots = robots_of<D>(static_cast<int>(U_ref.size()));
+    for (int i = 0; i < robots; ++i)
       for (int k = 3; k < 5; ++k)
         if (!(std::abs(scalar_value(y[5 * i + k])) <= max_speed_)) {
           diverge(t, std::string(k == 3 ? "u" : "w") + std::to_string(i + 1),
                   scalar_value(y[5 * i + k]), k == 3 ? "m/s" : "rad/s", "max_speed", max_speed_);
           return false;
         }
-    for (int j = 0; j < 6; ++j)
+    for (int j = 0; j < 2 * robots; ++j)
       if (!(std::abs(scalar_value(U_ref(j))) <= max_command_)) {
         diverge(t, std::string(j % 2 == 0 ? "u_ref" : "w_ref") + std::to_string(j / 2 + 1),
                 scalar_value(U_ref(j)), j % 2 == 0 ? "m/s" : "rad/s", "max_command", max_command_);
@@ -272,83 +334,97 @@ struct RhsFailure {
   std::string failure_reason_;
 };
 
-/// Sampled mode between samples: the 15 plant states under the held command
-/// and the 19 metric integrands, ydot[34] at (t, y[34]) (docs/model.md §5.2,
-/// §6): on double for SampledPlant and the simulator, on the gradient's Jets
-/// for its sampled pass (plant_between_samples.hpp). Allocates nothing.
-template <typename S>
+/// Sampled mode between samples: the 5 N plant states under the held
+/// command and the 6 N + 1 metric integrands, ydot at (t, y) (docs/model.md
+/// §5.2, §6; 34 states for the triangle): on double for SampledPlant and the
+/// simulator, on the gradient's Jets for its sampled pass
+/// (plant_between_samples.hpp). Allocates nothing.
+template <typename S, int D = kTriangle>
 class SampledPlantRhsT : public RhsFailure {
  public:
-  SampledPlantRhsT(const ReferenceSpec& reference, double a_m, const Phi& phi_plant)
-      : reference_(reference), a_m_(a_m), phi_plant_(phi_plant) {}
+  SampledPlantRhsT(const ReferenceSpec& reference, double a_m, const Phi& phi_plant, int robots = 3)
+      : reference_(reference),
+        a_m_(a_m),
+        phi_plant_(phi_plant),
+        layout_{robots},
+        held_U_ref_(zero_vector<QVecT<S, D>>(2 * robots)) {}
 
   bool operator()(double t, const S* y, S* ydot) {
     if (stopped(t)) return false;
     if (!bounded(t, y, held_U_ref_)) return false;
-    plant_derivative<S>(phi_plant_, a_m_, y, held_U_ref_, ydot);
-    Vec6T<S> h;
-    for (int i = 0; i < 3; ++i) {
+    plant_derivative<S, D>(phi_plant_, a_m_, y, held_U_ref_, ydot);
+    QVecT<S, D> h = sized_vector<QVecT<S, D>>(layout_.q());
+    for (int i = 0; i < layout_.robots; ++i) {
       h(2 * i) = y[5 * i];
       h(2 * i + 1) = y[5 * i + 1];
     }
-    metric_integrands<S>(t, formation_error<S>(reference_, t, h), held_U_ref_, ydot + kRobotStates);
-    return finite_or_fail(t, ydot, kSampledStates, "state derivative");
+    metric_integrands<S, D>(t, formation_error<S>(reference_, t, h), held_U_ref_,
+                            ydot + layout_.robot_states());
+    return finite_or_fail(t, ydot, layout_.sampled_states(), "state derivative");
   }
 
   ReferenceSpec reference_;
   double a_m_;
   Phi phi_plant_;
-  Vec6T<S> held_U_ref_ = Vec6T<S>::Zero();
+  LoopLayout layout_;
+  QVecT<S, D> held_U_ref_;
 };
 using SampledPlantRhs = SampledPlantRhsT<double>;
 
 /// The continuous closed loop of one scenario: the controller, the plant's
 /// current parameters; records the first failure a right-hand side sees.
-/// The right-hand sides allocate nothing (checked in a test).
-class ClosedLoop : public RhsFailure {
+/// The right-hand sides allocate nothing (checked in a test). D = kTriangle
+/// for the paper's variables, kAnyFormation for the virtual structure.
+template <int D = kTriangle>
+class ClosedLoopT : public RhsFailure {
  public:
-  explicit ClosedLoop(const Scenario& s)
-      : scenario_(s), controller_(cascade_config(s)), phi_plant_(s.robot.phi) {
+  using Output = ControlOutputT<double, D>;
+  using Vec = QVecT<double, D>;
+
+  explicit ClosedLoopT(const Scenario& s)
+      : scenario_(s),
+        controller_(cascade_config(s)),
+        phi_plant_(s.robot.phi),
+        layout_{static_cast<int>(s.initial.size())},
+        scratch_(layout_.q()) {
     set_bounds(s.simulation);
   }
 
-  /// Continuous mode: ydot[27] of the whole cascade at (t, y[27]).
+  const LoopLayout& layout() const { return layout_; }
+
+  /// Continuous mode: ydot of the whole cascade at (t, y) (27 values for the
+  /// triangle, 9 N for N robots).
   bool continuous_rhs(double t, const double* y, double* ydot) {
     if (stopped(t)) return false;
-    ControlOutput& out = scratch_;
+    Output& out = scratch_;
     if (!control_continuous(t, y, out)) return false;
     if (!bounded(t, y, out.U_ref)) return false;
     plant_derivative_after_step(phi_plant_, y, out, ydot);
-    for (int j = 0; j < 6; ++j) {
+    const int n = D == kTriangle ? 6 : layout_.q();
+    const int z_F0 = layout_.robot_states(), z_V0 = z_F0 + n;
+    for (int j = 0; j < n; ++j) {
       const double p_error = out.U_c(j) - y[5 * (j / 2) + 3 + j % 2];
       // zdot_F = q~, zdot_V = U_c - U_r, unless anti-windup holds them (docs/model.md §1.4).
-      ydot[kRobotStates + j] = out.z_F_held ? 0.0 : out.q_error(j);
-      ydot[kRobotStates + 6 + j] = controller_.holds_z_V(out.U_excess, j, p_error) ? 0.0 : p_error;
+      ydot[z_F0 + j] = out.z_F_held ? 0.0 : out.q_error(j);
+      ydot[z_V0 + j] = controller_.holds_z_V(out.U_excess, j, p_error) ? 0.0 : p_error;
     }
-    return finite_or_fail(t, ydot, kLoopStates, "state derivative");
+    return finite_or_fail(t, ydot, layout_.loop_states(), "state derivative");
   }
 
-  /// Continuous mode: the 19 metric integrands at (t, y[27]).
+  /// Continuous mode: the metric integrands at (t, y).
   bool quadrature_rhs(double t, const double* y, double* yQdot) {
-    ControlOutput& out = scratch_;
+    Output& out = scratch_;
     if (!control_continuous(t, y, out)) return false;
-    metric_integrands<double>(t, out.q_error, out.U_ref, yQdot);
-    return finite_or_fail(t, yQdot, kQuadratures, "metric integrand");
+    metric_integrands<double, D>(t, out.q_error, out.U_ref, yQdot);
+    return finite_or_fail(t, yQdot, layout_.quadratures(), "metric integrand");
   }
 
   /// The cascade at (t, y) for a trace row: like control_continuous but
   /// records nothing (a trace must not change the run).
-  void observe(double t, const double* y, ControlOutput& out) const {
-    const FormationState x = unpack_robots(y);
-    const Eigen::Map<const Vec6> z_F(y + kRobotStates), z_V(y + kRobotStates + 6);
-    step_continuous(controller_, x, z_F, z_V, evaluate_reference(scenario_.reference, t), out);
-  }
+  void observe(double t, const double* y, Output& out) const { step_at(t, y, out); }
 
-  bool control_continuous(double t, const double* y, ControlOutput& out) {
-    const FormationState x = unpack_robots(y);
-    const Eigen::Map<const Vec6> z_F(y + kRobotStates), z_V(y + kRobotStates + 6);
-    const ReferenceSample ref = evaluate_reference(scenario_.reference, t);
-    step_continuous(controller_, x, z_F, z_V, ref, out);
+  bool control_continuous(double t, const double* y, Output& out) {
+    step_at(t, y, out);
     if (out.degeneracy != FormationDegeneracy::kNone) {
       fail(SimulationStatus::kDegenerateFormation, t,
            std::string("degenerate formation: ") + describe(out.degeneracy));
@@ -357,10 +433,35 @@ class ClosedLoop : public RhsFailure {
     return true;
   }
 
+  /// The reference at t in this loop's variables.
+  ReferenceSampleT<D> reference_at(double t) const {
+    if constexpr (D == kTriangle)
+      return evaluate_reference(scenario_.reference, t);
+    else
+      return evaluate_reference_n(scenario_.reference, t);
+  }
+
   const Scenario& scenario_;
   CascadeController controller_;
   Phi phi_plant_;
-  ControlOutput scratch_;
+  LoopLayout layout_;
+  Output scratch_;
+
+ private:
+  void step_at(double t, const double* y, Output& out) const {
+    const int n = layout_.q();
+    FormationStateT<double, D> x(layout_.robots);
+    unpack_robots(y, x);
+    if constexpr (D == kTriangle) {
+      const Eigen::Map<const Vec6> z_F(y + kRobotStates), z_V(y + kRobotStates + 6);
+      step_continuous(controller_, x, z_F, z_V, evaluate_reference(scenario_.reference, t), out);
+    } else {
+      const Vec z_F = Eigen::Map<const Eigen::VectorXd>(y + layout_.robot_states(), n);
+      const Vec z_V = Eigen::Map<const Eigen::VectorXd>(y + layout_.robot_states() + n, n);
+      step_continuous(controller_, x, z_F, z_V, reference_at(t), out);
+    }
+  }
 };
+using ClosedLoop = ClosedLoopT<kTriangle>;
 
 }  // namespace formtune::detail

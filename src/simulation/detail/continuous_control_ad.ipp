@@ -32,24 +32,40 @@ struct FlowIntegral {
 /// One pass of the cascade with z_F integrating (held = false) or held: the
 /// outer law on a one-direction Jet over S whose dual part is d/dt along the
 /// flow, so its dual part of U_c is Udot_c.
-template <typename S, typename GainSet>
+template <typename S, typename GainSet, int D>
 void cascade_pass(const CascadeController& controller, const GainSet& g,
-                  const FormationStateT<S>& x, const Vec6T<S>& z_F, const Vec6T<S>& z_V,
-                  const ReferenceSample& ref, bool z_F_held, ControlOutputT<S>& out) {
+                  const FormationStateT<S, D>& x, const QVecT<S, D>& z_F, const QVecT<S, D>& z_V,
+                  const ReferenceSampleT<D>& ref, bool z_F_held, ControlOutputT<S, D>& out) {
   using TJ = ceres::Jet<S, 1>;
+  using VecJ = QVecT<TJ, D>;
   const double a_m = controller.config().a_m;
+  const int robots = robots_of<D>(static_cast<int>(x.h.size())), n = 2 * robots;
   // One sin/cos per heading, shared by hdot = J_R U and by J_R^-1 below; the
-  // three in one vector call (sin_cos_each). A dual number's parts are
-  // cos' = -sin psi', sin' = cos psi', as Ceres's, so the gradient's pass
-  // keeps the simulator's values.
-  const S psi[3] = {x.psi(0), x.psi(1), x.psi(2)};
-  S c[3], s[3];
-  sin_cos_each(psi, s, c);
+  // triangle's three in one vector call (sin_cos_each), N robots' one by one.
+  // A dual number's parts are cos' = -sin psi', sin' = cos psi', as Ceres's,
+  // so the gradient's pass keeps the simulator's values.
+  S c[D == kTriangle ? 3 : kMaxRobots], s[D == kTriangle ? 3 : kMaxRobots];
+  if constexpr (D == kTriangle) {
+    const S psi[3] = {x.psi(0), x.psi(1), x.psi(2)};
+    S c3[3], s3[3];
+    sin_cos_each(psi, s3, c3);
+    for (int i = 0; i < 3; ++i) {
+      c[i] = c3[i];
+      s[i] = s3[i];
+    }
+  } else {
+    using std::cos;
+    using std::sin;
+    for (int i = 0; i < robots; ++i) {
+      c[i] = cos(x.psi(i));
+      s[i] = sin(x.psi(i));
+    }
+  }
   // Seed every input of the outer law with its time derivative along the flow:
   // hdot = J_R U_r, the reference's qdot_d and qddot_d (zdot_F = q~ is seeded
   // inside the outer law, once q~ is known).
-  Vec6T<TJ> h_j, qd_j, qdotd_j;
-  for (int i = 0; i < 3; ++i) {
+  VecJ h_j = sized_vector<VecJ>(n), qd_j = sized_vector<VecJ>(n), qdotd_j = sized_vector<VecJ>(n);
+  for (int i = 0; i < robots; ++i) {
     const S& u = x.U(2 * i);
     const S& w = x.U(2 * i + 1);
     h_j(2 * i) = TJ(x.h(2 * i), 0);
@@ -59,23 +75,23 @@ void cascade_pass(const CascadeController& controller, const GainSet& g,
     out.h_dot(2 * i) = h_j(2 * i).v(0);
     out.h_dot(2 * i + 1) = h_j(2 * i + 1).v(0);
   }
-  for (int k = 0; k < 6; ++k) {
+  for (int k = 0; k < n; ++k) {
     qd_j(k) = TJ(S(ref.q_d(k)), 0);
     qd_j(k).v(0) = S(ref.qdot_d(k));
     qdotd_j(k) = TJ(S(ref.qdot_d(k)), 0);
     qdotd_j(k).v(0) = S(ref.qddot_d(k));
   }
-  Vec6T<TJ> q_j, q_error_j, y_j;
+  VecJ q_j = sized_vector<VecJ>(n), q_error_j = sized_vector<VecJ>(n), y_j = sized_vector<VecJ>(n);
   const bool ok = controller.outer_law(g, h_j, z_F, qd_j, qdotd_j, q_j, q_error_j, y_j,
                                        out.degeneracy, FlowIntegral<S>{z_F_held});
-  for (int k = 0; k < 6; ++k) {
+  for (int k = 0; k < n; ++k) {
     out.q(k) = q_j(k).a;
     out.q_error(k) = q_error_j(k).a;
   }
   if (!ok) return;
 
   // U_c = J_R(psi)^-1 y with the closed-form 2×2 block inverses, psidot = w.
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < robots; ++i) {
     const S& w = x.U(2 * i + 1);
     TJ cj(c[i], 0), sj(s[i], 0);
     cj.v(0) = -s[i] * w;
@@ -119,20 +135,23 @@ void cascade_pass(const CascadeController& controller, const GainSet& g,
 #define FORMTUNE_FLATTEN_JET_PASS [[gnu::flatten]]
 #endif
 
-template <typename S, typename GainSet>
+template <typename S, typename GainSet, int D>
 FORMTUNE_FLATTEN_JET_PASS void cascade_pass_flattened(const CascadeController& controller,
-                                             const GainSet& g, const FormationStateT<S>& x,
-                                             const Vec6T<S>& z_F, const Vec6T<S>& z_V,
-                                             const ReferenceSample& ref, bool z_F_held,
-                                             ControlOutputT<S>& out) {
+                                                      const GainSet& g,
+                                                      const FormationStateT<S, D>& x,
+                                                      const QVecT<S, D>& z_F,
+                                                      const QVecT<S, D>& z_V,
+                                                      const ReferenceSampleT<D>& ref,
+                                                      bool z_F_held, ControlOutputT<S, D>& out) {
   cascade_pass(controller, g, x, z_F, z_V, ref, z_F_held, out);
 }
 
 /// step_continuous on the scalar S with the gains g (Gains or GainsT<S>).
-template <typename S, typename GainSet>
+template <typename S, typename GainSet, int D>
 void step_continuous_t(const CascadeController& controller, const GainSet& g,
-                       const FormationStateT<S>& x, const Vec6T<S>& z_F, const Vec6T<S>& z_V,
-                       const ReferenceSample& ref, ControlOutputT<S>& out) {
+                       const FormationStateT<S, D>& x, const QVecT<S, D>& z_F,
+                       const QVecT<S, D>& z_V, const ReferenceSampleT<D>& ref,
+                       ControlOutputT<S, D>& out) {
   auto pass = [&](bool z_F_held) {
     if constexpr (std::is_same_v<S, double>)
       cascade_pass(controller, g, x, z_F, z_V, ref, z_F_held, out);

@@ -30,9 +30,9 @@ namespace formtune::detail {
 /// failure time and message (docs/model.md §5.4). Either way the result's
 /// steps and right-hand-side evaluations are the run's; at the end its
 /// restarts too.
-template <class Problem, class OnStep>
-bool integrate_segments(Problem& cv, ClosedLoop& loop, const Scenario& s,
-                        const SimulateOptions& opt, SimulationResult& result, OnStep&& on_step) {
+template <class Problem, class Loop, class OnStep>
+bool integrate_segments(Problem& cv, Loop& loop, const Scenario& s, const SimulateOptions& opt,
+                        SimulationResult& result, OnStep&& on_step) {
   const DisturbanceSchedule schedule(s);
   loop.phi_plant_ = schedule.plant_phi_before;
   auto finish_stats = [&] {

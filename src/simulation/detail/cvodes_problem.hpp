@@ -13,6 +13,7 @@
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <cstdlib>
@@ -47,15 +48,16 @@ int cvodes_callback(void* user, F&& f) noexcept {
 
 class CvodesProblem {
  public:
-  /// The loop's kLoopStates states (zero) and `quadratures` integrals (zero).
-  explicit CvodesProblem(int quadratures) {
+  /// The loop's `states` states (zero; kLoopStates for the triangle, 9 N for
+  /// N robots) and `quadratures` integrals (zero).
+  CvodesProblem(int states, int quadratures) : states_(states) {
     // Each resource is owned by its member as soon as it exists: a throw
     // below runs the destructors of the members, which free what was
     // allocated before it.
     SUNContext ctx = nullptr;
     check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
     ctx_.reset(ctx);
-    y_.reset(N_VNew_Serial(kLoopStates, context()));
+    y_.reset(N_VNew_Serial(states_, context()));
     yQ_.reset(N_VNew_Serial(quadratures, context()));
     // BDF with a dense Newton solver: the loop is stiff (measured: Adams with
     // fixed-point iteration takes 45x more steps on paper-exp1).
@@ -86,12 +88,18 @@ class CvodesProblem {
     check(CVodeSStolerances(memory(), rtol, atol), "CVodeSStolerances");
     check(CVodeSetUserData(memory(), &user_), "CVodeSetUserData");
     check(CVodeSetMaxNumSteps(memory(), kMaxStepsPerCall), "CVodeSetMaxNumSteps");
-    A_.reset(SUNDenseMatrix(kLoopStates, kLoopStates, context()));
+    A_.reset(SUNDenseMatrix(states_, states_, context()));
     if (!A_) throw RunFailure("CVODES: out of memory");
-    use_fixed_size_matrix_ops(A_.get());  // and the saved Jacobian, its clone
-    // The 27-state loop's Newton systems: a fixed-size LU, bit for bit
-    // SUNLinSol_Dense's.
-    LS_.reset(make_fixed_dense_solver(context()));
+    if (states_ == kFixedDenseSize) {
+      use_fixed_size_matrix_ops(A_.get());  // and the saved Jacobian, its clone
+      // The 27-state loop's Newton systems: a fixed-size LU, bit for bit
+      // SUNLinSol_Dense's.
+      LS_.reset(make_fixed_dense_solver(context()));
+    } else {
+      // N robots: SUNDIALS's dense LU on the 9 N states.
+      LS_.reset(SUNLinSol_Dense(y_vector(), A_.get(), context()));
+    }
+    if (!LS_) throw RunFailure("CVODES: out of memory");
     check(CVodeSetLinearSolver(memory(), LS_.get(), A_.get()), "CVodeSetLinearSolver");
     check(CVodeQuadInit(memory(), fQ, yQ_vector()), "CVodeQuadInit");
     check(CVodeQuadSStolerances(memory(), rtol, atol), "CVodeQuadSStolerances");
@@ -149,6 +157,7 @@ class CvodesProblem {
   N_Vector yQ_vector() { return yQ_.get(); }
   void* memory() { return mem_.get(); }
   SUNContext context() { return ctx_.get(); }
+  int states() const { return states_; }
   const std::string& last_error() const { return last_error_; }
   /// Why a CVode call failed with `flag` when the loop itself saw nothing
   /// wrong (docs/model.md §5.4): "integrator failure (<flag name>: <CVODES's
@@ -192,6 +201,7 @@ class CvodesProblem {
   template <class Handle>
   using Owned = std::unique_ptr<std::remove_pointer_t<Handle>, Free>;
 
+  int states_;
   // Destroyed in reverse order: the CVODES memory first, the context last.
   Owned<SUNContext> ctx_;
   Owned<N_Vector> y_;

@@ -28,6 +28,9 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
+#include <type_traits>
+#include <vector>
 #include <cmath>
 #include <limits>
 
@@ -40,15 +43,30 @@ namespace formtune::detail {
 /// the step sizes are computed from the values only, so every step size and
 /// accept decision is a constant of the run and the dual parts are the exact
 /// derivative of the discrete map those steps define.
+///
+/// N = kDynamicStates sizes the state at construction (the N-robot loop's
+/// 11 N + 1 states): its vectors are allocated there once, never while
+/// stepping.
+inline constexpr int kDynamicStates = -1;
+
 template <int N, typename S = double>
 class DormandPrince {
  public:
-  using State = std::array<S, N>;
+  using State = std::conditional_t<N == kDynamicStates, std::vector<S>, std::array<S, N>>;
 
   enum class Status { kOk, kRhsFailed, kTooManySteps, kStepTooSmall };
 
-  DormandPrince(double rtol, double atol, long max_steps_per_call)
-      : rtol_(rtol), atol_(atol), max_steps_(max_steps_per_call) {}
+  DormandPrince(double rtol, double atol, long max_steps_per_call, int size = N)
+      : rtol_(rtol),
+        atol_(atol),
+        max_steps_(max_steps_per_call),
+        n_(N == kDynamicStates ? size : N) {
+    if constexpr (N == kDynamicStates)
+      for (State* v : {&y_, &y_new_, &err_, &k1_, &k2_, &k3_, &k4_, &k5_, &k6_, &k7_})
+        v->assign(static_cast<std::size_t>(n_), S(0.0));
+  }
+
+  int size() const { return count(); }
 
   State& y() { return y_; }
   const State& y() const { return y_; }
@@ -134,16 +152,24 @@ class DormandPrince {
   }
 
  private:
+  /// N when fixed (the loops keep their compile-time bound), else the size.
+  int count() const {
+    if constexpr (N == kDynamicStates)
+      return n_;
+    else
+      return N;
+  }
+
   static constexpr double kSafety = 0.9, kFacMin = 0.2, kFacMax = 10.0;
   static constexpr double kBeta = 0.04, kAlpha = 0.2 - 0.75 * kBeta;
 
   double wrms(const State& v) const {
     double sum = 0.0;
-    for (int i = 0; i < N; ++i) {
+    for (int i = 0; i < count(); ++i) {
       const double w = scalar_value(v[i]) / (rtol_ * std::abs(scalar_value(y_[i])) + atol_);
       sum += w * w;
     }
-    return std::sqrt(sum / N);
+    return std::sqrt(sum / count());
   }
 
   /// One Dormand–Prince step from (t, y_) with k1_ = f(t, y_): fills y_new_,
@@ -163,24 +189,25 @@ class DormandPrince {
     constexpr double e1 = 71.0 / 57600.0, e3 = -71.0 / 16695.0, e4 = 71.0 / 1920.0,
                      e5 = -17253.0 / 339200.0, e6 = 22.0 / 525.0, e7 = -1.0 / 40.0;
     State& z = y_new_;
-    for (int i = 0; i < N; ++i) z[i] = y_[i] + h * a21 * k1_[i];
+    for (int i = 0; i < count(); ++i) z[i] = y_[i] + h * a21 * k1_[i];
     if (!rhs(t + 0.2 * h, z.data(), k2_.data())) return -1.0;
-    for (int i = 0; i < N; ++i) z[i] = y_[i] + h * (a31 * k1_[i] + a32 * k2_[i]);
+    for (int i = 0; i < count(); ++i) z[i] = y_[i] + h * (a31 * k1_[i] + a32 * k2_[i]);
     if (!rhs(t + 0.3 * h, z.data(), k3_.data())) return -1.0;
-    for (int i = 0; i < N; ++i) z[i] = y_[i] + h * (a41 * k1_[i] + a42 * k2_[i] + a43 * k3_[i]);
+    for (int i = 0; i < count(); ++i)
+      z[i] = y_[i] + h * (a41 * k1_[i] + a42 * k2_[i] + a43 * k3_[i]);
     if (!rhs(t + 0.8 * h, z.data(), k4_.data())) return -1.0;
-    for (int i = 0; i < N; ++i)
+    for (int i = 0; i < count(); ++i)
       z[i] = y_[i] + h * (a51 * k1_[i] + a52 * k2_[i] + a53 * k3_[i] + a54 * k4_[i]);
     if (!rhs(t + (8.0 / 9.0) * h, z.data(), k5_.data())) return -1.0;
-    for (int i = 0; i < N; ++i)
+    for (int i = 0; i < count(); ++i)
       z[i] = y_[i] + h * (a61 * k1_[i] + a62 * k2_[i] + a63 * k3_[i] + a64 * k4_[i] + a65 * k5_[i]);
     if (!rhs(t + h, z.data(), k6_.data())) return -1.0;
-    for (int i = 0; i < N; ++i)
+    for (int i = 0; i < count(); ++i)
       z[i] = y_[i] + h * (b1 * k1_[i] + b3 * k3_[i] + b4 * k4_[i] + b5 * k5_[i] + b6 * k6_[i]);
     if (!rhs(t + h, z.data(), k7_.data())) return -1.0;
     rhs_evals_ += 6;
     State& err = err_;
-    for (int i = 0; i < N; ++i)
+    for (int i = 0; i < count(); ++i)
       err[i] =
           h * (e1 * k1_[i] + e3 * k3_[i] + e4 * k4_[i] + e5 * k5_[i] + e6 * k6_[i] + e7 * k7_[i]);
     return wrms(err);
@@ -198,6 +225,7 @@ class DormandPrince {
 
   double rtol_, atol_;
   long max_steps_;
+  int n_;  ///< the state's size (N, or the constructor's)
   State y_{}, y_new_{}, err_{};
   State k1_{}, k2_{}, k3_{}, k4_{}, k5_{}, k6_{}, k7_{};
   double t_ = 0.0;

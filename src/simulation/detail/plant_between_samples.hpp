@@ -26,10 +26,11 @@
 
 namespace formtune::detail {
 
-template <typename S>
+template <typename S, int D = kTriangle>
 class PlantBetweenSamples {
  public:
-  using Integrator = DormandPrince<kSampledStates, S>;
+  using Integrator = DormandPrince<D == kTriangle ? kSampledStates : kDynamicStates, S>;
+  using Vec = QVecT<S, D>;
   using State = typename Integrator::State;
 
   /// The robots at s.initial, the metric integrals at 0, at t = 0, with the
@@ -37,21 +38,24 @@ class PlantBetweenSamples {
   /// right-hand-side evaluation; more than `max_steps` steps in all (0: no
   /// bound but the 200000 per advance) fail an advance as too much work.
   PlantBetweenSamples(const Scenario& s, const std::atomic<bool>* stop, long max_steps)
-      : schedule_(s),
+      : layout_{static_cast<int>(s.initial.size())},
+        schedule_(s),
         // Between samples the plant is smooth and not stiff under the held
         // command: an explicit one-step method restarts at no cost (measured
         // on paper-exp1 pd-smcv, Ts = 0.1: CVODES BDF 121 ms, Adams 55 ms,
         // ARKODE ERKStep Dormand–Prince 26 ms; see dormand_prince.hpp).
-        rk_(s.simulation.rtol, s.simulation.atol, kMaxStepsPerCall),
-        rhs_(s.reference, s.robot.a_m, schedule_.plant_phi_before),
+        rk_(s.simulation.rtol, s.simulation.atol, kMaxStepsPerCall, layout_.sampled_states()),
+        rhs_(s.reference, s.robot.a_m, schedule_.plant_phi_before, layout_.robots),
+        absolute_(layout_.q()),
         td_(schedule_.switch_time),
         delay_s_(s.robot.delay_s),
         sample_time_s_(s.simulation.sample_time_s),
-        max_steps_(max_steps) {
+        max_steps_(max_steps),
+        applied_(zero_vector<Vec>(layout_.q())) {
     rhs_.stop_ = stop;
     rhs_.set_bounds(s.simulation);  // divergence (docs/model.md §5.4)
     for (S& v : rk_.y()) v = S(0.0);
-    for (int i = 0; i < 3; ++i)
+    for (int i = 0; i < layout_.robots; ++i)
       for (int k = 0; k < 5; ++k) rk_.y()[5 * i + k] = S(s.initial[i](k));
     // IAE and ITAE start from the first segment's first derivative (q~ at
     // t = 0), which the integrator reports as a step of length 0.
@@ -69,7 +73,7 @@ class PlantBetweenSamples {
   /// has none). A non-finite command fails at once. Returns status();
   /// after a failure the plant stays where it stopped and returns the same
   /// status. The caller ensures t_to > t().
-  SimulationStatus advance(const Vec6T<S>& U, double t_to) {
+  SimulationStatus advance(const Vec& U, double t_to) {
     if (status_ != SimulationStatus::kOk) return status_;
     if (!all_values_finite(U)) {
       fail(SimulationStatus::kNonFinite, t_, "non-finite command");
@@ -81,16 +85,16 @@ class PlantBetweenSamples {
   }
 
   double t() const { return t_; }
-  /// The robots (15) and the metric integrals (19) at t() (closed_loop.hpp).
+  /// The robots (5 N) and the metric integrals (6 N + 1) at t() (closed_loop.hpp).
   const State& y() const { return rk_.y(); }
   /// The integrals of docs/model.md §6 over [0, t()], from the values.
   Metrics metrics() const {
-    const S* yQ = rk_.y().data() + kRobotStates;
-    Metrics m;
-    for (int j = 0; j < 6; ++j) m.ise(j) = scalar_value(yQ[j]);
+    const S* yQ = rk_.y().data() + layout_.robot_states();
+    Metrics m(layout_.q());
+    for (int j = 0; j < layout_.q(); ++j) m.ise(j) = scalar_value(yQ[j]);
     m.iae = absolute_.iae();
     m.itae = absolute_.itae();
-    m.effort = scalar_value(yQ[kEffortIntegral]);
+    m.effort = scalar_value(yQ[layout_.effort_integral()]);
     return m;
   }
   /// The plant's parameters now (disturbed after the disturbance time).
@@ -102,14 +106,15 @@ class PlantBetweenSamples {
   long steps() const { return rk_.steps(); }
   long rhs_evaluations() const { return rk_.rhs_evaluations(); }
   long restarts() const { return rk_.restarts(); }
+  const LoopLayout& layout() const { return layout_; }
 
  private:
   // Where ∫ q~ and ∫ t q~ sit in the state (closed_loop.hpp).
-  static constexpr int kE = kRobotStates + kSignedErrorIntegrals,
-                       kF = kRobotStates + kTimedSignedErrorIntegrals;
+  int signed_at() const { return layout_.robot_states() + layout_.signed_error_integrals(); }
+  int timed_at() const { return layout_.robot_states() + layout_.timed_signed_error_integrals(); }
 
   /// The held command U on [t, t_to], split at the disturbance (docs/model.md §5.3).
-  SimulationStatus hold(const Vec6T<S>& U, double t_to, double Ts) {
+  SimulationStatus hold(const Vec& U, double t_to, double Ts) {
     rhs_.held_U_ref_ = U;
     // A disturbance within a rounding error of the interval's start takes
     // effect there, one inside it splits it.
@@ -124,7 +129,7 @@ class PlantBetweenSamples {
 
   struct Command {
     double arrival_s;
-    Vec6T<S> U_ref;
+    Vec U_ref;
   };
   const Command& front() const { return in_flight_[head_]; }
   void pop() {
@@ -146,7 +151,7 @@ class PlantBetweenSamples {
   /// robot.delay (docs/model.md §5.2): the command given at t arrives at
   /// t + delay; the interval is integrated in pieces between the arrivals,
   /// and an arrival within 1e-9 Ts of the interval's end takes effect there.
-  SimulationStatus advance_delayed(const Vec6T<S>& U, double t_next, double Ts) {
+  SimulationStatus advance_delayed(const Vec& U, double t_next, double Ts) {
     push({t_ + delay_s_, U});
     while (count_ > 0 && front().arrival_s <= t_next + 1e-9 * Ts) {
       const double arrival = front().arrival_s;
@@ -174,16 +179,17 @@ class PlantBetweenSamples {
   /// IAE and ITAE after each accepted step, from the signed integrals'
   /// values: ydot's signed-integral rows are q~ at the step's end (or start).
   void on_step(double t, const State& y, const State& ydot) {
+    const int kE = signed_at(), kF = timed_at();
     if constexpr (std::is_same_v<S, double>) {
       absolute_.step(t, ydot.data() + kE, y.data() + kE, y.data() + kF);
     } else {
-      double e[6], E[6], F[6];
-      for (int j = 0; j < 6; ++j) {
-        e[j] = scalar_value(ydot[kE + j]);
-        E[j] = scalar_value(y[kE + j]);
-        F[j] = scalar_value(y[kF + j]);
+      QVecT<double, D> e = sized_vector<QVecT<double, D>>(layout_.q()), E = e, F = e;
+      for (int j = 0; j < layout_.q(); ++j) {
+        e(j) = scalar_value(ydot[kE + j]);
+        E(j) = scalar_value(y[kE + j]);
+        F(j) = scalar_value(y[kF + j]);
       }
-      absolute_.step(t, e, E, F);
+      absolute_.step(t, e.data(), E.data(), F.data());
     }
   }
 
@@ -217,17 +223,18 @@ class PlantBetweenSamples {
     td_.reset();
   }
 
+  LoopLayout layout_;
   DisturbanceSchedule schedule_;
   Integrator rk_;
-  SampledPlantRhsT<S> rhs_;
-  AbsoluteIntegrals absolute_;  ///< IAE and ITAE, step by step
-  std::optional<double> td_;    ///< disturbance time still to come
-  double delay_s_;              ///< robot.delay
+  SampledPlantRhsT<S, D> rhs_;
+  AbsoluteIntegralsT<D> absolute_;  ///< IAE and ITAE, step by step
+  std::optional<double> td_;        ///< disturbance time still to come
+  double delay_s_;                  ///< robot.delay
   std::optional<double> sample_time_s_;
   long max_steps_;
   std::vector<Command> in_flight_;  ///< ring buffer of delayed commands
   std::size_t head_ = 0, count_ = 0;
-  Vec6T<S> applied_ = Vec6T<S>::Zero();  ///< the delayed command the plant holds
+  Vec applied_;  ///< the delayed command the plant holds
   double t_ = 0.0;
   SimulationStatus status_ = SimulationStatus::kOk;
   std::string message_;
