@@ -20,8 +20,13 @@ set -euo pipefail
 TUNING=${1:?usage: sbatch tune-cluster.slurm TUNING.yaml}
 HISTORY=${HISTORY:-${TUNING%.yaml}.history.csv}
 FORMTUNE=${FORMTUNE:-build/formtune}
+# A requeued job resumes its history; an empty one (nothing to resume) is replaced.
 RESUME=()
-[ -s "$HISTORY" ] && RESUME=(--resume "$HISTORY")
+if [ -s "$HISTORY" ]; then
+  RESUME=(--resume "$HISTORY")
+elif [ -e "$HISTORY" ]; then
+  RESUME=(--overwrite)
+fi
 # Ranks that wait for work should not spin on a core another rank's threads need.
 export OMPI_MCA_mpi_yield_when_idle=1
 srun --cpu-bind=cores "$FORMTUNE" tune "$TUNING" --threads "$SLURM_CPUS_PER_TASK" \

@@ -332,6 +332,9 @@ def tune(problem: Union[PathLike, Mapping], threads: Optional[int] = None,
             Returning False stops the run and keeps the best so far; an
             exception raised by it stops the run and propagates.
 
+    No history file is written (the evaluations reach ``callback``), so none
+    is replaced; for a history to keep or resume, run ``formtune tune``.
+
     Returns:
         A TuningResult. A failed simulation inside the tuning gets the
         documented penalty (docs/tuning.md), never an exception. Ctrl-C stops

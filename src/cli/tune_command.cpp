@@ -1,11 +1,13 @@
 // formtune tune TUNING.yaml [--json] [--history FILE] [--threads N] [--max-evaluations N]
 //                            [--report DIR] [--out CONTROLLER.yaml]
+//                            [--resume HISTORY | --overwrite]
 //
 // Tunes the gains of one or more cascades (docs/tuning.md). Ctrl-C
 // stops at once and still reports the best gains so far, marked interrupted
 // (exit status 130); a second Ctrl-C kills the program. Ctrl-C while the
 // --report directory is written abandons it (DIR as it was, exit 130, --out
-// not written; docs/formats.md §8.2).
+// not written; docs/formats.md §8.2). A history that exists is refused unless
+// the run continues it (--resume) or --overwrite says to replace it.
 #include <unistd.h>
 
 #include <atomic>
@@ -150,6 +152,7 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
     std::string report;
     std::string resume;
     std::string out;
+    bool overwrite = false;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
@@ -169,6 +172,9 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
   sub->add_option("--resume", opt->resume,
                   "reuse the evaluations of this history (a killed run) and continue it; "
                   "the history is then also the output unless --history is given");
+  sub->add_flag("--overwrite", opt->overwrite,
+                "replace the history if it exists (without it, or --resume of that file, an "
+                "existing history is refused)");
 
   sub->add_option("--out", opt->out,
                   "write the winning cascade (best tuned cost) as a controller file that "
@@ -215,6 +221,13 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
          files.output(opt->out, "controller file", "--out");
          files.report_directory(opt->report, "--report");
          files.check();
+         // A rerun must not replace the rows of an earlier one unasked: the
+         // history is refused unless this run continues it (--resume of that
+         // file) or --overwrite says to replace it.
+         const bool continues = !opt->resume.empty() && io::same_file(opt->resume, history_path);
+         if (!opt->overwrite && !continues && io::path_exists(history_path))
+           throw InputError(history_path + ": the history exists; pass --resume " + history_path +
+                            " to continue it or --overwrite to replace it");
          std::optional<ReportDirectory> report;
          if (!opt->report.empty()) report.emplace(opt->report, "--report");
          // --out: refused now if it cannot be written, not after the tuning.

@@ -493,7 +493,8 @@ TEST(ReportDirectories, AFailedRerunLeavesTheOldReportAndASuccessfulOneReplacesI
       {"simulate s.yaml --controller pd,smc --report R",
        "simulate s.yaml --controller pd --report R", "traces/smc.csv"},
       {"reproduce --out R", "reproduce --out R", ""},
-      {"tune t.yaml --report R", "tune t1.yaml --report R", "figures/ranking.svg"},
+      // The rerun runs twice (failing, then succeeding): each replaces the history.
+      {"tune t.yaml --report R", "tune t1.yaml --report R --overwrite", "figures/ranking.svg"},
       {"identify run.csv --validate val.csv --report R", "identify run.csv --report R",
        "figures/validation-residuals.svg"},
   };

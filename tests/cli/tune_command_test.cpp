@@ -323,6 +323,72 @@ TEST(Replay, ATuneRowWithANonFiniteCostIsRefused) {
               HasSubstr("bad.csv:5: corrupt history: cost: 'nan' is not a finite number >= 0"));
 }
 
+// A rerun replaced the history of the earlier run (254 rows became 21, and
+// the earlier run could no longer be resumed): an existing history is now
+// refused, exit 2 and one line, unless the run continues it (--resume of
+// that file) or --overwrite says to replace it.
+TEST(Outputs, AnExistingHistoryIsRefusedUnlessResumedOrOverwritten) {
+  const auto dir = test_dir("harden_existing");
+  write_file(dir / "s.yaml", short_paper_yaml(1.0, "pd"));
+  write_file(dir / "t.yaml",
+             "scenarios: [s.yaml]\ncontroller: pd\ntune: {k1: {lower: 0.1, upper: 20}}\n"
+             "optimizer: {max_evaluations: 4, threads: 1}\n");
+  const fs::path history = dir / "t.history.csv";  // the default, beside the tuning file
+  const std::string tune = "tune " + q(dir / "t.yaml");
+  ASSERT_EQ(run(dir, tune).exit_status, 0);
+  const std::string first = read(history);
+  ASSERT_EQ(std::count(first.begin(), first.end(), '\n'), 2 + 4) << first;
+  auto expect_refused = [&](const std::string& args, const fs::path& kept,
+                            const std::string& before) {
+    const ProgramRun r = run(dir, args);
+    EXPECT_EQ(r.exit_status, 2) << args << "\n" << r.err;
+    EXPECT_EQ(r.err, "formtune: " + kept.string() + ": the history exists; pass --resume " +
+                         kept.string() + " to continue it or --overwrite to replace it\n")
+        << args;
+    EXPECT_TRUE(r.out.empty()) << args;
+    EXPECT_EQ(read(kept), before) << args << ": the history must be left as it was";
+    EXPECT_FALSE(fs::exists(dir / "c.yaml")) << args << ": nothing else is written";
+  };
+  // The plain rerun, the default history.
+  expect_refused(tune, history, first);
+  expect_refused(tune + " --out " + q(dir / "c.yaml"), history, first);
+  // --history naming any existing file.
+  write_file(dir / "notes.csv", "kept\n");
+  expect_refused(tune + " --history " + q(dir / "notes.csv"), dir / "notes.csv", "kept\n");
+  // Resumed into another file that exists: --resume continues the resumed file only.
+  write_file(dir / "old.csv", first);
+  expect_refused(tune + " --resume " + q(dir / "old.csv") + " --history " + q(history), history,
+                 first);
+
+  // --resume of the history itself continues it (every row replayed, none new).
+  ProgramRun r = run(dir, tune + " --resume " + q(history));
+  EXPECT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_EQ(read(history), first);
+  // --overwrite replaces it: with the default path, --history and a resume into it.
+  r = run(dir, tune + " --history " + q(dir / "notes.csv") + " --overwrite");
+  EXPECT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_EQ(lines_of(read(dir / "notes.csv")).size(), 2u + 4u);
+  EXPECT_EQ(lines_of(read(dir / "notes.csv")).front(), lines_of(first).front());
+  write_file(history, "kept\n");
+  r = run(dir, tune + " --overwrite");
+  EXPECT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_EQ(lines_of(read(history)).size(), 2u + 4u);
+  write_file(history, "kept\n");
+  r = run(dir,
+          tune + " --resume " + q(dir / "old.csv") + " --history " + q(history) + " --overwrite");
+  EXPECT_EQ(r.exit_status, 0) << r.err;
+  // The replayed rows, nothing new (evaluation 0 is re-simulated: its seconds differ).
+  auto without_seconds = [](std::vector<std::string> lines) {
+    for (std::size_t i = 2; i < lines.size(); ++i) lines[i] = with_field(lines[i], 8, "");
+    return lines;
+  };
+  EXPECT_EQ(without_seconds(lines_of(read(history))), without_seconds(lines_of(first)));
+  // A history that does not exist needs neither.
+  r = run(dir, tune + " --history " + q(dir / "new.csv"));
+  EXPECT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "new.csv"));
+}
+
 }  // namespace
 
 // Tuning files' whole numbers and seeds, and the table's labels.
@@ -352,8 +418,8 @@ TEST(TuningFile, WholeNumbersSayTheirLimitAndSeedsAreExact) {
   for (const char* seed : {"18446744073709551615", "9007199254740993"}) {
     write_file(dir / "t.yaml",
                kTuneHead + std::string("robust: {samples: 1, seed: ") + seed + "}\n" + quick);
-    const auto r =
-        run_formtune("tune " + q(dir / "t.yaml") + " --history " + q(dir / "h.csv"), dir);
+    const auto r = run_formtune(
+        "tune " + q(dir / "t.yaml") + " --history " + q(dir / "h.csv") + " --overwrite", dir);
     EXPECT_EQ(r.exit_status, 0) << seed << "\n" << r.err;
   }
 }

@@ -221,3 +221,24 @@ def test_bare_scenario_dicts_in_the_list():
     assert b.scenarios == ["scenarios[0]"]
     with pytest.raises(formtune.InputError, match=r"^<dict>: scenarios\[0\]\.robot\.a: expected a number > 0"):
         formtune.tune({**bare, "scenarios": [{**scenario(), "robot": {**scenario()["robot"], "a": -1}}]})
+
+
+def test_tune_writes_no_history_and_leaves_one_as_it_was(program, tmp_path):
+    # The program refuses to replace an existing history without --resume or
+    # --overwrite; the module writes no history at all, so it replaces none.
+    write_yaml(tmp_path / "s.yaml", scenario(duration=2))
+    path = write_yaml(tmp_path / "t.yaml", {"scenarios": ["s.yaml"], "controller": "pd",
+                                            "tune": {"k1": {"lower": 0.1, "upper": 20}},
+                                            "optimizer": {"max_evaluations": 3, "threads": 1}})
+    history = tmp_path / "t.history.csv"  # where `formtune tune t.yaml` writes
+    history.write_text("an earlier run\n")
+    before = sorted(p.name for p in tmp_path.iterdir())
+    result = formtune.tune(path)
+    assert result.results[0].status == "ok" and result.results[0].evaluations >= 1
+    assert history.read_text() == "an earlier run\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
+    status, out, err = program.run("tune", path)
+    assert status == 2 and out == ""
+    assert err == (f"formtune: {history}: the history exists; pass --resume {history} "
+                   "to continue it or --overwrite to replace it\n")
+    assert history.read_text() == "an earlier run\n"
