@@ -1,11 +1,15 @@
 """Builds formtune._formtune with the project's CMake (pyproject.toml has the metadata).
 
+The version is project(formtune VERSION ...) of CMakeLists.txt, the one place
+it is written (the program, the CMake package and formtune.__version__ read it).
+
 The extension is the CMake target _formtune (python/CMakeLists.txt), configured
 without tests, benchmarks or MPI for the interpreter running this build, and
 copied where setuptools puts extensions. FORMTUNE_CMAKE_ARGS adds configure
 arguments; FORMTUNE_BUILD_JOBS sets the parallel build (default: all cores).
 """
 import os
+import re
 import shlex
 import shutil
 import subprocess
@@ -16,6 +20,15 @@ from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
 
 ROOT = Path(__file__).resolve().parent
+
+
+def cmake_version():
+    """The VERSION of CMakeLists.txt's project(formtune ...)."""
+    text = (ROOT / "CMakeLists.txt").read_text()
+    match = re.search(r"^project\(formtune VERSION ([0-9]+\.[0-9]+\.[0-9]+)\b", text, re.MULTILINE)
+    if not match:
+        raise RuntimeError("CMakeLists.txt: no project(formtune VERSION x.y.z)")
+    return match.group(1)
 
 
 class CMakeBuild(build_ext):
@@ -40,4 +53,5 @@ class CMakeBuild(build_ext):
         shutil.copyfile(built[0], target)
 
 
-setup(ext_modules=[Extension("formtune._formtune", sources=[])], cmdclass={"build_ext": CMakeBuild})
+setup(version=cmake_version(), ext_modules=[Extension("formtune._formtune", sources=[])],
+      cmdclass={"build_ext": CMakeBuild})

@@ -20,6 +20,7 @@
 #include "formtune/models/errors.hpp"
 #include "formtune/models/presets.hpp"
 #include "formtune/simulation/scenario.hpp"
+#include "formtune/version.hpp"
 
 namespace py = pybind11;
 
@@ -56,6 +57,8 @@ std::vector<double> phi_set_py(const std::string& name) {
 PYBIND11_MODULE(_formtune, m) {
   using namespace formtune::python;
   m.doc() = "The compiled half of the formtune package: use `import formtune` (docs/python.md).";
+  // project(VERSION) of CMakeLists.txt, the one place the version is written.
+  m.attr("__version__") = FORMTUNE_VERSION;
   py::register_exception<formtune::InputError>(m, "InputError", PyExc_ValueError).attr("__doc__") =
       "Bad input (a ValueError): the message is one line \"file: key.path: expected ..., got ...\" "
       "(\"<dict>\" for a dict argument, \"formtune.<function>: <argument>: ...\" for a bad "

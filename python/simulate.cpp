@@ -5,12 +5,14 @@
 
 #include <cctype>
 #include <cmath>
+#include <filesystem>
 
 #include "arguments.hpp"
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "formtune/formats/atomic_file.hpp"
+#include "formtune/formats/controller_file.hpp"
 #include "formtune/formats/result_output.hpp"
 #include "formtune/formats/scenario_yaml.hpp"
 #include "formtune/formats/yaml_reader.hpp"
@@ -205,6 +207,29 @@ py::object yaml_to_python(const YAML::Node& node) {
   return py::str(text);
 }
 
+/// The paths the scenario reader takes relative to the scenario file's
+/// directory (controller.from, robot.phi.from, robot.phi_model.from,
+/// reference.file) replaced by the paths it opens (path_beside, as
+/// parse_scenario does), so that the dict, whose paths simulate() takes
+/// relative to the working directory, names the same files.
+void resolve_paths_beside(YAML::Node root, const std::filesystem::path& base_dir) {
+  // Only keys that are there: a non-const YAML::Node's [] would add a missing one.
+  auto has = [](const YAML::Node& node, const char* key) {
+    return node.IsMap() && static_cast<bool>(node[key]);
+  };
+  auto resolve = [&](YAML::Node node, const char* key) {
+    if (has(node, key) && node[key].IsScalar())
+      node[key] = path_beside(node[key].Scalar(), base_dir);
+  };
+  if (has(root, "controller")) resolve(root["controller"], "from");
+  if (has(root, "reference")) resolve(root["reference"], "file");
+  if (has(root, "robot")) {
+    const YAML::Node robot = root["robot"];
+    for (const char* key : {"phi", "phi_model"})
+      if (has(robot, key)) resolve(robot[key], "from");
+  }
+}
+
 py::object scenario_dict_py(const py::object& scenario) {
   const std::string function = "formtune.scenario_dict";
   if (!is_path(scenario))
@@ -215,7 +240,9 @@ py::object scenario_dict_py(const py::object& scenario) {
   if (!io::path_exists(path))
     if (const PresetText* preset = find_scenario_preset(path))
       return yaml_to_python(parse_yaml(std::string(preset->yaml), scenario_label(path)));
-  return yaml_to_python(load_yaml_file(path));
+  YAML::Node root = load_yaml_file(path);
+  resolve_paths_beside(root, std::filesystem::path(path).parent_path());
+  return yaml_to_python(root);
 }
 
 }  // namespace

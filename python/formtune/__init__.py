@@ -22,14 +22,22 @@ re-raises it; tune() and identify() return the best result so far, marked
 
 from __future__ import annotations
 
-import math
-import os
-from collections.abc import Mapping
-from typing import Any, Callable, Iterable, Optional, Sequence, Union
+# The module's namespace is its API (__all__): what it imports is underscored,
+# and the names only the annotations use exist for type checkers alone.
+import math as _math
+import os as _os
+from collections.abc import Mapping as _Mapping
+from typing import TYPE_CHECKING as _TYPE_CHECKING
 
-import numpy as np
+import numpy as _np
 
 from . import _formtune
+
+if _TYPE_CHECKING:
+    from collections.abc import Mapping
+    from typing import Any, Callable, Iterable, Optional, Sequence, Union
+
+    PathLike = Union[str, _os.PathLike[str]]
 
 __all__ = [
     "InputError", "RunFailure", "FORMATION_NAMES", "PHI_NAMES", "CASCADES",
@@ -37,6 +45,10 @@ __all__ = [
     "identify", "IdentificationResult", "excite", "read_log", "write_log",
     "scenario_dict", "presets",
 ]
+
+#: The formtune version: project(VERSION) of CMakeLists.txt, compiled into the
+#: extension (formtune/version.hpp), as ``formtune --version`` prints it.
+__version__: str = _formtune.__version__
 
 #: Bad input: the message is one line "file: key.path: expected ..., got ..."
 #: ("<dict>" for a dict argument, "formtune.<function>: <argument>: ..." for a
@@ -52,7 +64,6 @@ PHI_NAMES = ("phi1", "phi2", "phi3", "phi4", "phi5", "phi6")
 #: The six cascades, in the order of the paper's tables, then smc-di.
 CASCADES = tuple(_formtune.cascades())
 
-PathLike = Union[str, "os.PathLike[str]"]
 
 
 def presets() -> list[str]:
@@ -64,8 +75,12 @@ def scenario_dict(scenario: PathLike) -> dict:
     """A scenario file's or a preset's content as a dict, to modify and pass to simulate().
 
     Numbers come back as float (int when written without a fraction), true and
-    false as bool, other scalars as str. The scenario is validated first, so
-    the dict is a valid scenario::
+    false as bool, other scalars as str. The paths the file's reader takes
+    relative to the file (the ``from`` of controller, robot.phi and
+    robot.phi_model, and reference.file) come back as it resolves them, the
+    file's directory joined in front, since a dict's paths are relative to the
+    current directory: the dict names the same files. The scenario is
+    validated first, so the dict is a valid scenario::
 
         s = formtune.scenario_dict("paper-exp1")
         s["simulation"]["duration"] = 20
@@ -76,7 +91,7 @@ def scenario_dict(scenario: PathLike) -> dict:
 
 def _per_variable(values: Any) -> dict:
     """A float64 array (6,) in the order of q as {"d1": float, …, "theta": float}."""
-    return dict(zip(FORMATION_NAMES, np.asarray(values, dtype=np.float64).tolist()))
+    return dict(zip(FORMATION_NAMES, _np.asarray(values, dtype=_np.float64).tolist()))
 
 
 class SimulationResult:
@@ -181,7 +196,7 @@ def simulate(scenario: Union[PathLike, Mapping], controller: Optional[str] = Non
 
 
 def _finite_or_none(value: float) -> Optional[float]:
-    return value if math.isfinite(value) else None
+    return value if _math.isfinite(value) else None
 
 
 def _ise_by_label(labels: Sequence[str], evaluation: Any) -> dict:
@@ -351,7 +366,7 @@ _LOG_COLUMNS = ("t", "u_ref", "w_ref", "u", "w")
 _MIN_LOG_SAMPLES = 10
 
 
-def _column(log: Any, name: str, label: str) -> np.ndarray:
+def _column(log: Any, name: str, label: str) -> _np.ndarray:
     try:
         present = name in log
     except TypeError:
@@ -363,14 +378,14 @@ def _column(log: Any, name: str, label: str) -> np.ndarray:
     if hasattr(raw, "to_numpy"):  # a pandas Series
         raw = raw.to_numpy()
     try:
-        values = np.asarray(raw, dtype=np.float64)
+        values = _np.asarray(raw, dtype=_np.float64)
     except (TypeError, ValueError):
         raise InputError(f"{label}: {name}: expected a 1-D array of numbers, "
                          f"got a Python '{type(raw).__name__}'") from None
     if values.ndim != 1:
         raise InputError(f"{label}: {name}: expected a 1-D array of numbers, "
                          f"got an array of shape {values.shape}")
-    bad = np.flatnonzero(~np.isfinite(values))
+    bad = _np.flatnonzero(~_np.isfinite(values))
     if bad.size:
         raise InputError(f"{label}: {name}[{bad[0]}]: expected a finite number, got {values[bad[0]]!r}")
     return values
@@ -378,9 +393,9 @@ def _column(log: Any, name: str, label: str) -> np.ndarray:
 
 def _log_argument(log: Any, label: str) -> Union[str, tuple]:
     """A path, or a mapping of arrays checked as the CSV reader checks a file (docs/formats.md §4)."""
-    if isinstance(log, (str, os.PathLike)):
-        return os.fspath(log)
-    if not (isinstance(log, Mapping) or (hasattr(log, "__getitem__") and hasattr(log, "columns"))):
+    if isinstance(log, (str, _os.PathLike)):
+        return _os.fspath(log)
+    if not (isinstance(log, _Mapping) or (hasattr(log, "__getitem__") and hasattr(log, "columns"))):
         raise InputError(f"{label}: expected a log file path or a mapping of arrays "
                          f"{', '.join(_LOG_COLUMNS)}, got a Python '{type(log).__name__}'")
     columns = [_column(log, name, label) for name in _LOG_COLUMNS]
@@ -391,7 +406,7 @@ def _log_argument(log: Any, label: str) -> Union[str, tuple]:
     if n < _MIN_LOG_SAMPLES:
         raise InputError(f"{label}: too few samples: {n} rows, need at least {_MIN_LOG_SAMPLES}")
     t = columns[0]
-    steps = np.flatnonzero(~(np.diff(t) > 0))
+    steps = _np.flatnonzero(~(_np.diff(t) > 0))
     if steps.size:
         k = int(steps[0]) + 1
         raise InputError(f"{label}: t[{k}]: time must be strictly increasing, "
@@ -402,7 +417,7 @@ def _log_argument(log: Any, label: str) -> Union[str, tuple]:
 def _log_list(logs: Any, name: str) -> list:
     if logs is None:
         return []
-    if isinstance(logs, (str, os.PathLike, Mapping)) or hasattr(logs, "columns"):
+    if isinstance(logs, (str, _os.PathLike, _Mapping)) or hasattr(logs, "columns"):
         logs = [logs]
     try:
         items = list(logs)
@@ -543,9 +558,9 @@ class IdentificationResult:
                 file is used, so it is not written (as ``identify --out``).
         """
         if self.interrupted:
-            raise RunFailure(f"{os.fspath(path)}: not written: the fit was interrupted "
+            raise RunFailure(f"{_os.fspath(path)}: not written: the fit was interrupted "
                              "(robot_yaml() has the best estimate so far)")
-        _formtune.save_text(os.fspath(path), self._robot_yaml)
+        _formtune.save_text(_os.fspath(path), self._robot_yaml)
 
     def robot_yaml(self) -> str:
         """The identified-robot file's text."""
@@ -597,7 +612,7 @@ def identify(logs: Any, validate: Any = None, method: str = "output-error",
     """
     if fix is None:
         fix = {}
-    if not isinstance(fix, Mapping):
+    if not isinstance(fix, _Mapping):
         raise InputError(f"formtune.identify: fix: expected a mapping like {{'phi3': 0.0}}, "
                          f"got a Python '{type(fix).__name__}'")
     fixed = {}
@@ -628,7 +643,7 @@ def _shown(value: Any) -> str:
 
 def _float(value: Any, function: str, name: str) -> float:
     """A number argument as a float, or InputError naming it (a bool, a str, an int beyond a float)."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+    if isinstance(value, bool) or not isinstance(value, (int, float, _np.integer, _np.floating)):
         raise InputError(f"{function}: {name}: expected a number, got {_shown(value)}")
     try:
         return float(value)
@@ -670,7 +685,7 @@ def excite(phi: Union[str, Sequence[float], None] = "paper", *, signal: str = "p
         digit; pass it to identify() or write_log().
     """
     if robot is not None:
-        phi_values = list(_formtune.robot_phi(os.fspath(robot)))
+        phi_values = list(_formtune.robot_phi(_os.fspath(robot)))
     elif scenario is not None:
         phi_values = list(_formtune.scenario_phi(scenario))
     elif isinstance(phi, str):
@@ -691,13 +706,13 @@ def excite(phi: Union[str, Sequence[float], None] = "paper", *, signal: str = "p
         raise InputError(f"formtune.excite: initial: expected 2 numbers (u, w), got {len(initial_values)}")
     if not isinstance(signal, str):
         raise InputError(f"formtune.excite: signal: expected 'steps', 'prbs' or 'chirp', got {signal!r}")
-    return _formtune.excite(phi_values, signal, None if replay is None else os.fspath(replay),
+    return _formtune.excite(phi_values, signal, None if replay is None else _os.fspath(replay),
                             numbers, seed, initial_values)
 
 
 def read_log(path: PathLike) -> dict:
     """Read an identification log (docs/formats.md §4) as a dict of float64 arrays t, u_ref, w_ref, u, w."""
-    return _formtune.read_log(os.fspath(path))
+    return _formtune.read_log(_os.fspath(path))
 
 
 def write_log(path: PathLike, log: Any, comments: Iterable[str] = ()) -> None:
@@ -706,10 +721,13 @@ def write_log(path: PathLike, log: Any, comments: Iterable[str] = ()) -> None:
     Each comment becomes a "# " line above the header. Numbers round-trip
     exactly; the file is written beside its place and renamed into it.
     """
-    _formtune.write_log(os.fspath(path), _log_argument(log, "log"), [str(c) for c in comments])
+    _formtune.write_log(_os.fspath(path), _log_argument(log, "log"), [str(c) for c in comments])
 
 
 if hasattr(_formtune, "SampledController"):  # built with the sampled controller and plant
     SampledController = _formtune.SampledController
     SampledPlant = _formtune.SampledPlant
     __all__ += ["SampledController", "SampledPlant"]
+
+# `from __future__ import annotations` binds the name "annotations": not API.
+del annotations
