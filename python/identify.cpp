@@ -203,10 +203,14 @@ void bind_identification_report(py::module_& m) {
                         "identification::Whiteness: a residual channel's autocorrelation and "
                         "Ljung-Box test.")
       .def_readonly("autocorrelation", &Whiteness::autocorrelation, "r_1 .. r_L.")
+      .def_readonly("lag_p_values", &Whiteness::lag_p_values,
+                    "Two-sided p-value of each of r_1 .. r_L against white noise.")
       .def_readonly("lags_outside_band", &Whiteness::lags_outside_band, "Lags beyond the band.")
       .def_readonly("ljung_box_q", &Whiteness::ljung_box_q, "The portmanteau Q.")
-      .def_readonly("p_value", &Whiteness::p_value, "Its p-value.")
-      .def_readonly("white", &Whiteness::white, "p_value >= the channel's level.");
+      .def_readonly("p_value", &Whiteness::p_value, "Its p-value (reported, not the verdict).")
+      .def_readonly("rejected_lags", &Whiteness::rejected_lags,
+                    "The lags the Holm test over both channels rejects.")
+      .def_readonly("white", &Whiteness::white, "rejected_lags is empty.");
   py::class_<CrossCorrelation>(m, "CrossCorrelation",
                                "identification::CrossCorrelation: a residual channel against a "
                                "command at lags -L..L.")
@@ -225,10 +229,17 @@ void bind_identification_report(py::module_& m) {
       .def_readonly("lags", &Adequacy::lags, "L.")
       .def_readonly("band", &Adequacy::band, "1.96 / sqrt(n).")
       .def_readonly("alpha", &Adequacy::alpha, "The level of each verdict.")
+      .def_readonly("hypotheses", &Adequacy::hypotheses,
+                    "2L: the lags of u and w that the whiteness verdict tests (Holm).")
+      .def_readonly("p_value", &Adequacy::p_value,
+                    "The whiteness verdict's Holm-adjusted p-value: white iff > alpha.")
+      .def_readonly("p_value_channel", &Adequacy::p_value_channel,
+                    "\"u\" or \"w\": the channel of the smallest lag p-value.")
+      .def_readonly("p_value_lag", &Adequacy::p_value_lag, "Its lag.")
       .def_readonly("u", &Adequacy::u, "Whiteness of the u residuals.")
       .def_readonly("w", &Adequacy::w, "Whiteness of the w residuals.")
       .def_readonly("cross", &Adequacy::cross, "(u, u_ref), (u, w_ref), (w, u_ref), (w, w_ref).")
-      .def_readonly("white", &Adequacy::white, "Both channels white.")
+      .def_readonly("white", &Adequacy::white, "No lag of either channel rejected.")
       .def_readonly("uncorrelated_with_commands", &Adequacy::uncorrelated_with_commands,
                     "No residual correlated with a command.");
   py::class_<LogFit>(m, "LogFit",

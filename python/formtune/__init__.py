@@ -434,8 +434,10 @@ def _channel(c: Any) -> dict:
 
 
 def _whiteness(w: Any) -> dict:
-    return {"autocorrelation": list(w.autocorrelation), "lags_outside_band": w.lags_outside_band,
-            "ljung_box": {"p_value": w.p_value, "q": w.ljung_box_q}, "white": w.white}
+    return {"autocorrelation": list(w.autocorrelation), "lag_p_values": list(w.lag_p_values),
+            "lags_outside_band": w.lags_outside_band,
+            "ljung_box": {"p_value": w.p_value, "q": w.ljung_box_q},
+            "rejected_lags": list(w.rejected_lags), "white": w.white}
 
 
 def _adequacy(a: Any) -> dict:
@@ -443,7 +445,10 @@ def _adequacy(a: Any) -> dict:
     cross = [{"command": c.command, "max_abs": c.max_abs, "max_lag": c.max_lag,
               "p_value": c.p_value, "residual": c.residual, "statistic": c.statistic,
               "uncorrelated": c.uncorrelated, "values": list(c.values)} for c in a.cross]
-    return {"alpha": a.alpha, "band": a.band, "cross_correlation": cross, "lags": a.lags,
+    return {"alpha": a.alpha, "band": a.band, "cross_correlation": cross,
+            "holm": {"channel": a.p_value_channel, "hypotheses": a.hypotheses,
+                     "lag": a.p_value_lag, "p_value": a.p_value},
+            "lags": a.lags,
             "ljung_box": {"u": {"dof": a.lags, "p_value": a.u.p_value, "q": a.u.ljung_box_q},
                           "w": {"dof": a.lags, "p_value": a.w.p_value, "q": a.w.ljung_box_q}},
             "samples": a.samples, "u": _whiteness(a.u),

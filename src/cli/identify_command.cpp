@@ -93,10 +93,17 @@ std::string pvalue(double p) {
 
 void write_adequacy_line(std::ostream& out, const identification::FitQuality& q) {
   const auto& a = q.adequacy;
-  out << "    adequacy: residuals " << (a.white ? "white" : "NOT white") << " (Ljung-Box, "
-      << a.lags << " lags: u Q " << fmt(a.u.ljung_box_q, 4) << " p " << pvalue(a.u.p_value)
-      << ", w Q " << fmt(a.w.ljung_box_q, 4) << " p " << pvalue(a.w.p_value) << "; level "
-      << a.alpha << ")";
+  // The verdict is Holm's over the lags of both channels (identification.hpp
+  // Adequacy); Ljung-Box's portmanteau is shown beside it.
+  const std::size_t rejected = a.u.rejected_lags.size() + a.w.rejected_lags.size();
+  out << "    adequacy: residuals " << (a.white ? "white" : "NOT white") << " (Holm over "
+      << a.hypotheses << " lags of u and w, level " << a.alpha << ": ";
+  if (!a.white) out << rejected << (rejected == 1 ? " lag" : " lags") << " rejected, ";
+  out << "smallest adjusted p " << pvalue(a.p_value);
+  if (!a.p_value_channel.empty()) out << " at " << a.p_value_channel << " lag " << a.p_value_lag;
+  out << "; Ljung-Box, " << a.lags << " lags: u Q " << fmt(a.u.ljung_box_q, 4) << " p "
+      << pvalue(a.u.p_value) << ", w Q " << fmt(a.w.ljung_box_q, 4) << " p " << pvalue(a.w.p_value)
+      << ")";
   const identification::CrossCorrelation* worst = nullptr;
   for (const auto& c : a.cross)
     if (!worst || c.max_abs > worst->max_abs) worst = &c;

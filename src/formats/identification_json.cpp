@@ -31,9 +31,11 @@ nlohmann::json channel_json(const ChannelFit& c) {
 
 nlohmann::json whiteness_json(const identification::Whiteness& w) {
   return {{"white", w.white},
+          {"rejected_lags", w.rejected_lags},
           {"ljung_box", {{"q", w.ljung_box_q}, {"p_value", w.p_value}}},
           {"lags_outside_band", w.lags_outside_band},
-          {"autocorrelation", w.autocorrelation}};
+          {"autocorrelation", w.autocorrelation},
+          {"lag_p_values", w.lag_p_values}};
 }
 
 nlohmann::json adequacy_json(const identification::Adequacy& a) {
@@ -53,6 +55,11 @@ nlohmann::json adequacy_json(const identification::Adequacy& a) {
           {"lags", a.lags},
           {"band", a.band},
           {"samples", a.samples},
+          {"holm",
+           {{"hypotheses", a.hypotheses},
+            {"p_value", a.p_value},
+            {"channel", a.p_value_channel},
+            {"lag", a.p_value_lag}}},
           {"ljung_box",
            {{"u", {{"q", a.u.ljung_box_q}, {"p_value", a.u.p_value}, {"dof", a.lags}}},
             {"w", {{"q", a.w.ljung_box_q}, {"p_value", a.w.p_value}, {"dof", a.lags}}}}},

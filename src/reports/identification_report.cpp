@@ -133,7 +133,8 @@ void write_fit_table(std::ostream& md, const IdentificationReport& r) {
 }
 
 void write_adequacy_table(std::ostream& md, const IdentificationReport& r) {
-  md << "| data | log | samples | white | Ljung-Box u: Q (p) | Ljung-Box w: Q (p) | lags outside "
+  md << "| data | log | samples | white (Holm: adjusted p, lag) | Ljung-Box u: Q (p) | Ljung-Box "
+        "w: Q (p) | lags outside "
         "band (u / w) "
         "| uncorrelated with commands | largest cross-correlation |\n"
      << "|---|---|---:|---|---:|---:|---:|---|---|\n";
@@ -143,10 +144,12 @@ void write_adequacy_table(std::ostream& md, const IdentificationReport& r) {
       for (const auto& c : a.cross)
         if (!worst || c.max_abs > worst->max_abs) worst = &c;
       md << "| " << set << " | " << cell(name) << " | " << a.samples << " | "
-         << (a.white ? "yes" : "**no**") << " | " << num(a.u.ljung_box_q, 4) << " ("
-         << num(a.u.p_value, 2) << ") | " << num(a.w.ljung_box_q, 4) << " (" << num(a.w.p_value, 2)
-         << ") | " << a.u.lags_outside_band << " / " << a.w.lags_outside_band << " of " << a.lags
-         << " | " << (a.uncorrelated_with_commands ? "yes" : "**no**") << " | ";
+         << (a.white ? "yes" : "**no**") << " (" << num(a.p_value, 2);
+      if (!a.p_value_channel.empty()) md << ", " << a.p_value_channel << " lag " << a.p_value_lag;
+      md << ") | " << num(a.u.ljung_box_q, 4) << " (" << num(a.u.p_value, 2) << ") | "
+         << num(a.w.ljung_box_q, 4) << " (" << num(a.w.p_value, 2) << ") | "
+         << a.u.lags_outside_band << " / " << a.w.lags_outside_band << " of " << a.lags << " | "
+         << (a.uncorrelated_with_commands ? "yes" : "**no**") << " | ";
       if (worst)
         md << num(worst->max_abs, 2) << " (" << worst->residual << " x " << worst->command
            << ", lag " << worst->max_lag << ")";
@@ -276,15 +279,17 @@ void write_identification_files(const IdentificationReport& r,
         "below 100 · noise / std(measured).\n\n";
   write_fit_table(md, r);
   md << "## Model adequacy\n\n"
-     << "Whiteness of the residuals (autocorrelation at lags 1.." << r.fit.adequacy.lags
-     << " against the 95% band ±1.96/√n, and the Ljung–Box portmanteau, chi-square with as many "
-        "degrees "
-        "of freedom as lags) and their cross-correlation with the commands (Ljung's test, "
-        "chi-square with "
-     << 2 * r.fit.adequacy.lags + 1 << " degrees of freedom). Each verdict is a test at level "
-     << r.fit.adequacy.alpha
-     << ", Bonferroni-split over its channels. Residuals that are not white mean the model (or the "
-        "noise) leaves structure in the data: the white-noise intervals are then too narrow.\n\n";
+     << "Whiteness of the residuals (the autocorrelation at each lag 1.." << r.fit.adequacy.lags
+     << " of u and w tested against white noise, Holm's step-down method over all "
+     << 2 * r.fit.adequacy.lags
+     << " lags; the count outside the 95% band ±1.96/√n and the Ljung–Box portmanteau, "
+        "chi-square with as many degrees of freedom as lags, beside it) and their "
+        "cross-correlation with the commands (Ljung's test, chi-square with "
+     << 2 * r.fit.adequacy.lags + 1 << " degrees of freedom, Bonferroni over the 4 pairs). "
+     << "Each verdict is a test at level " << r.fit.adequacy.alpha
+     << ": white residuals are called not white (or independent ones correlated) with at most "
+        "that probability. Residuals that are not white mean the model (or the noise) leaves "
+        "structure in the data: the white-noise intervals are then too narrow.\n\n";
   write_adequacy_table(md, r);
 
   const auto stems = identification_figure_stems(r);

@@ -80,8 +80,10 @@ void lagged_sums(const std::vector<std::vector<double>>& a,
   for (; j < count; ++j) out[j] = lagged_sum(a, b, first + j);
 }
 
-Whiteness whiteness(const std::vector<std::vector<double>>& e, std::size_t n, int lags, double band,
-                    double level) {
+// One channel's autocorrelations, their Ljung-Box statistic and each lag's
+// p-value; the verdict (rejected_lags, white) is holm()'s, over both channels.
+Whiteness whiteness(const std::vector<std::vector<double>>& e, std::size_t n, int lags,
+                    double band) {
   Whiteness w;
   const double c0 = lagged_sum(e, e, 0);
   const double dn = static_cast<double>(n);
@@ -92,11 +94,48 @@ Whiteness whiteness(const std::vector<std::vector<double>>& e, std::size_t n, in
     w.autocorrelation.push_back(r);
     if (std::abs(r) > band) ++w.lags_outside_band;
     w.ljung_box_q += r * r / (dn - k);
+    // Under white noise r_k is N(0, (n - k) / (n (n + 2))), the variance
+    // Ljung-Box weights by, so the z_k^2 sum to Q; two-sided p-value.
+    const double z = r / std::sqrt((dn - k) / (dn * (dn + 2.0)));
+    w.lag_p_values.push_back(std::erfc(std::abs(z) / std::sqrt(2.0)));
   }
   w.ljung_box_q *= dn * (dn + 2.0);
   w.p_value = chi_square_upper_tail(w.ljung_box_q, lags);
-  w.white = w.p_value >= level;
   return w;
+}
+
+// Holm's step-down test of the family "r_k = 0" over the lags 1..L of both
+// channels (m = 2L hypotheses) at level alpha: sorted by p-value, the i-th
+// (0-based) is rejected while p_(i) <= alpha / (m - i); the first that is not
+// stops it. The family-wise error (a white residual called not white) is at
+// most alpha whatever the dependence between the tests. Fills each channel's
+// rejected_lags and white, and the verdict's adjusted p-value min(1, m p_(0)).
+void holm(Adequacy& a, double alpha) {
+  struct Test {
+    double p;
+    Whiteness* channel;
+    const char* name;
+    int lag;
+  };
+  std::vector<Test> tests;
+  for (auto [channel, name] : {std::pair{&a.u, "u"}, std::pair{&a.w, "w"}})
+    for (std::size_t k = 0; k < channel->lag_p_values.size(); ++k)
+      tests.push_back({channel->lag_p_values[k], channel, name, static_cast<int>(k) + 1});
+  // Ties in the order of u before w, lag ascending, so the verdict is reproducible.
+  std::stable_sort(tests.begin(), tests.end(),
+                   [](const Test& x, const Test& y) { return x.p < y.p; });
+  const std::size_t m = tests.size();
+  a.hypotheses = static_cast<int>(m);
+  if (m == 0) return;
+  a.p_value = std::min(1.0, static_cast<double>(m) * tests.front().p);
+  a.p_value_channel = tests.front().name;
+  a.p_value_lag = tests.front().lag;
+  for (std::size_t i = 0; i < m && tests[i].p <= alpha / static_cast<double>(m - i); ++i)
+    tests[i].channel->rejected_lags.push_back(tests[i].lag);
+  for (Whiteness* channel : {&a.u, &a.w}) {
+    std::sort(channel->rejected_lags.begin(), channel->rejected_lags.end());
+    channel->white = channel->rejected_lags.empty();
+  }
 }
 
 // Ljung's test (System Identification, 2nd ed., §16.6): under independence of
@@ -169,10 +208,12 @@ Adequacy adequacy_of(const std::vector<Series>& series, int lags, double alpha) 
   if (a.samples < 3) return a;
   a.lags = std::max(1, std::min(lags, static_cast<int>(shortest / 4)));
   a.band = 1.96 / std::sqrt(static_cast<double>(a.samples));
-  // Bonferroni: each verdict is at level alpha over its channels.
-  a.u = whiteness(eu, a.samples, a.lags, a.band, alpha / 2.0);
-  a.w = whiteness(ew, a.samples, a.lags, a.band, alpha / 2.0);
+  // Whiteness: Holm over every lag of both channels at level alpha.
+  a.u = whiteness(eu, a.samples, a.lags, a.band);
+  a.w = whiteness(ew, a.samples, a.lags, a.band);
+  holm(a, alpha);
   a.white = a.u.white && a.w.white;
+  // Commands: Bonferroni, each pair's joint test at alpha / 4.
   const std::vector<double> su = command_sums(cu, a.lags), sw = command_sums(cw, a.lags);
   a.cross.push_back(cross(eu, cu, su, a.samples, a.lags, alpha / 4.0, "u", "u_ref"));
   a.cross.push_back(cross(eu, cw, sw, a.samples, a.lags, alpha / 4.0, "u", "w_ref"));

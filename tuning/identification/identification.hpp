@@ -145,15 +145,19 @@ struct ChannelFit {
   std::size_t outliers = 0;  ///< residuals beyond 4 robust noise deviations
 };
 
-/// Whiteness of one residual channel: its autocorrelation at lags 1..L against
-/// the 95% band +-1.96/sqrt(n) of white noise, and the Ljung–Box portmanteau
-/// Q = n (n + 2) sum_k r_k^2 / (n - k), chi-square with L degrees of freedom.
+/// Whiteness of one residual channel: its autocorrelation at lags 1..L, each
+/// lag's test of r_k = 0 (under white noise r_k is N(0, (n - k) / (n (n + 2)))),
+/// the count outside the 95% band +-1.96/sqrt(n) of white noise, and the
+/// Ljung–Box portmanteau Q = n (n + 2) sum_k r_k^2 / (n - k), chi-square with
+/// L degrees of freedom (reported; the verdict is Adequacy's Holm test).
 struct Whiteness {
   std::vector<double> autocorrelation;  ///< r_1 .. r_L
+  std::vector<double> lag_p_values;     ///< two-sided p-value of r_1 .. r_L
   std::size_t lags_outside_band = 0;
   double ljung_box_q = 0.0;
-  double p_value = 1.0;
-  bool white = true;  ///< p_value >= the channel's level
+  double p_value = 1.0;            ///< Ljung–Box's
+  std::vector<int> rejected_lags;  ///< the lags the Holm test over both channels rejects
+  bool white = true;               ///< rejected_lags is empty
 };
 
 /// Cross-correlation of a residual channel with a (mean-removed) command at
@@ -172,15 +176,25 @@ struct CrossCorrelation {
 
 /// Model adequacy of one log (or all of a data set): are the residuals white,
 /// and independent of the commands? Each verdict is a test at level `alpha`
-/// overall, Bonferroni-split over its channels (whiteness: 2, cross: 4).
+/// overall: a white residual is called not white, or one independent of the
+/// commands correlated, with probability at most alpha.
+/// - Whiteness: the family of the 2L hypotheses r_k = 0 (lags 1..L of u and
+///   of w), by Holm's step-down method: sorted by p-value, the i-th (from 0)
+///   is rejected while p_(i) <= alpha / (2L - i). Not white when any is.
+/// - Commands: each of the 4 (residual, command) pairs' joint test at alpha / 4
+///   (Bonferroni).
 struct Adequacy {
   std::size_t samples = 0;
   int lags = 0;       ///< L
   double band = 0.0;  ///< 1.96 / sqrt(n)
   double alpha = 0.01;
   Whiteness u, w;
+  int hypotheses = 0;           ///< 2L, the whiteness family
+  double p_value = 1.0;         ///< Holm-adjusted p of the smallest lag p-value: white iff > alpha
+  std::string p_value_channel;  ///< "u" or "w": where that lag is (empty: no test)
+  int p_value_lag = 0;
   std::vector<CrossCorrelation> cross;  ///< (u, u_ref), (u, w_ref), (w, u_ref), (w, w_ref)
-  bool white = true;                    ///< both channels white
+  bool white = true;                    ///< no lag of either channel rejected
   bool uncorrelated_with_commands = true;
 };
 

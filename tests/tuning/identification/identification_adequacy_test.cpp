@@ -4,8 +4,12 @@
 // intervals on coloured noise where the white-noise ones undercover.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "formtune/tuning/identification/adequacy.hpp"
 #include "formtune/tuning/identification/excitation.hpp"
@@ -23,12 +27,12 @@ IdentificationLog model_log(const Phi& phi, std::uint64_t seed, double duration_
   return excite(phi, make_commands(o), o);
 }
 
-TEST(Adequacy, LjungBoxRejectsWhiteNoiseAtItsLevel) {
+TEST(Adequacy, WhiteNoiseIsRejectedAtItsLevel) {
   // 200 pure Gaussian sequences (n = 2000) against slowly varying commands:
-  // the log-level verdict rejects with probability <= alpha = 0.01 (Bonferroni
-  // over the two channels gives 1 - 0.995^2 = 0.00998). Binomial(200, 0.01):
-  // P(X >= 7) = 0.0045, so at most 6 rejections; the cross-correlation test
-  // (also at 0.01) likewise.
+  // each log-level verdict rejects with probability <= alpha = 0.01 (the
+  // whiteness verdict by Holm over the 40 lags, the cross-correlation one by
+  // Bonferroni over the 4 pairs: 1 - 0.9975^4 = 0.00996). Binomial(200, 0.01):
+  // P(X >= 7) = 0.0045, so at most 6 rejections each.
   std::mt19937_64 g(5);
   std::normal_distribution<double> n01;
   int white_rejected = 0, cross_rejected = 0;
@@ -54,6 +58,109 @@ TEST(Adequacy, LjungBoxRejectsWhiteNoiseAtItsLevel) {
   }
   EXPECT_LE(white_rejected, 6);
   EXPECT_LE(cross_rejected, 6);
+}
+
+/// n samples of white noise and of a held random command (a level every 25
+/// samples, like a PRBS) from g.
+struct Residuals {
+  std::vector<double> ru, rw, ur, wr;
+};
+Residuals white_residuals(std::mt19937_64& g, std::size_t n) {
+  std::normal_distribution<double> n01;
+  Residuals r{std::vector<double>(n), std::vector<double>(n), std::vector<double>(n),
+              std::vector<double>(n)};
+  double level_u = 0.0, level_w = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    r.ru[k] = n01(g);
+    r.rw[k] = n01(g);
+    if (k % 25 == 0) {
+      level_u = n01(g);
+      level_w = n01(g);
+    }
+    r.ur[k] = level_u;
+    r.wr[k] = level_w;
+  }
+  return r;
+}
+
+TEST(Adequacy, HolmHoldsTheWhitenessFalseAlarmRateAtAlphaOverAllLagsAndChannels) {
+  // 400 seeds of truly white residuals (n = 2000, 20 lags of u and w: a family
+  // of 40 lag tests). Each seed is one Bernoulli trial of "called not white"
+  // with probability at most alpha = 0.01, so the count is at most
+  // Binomial(400, 0.01) (mean 4): P(X >= 12) = 0.00085, and a correct test
+  // fails this bound of 11 less than once in a thousand sets of seeds (these
+  // seeds are fixed: measured 3). The same lag tests at alpha each, without the
+  // correction, call 1 - 0.99^40 = 33% of them not white (mean 132), far above
+  // the bound: the count is checked against that too, so the bound can fail.
+  const double alpha = 0.01;
+  std::mt19937_64 g(27);
+  int not_white = 0, uncorrected = 0;
+  for (int seed = 0; seed < 400; ++seed) {
+    const Residuals r = white_residuals(g, 2000);
+    const Adequacy a = detail::adequacy(r.ru, r.rw, r.ur, r.wr, 20, alpha);
+    ASSERT_EQ(a.hypotheses, 40);
+    ASSERT_EQ(a.u.lag_p_values.size(), 20u);
+    not_white += !a.white;
+    EXPECT_EQ(a.white, a.p_value > alpha) << seed;  // the adjusted p-value says the verdict
+    bool any = false;
+    for (const Whiteness* c : {&a.u, &a.w})
+      for (double p : c->lag_p_values) any = any || p <= alpha;
+    uncorrected += any;
+  }
+  std::printf("white residuals called not white: %d of 400 (uncorrected lag tests: %d)\n",
+              not_white, uncorrected);
+  EXPECT_LE(not_white, 11);
+  EXPECT_GT(uncorrected, 80);
+}
+
+TEST(Adequacy, HolmRejectsStepDownAndFlagsCorrelatedResiduals) {
+  // AR(1) residuals in u (coefficient 0.5: r_k = 0.5^k), white ones in w: the
+  // lags near 1 of u are rejected, none of w, in every trial; the rejected set
+  // is Holm's: the i-th smallest p-value (from 0) is rejected while
+  // p <= alpha / (40 - i).
+  std::mt19937_64 g(3);
+  std::normal_distribution<double> n01;
+  for (int trial = 0; trial < 20; ++trial) {
+    Residuals r = white_residuals(g, 2000);
+    for (std::size_t k = 1; k < r.ru.size(); ++k) r.ru[k] = 0.5 * r.ru[k - 1] + n01(g);
+    const Adequacy a = detail::adequacy(r.ru, r.rw, r.ur, r.wr, 20, 0.01);
+    EXPECT_FALSE(a.white);
+    EXPECT_FALSE(a.u.white);
+    ASSERT_FALSE(a.u.rejected_lags.empty());
+    EXPECT_EQ(a.u.rejected_lags.front(), 1);
+    EXPECT_EQ(a.p_value_channel, "u");
+    EXPECT_EQ(a.p_value_lag, 1);
+    EXPECT_LT(a.p_value, 1e-10);
+    std::vector<std::pair<double, int>> p;  // (p-value, lag; w's lags as 100 + k)
+    for (int k = 0; k < 20; ++k) {
+      p.emplace_back(a.u.lag_p_values[k], k + 1);
+      p.emplace_back(a.w.lag_p_values[k], 101 + k);
+    }
+    std::sort(p.begin(), p.end());
+    std::vector<int> holm_u, holm_w;
+    for (std::size_t i = 0; i < p.size() && p[i].first <= 0.01 / (40.0 - i); ++i)
+      (p[i].second > 100 ? holm_w : holm_u).push_back(p[i].second % 100);
+    std::sort(holm_u.begin(), holm_u.end());
+    std::sort(holm_w.begin(), holm_w.end());
+    EXPECT_EQ(a.u.rejected_lags, holm_u);
+    EXPECT_EQ(a.w.rejected_lags, holm_w);
+    EXPECT_EQ(a.w.white, holm_w.empty());
+    // A step down: lag 2 (r = 0.25, z ~ 11) is rejected after lag 1, at the
+    // level alpha / 39.
+    ASSERT_GE(a.u.rejected_lags.size(), 2u);
+    EXPECT_EQ(a.u.rejected_lags[1], 2);
+  }
+  // One correlated lag alone (e_i = x_i + 0.25 x_{i-5}: r_5 = 0.24, the others 0).
+  for (int trial = 0; trial < 5; ++trial) {
+    Residuals r = white_residuals(g, 2000);
+    std::vector<double> x = r.rw;
+    for (std::size_t k = 5; k < x.size(); ++k) r.rw[k] = x[k] + 0.25 * x[k - 5];
+    const Adequacy a = detail::adequacy(r.ru, r.rw, r.ur, r.wr, 20, 0.01);
+    EXPECT_FALSE(a.white);
+    EXPECT_EQ(a.w.rejected_lags, std::vector<int>{5});
+    EXPECT_EQ(a.p_value_channel, "w");
+    EXPECT_EQ(a.p_value_lag, 5);
+  }
 }
 
 TEST(Adequacy, CorrectModelsWithWhiteNoiseAreWhiteColouredNoiseAndWrongModelsAreNot) {
