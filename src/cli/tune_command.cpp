@@ -225,9 +225,12 @@ void add_tune_command(CLI::App& app, CommandList& commands) {
          // history is refused unless this run continues it (--resume of that
          // file) or --overwrite says to replace it.
          const bool continues = !opt->resume.empty() && io::same_file(opt->resume, history_path);
-         if (!opt->overwrite && !continues && io::path_exists(history_path))
+         if (!opt->overwrite && !continues && io::path_exists(history_path)) {
+           // A run still writing it is refused as such (the lock's message).
+           { const io::FileLock not_in_use(history_path); }
            throw InputError(history_path + ": the history exists; pass --resume " + history_path +
                             " to continue it or --overwrite to replace it");
+         }
          std::optional<ReportDirectory> report;
          if (!opt->report.empty()) report.emplace(opt->report, "--report");
          // --out: refused now if it cannot be written, not after the tuning.

@@ -292,6 +292,18 @@ TEST(Lock, ASecondProcessOnTheSameHistoryIsRefused) {
   EXPECT_EQ(r.exit_status, 2);
   EXPECT_THAT(r.err, HasSubstr("h.csv: in use by another formtune process"));
   EXPECT_FALSE(fs::exists(dir / "h.csv.lock")) << "released at exit";
+  // Once the first run's history is on disk, a second is still refused as
+  // "in use", not as a history that exists (which --overwrite would not fix).
+  fs::remove(dir / "h.csv");
+  const ProgramRun published =
+      run_command(program() + " tune " + q(dir / "t.yaml") + " --history " + q(dir / "h.csv") +
+                      " >/dev/null 2>&1 & p=$!; for i in $(seq 400); do [ -e " + q(dir / "h.csv") +
+                      " ] && break; sleep 0.05; done; " + program() + " tune " + q(dir / "t.yaml") +
+                      " --history " + q(dir / "h.csv") + "; s=$?; kill -INT $p; wait $p; exit $s",
+                  dir);
+  EXPECT_EQ(published.exit_status, 2);
+  EXPECT_THAT(published.err, HasSubstr("h.csv: in use by another formtune process"));
+  EXPECT_FALSE(fs::exists(dir / "h.csv.lock")) << "released at exit";
 }
 
 TEST(Outputs, AHistoryThatIsTheTuningFileIsRefused) {
