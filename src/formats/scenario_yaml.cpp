@@ -328,6 +328,10 @@ void parse_gains(const YAML::Node& node, const std::string& path, const YamlRead
     if (!value) return;
     const std::string p = key_path(path, std::string(info.name));
     const int size = info.size_for(gains.formation_size());
+    if (info.per_formation_variable() && size != kTriangle && value.IsSequence() &&
+        static_cast<int>(value.size()) != size)
+      r.fail(p, "expected a number or a list of " + std::to_string(size) + " numbers (2N for " +
+                    std::to_string(size / 2) + " robots), got " + describe_node(value));
     const Eigen::VectorXd v = r.number_or_numbers(value, p, size);
     for (int i = 0; i < size; ++i)
       if (!(v(i) > 0.0))

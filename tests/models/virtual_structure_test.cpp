@@ -4,10 +4,14 @@
 // inverts it, and the shape's q_d is the forward map of the desired points.
 #include "formtune/models/virtual_structure.hpp"
 
+#include "formtune/models/reference.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <random>
 
@@ -176,6 +180,91 @@ TEST(FormationShape, ShapeQIsTheForwardMapOfTheDesiredPoints) {
     const VecX q = forward(h);
     EXPECT_LT((q - q_d).cwiseAbs().maxCoeff(), 1e-13) << "theta_h = " << theta_h;
   }
+}
+
+// docs/model.md §3.8: s(u) is C3; s, s', s'' are 0, 0, 0 at u = 0 and 1, 0, 0 at u = 1.
+TEST(ShapeChanges, TheBlendStartsAndEndsAtRest) {
+  const auto [s0, ds0, dds0] = shape_blend(0.0);
+  const auto [s1, ds1, dds1] = shape_blend(1.0);
+  EXPECT_EQ(s0, 0.0);
+  EXPECT_EQ(ds0, 0.0);
+  EXPECT_EQ(dds0, 0.0);
+  EXPECT_NEAR(s1, 1.0, 1e-15);
+  EXPECT_NEAR(ds1, 0.0, 1e-12);
+  EXPECT_NEAR(dds1, 0.0, 1e-12);
+  // s' and s'' are the derivatives of s (central differences, h = 1e-5:
+  // truncation ~ h^2 times the next derivative, about 1e-9).
+  for (const double u : {0.1, 0.37, 0.5, 0.81}) {
+    const double h = 1e-5;
+    EXPECT_NEAR(shape_blend(u)[1], (shape_blend(u + h)[0] - shape_blend(u - h)[0]) / (2 * h), 1e-8);
+    EXPECT_NEAR(shape_blend(u)[2], (shape_blend(u + h)[1] - shape_blend(u - h)[1]) / (2 * h), 1e-7);
+  }
+}
+
+// q_d, qdot_d, qddot_d through a shape change (a line abreast of 8 turning
+// into a column) on the paper's circle: the derivatives against central
+// differences of the values (h = 1e-5 s; q_d is C3 in t, so the truncation
+// is ~h^2 times the third derivative, far below the tolerance), and the
+// shape before and after.
+TEST(ShapeChanges, TheReferenceDerivativesAreExactThroughAChange) {
+  auto shapes = std::make_shared<FormationShapes>();
+  for (int i = 0; i < 8; ++i) shapes->initial.points.push_back({-5.25 + 1.5 * i, 0.0});
+  ShapeChange change{20.0, 15.0, {}};
+  for (int i = 0; i < 8; ++i) change.shape.points.push_back({0.0, 5.25 - 1.5 * i});
+  shapes->changes.push_back(change);
+  ASSERT_EQ(shapes->problem(), "");
+  ReferenceSpec ref;  // the paper's circle (rate 0.01 rad/s), theta tangent
+  ref.shape = shapes;
+  const double h = 1e-5;
+  double moving = 0.0;  // the largest shape-variable rate seen
+  for (const double t : {21.0, 27.5, 30.2, 34.0}) {
+    const ReferenceSampleN r = evaluate_reference_n(ref, t);
+    const ReferenceSampleN plus = evaluate_reference_n(ref, t + h);
+    const ReferenceSampleN minus = evaluate_reference_n(ref, t - h);
+    const FormationVec dq = (plus.q_d - minus.q_d) / (2 * h);
+    const FormationVec ddq = (plus.qdot_d - minus.qdot_d) / (2 * h);
+    EXPECT_LT((dq - r.qdot_d).cwiseAbs().maxCoeff(), 1e-7) << "t = " << t;
+    EXPECT_LT((ddq - r.qddot_d).cwiseAbs().maxCoeff(), 1e-7) << "t = " << t;
+    moving = std::max(moving, r.qdot_d.head(13).cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(moving, 0.1);  // the shape moves (at the midpoint, 27.5 s, rho1' = 0 by symmetry)
+  // Before the change the line abreast, after it the column: rho1 = 5.25 m
+  // both; delta = -pi/2 (robot 1 to the left) before, 0 (in front) after.
+  const ClusterLayout L{8};
+  const ReferenceSampleN before = evaluate_reference_n(ref, 10.0);
+  const ReferenceSampleN after = evaluate_reference_n(ref, 40.0);
+  const double tangent_before = std::atan2(-std::sin(0.1), std::cos(0.1));
+  const double tangent_after = std::atan2(-std::sin(0.4), std::cos(0.4));
+  EXPECT_NEAR(before.q_d(0), 5.25, 1e-12);
+  EXPECT_NEAR(after.q_d(0), 5.25, 1e-12);
+  EXPECT_NEAR(before.q_d(L.theta()), tangent_before - std::numbers::pi / 2, 1e-12);
+  EXPECT_NEAR(after.q_d(L.theta()), tangent_after, 1e-12);
+  EXPECT_EQ(after.qdot_d.head(13).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(ShapeChanges, BadChangesNameTheKey) {
+  auto line = [](int n, double dy) {
+    FormationShape s;
+    for (int i = 0; i < n; ++i) s.points.push_back({1.5 * i, dy * i});
+    return s;
+  };
+  FormationShapes shapes{line(3, 0.5), {}};
+  shapes.changes = {{5.0, -1.0, line(3, 1.0)}};
+  EXPECT_EQ(shapes.problem(), "reference.shape_changes[0].duration: expected a finite number > 0");
+  shapes.changes = {{5.0, 2.0, line(3, 1.0)}, {6.0, 2.0, line(3, 0.5)}};
+  EXPECT_EQ(shapes.problem(),
+            "reference.shape_changes[1].time: expected a change that starts after the previous "
+            "one ends (at 7 s)");
+  shapes.changes = {{5.0, 2.0, line(4, 1.0)}};
+  EXPECT_EQ(shapes.problem(),
+            "reference.shape_changes[0].shape: expected 3 points (one per robot), got 4");
+  // Robot 1's centred point goes from (-1.5, -0.5) to (1.5, 0.5): through the centroid.
+  const FormationShape mirrored{{{3.0, 1.0}, {1.5, 0.5}, {0.0, 0.0}}};
+  shapes.changes = {{5.0, 2.0, mirrored}};
+  EXPECT_THAT(shapes.problem(), ::testing::HasSubstr("passes through the shape's centroid"));
+  shapes.changes.clear();
+  shapes.initial.points = {{0.5, 0.0}, {0.0, 0.0}, {1.0, 0.0}};
+  EXPECT_THAT(shapes.problem(), ::testing::HasSubstr("robot 1's point is at the shape's centroid"));
 }
 
 }  // namespace

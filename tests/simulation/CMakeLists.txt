@@ -1,5 +1,6 @@
 formtune_add_test(simulation_test SOURCES simulator_test.cpp sampled_plant_test.cpp
-  command_delay_test.cpp anti_windup_test.cpp parallel_for_test.cpp LIBS formtune::formats)
+  command_delay_test.cpp anti_windup_test.cpp parallel_for_test.cpp formation_loop_test.cpp
+  LIBS formtune::formats)
 # The contract of every cascade in both modes: gradient against finite
 # differences, no allocation in the step, the simulator's numbers. Its own
 # binary: it replaces the global operator new to count allocations.

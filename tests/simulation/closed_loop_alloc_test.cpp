@@ -117,5 +117,55 @@ TEST(ClosedLoopAllocationTest, TheCounterSeesAllocations) {
   EXPECT_GE(testing::allocations() - before, 2);
 }
 
+// N robots (docs/model.md §4.7): the virtual structure's right-hand sides,
+// SampledControllerN::step and SampledPlant::advance allocate nothing either
+// (a ring of 20 through a shape change: the laws' vectors are fixed storage).
+TEST(ClosedLoopAllocationTest, NRobotsAllocateNothing) {
+  for (auto name : kCascadeNames) {
+    Scenario s =
+        load_scenario(std::string(FORMTUNE_SOURCE_DIR) + "/examples/formations/line-abreast-8.yaml",
+                      std::string(name));
+    const detail::LoopLayout layout{8};
+    detail::ClosedLoopT<kAnyFormation> loop(s);
+    detail::SampledPlantRhsT<double, kAnyFormation> plant_rhs(s.reference, s.robot.a_m, s.robot.phi,
+                                                              8);
+    std::vector<double> y(static_cast<std::size_t>(layout.sampled_states()), 0.0);
+    for (int i = 0; i < 8; ++i)
+      for (int k = 0; k < 5; ++k) y[static_cast<std::size_t>(5 * i + k)] = s.initial[i](k);
+    std::vector<double> ydot(y.size()), yQdot(static_cast<std::size_t>(layout.quadratures()));
+    plant_rhs.held_U_ref_.setConstant(0.1);
+    long before = testing::allocations();
+    bool ok = true;
+    for (int k = 0; k < 300; ++k) {
+      const double t = 0.1 * k;  // through the change at 20 s to 35 s
+      ok = loop.continuous_rhs(t, y.data(), ydot.data()) && ok;
+      ok = loop.quadrature_rhs(t, y.data(), yQdot.data()) && ok;
+      ok = plant_rhs(t, y.data(), ydot.data()) && ok;
+    }
+    EXPECT_EQ(testing::allocations() - before, 0) << name;
+    EXPECT_TRUE(ok) << name;
+
+    s.simulation.sample_time_s = 0.1;
+    SampledPlant plant(s);
+    SampledControllerN controller(cascade_config(s), 0.1);
+    std::vector<RobotState> robots(8);
+    ReferenceSampleN ref(16);
+    ShapeAtTime shape(8);
+    before = testing::allocations();
+    for (long k = 0; k < 400; ++k) {
+      const double t_k = 0.1 * k;
+      plant.read_robots(robots);
+      evaluate_reference(s.reference, t_k, ref, shape);
+      const ControlOutputN& out = controller.step(t_k, robots, ref);
+      if (!controller.ok() || plant.advance(std::span<const double>(out.U_ref.data(), 16),
+                                            0.1 * (k + 1)) != SimulationStatus::kOk)
+        break;
+    }
+    EXPECT_EQ(testing::allocations() - before, 0) << name;
+    EXPECT_TRUE(controller.ok() && plant.ok()) << name << ": " << plant.message();
+    EXPECT_NEAR(plant.time_s(), 40.0, 1e-9) << name;
+  }
+}
+
 }  // namespace
 }  // namespace formtune
