@@ -89,9 +89,13 @@ def scenario_dict(scenario: PathLike) -> dict:
     return _formtune.scenario_dict(scenario)
 
 
-def _per_variable(values: Any) -> dict:
-    """A float64 array (6,) in the order of q as {"d1": float, …, "theta": float}."""
-    return dict(zip(FORMATION_NAMES, _np.asarray(values, dtype=_np.float64).tolist()))
+def _per_variable(values: Any, names: Any = FORMATION_NAMES) -> dict:
+    """A float64 array in the order of q as {name: float}: the triangle's "d1" …
+    "theta" by default, or the run's own variables (N robots: "rho1", "bx2", …)."""
+    values = _np.asarray(values, dtype=_np.float64).tolist()
+    if len(values) != len(names):
+        raise RunFailure(f"{len(values)} per-variable values for {len(names)} names")
+    return dict(zip(names, values))
 
 
 class SimulationResult:
@@ -107,16 +111,19 @@ class SimulationResult:
         ok: status == "ok".
         controller, mode, source: the cascade, "continuous" or "sampled", and
             the scenario's label ("paper-exp1 (preset)", the path, or "<dict>").
-        ise, iae, itae: dicts keyed "d1" "d2" "beta" "xc" "yc" "theta"
-            (docs/model.md §6); None when the run failed.
+        variables: the names of q's variables in order: "d1" "d2" "beta" "xc"
+            "yc" "theta" for the triangle, "rho1" "bx2" "by2" … "xc" "yc"
+            "theta" (2N) for N robots with reference.shape (docs/model.md §2.7).
+        ise, iae, itae: dicts keyed by .variables (docs/model.md §6); None
+            when the run failed.
         effort: the control effort ∫|U_ref|² dt; None when the run failed.
-        final: {"t": float, "q": ndarray (6,), "robots": ndarray (3, 5) of
+        final: {"t": float, "q": ndarray (2N,), "robots": ndarray (N, 5) of
             x, y, psi, u, w}; None when the run failed.
         steps, rhs_evaluations, restarts: solver statistics (also .solver).
         trace: with trace=True, a dict of float64 arrays of shape (n,), one per
-            column of the CSV trace (docs/model.md §5.5): "t", "d1" … "theta",
-            "d1_d" … "theta_d", "x1" "y1" "psi1" "u1" "w1" … "w3",
-            "u_c1" "w_c1" … "w_c3", "u_ref1" "w_ref1" … "w_ref3"; else None.
+            column of the CSV trace (docs/model.md §5.5): "t", the variables,
+            the same with "_d", "x1" "y1" "psi1" "u1" "w1" … per robot,
+            "u_c1" "w_c1" …, "u_ref1" "w_ref1" …; else None.
             A failed run keeps the rows up to the failure.
     """
 
@@ -131,9 +138,11 @@ class SimulationResult:
         self.mode: str = "sampled" if result.sampled else "continuous"
         self.source: str = source
         metrics = result.metrics
-        self.ise = _per_variable(metrics.ise) if ok else None
-        self.iae = _per_variable(metrics.iae) if ok else None
-        self.itae = _per_variable(metrics.itae) if ok else None
+        #: The names of q's variables in order (the keys of ise, iae, itae).
+        self.variables: tuple = tuple(result.variables)
+        self.ise = _per_variable(metrics.ise, self.variables) if ok else None
+        self.iae = _per_variable(metrics.iae, self.variables) if ok else None
+        self.itae = _per_variable(metrics.itae, self.variables) if ok else None
         self.effort: Optional[float] = metrics.effort if ok else None
         if ok:
             self.final: Optional[dict] = {

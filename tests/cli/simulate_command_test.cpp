@@ -229,6 +229,40 @@ TEST(SimulateWaypoints, TheExamplePathRunsAndItsReportNamesTheFile) {
   fs::remove_all(dir);
 }
 
+// N robots (examples/formations): simulate runs them and names q's 2N
+// variables in --json and the trace; tune and gradient refuse a shape in one
+// line, exit 2, before any simulation.
+TEST(SimulateFormations, NRobotsRunAndTuningSaysItIsNotYetThere) {
+  const fs::path dir = fresh_report_dir("simulate-formations");
+  fs::create_directories(dir);
+  const std::string wedge = std::string(FORMTUNE_SOURCE_DIR) + "/examples/formations/wedge-5.yaml";
+  const auto r = run_formtune("simulate '" + wedge + "' --json --trace '" +
+                              (dir / "trace.csv").string() + "'");
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["ise"].size(), 10u);
+  EXPECT_TRUE(j["ise"].contains("rho1") && j["ise"].contains("by4") && j["ise"].contains("theta"));
+  EXPECT_EQ(j["final"]["robots"].size(), 5u);
+  const std::string trace = read_bytes(dir / "trace.csv");
+  EXPECT_THAT(trace.substr(0, trace.find('\n')),
+              HasSubstr("t,rho1,bx2,by2,bx3,by3,bx4,by4,xc,yc,theta,rho1_d,"));
+  EXPECT_THAT(trace.substr(0, trace.find('\n')), HasSubstr(",u_ref5,w_ref5"));
+  formtune::testing::write_file((dir / "tune.yaml").string(),
+                                "scenarios:\n  - {scenario: '" + wedge +
+                                    "'}\ncontroller: pd\ntune:\n  k1: {lower: 0.1, upper: 10}\n");
+  const auto t = run_formtune("tune '" + (dir / "tune.yaml").string() + "' --history '" +
+                              (dir / "h.csv").string() + "'");
+  EXPECT_EQ(t.exit_status, 2);
+  EXPECT_THAT(t.err, HasSubstr("reference.shape: an N-robot formation can be simulated, not yet "
+                               "tuned"));
+  EXPECT_EQ(std::count(t.err.begin(), t.err.end(), '\n'), 1) << t.err;
+  EXPECT_FALSE(fs::exists(dir / "h.csv"));
+  const auto g = run_formtune("gradient '" + (dir / "tune.yaml").string() + "'");
+  EXPECT_EQ(g.exit_status, 2) << g.out;
+  EXPECT_THAT(g.err, HasSubstr("reference.shape: an N-robot formation"));
+  fs::remove_all(dir);
+}
+
 // Values most likely meant in other units are warned about, one line each,
 // before the run (and not refused): a rate in deg/s, a in cm, psi in degrees.
 TEST(SimulateWarnings, ValuesInOtherUnitsAreSaidBeforeTheRun) {

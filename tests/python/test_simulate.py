@@ -345,3 +345,32 @@ def test_simulate_releases_the_gil():
     for t in threads:
         t.join()
     assert out == [alone] * 3
+
+
+@pytest.mark.parametrize("sampled", [False, True])
+def test_a_formation_of_n_robots_equals_the_program(program, tmp_path, sampled):
+    """reference.shape (docs/model.md §2.7): 5 robots, 10 variables named as the
+    program names them, every number equal to `formtune simulate --json`."""
+    path = os.path.join(os.environ["FORMTUNE_SOURCE_DIR"], "examples/formations/wedge-5.yaml")
+    s = formtune.scenario_dict(path)
+    s["simulation"]["duration"] = 10
+    if sampled:
+        s["simulation"]["sample_time"] = 0.05
+    result = formtune.simulate(s, trace=True)
+    assert result.ok, result.message
+    names = ("rho1", "bx2", "by2", "bx3", "by3", "bx4", "by4", "xc", "yc", "theta")
+    assert result.variables == names
+    assert tuple(result.ise) == names
+    assert result.final["q"].shape == (10,) and result.final["robots"].shape == (5, 5)
+    assert "u_ref5" in result.trace and "by4_d" in result.trace
+    yaml_path = write_yaml(tmp_path / "wedge.yaml", s)
+    assert result.to_json() == program.json("simulate", str(yaml_path))
+
+
+def test_a_gain_list_of_the_wrong_length_says_2n():
+    path = os.path.join(os.environ["FORMTUNE_SOURCE_DIR"], "examples/formations/wedge-5.yaml")
+    s = formtune.scenario_dict(path)
+    s["controller"]["gains"] = {"k1": [1, 2, 3]}
+    with pytest.raises(formtune.InputError, match=r"controller\.gains\.k1: expected a number or "
+                                                  r"a list of 10 numbers \(2N for 5 robots\)"):
+        formtune.simulate(s)

@@ -62,8 +62,8 @@ TEST(FormationLoop, TheTrianglesShapeLeadsToTheTrianglesPoints) {
 }
 
 // The examples converge: every |q~_j| below 2 cm at the end (the wedge and
-// the ring; 3 cm sampled, where the held command lags the moving reference); the sampled ISE approaches the continuous one as
-// Ts shrinks (zero-order hold: the difference is O(Ts)).
+// the ring; 3 cm sampled, where the held command lags the moving reference); the sampled ISE
+// approaches the continuous one as Ts shrinks (zero-order hold: the difference is O(Ts)).
 TEST(FormationLoop, TheExamplesConvergeInBothModes) {
   for (const char* name : {"wedge-5", "ring-20"}) {
     Scenario s = example(name);
@@ -141,10 +141,12 @@ TEST(FormationLoop, BadShapesAndGainsNameTheKey) {
                                    "reference.shape), got a list of 5"));
   EXPECT_THAT(refusal(wedge_with(shape, "shape: [[0, 2], [-1.5, 0.5], [0, 2], [-3, -1], [3, -1]]")),
               ::testing::HasSubstr("reference.shape: points 1 and 3 coincide"));
-  EXPECT_THAT(refusal(wedge_with(shape, "shape: [[0, 0], [-1, 0.5], [1, 0.5], [-1, -0.5], [1, -0.5]]")),
-              ::testing::HasSubstr("reference.shape: robot 1's point is at the shape's centroid"));
-  EXPECT_THAT(refusal(wedge_with(shape, "shape: [[0, .nan], [-1.5, 0.5], [1.5, 0.5], [-3, -1], [3, -1]]")),
-              ::testing::HasSubstr("reference.shape"));
+  EXPECT_THAT(
+      refusal(wedge_with(shape, "shape: [[0, 0], [-1, 0.5], [1, 0.5], [-1, -0.5], [1, -0.5]]")),
+      ::testing::HasSubstr("reference.shape: robot 1's point is at the shape's centroid"));
+  EXPECT_THAT(
+      refusal(wedge_with(shape, "shape: [[0, .nan], [-1.5, 0.5], [1.5, 0.5], [-3, -1], [3, -1]]")),
+      ::testing::HasSubstr("reference.shape"));
   EXPECT_THAT(refusal(wedge_with("theta: tangent", "theta: tangent\n  d1: 2")),
               ::testing::HasSubstr("reference.d1: expected no d1 with reference.shape"));
   EXPECT_THAT(refusal(wedge_with("name: pd-smcv", "name: pd-smcv\n  gains: {k1: [1, 2, 3]}")),
