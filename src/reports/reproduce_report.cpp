@@ -8,6 +8,7 @@
 #include <map>
 #include <sstream>
 
+#include "formtune/models/virtual_structure.hpp"
 #include "formtune/reports/plot.hpp"
 #include "formtune/formats/result_output.hpp"
 #include "formtune/models/errors.hpp"
@@ -221,11 +222,13 @@ Figure centroid_path_figure(const std::string& label, const std::vector<ReportRu
   panel.xlabel = "x [m]";
   panel.ylabel = "y [m]";
   panel.equal_axes = true;
+  // xc, yc are q's third and second to last variables in both cluster spaces.
+  const Eigen::Index xc = runs.front().result->trace.front().q.size() - 3, yc = xc + 1;
   PlotSeries ref;
   ref.title = reference_title;
   for (const auto& row : runs.front().result->trace) {
-    ref.x.push_back(row.q_d(kXc));
-    ref.y.push_back(row.q_d(kYc));
+    ref.x.push_back(row.q_d(xc));
+    ref.y.push_back(row.q_d(yc));
   }
   ref.style = "lines dt 2 lw 2 lc rgb 'black'";
   panel.series.push_back(std::move(ref));
@@ -234,12 +237,95 @@ Figure centroid_path_figure(const std::string& label, const std::vector<ReportRu
     s.title = run.name;
     s.color = run.color;
     for (const auto& row : run.result->trace) {
-      s.x.push_back(row.q(kXc));
-      s.y.push_back(row.q(kYc));
+      s.x.push_back(row.q(xc));
+      s.y.push_back(row.q(yc));
     }
     panel.series.push_back(std::move(s));
   }
   fig.panels.push_back(std::move(panel));
+  return fig;
+}
+
+namespace {
+
+/// The desired points h_d = f^-1(q_d) of a trace row (2N values): the
+/// triangle's inverse kinematics (docs/model.md §2.2) when its variables are
+/// d1, d2, beta, …, the virtual structure's (§2.7) otherwise.
+Eigen::VectorXd desired_points(const Eigen::VectorXd& q_d, bool triangle) {
+  if (triangle) return formation_inverse<double>(Vec6(q_d));
+  const FormationVec q = q_d;
+  FormationVec h(q_d.size());
+  cluster_inverse<double>(q, h);
+  return h;
+}
+
+}  // namespace
+
+Figure formation_figure(const std::string& label, const std::vector<ReportRun>& runs) {
+  Figure fig;
+  fig.title = "Robot paths and the formation at four instants, " + label;
+  fig.columns = runs.size() < 3 ? static_cast<int>(runs.size()) : 3;
+  const int rows = (static_cast<int>(runs.size()) + fig.columns - 1) / fig.columns;
+  fig.width_px = 600 * fig.columns;
+  fig.height_px = 150 + 550 * rows;
+  for (const auto& run : runs) {
+    const std::vector<TraceSample>& trace = run.result->trace;
+    if (trace.empty()) continue;
+    const int robots = static_cast<int>(trace.front().robots.size());
+    const Eigen::Index xc = trace.front().q.size() - 3, yc = xc + 1;
+    const bool triangle = run.result->variables.front() == "d1";
+    PlotPanel panel;
+    panel.title = run.name;
+    panel.xlabel = "x [m]";
+    panel.ylabel = "y [m]";
+    panel.equal_axes = true;
+    PlotSeries ref;
+    ref.title = "reference centroid";
+    ref.style = "lines dt 2 lw 1.5 lc rgb 'black'";
+    for (const auto& row : trace) {
+      ref.x.push_back(row.q_d(xc));
+      ref.y.push_back(row.q_d(yc));
+    }
+    panel.series.push_back(std::move(ref));
+    // Up to six robots each in its own colour and legend entry; more share
+    // one grey line and one entry.
+    for (int i = 0; i < robots; ++i) {
+      PlotSeries path;
+      const bool own = robots <= 6;
+      path.title = own ? "robot " + std::to_string(i + 1) : (i == 0 ? "robots" : "");
+      path.color = own ? plot_color(i) : "#888888";
+      path.style = "lines lw 1";
+      for (const auto& row : trace) {
+        path.x.push_back(row.robots[static_cast<std::size_t>(i)](0));
+        path.y.push_back(row.robots[static_cast<std::size_t>(i)](1));
+      }
+      panel.series.push_back(std::move(path));
+    }
+    PlotSeries at, desired, when;
+    at.title = "robots at the instants";
+    at.style = "points pt 7 ps 0.9 lc rgb 'black'";
+    desired.title = "desired points";
+    desired.style = "points pt 6 ps 1.6 lc rgb '#555555'";
+    when.style = "labels offset 1.2,1.2 font ',9' tc rgb 'black'";
+    const std::size_t n = trace.size();
+    for (const std::size_t k : {std::size_t{0}, n / 3, 2 * n / 3, n - 1}) {
+      const TraceSample& row = trace[k];
+      const Eigen::VectorXd h_d = desired_points(row.q_d, triangle);
+      for (int i = 0; i < robots; ++i) {
+        at.x.push_back(row.robots[static_cast<std::size_t>(i)](0));
+        at.y.push_back(row.robots[static_cast<std::size_t>(i)](1));
+        desired.x.push_back(h_d(2 * i));
+        desired.y.push_back(h_d(2 * i + 1));
+      }
+      when.x.push_back(row.robots.front()(0));
+      when.y.push_back(row.robots.front()(1));
+      when.labels.push_back("t = " + format_number(row.t_s, 4) + " s");
+    }
+    panel.series.push_back(std::move(desired));
+    panel.series.push_back(std::move(at));
+    panel.series.push_back(std::move(when));
+    fig.panels.push_back(std::move(panel));
+  }
   return fig;
 }
 

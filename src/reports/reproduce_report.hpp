@@ -60,6 +60,13 @@ Figure centroid_path_figure(const std::string& label, const std::vector<ReportRu
                             const std::string& reference_title = "reference");
 Figure command_figure(const std::string& label, const std::vector<ReportRun>& runs,
                       const std::vector<double>& markers);
+/// The robots' paths and the formation at a few instants, one panel per run
+/// (small multiples): every robot's point of interest over the run, the
+/// reference's centroid path, and at 4 instants (the start, a third, two
+/// thirds, the end) the robots as filled dots beside their desired points
+/// (the inverse of q_d: docs/model.md §2.2, §2.7) as open circles. Works for
+/// both cluster spaces (q's size says which).
+Figure formation_figure(const std::string& label, const std::vector<ReportRun>& runs);
 
 /// Writes DIR/report.md, tables.md, results.json, the figures (SVG and PNG,
 /// with their gnuplot scripts and data) and traces/*.csv, replacing DIR whole

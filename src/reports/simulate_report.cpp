@@ -179,9 +179,19 @@ void write_simulate_report(const std::string& label, const Scenario& scenario,
        << "## ISE\n\n"
        << simulate_report_table(runs) << "\n";
     if (!curves.empty() && scenario.reference.shape) {
-      // The figures below draw the triangle's six variables and three robots.
-      md << "## Figures\n\nNot drawn for an N-robot formation yet: `traces/` holds every "
-            "robot's path and commands.\n";
+      // N robots: the paths and the formation at four instants, and the
+      // centroid; the errors and commands per variable and robot are in
+      // traces/ (2N panels each would not read).
+      dir.check_stop();
+      render_figure(formation_figure(label, curves), root / "figures" / "formation");
+      dir.check_stop();
+      render_figure(centroid_path_figure(label, curves, "reference"),
+                    root / "figures" / "centroid");
+      md << "## Figures\n\n"
+         << "![Robot paths and the formation at four instants](figures/formation.svg)\n\n"
+         << "![Centroid path against the reference](figures/centroid.svg)\n\n"
+         << "The errors of the " << runs.front().variables.size()
+         << " variables and every robot's commands are in `traces/` (one column each).\n";
     } else if (!curves.empty()) {
       std::vector<double> markers;
       if (scenario.disturbance && scenario.disturbance->time_s > 0.0 &&

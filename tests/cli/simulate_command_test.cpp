@@ -247,6 +247,18 @@ TEST(SimulateFormations, NRobotsRunAndTuningSaysItIsNotYetThere) {
   EXPECT_THAT(trace.substr(0, trace.find('\n')),
               HasSubstr("t,rho1,bx2,by2,bx3,by3,bx4,by4,xc,yc,theta,rho1_d,"));
   EXPECT_THAT(trace.substr(0, trace.find('\n')), HasSubstr(",u_ref5,w_ref5"));
+  // The report: the ISE table of the 10 variables, the robots' paths with the
+  // formation at four instants (one panel per cascade) and the centroid.
+  const auto rep = run_formtune("simulate '" + wedge + "' --controller pd,smc --report '" +
+                                (dir / "report").string() + "'");
+  ASSERT_EQ(rep.exit_status, 0) << rep.err;
+  const std::string md = read_bytes(dir / "report" / "report.md");
+  EXPECT_THAT(md, HasSubstr("| ISE rho1 [m² s] |"));
+  EXPECT_THAT(md, HasSubstr("(figures/formation.svg)"));
+  const std::string gp = read_bytes(dir / "report" / "figures" / "formation.gp");
+  for (const char* legend : {"robot 5", "desired points", "reference centroid"})
+    EXPECT_THAT(gp, HasSubstr(legend)) << legend;
+  EXPECT_TRUE(fs::exists(dir / "report" / "figures" / "formation.svg"));
   formtune::testing::write_file((dir / "tune.yaml").string(),
                                 "scenarios:\n  - {scenario: '" + wedge +
                                     "'}\ncontroller: pd\ntune:\n  k1: {lower: 0.1, upper: 10}\n");
