@@ -49,10 +49,21 @@ namespace formtune::detail {
 /// stepping.
 inline constexpr int kDynamicStates = -1;
 
+/// The state's storage: a fixed array, or a vector sized at construction
+/// (a specialization, so that std::array<S, -1> is never formed).
+template <int N, typename S>
+struct DormandPrinceState {
+  using type = std::array<S, N>;
+};
+template <typename S>
+struct DormandPrinceState<kDynamicStates, S> {
+  using type = std::vector<S>;
+};
+
 template <int N, typename S = double>
 class DormandPrince {
  public:
-  using State = std::conditional_t<N == kDynamicStates, std::vector<S>, std::array<S, N>>;
+  using State = typename DormandPrinceState<N, S>::type;
 
   enum class Status { kOk, kRhsFailed, kTooManySteps, kStepTooSmall };
 
