@@ -207,13 +207,24 @@ inline void evaluate_reference(const ReferenceSpec& ref, double t_s, ReferenceSa
   r.qddot_d(L.theta()) = heading[2] + delta[2];
 }
 
-/// The same, allocating its own sample (for callers off the hot path).
+/// The same, returning its own sample (fixed storage: nothing allocates).
 inline ReferenceSampleN evaluate_reference_n(const ReferenceSpec& ref, double t_s) {
   const int robots = ref.shape->robots();
   ReferenceSampleN r(2 * robots);
   ShapeAtTime scratch(robots);
   evaluate_reference(ref, t_s, r, scratch);
   return r;
+}
+
+/// The reference at t in the variables of formation size D: the
+/// triangle's (evaluate_reference) or the virtual structure's
+/// (evaluate_reference_n).
+template <int D>
+ReferenceSampleT<D> reference_sample(const ReferenceSpec& ref, double t_s) {
+  if constexpr (D == kTriangle)
+    return evaluate_reference(ref, t_s);
+  else
+    return evaluate_reference_n(ref, t_s);
 }
 
 /// `ref` with its centroid path replaced by the waypoint path through its

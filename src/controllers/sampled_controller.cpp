@@ -8,8 +8,7 @@ namespace formtune {
 
 namespace {
 
-/// Empty if `robots` states fit a formation of size D.
-template <int D>
+/// Empty if `robots` states are the `expected` number.
 std::string robot_count_problem(std::size_t robots, int expected) {
   if (static_cast<int>(robots) == expected) return {};
   return "robots: expected the states of " + std::to_string(expected) + " robots, got " +
@@ -33,7 +32,7 @@ void fill_state(std::span<const RobotState> robots, FormationStateT<double, D>& 
 template <int D>
 FormationStateT<double, D> formation_state(std::span<const RobotState> robots) {
   const int expected = D == kTriangle ? 3 : static_cast<int>(robots.size());
-  if (const std::string bad = robot_count_problem<D>(robots.size(), expected); !bad.empty())
+  if (const std::string bad = robot_count_problem(robots.size(), expected); !bad.empty())
     throw InputError(bad);
   if (robots.size() > static_cast<std::size_t>(kMaxRobots))
     throw InputError("robots: at most " + std::to_string(kMaxRobots) + " robots, got " +
@@ -75,7 +74,7 @@ void SampledControllerT<D>::reset() {
 template <int D>
 const typename SampledControllerT<D>::Output& SampledControllerT<D>::step(
     double t_k_s, std::span<const RobotState> robots, const ReferenceSampleT<D>& ref) {
-  if (const std::string bad = robot_count_problem<D>(robots.size(), this->robots()); !bad.empty())
+  if (const std::string bad = robot_count_problem(robots.size(), this->robots()); !bad.empty())
     throw InputError(bad);
   fill_state<D>(robots, x_);
   return step(t_k_s, x_, ref);

@@ -176,7 +176,7 @@ void simulate_continuous(const Scenario& s, const SimulateOptions& opt, Simulati
   auto record = [&](double t, const double* y) {
     typename ClosedLoopT<D>::Output out(layout.q());
     loop.observe(t, y, out);
-    result.trace.push_back(trace_sample<D>(t, y, out, loop.reference_at(t), layout));
+    result.trace.push_back(trace_sample<D>(t, y, out, reference_sample<D>(s.reference, t), layout));
   };
   long next_trace = 0;
   const double dt_trace = opt.trace_interval_s;
@@ -246,12 +246,6 @@ void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationR
     result.message = failure_message(status, t, reason);
     finish_stats();
   };
-  auto reference_at = [&](double t) {
-    if constexpr (D == kTriangle)
-      return evaluate_reference(s.reference, t);
-    else
-      return evaluate_reference_n(s.reference, t);
-  };
 
   detail::RhsFailure bounds;
   bounds.set_bounds(s.simulation);
@@ -263,7 +257,7 @@ void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationR
     if (stop_requested(opt)) return fail_at(SimulationStatus::kInterrupted, t_k, "interrupted");
 
     plant.read_robots(robots);
-    const ReferenceSampleT<D> ref = reference_at(t_k);
+    const ReferenceSampleT<D> ref = reference_sample<D>(s.reference, t_k);
     const auto& out = controller.step(t_k, robots, ref);
     if (!controller.ok())
       return fail_at(controller.status() == SampledControllerT<D>::Status::kDegenerateFormation
@@ -298,7 +292,7 @@ void simulate_sampled(const Scenario& s, const SimulateOptions& opt, SimulationR
     ControlOutputT<double, D> last = controller.output();
     const Eigen::VectorXd q = formation_q_of(s, robots);
     last.q = q;
-    result.trace.push_back(trace_sample<D>(T, robots, last, reference_at(T)));
+    result.trace.push_back(trace_sample<D>(T, robots, last, reference_sample<D>(s.reference, T)));
     result.trace.back().z_F = controller.z_F();
     result.trace.back().z_V = controller.z_V();
   }

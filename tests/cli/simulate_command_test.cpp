@@ -272,6 +272,13 @@ TEST(SimulateFormations, NRobotsRunAndTuningSaysItIsNotYetThere) {
   const auto g = run_formtune("gradient '" + (dir / "tune.yaml").string() + "'");
   EXPECT_EQ(g.exit_status, 2) << g.out;
   EXPECT_THAT(g.err, HasSubstr("reference.shape: an N-robot formation"));
+  formtune::testing::write_file((dir / "sweep.yaml").string(),
+                                "scenario: '" + wedge +
+                                    "'\ncontrollers: [pd]\nperturbation:\n  "
+                                    "disturbance_factor: {from: 1, to: 2, points: 2}\n");
+  const auto w = run_formtune("sweep '" + (dir / "sweep.yaml").string() + "'");
+  EXPECT_EQ(w.exit_status, 2) << w.out;
+  EXPECT_THAT(w.err, HasSubstr("scenario: reference.shape: an N-robot formation"));
   fs::remove_all(dir);
 }
 

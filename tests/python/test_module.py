@@ -61,18 +61,18 @@ def test_scenario_dict_resolves_relative_paths_against_the_files_directory(tmp_p
     # it (and one through ..); the dict, whose paths are relative to the
     # current directory, must name the same files and simulate the same run.
     here = tmp_path / "runs" / "a"
-    (tmp_path / "runs" / "shared").mkdir(parents=True)
+    (tmp_path / "runs" / "common").mkdir(parents=True)
     here.mkdir(parents=True)
     shutil.copy(SOURCE_DIR / "tuning" / "paper-identified-robot.yaml", here / "robot.yaml")
     shutil.copy(SOURCE_DIR / "tuning" / "paper-identified-robot.yaml",
-                tmp_path / "runs" / "shared" / "model.yaml")
+                tmp_path / "runs" / "common" / "model.yaml")
     shutil.copy(SOURCE_DIR / "examples" / "paths" / "survey.csv", here / "survey.csv")
     (here / "tuned.yaml").write_text(
         "cascade: pd\na: 0.2\nphi_model: {from: robot.yaml}\n"
         "saturation: {u_max: 0.75, w_max: 1.745}\ngains: {k1: [2, 2, 2, 2, 2, 2]}\n")
     scenario = formtune.scenario_dict(SOURCE_DIR / "examples" / "paths" / "survey.yaml")
     scenario["robot"]["phi"] = {"from": "robot.yaml"}
-    scenario["robot"]["phi_model"] = {"from": "../shared/model.yaml"}
+    scenario["robot"]["phi_model"] = {"from": "../common/model.yaml"}
     scenario["reference"]["file"] = "survey.csv"
     scenario["simulation"]["duration"] = 5
     scenario["controller"] = {"from": "tuned.yaml"}
@@ -81,7 +81,7 @@ def test_scenario_dict_resolves_relative_paths_against_the_files_directory(tmp_p
     monkeypatch.chdir(tmp_path)
     d = formtune.scenario_dict("runs/a/s.yaml")
     assert d["robot"]["phi"] == {"from": "runs/a/robot.yaml"}
-    assert d["robot"]["phi_model"] == {"from": "runs/shared/model.yaml"}
+    assert d["robot"]["phi_model"] == {"from": "runs/common/model.yaml"}
     assert d["reference"]["file"] == "runs/a/survey.csv"
     assert d["controller"] == {"from": "runs/a/tuned.yaml"}
     assert formtune.simulate(d).to_json() == formtune.simulate("runs/a/s.yaml").to_json()

@@ -161,6 +161,12 @@ TEST(FormationLoop, BadShapesAndGainsNameTheKey) {
       refusal(wedge_with("theta: tangent",
                          "theta: tangent\n  shape_changes: [{time: 5, duration: 0, shape: []}]")),
       ::testing::HasSubstr("reference.shape_changes[0].shape: expected a list of at least 2"));
+  EXPECT_THAT(refusal(wedge_with(shape, "d1: 2\n  d2: 2\n  beta: 1\n  shape_changes: []")),
+              ::testing::HasSubstr("reference.shape_changes: expected reference.shape with it"));
+  std::string too_many = "shape: [";
+  for (int i = 0; i <= kMaxRobots; ++i) too_many += (i ? ", [" : "[") + std::to_string(i) + ", 1]";
+  EXPECT_THAT(refusal(wedge_with(shape, too_many + "]")),
+              ::testing::HasSubstr("reference.shape: expected at most 128 points, got 129"));
 }
 
 }  // namespace

@@ -433,14 +433,6 @@ class ClosedLoopT : public RhsFailure {
     return true;
   }
 
-  /// The reference at t in this loop's variables.
-  ReferenceSampleT<D> reference_at(double t) const {
-    if constexpr (D == kTriangle)
-      return evaluate_reference(scenario_.reference, t);
-    else
-      return evaluate_reference_n(scenario_.reference, t);
-  }
-
   const Scenario& scenario_;
   CascadeController controller_;
   Phi phi_plant_;
@@ -458,7 +450,7 @@ class ClosedLoopT : public RhsFailure {
     } else {
       const Vec z_F = Eigen::Map<const Eigen::VectorXd>(y + layout_.robot_states(), n);
       const Vec z_V = Eigen::Map<const Eigen::VectorXd>(y + layout_.robot_states() + n, n);
-      step_continuous(controller_, x, z_F, z_V, reference_at(t), out);
+      step_continuous(controller_, x, z_F, z_V, reference_sample<D>(scenario_.reference, t), out);
     }
   }
 };
